@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.25)
+project(mural_cluster VERSION 0.1.0 LANGUAGES CXX)
+
+# One build for every component of docs/architecture.md. Each folder is a subdirectory
+# with its own library target, aliased as mural::<name>.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MURAL_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(MURAL_BENCH "Build the Google Benchmark targets" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(MuralHelpers)
+
+find_package(Protobuf REQUIRED)
+find_package(absl CONFIG REQUIRED)
+find_package(Eigen3 CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(GTest CONFIG REQUIRED)
+if(MURAL_BENCH)
+  find_package(benchmark CONFIG REQUIRED)
+endif()
+
+enable_testing()
+
+add_subdirectory(proto)
+add_subdirectory(plans)
+add_subdirectory(cli)
+add_subdirectory(tests)
+if(MURAL_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,11 @@
+// `mural`: the MuRAL Cluster command line.
+#include "cli/command.h"
+#include "cli/plan_commands.h"
+
+int main(int argc, char** argv) {
+  mural::cli::Command root{
+      .name = "mural",
+      .summary = "MuRAL Cluster: learn to apply multi-agent soccer plans (MuRAL-PL)."};
+  root.subcommands.push_back(mural::cli::PlanCommand());
+  return mural::cli::Dispatch(root, "mural", argc, argv, 1);
+}

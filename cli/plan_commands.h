@@ -1,0 +1,13 @@
+// `mural plan ...`: check, fmt, merge and stats over MuRAL-PL files.
+#ifndef MURAL_CLI_PLAN_COMMANDS_H_
+#define MURAL_CLI_PLAN_COMMANDS_H_
+
+#include "cli/command.h"
+
+namespace mural::cli {
+
+Command PlanCommand();
+
+}  // namespace mural::cli
+
+#endif  // MURAL_CLI_PLAN_COMMANDS_H_

@@ -1,0 +1,47 @@
+# Small helpers so that every component declares its targets the same way.
+#
+#   mural_cc_library(NAME plans SRCS a.cc b.cc DEPS absl::status [PUBLIC_DEPS ...])
+#     -> static library mural_plans, alias mural::plans, project warnings as errors.
+#   mural_cc_binary(NAME mural SRCS main.cc DEPS mural::plans)
+#   mural_cc_test(NAME plans_parser_test SRCS parser_test.cc DEPS mural::plans LABELS unit)
+#     -> gtest executable registered with ctest, one ctest entry per test case.
+
+set(MURAL_WARNINGS -Wall -Wextra -Werror)
+
+function(mural_apply_warnings target)
+  target_compile_options(${target} PRIVATE ${MURAL_WARNINGS})
+endfunction()
+
+function(mural_cc_library)
+  cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS;PUBLIC_DEPS" ${ARGN})
+  add_library(mural_${ARG_NAME} STATIC ${ARG_SRCS})
+  add_library(mural::${ARG_NAME} ALIAS mural_${ARG_NAME})
+  target_include_directories(mural_${ARG_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(mural_${ARG_NAME} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_DEPS})
+  mural_apply_warnings(mural_${ARG_NAME})
+endfunction()
+
+function(mural_cc_binary)
+  cmake_parse_arguments(ARG "" "NAME;OUTPUT_NAME" "SRCS;DEPS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SRCS})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS})
+  if(ARG_OUTPUT_NAME)
+    set_target_properties(${ARG_NAME} PROPERTIES OUTPUT_NAME ${ARG_OUTPUT_NAME})
+  endif()
+  mural_apply_warnings(${ARG_NAME})
+endfunction()
+
+include(GoogleTest)
+function(mural_cc_test)
+  cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS;LABELS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SRCS})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gmock GTest::gtest_main)
+  mural_apply_warnings(${ARG_NAME})
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
+  endif()
+  gtest_discover_tests(${ARG_NAME}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES LABELS "${ARG_LABELS}"
+    DISCOVERY_TIMEOUT 60)
+endfunction()

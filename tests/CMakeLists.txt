@@ -1,0 +1,6 @@
+# GoogleTest suites mirroring the source tree, plus fuzz targets (MURAL_FUZZ).
+add_subdirectory(plans)
+add_subdirectory(cli)
+if(MURAL_FUZZ)
+  add_subdirectory(fuzz)
+endif()
