@@ -1,1 +1,4 @@
-
+# Runs the real `mural` binary as a user would and checks exit codes and output.
+mural_cc_test(NAME cli_plan_commands_test SRCS plan_commands_test.cc DEPS mural::plans LABELS system)
+target_compile_definitions(cli_plan_commands_test PRIVATE MURAL_BIN="$<TARGET_FILE:mural>")
+add_dependencies(cli_plan_commands_test mural)

@@ -1,1 +1,6 @@
 mural_cc_test(NAME plans_parser_test SRCS parser_test.cc DEPS mural::plans LABELS unit)
+mural_cc_test(NAME plans_parser_errors_test SRCS parser_errors_test.cc DEPS mural::plans LABELS unit)
+mural_cc_test(NAME plans_printer_test SRCS printer_test.cc DEPS mural::plans LABELS unit)
+mural_cc_test(NAME plans_merge_test SRCS merge_test.cc DEPS mural::plans LABELS unit)
+mural_cc_test(NAME plans_proto_convert_test SRCS proto_convert_test.cc DEPS mural::plans LABELS unit)
+mural_cc_test(NAME plans_stats_test SRCS stats_test.cc DEPS mural::plans LABELS unit)

@@ -1,0 +1,197 @@
+// `mural plan ...` end to end: the real binary, real files, exit codes and output.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "plans/parser.h"
+
+extern char** environ;
+
+namespace mural {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class PlanCommandsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/mural_cli_test.XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  Result Run(std::vector<std::string> args) {
+    const std::string out_path = dir_ + "/stdout", err_path = dir_ + "/stderr";
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    std::vector<std::string> full = {MURAL_BIN};
+    full.insert(full.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : full) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid;
+    Result r;
+    if (posix_spawn(&pid, MURAL_BIN, &actions, nullptr, argv.data(), environ) != 0) return r;
+    posix_spawn_file_actions_destroy(&actions);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.out = ReadAll(out_path);
+    r.err = ReadAll(err_path);
+    return r;
+  }
+
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+
+  std::string dir_;
+};
+
+const std::vector<std::string> kLibrary = {
+    "plans/library/centerpass.mpl", "plans/library/givengo.mpl", "plans/library/singlepass.mpl",
+    "plans/library/uefa_fourwaypass.mpl", "plans/library/interceptball.mpl"};
+
+TEST_F(PlanCommandsTest, CheckAcceptsTheWholeLibrary) {
+  std::vector<std::string> args = {"plan", "check"};
+  args.insert(args.end(), kLibrary.begin(), kLibrary.end());
+  Result r = Run(args);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("plans/library/givengo.mpl: ok (plan Givengo, 3 steps, 0 cases)"));
+  EXPECT_EQ(r.err, "");
+}
+
+TEST_F(PlanCommandsTest, CheckReportsErrorsWithLocationAndExitsOne) {
+  const std::string bad = Write("bad.mpl", "(plan P\n  (step 1\n    (precondition (role A -1 (kick A)))\n"
+                                           "    (postcondition (role A -1))))\n");
+  Result r = Run({"plan", "check", "plans/library/givengo.mpl", bad});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, StartsWith(bad + ":3:30: error: unknown condition 'kick'"));
+}
+
+TEST_F(PlanCommandsTest, MissingFileAndUnknownFlagExitTwo) {
+  Result missing = Run({"plan", "check", dir_ + "/nope.mpl"});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_THAT(missing.err, HasSubstr("nope.mpl: No such file or directory"));
+  Result flag = Run({"plan", "fmt", "--frobnicate", "plans/library/givengo.mpl"});
+  EXPECT_EQ(flag.exit_code, 2);
+  EXPECT_EQ(flag.err, "mural plan fmt: unknown flag --frobnicate (see 'mural plan fmt --help')\n");
+  Result cmd = Run({"plan", "bogus"});
+  EXPECT_EQ(cmd.exit_code, 2);
+  Result none = Run({"plan", "stats"});
+  EXPECT_EQ(none.exit_code, 2);
+  Result no_output = Run({"plan", "merge", "plans/library/givengo.mpl"});
+  EXPECT_EQ(no_output.exit_code, 2);
+}
+
+TEST_F(PlanCommandsTest, HelpOnEveryLevel) {
+  for (std::vector<std::string> args :
+       {std::vector<std::string>{"--help"}, {"plan", "--help"}, {"plan", "check", "--help"},
+        {"plan", "fmt", "-h"}, {"plan", "merge", "--help"}, {"plan", "stats", "--help"},
+        {"plan", "hash", "--help"}}) {
+    Result r = Run(args);
+    EXPECT_EQ(r.exit_code, 0) << args.back();
+    EXPECT_THAT(r.out, StartsWith("Usage: mural"));
+  }
+}
+
+TEST_F(PlanCommandsTest, FmtIsCanonicalAndInPlaceRewrites) {
+  Result r = Run({"plan", "fmt", "tests/plans/testdata/givengo_trained_appendix_b.mpl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, StartsWith("(plan Givengo\n  (success 685)\n  (failure 381)\n"));
+  const std::string copy = Write("copy.mpl", r.out);
+  Result again = Run({"plan", "fmt", "--in-place", copy});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(ReadAll(copy), r.out);  // the canonical form is a fixed point
+
+  const std::string messy = Write("messy.mpl", "(plan P (step 1 (precondition (role A -1))"
+                                               "(postcondition (role A -1))))");
+  ASSERT_EQ(Run({"plan", "fmt", "-i", messy}).exit_code, 0);
+  EXPECT_THAT(ReadAll(messy), StartsWith("(plan P\n  (step 1\n    (precondition\n"));
+}
+
+TEST_F(PlanCommandsTest, FmtOfABadFileLeavesItUntouched) {
+  const std::string text = "(plan P (step 1 (precondition (role A -1)) (postcondition)";
+  const std::string bad = Write("bad.mpl", text);
+  Result r = Run({"plan", "fmt", "--in-place", bad});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(ReadAll(bad), text);
+}
+
+TEST_F(PlanCommandsTest, MergeWritesADeduplicatedPlan) {
+  const std::string b = "tests/plans/testdata/givengo_trained_appendix_b.mpl";
+  const std::string out = dir_ + "/merged.mpl";
+  Result r = Run({"plan", "merge", "-o", out, b, b});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "merged 2 plans: 24 cases -> 12 unique\n");
+  absl::StatusOr<plans::Plan> merged = plans::ParsePlanFile(out);
+  ASSERT_TRUE(merged.ok()) << merged.status();
+  EXPECT_EQ(merged->CaseCount(), 12u);
+  EXPECT_EQ(merged->success, 2 * 685);
+
+  Result mismatch = Run({"plan", "merge", "-o", out, b, "plans/library/singlepass.mpl"});
+  EXPECT_EQ(mismatch.exit_code, 1);
+  EXPECT_THAT(mismatch.err, HasSubstr("is plan Singlepass, but"));
+  // Appendix B lists step 10's postcondition for B in another order than Appendix A:
+  // the skeletons differ, so the two do not merge (and the output is not touched).
+  const std::string before = ReadAll(out);
+  Result reordered = Run({"plan", "merge", "-o", out, b, "plans/library/givengo.mpl"});
+  EXPECT_EQ(reordered.exit_code, 1);
+  EXPECT_THAT(reordered.err, HasSubstr("differs from " + b + " in step 10"));
+  EXPECT_EQ(ReadAll(out), before);
+}
+
+TEST_F(PlanCommandsTest, StatsTableAndJson) {
+  const std::string b = "tests/plans/testdata/givengo_trained_appendix_b.mpl";
+  Result table = Run({"plan", "stats", b});
+  ASSERT_EQ(table.exit_code, 0);
+  EXPECT_THAT(table.out, HasSubstr("10     A             6        789         46\n"));
+  Result json = Run({"plan", "stats", "--json", b});
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  EXPECT_THAT(json.out, HasSubstr("\"plan\": \"Givengo\""));
+  EXPECT_THAT(json.out, HasSubstr("\"cases\": \"12\""));  // int64 is a JSON string in proto3
+  EXPECT_THAT(json.out, HasSubstr("\"hash\": \"sha256:"));
+}
+
+TEST_F(PlanCommandsTest, HashMatchesTheCanonicalText) {
+  Result fmt = Run({"plan", "fmt", "plans/library/singlepass.mpl"});
+  Result hash = Run({"plan", "hash", "plans/library/singlepass.mpl"});
+  ASSERT_EQ(hash.exit_code, 0);
+  const std::string copy = Write("singlepass.mpl", fmt.out);
+  Result hash_copy = Run({"plan", "hash", copy});
+  EXPECT_EQ(hash.out.substr(0, 71), hash_copy.out.substr(0, 71));
+}
+
+}  // namespace
+}  // namespace mural
