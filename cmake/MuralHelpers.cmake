@@ -7,6 +7,11 @@
 #     -> gtest executable registered with ctest, one ctest entry per test case.
 
 set(MURAL_WARNINGS -Wall -Wextra -Werror)
+# GCC 12 reports -Wrestrict false positives inside libstdc++'s std::string at -O3
+# (GCC bug 105329); they are not ours to fix.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND MURAL_WARNINGS -Wno-restrict)
+endif()
 
 function(mural_apply_warnings target)
   target_compile_options(${target} PRIVATE ${MURAL_WARNINGS})

@@ -3,83 +3,180 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iterator>
+#include <type_traits>
 #include <utility>
 
-#include "absl/container/flat_hash_map.h"
+#include "absl/container/flat_hash_set.h"
 #include "absl/strings/str_cat.h"
 
 namespace mural::plans {
 namespace {
 
-// A number at two decimals. Values too large for an int64 of hundredths compare exactly.
-int64_t Hundredths(double x) {
+// --- Identity at two decimals -------------------------------------------------------------
+
+// A number at two decimals, as an integral double: exact, monotonic, no overflow.
+double Rounded(double x) {
   const double r = std::round(x * 100.0);
-  if (std::fabs(r) < 9.0e18) return static_cast<int64_t>(r);
-  int64_t bits;
-  std::memcpy(&bits, &x, sizeof bits);
-  return bits;
+  return r == 0 ? 0.0 : r;  // one zero
 }
 
-void AppendInt(int64_t v, std::string* out) {
-  char buf[sizeof v];
-  std::memcpy(buf, &v, sizeof v);
-  out->append(buf, sizeof v);
+template <typename T>
+int Three(const T& a, const T& b) {
+  return a < b ? -1 : (b < a ? 1 : 0);
 }
 
-void AppendArgs(const std::vector<Arg>& args, std::string* out) {
-  for (const Arg& a : args) {
-    if (a.is_number()) {
-      out->push_back('n');
-      AppendInt(Hundredths(a.number), out);
+int CompareRounded(double a, double b) { return Three(Rounded(a), Rounded(b)); }
+
+int CompareStrings(const std::string& a, const std::string& b) {
+  const int c = a.compare(b);
+  return c < 0 ? -1 : (c > 0 ? 1 : 0);
+}
+
+// A constellation is a set of cells: compare sorted copies, on the stack for the usual
+// handful of opponents.
+class SortedCells {
+ public:
+  explicit SortedCells(const std::vector<GridCell>& cells) : n_(cells.size()) {
+    if (n_ <= std::size(small_)) {
+      std::copy(cells.begin(), cells.end(), small_);
+      data_ = small_;
     } else {
-      out->push_back('s');
-      out->append(a.symbol);
-      out->push_back('\0');
+      large_ = cells;
+      data_ = large_.data();
     }
+    std::sort(data_, data_ + n_);
   }
+  const GridCell* begin() const { return data_; }
+  const GridCell* end() const { return data_ + n_; }
+
+ private:
+  size_t n_;
+  GridCell small_[12];
+  std::vector<GridCell> large_;
+  GridCell* data_;
+};
+
+int CompareConstellations(const std::vector<GridCell>& a, const std::vector<GridCell>& b) {
+  if (a.size() != b.size()) return Three(a.size(), b.size());
+  if (a == b) return 0;  // the common case: same cells in the same order
+  SortedCells sa(a), sb(b);
+  const auto order =
+      std::lexicographical_compare_three_way(sa.begin(), sa.end(), sb.begin(), sb.end());
+  return order < 0 ? -1 : (order > 0 ? 1 : 0);
 }
 
-// The identity of a case within one step, as bytes. The role comes first so that sorting
-// keys groups cases by role.
-std::string DedupKey(const Case& c) {
-  std::string key;
-  key.reserve(64 + 24 * c.action_sequence.size());
-  key.append(c.role);
-  key.push_back('\0');
-  key.append(c.plan);
-  key.push_back('\0');
-  AppendInt(c.step, &key);
-  AppendInt(Hundredths(c.gridunit), &key);
-  AppendInt(Hundredths(c.rotation), &key);
-  std::vector<GridCell> cells = c.opponent_constellation;
-  std::sort(cells.begin(), cells.end());
-  AppendInt(static_cast<int64_t>(cells.size()), &key);
-  for (const GridCell& g : cells) {
-    AppendInt(g.x, &key);
-    AppendInt(g.y, &key);
+int CompareArgsRounded(const std::vector<Arg>& a, const std::vector<Arg>& b) {
+  if (a.size() != b.size()) return Three(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i].kind != b[i].kind) return Three(a[i].kind, b[i].kind);
+    const int c = a[i].is_number() ? CompareRounded(a[i].number, b[i].number)
+                                   : CompareStrings(a[i].symbol, b[i].symbol);
+    if (c != 0) return c;
   }
-  for (const Action& a : c.action_sequence) {
-    key.push_back('a');
-    key.append(a.name);
-    key.push_back('\0');
-    AppendArgs(a.args, &key);
-    key.push_back(')');
-  }
-  return key;
+  return 0;
 }
+
+// Three-way comparison of the identity of two cases (§6.1 item 3): 0 means duplicates.
+int CompareIdentity(const Case& a, const Case& b) {
+  if (int c = CompareStrings(a.role, b.role)) return c;
+  if (int c = CompareStrings(a.plan, b.plan)) return c;
+  if (int c = Three(a.step, b.step)) return c;
+  if (int c = CompareRounded(a.gridunit, b.gridunit)) return c;
+  if (int c = CompareRounded(a.rotation, b.rotation)) return c;
+  if (int c = CompareConstellations(a.opponent_constellation, b.opponent_constellation)) return c;
+  if (int c = Three(a.action_sequence.size(), b.action_sequence.size())) return c;
+  for (size_t i = 0; i < a.action_sequence.size(); ++i) {
+    const Action& x = a.action_sequence[i];
+    const Action& y = b.action_sequence[i];
+    if (int c = CompareStrings(x.name, y.name)) return c;
+    if (int c = CompareArgsRounded(x.args, y.args)) return c;
+  }
+  return 0;
+}
+
+// A stable 64-bit fingerprint of a case's identity: equal for duplicates, and the same on
+// every machine and run (unlike absl::Hash, which is seeded per process), because it
+// also orders the merged cases. Collisions only cost a comparison: equality is always
+// confirmed with CompareIdentity.
+class Fingerprint {
+ public:
+  void Add(uint64_t v) {
+    h_ ^= v + 0x9e3779b97f4a7c15ULL + (h_ << 6) + (h_ >> 2);
+    h_ *= 0xff51afd7ed558ccdULL;
+    h_ ^= h_ >> 32;
+  }
+  void AddNumber(double x) {
+    const double r = Rounded(x);
+    uint64_t bits;
+    std::memcpy(&bits, &r, sizeof bits);
+    Add(bits);
+  }
+  void AddString(const std::string& s) {
+    size_t i = 0;
+    for (; i + 8 <= s.size(); i += 8) {
+      uint64_t chunk;
+      std::memcpy(&chunk, s.data() + i, 8);
+      Add(chunk);
+    }
+    uint64_t tail = 0;
+    std::memcpy(&tail, s.data() + i, s.size() - i);
+    Add(tail ^ (uint64_t{s.size()} << 56));
+  }
+  uint64_t Finish() const { return Finalize(h_); }
+
+  // splitmix64's finalizer.
+  static uint64_t Finalize(uint64_t z) {
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+
+ private:
+  uint64_t h_ = 0x243f6a8885a308d3ULL;
+};
+
+uint64_t CaseFingerprint(const Case& c) {
+  Fingerprint f;
+  f.AddString(c.role);
+  f.AddString(c.plan);
+  f.Add(static_cast<uint64_t>(c.step));
+  f.AddNumber(c.gridunit);
+  f.AddNumber(c.rotation);
+  // Order-independent: a sum of per-cell hashes.
+  uint64_t cells = 0;
+  for (const GridCell& g : c.opponent_constellation) {
+    cells += Fingerprint::Finalize((uint64_t{static_cast<uint32_t>(g.x)} << 32) ^
+                                   static_cast<uint32_t>(g.y));
+  }
+  f.Add(cells);
+  f.Add(c.opponent_constellation.size());
+  for (const Action& a : c.action_sequence) {
+    f.AddString(a.name);
+    for (const Arg& arg : a.args) {
+      if (arg.is_number()) {
+        f.AddNumber(arg.number);
+      } else {
+        f.AddString(arg.symbol);
+      }
+    }
+    f.Add(a.args.size());
+  }
+  return f.Finish();
+}
+
+// --- Representative choice -----------------------------------------------------------------
 
 // A total order on exact values, used only to pick a representative among duplicates so
 // that the choice does not depend on input order.
-int CompareArgs(const std::vector<Arg>& a, const std::vector<Arg>& b) {
+int CompareArgsExact(const std::vector<Arg>& a, const std::vector<Arg>& b) {
   for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
-    if (a[i].kind != b[i].kind) return a[i].kind < b[i].kind ? -1 : 1;
-    if (a[i].is_number()) {
-      if (a[i].number != b[i].number) return a[i].number < b[i].number ? -1 : 1;
-    } else if (int c = a[i].symbol.compare(b[i].symbol); c != 0) {
-      return c;
-    }
+    if (a[i].kind != b[i].kind) return Three(a[i].kind, b[i].kind);
+    const int c = a[i].is_number() ? Three(a[i].number, b[i].number)
+                                   : CompareStrings(a[i].symbol, b[i].symbol);
+    if (c != 0) return c;
   }
-  return a.size() == b.size() ? 0 : (a.size() < b.size() ? -1 : 1);
+  return Three(a.size(), b.size());
 }
 
 bool ExactLess(const Case& a, const Case& b) {
@@ -91,8 +188,8 @@ bool ExactLess(const Case& a, const Case& b) {
   for (size_t i = 0; i < std::min(a.action_sequence.size(), b.action_sequence.size()); ++i) {
     const Action& x = a.action_sequence[i];
     const Action& y = b.action_sequence[i];
-    if (int c = x.name.compare(y.name); c != 0) return c < 0;
-    if (int c = CompareArgs(x.args, y.args); c != 0) return c < 0;
+    if (int c = CompareStrings(x.name, y.name)) return c < 0;
+    if (int c = CompareArgsExact(x.args, y.args)) return c < 0;
   }
   return a.action_sequence.size() < b.action_sequence.size();
 }
@@ -103,13 +200,8 @@ bool SameSkeletonStep(const Step& a, const Step& b) {
          a.precondition == b.precondition && a.postcondition == b.postcondition;
 }
 
-}  // namespace
-
-bool SameCase(const Case& a, const Case& b) { return DedupKey(a) == DedupKey(b); }
-
-absl::StatusOr<Plan> MergePlans(const std::vector<const Plan*>& plans,
-                                const std::vector<std::string>& names) {
-  if (plans.empty()) return absl::InvalidArgumentError("merge needs at least one plan");
+absl::Status CheckSkeletons(const std::vector<const Plan*>& plans,
+                            const std::vector<std::string>& names) {
   auto name_of = [&](size_t i) {
     return i < names.size() ? names[i] : absl::StrCat("input ", i + 1);
   };
@@ -121,8 +213,8 @@ absl::StatusOr<Plan> MergePlans(const std::vector<const Plan*>& plans,
                                                      name_of(0), " is plan ", first.name));
     }
     if (p.rotation_limit != first.rotation_limit) {
-      return absl::InvalidArgumentError(absl::StrCat(name_of(i), " has another rotation-limit than ",
-                                                     name_of(0)));
+      return absl::InvalidArgumentError(
+          absl::StrCat(name_of(i), " has another rotation-limit than ", name_of(0)));
     }
     if (p.steps.size() != first.steps.size()) {
       return absl::InvalidArgumentError(absl::StrCat(name_of(i), " has ", p.steps.size(),
@@ -137,50 +229,125 @@ absl::StatusOr<Plan> MergePlans(const std::vector<const Plan*>& plans,
       }
     }
   }
+  return absl::OkStatus();
+}
 
+// --- The merge -----------------------------------------------------------------------------
+
+// Shared by both overloads. `PlanT` is `const Plan` (inputs are copied from) or `Plan`
+// (owned inputs; `take` moves each representative out, which is safe because each is
+// taken exactly once and the inputs are not read afterwards).
+template <typename PlanT, typename Take>
+absl::StatusOr<Plan> MergeImpl(const std::vector<PlanT*>& plans,
+                               const std::vector<std::string>& names, Take take) {
+  using CaseT = std::conditional_t<std::is_const_v<PlanT>, const Case, Case>;
+  if (plans.empty()) return absl::InvalidArgumentError("merge needs at least one plan");
+  {
+    std::vector<const Plan*> views(plans.begin(), plans.end());
+    if (absl::Status s = CheckSkeletons(views, names); !s.ok()) return s;
+  }
+  const Plan& first = *plans[0];
   Plan merged;
   merged.name = first.name;
   merged.rotation_limit = first.rotation_limit;
-  for (const Plan* p : plans) {
+  for (const PlanT* p : plans) {
     merged.success += p->success;
     merged.failure += p->failure;
   }
+
+  // One group per distinct case: its fingerprint, representative and summed counts.
+  struct Group {
+    uint64_t fingerprint;
+    uint32_t role_rank;  // the role's position in the step, so sorting reads no strings
+    CaseT* representative;
+    int64_t success;
+    int64_t failure;
+  };
+  std::vector<Group> groups;
+  // The set holds indices into `groups`; hashing and equality look through them, so a
+  // probe for a new case is the index kProbe with the case parked in `probe`.
+  constexpr uint32_t kProbe = ~uint32_t{0};
+  Group probe{};
+  auto group_at = [&](uint32_t i) -> const Group& { return i == kProbe ? probe : groups[i]; };
+  struct Hash {
+    const decltype(group_at)* at;
+    size_t operator()(uint32_t i) const { return (*at)(i).fingerprint; }
+  };
+  struct Eq {
+    const decltype(group_at)* at;
+    bool operator()(uint32_t a, uint32_t b) const {
+      const Group& x = (*at)(a);
+      const Group& y = (*at)(b);
+      return x.fingerprint == y.fingerprint &&
+             CompareIdentity(*x.representative, *y.representative) == 0;
+    }
+  };
+
+  merged.steps.reserve(first.steps.size());
   for (size_t s = 0; s < first.steps.size(); ++s) {
     Step step = first.steps[s];
     step.cases.clear();
     step.loc = {};
     size_t total = 0;
-    for (const Plan* p : plans) total += p->steps[s].cases.size();
-    absl::flat_hash_map<std::string, size_t> index;
-    index.reserve(total);
-    std::vector<std::pair<std::string, Case>> unique;
-    for (const Plan* p : plans) {
-      for (const Case& c : p->steps[s].cases) {
-        std::string key = DedupKey(c);
-        auto [it, inserted] = index.try_emplace(key, unique.size());
-        if (inserted) {
-          unique.emplace_back(std::move(key), c);
-          unique.back().second.loc = {};
+    for (const PlanT* p : plans) total += p->steps[s].cases.size();
+    groups.clear();
+    groups.reserve(total);
+    absl::flat_hash_set<uint32_t, Hash, Eq> index(total, Hash{&group_at}, Eq{&group_at});
+    const std::vector<std::string> roles = first.steps[s].Roles();
+    auto rank_of = [&](const std::string& role) {
+      auto it = std::find(roles.begin(), roles.end(), role);
+      return static_cast<uint32_t>(it - roles.begin());  // unknown roles (unvalidated) last
+    };
+    for (PlanT* p : plans) {
+      for (CaseT& c : p->steps[s].cases) {
+        probe = Group{CaseFingerprint(c), 0, &c, c.success, c.failure};
+        auto it = index.find(kProbe);
+        if (it == index.end()) {
+          probe.role_rank = rank_of(c.role);
+          groups.push_back(probe);
+          index.insert(static_cast<uint32_t>(groups.size() - 1));
           continue;
         }
-        Case& kept = unique[it->second].second;
-        const int64_t success = kept.success + c.success;
-        const int64_t failure = kept.failure + c.failure;
-        if (ExactLess(c, kept)) {
-          kept = c;
-          kept.loc = {};
-        }
-        kept.success = success;
-        kept.failure = failure;
+        Group& g = groups[*it];
+        g.success += c.success;
+        g.failure += c.failure;
+        if (ExactLess(c, *g.representative)) g.representative = &c;
       }
     }
-    std::sort(unique.begin(), unique.end(),
-              [](const auto& a, const auto& b) { return a.first < b.first; });
-    step.cases.reserve(unique.size());
-    for (auto& [key, c] : unique) step.cases.push_back(std::move(c));
+    // Canonical order: by role (in the step's order), then by fingerprint (stable across
+    // runs and machines), then by content for the vanishingly rare equal fingerprints.
+    std::sort(groups.begin(), groups.end(), [](const Group& a, const Group& b) {
+      if (a.role_rank != b.role_rank) return a.role_rank < b.role_rank;
+      if (a.fingerprint != b.fingerprint) return a.fingerprint < b.fingerprint;
+      return CompareIdentity(*a.representative, *b.representative) < 0;
+    });
+    step.cases.reserve(groups.size());
+    for (const Group& g : groups) {
+      Case& c = step.cases.emplace_back(take(g.representative));
+      c.success = g.success;
+      c.failure = g.failure;
+      c.loc = {};
+    }
     merged.steps.push_back(std::move(step));
   }
   return merged;
+}
+
+}  // namespace
+
+bool SameCase(const Case& a, const Case& b) { return CompareIdentity(a, b) == 0; }
+
+absl::StatusOr<Plan> MergePlans(const std::vector<const Plan*>& plans,
+                                const std::vector<std::string>& names) {
+  return MergeImpl(plans, names, [](const Case* c) { return *c; });
+}
+
+absl::StatusOr<Plan> MergeOwnedPlans(std::vector<Plan>&& plans,
+                                     const std::vector<std::string>& names) {
+  std::vector<Plan*> owned;
+  owned.reserve(plans.size());
+  for (Plan& p : plans) owned.push_back(&p);
+  return MergeImpl(owned, names, [](Case* c) { return std::move(*c); });
 }
 
 }  // namespace mural::plans

@@ -14,8 +14,10 @@
 // conditions); otherwise kInvalidArgument says which input and step differ.
 //
 // The result does not depend on the order or grouping of the inputs: merge is commutative
-// and associative, and its cases are written in a canonical order (by role, then by
-// content). Merging a single plan removes its own duplicates.
+// and associative, and its cases are written in a canonical order (by role, then by a
+// fingerprint of their content that is the same on every machine). Merging a single plan
+// removes its own duplicates. Cost: linear in the input cases (hashing), plus sorting the
+// distinct ones.
 #ifndef MURAL_PLANS_MERGE_H_
 #define MURAL_PLANS_MERGE_H_
 
@@ -31,6 +33,11 @@ namespace mural::plans {
 // `names`, when given, labels the inputs in error messages (e.g. file names); otherwise
 // they are "input 1", "input 2", ...
 absl::StatusOr<Plan> MergePlans(const std::vector<const Plan*>& plans,
+                                const std::vector<std::string>& names = {});
+
+// The same, consuming its inputs: cases move into the result instead of being copied.
+// The coordinator's path, where trial results are owned and not needed afterwards.
+absl::StatusOr<Plan> MergeOwnedPlans(std::vector<Plan>&& plans,
                                 const std::vector<std::string>& names = {});
 
 // True when `a` and `b` are duplicates in the sense above (regardless of counts).

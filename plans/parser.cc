@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/string_view.h"
 #include "absl/strings/str_cat.h"
@@ -40,7 +41,15 @@ class SyntaxReader {
 
  private:
   void Advance() {
+    // Track unclosed '(' so that running out of input can say which one is open.
+    const bool after_open = tok_.kind == Kind::kOpen;
+    if (after_open) {
+      open_.push_back({tok_.loc, {}});
+    } else if (tok_.kind == Kind::kClose && !open_.empty()) {
+      open_.pop_back();
+    }
     tok_ = lexer_.Next();
+    if (after_open && tok_.kind == Kind::kSymbol) open_.back().keyword = tok_.text;
     if (tok_.kind == Kind::kError && error_.empty()) {
       error_ = Format(tok_.loc, lexer_.error());
     }
@@ -76,6 +85,14 @@ class SyntaxReader {
 
   bool Expected(absl::string_view what) {
     if (tok_.kind == Kind::kError) return false;  // the lexer's message is more precise
+    if (tok_.kind == Kind::kEnd && !open_.empty()) {
+      const OpenParen& open = open_.back();
+      const std::string section =
+          open.keyword.empty() ? std::string("'('") : absl::StrCat("(", open.keyword, " ...)");
+      return Fail(tok_.loc, absl::StrFormat("expected ')' to close %s opened at %d:%d, found "
+                                            "end of input",
+                                            section, open.loc.line, open.loc.column));
+    }
     return Fail(tok_.loc, absl::StrCat("expected ", what, ", found ", Found()));
   }
 
@@ -387,9 +404,15 @@ class SyntaxReader {
     return true;
   }
 
+  struct OpenParen {
+    SourceLocation loc;
+    absl::string_view keyword;  // the symbol after '(', if any
+  };
+
   Lexer lexer_;
   absl::string_view filename_;
   Token tok_;
+  std::vector<OpenParen> open_;
   std::string error_;  // first error, formatted; empty while all is well
 };
 

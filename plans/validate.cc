@@ -298,9 +298,13 @@ class Checker {
           return arity("a role and 8 corner coordinates or x y width height");
         }
         if (!numbers_from(1, "numbers")) return false;
-        if (rest == 4 && !(args[3].number > 0 && args[4].number > 0)) {
-          Error(at(3), where, "a rectangle's width and height must be positive");
-          return false;
+        if (rest == 4) {
+          for (size_t i : {size_t{3}, size_t{4}}) {
+            if (args[i].number > 0) continue;
+            Error(at(i), where, absl::StrCat("a rectangle's ", i == 3 ? "width" : "height",
+                                             " must be positive, found ", args[i].number));
+            return false;
+          }
         }
         return true;
       case Shape::kRolePoint:

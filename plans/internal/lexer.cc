@@ -67,12 +67,15 @@ Token Lexer::Next() {
   while (pos_ < src_.size() && !IsDelimiter(src_[pos_])) ++pos_;
   t.text = src_.substr(start, pos_ - start);
   if (t.text.size() > kMaxTokenLength) {
-    return Error(t.loc, absl::StrFormat("token longer than %d characters", kMaxTokenLength));
+    return Error(t.loc, absl::StrFormat("token longer than %d bytes", kMaxTokenLength));
   }
   if (IsDigit(c) || ((c == '-' || c == '.') && t.text.size() > 1)) {
     const char* first = t.text.data();
     const char* last = first + t.text.size();
     auto [end, ec] = std::from_chars(first, last, t.number);
+    if (ec == std::errc::result_out_of_range) {
+      return Error(t.loc, absl::StrFormat("number '%s' is out of range", t.text));
+    }
     if (ec != std::errc() || end != last || !std::isfinite(t.number)) {
       return Error(t.loc, absl::StrFormat("malformed number '%s'", t.text));
     }
