@@ -1,4 +1,4 @@
-// `mural plan ...`: check, fmt, merge and stats over MuRAL-PL files.
+// `mural plan ...`: check, fmt, merge, stats and hash over MuRAL-PL files.
 #ifndef MURAL_CLI_PLAN_COMMANDS_H_
 #define MURAL_CLI_PLAN_COMMANDS_H_
 

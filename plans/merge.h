@@ -6,7 +6,7 @@
 //   absl::StatusOr<Plan> merged = MergePlans({&trial1, &trial2, &trial3});
 //
 // Two cases are the same when plan, step, role, gridunit, rotation, opponent constellation
-// (as a set of cells) and action sequence are equal, with every number compared at two
+// (as a multiset of cells: order does not matter) and action sequence are equal, with every number compared at two
 // decimals (rounded to the nearest hundredth, halves away from zero). Duplicates become
 // one case whose success and failure counts are the sums; of a group of duplicates, the
 // case with the smallest exact values is kept as the representative. Plan-level counts

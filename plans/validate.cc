@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <set>
 #include <string>
 #include <vector>
@@ -76,6 +77,21 @@ std::string Names(const std::array<Primitive, N>& table) {
   return absl::StrJoin(names, ", ");
 }
 
+// What the lexer accepts as a symbol, so that every valid plan prints to text that parses
+// back (plans that arrive as protos never went through the lexer).
+bool IsSymbolText(const std::string& s) {
+  if (s.empty() || s.size() > 128) return false;
+  auto alpha = [](char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; };
+  if (!alpha(s[0])) return false;
+  for (char c : s) {
+    if (!(alpha(c) || (c >= '0' && c <= '9') || c == '-' || c == '.')) return false;
+  }
+  return true;
+}
+
+// Counts must stay exact when printed and read back as numbers.
+constexpr int64_t kMaxCount = int64_t{1} << 53;
+
 class Checker {
  public:
   Checker(const Plan& plan, absl::string_view filename) : plan_(plan), filename_(filename) {}
@@ -104,11 +120,32 @@ class Checker {
     }
   }
 
+  template <typename Where>
+  void Symbol(SourceLocation loc, const Where& where, absl::string_view what,
+              const std::string& s) {
+    if (!IsSymbolText(s)) {
+      Error(loc, where, absl::StrCat(what, " '", s, "' is not a symbol ([A-Za-z_][A-Za-z0-9_.-]*)"));
+    }
+  }
+
+  template <typename Where>
+  void Count(SourceLocation loc, const Where& where, absl::string_view what, int64_t n) {
+    if (n < 0) {
+      Error(loc, where, absl::StrCat(what, " count is negative"));
+    } else if (n > kMaxCount) {
+      Error(loc, where, absl::StrCat(what, " count is larger than 2^53"));
+    }
+  }
+
   void CheckPlan() {
     auto plan_where = [] { return std::string("plan"); };
-    if (plan_.name.empty()) Error(plan_.loc, plan_where, "the plan has no name");
-    if (plan_.success < 0) Error(plan_.loc, plan_where, "plan success count is negative");
-    if (plan_.failure < 0) Error(plan_.loc, plan_where, "plan failure count is negative");
+    if (plan_.name.empty()) {
+      Error(plan_.loc, plan_where, "the plan has no name");
+    } else {
+      Symbol(plan_.loc, plan_where, "plan name", plan_.name);
+    }
+    Count(plan_.loc, plan_where, "plan success", plan_.success);
+    Count(plan_.loc, plan_where, "plan failure", plan_.failure);
     if (const auto& limit = plan_.rotation_limit) {
       if (!(limit->max_rotation >= 0 && limit->max_rotation <= 180)) {
         Error(plan_.loc, plan_where,
@@ -184,6 +221,7 @@ class Checker {
     std::set<absl::string_view> seen;
     for (const RolePerspective& role : set.roles) {
       auto role_where = [&] { return absl::StrCat(where(), ", role ", role.role); };
+      Symbol(role.loc, role_where, "role name", role.role);
       if (!seen.insert(role.role).second) {
         Error(role.loc, role_where,
               absl::StrCat("role ", role.role, " appears twice in the ", which));
@@ -192,6 +230,9 @@ class Checker {
         const Condition& cond = role.conditions[i];
         auto cond_where = [&] { return absl::StrCat(role_where(), ", condition ", i + 1); };
         const Primitive* p = Find(kConditions, cond.name);
+        for (const Arg& a : cond.args) {
+          if (a.is_symbol()) Symbol(a.loc.known() ? a.loc : cond.loc, cond_where, "argument", a.symbol);
+        }
         if (!p) {
           Error(cond.loc, cond_where,
                 absl::StrCat("unknown condition '", cond.name, "' (expected one of ",
@@ -223,13 +264,18 @@ class Checker {
     if (!(c.gridunit > 0)) {
       Error(c.loc, where, absl::StrCat("gridunit must be positive, found ", c.gridunit));
     }
-    if (c.success < 0) Error(c.loc, where, "success count is negative");
-    if (c.failure < 0) Error(c.loc, where, "failure count is negative");
+    Count(c.loc, where, "success", c.success);
+    Count(c.loc, where, "failure", c.failure);
     if (c.action_sequence.empty()) Error(c.loc, where, "the action-sequence is empty");
     for (size_t i = 0; i < c.action_sequence.size(); ++i) {
       const Action& a = c.action_sequence[i];
       auto action_where = [&] { return absl::StrCat(where(), ", action ", i + 1); };
       const Primitive* p = Find(kActions, a.name);
+      for (const Arg& arg : a.args) {
+        if (arg.is_symbol()) {
+          Symbol(arg.loc.known() ? arg.loc : a.loc, action_where, "argument", arg.symbol);
+        }
+      }
       if (!p) {
         Error(a.loc, action_where,
               absl::StrCat("unknown action '", a.name, "' (expected one of ", Names(kActions),
@@ -316,8 +362,8 @@ class Checker {
       case Shape::kRoleUniform:
         if (rest != 1) return arity("a role and a uniform number");
         if (!numbers_from(1, "a uniform number")) return false;
-        if (args[1].number != static_cast<int>(args[1].number) || args[1].number < 1 ||
-            args[1].number > 11) {
+        if (!(args[1].number >= 1 && args[1].number <= 11) ||
+            args[1].number != std::floor(args[1].number)) {
           Error(at(1), where, "a uniform number is an integer from 1 to 11");
           return false;
         }

@@ -88,6 +88,21 @@ TEST(ProtoConvertTest, SemanticErrorsNameThePathWithoutLocations) {
             "rpc: error: step 1, precondition, role A, condition 1: unknown condit");
 }
 
+TEST(ProtoConvertTest, NamesThatWouldNotPrintAsSymbolsAreRejected) {
+  // A plan from the wire must print to text that parses back.
+  mural::v1::Plan p = WireFromText(kWireStep);
+  p.mutable_steps(0)->mutable_postcondition()->mutable_roles(0)->set_role("A B");
+  absl::StatusOr<Plan> back = FromProto(p, "rpc");
+  ASSERT_FALSE(back.ok());
+  EXPECT_NE(back.status().message().find("role name 'A B' is not a symbol"), std::string::npos)
+      << back.status();
+  p = WireFromText(kWireStep);
+  p.set_success(int64_t{1} << 60);
+  back = FromProto(p, "rpc");
+  ASSERT_FALSE(back.ok());
+  EXPECT_NE(back.status().message().find("larger than 2^53"), std::string::npos);
+}
+
 TEST(ProtoConvertTest, NonFiniteNumbersAreRejected) {
   mural::v1::Plan p = WireFromText(kWireStep);
   auto* cond = p.mutable_steps(0)->mutable_precondition()->mutable_roles(0)->mutable_conditions(0);
