@@ -27,6 +27,7 @@ enable_testing()
 
 add_subdirectory(proto)
 add_subdirectory(plans)
+add_subdirectory(sim)
 add_subdirectory(cli)
 add_subdirectory(tests)
 if(MURAL_BENCH)

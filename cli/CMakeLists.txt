@@ -1,7 +1,7 @@
 # The `mural` command.
 mural_cc_library(NAME cli_commands
-  SRCS command.cc plan_commands.cc
-  PUBLIC_DEPS mural::plans
+  SRCS command.cc plan_commands.cc sim_commands.cc
+  PUBLIC_DEPS mural::plans mural::sim
   DEPS absl::strings absl::str_format protobuf::libprotobuf
 )
 mural_cc_binary(NAME mural SRCS main.cc DEPS mural::cli_commands)

@@ -1,11 +1,13 @@
 // `mural`: the MuRAL Cluster command line.
 #include "cli/command.h"
 #include "cli/plan_commands.h"
+#include "cli/sim_commands.h"
 
 int main(int argc, char** argv) {
   mural::cli::Command root{
       .name = "mural",
       .summary = "MuRAL Cluster: learn to apply multi-agent soccer plans (MuRAL-PL)."};
   root.subcommands.push_back(mural::cli::PlanCommand());
+  root.subcommands.push_back(mural::cli::SimCommand());
   return mural::cli::Dispatch(root, "mural", argc, argv, 1);
 }

@@ -7,10 +7,10 @@
 #     -> gtest executable registered with ctest, one ctest entry per test case.
 
 set(MURAL_WARNINGS -Wall -Wextra -Werror)
-# GCC 12 reports -Wrestrict false positives inside libstdc++'s std::string at -O3
-# (GCC bug 105329); they are not ours to fix.
+# GCC 12 reports false positives at -O3 inside libstdc++: -Wrestrict in std::string (GCC bug
+# 105329) and -Wmaybe-uninitialized in std::variant's storage (bug 105593). Not ours to fix.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  list(APPEND MURAL_WARNINGS -Wno-restrict)
+  list(APPEND MURAL_WARNINGS -Wno-restrict -Wno-maybe-uninitialized)
 endif()
 
 function(mural_apply_warnings target)

@@ -1,0 +1,13 @@
+// `mural sim ...`: the simulator's tools (trace replay; the UDP server).
+#ifndef MURAL_CLI_SIM_COMMANDS_H_
+#define MURAL_CLI_SIM_COMMANDS_H_
+
+#include "cli/command.h"
+
+namespace mural::cli {
+
+Command SimCommand();
+
+}  // namespace mural::cli
+
+#endif  // MURAL_CLI_SIM_COMMANDS_H_

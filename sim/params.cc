@@ -1,0 +1,167 @@
+#include "sim/params.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <variant>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
+
+namespace mural::sim {
+namespace {
+
+using Field = std::variant<double ServerParams::*, bool ServerParams::*, int ServerParams::*>;
+
+struct Entry {
+  absl::string_view name;
+  Field field;
+};
+
+#define MURAL_PARAM(name) Entry{#name, &ServerParams::name}
+
+// The one table of parameters, in alphabetical order.
+const std::vector<Entry>& Table() {
+  static const std::vector<Entry>* table = [] {
+    auto* t = new std::vector<Entry>{
+        MURAL_PARAM(audio_cut_dist), MURAL_PARAM(back_dash_rate), MURAL_PARAM(ball_accel_max),
+        MURAL_PARAM(ball_decay), MURAL_PARAM(ball_rand), MURAL_PARAM(ball_size),
+        MURAL_PARAM(ball_speed_max), MURAL_PARAM(catch_ban_cycle),
+        MURAL_PARAM(catch_probability), MURAL_PARAM(catchable_area_l),
+        MURAL_PARAM(catchable_area_w), MURAL_PARAM(coach), MURAL_PARAM(dash_angle_step),
+        MURAL_PARAM(dash_power_rate), MURAL_PARAM(drop_ball_time), MURAL_PARAM(effort_dec),
+        MURAL_PARAM(effort_dec_thr), MURAL_PARAM(effort_inc), MURAL_PARAM(effort_inc_thr),
+        MURAL_PARAM(effort_init), MURAL_PARAM(effort_max), MURAL_PARAM(effort_min),
+        MURAL_PARAM(extra_stamina), MURAL_PARAM(goal_width), MURAL_PARAM(goalie_max_moves),
+        MURAL_PARAM(inertia_moment), MURAL_PARAM(kick_power_rate), MURAL_PARAM(kick_rand),
+        MURAL_PARAM(kickable_margin), MURAL_PARAM(max_dash_angle), MURAL_PARAM(max_dash_power),
+        MURAL_PARAM(max_observation_length), MURAL_PARAM(maxmoment), MURAL_PARAM(maxneckang),
+        MURAL_PARAM(maxneckmoment), MURAL_PARAM(maxpower), MURAL_PARAM(min_dash_angle),
+        MURAL_PARAM(min_dash_power), MURAL_PARAM(minmoment), MURAL_PARAM(minneckang),
+        MURAL_PARAM(minneckmoment), MURAL_PARAM(minpower), MURAL_PARAM(player_accel_max),
+        MURAL_PARAM(player_decay), MURAL_PARAM(player_rand), MURAL_PARAM(player_size),
+        MURAL_PARAM(player_speed_max), MURAL_PARAM(port), MURAL_PARAM(quantize_step),
+        MURAL_PARAM(quantize_step_l), MURAL_PARAM(recover_dec), MURAL_PARAM(recover_dec_thr),
+        MURAL_PARAM(recover_init), MURAL_PARAM(recover_min), MURAL_PARAM(send_step),
+        MURAL_PARAM(side_dash_rate), MURAL_PARAM(simulator_step),
+        MURAL_PARAM(stamina_capacity), MURAL_PARAM(stamina_inc_max), MURAL_PARAM(stamina_max),
+        MURAL_PARAM(synch_mode), MURAL_PARAM(team_far_length),
+        MURAL_PARAM(team_too_far_length), MURAL_PARAM(unum_far_length),
+        MURAL_PARAM(unum_too_far_length), MURAL_PARAM(visible_angle),
+        MURAL_PARAM(visible_distance),
+    };
+    std::sort(t->begin(), t->end(), [](const Entry& a, const Entry& b) { return a.name < b.name; });
+    return t;
+  }();
+  return *table;
+}
+
+#undef MURAL_PARAM
+
+const Entry* Find(absl::string_view name) {
+  for (const Entry& e : Table()) {
+    if (e.name == name) return &e;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+absl::Status ServerParams::Set(absl::string_view name, double value) {
+  const Entry* e = Find(name);
+  if (!e) return absl::NotFoundError(absl::StrCat("unknown parameter '", name, "'"));
+  if (!std::isfinite(value)) {
+    return absl::InvalidArgumentError(absl::StrCat(name, ": value is not finite"));
+  }
+  if (auto* d = std::get_if<double ServerParams::*>(&e->field)) {
+    this->*(*d) = value;
+  } else if (auto* b = std::get_if<bool ServerParams::*>(&e->field)) {
+    if (value != 0 && value != 1) {
+      return absl::InvalidArgumentError(absl::StrCat(name, ": expected 0 or 1"));
+    }
+    this->*(*b) = value != 0;
+  } else {
+    auto* i = std::get_if<int ServerParams::*>(&e->field);
+    if (value != std::floor(value) || std::fabs(value) > 1e9) {
+      return absl::InvalidArgumentError(absl::StrCat(name, ": expected an integer"));
+    }
+    this->*(*i) = static_cast<int>(value);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ServerParams::Get(absl::string_view name, double* value) const {
+  const Entry* e = Find(name);
+  if (!e) return absl::NotFoundError(absl::StrCat("unknown parameter '", name, "'"));
+  if (auto* d = std::get_if<double ServerParams::*>(&e->field)) {
+    *value = this->*(*d);
+  } else if (auto* b = std::get_if<bool ServerParams::*>(&e->field)) {
+    *value = (this->*(*b)) ? 1 : 0;
+  } else {
+    *value = this->*(*std::get_if<int ServerParams::*>(&e->field));
+  }
+  return absl::OkStatus();
+}
+
+std::vector<std::string> ServerParams::Names() {
+  std::vector<std::string> names;
+  for (const Entry& e : Table()) names.emplace_back(e.name);
+  return names;
+}
+
+absl::Status ServerParams::LoadConfigText(absl::string_view text, absl::string_view filename) {
+  ServerParams updated = *this;  // all or nothing
+  int line_number = 0;
+  for (absl::string_view line : absl::StrSplit(text, '\n')) {
+    ++line_number;
+    line = line.substr(0, line.find('#'));
+    line = absl::StripAsciiWhitespace(line);
+    if (line.empty()) continue;
+    auto where = [&] { return absl::StrCat(filename, ":", line_number, ": "); };
+    absl::string_view name, value;
+    if (size_t eq = line.find('='); eq != absl::string_view::npos) {
+      name = absl::StripAsciiWhitespace(line.substr(0, eq));
+      value = absl::StripAsciiWhitespace(line.substr(eq + 1));
+    } else {
+      std::vector<absl::string_view> parts = absl::StrSplit(line, ' ', absl::SkipEmpty());
+      if (parts.size() != 2) {
+        return absl::InvalidArgumentError(absl::StrCat(where(), "expected NAME = VALUE"));
+      }
+      name = parts[0];
+      value = parts[1];
+    }
+    absl::ConsumePrefix(&name, "server::");
+    double v = 0;
+    if (value == "true" || value == "on") {
+      v = 1;
+    } else if (value == "false" || value == "off") {
+      v = 0;
+    } else {
+      auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
+      if (ec != std::errc() || end != value.data() + value.size()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where(), "'", value, "' is not a number for ", name));
+      }
+    }
+    if (absl::Status s = updated.Set(name, v); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat(where(), s.message()));
+    }
+  }
+  *this = updated;
+  return absl::OkStatus();
+}
+
+absl::Status ServerParams::LoadConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return LoadConfigText(ss.str(), path);
+}
+
+}  // namespace mural::sim

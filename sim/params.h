@@ -1,0 +1,106 @@
+// Soccer Server parameters with the defaults of rcssserver 19.0.0 (facts sheet §2), for the
+// rules this simulator implements. Every parameter is registered once, with its name as
+// in server.conf, so that it can be overridden from a file or by name from code.
+//
+//   ServerParams p;                          // defaults
+//   MURAL_RETURN_IF_ERROR(p.Set("ball_rand", 0));
+//   MURAL_RETURN_IF_ERROR(p.LoadConfig("server.conf"));   // "server::ball_decay = 0.94"
+#ifndef MURAL_SIM_PARAMS_H_
+#define MURAL_SIM_PARAMS_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+
+namespace mural::sim {
+
+struct ServerParams {
+  // Objects and actuators.
+  double ball_size = 0.085;
+  double ball_decay = 0.94;
+  double ball_rand = 0.05;
+  double ball_speed_max = 3.0;
+  double ball_accel_max = 2.7;
+  double player_size = 0.3;
+  double player_decay = 0.4;
+  double player_rand = 0.1;
+  double player_speed_max = 1.05;
+  double player_accel_max = 1.0;
+  double inertia_moment = 5.0;
+  double dash_power_rate = 0.006;
+  double kick_power_rate = 0.027;
+  double kickable_margin = 0.7;
+  double kick_rand = 0.1;
+  double stamina_max = 8000;
+  double stamina_inc_max = 45;
+  double stamina_capacity = 130600;  // < 0 disables the capacity limit
+  double extra_stamina = 50;
+  double recover_init = 1.0;
+  double recover_dec_thr = 0.3;
+  double recover_dec = 0.002;
+  double recover_min = 0.5;
+  double effort_init = 1.0;
+  double effort_dec_thr = 0.3;
+  double effort_dec = 0.005;
+  double effort_min = 0.6;
+  double effort_max = 1.0;
+  double effort_inc_thr = 0.6;
+  double effort_inc = 0.01;
+  double maxpower = 100;
+  double minpower = -100;
+  double max_dash_power = 100;
+  double min_dash_power = 0;
+  double max_dash_angle = 180;
+  double min_dash_angle = -180;
+  double dash_angle_step = 1;
+  double side_dash_rate = 0.4;
+  double back_dash_rate = 0.7;
+  double maxmoment = 180;
+  double minmoment = -180;
+  double maxneckmoment = 180;
+  double minneckmoment = -180;
+  double maxneckang = 90;
+  double minneckang = -90;
+  double visible_angle = 90;
+  double visible_distance = 3.0;
+  double quantize_step = 0.1;
+  double quantize_step_l = 0.01;
+  double catchable_area_l = 1.2;
+  double catchable_area_w = 1.0;
+  double catch_probability = 1.0;
+  double catch_ban_cycle = 5;
+  double goalie_max_moves = 2;
+  double goal_width = 14.02;
+  double audio_cut_dist = 50;
+  // Observation limits of the classic (v < 18) visual sensor.
+  double unum_far_length = 20;
+  double unum_too_far_length = 40;
+  double team_far_length = 40;
+  double team_too_far_length = 60;
+  double max_observation_length = 125.096;  // sqrt(105^2 + 68^2): the whole pitch
+  // Timing (milliseconds).
+  double simulator_step = 100;
+  double send_step = 150;
+  double drop_ball_time = 100;  // cycles; 0 disables
+  bool synch_mode = false;
+  bool coach = true;  // trainer allowed
+  int port = 6000;
+
+  absl::Status Set(absl::string_view name, double value);
+  absl::Status Get(absl::string_view name, double* value) const;
+
+  // Reads "server::name = value" lines ("name = value" and "name value" too); '#' starts
+  // a comment. An unknown name or bad value is an error naming FILE:LINE; nothing is
+  // changed then.
+  absl::Status LoadConfig(const std::string& path);
+  absl::Status LoadConfigText(absl::string_view text, absl::string_view filename);
+
+  // Every registered name, in alphabetical order (for server_param messages and --help).
+  static std::vector<std::string> Names();
+};
+
+}  // namespace mural::sim
+
+#endif  // MURAL_SIM_PARAMS_H_

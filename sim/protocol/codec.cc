@@ -1,0 +1,910 @@
+#include "sim/protocol/codec.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "sim/protocol/sexpr.h"
+
+namespace mural::protocol {
+namespace {
+
+absl::Status IllegalForm(absl::string_view what = "") {
+  return absl::InvalidArgumentError(
+      what.empty() ? std::string("illegal_command_form") : absl::StrCat("illegal_command_form: ", what));
+}
+absl::Status Unknown(absl::string_view what) {
+  return absl::InvalidArgumentError(absl::StrCat("unknown_command: ", what));
+}
+
+void Num(std::string* out, double v) {
+  out->push_back(' ');
+  AppendNumber(v, out);
+}
+
+std::string NameText(const ObjectName& n, int version) {
+  const bool long_names = version < 6;
+  switch (n.kind) {
+    case ObjectName::Kind::kFlag:
+      return absl::StrCat("(", long_names ? "flag " : "f ", n.id, ")");
+    case ObjectName::Kind::kGoal:
+      return absl::StrCat("(", long_names ? "goal " : "g ", n.id, ")");
+    case ObjectName::Kind::kLine:
+      return absl::StrCat("(", long_names ? "line " : "l ", n.id, ")");
+    case ObjectName::Kind::kBall:
+      return long_names ? "(ball)" : "(b)";
+    case ObjectName::Kind::kCloseFlag:
+      return long_names ? "(Flag)" : "(F)";
+    case ObjectName::Kind::kCloseGoal:
+      return long_names ? "(Goal)" : "(G)";
+    case ObjectName::Kind::kCloseBall:
+      return long_names ? "(Ball)" : "(B)";
+    case ObjectName::Kind::kClosePlayer:
+      return long_names ? "(Player)" : "(P)";
+    case ObjectName::Kind::kPlayer: {
+      std::string s = long_names ? "(player" : "(p";
+      if (!n.team.empty()) {
+        absl::StrAppend(&s, long_names ? " " : " \"", n.team, long_names ? "" : "\"");
+        if (n.unum > 0) absl::StrAppend(&s, " ", n.unum, n.goalie ? " goalie" : "");
+      }
+      return s + ")";
+    }
+  }
+  return "()";
+}
+
+absl::StatusOr<ObjectName> ParseName(const SExpr& e) {
+  if (!e.is_list() || e.list.empty() || !e.list[0].is_atom()) return IllegalForm("object name");
+  ObjectName n;
+  const std::string& head = e.list[0].atom;
+  auto rest_words = [&]() {
+    std::vector<std::string> words;
+    for (size_t i = 1; i < e.list.size(); ++i) words.push_back(e.list[i].atom);
+    return absl::StrJoin(words, " ");
+  };
+  if (head == "f" || head == "flag") {
+    n.kind = ObjectName::Kind::kFlag;
+    n.id = rest_words();
+  } else if (head == "g" || head == "goal") {
+    n.kind = ObjectName::Kind::kGoal;
+    n.id = rest_words();
+  } else if (head == "l" || head == "line") {
+    n.kind = ObjectName::Kind::kLine;
+    n.id = rest_words();
+  } else if (head == "b" || head == "ball") {
+    n.kind = ObjectName::Kind::kBall;
+  } else if (head == "F" || head == "Flag") {
+    n.kind = ObjectName::Kind::kCloseFlag;
+  } else if (head == "G" || head == "Goal") {
+    n.kind = ObjectName::Kind::kCloseGoal;
+  } else if (head == "B" || head == "Ball") {
+    n.kind = ObjectName::Kind::kCloseBall;
+  } else if (head == "P" || head == "Player") {
+    n.kind = ObjectName::Kind::kClosePlayer;
+  } else if (head == "p" || head == "player") {
+    n.kind = ObjectName::Kind::kPlayer;
+    if (e.list.size() > 1) n.team = e.list[1].atom;
+    if (e.list.size() > 2) {
+      std::optional<double> u = e.list[2].AsNumber();
+      if (!u) return IllegalForm("uniform number");
+      n.unum = static_cast<int>(*u);
+    }
+    if (e.list.size() > 3) n.goalie = e.list[3].IsSymbol("goalie");
+  } else {
+    return IllegalForm(absl::StrCat("object ", head));
+  }
+  return n;
+}
+
+absl::StatusOr<See> ParseSee(const SExpr& e) {
+  See see;
+  if (e.list.size() < 2) return IllegalForm("see");
+  std::optional<double> t = e.list[1].AsNumber();
+  if (!t) return IllegalForm("see time");
+  see.time = static_cast<int>(*t);
+  for (size_t i = 2; i < e.list.size(); ++i) {
+    const SExpr& o = e.list[i];
+    if (!o.is_list() || o.list.empty()) return IllegalForm("seen object");
+    SeenObject obj;
+    absl::StatusOr<ObjectName> name = ParseName(o.list[0]);
+    if (!name.ok()) return name.status();
+    obj.name = *name;
+    std::vector<double> nums;
+    for (size_t j = 1; j < o.list.size(); ++j) {
+      if (o.list[j].IsSymbol("t")) {
+        obj.tackling = true;
+      } else if (o.list[j].IsSymbol("k")) {
+        obj.kicked = true;
+      } else if (std::optional<double> v = o.list[j].AsNumber()) {
+        nums.push_back(*v);
+      } else {
+        return IllegalForm("seen object value");
+      }
+    }
+    // dir only (low quality) | dist dir | dist dir point | dist dir dchg dirchg
+    // | ... body head | ... body head point.
+    switch (nums.size()) {
+      case 1:
+        obj.dir = nums[0];
+        break;
+      case 2:
+        obj.dist = nums[0];
+        obj.dir = nums[1];
+        break;
+      case 3:
+        obj.dist = nums[0];
+        obj.dir = nums[1];
+        obj.point_dir = nums[2];
+        break;
+      case 4:
+      case 6:
+      case 7:
+        obj.dist = nums[0];
+        obj.dir = nums[1];
+        obj.dist_chg = nums[2];
+        obj.dir_chg = nums[3];
+        if (nums.size() >= 6) {
+          obj.body_dir = nums[4];
+          obj.head_dir = nums[5];
+        }
+        if (nums.size() == 7) obj.point_dir = nums[6];
+        break;
+      default:
+        return IllegalForm("seen object arity");
+    }
+    see.objects.push_back(std::move(obj));
+  }
+  return see;
+}
+
+std::optional<int> Int(const SExpr& e) {
+  std::optional<double> v = e.AsNumber();
+  if (!v) return std::nullopt;
+  return static_cast<int>(*v);
+}
+
+absl::StatusOr<SenseBody> ParseSenseBody(const SExpr& e) {
+  SenseBody sb;
+  if (e.list.size() < 2) return IllegalForm("sense_body");
+  std::optional<int> t = Int(e.list[1]);
+  if (!t) return IllegalForm("sense_body time");
+  sb.time = *t;
+  for (size_t i = 2; i < e.list.size(); ++i) {
+    const SExpr& f = e.list[i];
+    const absl::string_view key = f.Head();
+    auto num = [&](size_t k) -> double {
+      return k < f.list.size() ? f.list[k].AsNumber().value_or(0) : 0;
+    };
+    auto sub = [&](absl::string_view name) -> const SExpr* {
+      for (size_t k = 1; k < f.list.size(); ++k) {
+        if (f.list[k].Head() == name) return &f.list[k];
+      }
+      return nullptr;
+    };
+    auto sub_num = [&](absl::string_view name, size_t k = 1) -> double {
+      const SExpr* s = sub(name);
+      return s && k < s->list.size() ? s->list[k].AsNumber().value_or(0) : 0;
+    };
+    if (key == "view_mode") {
+      if (f.list.size() != 3) return IllegalForm("view_mode");
+      sb.view_quality = f.list[1].IsSymbol("low") ? ViewQuality::kLow : ViewQuality::kHigh;
+      sb.view_width = f.list[2].IsSymbol("narrow") ? ViewWidth::kNarrow
+                      : f.list[2].IsSymbol("wide") ? ViewWidth::kWide
+                                                   : ViewWidth::kNormal;
+    } else if (key == "stamina") {
+      sb.stamina = num(1);
+      sb.effort = num(2);
+      sb.capacity = num(3);
+    } else if (key == "speed") {
+      sb.speed = num(1);
+      sb.speed_dir = num(2);
+    } else if (key == "head_angle") {
+      sb.head_angle = num(1);
+    } else if (key == "kick") {
+      sb.kick = static_cast<int>(num(1));
+    } else if (key == "dash") {
+      sb.dash = static_cast<int>(num(1));
+    } else if (key == "turn") {
+      sb.turn = static_cast<int>(num(1));
+    } else if (key == "say") {
+      sb.say = static_cast<int>(num(1));
+    } else if (key == "turn_neck") {
+      sb.turn_neck = static_cast<int>(num(1));
+    } else if (key == "catch") {
+      sb.catch_count = static_cast<int>(num(1));
+    } else if (key == "move") {
+      sb.move = static_cast<int>(num(1));
+    } else if (key == "change_view") {
+      sb.change_view = static_cast<int>(num(1));
+    } else if (key == "change_focus") {
+      sb.change_focus = static_cast<int>(num(1));
+    } else if (key == "arm") {
+      sb.arm.movable = static_cast<int>(sub_num("movable"));
+      sb.arm.expires = static_cast<int>(sub_num("expires"));
+      sb.arm.target_dist = sub_num("target", 1);
+      sb.arm.target_dir = sub_num("target", 2);
+      sb.arm.count = static_cast<int>(sub_num("count"));
+    } else if (key == "focus") {
+      if (const SExpr* target = sub("target"); target && target->list.size() >= 3) {
+        sb.focus.side = target->list[1].atom;
+        sb.focus.unum = Int(target->list[2]).value_or(0);
+      }
+      sb.focus.count = static_cast<int>(sub_num("count"));
+    } else if (key == "tackle") {
+      sb.tackle.expires = static_cast<int>(sub_num("expires"));
+      sb.tackle.count = static_cast<int>(sub_num("count"));
+    } else if (key == "collision") {
+      for (size_t k = 1; k < f.list.size(); ++k) {
+        const absl::string_view c = f.list[k].Head();
+        sb.collision_ball |= c == "ball";
+        sb.collision_player |= c == "player";
+        sb.collision_post |= c == "post";
+      }
+    } else if (key == "foul") {
+      sb.foul.charged = static_cast<int>(sub_num("charged"));
+      if (const SExpr* card = sub("card"); card && card->list.size() > 1) {
+        sb.foul.card = card->list[1].atom;
+      }
+    } else if (key == "focus_point") {
+      sb.focus_point_dist = num(1);
+      sb.focus_point_dir = num(2);
+    }
+  }
+  return sb;
+}
+
+absl::StatusOr<GlobalView> ParseGlobalView(const SExpr& e, bool look) {
+  GlobalView v;
+  v.look = look;
+  const size_t first = look ? 2 : 1;  // (ok look T ...) vs (see_global T ...)
+  if (e.list.size() < first + 1) return IllegalForm("look");
+  std::optional<int> t = Int(e.list[first]);
+  if (!t) return IllegalForm("look time");
+  v.time = *t;
+  for (size_t i = first + 1; i < e.list.size(); ++i) {
+    const SExpr& o = e.list[i];
+    if (!o.is_list() || o.list.empty() || !o.list[0].is_list() || o.list[0].list.empty()) {
+      return IllegalForm("look object");
+    }
+    const SExpr& name = o.list[0];
+    GlobalObject g;
+    std::vector<double> nums;
+    for (size_t j = 1; j < o.list.size(); ++j) {
+      if (o.list[j].IsSymbol("t")) {
+        g.tackling = true;
+      } else if (o.list[j].IsSymbol("k")) {
+        g.kicked = true;
+      } else if (std::optional<double> n = o.list[j].AsNumber()) {
+        nums.push_back(*n);
+      } else {
+        return IllegalForm("look value");
+      }
+    }
+    auto at = [&](size_t k) { return k < nums.size() ? nums[k] : 0.0; };
+    const absl::string_view head = name.Head();
+    if (head == "g") {
+      g.kind = GlobalObject::Kind::kGoal;
+      g.goal_side = name.list.size() > 1 ? name.list[1].atom : "";
+      g.x = at(0);
+      g.y = at(1);
+    } else if (head == "b") {
+      g.kind = GlobalObject::Kind::kBall;
+      g.x = at(0), g.y = at(1), g.vx = at(2), g.vy = at(3);
+    } else if (head == "p") {
+      g.kind = GlobalObject::Kind::kPlayer;
+      if (name.list.size() < 3) return IllegalForm("look player");
+      g.team = name.list[1].atom;
+      g.unum = Int(name.list[2]).value_or(0);
+      g.goalie = name.list.size() > 3 && name.list[3].IsSymbol("goalie");
+      g.x = at(0), g.y = at(1), g.vx = at(2), g.vy = at(3), g.body = at(4), g.neck = at(5);
+      if (nums.size() > 6) g.point_dir = nums[6];
+    } else {
+      return IllegalForm("look object name");
+    }
+    v.objects.push_back(std::move(g));
+  }
+  return v;
+}
+
+std::string AtomText(const SExpr& e) {
+  if (e.kind == SExpr::Kind::kString) return absl::StrCat("\"", e.atom, "\"");
+  if (e.is_atom()) return e.atom;
+  std::vector<std::string> parts;
+  for (const SExpr& c : e.list) parts.push_back(AtomText(c));
+  return absl::StrCat("(", absl::StrJoin(parts, " "), ")");
+}
+
+absl::StatusOr<double> NumberArg(const SExpr& e, size_t i) {
+  if (i >= e.list.size()) return IllegalForm(absl::StrCat(e.Head(), ": missing argument"));
+  std::optional<double> v = e.list[i].AsNumber();
+  if (!v) return IllegalForm(absl::StrCat(e.Head(), ": argument ", i, " is not a number"));
+  return *v;
+}
+
+absl::StatusOr<PlayerCommand> ParseOneCommand(const SExpr& e) {
+  using K = PlayerCommand::Kind;
+  if (!e.is_list() || e.list.empty() || !e.list[0].is_atom()) return IllegalForm();
+  const std::string& head = e.list[0].atom;
+  PlayerCommand c;
+  auto args = [&](size_t min, size_t max) -> absl::Status {
+    const size_t n = e.list.size() - 1;
+    if (n < min || n > max) return IllegalForm(absl::StrCat(head, ": wrong number of arguments"));
+    return absl::OkStatus();
+  };
+  auto one = [&](K kind) -> absl::StatusOr<PlayerCommand> {
+    if (absl::Status s = args(1, 1); !s.ok()) return s;
+    c.kind = kind;
+    absl::StatusOr<double> a = NumberArg(e, 1);
+    if (!a.ok()) return a.status();
+    c.a = *a;
+    return c;
+  };
+  auto two = [&](K kind, bool second_optional) -> absl::StatusOr<PlayerCommand> {
+    if (absl::Status s = args(second_optional ? 1 : 2, 2); !s.ok()) return s;
+    c.kind = kind;
+    absl::StatusOr<double> a = NumberArg(e, 1);
+    if (!a.ok()) return a.status();
+    c.a = *a;
+    if (e.list.size() > 2) {
+      absl::StatusOr<double> b = NumberArg(e, 2);
+      if (!b.ok()) return b.status();
+      c.b = *b;
+      c.has_b = true;
+    }
+    return c;
+  };
+  auto none = [&](K kind) -> absl::StatusOr<PlayerCommand> {
+    if (absl::Status s = args(0, 0); !s.ok()) return s;
+    c.kind = kind;
+    return c;
+  };
+  if (head == "dash") return two(K::kDash, true);
+  if (head == "turn") return one(K::kTurn);
+  if (head == "turn_neck") return one(K::kTurnNeck);
+  if (head == "kick") return two(K::kKick, false);
+  if (head == "move") return two(K::kMove, false);
+  if (head == "catch") return one(K::kCatch);
+  if (head == "tackle") {
+    if (absl::Status s = args(1, 2); !s.ok()) return s;
+    c.kind = K::kTackle;
+    absl::StatusOr<double> a = NumberArg(e, 1);
+    if (!a.ok()) return a.status();
+    c.a = *a;
+    if (e.list.size() > 2) c.text = e.list[2].atom;
+    return c;
+  }
+  if (head == "change_view") {
+    if (absl::Status s = args(1, 2); !s.ok()) return s;
+    c.kind = K::kChangeView;
+    const std::string& w = e.list[1].atom;
+    if (w == "narrow") {
+      c.width = ViewWidth::kNarrow;
+    } else if (w == "normal") {
+      c.width = ViewWidth::kNormal;
+    } else if (w == "wide") {
+      c.width = ViewWidth::kWide;
+    } else {
+      return IllegalForm("change_view: width");
+    }
+    if (e.list.size() > 2) {
+      const std::string& q = e.list[2].atom;
+      if (q == "high") {
+        c.quality = ViewQuality::kHigh;
+      } else if (q == "low") {
+        c.quality = ViewQuality::kLow;
+      } else {
+        return IllegalForm("change_view: quality");
+      }
+    }
+    return c;
+  }
+  if (head == "say") {
+    if (absl::Status s = args(1, 1); !s.ok()) return s;
+    c.kind = K::kSay;
+    c.text = e.list[1].atom;
+    return c;
+  }
+  if (head == "attentionto" || head == "pointto" || head == "ear") {
+    c.kind = head == "attentionto" ? K::kAttentionTo : head == "pointto" ? K::kPointTo : K::kEar;
+    std::vector<std::string> parts;
+    for (size_t i = 1; i < e.list.size(); ++i) parts.push_back(AtomText(e.list[i]));
+    c.text = absl::StrJoin(parts, " ");
+    return c;
+  }
+  if (head == "sense_body") return none(K::kSenseBody);
+  if (head == "done") return none(K::kDone);
+  if (head == "bye") return none(K::kBye);
+  if (head == "synch_see") return none(K::kSynchSee);
+  if (head == "score") return none(K::kScore);
+  return Unknown(head);
+}
+
+absl::StatusOr<std::vector<SExpr>> SplitMessages(absl::string_view text) {
+  // Several commands may share a datagram: wrap them in one list to read them all.
+  std::string wrapped = absl::StrCat("(", text.substr(0, text.find('\0')), ")");
+  absl::StatusOr<SExpr> all = ParseSExpr(wrapped);
+  if (!all.ok()) return IllegalForm(all.status().message());
+  if (all->list.empty()) return IllegalForm("empty message");
+  return std::move(all->list);
+}
+
+}  // namespace
+
+void AppendNumber(double v, std::string* out) {
+  char buf[32];
+  const int n = std::snprintf(buf, sizeof buf, "%g", v);
+  out->append(buf, static_cast<size_t>(n));
+}
+
+std::string FormatNumber(double v) {
+  std::string s;
+  AppendNumber(v, &s);
+  return s;
+}
+
+absl::string_view ViewWidthName(ViewWidth w) {
+  switch (w) {
+    case ViewWidth::kNarrow:
+      return "narrow";
+    case ViewWidth::kNormal:
+      return "normal";
+    case ViewWidth::kWide:
+      return "wide";
+  }
+  return "normal";
+}
+
+absl::string_view ViewQualityName(ViewQuality q) {
+  return q == ViewQuality::kHigh ? "high" : "low";
+}
+
+std::string FormatSee(const See& see, int version) {
+  std::string out = absl::StrCat("(see ", see.time);
+  for (const SeenObject& o : see.objects) {
+    absl::StrAppend(&out, " (", NameText(o.name, version));
+    if (o.dist) Num(&out, *o.dist);
+    Num(&out, o.dir);
+    if (o.dist_chg && o.dir_chg) {
+      Num(&out, *o.dist_chg);
+      Num(&out, *o.dir_chg);
+    }
+    if (o.body_dir && o.head_dir) {
+      Num(&out, *o.body_dir);
+      Num(&out, *o.head_dir);
+    }
+    if (o.point_dir) Num(&out, *o.point_dir);
+    if (o.tackling) {
+      out += " t";
+    } else if (o.kicked) {
+      out += " k";
+    }
+    out += ")";
+  }
+  out += ")";
+  return out;
+}
+
+std::string FormatSenseBody(const SenseBody& sb, int version) {
+  std::string out = absl::StrCat("(sense_body ", sb.time, " (view_mode ",
+                                 ViewQualityName(sb.view_quality), " ",
+                                 ViewWidthName(sb.view_width), ") (stamina");
+  Num(&out, sb.stamina);
+  Num(&out, sb.effort);
+  if (version >= 13) Num(&out, sb.capacity);
+  out += ") (speed";
+  Num(&out, sb.speed);
+  Num(&out, sb.speed_dir);
+  out += ") (head_angle";
+  Num(&out, sb.head_angle);
+  absl::StrAppend(&out, ") (kick ", sb.kick, ") (dash ", sb.dash, ") (turn ", sb.turn,
+                  ") (say ", sb.say, ") (turn_neck ", sb.turn_neck, ") (catch ", sb.catch_count,
+                  ") (move ", sb.move, ") (change_view ", sb.change_view, ")");
+  if (version >= 19) absl::StrAppend(&out, " (change_focus ", sb.change_focus, ")");
+  if (version >= 8) {
+    absl::StrAppend(&out, " (arm (movable ", sb.arm.movable, ") (expires ", sb.arm.expires,
+                    ") (target");
+    Num(&out, sb.arm.target_dist);
+    Num(&out, sb.arm.target_dir);
+    absl::StrAppend(&out, ") (count ", sb.arm.count, ")) (focus (target ");
+    if (sb.focus.side.empty()) {
+      out += "none";
+    } else {
+      absl::StrAppend(&out, sb.focus.side, " ", sb.focus.unum);
+    }
+    absl::StrAppend(&out, ") (count ", sb.focus.count, ")) (tackle (expires ", sb.tackle.expires,
+                    ") (count ", sb.tackle.count, "))");
+  }
+  if (version >= 12) {
+    out += " (collision";
+    if (!sb.collision_ball && !sb.collision_player && !sb.collision_post) out += " none";
+    if (sb.collision_ball) out += " (ball)";
+    if (sb.collision_player) out += " (player)";
+    if (sb.collision_post) out += " (post)";
+    out += ")";
+  }
+  if (version >= 14) {
+    absl::StrAppend(&out, " (foul (charged ", sb.foul.charged, ") (card ", sb.foul.card, "))");
+  }
+  if (version >= 18) {
+    out += " (focus_point";
+    Num(&out, sb.focus_point_dist);
+    Num(&out, sb.focus_point_dir);
+    out += ")";
+  }
+  out += ")";
+  return out;
+}
+
+std::string FormatGlobalView(const GlobalView& view) {
+  std::string out = view.look ? absl::StrCat("(ok look ", view.time)
+                              : absl::StrCat("(see_global ", view.time);
+  for (const GlobalObject& g : view.objects) {
+    switch (g.kind) {
+      case GlobalObject::Kind::kGoal:
+        absl::StrAppend(&out, " ((g ", g.goal_side, ")");
+        Num(&out, g.x);
+        Num(&out, g.y);
+        break;
+      case GlobalObject::Kind::kBall:
+        out += " ((b)";
+        Num(&out, g.x);
+        Num(&out, g.y);
+        Num(&out, g.vx);
+        Num(&out, g.vy);
+        break;
+      case GlobalObject::Kind::kPlayer:
+        absl::StrAppend(&out, " ((p \"", g.team, "\" ", g.unum, g.goalie ? " goalie" : "", ")");
+        for (double v : {g.x, g.y, g.vx, g.vy, g.body, g.neck}) Num(&out, v);
+        if (g.point_dir) Num(&out, *g.point_dir);
+        if (g.tackling) {
+          out += " t";
+        } else if (g.kicked) {
+          out += " k";
+        }
+        break;
+    }
+    out += ")";
+  }
+  out += ")";
+  return out;
+}
+
+std::string FormatHear(const Hear& hear) {
+  return absl::StrCat("(hear ", hear.time, " ", hear.sender, " ", hear.message, ")");
+}
+
+std::string FormatInitReply(const InitReply& init) {
+  if (init.trainer_ok) return "(init ok)";
+  const char* side = init.side == Side::kLeft ? "l" : "r";
+  if (init.reconnect) return absl::StrCat("(reconnect ", side, " ", init.play_mode, ")");
+  return absl::StrCat("(init ", side, " ", init.unum, " ", init.play_mode, ")");
+}
+
+std::string FormatReply(const Reply& reply) {
+  const char* kind = reply.kind == Reply::Kind::kOk      ? "ok"
+                     : reply.kind == Reply::Kind::kError ? "error"
+                                                         : "warning";
+  return absl::StrCat("(", kind, " ", reply.text, ")");
+}
+
+std::string FormatServerMessage(const ServerMessage& m, int version) {
+  struct Visitor {
+    int version;
+    std::string operator()(const See& s) const { return FormatSee(s, version); }
+    std::string operator()(const SenseBody& s) const { return FormatSenseBody(s, version); }
+    std::string operator()(const GlobalView& s) const { return FormatGlobalView(s); }
+    std::string operator()(const Hear& s) const { return FormatHear(s); }
+    std::string operator()(const InitReply& s) const { return FormatInitReply(s); }
+    std::string operator()(const Think&) const { return "(think)"; }
+    std::string operator()(const Reply& s) const { return FormatReply(s); }
+    std::string operator()(const ServerParamText& s) const { return s.text; }
+  };
+  return std::visit(Visitor{version}, m);
+}
+
+absl::StatusOr<ServerMessage> ParseServerMessage(absl::string_view text) {
+  absl::StatusOr<SExpr> e = ParseSExpr(text);
+  if (!e.ok()) return e.status();
+  const absl::string_view head = e->Head();
+  if (head == "see") {
+    absl::StatusOr<See> s = ParseSee(*e);
+    if (!s.ok()) return s.status();
+    return ServerMessage(*std::move(s));
+  }
+  if (head == "sense_body") {
+    absl::StatusOr<SenseBody> s = ParseSenseBody(*e);
+    if (!s.ok()) return s.status();
+    return ServerMessage(*std::move(s));
+  }
+  if (head == "see_global" || (head == "ok" && e->list.size() > 1 && e->list[1].IsSymbol("look"))) {
+    absl::StatusOr<GlobalView> v = ParseGlobalView(*e, head == "ok");
+    if (!v.ok()) return v.status();
+    return ServerMessage(*std::move(v));
+  }
+  if (head == "think") return ServerMessage(Think{});
+  if (head == "hear") {
+    if (e->list.size() < 4) return IllegalForm("hear");
+    Hear h;
+    h.time = Int(e->list[1]).value_or(0);
+    h.sender = AtomText(e->list[2]);
+    std::vector<std::string> rest;
+    for (size_t i = 3; i < e->list.size(); ++i) rest.push_back(AtomText(e->list[i]));
+    h.message = absl::StrJoin(rest, " ");
+    return ServerMessage(h);
+  }
+  if (head == "init" || head == "reconnect") {
+    InitReply r;
+    r.reconnect = head == "reconnect";
+    if (e->list.size() == 2 && e->list[1].IsSymbol("ok")) {
+      r.trainer_ok = true;
+      return ServerMessage(r);
+    }
+    const size_t need = r.reconnect ? 3 : 4;
+    if (e->list.size() != need) return IllegalForm("init reply");
+    r.side = e->list[1].IsSymbol("r") ? Side::kRight : Side::kLeft;
+    if (!r.reconnect) r.unum = Int(e->list[2]).value_or(0);
+    r.play_mode = e->list[need - 1].atom;
+    return ServerMessage(r);
+  }
+  if (head == "ok" || head == "error" || head == "warning") {
+    Reply r;
+    r.kind = head == "ok" ? Reply::Kind::kOk : head == "error" ? Reply::Kind::kError
+                                                               : Reply::Kind::kWarning;
+    std::vector<std::string> rest;
+    for (size_t i = 1; i < e->list.size(); ++i) rest.push_back(AtomText(e->list[i]));
+    r.text = absl::StrJoin(rest, " ");
+    return ServerMessage(r);
+  }
+  if (head == "server_param" || head == "player_param" || head == "player_type" ||
+      head == "change_player_type") {
+    return ServerMessage(ServerParamText{std::string(text.substr(0, text.find('\0')))});
+  }
+  return Unknown(head);
+}
+
+absl::StatusOr<std::vector<PlayerCommand>> ParsePlayerCommands(absl::string_view text) {
+  absl::StatusOr<std::vector<SExpr>> parts = SplitMessages(text);
+  if (!parts.ok()) return parts.status();
+  std::vector<PlayerCommand> out;
+  for (const SExpr& e : *parts) {
+    absl::StatusOr<PlayerCommand> c = ParseOneCommand(e);
+    if (!c.ok()) return c.status();
+    out.push_back(*std::move(c));
+  }
+  return out;
+}
+
+std::string FormatPlayerCommand(const PlayerCommand& c) {
+  using K = PlayerCommand::Kind;
+  std::string out;
+  auto with = [&](absl::string_view name, std::initializer_list<double> nums) {
+    out = absl::StrCat("(", name);
+    for (double v : nums) Num(&out, v);
+    out += ")";
+  };
+  switch (c.kind) {
+    case K::kDash:
+      if (c.has_b) {
+        with("dash", {c.a, c.b});
+      } else {
+        with("dash", {c.a});
+      }
+      break;
+    case K::kTurn:
+      with("turn", {c.a});
+      break;
+    case K::kTurnNeck:
+      with("turn_neck", {c.a});
+      break;
+    case K::kKick:
+      with("kick", {c.a, c.b});
+      break;
+    case K::kMove:
+      with("move", {c.a, c.b});
+      break;
+    case K::kCatch:
+      with("catch", {c.a});
+      break;
+    case K::kTackle:
+      with("tackle", {c.a});
+      if (!c.text.empty()) out.insert(out.size() - 1, absl::StrCat(" ", c.text));
+      break;
+    case K::kChangeView:
+      out = absl::StrCat("(change_view ", ViewWidthName(c.width),
+                         c.quality ? absl::StrCat(" ", ViewQualityName(*c.quality)) : "", ")");
+      break;
+    case K::kSay:
+      out = absl::StrCat("(say ", c.text, ")");
+      break;
+    case K::kAttentionTo:
+      out = absl::StrCat("(attentionto ", c.text, ")");
+      break;
+    case K::kPointTo:
+      out = absl::StrCat("(pointto ", c.text, ")");
+      break;
+    case K::kEar:
+      out = absl::StrCat("(ear ", c.text, ")");
+      break;
+    case K::kSenseBody:
+      out = "(sense_body)";
+      break;
+    case K::kDone:
+      out = "(done)";
+      break;
+    case K::kBye:
+      out = "(bye)";
+      break;
+    case K::kSynchSee:
+      out = "(synch_see)";
+      break;
+    case K::kScore:
+      out = "(score)";
+      break;
+  }
+  return out;
+}
+
+absl::StatusOr<ClientInit> ParseClientInit(absl::string_view text) {
+  absl::StatusOr<SExpr> e = ParseSExpr(text);
+  if (!e.ok()) return IllegalForm(e.status().message());
+  ClientInit init;
+  const absl::string_view head = e->Head();
+  if (head == "reconnect") {
+    if (e->list.size() != 3) return IllegalForm("reconnect");
+    init.reconnect = true;
+    init.team = e->list[1].atom;
+    init.unum = Int(e->list[2]).value_or(0);
+    return init;
+  }
+  if (head != "init") return Unknown(head);
+  for (size_t i = 1; i < e->list.size(); ++i) {
+    const SExpr& p = e->list[i];
+    if (p.is_atom()) {
+      if (i != 1) return IllegalForm("init");
+      init.team = p.atom;
+    } else if (p.Head() == "version" && p.list.size() == 2) {
+      std::optional<double> v = p.list[1].AsNumber();
+      if (!v) return IllegalForm("init version");
+      init.version = *v;
+    } else if (p.Head() == "goalie" && p.list.size() == 1) {
+      init.goalie = true;
+    } else {
+      return IllegalForm("init");
+    }
+  }
+  return init;
+}
+
+absl::StatusOr<std::vector<TrainerCommand>> ParseTrainerCommands(absl::string_view text) {
+  using K = TrainerCommand::Kind;
+  absl::StatusOr<std::vector<SExpr>> parts = SplitMessages(text);
+  if (!parts.ok()) return parts.status();
+  std::vector<TrainerCommand> out;
+  for (const SExpr& e : *parts) {
+    if (!e.is_list() || e.list.empty() || !e.list[0].is_atom()) return IllegalForm();
+    const std::string& head = e.list[0].atom;
+    TrainerCommand c;
+    const size_t n = e.list.size() - 1;
+    auto on_off = [&](K kind) -> absl::Status {
+      if (n != 1 || !(e.list[1].IsSymbol("on") || e.list[1].IsSymbol("off"))) {
+        return IllegalForm(head);
+      }
+      c.kind = kind;
+      c.on = e.list[1].IsSymbol("on");
+      return absl::OkStatus();
+    };
+    absl::Status status;
+    if (head == "start" && n == 0) {
+      c.kind = K::kStart;
+    } else if (head == "look" && n == 0) {
+      c.kind = K::kLook;
+    } else if (head == "recover" && n == 0) {
+      c.kind = K::kRecover;
+    } else if (head == "check_ball" && n == 0) {
+      c.kind = K::kCheckBall;
+    } else if (head == "team_names" && n == 0) {
+      c.kind = K::kTeamNames;
+    } else if (head == "done" && n == 0) {
+      c.kind = K::kDone;
+    } else if (head == "eye") {
+      status = on_off(K::kEye);
+    } else if (head == "ear") {
+      status = on_off(K::kEar);
+    } else if (head == "change_mode" && n == 1 && e.list[1].is_atom()) {
+      c.kind = K::kChangeMode;
+      c.text = e.list[1].atom;
+    } else if (head == "say" && n == 1) {
+      c.kind = K::kSay;
+      c.text = AtomText(e.list[1]);
+    } else if (head == "change_player_type" && n == 3) {
+      c.kind = K::kChangePlayerType;
+      c.team = e.list[1].atom;
+      c.unum = Int(e.list[2]).value_or(0);
+      c.player_type = Int(e.list[3]).value_or(0);
+    } else if (head == "move" && n >= 3) {
+      const SExpr& obj = e.list[1];
+      if (obj.Head() == "ball" && obj.list.size() == 1) {
+        c.kind = K::kMoveBall;
+      } else if ((obj.Head() == "player" || obj.Head() == "p") && obj.list.size() == 3) {
+        c.kind = K::kMovePlayer;
+        c.team = obj.list[1].atom;
+        std::optional<double> u = obj.list[2].AsNumber();
+        if (!u) return absl::InvalidArgumentError("illegal_object_form");
+        c.unum = static_cast<int>(*u);
+      } else {
+        return absl::InvalidArgumentError("illegal_object_form");
+      }
+      std::vector<double> nums;
+      for (size_t i = 2; i < e.list.size(); ++i) {
+        std::optional<double> v = e.list[i].AsNumber();
+        if (!v) return absl::InvalidArgumentError("illegal_object_form");
+        nums.push_back(*v);
+      }
+      if (nums.size() != 2 && nums.size() != 3 && nums.size() != 5) {
+        return absl::InvalidArgumentError("illegal_object_form");
+      }
+      c.x = nums[0];
+      c.y = nums[1];
+      if (nums.size() >= 3) c.angle = nums[2];
+      if (nums.size() == 5) {
+        c.vx = nums[3];
+        c.vy = nums[4];
+      }
+    } else if (head == "start" || head == "look" || head == "recover" || head == "move" ||
+               head == "change_mode" || head == "say" || head == "check_ball" ||
+               head == "team_names" || head == "done" || head == "change_player_type") {
+      return IllegalForm(head);
+    } else {
+      return Unknown(head);
+    }
+    if (!status.ok()) return status;
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+std::string FormatTrainerCommand(const TrainerCommand& c) {
+  using K = TrainerCommand::Kind;
+  std::string out;
+  switch (c.kind) {
+    case K::kStart:
+      return "(start)";
+    case K::kLook:
+      return "(look)";
+    case K::kRecover:
+      return "(recover)";
+    case K::kCheckBall:
+      return "(check_ball)";
+    case K::kTeamNames:
+      return "(team_names)";
+    case K::kDone:
+      return "(done)";
+    case K::kEye:
+      return c.on ? "(eye on)" : "(eye off)";
+    case K::kEar:
+      return c.on ? "(ear on)" : "(ear off)";
+    case K::kChangeMode:
+      return absl::StrCat("(change_mode ", c.text, ")");
+    case K::kSay:
+      return absl::StrCat("(say ", c.text, ")");
+    case K::kChangePlayerType:
+      return absl::StrCat("(change_player_type ", c.team, " ", c.unum, " ", c.player_type, ")");
+    case K::kMoveBall:
+    case K::kMovePlayer:
+      out = c.kind == K::kMoveBall ? "(move (ball)"
+                                   : absl::StrCat("(move (player ", c.team, " ", c.unum, ")");
+      Num(&out, c.x);
+      Num(&out, c.y);
+      if (c.angle || c.vx) Num(&out, c.angle.value_or(0));
+      if (c.vx && c.vy) {
+        Num(&out, *c.vx);
+        Num(&out, *c.vy);
+      }
+      return out + ")";
+  }
+  return out;
+}
+
+}  // namespace mural::protocol

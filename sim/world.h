@@ -1,0 +1,171 @@
+// The simulated world: ball, players, play mode and clock, stepped one 100 ms cycle at a
+// time under the Soccer Server's rules (facts sheet §3-§4, §6).
+//
+// This is the in-process face of the simulator: clients are handles, commands go in as
+// protocol structs, sensory messages come out as protocol structs. No text, no sockets.
+//
+//   World world(params, /*seed=*/7);
+//   int me = *world.Connect("Ref", /*goalie=*/false, /*version=*/15);
+//   world.Trainer(MoveBall(0, 0));
+//   world.Command(me, Dash(100));
+//   world.Step();
+//   for (const ServerMessage& m : world.TakeMessages(me)) { ... sense_body, see ... }
+//
+// Like the real server, kick, turn, turn_neck, move, catch and change_view take effect
+// when the command arrives; dash is recorded and applied at the start of the next step;
+// one body command (dash, turn, kick, move, catch, tackle) counts per cycle.
+//
+// Deterministic: all noise and every random choice (including which far objects are
+// identified in a see) come from the seed. Not thread-safe; one world per thread.
+#ifndef MURAL_SIM_WORLD_H_
+#define MURAL_SIM_WORLD_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "Eigen/Core"
+#include "absl/status/statusor.h"
+#include "sim/params.h"
+#include "sim/protocol/messages.h"
+
+namespace mural::sim {
+
+// Play modes in the server's index order (facts sheet §8); only the first ones matter to
+// the scenarios here, the rest exist so that change_mode accepts every name.
+enum class PlayMode {
+  kBeforeKickOff, kTimeOver, kPlayOn, kKickOffL, kKickOffR, kKickInL, kKickInR, kFreeKickL,
+  kFreeKickR, kCornerKickL, kCornerKickR, kGoalKickL, kGoalKickR, kGoalL, kGoalR, kDropBall,
+  kOffsideL, kOffsideR,
+};
+const char* PlayModeName(PlayMode m);
+std::optional<PlayMode> PlayModeFromName(const std::string& name);
+
+using Vec2 = Eigen::Vector2d;
+
+// The server keeps angles in radians and converts with these exact expressions; matching
+// them reproduces its printed degrees bit for bit (e.g. a neck of 30 reads back 29.99...).
+inline double Deg2Rad(double d) { return d * 3.14159265358979323846 / 180.0; }
+inline double Rad2Deg(double r) { return r * 180.0 / 3.14159265358979323846; }
+double NormalizeAngle(double rad);  // into (-pi, pi], as the server (a flag behind reads 180)
+
+struct BallState {
+  Vec2 pos{0, 0}, vel{0, 0}, accel{0, 0};
+};
+
+struct PlayerState {
+  std::string team;
+  protocol::Side side = protocol::Side::kLeft;
+  int unum = 0;
+  bool goalie = false;
+  int version = 15;
+  Vec2 pos{0, 0}, vel{0, 0}, accel{0, 0};
+  double body = 0;  // radians, server coordinates (clockwise positive)
+  double neck = 0;  // radians, relative to body
+  double stamina = 0, effort = 0, recovery = 0, capacity = 0;
+  protocol::ViewWidth view_width = protocol::ViewWidth::kNormal;
+  protocol::ViewQuality view_quality = protocol::ViewQuality::kHigh;
+  int kick_count = 0, dash_count = 0, turn_count = 0, say_count = 0, turn_neck_count = 0,
+      catch_count = 0, move_count = 0, change_view_count = 0;
+  bool kicked_last_step = false;
+  bool collided_ball = false, collided_player = false;
+};
+
+class World {
+ public:
+  struct Options {
+    // The real server's referee is off when a trainer (offline coach) is allowed.
+    bool referee = false;
+    // Which tick of the 300 ms visual window the first step falls on (0, 1 or 2): fixes
+    // when players' see messages are due, to align with a recorded server.
+    int window_phase = 0;
+  };
+
+  World(const ServerParams& params, uint64_t seed) : World(params, seed, Options()) {}
+  World(const ServerParams& params, uint64_t seed, Options options);
+
+  // Connects a player. The first team to connect plays left, the second right; at most
+  // 11 per team. Errors as the server's: no_more_team, no_more_player_or_goalie...
+  absl::StatusOr<int> Connect(const std::string& team, bool goalie, int version);
+  size_t num_players() const { return players_.size(); }
+  const PlayerState& player(int id) const { return players_[id].state; }
+  PlayerState& mutable_player(int id) { return players_[id].state; }
+  const BallState& ball() const { return ball_; }
+  int time() const { return time_; }
+  PlayMode play_mode() const { return play_mode_; }
+  const ServerParams& params() const { return params_; }
+
+  // A player command, applied as the server applies it on arrival. Returns an error reply
+  // for a command that the server would refuse; the world is then unchanged.
+  absl::Status Command(int id, const protocol::PlayerCommand& cmd);
+
+  // A trainer command; returns the server's reply (`(ok move)`, `(ok look ...)`, ...).
+  protocol::ServerMessage Trainer(const protocol::TrainerCommand& cmd);
+
+  // One simulation cycle: dashes, movement with noise, collisions, referee, stamina; then
+  // queues each player's sense_body and the see messages due in this cycle.
+  void Step();
+
+  // The messages queued for a player since the last call, in the order the server sends
+  // them (sense_body, then see).
+  std::vector<protocol::ServerMessage> TakeMessages(int id);
+
+  // Sensor snapshots of the current state (what Step queues).
+  protocol::SenseBody SenseBody(int id) const;
+  protocol::See See(int id);
+  protocol::GlobalView Look(bool look = true) const;
+
+  // The visual counter of a player (ticks since its last see), for alignment with a
+  // recorded server; see Options::window_phase.
+  void SetVisualCount(int id, int ticks) { players_[id].visual_count = ticks; }
+
+ private:
+  struct Player {
+    PlayerState state;
+    double dash_power = 0, dash_dir = 0;  // recorded dash, applied at step start
+    bool dash_pending = false;
+    bool body_done = false, neck_done = false, view_done = false;
+    int visual_count = 0;
+    std::vector<protocol::ServerMessage> outbox;
+  };
+
+  double Uniform();  // [0, 1), from the world's generator
+  void ApplyDash(Player& p);
+  void MoveObject(Vec2& pos, Vec2& vel, Vec2& accel, double accel_max, double speed_max,
+                  double rand, double decay);
+  void ResolveCollisions();
+  void Referee();
+  void UpdateStamina(PlayerState& s);
+  int VisualPeriodTicks(const PlayerState& s) const;
+  void Kick(Player& p, double power, double dir_deg);
+  void Recover(PlayerState& s) const;
+
+  ServerParams params_;
+  Options options_;
+  uint64_t rng_state_;
+  BallState ball_;
+  std::vector<Player> players_;
+  std::string left_team_, right_team_;
+  int time_ = 0;
+  int64_t steps_ = 0;  // every step, including those that do not advance time
+  PlayMode play_mode_ = PlayMode::kBeforeKickOff;
+  int last_kicker_side_ = 0;  // 0 none, 1 left, -1 right
+};
+
+// Convenience constructors for commands, used by tests, tools and agents.
+protocol::PlayerCommand Dash(double power, std::optional<double> dir = std::nullopt);
+protocol::PlayerCommand Turn(double moment);
+protocol::PlayerCommand TurnNeck(double moment);
+protocol::PlayerCommand Kick(double power, double dir);
+protocol::TrainerCommand MoveBall(double x, double y, std::optional<double> vx = std::nullopt,
+                                  std::optional<double> vy = std::nullopt);
+protocol::TrainerCommand MovePlayer(const std::string& team, int unum, double x, double y,
+                                    std::optional<double> body_deg = std::nullopt,
+                                    std::optional<double> vx = std::nullopt,
+                                    std::optional<double> vy = std::nullopt);
+protocol::TrainerCommand ChangeMode(const std::string& mode);
+
+}  // namespace mural::sim
+
+#endif  // MURAL_SIM_WORLD_H_
