@@ -1,1 +1,2 @@
 add_subdirectory(plans)
+add_subdirectory(sim)

@@ -1,10 +1,13 @@
 #include "cli/sim_commands.h"
 
+#include <csignal>
+#include <cstdlib>
 #include <iostream>
 
 #include "google/protobuf/util/json_util.h"
 #include "google/protobuf/struct.pb.h"
 #include "sim/trace.h"
+#include "sim/udp_server.h"
 
 namespace mural::cli {
 namespace {
@@ -51,6 +54,60 @@ int Trace(const Args& args) {
   return report->ok() ? kExitOk : kExitFailure;
 }
 
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop.store(true); }
+
+bool ParseInt(const std::string& text, int64_t* out) {
+  char* end = nullptr;
+  *out = std::strtoll(text.c_str(), &end, 10);
+  return !text.empty() && end && *end == '\0';
+}
+
+int Serve(const Args& args) {
+  sim::ServerOptions options;
+  if (args.Has("--bind")) options.bind = args.Get("--bind");
+  int64_t n = 0;
+  if (args.Has("--port")) {
+    if (!ParseInt(args.Get("--port"), &n) || n < 0 || n > 65533) {
+      std::cerr << "mural sim serve: --port must be 0..65533\n";
+      return kExitUsage;
+    }
+    options.port = static_cast<int>(n);
+  }
+  if (args.Has("--seed")) {
+    if (!ParseInt(args.Get("--seed"), &n) || n < 0) {
+      std::cerr << "mural sim serve: --seed must be a non-negative integer\n";
+      return kExitUsage;
+    }
+    options.seed = static_cast<uint64_t>(n);
+  }
+  options.synch = args.Has("--synch");
+  options.log_path = args.Get("--log");
+  if (args.Has("--config")) {
+    if (absl::Status s = options.params.LoadConfig(args.Get("--config")); !s.ok()) {
+      std::cerr << s.message() << "\n";
+      return kExitUsage;
+    }
+  }
+  absl::StatusOr<std::unique_ptr<sim::UdpServer>> server = sim::UdpServer::Start(options);
+  if (!server.ok()) {
+    std::cerr << "mural sim serve: " << server.status().message() << "\n";
+    return kExitFailure;
+  }
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  std::cout << "mural sim serve: players " << options.bind << ":" << (*server)->player_port()
+            << " trainer " << (*server)->trainer_port() << " coach " << (*server)->coach_port()
+            << (options.synch ? " (synch mode)" : " (real time)") << std::endl;
+  absl::Status s = (*server)->Run(&g_stop);
+  std::cout << "mural sim serve: stopped after " << (*server)->cycles() << " cycles" << std::endl;
+  if (!s.ok()) {
+    std::cerr << "mural sim serve: " << s.message() << "\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 Command SimCommand() {
@@ -64,6 +121,21 @@ Command SimCommand() {
       .min_positional = 1,
       .max_positional = 1,
       .run = Trace});
+  sim.subcommands.push_back(Command{
+      .name = "serve",
+      .summary = "Run the simulator as a UDP server speaking the Soccer Server protocol "
+                 "(players on PORT, trainer PORT+1, online coach PORT+2).",
+      .flags = {{.name = "--bind", .takes_value = true,
+                 .help = "IPv4 address to listen on (default 127.0.0.1)"},
+                {.name = "--port", .takes_value = true,
+                 .help = "player port (default 6000); 0 picks three free ports"},
+                {.name = "--synch", .help = "synch mode: step when every client said (done)"},
+                {.name = "--log", .takes_value = true, .help = "write an rcg game log here"},
+                {.name = "--seed", .takes_value = true, .help = "random seed (default 1)"},
+                {.name = "--config", .takes_value = true,
+                 .help = "server.conf-style parameter overrides"}},
+      .max_positional = 0,
+      .run = Serve});
   return sim;
 }
 

@@ -243,7 +243,7 @@ void World::Kick(Player& p, double power, double dir_deg) {
     accel += Polar(max_rand * Uniform(), kPi * (2 * Uniform() - 1));
   }
   ball_.accel += accel;
-  s.kicked_last_step = true;
+  s.kicked_this_cycle = true;
   last_kicker_side_ = s.side == protocol::Side::kLeft ? 1 : -1;
 }
 
@@ -288,6 +288,10 @@ void World::MoveObject(Vec2& pos, Vec2& vel, Vec2& accel, double accel_max, doub
 
 void World::ResolveCollisions() {
   const double ball_r = params_.ball_size, player_r = params_.player_size;
+  // Objects that collide in this resolution (the sense_body flags persist for the cycle,
+  // but the velocity bounce applies once, here).
+  std::vector<bool> hit(players_.size(), false);
+  bool ball_hit = false;
   for (int pass = 0; pass < 10; ++pass) {
     const size_t n = players_.size();
     std::vector<Vec2> sum(n + 1, Vec2::Zero());
@@ -306,6 +310,8 @@ void World::ResolveCollisions() {
       if (dist < ball_r + player_r) {
         any = true;
         a.collided_ball = true;
+        hit[i] = true;
+        ball_hit = true;
         const Vec2 dir = dist > 0 ? Vec2(d / dist) : Vec2(1, 0);
         const double need = ball_r + player_r;
         if (play_mode_ == PlayMode::kPlayOn) {
@@ -324,6 +330,7 @@ void World::ResolveCollisions() {
         if (de >= 2 * player_r) continue;
         any = true;
         a.collided_player = b.collided_player = true;
+        hit[i] = hit[j] = true;
         const Vec2 dir = de > 0 ? Vec2(e / de) : Polar(1, kPi * (2 * Uniform() - 1));
         const Vec2 mid = (a.pos + b.pos) / 2;
         push(i, mid - dir * (player_r + kEpsilon));
@@ -335,10 +342,8 @@ void World::ResolveCollisions() {
       if (count[i] > 0) pos_of(i) = sum[i] / count[i];
     }
   }
-  bool ball_hit = false;
-  for (Player& p : players_) {
-    if (p.state.collided_ball || p.state.collided_player) p.state.vel *= -0.1;
-    ball_hit |= p.state.collided_ball;
+  for (size_t i = 0; i < players_.size(); ++i) {
+    if (hit[i]) players_[i].state.vel *= -0.1;
   }
   if (ball_hit && play_mode_ == PlayMode::kPlayOn) ball_.vel *= -0.1;
 }
@@ -351,6 +356,7 @@ void World::Referee() {
     const bool right = b.x() > 0;
     if (std::fabs(b.y()) < half_goal && std::fabs(b.x()) < kPitchHalfLength + 2.44 + 0.085) {
       play_mode_ = right ? PlayMode::kGoalL : PlayMode::kGoalR;
+      ++(right ? score_left_ : score_right_);
     } else if ((right && last_kicker_side_ == -1) || (!right && last_kicker_side_ == 1)) {
       play_mode_ = right ? PlayMode::kCornerKickL : PlayMode::kCornerKickR;
     } else {
@@ -398,6 +404,8 @@ void World::Step() {
     p.dash_pending = false;
     p.body_done = p.neck_done = p.view_done = false;
     p.state.collided_ball = p.state.collided_player = false;
+    p.state.kicked_last_step = p.state.kicked_this_cycle;
+    p.state.kicked_this_cycle = false;
   }
   const bool frozen = play_mode_ == PlayMode::kBeforeKickOff;
   if (frozen) {
@@ -439,7 +447,6 @@ void World::Step() {
       }
     }
   }
-  for (Player& p : players_) p.state.kicked_last_step = false;
 }
 
 std::vector<protocol::ServerMessage> World::TakeMessages(int id) {
@@ -642,7 +649,8 @@ protocol::GlobalView World::Look(bool look) const {
     g.x = s.pos.x(), g.y = s.pos.y(), g.vx = s.vel.x(), g.vy = s.vel.y();
     g.body = LookDegrees(s.body);
     g.neck = LookDegrees(s.neck);
-    g.kicked = s.kicked_last_step;
+    // The look's `k` marks a kick since the last step (the trace shows none after it).
+    g.kicked = s.kicked_this_cycle;
     v.objects.push_back(g);
   }
   return v;

@@ -68,7 +68,8 @@ struct PlayerState {
   protocol::ViewQuality view_quality = protocol::ViewQuality::kHigh;
   int kick_count = 0, dash_count = 0, turn_count = 0, say_count = 0, turn_neck_count = 0,
       catch_count = 0, move_count = 0, change_view_count = 0;
-  bool kicked_last_step = false;
+  bool kicked_this_cycle = false;  // a kick since the last step: the look's `k`
+  bool kicked_last_step = false;   // kicked before this step: see's `k`, the log's kick flag
   bool collided_ball = false, collided_player = false;
 };
 
@@ -93,6 +94,8 @@ class World {
   PlayerState& mutable_player(int id) { return players_[id].state; }
   const BallState& ball() const { return ball_; }
   int time() const { return time_; }
+  int score_left() const { return score_left_; }
+  int score_right() const { return score_right_; }
   PlayMode play_mode() const { return play_mode_; }
   const ServerParams& params() const { return params_; }
 
@@ -151,6 +154,7 @@ class World {
   int64_t steps_ = 0;  // every step, including those that do not advance time
   PlayMode play_mode_ = PlayMode::kBeforeKickOff;
   int last_kicker_side_ = 0;  // 0 none, 1 left, -1 right
+  int score_left_ = 0, score_right_ = 0;
 };
 
 // Convenience constructors for commands, used by tests, tools and agents.

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -17,6 +18,13 @@ absl::Status IllegalForm(absl::string_view what = "") {
 }
 absl::Status Unknown(absl::string_view what) {
   return absl::InvalidArgumentError(absl::StrCat("unknown_command: ", what));
+}
+
+// An integral double that fits an int; anything else is not a valid protocol integer
+// (and casting it would be undefined behaviour).
+std::optional<int> CheckedInt(double v) {
+  if (!(v >= -2147483648.0 && v <= 2147483647.0) || v != std::floor(v)) return std::nullopt;
+  return static_cast<int>(v);
 }
 
 void Num(std::string* out, double v) {
@@ -59,9 +67,13 @@ absl::StatusOr<ObjectName> ParseName(const SExpr& e) {
   if (!e.is_list() || e.list.empty() || !e.list[0].is_atom()) return IllegalForm("object name");
   ObjectName n;
   const std::string& head = e.list[0].atom;
+  bool bad_word = false;  // ids are plain words; lists or strings would not print back
   auto rest_words = [&]() {
     std::vector<std::string> words;
-    for (size_t i = 1; i < e.list.size(); ++i) words.push_back(e.list[i].atom);
+    for (size_t i = 1; i < e.list.size(); ++i) {
+      if (!e.list[i].is_atom()) bad_word = true;
+      words.push_back(e.list[i].atom);
+    }
     return absl::StrJoin(words, " ");
   };
   if (head == "f" || head == "flag") {
@@ -88,13 +100,15 @@ absl::StatusOr<ObjectName> ParseName(const SExpr& e) {
     if (e.list.size() > 1) n.team = e.list[1].atom;
     if (e.list.size() > 2) {
       std::optional<double> u = e.list[2].AsNumber();
-      if (!u) return IllegalForm("uniform number");
-      n.unum = static_cast<int>(*u);
+      std::optional<int> unum = u ? CheckedInt(*u) : std::nullopt;
+      if (!unum || *unum <= 0) return IllegalForm("uniform number");
+      n.unum = *unum;
     }
     if (e.list.size() > 3) n.goalie = e.list[3].IsSymbol("goalie");
   } else {
     return IllegalForm(absl::StrCat("object ", head));
   }
+  if (bad_word) return IllegalForm("object name");
   return n;
 }
 
@@ -102,8 +116,9 @@ absl::StatusOr<See> ParseSee(const SExpr& e) {
   See see;
   if (e.list.size() < 2) return IllegalForm("see");
   std::optional<double> t = e.list[1].AsNumber();
-  if (!t) return IllegalForm("see time");
-  see.time = static_cast<int>(*t);
+  std::optional<int> time = t ? CheckedInt(*t) : std::nullopt;
+  if (!time) return IllegalForm("see time");
+  see.time = *time;
   for (size_t i = 2; i < e.list.size(); ++i) {
     const SExpr& o = e.list[i];
     if (!o.is_list() || o.list.empty()) return IllegalForm("seen object");
@@ -162,11 +177,17 @@ absl::StatusOr<See> ParseSee(const SExpr& e) {
 std::optional<int> Int(const SExpr& e) {
   std::optional<double> v = e.AsNumber();
   if (!v) return std::nullopt;
-  return static_cast<int>(*v);
+  return CheckedInt(*v);
 }
 
 absl::StatusOr<SenseBody> ParseSenseBody(const SExpr& e) {
   SenseBody sb;
+  bool bad = false;  // an integer field that is not a valid int
+  auto ival = [&](double v) {
+    std::optional<int> i = CheckedInt(v);
+    if (!i) bad = true;
+    return i.value_or(0);
+  };
   if (e.list.size() < 2) return IllegalForm("sense_body");
   std::optional<int> t = Int(e.list[1]);
   if (!t) return IllegalForm("sense_body time");
@@ -203,38 +224,41 @@ absl::StatusOr<SenseBody> ParseSenseBody(const SExpr& e) {
     } else if (key == "head_angle") {
       sb.head_angle = num(1);
     } else if (key == "kick") {
-      sb.kick = static_cast<int>(num(1));
+      sb.kick = ival(num(1));
     } else if (key == "dash") {
-      sb.dash = static_cast<int>(num(1));
+      sb.dash = ival(num(1));
     } else if (key == "turn") {
-      sb.turn = static_cast<int>(num(1));
+      sb.turn = ival(num(1));
     } else if (key == "say") {
-      sb.say = static_cast<int>(num(1));
+      sb.say = ival(num(1));
     } else if (key == "turn_neck") {
-      sb.turn_neck = static_cast<int>(num(1));
+      sb.turn_neck = ival(num(1));
     } else if (key == "catch") {
-      sb.catch_count = static_cast<int>(num(1));
+      sb.catch_count = ival(num(1));
     } else if (key == "move") {
-      sb.move = static_cast<int>(num(1));
+      sb.move = ival(num(1));
     } else if (key == "change_view") {
-      sb.change_view = static_cast<int>(num(1));
+      sb.change_view = ival(num(1));
     } else if (key == "change_focus") {
-      sb.change_focus = static_cast<int>(num(1));
+      sb.change_focus = ival(num(1));
     } else if (key == "arm") {
-      sb.arm.movable = static_cast<int>(sub_num("movable"));
-      sb.arm.expires = static_cast<int>(sub_num("expires"));
+      sb.arm.movable = ival(sub_num("movable"));
+      sb.arm.expires = ival(sub_num("expires"));
       sb.arm.target_dist = sub_num("target", 1);
       sb.arm.target_dir = sub_num("target", 2);
-      sb.arm.count = static_cast<int>(sub_num("count"));
+      sb.arm.count = ival(sub_num("count"));
     } else if (key == "focus") {
       if (const SExpr* target = sub("target"); target && target->list.size() >= 3) {
+        if (!target->list[1].IsSymbol("l") && !target->list[1].IsSymbol("r")) bad = true;
         sb.focus.side = target->list[1].atom;
-        sb.focus.unum = Int(target->list[2]).value_or(0);
+        std::optional<int> unum = Int(target->list[2]);
+        if (!unum) bad = true;
+        sb.focus.unum = unum.value_or(0);
       }
-      sb.focus.count = static_cast<int>(sub_num("count"));
+      sb.focus.count = ival(sub_num("count"));
     } else if (key == "tackle") {
-      sb.tackle.expires = static_cast<int>(sub_num("expires"));
-      sb.tackle.count = static_cast<int>(sub_num("count"));
+      sb.tackle.expires = ival(sub_num("expires"));
+      sb.tackle.count = ival(sub_num("count"));
     } else if (key == "collision") {
       for (size_t k = 1; k < f.list.size(); ++k) {
         const absl::string_view c = f.list[k].Head();
@@ -243,8 +267,9 @@ absl::StatusOr<SenseBody> ParseSenseBody(const SExpr& e) {
         sb.collision_post |= c == "post";
       }
     } else if (key == "foul") {
-      sb.foul.charged = static_cast<int>(sub_num("charged"));
+      sb.foul.charged = ival(sub_num("charged"));
       if (const SExpr* card = sub("card"); card && card->list.size() > 1) {
+        if (!card->list[1].is_atom()) bad = true;
         sb.foul.card = card->list[1].atom;
       }
     } else if (key == "focus_point") {
@@ -252,6 +277,7 @@ absl::StatusOr<SenseBody> ParseSenseBody(const SExpr& e) {
       sb.focus_point_dir = num(2);
     }
   }
+  if (bad) return IllegalForm("sense_body field");
   return sb;
 }
 
@@ -755,7 +781,9 @@ absl::StatusOr<ClientInit> ParseClientInit(absl::string_view text) {
     if (e->list.size() != 3) return IllegalForm("reconnect");
     init.reconnect = true;
     init.team = e->list[1].atom;
-    init.unum = Int(e->list[2]).value_or(0);
+    std::optional<int> unum = Int(e->list[2]);
+    if (!unum || *unum < 1 || *unum > 11) return IllegalForm("reconnect");
+    init.unum = *unum;
     return init;
   }
   if (head != "init") return Unknown(head);
@@ -821,8 +849,10 @@ absl::StatusOr<std::vector<TrainerCommand>> ParseTrainerCommands(absl::string_vi
     } else if (head == "change_player_type" && n == 3) {
       c.kind = K::kChangePlayerType;
       c.team = e.list[1].atom;
-      c.unum = Int(e.list[2]).value_or(0);
-      c.player_type = Int(e.list[3]).value_or(0);
+      std::optional<int> unum = Int(e.list[2]), type = Int(e.list[3]);
+      if (!unum || !type) return IllegalForm(head);
+      c.unum = *unum;
+      c.player_type = *type;
     } else if (head == "move" && n >= 3) {
       const SExpr& obj = e.list[1];
       if (obj.Head() == "ball" && obj.list.size() == 1) {
@@ -831,8 +861,9 @@ absl::StatusOr<std::vector<TrainerCommand>> ParseTrainerCommands(absl::string_vi
         c.kind = K::kMovePlayer;
         c.team = obj.list[1].atom;
         std::optional<double> u = obj.list[2].AsNumber();
-        if (!u) return absl::InvalidArgumentError("illegal_object_form");
-        c.unum = static_cast<int>(*u);
+        std::optional<int> unum = u ? CheckedInt(*u) : std::nullopt;
+        if (!unum) return absl::InvalidArgumentError("illegal_object_form");
+        c.unum = *unum;
       } else {
         return absl::InvalidArgumentError("illegal_object_form");
       }

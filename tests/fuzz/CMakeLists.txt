@@ -8,4 +8,5 @@ function(mural_fuzzer name)
 endfunction()
 
 mural_fuzzer(plan_parser_fuzzer mural::plans)
-add_custom_target(fuzzers DEPENDS plan_parser_fuzzer)
+mural_fuzzer(protocol_parser_fuzzer mural::protocol)
+add_custom_target(fuzzers DEPENDS plan_parser_fuzzer protocol_parser_fuzzer)

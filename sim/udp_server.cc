@@ -1,0 +1,468 @@
+#include "sim/udp_server.h"
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <optional>
+#include <variant>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "sim/game_log.h"
+#include "sim/protocol/codec.h"
+#include "sim/world.h"
+
+namespace mural::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+absl::Status Errno(absl::string_view what) {
+  return absl::InternalError(absl::StrCat(what, ": ", std::strerror(errno)));
+}
+
+// A non-blocking UDP socket bound to addr:port (0 = any free port).
+absl::StatusOr<int> BindSocket(const std::string& addr, int port) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return Errno("socket");
+  sockaddr_in sa{};
+  sa.sin_family = AF_INET;
+  sa.sin_port = htons(static_cast<uint16_t>(port));
+  if (::inet_pton(AF_INET, addr.c_str(), &sa.sin_addr) != 1) {
+    ::close(fd);
+    return absl::InvalidArgumentError(absl::StrCat("not an IPv4 address: ", addr));
+  }
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) != 0) {
+    absl::Status s = Errno(absl::StrCat("bind ", addr, ":", port));
+    ::close(fd);
+    return s;
+  }
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK);
+  return fd;
+}
+
+int PortOf(int fd) {
+  sockaddr_in sa{};
+  socklen_t len = sizeof sa;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len);
+  return ntohs(sa.sin_port);
+}
+
+bool SameAddress(const sockaddr_in& a, const sockaddr_in& b) {
+  return a.sin_addr.s_addr == b.sin_addr.s_addr && a.sin_port == b.sin_port;
+}
+
+}  // namespace
+
+struct UdpServer::Impl {
+  struct Client {
+    enum class Kind { kPlayer, kTrainer, kCoach };
+    Kind kind = Kind::kPlayer;
+    int fd = -1;  // dedicated socket
+    sockaddr_in addr{};
+    int version = 15;
+    int world_id = -1;  // players
+    bool done = false;  // answered (done) this cycle
+    bool eye = false;   // trainer / coach: see_global every cycle
+    bool gone = false;
+  };
+
+  ServerOptions options;
+  World world;
+  int player_fd = -1, trainer_fd = -1, coach_fd = -1;
+  std::vector<Client> clients;
+  bool started = false;
+  int64_t cycles = 0;
+  std::unique_ptr<GameLogWriter> log;
+  PlayMode announced_mode = PlayMode::kBeforeKickOff;
+
+  explicit Impl(const ServerOptions& o) : options(o), world(o.params, o.seed, World::Options()) {}
+
+  ~Impl() {
+    for (int fd : {player_fd, trainer_fd, coach_fd}) {
+      if (fd >= 0) ::close(fd);
+    }
+    for (Client& c : clients) {
+      if (c.fd >= 0) ::close(c.fd);
+    }
+  }
+
+  void Send(const Client& c, const std::string& text) {
+    // The server terminates every message with a NUL byte.
+    std::string buf = text;
+    buf.push_back('\0');
+    ::sendto(c.fd, buf.data(), buf.size(), 0, reinterpret_cast<const sockaddr*>(&c.addr),
+             sizeof c.addr);
+  }
+  void SendTo(int fd, const sockaddr_in& addr, const std::string& text) {
+    std::string buf = text;
+    buf.push_back('\0');
+    ::sendto(fd, buf.data(), buf.size(), 0, reinterpret_cast<const sockaddr*>(&addr), sizeof addr);
+  }
+
+  std::string ServerParamText() const {
+    std::string out = "(server_param ";
+    for (const std::string& name : ServerParams::Names()) {
+      double v = 0;
+      (void)options.params.Get(name, &v);
+      absl::StrAppend(&out, "(", name, " ", protocol::FormatNumber(v), ")");
+    }
+    return out + ")";
+  }
+
+  std::string PlayerParamText() const {
+    return absl::StrCat("(player_param (allow_mult_default_type 1)(player_types 1)(pt_max 1)",
+                        "(random_seed ", options.seed, ")(subs_max 0))");
+  }
+
+  std::string PlayerTypeText() const {
+    const ServerParams& p = options.params;
+    std::string out = "(player_type (id 0)";
+    const std::pair<const char*, double> fields[] = {
+        {"player_speed_max", p.player_speed_max}, {"stamina_inc_max", p.stamina_inc_max},
+        {"player_decay", p.player_decay},         {"inertia_moment", p.inertia_moment},
+        {"dash_power_rate", p.dash_power_rate},   {"player_size", p.player_size},
+        {"kickable_margin", p.kickable_margin},   {"kick_rand", p.kick_rand},
+        {"extra_stamina", p.extra_stamina},       {"effort_max", p.effort_max},
+        {"effort_min", p.effort_min},             {"kick_power_rate", p.kick_power_rate},
+        {"foul_detect_probability", 0.5},         {"catchable_area_l_stretch", 1},
+    };
+    for (const auto& [name, v] : fields) absl::StrAppend(&out, "(", name, " ", protocol::FormatNumber(v), ")");
+    return out + ")";
+  }
+
+  void SendParams(const Client& c) {
+    Send(c, ServerParamText());
+    Send(c, PlayerParamText());
+    Send(c, PlayerTypeText());
+  }
+
+  Client* FindByAddress(const sockaddr_in& from) {
+    for (Client& c : clients) {
+      if (!c.gone && SameAddress(c.addr, from)) return &c;
+    }
+    return nullptr;
+  }
+
+  absl::StatusOr<Client*> NewClient(Client::Kind kind, const sockaddr_in& from, int version) {
+    absl::StatusOr<int> fd = BindSocket(options.bind, 0);
+    if (!fd.ok()) return fd.status();
+    Client c;
+    c.kind = kind;
+    c.fd = *fd;
+    c.addr = from;
+    c.version = version;
+    clients.push_back(c);
+    return &clients.back();
+  }
+
+  // A datagram on the public player port: init or reconnect.
+  void OnPlayerPort(const sockaddr_in& from, const std::string& text) {
+    absl::StatusOr<protocol::ClientInit> init = protocol::ParseClientInit(text);
+    if (!init.ok() || init->team.empty()) {
+      SendTo(player_fd, from, init.ok() ? "(error illegal_command_form)"
+                                        : absl::StrCat("(error ", ReasonOf(init.status()), ")"));
+      return;
+    }
+    if (init->reconnect) {
+      for (Client& c : clients) {
+        if (c.kind != Client::Kind::kPlayer || c.world_id < 0) continue;
+        const PlayerState& s = world.player(c.world_id);
+        if (s.team == init->team && s.unum == init->unum) {
+          c.addr = from;
+          c.gone = false;
+          protocol::InitReply r;
+          r.reconnect = true;
+          r.side = s.side;
+          r.play_mode = PlayModeName(world.play_mode());
+          Send(c, protocol::FormatInitReply(r));
+          SendParams(c);
+          return;
+        }
+      }
+      SendTo(player_fd, from, "(error no_such_player)");
+      return;
+    }
+    const int version = static_cast<int>(init->version);
+    if (version < 7 || version > 19) {
+      SendTo(player_fd, from, "(error no_more_player_or_goalie_or_illegal_client_version)");
+      return;
+    }
+    absl::StatusOr<int> id = world.Connect(init->team, init->goalie, version);
+    if (!id.ok()) {
+      SendTo(player_fd, from, absl::StrCat("(error ", id.status().message(), ")"));
+      return;
+    }
+    absl::StatusOr<Client*> c = NewClient(Client::Kind::kPlayer, from, version);
+    if (!c.ok()) return;
+    (*c)->world_id = *id;
+    // A player that joins after the clock started owes its (done) from the next cycle on.
+    (*c)->done = started;
+    const PlayerState& s = world.player(*id);
+    protocol::InitReply r;
+    r.side = s.side;
+    r.unum = s.unum;
+    r.play_mode = PlayModeName(world.play_mode());
+    Send(**c, protocol::FormatInitReply(r));
+    SendParams(**c);
+  }
+
+  static std::string ReasonOf(const absl::Status& s) {
+    // Codec errors read "illegal_command_form: detail"; the reply carries the reason only.
+    std::string m(s.message());
+    return m.substr(0, m.find(':'));
+  }
+
+  void OnTrainerPort(const sockaddr_in& from, const std::string& text) {
+    absl::StatusOr<protocol::ClientInit> init = protocol::ParseClientInit(text);
+    if (init.ok() && init->team.empty() && !init->reconnect) {
+      absl::StatusOr<Client*> c =
+          NewClient(Client::Kind::kTrainer, from, static_cast<int>(init->version));
+      if (!c.ok()) return;
+      Send(**c, "(init ok)");
+      SendParams(**c);
+      return;
+    }
+    // A first message that is not init is executed anonymously, answered from the port.
+    Client anonymous;
+    anonymous.kind = Client::Kind::kTrainer;
+    anonymous.fd = trainer_fd;
+    anonymous.addr = from;
+    OnTrainer(anonymous, text);
+  }
+
+  void OnCoachPort(const sockaddr_in& from, const std::string& text) {
+    absl::StatusOr<protocol::ClientInit> init = protocol::ParseClientInit(text);
+    if (!init.ok() || init->team.empty() || init->reconnect) {
+      SendTo(coach_fd, from, "(error illegal_command_form)");
+      return;
+    }
+    absl::StatusOr<Client*> c =
+        NewClient(Client::Kind::kCoach, from, static_cast<int>(init->version));
+    if (!c.ok()) return;
+    Send(**c, "(init l ok)");
+    SendParams(**c);
+  }
+
+  void OnPlayer(Client& c, const std::string& text) {
+    absl::StatusOr<std::vector<protocol::PlayerCommand>> cmds =
+        protocol::ParsePlayerCommands(text);
+    if (!cmds.ok()) {
+      Send(c, absl::StrCat("(error ", ReasonOf(cmds.status()), ")"));
+      return;
+    }
+    for (const protocol::PlayerCommand& cmd : *cmds) {
+      if (cmd.kind == protocol::PlayerCommand::Kind::kDone) {
+        c.done = true;
+      } else if (cmd.kind == protocol::PlayerCommand::Kind::kBye) {
+        c.gone = true;
+        return;
+      } else if (absl::Status s = world.Command(c.world_id, cmd); !s.ok()) {
+        Send(c, absl::StrCat("(error ", s.message(), ")"));
+      }
+    }
+  }
+
+  void OnTrainer(Client& c, const std::string& text) {
+    absl::StatusOr<std::vector<protocol::TrainerCommand>> cmds =
+        protocol::ParseTrainerCommands(text);
+    if (!cmds.ok()) {
+      Send(c, absl::StrCat("(error ", ReasonOf(cmds.status()), ")"));
+      return;
+    }
+    for (const protocol::TrainerCommand& cmd : *cmds) {
+      using K = protocol::TrainerCommand::Kind;
+      if (cmd.kind == K::kDone) {
+        c.done = true;
+        continue;
+      }
+      if (cmd.kind == K::kEye) c.eye = cmd.on;
+      protocol::ServerMessage reply = world.Trainer(cmd);
+      Send(c, protocol::FormatServerMessage(reply, c.version));
+      if (cmd.kind == K::kStart || cmd.kind == K::kChangeMode) {
+        const auto* r = std::get_if<protocol::Reply>(&reply);
+        if (r && r->kind == protocol::Reply::Kind::kOk && !started) {
+          started = true;
+          next_step = Clock::now();
+          AnnouncePlayMode();
+          SendThink();
+        }
+      }
+    }
+    AnnouncePlayMode();
+  }
+
+  void OnCoach(Client& c, const std::string& text) {
+    if (text.rfind("(done)", 0) == 0) {
+      c.done = true;
+    } else if (text.rfind("(look)", 0) == 0) {
+      Send(c, protocol::FormatGlobalView(world.Look(true)));
+    } else if (text.rfind("(eye on)", 0) == 0 || text.rfind("(eye off)", 0) == 0) {
+      c.eye = text.rfind("(eye on)", 0) == 0;
+      Send(c, c.eye ? "(ok eye on)" : "(ok eye off)");
+    } else {
+      Send(c, "(error unknown_command)");
+    }
+  }
+
+  // Players hear the referee announce each new play mode.
+  void AnnouncePlayMode() {
+    if (world.play_mode() == announced_mode) return;
+    announced_mode = world.play_mode();
+    const std::string msg =
+        absl::StrCat("(hear ", world.time(), " referee ", PlayModeName(announced_mode), ")");
+    for (const Client& c : clients) {
+      if (c.kind == Client::Kind::kPlayer && !c.gone) Send(c, msg);
+    }
+  }
+
+  bool Waiting(const Client& c) const {
+    if (c.gone) return false;
+    if (c.kind == Client::Kind::kPlayer) return true;
+    return c.eye;
+  }
+
+  bool AllDone() const {
+    for (const Client& c : clients) {
+      if (Waiting(c) && !c.done) return false;
+    }
+    return true;
+  }
+
+  void SendThink() {
+    if (!options.synch) return;
+    for (Client& c : clients) {
+      if (!Waiting(c)) continue;
+      c.done = false;
+      Send(c, "(think)");
+    }
+  }
+
+  void StepAndSend() {
+    world.Step();
+    ++cycles;
+    if (log) (void)log->Append(world);
+    AnnouncePlayMode();
+    for (Client& c : clients) {
+      if (c.gone) continue;
+      if (c.kind == Client::Kind::kPlayer) {
+        for (const protocol::ServerMessage& m : world.TakeMessages(c.world_id)) {
+          Send(c, protocol::FormatServerMessage(m, c.version));
+        }
+      } else if (c.eye) {
+        Send(c, protocol::FormatGlobalView(world.Look(false)));
+      }
+    }
+    // Disconnected players' queues must not grow.
+    for (const Client& c : clients) {
+      if (c.gone && c.kind == Client::Kind::kPlayer) world.TakeMessages(c.world_id);
+    }
+    SendThink();
+  }
+
+  void Receive(int fd) {
+    char buf[8192];
+    while (true) {
+      sockaddr_in from{};
+      socklen_t len = sizeof from;
+      const ssize_t n =
+          ::recvfrom(fd, buf, sizeof buf - 1, 0, reinterpret_cast<sockaddr*>(&from), &len);
+      if (n < 0) return;  // EAGAIN: drained
+      std::string text(buf, static_cast<size_t>(n));
+      if (size_t nul = text.find('\0'); nul != std::string::npos) text.resize(nul);
+      if (fd == player_fd) {
+        OnPlayerPort(from, text);
+      } else if (fd == trainer_fd) {
+        OnTrainerPort(from, text);
+      } else if (fd == coach_fd) {
+        OnCoachPort(from, text);
+      } else {
+        for (Client& c : clients) {
+          if (c.fd != fd) continue;
+          c.addr = from;  // replies follow the client
+          if (c.kind == Client::Kind::kPlayer) {
+            if (!c.gone) OnPlayer(c, text);
+          } else if (c.kind == Client::Kind::kTrainer) {
+            OnTrainer(c, text);
+          } else {
+            OnCoach(c, text);
+          }
+          break;
+        }
+      }
+    }
+  }
+
+  Clock::time_point next_step = Clock::now();
+};
+
+UdpServer::UdpServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+UdpServer::~UdpServer() = default;
+
+absl::StatusOr<std::unique_ptr<UdpServer>> UdpServer::Start(const ServerOptions& options) {
+  auto impl = std::make_unique<Impl>(options);
+  const bool any = options.port == 0;
+  absl::StatusOr<int> p = BindSocket(options.bind, options.port);
+  if (!p.ok()) return p.status();
+  impl->player_fd = *p;
+  absl::StatusOr<int> t = BindSocket(options.bind, any ? 0 : options.port + 1);
+  if (!t.ok()) return t.status();
+  impl->trainer_fd = *t;
+  absl::StatusOr<int> c = BindSocket(options.bind, any ? 0 : options.port + 2);
+  if (!c.ok()) return c.status();
+  impl->coach_fd = *c;
+  if (!options.log_path.empty()) {
+    absl::StatusOr<std::unique_ptr<GameLogWriter>> log =
+        GameLogWriter::Open(options.log_path, options.params);
+    if (!log.ok()) return log.status();
+    impl->log = *std::move(log);
+  }
+  return std::unique_ptr<UdpServer>(new UdpServer(std::move(impl)));
+}
+
+int UdpServer::player_port() const { return PortOf(impl_->player_fd); }
+int UdpServer::trainer_port() const { return PortOf(impl_->trainer_fd); }
+int UdpServer::coach_port() const { return PortOf(impl_->coach_fd); }
+int64_t UdpServer::cycles() const { return impl_->cycles; }
+
+absl::Status UdpServer::Run(const std::atomic<bool>* stop) {
+  Impl& s = *impl_;
+  const auto step = std::chrono::microseconds(
+      static_cast<int64_t>(s.options.params.simulator_step * 1000));
+  std::vector<pollfd> fds;
+  while (!stop->load(std::memory_order_relaxed)) {
+    fds.clear();
+    for (int fd : {s.player_fd, s.trainer_fd, s.coach_fd}) fds.push_back({fd, POLLIN, 0});
+    for (const Impl::Client& c : s.clients) fds.push_back({c.fd, POLLIN, 0});
+    int timeout_ms = 20;
+    if (s.started && !s.options.synch) {
+      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(s.next_step -
+                                                                             Clock::now());
+      timeout_ms = static_cast<int>(std::max<int64_t>(0, std::min<int64_t>(20, wait.count())));
+    }
+    if (s.started && s.options.synch && s.AllDone()) timeout_ms = 0;
+    const int ready = ::poll(fds.data(), fds.size(), timeout_ms);
+    if (ready < 0 && errno != EINTR) return Errno("poll");
+    for (const pollfd& p : fds) {
+      if (p.revents & POLLIN) s.Receive(p.fd);
+    }
+    if (!s.started) continue;
+    if (s.options.synch) {
+      if (s.AllDone()) s.StepAndSend();
+    } else if (Clock::now() >= s.next_step) {
+      s.StepAndSend();
+      s.next_step += step;
+    }
+  }
+  if (s.log) return s.log->Close();
+  return absl::OkStatus();
+}
+
+}  // namespace mural::sim

@@ -1,0 +1,70 @@
+// The simulator's network face: a UDP server speaking the Soccer Server text protocol, so
+// that external clients (and our own agents over UDP) can play against it exactly as
+// against rcssserver.
+//
+//   ServerOptions options;             // 127.0.0.1, ports 6000/6001/6002, real time
+//   options.synch = true;
+//   absl::StatusOr<std::unique_ptr<UdpServer>> server = UdpServer::Start(options);
+//   (*server)->Run(&stop);             // until `stop` becomes true (another thread/signal)
+//
+// Ports: players talk to `port`, the trainer (offline coach) to `port + 1`, online coaches
+// to `port + 2`; with port 0 each socket gets a free port of its own (see *_port()). Each
+// client, after its init, is answered from a dedicated socket, and all its later messages
+// go there, as with the real server.
+//
+// Timing: the clock starts with the trainer's `(start)` or a `change_mode`. Real-time
+// mode steps every simulator_step (100 ms). Synch mode sends `(think)` after each cycle's
+// sensory messages and steps as soon as every connected player (and the trainer, when its
+// eye is on) has answered `(done)`; it never sleeps.
+//
+// Bad input gets `(error ...)` and changes nothing; no input crashes the server.
+// Not thread-safe: Run() owns the server; Stop requests come through the atomic flag.
+#ifndef MURAL_SIM_UDP_SERVER_H_
+#define MURAL_SIM_UDP_SERVER_H_
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "sim/params.h"
+
+namespace mural::sim {
+
+struct ServerOptions {
+  // Loopback by default: the real server listens on every interface with no way to
+  // restrict it; we do not.
+  std::string bind = "127.0.0.1";
+  int port = 6000;  // players; trainer port + 1, coach port + 2; 0: three free ports
+  bool synch = false;
+  uint64_t seed = 1;
+  ServerParams params;
+  std::string log_path;  // rcg game log, when set
+};
+
+class UdpServer {
+ public:
+  static absl::StatusOr<std::unique_ptr<UdpServer>> Start(const ServerOptions& options);
+  ~UdpServer();
+
+  int player_port() const;
+  int trainer_port() const;
+  int coach_port() const;
+
+  // Serves until *stop is true (checked at least every 20 ms). Returns an error only for a
+  // failure of the sockets themselves.
+  absl::Status Run(const std::atomic<bool>* stop);
+
+  // Cycles simulated so far (for tests and benchmarks).
+  int64_t cycles() const;
+
+ private:
+  struct Impl;
+  explicit UdpServer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mural::sim
+
+#endif  // MURAL_SIM_UDP_SERVER_H_

@@ -1,0 +1,156 @@
+// Replaying the real Soccer Server's recorded traces (sim/trace.h) on our simulator.
+//
+// The trace is read from the shared reference folder beside the repository:
+// ../shared/reference/soccer-server-traces/traces-v15-noise-off.txt relative to the source
+// directory (ctest runs the tests there). In CI the repository is cloned with a copy of
+// shared/ beside it.
+#include "sim/trace.h"
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace mural::sim {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+constexpr char kTracePath[] = "../shared/reference/soccer-server-traces/traces-v15-noise-off.txt";
+
+::testing::AssertionResult ReadTrace(std::string* text) {
+  std::ifstream in(kTracePath);
+  if (!in) {
+    return ::testing::AssertionFailure()
+           << "reference trace not found at " << kTracePath
+           << " (relative to the working directory; tests must run from the source directory "
+              "with shared/ beside the repository)";
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  *text = ss.str();
+  return ::testing::AssertionSuccess();
+}
+
+// Replaces the single occurrence of `from` in `text` by `to`; fails if not exactly one.
+::testing::AssertionResult ReplaceOnce(std::string* text, const std::string& from,
+                                       const std::string& to) {
+  const size_t at = text->find(from);
+  if (at == std::string::npos) return ::testing::AssertionFailure() << "not found: " << from;
+  if (text->find(from, at + 1) != std::string::npos) {
+    return ::testing::AssertionFailure() << "not unique: " << from;
+  }
+  text->replace(at, from.size(), to);
+  return ::testing::AssertionSuccess();
+}
+
+TEST(TraceReplayTest, TheSimulatorReproducesTheRealServer) {
+  std::string text;
+  ASSERT_TRUE(ReadTrace(&text));
+  absl::StatusOr<TraceReport> report = ReplayTraceFile(kTracePath);
+  ASSERT_TRUE(report.ok()) << report.status();
+  std::vector<std::string> names;
+  int cycles = 0, looks = 0, sense_bodies = 0, sees = 0;
+  for (const ScenarioResult& s : report->scenarios) {
+    names.push_back(s.name);
+    EXPECT_TRUE(s.ok) << s.name << ": " << s.first_difference;
+    EXPECT_EQ(s.see_timing_errors, 0) << s.name;
+    cycles += s.cycles;
+    looks += s.looks;
+    sense_bodies += s.sense_bodies;
+    sees += s.sees;
+  }
+  EXPECT_TRUE(report->ok());
+  EXPECT_THAT(
+      names, ElementsAre("dash100", "dash50", "dash_side90", "turn_inertia", "kick_d0.5_a0_p100_k0",
+                         "kick_d0.5_a0_p60_k30", "kick_d0.7_a0_p100_k0", "kick_d0.7_a0_p60_k30",
+                         "kick_d0.9_a0_p100_k0", "kick_d0.9_a0_p60_k30", "stamina", "see_0",
+                         "see_1", "see_2"));
+  // Counted in the file: 272 "cycle" lines; 286 looks (one per cycle plus one before each
+  // scenario's first cycle); a sense_body every cycle; 179 sees.
+  EXPECT_EQ(cycles, 272);
+  EXPECT_EQ(looks, 286);
+  EXPECT_EQ(sense_bodies, 272);
+  EXPECT_EQ(sees, 179);
+  EXPECT_NE(report->visual_phase, "none agrees");
+}
+
+TEST(TraceReplayTest, ReplayTraceOnTheTextAgreesWithTheFile) {
+  std::string text;
+  ASSERT_TRUE(ReadTrace(&text));
+  absl::StatusOr<TraceReport> report = ReplayTrace(text);
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_TRUE(report->ok());
+  EXPECT_EQ(report->scenarios.size(), 14u);
+}
+
+TEST(TraceReplayTest, ADoctoredLookIsCaughtAtItsCycle) {
+  std::string text;
+  ASSERT_TRUE(ReadTrace(&text));
+  // dash100, "cycle 2 cmds (dash 100)" is followed by the look at time 5 with p0 at
+  // x = -7.624 (= -10 + 0.6 + 0.84 + 0.936). Make it -7.625.
+  // (The same position recurs in turn_inertia, hence the time in the pattern.)
+  ASSERT_TRUE(ReplaceOnce(
+      &text, "(ok look 5 ((g r) 52.5 0) ((g l) -52.5 0) ((b) 30 30 0 0) ((p \"Ref\" 1) -7.624 0",
+      "(ok look 5 ((g r) 52.5 0) ((g l) -52.5 0) ((b) 30 30 0 0) ((p \"Ref\" 1) -7.625 0"));
+  absl::StatusOr<TraceReport> report = ReplayTrace(text);
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_FALSE(report->ok());
+  ASSERT_EQ(report->scenarios.size(), 14u);
+  const ScenarioResult& dash100 = report->scenarios[0];
+  EXPECT_EQ(dash100.name, "dash100");
+  EXPECT_FALSE(dash100.ok);
+  EXPECT_THAT(dash100.first_difference, StartsWith("cycle 2 look"));
+  EXPECT_THAT(dash100.first_difference, HasSubstr("-7.625"));  // the doctored server value
+  EXPECT_THAT(dash100.first_difference, HasSubstr("-7.624"));  // ours
+  // Only that scenario differs.
+  for (size_t i = 1; i < report->scenarios.size(); ++i) {
+    EXPECT_TRUE(report->scenarios[i].ok)
+        << report->scenarios[i].name << ": " << report->scenarios[i].first_difference;
+  }
+}
+
+TEST(TraceReplayTest, ADoctoredSeeIsCaughtAtItsCycle) {
+  std::string text;
+  ASSERT_TRUE(ReadTrace(&text));
+  // dash100, cycle 0: `(see 3 ((f c) 9.4 0 -0.188 0) ...` -> 9.5.
+  ASSERT_TRUE(ReplaceOnce(&text, "(see 3 ((f c) 9.4 0 -0.188 0)", "(see 3 ((f c) 9.5 0 -0.188 0)"));
+  absl::StatusOr<TraceReport> report = ReplayTrace(text);
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_FALSE(report->ok());
+  EXPECT_FALSE(report->scenarios[0].ok);
+  EXPECT_THAT(report->scenarios[0].first_difference, StartsWith("cycle 0 see"));
+}
+
+TEST(TraceReplayTest, ADoctoredSenseBodyIsCaughtAtItsCycle) {
+  std::string text;
+  ASSERT_TRUE(ReadTrace(&text));
+  // dash100, cycle 1: stamina 7890 (= 7945 - 100 + 45) -> 7891.
+  ASSERT_TRUE(ReplaceOnce(&text, "(sense_body 4 (view_mode high normal) (stamina 7890 1 130510)",
+                          "(sense_body 4 (view_mode high normal) (stamina 7891 1 130510)"));
+  absl::StatusOr<TraceReport> report = ReplayTrace(text);
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_FALSE(report->scenarios[0].ok);
+  EXPECT_THAT(report->scenarios[0].first_difference, StartsWith("cycle 1 sense_body"));
+}
+
+TEST(TraceReplayTest, MissingFileIsNotFound) {
+  absl::StatusOr<TraceReport> report = ReplayTraceFile("no/such/trace.txt");
+  ASSERT_FALSE(report.ok());
+  EXPECT_EQ(report.status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST(TraceReplayTest, MalformedTraceIsAnError) {
+  EXPECT_FALSE(ReplayTrace("").ok());
+  EXPECT_FALSE(ReplayTrace("look (ok look 1)\n").ok());  // before any scenario
+  EXPECT_FALSE(ReplayTrace("### scenario x\nsomething else\n").ok());
+}
+
+}  // namespace
+}  // namespace mural::sim

@@ -1,0 +1,324 @@
+// Protocol conversations with a real `mural sim serve` process over real UDP on loopback:
+// the server is started by the test on free ports and stopped by its PID.
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <optional>
+#include <regex>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "sim/protocol/codec.h"
+#include "sim/world.h"
+
+extern char** environ;
+
+namespace mural::sim {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+// A UDP client socket on loopback that remembers where the server answered from.
+class UdpClient {
+ public:
+  explicit UdpClient(int port) {
+    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
+    server_.sin_family = AF_INET;
+    server_.sin_port = htons(static_cast<uint16_t>(port));
+    ::inet_pton(AF_INET, "127.0.0.1", &server_.sin_addr);
+  }
+  ~UdpClient() { ::close(fd_); }
+
+  void Send(const std::string& text) {
+    ::sendto(fd_, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&server_),
+             sizeof server_);
+  }
+
+  // The next message, or nullopt after `timeout_ms` without one. Replies come from the
+  // client's dedicated port: later sends go there, as the protocol requires.
+  std::optional<std::string> Receive(int timeout_ms = 5000) {
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, timeout_ms) <= 0) return std::nullopt;
+    char buf[16384];
+    sockaddr_in from{};
+    socklen_t len = sizeof from;
+    const ssize_t n = ::recvfrom(fd_, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &len);
+    if (n <= 0) return std::nullopt;
+    server_ = from;
+    std::string text(buf, static_cast<size_t>(n));
+    if (!text.empty() && text.back() == '\0') text.pop_back();
+    return text;
+  }
+
+  // Skips messages until one starts with `prefix`.
+  std::optional<std::string> ReceiveStartingWith(const std::string& prefix, int max = 50) {
+    for (int i = 0; i < max; ++i) {
+      std::optional<std::string> m = Receive();
+      if (!m) return std::nullopt;
+      if (m->rfind(prefix, 0) == 0) return m;
+    }
+    return std::nullopt;
+  }
+
+ private:
+  int fd_;
+  sockaddr_in server_{};
+};
+
+// Starts `mural sim serve --port 0 ARGS...` and reads its ports from the first line.
+class ServerProcess {
+ public:
+  explicit ServerProcess(std::vector<std::string> extra) {
+    int out[2];
+    if (::pipe(out) != 0) return;
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, out[1], 1);
+    posix_spawn_file_actions_addclose(&actions, out[0]);
+    std::vector<std::string> args = {MURAL_BIN, "sim", "serve", "--port", "0"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, MURAL_BIN, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(out[1]);
+    out_ = ::fdopen(out[0], "r");
+    char line[512];
+    if (out_ && std::fgets(line, sizeof line, out_)) {
+      std::smatch m;
+      const std::string s(line);
+      if (std::regex_search(s, m, std::regex(R"(:(\d+) trainer (\d+) coach (\d+))"))) {
+        player_port_ = std::stoi(m[1]);
+        trainer_port_ = std::stoi(m[2]);
+        coach_port_ = std::stoi(m[3]);
+      }
+    }
+  }
+  ~ServerProcess() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+    }
+    if (out_) std::fclose(out_);
+  }
+  bool ok() const { return pid_ > 0 && player_port_ > 0; }
+  int player_port() const { return player_port_; }
+  int trainer_port() const { return trainer_port_; }
+  int coach_port() const { return coach_port_; }
+
+ private:
+  pid_t pid_ = -1;
+  FILE* out_ = nullptr;
+  int player_port_ = 0, trainer_port_ = 0, coach_port_ = 0;
+};
+
+// A server.conf with the noise off, so that positions can be checked by hand.
+std::string NoiseOffConfig() {
+  char dir[] = "/tmp/mural_udp_test.XXXXXX";
+  if (!::mkdtemp(dir)) return "";
+  const std::string path = std::string(dir) + "/server.conf";
+  FILE* f = std::fopen(path.c_str(), "w");
+  std::fputs("# noise off\nserver::player_rand = 0\nserver::ball_rand = 0\nkick_rand 0\n", f);
+  std::fclose(f);
+  return path;
+}
+
+TEST(UdpServerTest, PlayerAndTrainerConversationInSynchMode) {
+  const std::string config = NoiseOffConfig();
+  ServerProcess server({"--synch", "--seed", "5", "--config", config});
+  ASSERT_TRUE(server.ok());
+
+  UdpClient player(server.player_port());
+  player.Send("(init Ref (version 15))");
+  std::optional<std::string> init = player.Receive();
+  ASSERT_TRUE(init);
+  EXPECT_EQ(*init, "(init l 1 before_kick_off)");
+  std::optional<std::string> params = player.Receive();
+  ASSERT_TRUE(params);
+  EXPECT_THAT(*params, StartsWith("(server_param (audio_cut_dist 50)"));
+  EXPECT_THAT(*params, HasSubstr("(ball_decay 0.94)"));
+  EXPECT_THAT(player.Receive().value_or(""), StartsWith("(player_param "));
+  EXPECT_THAT(player.Receive().value_or(""), StartsWith("(player_type (id 0)(player_speed_max 1.05)"));
+
+  UdpClient trainer(server.trainer_port());
+  trainer.Send("(init (version 15))");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(init ok)");
+  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type"));
+  trainer.Send("(move (player Ref 1) -10 0 0 0 0)");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(ok move)");
+  trainer.Send("(move (ball) 30 30)");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(ok move)");
+  trainer.Send("(change_mode play_on)");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(ok change_mode)");
+
+  // The clock has started: the player hears the referee and is asked to think.
+  EXPECT_EQ(player.Receive().value_or(""), "(hear 0 referee play_on)");
+  EXPECT_EQ(player.Receive().value_or(""), "(think)");
+
+  // Bad input gets the server's error and changes nothing.
+  player.Send("(frobnicate 1)");
+  EXPECT_EQ(player.Receive().value_or(""), "(error unknown_command)");
+  player.Send("(dash");
+  EXPECT_EQ(player.Receive().value_or(""), "(error illegal_command_form)");
+  player.Send(std::string("\x01\x02\xff", 3));
+  EXPECT_EQ(player.Receive().value_or(""), "(error illegal_command_form)");
+
+  // Nothing advances until the player is done.
+  EXPECT_FALSE(player.Receive(300).has_value());
+
+  player.Send("(dash 100)(done)");
+  std::optional<std::string> sb = player.Receive();
+  ASSERT_TRUE(sb);
+  // Dash 100 from rest: accel 0.6, after decay 0.24; stamina 8000 - 100 + 45.
+  EXPECT_THAT(*sb, StartsWith("(sense_body 1 (view_mode high normal) (stamina 7945 1 130555) "
+                              "(speed 0.24 0) (head_angle 0) (kick 0) (dash 1)"));
+  ASSERT_TRUE(player.ReceiveStartingWith("(think)"));
+
+  trainer.Send("(look)");
+  std::optional<std::string> look = trainer.Receive();
+  ASSERT_TRUE(look);
+  EXPECT_THAT(*look, HasSubstr("((p \"Ref\" 1) -9.4 0 0.24 0 0 0)"));
+  EXPECT_THAT(*look, StartsWith("(ok look 1 "));
+
+  trainer.Send("(bogus)");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(error unknown_command)");
+  trainer.Send("(move (ghost) 1 2)");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(error illegal_object_form)");
+
+  // Still serving: another cycle.
+  player.Send("(done)");
+  std::optional<std::string> sb2 = player.ReceiveStartingWith("(sense_body");
+  ASSERT_TRUE(sb2);
+  EXPECT_THAT(*sb2, StartsWith("(sense_body 2 "));
+  std::remove(config.c_str());
+  ::rmdir(config.substr(0, config.rfind('/')).c_str());
+}
+
+TEST(UdpServerTest, SynchModeWaitsForEveryPlayerAndTheTrainerEye) {
+  ServerProcess server({"--synch"});
+  ASSERT_TRUE(server.ok());
+  UdpClient a(server.player_port()), b(server.player_port());
+  a.Send("(init A (version 15))");
+  b.Send("(init B (version 15))");
+  EXPECT_EQ(a.Receive().value_or(""), "(init l 1 before_kick_off)");
+  EXPECT_EQ(b.Receive().value_or(""), "(init r 1 before_kick_off)");
+  UdpClient trainer(server.trainer_port());
+  trainer.Send("(init (version 15))");
+  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type"));
+  trainer.Send("(eye on)");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(ok eye on)");
+  trainer.Send("(change_mode play_on)");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(ok change_mode)");
+  ASSERT_TRUE(a.ReceiveStartingWith("(think)"));
+  ASSERT_TRUE(b.ReceiveStartingWith("(think)"));
+  EXPECT_EQ(trainer.Receive().value_or(""), "(think)");
+
+  a.Send("(done)");
+  b.Send("(done)");
+  // The trainer's eye is on: no step until it is done too.
+  EXPECT_FALSE(a.Receive(300).has_value());
+  trainer.Send("(done)");
+  std::optional<std::string> sb = a.ReceiveStartingWith("(sense_body");
+  ASSERT_TRUE(sb);
+  EXPECT_THAT(*sb, StartsWith("(sense_body 1 "));
+  std::optional<std::string> global = trainer.ReceiveStartingWith("(see_global");
+  ASSERT_TRUE(global);
+  EXPECT_THAT(*global, StartsWith("(see_global 1 ((g r) 52.5 0) ((g l) -52.5 0) ((b) 0 0 0 0)"));
+}
+
+// Sense_body fields by client version (facts sheet §5).
+TEST(UdpServerTest, ProtocolVersions8And19) {
+  ServerProcess server({"--synch"});
+  ASSERT_TRUE(server.ok());
+  UdpClient v8(server.player_port()), v19(server.player_port());
+  v8.Send("(init Old (version 8))");
+  v19.Send("(init Old (version 19))");
+  EXPECT_EQ(v8.Receive().value_or(""), "(init l 1 before_kick_off)");
+  EXPECT_EQ(v19.Receive().value_or(""), "(init l 2 before_kick_off)");
+  UdpClient trainer(server.trainer_port());
+  trainer.Send("(change_mode play_on)");  // anonymous trainer: executed, answered
+  EXPECT_EQ(trainer.Receive().value_or(""), "(ok change_mode)");
+  v8.Send("(done)");
+  v19.Send("(done)");
+  std::optional<std::string> s8 = v8.ReceiveStartingWith("(sense_body");
+  std::optional<std::string> s19 = v19.ReceiveStartingWith("(sense_body");
+  ASSERT_TRUE(s8 && s19);
+  // v8: two stamina values, arm/focus/tackle, no collision or foul.
+  EXPECT_THAT(*s8, HasSubstr("(stamina 8000 1) (speed"));
+  EXPECT_THAT(*s8, HasSubstr("(tackle (expires 0) (count 0)))"));
+  EXPECT_THAT(*s8, ::testing::Not(HasSubstr("collision")));
+  // v19: capacity, change_focus, collision, foul and focus_point.
+  EXPECT_THAT(*s19, HasSubstr("(stamina 8000 1 130600)"));
+  EXPECT_THAT(*s19, HasSubstr("(change_view 0) (change_focus 0) (arm"));
+  EXPECT_THAT(*s19, HasSubstr("(foul (charged 0) (card none)) (focus_point 0 0))"));
+  // Errors for bad inits on the public port.
+  UdpClient bad(server.player_port());
+  bad.Send("(init Old (version 3))");
+  EXPECT_EQ(bad.Receive().value_or(""),
+            "(error no_more_player_or_goalie_or_illegal_client_version)");
+  bad.Send("(init Third (version 15))");
+  EXPECT_EQ(bad.Receive().value_or(""), "(init r 1 play_on)");
+}
+
+// The UDP face and the in-process face emit the same messages for the same seed and
+// commands.
+TEST(UdpServerTest, SameMessagesAsTheInProcessWorld) {
+  ServerProcess server({"--synch", "--seed", "42"});
+  ASSERT_TRUE(server.ok());
+  UdpClient player(server.player_port());
+  player.Send("(init Ref (version 15))");
+  ASSERT_TRUE(player.ReceiveStartingWith("(player_type"));
+  UdpClient trainer(server.trainer_port());
+  trainer.Send("(move (ball) 1 2 0 0.5 -0.2)");
+  ASSERT_TRUE(trainer.Receive());
+  trainer.Send("(move (player Ref 1) -3 1 30)");
+  ASSERT_TRUE(trainer.Receive());
+  trainer.Send("(change_mode play_on)");
+  ASSERT_TRUE(trainer.Receive());
+
+  ServerParams params;
+  World world(params, 42);
+  const int me = *world.Connect("Ref", false, 15);
+  world.Trainer(MoveBall(1, 2, 0.5, -0.2));
+  world.Trainer(MovePlayer("Ref", 1, -3, 1, 30));
+  world.Trainer(ChangeMode("play_on"));
+
+  const std::vector<std::string> script = {"(dash 80)", "(turn 20)", "(dash 100 30)",
+                                           "(turn_neck 40)", "(dash 60)", "(kick 50 0)",
+                                           "(change_view wide high)", "(dash 100)"};
+  ASSERT_TRUE(player.ReceiveStartingWith("(think)"));  // after the referee's play_on
+  for (const std::string& cmd : script) {
+    player.Send(cmd + "(done)");
+    absl::StatusOr<std::vector<protocol::PlayerCommand>> parsed = protocol::ParsePlayerCommands(cmd);
+    ASSERT_TRUE(parsed.ok());
+    for (const auto& c : *parsed) ASSERT_TRUE(world.Command(me, c).ok());
+    world.Step();
+    std::vector<std::string> expected;
+    for (const protocol::ServerMessage& m : world.TakeMessages(me)) {
+      expected.push_back(protocol::FormatServerMessage(m, 15));
+    }
+    expected.push_back("(think)");
+    for (const std::string& e : expected) {
+      std::optional<std::string> got = player.Receive();
+      ASSERT_TRUE(got) << "waiting for " << e;
+      EXPECT_EQ(*got, e) << "after " << cmd;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mural::sim
