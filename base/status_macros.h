@@ -11,10 +11,10 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 
-#define MURAL_RETURN_IF_ERROR(expr)                  \
-  do {                                               \
-    const ::absl::Status mural_status_ = (expr);     \
-    if (!mural_status_.ok()) return mural_status_;   \
+#define MURAL_RETURN_IF_ERROR(expr)                \
+  do {                                             \
+    const ::absl::Status mural_status_ = (expr);   \
+    if (!mural_status_.ok()) return mural_status_; \
   } while (false)
 
 #define MURAL_STATUS_CONCAT_INNER_(a, b) a##b
@@ -23,8 +23,8 @@
 #define MURAL_ASSIGN_OR_RETURN(lhs, expr) \
   MURAL_ASSIGN_OR_RETURN_IMPL_(MURAL_STATUS_CONCAT_(mural_statusor_, __LINE__), lhs, expr)
 
-#define MURAL_ASSIGN_OR_RETURN_IMPL_(statusor, lhs, expr) \
-  auto statusor = (expr);                                 \
+#define MURAL_ASSIGN_OR_RETURN_IMPL_(statusor, lhs, expr)  \
+  auto statusor = (expr);                                  \
   if (!statusor.ok()) return std::move(statusor).status(); \
   lhs = std::move(statusor).value()
 

@@ -46,7 +46,8 @@ int Dispatch(const Command& c, const std::string& path, int argc, char** argv, i
       return kExitOk;
     }
     for (const Command& sub : c.subcommands) {
-      if (sub.name == word) return Dispatch(sub, absl::StrCat(path, " ", word), argc, argv, first + 1);
+      if (sub.name == word)
+        return Dispatch(sub, absl::StrCat(path, " ", word), argc, argv, first + 1);
     }
     if (absl::StartsWith(word, "-")) return UsageError(path, absl::StrCat("unknown flag ", word));
     return UsageError(path, absl::StrCat("unknown command '", word, "'"));
@@ -93,8 +94,8 @@ int Dispatch(const Command& c, const std::string& path, int argc, char** argv, i
     return UsageError(path, absl::StrCat("missing ", c.usage.empty() ? "arguments" : c.usage));
   }
   if (c.max_positional >= 0 && n > c.max_positional) {
-    return UsageError(path, absl::StrCat("unexpected argument '",
-                                         args.positional[c.max_positional], "'"));
+    return UsageError(
+        path, absl::StrCat("unexpected argument '", args.positional[c.max_positional], "'"));
   }
   return c.run(args);
 }

@@ -16,8 +16,8 @@ inline constexpr int kExitFailure = 1;  // the command ran and found a problem
 inline constexpr int kExitUsage = 2;    // bad flags, missing files
 
 struct Flag {
-  std::string name{};     // "--in-place"
-  std::string alias{};    // "-o", or empty
+  std::string name{};   // "--in-place"
+  std::string alias{};  // "-o", or empty
   bool takes_value = false;
   std::string help{};
 };
@@ -34,12 +34,12 @@ struct Args {
 };
 
 struct Command {
-  std::string name{};    // "check"
+  std::string name{};     // "check"
   std::string summary{};  // one line for the parent's --help
   std::string usage{};    // "FILE..."
   std::vector<Flag> flags{};
   int min_positional = 0;
-  int max_positional = -1;  // -1: unbounded
+  int max_positional = -1;                // -1: unbounded
   std::function<int(const Args&)> run{};  // leaf commands
   std::vector<Command> subcommands{};     // groups
 };

@@ -1,11 +1,11 @@
 #include "cli/plan_commands.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-
-#include <unistd.h>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -67,8 +67,8 @@ int Check(const Args& args) {
       continue;
     }
     if (!args.Has("--quiet")) {
-      std::cout << path << ": ok (plan " << plan->name << ", " << plan->steps.size()
-                << " steps, " << plan->CaseCount() << " cases)\n";
+      std::cout << path << ": ok (plan " << plan->name << ", " << plan->steps.size() << " steps, "
+                << plan->CaseCount() << " cases)\n";
     }
   }
   return code;
@@ -180,36 +180,36 @@ Command PlanCommand() {
       .min_positional = 1,
       .max_positional = 1,
       .run = Fmt});
-  plan.subcommands.push_back(Command{
-      .name = "merge",
-      .summary = "Merge the casebases of plans, dropping duplicate cases (counts add).",
-      .usage = "-o OUT IN...",
-      .flags = {{.name = "--output",
-                 .alias = "-o",
-                 .takes_value = true,
-                 .help = "where to write the merged plan ('-' for stdout); required"}},
-      .min_positional = 1,
-      .run = [](const Args& args) {
-        if (!args.Has("--output")) {
-          std::cerr << "mural plan merge: missing -o OUT (see 'mural plan merge --help')\n";
-          return kExitUsage;
-        }
-        return Merge(args);
-      }});
-  plan.subcommands.push_back(Command{
-      .name = "stats",
-      .summary = "Cases per step and role with success/failure totals (Tables 5.2-5.5).",
-      .usage = "FILE",
-      .flags = {{.name = "--json", .help = "print JSON instead of a table"}},
-      .min_positional = 1,
-      .max_positional = 1,
-      .run = Stats});
-  plan.subcommands.push_back(Command{
-      .name = "hash",
-      .summary = "Print the content hash (sha256 of the canonical form) of each plan.",
-      .usage = "FILE...",
-      .min_positional = 1,
-      .run = Hash});
+  plan.subcommands.push_back(
+      Command{.name = "merge",
+              .summary = "Merge the casebases of plans, dropping duplicate cases (counts add).",
+              .usage = "-o OUT IN...",
+              .flags = {{.name = "--output",
+                         .alias = "-o",
+                         .takes_value = true,
+                         .help = "where to write the merged plan ('-' for stdout); required"}},
+              .min_positional = 1,
+              .run = [](const Args& args) {
+                if (!args.Has("--output")) {
+                  std::cerr << "mural plan merge: missing -o OUT (see 'mural plan merge --help')\n";
+                  return kExitUsage;
+                }
+                return Merge(args);
+              }});
+  plan.subcommands.push_back(
+      Command{.name = "stats",
+              .summary = "Cases per step and role with success/failure totals (Tables 5.2-5.5).",
+              .usage = "FILE",
+              .flags = {{.name = "--json", .help = "print JSON instead of a table"}},
+              .min_positional = 1,
+              .max_positional = 1,
+              .run = Stats});
+  plan.subcommands.push_back(
+      Command{.name = "hash",
+              .summary = "Print the content hash (sha256 of the canonical form) of each plan.",
+              .usage = "FILE...",
+              .min_positional = 1,
+              .run = Hash});
   return plan;
 }
 

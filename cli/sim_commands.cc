@@ -4,8 +4,8 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "google/protobuf/util/json_util.h"
 #include "google/protobuf/struct.pb.h"
+#include "google/protobuf/util/json_util.h"
 #include "sim/trace.h"
 #include "sim/udp_server.h"
 
@@ -37,14 +37,15 @@ int Trace(const Args& args) {
     std::string json;
     google::protobuf::util::JsonPrintOptions options;
     options.add_whitespace = true;
-    if (!google::protobuf::util::MessageToJsonString(root, &json, options).ok()) return kExitFailure;
+    if (!google::protobuf::util::MessageToJsonString(root, &json, options).ok())
+      return kExitFailure;
     std::cout << json;
   } else {
     int passed = 0;
     for (const sim::ScenarioResult& s : report->scenarios) {
-      std::cout << s.name << ": " << (s.ok ? "match" : "DIFFERS") << " (" << s.cycles
-                << " cycles; " << s.looks << " looks, " << s.sense_bodies << " sense_body, "
-                << s.sees << " see compared)\n";
+      std::cout << s.name << ": " << (s.ok ? "match" : "DIFFERS") << " (" << s.cycles << " cycles; "
+                << s.looks << " looks, " << s.sense_bodies << " sense_body, " << s.sees
+                << " see compared)\n";
       if (!s.ok) std::cout << "  first difference: " << s.first_difference << "\n";
       passed += s.ok ? 1 : 0;
     }
@@ -112,27 +113,30 @@ int Serve(const Args& args) {
 
 Command SimCommand() {
   Command sim{.name = "sim", .summary = "The soccer simulator: trace replay and UDP server."};
-  sim.subcommands.push_back(Command{
-      .name = "trace",
-      .summary = "Replay a trace recorded from the real Soccer Server and compare every "
-                 "look, sense_body and see; exit 0 only when all match.",
-      .usage = "FILE",
-      .flags = {{.name = "--json", .help = "print the report as JSON"}},
-      .min_positional = 1,
-      .max_positional = 1,
-      .run = Trace});
+  sim.subcommands.push_back(
+      Command{.name = "trace",
+              .summary = "Replay a trace recorded from the real Soccer Server and compare every "
+                         "look, sense_body and see; exit 0 only when all match.",
+              .usage = "FILE",
+              .flags = {{.name = "--json", .help = "print the report as JSON"}},
+              .min_positional = 1,
+              .max_positional = 1,
+              .run = Trace});
   sim.subcommands.push_back(Command{
       .name = "serve",
       .summary = "Run the simulator as a UDP server speaking the Soccer Server protocol "
                  "(players on PORT, trainer PORT+1, online coach PORT+2).",
-      .flags = {{.name = "--bind", .takes_value = true,
+      .flags = {{.name = "--bind",
+                 .takes_value = true,
                  .help = "IPv4 address to listen on (default 127.0.0.1)"},
-                {.name = "--port", .takes_value = true,
+                {.name = "--port",
+                 .takes_value = true,
                  .help = "player port (default 6000); 0 picks three free ports"},
                 {.name = "--synch", .help = "synch mode: step when every client said (done)"},
                 {.name = "--log", .takes_value = true, .help = "write an rcg game log here"},
                 {.name = "--seed", .takes_value = true, .help = "random seed (default 1)"},
-                {.name = "--config", .takes_value = true,
+                {.name = "--config",
+                 .takes_value = true,
                  .help = "server.conf-style parameter overrides"}},
       .max_positional = 0,
       .run = Serve});

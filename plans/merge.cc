@@ -196,8 +196,8 @@ bool ExactLess(const Case& a, const Case& b) {
 
 // The plan without its knowledge: what every input to a merge must share.
 bool SameSkeletonStep(const Step& a, const Step& b) {
-  return a.number == b.number && a.goto_step == b.goto_step &&
-         a.precondition == b.precondition && a.postcondition == b.postcondition;
+  return a.number == b.number && a.goto_step == b.goto_step && a.precondition == b.precondition &&
+         a.postcondition == b.postcondition;
 }
 
 absl::Status CheckSkeletons(const std::vector<const Plan*>& plans,
@@ -223,9 +223,9 @@ absl::Status CheckSkeletons(const std::vector<const Plan*>& plans,
     }
     for (size_t s = 0; s < p.steps.size(); ++s) {
       if (!SameSkeletonStep(p.steps[s], first.steps[s])) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            name_of(i), " differs from ", name_of(0), " in step ", first.steps[s].number,
-            " (its number, goto or conditions)"));
+        return absl::InvalidArgumentError(absl::StrCat(name_of(i), " differs from ", name_of(0),
+                                                       " in step ", first.steps[s].number,
+                                                       " (its number, goto or conditions)"));
       }
     }
   }

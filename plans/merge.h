@@ -6,12 +6,12 @@
 //   absl::StatusOr<Plan> merged = MergePlans({&trial1, &trial2, &trial3});
 //
 // Two cases are the same when plan, step, role, gridunit, rotation, opponent constellation
-// (as a multiset of cells: order does not matter) and action sequence are equal, with every number compared at two
-// decimals (rounded to the nearest hundredth, halves away from zero). Duplicates become
-// one case whose success and failure counts are the sums; of a group of duplicates, the
-// case with the smallest exact values is kept as the representative. Plan-level counts
-// add too. Every input must have the same skeleton (name, rotation limit, steps and their
-// conditions); otherwise kInvalidArgument says which input and step differ.
+// (as a multiset of cells: order does not matter) and action sequence are equal, with every number
+// compared at two decimals (rounded to the nearest hundredth, halves away from zero). Duplicates
+// become one case whose success and failure counts are the sums; of a group of duplicates, the case
+// with the smallest exact values is kept as the representative. Plan-level counts add too. Every
+// input must have the same skeleton (name, rotation limit, steps and their conditions); otherwise
+// kInvalidArgument says which input and step differ.
 //
 // The result does not depend on the order or grouping of the inputs: merge is commutative
 // and associative, and its cases are written in a canonical order (by role, then by a
@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "absl/strings/string_view.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "plans/model.h"
 
 namespace mural::plans {
@@ -38,7 +38,7 @@ absl::StatusOr<Plan> MergePlans(const std::vector<const Plan*>& plans,
 // The same, consuming its inputs: cases move into the result instead of being copied.
 // The coordinator's path, where trial results are owned and not needed afterwards.
 absl::StatusOr<Plan> MergeOwnedPlans(std::vector<Plan>&& plans,
-                                const std::vector<std::string>& names = {});
+                                     const std::vector<std::string>& names = {});
 
 // True when `a` and `b` are duplicates in the sense above (regardless of counts).
 bool SameCase(const Case& a, const Case& b);

@@ -38,9 +38,7 @@ bool operator==(const ConditionSet& a, const ConditionSet& b) {
   return a.timeout == b.timeout && a.roles == b.roles;
 }
 
-bool operator==(const Action& a, const Action& b) {
-  return a.name == b.name && a.args == b.args;
-}
+bool operator==(const Action& a, const Action& b) { return a.name == b.name && a.args == b.args; }
 
 bool operator==(const Case& a, const Case& b) {
   return a.plan == b.plan && a.role == b.role && a.step == b.step && a.gridunit == b.gridunit &&
@@ -50,9 +48,8 @@ bool operator==(const Case& a, const Case& b) {
 }
 
 bool operator==(const Step& a, const Step& b) {
-  return a.number == b.number && a.goto_step == b.goto_step &&
-         a.precondition == b.precondition && a.postcondition == b.postcondition &&
-         a.cases == b.cases;
+  return a.number == b.number && a.goto_step == b.goto_step && a.precondition == b.precondition &&
+         a.postcondition == b.postcondition && a.cases == b.cases;
 }
 
 bool operator==(const Plan& a, const Plan& b) {

@@ -10,9 +10,9 @@
 #include <utility>
 #include <vector>
 
-#include "absl/strings/string_view.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/string_view.h"
 #include "base/status_macros.h"
 #include "plans/internal/lexer.h"
 #include "plans/validate.h"
@@ -138,8 +138,8 @@ class SyntaxReader {
     const double v = tok_.number;
     // The bound keeps every accepted value exact in a double (counts travel as doubles
     // nowhere, but 2^53 is also far beyond any trial count).
-    const double limit = std::min(static_cast<double>(std::numeric_limits<Int>::max()),
-                                  9007199254740992.0);
+    const double limit =
+        std::min(static_cast<double>(std::numeric_limits<Int>::max()), 9007199254740992.0);
     if (v != std::floor(v) || v > limit || v < -limit) {
       return Fail(tok_.loc, absl::StrCat("expected ", what, ", found ", tok_.text));
     }
@@ -149,8 +149,8 @@ class SyntaxReader {
   }
 
   // Opens a `(keyword` section and returns the keyword, or fails naming the choices.
-  bool OpenSection(absl::string_view context, absl::string_view choices,
-                   absl::string_view* keyword, SourceLocation* loc) {
+  bool OpenSection(absl::string_view context, absl::string_view choices, absl::string_view* keyword,
+                   SourceLocation* loc) {
     *loc = tok_.loc;
     if (tok_.kind != Kind::kOpen) {
       return Expected(absl::StrCat("'(' to start ", choices, " in ", context));
@@ -248,8 +248,8 @@ class SyntaxReader {
       }
     }
     if (step->goto_step && (seen_pre || seen_post || seen_knowledge)) {
-      return Fail(step->loc, absl::StrCat(context,
-                                          ": a (goto ...) step has no conditions or cases"));
+      return Fail(step->loc,
+                  absl::StrCat(context, ": a (goto ...) step has no conditions or cases"));
     }
     if (!step->goto_step && !seen_pre) {
       return Fail(tok_.loc, absl::StrCat("expected (precondition ...) in ", context));
@@ -376,8 +376,7 @@ class SyntaxReader {
         if (!once(seen_opponents)) return false;
         while (tok_.kind != Kind::kClose) {
           GridCell& cell = c->opponent_constellation.emplace_back();
-          if (!ExpectOpen("a grid cell (x y)") ||
-              !ReadInteger("an integer grid x", &cell.x) ||
+          if (!ExpectOpen("a grid cell (x y)") || !ReadInteger("an integer grid x", &cell.x) ||
               !ReadInteger("an integer grid y", &cell.y) || !ExpectClose("the grid cell")) {
             return false;
           }
@@ -452,9 +451,8 @@ absl::StatusOr<Plan> ParsePlanFile(const std::string& path, const ParseOptions& 
   const std::streamoff size = in.tellg();
   if (size < 0) return absl::InvalidArgumentError(absl::StrCat(path, ": not a regular file"));
   if (static_cast<size_t>(size) > options.max_bytes) {
-    return absl::ResourceExhaustedError(
-        absl::StrFormat("%s: error: file is %d bytes, more than the limit of %d", path, size,
-                        options.max_bytes));
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "%s: error: file is %d bytes, more than the limit of %d", path, size, options.max_bytes));
   }
   in.seekg(0, std::ios::beg);
   std::string text(static_cast<size_t>(size), '\0');

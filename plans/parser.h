@@ -2,7 +2,8 @@
 //
 //   absl::StatusOr<Plan> plan = ParsePlanFile("plans/library/givengo.mpl");
 //   if (!plan.ok()) std::cerr << plan.status().message() << "\n";
-//   // -> "givengo.mpl:80:1: error: expected ')' to close (step ...) opened at 57:3, found end of input"
+//   // -> "givengo.mpl:80:1: error: expected ')' to close (step ...) opened at 57:3, found end of
+//   input"
 //
 // Parsing is two passes: ReadPlanSyntax checks the shape of the text (parentheses,
 // keywords, which values are numbers or integers) and builds the model; ValidatePlan
@@ -17,9 +18,9 @@
 #define MURAL_PLANS_PARSER_H_
 
 #include <string>
-#include "absl/strings/string_view.h"
 
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "plans/model.h"
 
 namespace mural::plans {

@@ -143,8 +143,7 @@ absl::StatusOr<Plan> FromProto(const mural::v1::Plan& in, absl::string_view sour
       continue;
     }
     MURAL_RETURN_IF_ERROR(ConditionSetFromProto(ps.precondition(), where, &step.precondition));
-    MURAL_RETURN_IF_ERROR(
-        ConditionSetFromProto(ps.postcondition(), where, &step.postcondition));
+    MURAL_RETURN_IF_ERROR(ConditionSetFromProto(ps.postcondition(), where, &step.postcondition));
     step.cases.reserve(ps.cases_size());
     for (const mural::v1::Case& pc : ps.cases()) {
       Case& c = step.cases.emplace_back();

@@ -9,9 +9,8 @@
 #ifndef MURAL_PLANS_PROTO_CONVERT_H_
 #define MURAL_PLANS_PROTO_CONVERT_H_
 
-#include "absl/strings/string_view.h"
-
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "mural/v1/plan.pb.h"
 #include "plans/model.h"
 #include "plans/stats.h"
@@ -19,8 +18,7 @@
 namespace mural::plans {
 
 mural::v1::Plan ToProto(const Plan& plan);
-absl::StatusOr<Plan> FromProto(const mural::v1::Plan& proto,
-                               absl::string_view source = "<proto>");
+absl::StatusOr<Plan> FromProto(const mural::v1::Plan& proto, absl::string_view source = "<proto>");
 
 mural::v1::PlanStats ToProto(const PlanStats& stats);
 

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "absl/strings/string_view.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/string_view.h"
 
 namespace mural::plans {
 namespace {
@@ -124,7 +124,8 @@ class Checker {
   void Symbol(SourceLocation loc, const Where& where, absl::string_view what,
               const std::string& s) {
     if (!IsSymbolText(s)) {
-      Error(loc, where, absl::StrCat(what, " '", s, "' is not a symbol ([A-Za-z_][A-Za-z0-9_.-]*)"));
+      Error(loc, where,
+            absl::StrCat(what, " '", s, "' is not a symbol ([A-Za-z_][A-Za-z0-9_.-]*)"));
     }
   }
 
@@ -180,8 +181,8 @@ class Checker {
       if (*step.goto_step == step.number) {
         Error(step.loc, where, "a step cannot go to itself");
       } else if (!numbers.count(*step.goto_step)) {
-        Error(step.loc, where, absl::StrCat("goto names step ", *step.goto_step,
-                                            ", which the plan does not have"));
+        Error(step.loc, where,
+              absl::StrCat("goto names step ", *step.goto_step, ", which the plan does not have"));
       }
       if (!step.precondition.roles.empty() || !step.postcondition.roles.empty() ||
           !step.cases.empty()) {
@@ -231,7 +232,8 @@ class Checker {
         auto cond_where = [&] { return absl::StrCat(role_where(), ", condition ", i + 1); };
         const Primitive* p = Find(kConditions, cond.name);
         for (const Arg& a : cond.args) {
-          if (a.is_symbol()) Symbol(a.loc.known() ? a.loc : cond.loc, cond_where, "argument", a.symbol);
+          if (a.is_symbol())
+            Symbol(a.loc.known() ? a.loc : cond.loc, cond_where, "argument", a.symbol);
         }
         if (!p) {
           Error(cond.loc, cond_where,
@@ -257,9 +259,9 @@ class Checker {
     }
     const bool role_ok = std::find(roles.begin(), roles.end(), c.role) != roles.end();
     if (!role_ok) {
-      Error(c.loc, where,
-            absl::StrCat("case names role ", c.role, ", which step ", step.number,
-                         " does not have"));
+      Error(
+          c.loc, where,
+          absl::StrCat("case names role ", c.role, ", which step ", step.number, " does not have"));
     }
     if (!(c.gridunit > 0)) {
       Error(c.loc, where, absl::StrCat("gridunit must be positive, found ", c.gridunit));
@@ -277,9 +279,9 @@ class Checker {
         }
       }
       if (!p) {
-        Error(a.loc, action_where,
-              absl::StrCat("unknown action '", a.name, "' (expected one of ", Names(kActions),
-                           ")"));
+        Error(
+            a.loc, action_where,
+            absl::StrCat("unknown action '", a.name, "' (expected one of ", Names(kActions), ")"));
         continue;
       }
       if (!CheckArgs(a.name, p->shape, a.args, a.loc, action_where, roles)) continue;
@@ -298,14 +300,13 @@ class Checker {
     auto at = [&](size_t i) { return i < args.size() && args[i].loc.known() ? args[i].loc : loc; };
     auto is_role = [&](size_t i) {
       if (i >= args.size() || !args[i].is_symbol()) {
-        Error(at(i), where, absl::StrCat("(", name, " ...) needs a role name as argument ",
-                                         i + 1));
+        Error(at(i), where, absl::StrCat("(", name, " ...) needs a role name as argument ", i + 1));
         return false;
       }
       if (std::find(roles.begin(), roles.end(), args[i].symbol) == roles.end()) {
         Error(at(i), where,
-              absl::StrCat("role ", args[i].symbol, " is not a role of this step (roles: ",
-                           absl::StrJoin(roles, " "), ")"));
+              absl::StrCat("role ", args[i].symbol,
+                           " is not a role of this step (roles: ", absl::StrJoin(roles, " "), ")"));
         return false;
       }
       return true;
@@ -313,16 +314,18 @@ class Checker {
     auto numbers_from = [&](size_t first, absl::string_view expected) {
       for (size_t i = first; i < args.size(); ++i) {
         if (!args[i].is_number()) {
-          Error(at(i), where, absl::StrCat("(", name, " ...) expects ", expected,
-                                           ", found '", args[i].symbol, "'"));
+          Error(at(i), where,
+                absl::StrCat("(", name, " ...) expects ", expected, ", found '", args[i].symbol,
+                             "'"));
           return false;
         }
       }
       return true;
     };
     auto arity = [&](absl::string_view expected) {
-      Error(loc, where, absl::StrCat("(", name, " ...) takes ", expected, ", found ",
-                                     args.size(), " arguments"));
+      Error(
+          loc, where,
+          absl::StrCat("(", name, " ...) takes ", expected, ", found ", args.size(), " arguments"));
       return false;
     };
 
@@ -347,8 +350,9 @@ class Checker {
         if (rest == 4) {
           for (size_t i : {size_t{3}, size_t{4}}) {
             if (args[i].number > 0) continue;
-            Error(at(i), where, absl::StrCat("a rectangle's ", i == 3 ? "width" : "height",
-                                             " must be positive, found ", args[i].number));
+            Error(at(i), where,
+                  absl::StrCat("a rectangle's ", i == 3 ? "width" : "height",
+                               " must be positive, found ", args[i].number));
             return false;
           }
         }
@@ -377,8 +381,8 @@ class Checker {
         return true;
       case Shape::kRoleBodyFlag:
         if (rest > 1) return arity("a role and optionally use_body or no_use_body");
-        if (rest == 1 && !(args[1].is_symbol() && (args[1].symbol == "use_body" ||
-                                                   args[1].symbol == "no_use_body"))) {
+        if (rest == 1 && !(args[1].is_symbol() &&
+                           (args[1].symbol == "use_body" || args[1].symbol == "no_use_body"))) {
           Error(at(1), where, "expected use_body or no_use_body");
           return false;
         }

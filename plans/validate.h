@@ -16,9 +16,8 @@
 #ifndef MURAL_PLANS_VALIDATE_H_
 #define MURAL_PLANS_VALIDATE_H_
 
-#include "absl/strings/string_view.h"
-
 #include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 #include "plans/model.h"
 
 namespace mural::plans {

@@ -186,9 +186,9 @@ absl::StatusOr<std::unique_ptr<GameLogWriter>> GameLogWriter::Open(const std::st
     return absl::NotFoundError(absl::StrCat("cannot create game log '", path,
                                             "': ", err ? std::strerror(err) : "open failed"));
   }
-  const absl::Status s = w->Write(absl::StrCat("ULG5\n", FormatServerParamLine(params), "\n",
-                                               FormatPlayerParamLine(), "\n",
-                                               FormatPlayerTypeLine(params), "\n"));
+  const absl::Status s =
+      w->Write(absl::StrCat("ULG5\n", FormatServerParamLine(params), "\n", FormatPlayerParamLine(),
+                            "\n", FormatPlayerTypeLine(params), "\n"));
   if (!s.ok()) return s;
   return w;
 }

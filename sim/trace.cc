@@ -128,7 +128,8 @@ class Replayer {
     };
     Trainer("(recover)");
     for (const std::string& cmd : s.setup) {
-      if (std::string err = Trainer(cmd); !err.empty()) fail(absl::StrCat("setup ", cmd, ": ", err));
+      if (std::string err = Trainer(cmd); !err.empty())
+        fail(absl::StrCat("setup ", cmd, ": ", err));
     }
     const int target = LookTime(s.first_look);
     while (world_->time() < target) {
@@ -165,7 +166,8 @@ class Replayer {
       }
       const std::string look = protocol::FormatGlobalView(world_->Look());
       ++r.looks;
-      if (look != c.look) fail(absl::StrCat("cycle ", k, " look:\n  ours   ", look, "\n  server ", c.look));
+      if (look != c.look)
+        fail(absl::StrCat("cycle ", k, " look:\n  ours   ", look, "\n  server ", c.look));
       ++r.sense_bodies;
       if (sense_body != c.sense_body) {
         fail(absl::StrCat("cycle ", k, " sense_body:\n  ours   ", sense_body, "\n  server ",
@@ -173,8 +175,9 @@ class Replayer {
       }
       if (c.see.empty() != see.empty()) {
         ++r.see_timing_errors;
-        fail(absl::StrCat("cycle ", k, ": ", see.empty() ? "the server sent a see, we did not"
-                                                         : "we sent a see, the server did not"));
+        fail(absl::StrCat("cycle ", k, ": ",
+                          see.empty() ? "the server sent a see, we did not"
+                                      : "we sent a see, the server did not"));
       } else if (!see.empty()) {
         ++r.sees;
         if (std::string diff = CompareSee(see, c.see); !diff.empty()) {
@@ -277,7 +280,8 @@ std::string CompareSee(absl::string_view ours_text, absl::string_view theirs_tex
     if (x.kicked != y.kicked || x.tackling != y.tackling) return differ("flags");
   }
   if (ours->objects.size() != theirs->objects.size()) {
-    return absl::StrCat(ours->objects.size(), " objects vs ", theirs->objects.size(), "; first extra: ",
+    return absl::StrCat(ours->objects.size(), " objects vs ", theirs->objects.size(),
+                        "; first extra: ",
                         Describe(ours->objects.size() > n ? ours->objects[n] : theirs->objects[n]));
   }
   return "";
@@ -301,8 +305,8 @@ absl::StatusOr<TraceReport> ReplayTrace(absl::string_view text) {
     }
   }
   TraceReport report;
-  report.visual_phase = found ? absl::StrCat("window ", best_window, ", counter ", best_count)
-                              : "none agrees";
+  report.visual_phase =
+      found ? absl::StrCat("window ", best_window, ", counter ", best_count) : "none agrees";
   Replayer replayer(best_window, best_count);
   for (const Scenario& s : *scenarios) report.scenarios.push_back(replayer.Run(s));
   return report;

@@ -37,7 +37,7 @@ struct ScenarioResult {
   std::string name;
   int cycles = 0;
   int looks = 0, sense_bodies = 0, sees = 0;  // compared
-  int see_timing_errors = 0;  // cycles where exactly one side sent a see
+  int see_timing_errors = 0;                  // cycles where exactly one side sent a see
   bool ok = true;
   std::string first_difference;  // "cycle 3 see: ...": empty when ok
 };

@@ -126,15 +126,23 @@ struct UdpServer::Impl {
     const ServerParams& p = options.params;
     std::string out = "(player_type (id 0)";
     const std::pair<const char*, double> fields[] = {
-        {"player_speed_max", p.player_speed_max}, {"stamina_inc_max", p.stamina_inc_max},
-        {"player_decay", p.player_decay},         {"inertia_moment", p.inertia_moment},
-        {"dash_power_rate", p.dash_power_rate},   {"player_size", p.player_size},
-        {"kickable_margin", p.kickable_margin},   {"kick_rand", p.kick_rand},
-        {"extra_stamina", p.extra_stamina},       {"effort_max", p.effort_max},
-        {"effort_min", p.effort_min},             {"kick_power_rate", p.kick_power_rate},
-        {"foul_detect_probability", 0.5},         {"catchable_area_l_stretch", 1},
+        {"player_speed_max", p.player_speed_max},
+        {"stamina_inc_max", p.stamina_inc_max},
+        {"player_decay", p.player_decay},
+        {"inertia_moment", p.inertia_moment},
+        {"dash_power_rate", p.dash_power_rate},
+        {"player_size", p.player_size},
+        {"kickable_margin", p.kickable_margin},
+        {"kick_rand", p.kick_rand},
+        {"extra_stamina", p.extra_stamina},
+        {"effort_max", p.effort_max},
+        {"effort_min", p.effort_min},
+        {"kick_power_rate", p.kick_power_rate},
+        {"foul_detect_probability", 0.5},
+        {"catchable_area_l_stretch", 1},
     };
-    for (const auto& [name, v] : fields) absl::StrAppend(&out, "(", name, " ", protocol::FormatNumber(v), ")");
+    for (const auto& [name, v] : fields)
+      absl::StrAppend(&out, "(", name, " ", protocol::FormatNumber(v), ")");
     return out + ")";
   }
 
@@ -167,8 +175,9 @@ struct UdpServer::Impl {
   void OnPlayerPort(const sockaddr_in& from, const std::string& text) {
     absl::StatusOr<protocol::ClientInit> init = protocol::ParseClientInit(text);
     if (!init.ok() || init->team.empty()) {
-      SendTo(player_fd, from, init.ok() ? "(error illegal_command_form)"
-                                        : absl::StrCat("(error ", ReasonOf(init.status()), ")"));
+      SendTo(player_fd, from,
+             init.ok() ? "(error illegal_command_form)"
+                       : absl::StrCat("(error ", ReasonOf(init.status()), ")"));
       return;
     }
     if (init->reconnect) {
@@ -252,8 +261,7 @@ struct UdpServer::Impl {
   }
 
   void OnPlayer(Client& c, const std::string& text) {
-    absl::StatusOr<std::vector<protocol::PlayerCommand>> cmds =
-        protocol::ParsePlayerCommands(text);
+    absl::StatusOr<std::vector<protocol::PlayerCommand>> cmds = protocol::ParsePlayerCommands(text);
     if (!cmds.ok()) {
       Send(c, absl::StrCat("(error ", ReasonOf(cmds.status()), ")"));
       return;
@@ -434,8 +442,8 @@ int64_t UdpServer::cycles() const { return impl_->cycles; }
 
 absl::Status UdpServer::Run(const std::atomic<bool>* stop) {
   Impl& s = *impl_;
-  const auto step = std::chrono::microseconds(
-      static_cast<int64_t>(s.options.params.simulator_step * 1000));
+  const auto step =
+      std::chrono::microseconds(static_cast<int64_t>(s.options.params.simulator_step * 1000));
   std::vector<pollfd> fds;
   while (!stop->load(std::memory_order_relaxed)) {
     fds.clear();
@@ -443,8 +451,8 @@ absl::Status UdpServer::Run(const std::atomic<bool>* stop) {
     for (const Impl::Client& c : s.clients) fds.push_back({c.fd, POLLIN, 0});
     int timeout_ms = 20;
     if (s.started && !s.options.synch) {
-      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(s.next_step -
-                                                                             Clock::now());
+      const auto wait =
+          std::chrono::duration_cast<std::chrono::milliseconds>(s.next_step - Clock::now());
       timeout_ms = static_cast<int>(std::max<int64_t>(0, std::min<int64_t>(20, wait.count())));
     }
     if (s.started && s.options.synch && s.AllDone()) timeout_ms = 0;

@@ -21,10 +21,10 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kEpsilon = 1e-10;
 
 constexpr const char* kPlayModeNames[] = {
-    "before_kick_off", "time_over",    "play_on",       "kick_off_l",   "kick_off_r",
-    "kick_in_l",       "kick_in_r",    "free_kick_l",   "free_kick_r",  "corner_kick_l",
-    "corner_kick_r",   "goal_kick_l",  "goal_kick_r",   "goal_l",       "goal_r",
-    "drop_ball",       "offside_l",    "offside_r",
+    "before_kick_off", "time_over",   "play_on",     "kick_off_l",  "kick_off_r",
+    "kick_in_l",       "kick_in_r",   "free_kick_l", "free_kick_r", "corner_kick_l",
+    "corner_kick_r",   "goal_kick_l", "goal_kick_r", "goal_l",      "goal_r",
+    "drop_ball",       "offside_l",   "offside_r",
 };
 
 double Quantize(double v, double q) { return std::rint(v / q) * q; }
@@ -140,9 +140,8 @@ absl::Status World::Command(int id, const PlayerCommand& cmd) {
   Player& p = players_[id];
   PlayerState& s = p.state;
   using K = PlayerCommand::Kind;
-  const bool body_command = cmd.kind == K::kDash || cmd.kind == K::kTurn ||
-                            cmd.kind == K::kKick || cmd.kind == K::kMove ||
-                            cmd.kind == K::kCatch || cmd.kind == K::kTackle;
+  const bool body_command = cmd.kind == K::kDash || cmd.kind == K::kTurn || cmd.kind == K::kKick ||
+                            cmd.kind == K::kMove || cmd.kind == K::kCatch || cmd.kind == K::kTackle;
   if (body_command) {
     if (p.body_done) return absl::OkStatus();  // one body command per cycle; later ones drop
     p.body_done = true;
@@ -167,8 +166,8 @@ absl::Status World::Command(int id, const PlayerCommand& cmd) {
       if (p.neck_done) return absl::OkStatus();
       p.neck_done = true;
       const double moment = Clamp(cmd.a, params_.minneckmoment, params_.maxneckmoment);
-      s.neck = Clamp(s.neck + Deg2Rad(moment), Deg2Rad(params_.minneckang),
-                     Deg2Rad(params_.maxneckang));
+      s.neck =
+          Clamp(s.neck + Deg2Rad(moment), Deg2Rad(params_.minneckang), Deg2Rad(params_.maxneckang));
       ++s.turn_neck_count;
       break;
     }
@@ -251,7 +250,8 @@ void World::ApplyDash(Player& p) {
   PlayerState& s = p.state;
   double power = Clamp(p.dash_power, params_.min_dash_power, params_.max_dash_power);
   double dir = Clamp(p.dash_dir, params_.min_dash_angle, params_.max_dash_angle);
-  if (params_.dash_angle_step > 0) dir = params_.dash_angle_step * std::rint(dir / params_.dash_angle_step);
+  if (params_.dash_angle_step > 0)
+    dir = params_.dash_angle_step * std::rint(dir / params_.dash_angle_step);
   // Stamina: forward power costs itself, backward (only if min_dash_power < 0) twice.
   const bool back = power < 0;
   double cost = back ? -2 * power : power;
@@ -259,9 +259,10 @@ void World::ApplyDash(Player& p) {
   s.stamina = std::max(0.0, s.stamina - cost);
   power = back ? -cost / 2 : cost;
   const double a = std::fabs(dir);
-  double rate = a <= 90 ? params_.side_dash_rate + (1 - params_.side_dash_rate) * (1 - a / 90)
-                        : params_.back_dash_rate - (params_.back_dash_rate - params_.side_dash_rate) *
-                                                       (1 - (a - 90) / 90);
+  double rate = a <= 90
+                    ? params_.side_dash_rate + (1 - params_.side_dash_rate) * (1 - a / 90)
+                    : params_.back_dash_rate -
+                          (params_.back_dash_rate - params_.side_dash_rate) * (1 - (a - 90) / 90);
   rate = Clamp(rate, 0, 1);
   const double accel = std::fabs(s.effort * power * rate * params_.dash_power_rate);
   const double heading = s.body + Deg2Rad(dir) + (power < 0 ? kPi : 0);
@@ -579,8 +580,7 @@ protocol::See World::See(int id) {
             o.name.goalie = other.goalie;
             change(o, rel, a, Vec2(other.vel - me.vel));
             o.body_dir = ReportedDirection(NormalizeAngle(other.body - gaze), version);
-            o.head_dir =
-                ReportedDirection(NormalizeAngle(other.body + other.neck - gaze), version);
+            o.head_dir = ReportedDirection(NormalizeAngle(other.body + other.neck - gaze), version);
           }
         }
       }
@@ -597,8 +597,8 @@ protocol::See World::See(int id) {
 
   // Lines: where the line of sight meets the pitch boundary; one line from inside the
   // pitch, up to two from outside.
-  const bool inside = std::fabs(me.pos.x()) <= kPitchHalfLength &&
-                      std::fabs(me.pos.y()) <= kPitchHalfWidth;
+  const bool inside =
+      std::fabs(me.pos.x()) <= kPitchHalfLength && std::fabs(me.pos.y()) <= kPitchHalfWidth;
   int lines_seen = 0;
   const Vec2 sight = Polar(1, gaze);
   for (const Line& line : Lines()) {
@@ -607,7 +607,7 @@ protocol::See World::See(int id) {
     const double denom = sight.x() * seg.y() - sight.y() * seg.x();
     if (std::fabs(denom) < kEpsilon) continue;
     const Vec2 w = line.a - me.pos;
-    const double t = (w.x() * seg.y() - w.y() * seg.x()) / denom;  // along the sight
+    const double t = (w.x() * seg.y() - w.y() * seg.x()) / denom;      // along the sight
     const double u = (w.x() * sight.y() - w.y() * sight.x()) / denom;  // along the segment
     if (t <= 0 || u < 0 || u > 1) continue;
     double rel = NormalizeAngle(Angle(seg) - gaze);
@@ -662,8 +662,7 @@ protocol::ServerMessage World::Trainer(const TrainerCommand& cmd) {
     return protocol::ServerMessage(protocol::Reply{protocol::Reply::Kind::kOk, std::move(text)});
   };
   auto error = [](std::string text) {
-    return protocol::ServerMessage(
-        protocol::Reply{protocol::Reply::Kind::kError, std::move(text)});
+    return protocol::ServerMessage(protocol::Reply{protocol::Reply::Kind::kError, std::move(text)});
   };
   switch (cmd.kind) {
     case K::kStart:

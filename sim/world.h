@@ -35,9 +35,24 @@ namespace mural::sim {
 // Play modes in the server's index order (facts sheet §8); only the first ones matter to
 // the scenarios here, the rest exist so that change_mode accepts every name.
 enum class PlayMode {
-  kBeforeKickOff, kTimeOver, kPlayOn, kKickOffL, kKickOffR, kKickInL, kKickInR, kFreeKickL,
-  kFreeKickR, kCornerKickL, kCornerKickR, kGoalKickL, kGoalKickR, kGoalL, kGoalR, kDropBall,
-  kOffsideL, kOffsideR,
+  kBeforeKickOff,
+  kTimeOver,
+  kPlayOn,
+  kKickOffL,
+  kKickOffR,
+  kKickInL,
+  kKickInR,
+  kFreeKickL,
+  kFreeKickR,
+  kCornerKickL,
+  kCornerKickR,
+  kGoalKickL,
+  kGoalKickR,
+  kGoalL,
+  kGoalR,
+  kDropBall,
+  kOffsideL,
+  kOffsideR,
 };
 const char* PlayModeName(PlayMode m);
 std::optional<PlayMode> PlayModeFromName(const std::string& name);

@@ -85,8 +85,8 @@ void BM_Parse(benchmark::State& state) {
     if (!plan.ok() || plan->CaseCount() != kCases) state.SkipWithError("parse failed");
     benchmark::DoNotOptimize(plan);
   }
-  state.counters["cases/s"] =
-      benchmark::Counter(static_cast<double>(kCases), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["cases/s"] = benchmark::Counter(static_cast<double>(kCases),
+                                                 benchmark::Counter::kIsIterationInvariantRate);
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * text.size()));
 }
 BENCHMARK(BM_Parse)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -94,8 +94,8 @@ BENCHMARK(BM_Parse)->Unit(benchmark::kMillisecond)->UseRealTime();
 void BM_Print(benchmark::State& state) {
   const Plan plan = Generate(kCases, 1);
   for (auto _ : state) benchmark::DoNotOptimize(PrintPlan(plan));
-  state.counters["cases/s"] =
-      benchmark::Counter(static_cast<double>(kCases), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["cases/s"] = benchmark::Counter(static_cast<double>(kCases),
+                                                 benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_Print)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -113,8 +113,8 @@ void BM_MergeTenPlans(benchmark::State& state) {
     unique = merged->CaseCount();
     benchmark::DoNotOptimize(merged);
   }
-  state.counters["input_cases/s"] = benchmark::Counter(
-      10.0 * kCases, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["input_cases/s"] =
+      benchmark::Counter(10.0 * kCases, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["unique_cases"] = static_cast<double>(unique);
 }
 BENCHMARK(BM_MergeTenPlans)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -134,8 +134,8 @@ void BM_MergeTenOwnedPlans(benchmark::State& state) {
     merged = Plan{};  // freeing the result is not part of the merge
     state.ResumeTiming();
   }
-  state.counters["input_cases/s"] = benchmark::Counter(
-      10.0 * kCases, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["input_cases/s"] =
+      benchmark::Counter(10.0 * kCases, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_MergeTenOwnedPlans)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -61,7 +61,8 @@ void BM_InProcess(benchmark::State& state) {
     world.Step();
     for (int id : ids) messages += static_cast<int64_t>(world.TakeMessages(id).size());
   }
-  state.counters["cycles/s"] = benchmark::Counter(static_cast<double>(cycle), benchmark::Counter::kIsRate);
+  state.counters["cycles/s"] =
+      benchmark::Counter(static_cast<double>(cycle), benchmark::Counter::kIsRate);
   state.counters["messages/cycle"] = static_cast<double>(messages) / static_cast<double>(cycle);
 }
 BENCHMARK(BM_InProcess)->Arg(8)->Arg(22)->UseRealTime();
@@ -79,7 +80,8 @@ void BM_InProcessText(benchmark::State& state) {
       }
     }
   }
-  state.counters["cycles/s"] = benchmark::Counter(static_cast<double>(cycle), benchmark::Counter::kIsRate);
+  state.counters["cycles/s"] =
+      benchmark::Counter(static_cast<double>(cycle), benchmark::Counter::kIsRate);
   state.SetBytesProcessed(bytes);
 }
 BENCHMARK(BM_InProcessText)->Arg(8)->Arg(22)->UseRealTime();
@@ -146,7 +148,8 @@ void BM_UdpSynch(benchmark::State& state) {
   const int64_t cycles = (*server)->cycles() - start;
   stop = true;
   runner.join();
-  state.counters["cycles/s"] = benchmark::Counter(static_cast<double>(cycles), benchmark::Counter::kIsRate);
+  state.counters["cycles/s"] =
+      benchmark::Counter(static_cast<double>(cycles), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_UdpSynch)->Arg(8)->UseRealTime()->Unit(benchmark::kMicrosecond);
 

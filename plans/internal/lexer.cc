@@ -9,13 +9,11 @@ namespace mural::plans::internal {
 namespace {
 
 bool IsDelimiter(char c) {
-  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v' ||
-         c == '(' || c == ')' || c == ';';
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v' || c == '(' ||
+         c == ')' || c == ';';
 }
 bool IsDigit(char c) { return c >= '0' && c <= '9'; }
-bool IsSymbolStart(char c) {
-  return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_';
-}
+bool IsSymbolStart(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; }
 bool IsSymbolChar(char c) { return IsSymbolStart(c) || IsDigit(c) || c == '-' || c == '.'; }
 
 std::string Describe(char c) {

@@ -4,8 +4,8 @@
 #define MURAL_PLANS_INTERNAL_LEXER_H_
 
 #include <string>
-#include "absl/strings/string_view.h"
 
+#include "absl/strings/string_view.h"
 #include "plans/model.h"
 
 namespace mural::plans::internal {
@@ -14,7 +14,7 @@ struct Token {
   enum class Kind { kOpen, kClose, kSymbol, kNumber, kEnd, kError };
   Kind kind = Kind::kEnd;
   absl::string_view text;  // the token's bytes in the source (empty for kEnd)
-  double number = 0;      // kNumber only
+  double number = 0;       // kNumber only
   SourceLocation loc;
 };
 
@@ -31,9 +31,7 @@ class Lexer {
   const std::string& error() const { return error_; }
 
  private:
-  SourceLocation Here() const {
-    return {line_, static_cast<int>(pos_ - line_start_) + 1};
-  }
+  SourceLocation Here() const { return {line_, static_cast<int>(pos_ - line_start_) + 1}; }
   Token Error(SourceLocation loc, std::string message);
 
   absl::string_view src_;

@@ -13,8 +13,8 @@ namespace mural::protocol {
 namespace {
 
 absl::Status IllegalForm(absl::string_view what = "") {
-  return absl::InvalidArgumentError(
-      what.empty() ? std::string("illegal_command_form") : absl::StrCat("illegal_command_form: ", what));
+  return absl::InvalidArgumentError(what.empty() ? std::string("illegal_command_form")
+                                                 : absl::StrCat("illegal_command_form: ", what));
 }
 absl::Status Unknown(absl::string_view what) {
   return absl::InvalidArgumentError(absl::StrCat("unknown_command: ", what));
@@ -513,9 +513,9 @@ std::string FormatSee(const See& see, int version) {
 }
 
 std::string FormatSenseBody(const SenseBody& sb, int version) {
-  std::string out = absl::StrCat("(sense_body ", sb.time, " (view_mode ",
-                                 ViewQualityName(sb.view_quality), " ",
-                                 ViewWidthName(sb.view_width), ") (stamina");
+  std::string out =
+      absl::StrCat("(sense_body ", sb.time, " (view_mode ", ViewQualityName(sb.view_quality), " ",
+                   ViewWidthName(sb.view_width), ") (stamina");
   Num(&out, sb.stamina);
   Num(&out, sb.effort);
   if (version >= 13) Num(&out, sb.capacity);
@@ -524,9 +524,9 @@ std::string FormatSenseBody(const SenseBody& sb, int version) {
   Num(&out, sb.speed_dir);
   out += ") (head_angle";
   Num(&out, sb.head_angle);
-  absl::StrAppend(&out, ") (kick ", sb.kick, ") (dash ", sb.dash, ") (turn ", sb.turn,
-                  ") (say ", sb.say, ") (turn_neck ", sb.turn_neck, ") (catch ", sb.catch_count,
-                  ") (move ", sb.move, ") (change_view ", sb.change_view, ")");
+  absl::StrAppend(&out, ") (kick ", sb.kick, ") (dash ", sb.dash, ") (turn ", sb.turn, ") (say ",
+                  sb.say, ") (turn_neck ", sb.turn_neck, ") (catch ", sb.catch_count, ") (move ",
+                  sb.move, ") (change_view ", sb.change_view, ")");
   if (version >= 19) absl::StrAppend(&out, " (change_focus ", sb.change_focus, ")");
   if (version >= 8) {
     absl::StrAppend(&out, " (arm (movable ", sb.arm.movable, ") (expires ", sb.arm.expires,
@@ -564,8 +564,8 @@ std::string FormatSenseBody(const SenseBody& sb, int version) {
 }
 
 std::string FormatGlobalView(const GlobalView& view) {
-  std::string out = view.look ? absl::StrCat("(ok look ", view.time)
-                              : absl::StrCat("(see_global ", view.time);
+  std::string out =
+      view.look ? absl::StrCat("(ok look ", view.time) : absl::StrCat("(see_global ", view.time);
   for (const GlobalObject& g : view.objects) {
     switch (g.kind) {
       case GlobalObject::Kind::kGoal:
@@ -676,8 +676,9 @@ absl::StatusOr<ServerMessage> ParseServerMessage(absl::string_view text) {
   }
   if (head == "ok" || head == "error" || head == "warning") {
     Reply r;
-    r.kind = head == "ok" ? Reply::Kind::kOk : head == "error" ? Reply::Kind::kError
-                                                               : Reply::Kind::kWarning;
+    r.kind = head == "ok"      ? Reply::Kind::kOk
+             : head == "error" ? Reply::Kind::kError
+                               : Reply::Kind::kWarning;
     std::vector<std::string> rest;
     for (size_t i = 1; i < e->list.size(); ++i) rest.push_back(AtomText(e->list[i]));
     r.text = absl::StrJoin(rest, " ");

@@ -22,8 +22,17 @@ enum class Side { kLeft, kRight };
 // The name part of a seen object: `(f r t)`, `(g l)`, `(b)`, `(p "Ref" 1 goalie)`,
 // `(l b)`, or the close-range generic `(F)`, `(G)`, `(B)`, `(P)`.
 struct ObjectName {
-  enum class Kind { kFlag, kGoal, kBall, kPlayer, kLine, kCloseFlag, kCloseGoal, kCloseBall,
-                    kClosePlayer };
+  enum class Kind {
+    kFlag,
+    kGoal,
+    kBall,
+    kPlayer,
+    kLine,
+    kCloseFlag,
+    kCloseGoal,
+    kCloseBall,
+    kClosePlayer
+  };
   Kind kind = Kind::kFlag;
   std::string id;    // flags, goals, lines: the words after f/g/l, e.g. "r t 10", "r", "b"
   std::string team;  // players: empty when too far to tell
@@ -139,8 +148,23 @@ using ServerMessage =
 // A command a player sends. Arguments as the protocol gives them; the simulator clamps.
 struct PlayerCommand {
   enum class Kind {
-    kDash, kTurn, kTurnNeck, kKick, kMove, kCatch, kChangeView, kSay, kAttentionTo, kPointTo,
-    kSenseBody, kDone, kBye, kSynchSee, kScore, kEar, kTackle,
+    kDash,
+    kTurn,
+    kTurnNeck,
+    kKick,
+    kMove,
+    kCatch,
+    kChangeView,
+    kSay,
+    kAttentionTo,
+    kPointTo,
+    kSenseBody,
+    kDone,
+    kBye,
+    kSynchSee,
+    kScore,
+    kEar,
+    kTackle,
   };
   Kind kind = Kind::kDone;
   double a = 0, b = 0;  // dash power/dir, turn moment, kick power/dir, move x/y, catch dir...
@@ -162,14 +186,25 @@ struct ClientInit {
 
 struct TrainerCommand {
   enum class Kind {
-    kStart, kChangeMode, kMoveBall, kMovePlayer, kLook, kEye, kEar, kRecover, kCheckBall,
-    kTeamNames, kSay, kDone, kChangePlayerType,
+    kStart,
+    kChangeMode,
+    kMoveBall,
+    kMovePlayer,
+    kLook,
+    kEye,
+    kEar,
+    kRecover,
+    kCheckBall,
+    kTeamNames,
+    kSay,
+    kDone,
+    kChangePlayerType,
   };
   Kind kind = Kind::kLook;
   std::string text;  // play mode, say message
   std::string team;  // kMovePlayer, kChangePlayerType
   int unum = 0;
-  bool on = false;   // eye / ear
+  bool on = false;  // eye / ear
   double x = 0, y = 0;
   std::optional<double> angle;   // degrees
   std::optional<double> vx, vy;  // both or neither

@@ -93,8 +93,9 @@ TEST_F(PlanCommandsTest, CheckAcceptsTheWholeLibrary) {
 }
 
 TEST_F(PlanCommandsTest, CheckReportsErrorsWithLocationAndExitsOne) {
-  const std::string bad = Write("bad.mpl", "(plan P\n  (step 1\n    (precondition (role A -1 (kick A)))\n"
-                                           "    (postcondition (role A -1))))\n");
+  const std::string bad = Write("bad.mpl",
+                                "(plan P\n  (step 1\n    (precondition (role A -1 (kick A)))\n"
+                                "    (postcondition (role A -1))))\n");
   Result r = Run({"plan", "check", "plans/library/givengo.mpl", bad});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, StartsWith(bad + ":3:30: error: unknown condition 'kick'"));
@@ -116,10 +117,13 @@ TEST_F(PlanCommandsTest, MissingFileAndUnknownFlagExitTwo) {
 }
 
 TEST_F(PlanCommandsTest, HelpOnEveryLevel) {
-  for (std::vector<std::string> args :
-       {std::vector<std::string>{"--help"}, {"plan", "--help"}, {"plan", "check", "--help"},
-        {"plan", "fmt", "-h"}, {"plan", "merge", "--help"}, {"plan", "stats", "--help"},
-        {"plan", "hash", "--help"}}) {
+  for (std::vector<std::string> args : {std::vector<std::string>{"--help"},
+                                        {"plan", "--help"},
+                                        {"plan", "check", "--help"},
+                                        {"plan", "fmt", "-h"},
+                                        {"plan", "merge", "--help"},
+                                        {"plan", "stats", "--help"},
+                                        {"plan", "hash", "--help"}}) {
     Result r = Run(args);
     EXPECT_EQ(r.exit_code, 0) << args.back();
     EXPECT_THAT(r.out, StartsWith("Usage: mural"));
@@ -135,8 +139,9 @@ TEST_F(PlanCommandsTest, FmtIsCanonicalAndInPlaceRewrites) {
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(ReadAll(copy), r.out);  // the canonical form is a fixed point
 
-  const std::string messy = Write("messy.mpl", "(plan P (step 1 (precondition (role A -1))"
-                                               "(postcondition (role A -1))))");
+  const std::string messy = Write("messy.mpl",
+                                  "(plan P (step 1 (precondition (role A -1))"
+                                  "(postcondition (role A -1))))");
   ASSERT_EQ(Run({"plan", "fmt", "-i", messy}).exit_code, 0);
   EXPECT_THAT(ReadAll(messy), StartsWith("(plan P\n  (step 1\n    (precondition\n"));
 }

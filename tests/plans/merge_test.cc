@@ -32,12 +32,14 @@ std::string Case(const std::string& body, int success = 1, int failure = 0) {
 absl::StatusOr<Plan> Merge(std::vector<const Plan*> plans) { return MergePlans(plans); }
 
 TEST(MergeTest, DuplicatesAtTwoDecimalsCollapseAndCountsAdd) {
-  Plan a = WithCases(Case("(rotation 10.4218) (action-sequence (dribble-ball-rel A 6.751 0.75) "
-                          "(pass-ball A B))",
-                          3, 1));
-  Plan b = WithCases(Case("(rotation 10.4249) (action-sequence (dribble-ball-rel A 6.7549 0.7501) "
-                          "(pass-ball A B))",
-                          5, 2));
+  Plan a =
+      WithCases(Case("(rotation 10.4218) (action-sequence (dribble-ball-rel A 6.751 0.75) "
+                     "(pass-ball A B))",
+                     3, 1));
+  Plan b =
+      WithCases(Case("(rotation 10.4249) (action-sequence (dribble-ball-rel A 6.7549 0.7501) "
+                     "(pass-ball A B))",
+                     5, 2));
   absl::StatusOr<Plan> m = Merge({&a, &b});
   ASSERT_TRUE(m.ok()) << m.status();
   ASSERT_EQ(m->steps[0].cases.size(), 1u);
@@ -52,8 +54,10 @@ TEST(MergeTest, DuplicatesAtTwoDecimalsCollapseAndCountsAdd) {
 TEST(MergeTest, TwoDecimalBoundary) {
   // 0.124 and 0.121 are both 0.12; 0.126 is 0.13; 0.125 rounds away from zero to 0.13.
   auto merged_count = [](double x, double y) {
-    Plan a = WithCases(Case("(rotation " + std::to_string(x) + ") (action-sequence (goto-ball A))"));
-    Plan b = WithCases(Case("(rotation " + std::to_string(y) + ") (action-sequence (goto-ball A))"));
+    Plan a =
+        WithCases(Case("(rotation " + std::to_string(x) + ") (action-sequence (goto-ball A))"));
+    Plan b =
+        WithCases(Case("(rotation " + std::to_string(y) + ") (action-sequence (goto-ball A))"));
     absl::StatusOr<Plan> m = MergePlans({&a, &b});
     EXPECT_TRUE(m.ok());
     return m.ok() ? m->steps[0].cases.size() : 0u;
@@ -67,13 +71,16 @@ TEST(MergeTest, TwoDecimalBoundary) {
 }
 
 TEST(MergeTest, EveryIdentityFieldSeparatesCases) {
-  const std::string base = "(gridunit 1.5) (rotation 0) (opponent-constellation (1 2)) "
-                           "(action-sequence (pass-ball A B))";
+  const std::string base =
+      "(gridunit 1.5) (rotation 0) (opponent-constellation (1 2)) "
+      "(action-sequence (pass-ball A B))";
   const std::vector<std::string> variants = {
       base,
       "(gridunit 2) (rotation 0) (opponent-constellation (1 2)) (action-sequence (pass-ball A B))",
-      "(gridunit 1.5) (rotation 15) (opponent-constellation (1 2)) (action-sequence (pass-ball A B))",
-      "(gridunit 1.5) (rotation 0) (opponent-constellation (1 3)) (action-sequence (pass-ball A B))",
+      "(gridunit 1.5) (rotation 15) (opponent-constellation (1 2)) (action-sequence (pass-ball A "
+      "B))",
+      "(gridunit 1.5) (rotation 0) (opponent-constellation (1 3)) (action-sequence (pass-ball A "
+      "B))",
       "(gridunit 1.5) (rotation 0) (opponent-constellation) (action-sequence (pass-ball A B))",
       "(gridunit 1.5) (rotation 0) (opponent-constellation (1 2)) (action-sequence (goto-ball A))",
       "(gridunit 1.5) (rotation 0) (opponent-constellation (1 2)) "
@@ -158,8 +165,10 @@ TEST(MergeTest, MergingAPlanWithItselfDoublesCounts) {
   EXPECT_EQ(m->CaseCount(), b->CaseCount());
   EXPECT_EQ(m->success, 2 * 685);
   int64_t total = 0, merged_total = 0;
-  for (const Step& s : b->steps) for (const plans::Case& c : s.cases) total += c.success;
-  for (const Step& s : m->steps) for (const plans::Case& c : s.cases) merged_total += c.success;
+  for (const Step& s : b->steps)
+    for (const plans::Case& c : s.cases) total += c.success;
+  for (const Step& s : m->steps)
+    for (const plans::Case& c : s.cases) merged_total += c.success;
   EXPECT_EQ(merged_total, 2 * total);
   // The merged plan is itself a valid plan.
   EXPECT_TRUE(ParsePlan(PrintPlan(*m), "merged.mpl").ok());

@@ -560,9 +560,9 @@ TEST(ParserErrorsTest, DeepNestingFailsAtTheFirstUnexpectedParen) {
   ASSERT_FALSE(plan.ok());
   EXPECT_THAT(std::string(plan.status().message()), StartsWith(Prefix(1, 2)));
   // Inside a condition, arguments are atoms: the nested '(' at column 43 is refused.
-  plan = ParsePlan("(plan P (step 1 (precondition (role A -1 (" + std::string(100000, '(') +
-                       "has-ball A))))",
-                   "t.mpl");
+  plan = ParsePlan(
+      "(plan P (step 1 (precondition (role A -1 (" + std::string(100000, '(') + "has-ball A))))",
+      "t.mpl");
   ASSERT_FALSE(plan.ok());
   EXPECT_THAT(std::string(plan.status().message()),
               StartsWith(Prefix(1, 43) + "expected a condition name, found '('"));

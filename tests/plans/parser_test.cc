@@ -195,8 +195,9 @@ TEST(ParserTest, NumbersKeepTheirValues) {
 }
 
 TEST(ParserTest, LocationsPointAtElements) {
-  Plan p = MustParse("(plan P\n  (step 1\n    (precondition (role A -1 (true A)))\n"
-                     "    (postcondition (role A -1 (true A)))))");
+  Plan p = MustParse(
+      "(plan P\n  (step 1\n    (precondition (role A -1 (true A)))\n"
+      "    (postcondition (role A -1 (true A)))))");
   EXPECT_EQ(p.steps[0].loc.line, 2);
   EXPECT_EQ(p.steps[0].loc.column, 3);
   EXPECT_EQ(p.steps[0].precondition.roles[0].conditions[0].loc.line, 3);

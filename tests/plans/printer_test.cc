@@ -9,9 +9,9 @@ namespace mural::plans {
 namespace {
 
 const char* const kPlanFiles[] = {
-    "plans/library/centerpass.mpl",       "plans/library/givengo.mpl",
-    "plans/library/singlepass.mpl",       "plans/library/uefa_fourwaypass.mpl",
-    "plans/library/interceptball.mpl",    "tests/plans/testdata/givengo_trained_appendix_b.mpl",
+    "plans/library/centerpass.mpl",    "plans/library/givengo.mpl",
+    "plans/library/singlepass.mpl",    "plans/library/uefa_fourwaypass.mpl",
+    "plans/library/interceptball.mpl", "tests/plans/testdata/givengo_trained_appendix_b.mpl",
 };
 
 class PrinterFixedPointTest : public ::testing::TestWithParam<const char*> {};

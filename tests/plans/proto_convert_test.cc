@@ -62,7 +62,16 @@ constexpr char kWireStep[] = R"pb(
   name: "P"
   steps {
     number: 1
-    precondition { roles { role: "A" priority: -1 conditions { name: "has-ball" args { symbol: "A" } } } }
+    precondition {
+      roles {
+        role: "A"
+        priority: -1
+        conditions {
+          name: "has-ball"
+          args { symbol: "A" }
+        }
+      }
+    }
     postcondition { roles { role: "A" priority: -1 } }
   }
 )pb";

@@ -249,10 +249,17 @@ TEST_F(GameLogTest, ShowValuesEqualTheWorldState) {
     const SExpr& counts = p.list[11];
     ASSERT_EQ(counts.list.size(), 12u) << who;
     EXPECT_EQ(counts.Head(), "c");
-    const int want[] = {e.p.kick_count,      e.p.dash_count,        e.p.turn_count,
-                        e.p.catch_count,     e.p.move_count,        e.p.turn_neck_count,
-                        e.p.change_view_count, e.p.say_count,       0,
-                        0,                   0};
+    const int want[] = {e.p.kick_count,
+                        e.p.dash_count,
+                        e.p.turn_count,
+                        e.p.catch_count,
+                        e.p.move_count,
+                        e.p.turn_neck_count,
+                        e.p.change_view_count,
+                        e.p.say_count,
+                        0,
+                        0,
+                        0};
     for (int c = 0; c < 11; ++c) {
       EXPECT_EQ(counts.list[1 + c].atom, std::to_string(want[c])) << who << " count " << c;
     }

@@ -152,7 +152,8 @@ TEST(UdpServerTest, PlayerAndTrainerConversationInSynchMode) {
   EXPECT_THAT(*params, StartsWith("(server_param (audio_cut_dist 50)"));
   EXPECT_THAT(*params, HasSubstr("(ball_decay 0.94)"));
   EXPECT_THAT(player.Receive().value_or(""), StartsWith("(player_param "));
-  EXPECT_THAT(player.Receive().value_or(""), StartsWith("(player_type (id 0)(player_speed_max 1.05)"));
+  EXPECT_THAT(player.Receive().value_or(""),
+              StartsWith("(player_type (id 0)(player_speed_max 1.05)"));
 
   UdpClient trainer(server.trainer_port());
   trainer.Send("(init (version 15))");
@@ -297,13 +298,14 @@ TEST(UdpServerTest, SameMessagesAsTheInProcessWorld) {
   world.Trainer(MovePlayer("Ref", 1, -3, 1, 30));
   world.Trainer(ChangeMode("play_on"));
 
-  const std::vector<std::string> script = {"(dash 80)", "(turn 20)", "(dash 100 30)",
-                                           "(turn_neck 40)", "(dash 60)", "(kick 50 0)",
-                                           "(change_view wide high)", "(dash 100)"};
+  const std::vector<std::string> script = {
+      "(dash 80)", "(turn 20)",   "(dash 100 30)",           "(turn_neck 40)",
+      "(dash 60)", "(kick 50 0)", "(change_view wide high)", "(dash 100)"};
   ASSERT_TRUE(player.ReceiveStartingWith("(think)"));  // after the referee's play_on
   for (const std::string& cmd : script) {
     player.Send(cmd + "(done)");
-    absl::StatusOr<std::vector<protocol::PlayerCommand>> parsed = protocol::ParsePlayerCommands(cmd);
+    absl::StatusOr<std::vector<protocol::PlayerCommand>> parsed =
+        protocol::ParsePlayerCommands(cmd);
     ASSERT_TRUE(parsed.ok());
     for (const auto& c : *parsed) ASSERT_TRUE(world.Command(me, c).ok());
     world.Step();
@@ -318,6 +320,52 @@ TEST(UdpServerTest, SameMessagesAsTheInProcessWorld) {
       EXPECT_EQ(*got, e) << "after " << cmd;
     }
   }
+}
+
+}  // namespace
+}  // namespace mural::sim
+
+namespace mural::sim {
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::string out;
+  FILE* f = std::fopen(path.c_str(), "r");
+  if (!f) return out;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, n);
+  std::fclose(f);
+  return out;
+}
+
+// Real-time mode steps on its own clock; the game log is written and closed on SIGTERM.
+TEST(UdpServerTest, RealTimeModeAndGameLog) {
+  char dir[] = "/tmp/mural_udp_log.XXXXXX";
+  ASSERT_NE(::mkdtemp(dir), nullptr);
+  const std::string log = std::string(dir) + "/game.rcg";
+  {
+    ServerProcess server({"--log", log});
+    ASSERT_TRUE(server.ok());
+    UdpClient player(server.player_port());
+    player.Send("(init Ref (version 15))");
+    ASSERT_TRUE(player.ReceiveStartingWith("(player_type"));
+    UdpClient trainer(server.trainer_port());
+    trainer.Send("(change_mode play_on)");
+    EXPECT_EQ(trainer.Receive().value_or(""), "(ok change_mode)");
+    // No (done) is ever sent: cycles come anyway, numbered one after another.
+    std::optional<std::string> first = player.ReceiveStartingWith("(sense_body");
+    std::optional<std::string> second = player.ReceiveStartingWith("(sense_body");
+    ASSERT_TRUE(first && second);
+    const int t1 = std::stoi(first->substr(12)), t2 = std::stoi(second->substr(12));
+    EXPECT_EQ(t2, t1 + 1);
+  }  // SIGTERM, waited for
+  const std::string text = ReadFile(log);
+  EXPECT_EQ(text.rfind("ULG5\n", 0), 0u);
+  EXPECT_NE(text.find("\n(show "), std::string::npos);
+  EXPECT_NE(text.find("((l 1) 0 0x1 "), std::string::npos);
+  std::remove(log.c_str());
+  ::rmdir(dir);
 }
 
 }  // namespace
