@@ -118,6 +118,14 @@ absl::Status ServerParams::Get(absl::string_view name, double* value) const {
   return absl::OkStatus();
 }
 
+ServerParams ServerParams::NoiseOff() {
+  ServerParams p;
+  p.ball_rand = 0;
+  p.player_rand = 0;
+  p.kick_rand = 0;
+  return p;
+}
+
 std::vector<std::string> ServerParams::Names() {
   std::vector<std::string> names;
   for (const Entry& e : Table()) names.emplace_back(e.name);

@@ -88,6 +88,10 @@ struct ServerParams {
   bool coach = true;  // trainer allowed
   int port = 6000;
 
+  // The defaults with every noise source off (ball_rand, player_rand, kick_rand = 0), as
+  // the reference traces were recorded.
+  static ServerParams NoiseOff();
+
   absl::Status Set(absl::string_view name, double value);
   absl::Status Get(absl::string_view name, double* value) const;
 

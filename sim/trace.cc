@@ -102,10 +102,7 @@ bool InRange(const std::optional<double>& d, double lo, double hi) {
 class Replayer {
  public:
   Replayer(int window_phase, int visual_count) {
-    ServerParams params;
-    params.ball_rand = 0;
-    params.player_rand = 0;
-    params.kick_rand = 0;
+    const ServerParams params = ServerParams::NoiseOff();
     World::Options options;
     options.referee = false;
     options.window_phase = window_phase;

@@ -23,6 +23,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/protocol/messages.h"
+#include "tests/sim/reference_trace.h"
 
 namespace mural::protocol {
 namespace {
@@ -32,20 +33,11 @@ using ::testing::HasSubstr;
 using ::testing::SizeIs;
 using ::testing::StartsWith;
 
-constexpr char kTracePath[] = "../shared/reference/soccer-server-traces/traces-v15-noise-off.txt";
-
-// The trace's lines, or a failure naming where the file was looked for.
+// The trace's non-empty lines.
 ::testing::AssertionResult ReadTrace(std::vector<std::string>* lines) {
-  std::ifstream in(kTracePath);
-  if (!in) {
-    return ::testing::AssertionFailure()
-           << "reference trace not found at " << kTracePath
-           << " (relative to the working directory; tests must run from the source directory "
-              "with shared/ beside the repository)";
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  for (absl::string_view l : absl::StrSplit(ss.str(), '\n')) {
+  std::string text;
+  if (::testing::AssertionResult r = mural::testing::ReadReferenceTrace(&text); !r) return r;
+  for (absl::string_view l : absl::StrSplit(text, '\n')) {
     l = absl::StripTrailingAsciiWhitespace(l);
     if (!l.empty()) lines->emplace_back(l);
   }

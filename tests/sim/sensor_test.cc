@@ -32,13 +32,7 @@ using ::testing::ElementsAreArray;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-ServerParams NoNoise() {
-  ServerParams p;
-  p.ball_rand = 0;
-  p.player_rand = 0;
-  p.kick_rand = 0;
-  return p;
-}
+ServerParams NoNoise() { return ServerParams::NoiseOff(); }
 
 protocol::PlayerCommand ChangeView(protocol::ViewWidth w, protocol::ViewQuality q) {
   protocol::PlayerCommand c;

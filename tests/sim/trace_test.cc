@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/sim/reference_trace.h"
 
 namespace mural::sim {
 namespace {
@@ -22,20 +23,8 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-constexpr char kTracePath[] = "../shared/reference/soccer-server-traces/traces-v15-noise-off.txt";
-
 ::testing::AssertionResult ReadTrace(std::string* text) {
-  std::ifstream in(kTracePath);
-  if (!in) {
-    return ::testing::AssertionFailure()
-           << "reference trace not found at " << kTracePath
-           << " (relative to the working directory; tests must run from the source directory "
-              "with shared/ beside the repository)";
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  *text = ss.str();
-  return ::testing::AssertionSuccess();
+  return mural::testing::ReadReferenceTrace(text);
 }
 
 // Replaces the single occurrence of `from` in `text` by `to`; fails if not exactly one.
@@ -53,7 +42,7 @@ constexpr char kTracePath[] = "../shared/reference/soccer-server-traces/traces-v
 TEST(TraceReplayTest, TheSimulatorReproducesTheRealServer) {
   std::string text;
   ASSERT_TRUE(ReadTrace(&text));
-  absl::StatusOr<TraceReport> report = ReplayTraceFile(kTracePath);
+  absl::StatusOr<TraceReport> report = ReplayTraceFile(mural::testing::kReferenceTracePath);
   ASSERT_TRUE(report.ok()) << report.status();
   std::vector<std::string> names;
   int cycles = 0, looks = 0, sense_bodies = 0, sees = 0;

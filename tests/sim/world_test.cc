@@ -27,13 +27,7 @@ using ::testing::HasSubstr;
 
 constexpr double kTol = 1e-9;
 
-ServerParams NoNoise() {
-  ServerParams p;
-  p.ball_rand = 0;
-  p.player_rand = 0;
-  p.kick_rand = 0;
-  return p;
-}
+ServerParams NoNoise() { return ServerParams::NoiseOff(); }
 
 class WorldTest : public ::testing::Test {
  protected:
