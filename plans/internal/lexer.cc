@@ -1,20 +1,39 @@
 #include "plans/internal/lexer.h"
 
+#include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 
 #include "absl/strings/str_format.h"
 
 namespace mural::plans::internal {
 namespace {
 
-bool IsDelimiter(char c) {
-  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v' || c == '(' ||
-         c == ')' || c == ';';
+// Character classes in one table: the lexer looks at every byte, so one load per byte
+// instead of a chain of comparisons (the lexer is most of the parse time).
+enum : uint8_t { kSpace = 1, kDelimiter = 2, kSymbolStart = 4, kSymbolChar = 8, kDigit = 16 };
+
+constexpr std::array<uint8_t, 256> MakeClasses() {
+  std::array<uint8_t, 256> t{};
+  for (char c : {' ', '\t', '\r', '\f', '\v'}) t[static_cast<uint8_t>(c)] = kSpace | kDelimiter;
+  t[static_cast<uint8_t>('\n')] = kDelimiter;
+  for (char c : {'(', ')', ';'}) t[static_cast<uint8_t>(c)] = kDelimiter;
+  for (int c = 'A'; c <= 'Z'; ++c) t[c] = kSymbolStart | kSymbolChar;
+  for (int c = 'a'; c <= 'z'; ++c) t[c] = kSymbolStart | kSymbolChar;
+  t[static_cast<uint8_t>('_')] = kSymbolStart | kSymbolChar;
+  for (int c = '0'; c <= '9'; ++c) t[c] = kDigit | kSymbolChar;
+  t[static_cast<uint8_t>('-')] = kSymbolChar;
+  t[static_cast<uint8_t>('.')] = kSymbolChar;
+  return t;
 }
-bool IsDigit(char c) { return c >= '0' && c <= '9'; }
-bool IsSymbolStart(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; }
-bool IsSymbolChar(char c) { return IsSymbolStart(c) || IsDigit(c) || c == '-' || c == '.'; }
+constexpr std::array<uint8_t, 256> kClasses = MakeClasses();
+
+uint8_t ClassOf(char c) { return kClasses[static_cast<uint8_t>(c)]; }
+bool IsDelimiter(char c) { return ClassOf(c) & kDelimiter; }
+bool IsDigit(char c) { return ClassOf(c) & kDigit; }
+bool IsSymbolStart(char c) { return ClassOf(c) & kSymbolStart; }
+bool IsSymbolChar(char c) { return ClassOf(c) & kSymbolChar; }
 
 std::string Describe(char c) {
   unsigned char u = static_cast<unsigned char>(c);
@@ -40,7 +59,7 @@ Token Lexer::Next() {
       ++pos_;
       ++line_;
       line_start_ = pos_;
-    } else if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
+    } else if (ClassOf(c) & kSpace) {
       ++pos_;
     } else if (c == ';') {
       while (pos_ < src_.size() && src_[pos_] != '\n') ++pos_;
