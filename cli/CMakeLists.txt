@@ -1,7 +1,7 @@
 # The `mural` command.
 mural_cc_library(NAME cli_commands
-  SRCS command.cc plan_commands.cc sim_commands.cc
-  PUBLIC_DEPS mural::plans mural::sim
+  SRCS command.cc plan_commands.cc sim_commands.cc bench_commands.cc
+  PUBLIC_DEPS mural::plans mural::sim mural::worker
   DEPS absl::strings absl::str_format protobuf::libprotobuf
 )
 mural_cc_binary(NAME mural SRCS main.cc DEPS mural::cli_commands)

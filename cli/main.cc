@@ -1,4 +1,5 @@
 // `mural`: the MuRAL Cluster command line.
+#include "cli/bench_commands.h"
 #include "cli/command.h"
 #include "cli/plan_commands.h"
 #include "cli/sim_commands.h"
@@ -9,5 +10,6 @@ int main(int argc, char** argv) {
       .summary = "MuRAL Cluster: learn to apply multi-agent soccer plans (MuRAL-PL)."};
   root.subcommands.push_back(mural::cli::PlanCommand());
   root.subcommands.push_back(mural::cli::SimCommand());
+  root.subcommands.push_back(mural::cli::BenchCommand());
   return mural::cli::Dispatch(root, "mural", argc, argv, 1);
 }

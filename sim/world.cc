@@ -5,11 +5,17 @@
 #include <numeric>
 
 #include "absl/strings/str_cat.h"
-#include "sim/field.h"
+#include "sim/protocol/field.h"
 
 namespace mural::sim {
 namespace {
 
+using protocol::kPitchHalfLength;
+using protocol::kPitchHalfWidth;
+using protocol::Landmark;
+using protocol::Landmarks;
+using protocol::Line;
+using protocol::Lines;
 using protocol::ObjectName;
 using protocol::PlayerCommand;
 using protocol::SeenObject;

@@ -1,4 +1,4 @@
-#include "sim/field.h"
+#include "sim/protocol/field.h"
 
 #include <map>
 #include <memory>
@@ -6,7 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 
-namespace mural::sim {
+namespace mural::protocol {
 namespace {
 
 std::vector<Landmark> MakeLandmarks(double goal_width) {
@@ -73,4 +73,4 @@ const std::vector<Line>& Lines() {
   return *lines;
 }
 
-}  // namespace mural::sim
+}  // namespace mural::protocol

@@ -1,14 +1,14 @@
-// Field geometry of the Soccer Server (facts sheet §1): the 55 landmarks (53 flags and two
+// Field geometry of the Soccer Server (facts sheet §1), known to server and clients alike: the 55 landmarks (53 flags and two
 // goals) in the order the server reports them, and the four boundary lines.
-#ifndef MURAL_SIM_FIELD_H_
-#define MURAL_SIM_FIELD_H_
+#ifndef MURAL_SIM_PROTOCOL_FIELD_H_
+#define MURAL_SIM_PROTOCOL_FIELD_H_
 
 #include <string>
 #include <vector>
 
 #include "Eigen/Core"
 
-namespace mural::sim {
+namespace mural::protocol {
 
 inline constexpr double kPitchHalfLength = 52.5;
 inline constexpr double kPitchHalfWidth = 34.0;
@@ -31,6 +31,6 @@ struct Line {
 // In the order the server tests them: left, right, top, bottom.
 const std::vector<Line>& Lines();
 
-}  // namespace mural::sim
+}  // namespace mural::protocol
 
-#endif  // MURAL_SIM_FIELD_H_
+#endif  // MURAL_SIM_PROTOCOL_FIELD_H_

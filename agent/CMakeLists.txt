@@ -1,0 +1,11 @@
+# Player agents: world model (agent/world), reactive action modules (agent/skills), and the
+# UDP connection to a Soccer Server -> mural_agent. Sees the world through sim/protocol only.
+mural_cc_library(NAME agent
+  SRCS
+    world/localization.cc
+    world/velocity.cc
+    world/world_model.cc
+    skills/skills.cc
+    connection.cc
+  PUBLIC_DEPS mural::protocol Eigen3::Eigen absl::status absl::statusor absl::strings
+)

@@ -1,0 +1,229 @@
+#include "agent/skills/skills.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mural::agent {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+double Rad(double deg) { return deg * kPi / 180.0; }
+double Deg(double rad) { return rad * 180.0 / kPi; }
+double Normalize(double a) {
+  while (a > kPi) a -= 2 * kPi;
+  while (a <= -kPi) a += 2 * kPi;
+  return a;
+}
+double AngleOf(const Vec2& v) { return std::atan2(v.y(), v.x()); }
+
+protocol::PlayerCommand Command(protocol::PlayerCommand::Kind kind, double a, double b = 0,
+                                bool has_b = false) {
+  protocol::PlayerCommand c;
+  c.kind = kind;
+  c.a = a;
+  c.b = b;
+  c.has_b = has_b;
+  return c;
+}
+
+// Where the ball will be after `cycles` cycles if nobody touches it.
+Vec2 BallAfter(const Estimate& ball, int cycles, double decay) {
+  Vec2 p = ball.pos, v = ball.vel;
+  for (int i = 0; i < cycles; ++i) {
+    p += v;
+    v *= decay;
+  }
+  return p;
+}
+
+}  // namespace
+
+bool GoTowards(const WorldModel& wm, const BodyParams& body, const Vec2& target, double tolerance,
+               std::vector<protocol::PlayerCommand>* out, double dash_power) {
+  const SelfState& me = wm.self();
+  const Vec2 d = target - me.pos;
+  const double dist = d.norm();
+  if (dist <= tolerance) return false;
+  const double diff = Normalize(AngleOf(d) - me.body);
+  // Far from the target a small heading error still arrives within tolerance.
+  const double allowed = std::max(std::atan2(tolerance, dist), Rad(5));
+  if (std::fabs(diff) > allowed) {
+    const double moment = Deg(diff) * (1 + body.inertia_moment * me.vel.norm());
+    out->push_back(
+        Command(protocol::PlayerCommand::Kind::kTurn, std::clamp(moment, -180.0, 180.0)));
+  } else {
+    // Near the target, dash only as hard as needed to arrive (accel = power * rate).
+    const double needed = (dist - me.vel.norm()) / body.dash_power_rate;
+    out->push_back(
+        Command(protocol::PlayerCommand::Kind::kDash, std::clamp(needed, 20.0, dash_power)));
+  }
+  return true;
+}
+
+std::optional<KickPlan> PlanKick(const WorldModel& wm, const BodyParams& body,
+                                 const Vec2& velocity) {
+  if (!wm.ball()) return std::nullopt;
+  const SelfState& me = wm.self();
+  const Estimate& ball = *wm.ball();
+  const Vec2 rel = ball.pos - me.pos;
+  if (rel.norm() > body.kickable_area()) return std::nullopt;
+  const Vec2 accel = velocity - ball.vel;
+  const double dir_diff = std::fabs(Normalize(AngleOf(rel) - me.body));
+  const double dist_ball = std::max(0.0, rel.norm() - body.player_size - body.ball_size);
+  const double eff =
+      body.kick_power_rate * (1 - 0.25 * dir_diff / kPi - 0.25 * dist_ball / body.kickable_margin);
+  KickPlan plan;
+  plan.power = accel.norm() / eff;
+  if (plan.power > body.max_power) {
+    plan.power = body.max_power;
+    plan.full = false;
+  }
+  plan.direction = Deg(Normalize(AngleOf(accel) - me.body));
+  return plan;
+}
+
+double PassSpeed(double distance, double end_speed, const BodyParams& body) {
+  return std::min(body.ball_speed_max, distance * (1 - body.ball_decay) + end_speed);
+}
+
+Skill::Status GotoPosition::Execute(const Context& ctx) {
+  if (++cycles_ > timeout_) return Status::kFailed;
+  return GoTowards(ctx.wm, ctx.body, target_, tolerance_, ctx.commands) ? Status::kRunning
+                                                                        : Status::kSucceeded;
+}
+
+Skill::Status InterceptBall::Execute(const Context& ctx) {
+  if (++cycles_ > timeout_) return Status::kFailed;
+  const std::optional<Estimate>& ball = ctx.wm.ball();
+  if (!ball) return Status::kFailed;
+  if (ctx.wm.BallKickable(ctx.body.kickable_area())) {
+    // Trap the ball: cancel its velocity.
+    if (ball->vel.norm() > 0.1) {
+      if (std::optional<KickPlan> k = PlanKick(ctx.wm, ctx.body, Vec2::Zero())) {
+        ctx.commands->push_back(
+            Command(protocol::PlayerCommand::Kind::kKick, k->power, k->direction, true));
+      }
+    }
+    return Status::kSucceeded;
+  }
+  const SelfState& me = ctx.wm.self();
+  // The first point of the ball's path the player can reach in time (about 1 m/cycle
+  // running, a cycle to turn, reaching into the kickable area).
+  Vec2 target = BallAfter(*ball, 50, ctx.body.ball_decay);
+  for (int k = 1; k <= 50; ++k) {
+    const Vec2 p = BallAfter(*ball, k, ctx.body.ball_decay);
+    const double run = std::max(0.0, (p - me.pos).norm() - 0.8 * ctx.body.kickable_area());
+    const double turn = std::fabs(Normalize(AngleOf(p - me.pos) - me.body)) > Rad(20) ? 1 : 0;
+    if (run / ctx.body.player_speed_max * 1.05 + turn <= k) {
+      target = p;
+      break;
+    }
+  }
+  GoTowards(ctx.wm, ctx.body, target, 0.3, ctx.commands);
+  return Status::kRunning;
+}
+
+Skill::Status PassBall::Execute(const Context& ctx) {
+  if (++cycles_ > 60) return Status::kFailed;
+  const bool kickable = ctx.wm.BallKickable(ctx.body.kickable_area());
+  if (kicked_ && !kickable) return Status::kSucceeded;
+  if (!kickable) {
+    *ctx.push = std::make_unique<InterceptBall>(40);
+    return Status::kRunning;
+  }
+  const Vec2 from = ctx.wm.ball()->pos;
+  const Vec2 to = target_ - from;
+  const double speed = PassSpeed(to.norm(), end_speed_, ctx.body);
+  std::optional<KickPlan> k = PlanKick(ctx.wm, ctx.body, to.normalized() * speed);
+  if (!k) return Status::kFailed;
+  ctx.commands->push_back(
+      Command(protocol::PlayerCommand::Kind::kKick, k->power, k->direction, true));
+  kicked_ = true;
+  return Status::kRunning;
+}
+
+Skill::Status DribbleBall::Execute(const Context& ctx) {
+  if (++cycles_ > timeout_ || waypoints_.empty()) return Status::kFailed;
+  const std::optional<Estimate>& ball = ctx.wm.ball();
+  if (!ball) return Status::kFailed;
+  while (next_ + 1 < waypoints_.size() && (ball->pos - waypoints_[next_]).norm() < tolerance_) {
+    ++next_;
+  }
+  const Vec2& wp = waypoints_[next_];
+  const bool kickable = ctx.wm.BallKickable(ctx.body.kickable_area());
+  const bool last = next_ + 1 == waypoints_.size();
+  if (last && kickable && (ball->pos - wp).norm() < tolerance_) {
+    if (ball->vel.norm() > 0.1) {
+      if (std::optional<KickPlan> k = PlanKick(ctx.wm, ctx.body, Vec2::Zero())) {
+        ctx.commands->push_back(
+            Command(protocol::PlayerCommand::Kind::kKick, k->power, k->direction, true));
+      }
+    }
+    return Status::kSucceeded;
+  }
+  if (kickable) {
+    // A short kick ahead that the player can follow at full speed.
+    const Vec2 to = wp - ball->pos;
+    const double speed = std::min(1.2, PassSpeed(to.norm(), 0.0, ctx.body));
+    if (std::optional<KickPlan> k = PlanKick(ctx.wm, ctx.body, to.normalized() * speed)) {
+      ctx.commands->push_back(
+          Command(protocol::PlayerCommand::Kind::kKick, k->power, k->direction, true));
+      return Status::kRunning;
+    }
+  }
+  GoTowards(ctx.wm, ctx.body, BallAfter(*ball, 1, ctx.body.ball_decay), 0.5, ctx.commands);
+  return Status::kRunning;
+}
+
+Skill::Status WatchBall::Execute(const Context& ctx) {
+  const SelfState& me = ctx.wm.self();
+  const std::optional<Estimate>& ball = ctx.wm.ball();
+  if (ctx.wm.last_see_time() < 0) return Status::kRunning;  // nothing seen yet: look first
+  if (!ball) {
+    // Scan with the neck, keeping the body's heading: sweep from -90 to +90 degrees.
+    const double next = me.neck + Rad(60) > Rad(90) ? Rad(-90) : me.neck + Rad(60);
+    ctx.commands->push_back(Command(protocol::PlayerCommand::Kind::kTurnNeck, Deg(next - me.neck)));
+    return Status::kRunning;
+  }
+  // Intercept a ball that will pass within reach.
+  const Vec2 rel = me.pos - ball->pos;
+  if (ball->vel.norm() > 0.3 && ball->vel.dot(rel) > 0) {
+    const Vec2 dir = ball->vel.normalized();
+    const double miss = std::fabs(dir.x() * rel.y() - dir.y() * rel.x());
+    if (miss < 5) {
+      *ctx.push = std::make_unique<InterceptBall>();
+      return Status::kRunning;
+    }
+  }
+  const double want =
+      std::clamp(Normalize(AngleOf(ball->pos - me.pos) - me.body), Rad(-90), Rad(90));
+  const double turn = Deg(want - me.neck);
+  if (std::fabs(turn) >= 1)
+    ctx.commands->push_back(Command(protocol::PlayerCommand::Kind::kTurnNeck, turn));
+  return Status::kRunning;
+}
+
+std::vector<protocol::PlayerCommand> Agenda::Step(const WorldModel& wm,
+                                                  std::vector<std::string>* finished) {
+  std::vector<protocol::PlayerCommand> out;
+  for (int guard = 0; guard < 8; ++guard) {
+    Skill* top = stack_.empty() ? default_.get() : stack_.back().get();
+    std::unique_ptr<Skill> pushed;
+    const Skill::Status status = top->Execute({wm, body_, &out, &pushed});
+    if (pushed) {
+      // A contingency: the helper runs first, from this very cycle.
+      out.clear();
+      stack_.push_back(std::move(pushed));
+      continue;
+    }
+    if (status == Skill::Status::kRunning || top == default_.get()) break;
+    if (finished) {
+      finished->push_back(top->name() + (status == Skill::Status::kSucceeded ? ":ok" : ":failed"));
+    }
+    stack_.pop_back();
+    if (!out.empty()) break;  // the finished action already acted this cycle
+  }
+  return out;
+}
+
+}  // namespace mural::agent

@@ -1,0 +1,252 @@
+#include "agent/world/world_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <variant>
+
+#include "agent/world/localization.h"
+#include "agent/world/velocity.h"
+#include "sim/protocol/field.h"
+
+namespace mural::agent {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double Rad(double deg) { return deg * kPi / 180.0; }
+
+Vec2 Polar(double r, double theta) { return Vec2(r * std::cos(theta), r * std::sin(theta)); }
+
+double Normalize(double a) {
+  while (a > kPi) a -= 2 * kPi;
+  while (a <= -kPi) a += 2 * kPi;
+  return a;
+}
+
+// Landmark positions by their see-message id ("f r t 10" -> (57.5, -10)).
+const std::map<std::string, Vec2>& LandmarkTable() {
+  static const auto* table = [] {
+    auto* t = new std::map<std::string, Vec2>();
+    for (const protocol::Landmark& l : protocol::Landmarks()) {
+      (*t)[(l.goal ? "g " : "f ") + l.id] = l.pos;
+    }
+    return t;
+  }();
+  return *table;
+}
+
+}  // namespace
+
+void WorldModel::Update(const protocol::ServerMessage& message) {
+  if (const auto* sb = std::get_if<protocol::SenseBody>(&message)) {
+    OnSenseBody(*sb);
+  } else if (const auto* see = std::get_if<protocol::See>(&message)) {
+    OnSee(*see);
+  } else if (const auto* init = std::get_if<protocol::InitReply>(&message)) {
+    if (!init->trainer_ok) {
+      side_ = init->side;
+      if (!init->reconnect) unum_ = init->unum;
+      play_mode_ = init->play_mode;
+    }
+  } else if (const auto* hear = std::get_if<protocol::Hear>(&message)) {
+    if (hear->sender == "referee") play_mode_ = hear->message;
+  }
+}
+
+void WorldModel::OnSenseBody(const protocol::SenseBody& sb) {
+  self_.time = sb.time;
+  self_.neck = Rad(sb.head_angle);
+  self_.stamina = sb.stamina;
+  last_speed_ = sb.speed;
+  last_speed_dir_ = Rad(sb.speed_dir);
+  self_.vel = Polar(last_speed_, self_.gaze() + last_speed_dir_);
+  // The reported velocity is after the step's decay: the move itself was vel / decay.
+  self_.pos += self_.vel / options_.player_decay;
+
+  // Memory: one cycle forward, less sure.
+  if (ball_) {
+    ball_->pos += ball_->vel;
+    ball_->vel *= options_.ball_decay;
+    ball_->confidence *= options_.confidence_decay;
+    if (ball_->confidence < options_.forget_threshold) ball_.reset();
+  }
+  for (PlayerEstimate& p : players_) {
+    p.pos += p.vel;
+    p.vel *= options_.player_decay;
+    p.confidence *= options_.confidence_decay;
+  }
+  players_.erase(std::remove_if(players_.begin(), players_.end(),
+                                [&](const PlayerEstimate& p) {
+                                  return p.confidence < options_.forget_threshold;
+                                }),
+                 players_.end());
+  if (ball_) {
+    ball_distance_history_.push_back((ball_->pos - self_.pos).norm());
+    if (ball_distance_history_.size() > 50) {
+      ball_distance_history_.erase(ball_distance_history_.begin());
+    }
+  } else {
+    ball_distance_history_.clear();
+  }
+}
+
+void WorldModel::Localize(const protocol::See& see) {
+  std::vector<LandmarkSighting> sightings;
+  for (const protocol::SeenObject& o : see.objects) {
+    if (!o.dist) continue;
+    const bool flag = o.name.kind == protocol::ObjectName::Kind::kFlag;
+    const bool goal = o.name.kind == protocol::ObjectName::Kind::kGoal;
+    if (!flag && !goal) continue;
+    auto it = LandmarkTable().find((flag ? "f " : "g ") + o.name.id);
+    if (it == LandmarkTable().end()) continue;
+    sightings.push_back({it->second, *o.dist, Rad(o.dir)});
+  }
+  if (sightings.size() < 2) return;
+  // Nearest flags have the smallest absolute distance error (log quantisation); the pair
+  // must be apart in direction, or the circles meet at a grazing angle.
+  std::sort(
+      sightings.begin(), sightings.end(),
+      [](const LandmarkSighting& a, const LandmarkSighting& b) { return a.distance < b.distance; });
+  const LandmarkSighting* first = &sightings[0];
+  const LandmarkSighting* second = nullptr;
+  for (size_t i = 1; i < sightings.size(); ++i) {
+    if (std::fabs(Normalize(sightings[i].direction - first->direction)) > Rad(10)) {
+      second = &sightings[i];
+      break;
+    }
+  }
+  if (!second) second = &sightings[1];
+  absl::StatusOr<Triangulation> t = Triangulate(*first, *second);
+  if (!t.ok()) return;
+  self_.pos = t->position;
+  self_.body = Normalize(t->gaze - self_.neck);
+  self_.localized = true;
+  self_.vel = Polar(last_speed_, self_.gaze() + last_speed_dir_);
+}
+
+void WorldModel::OnSee(const protocol::See& see) {
+  last_see_time_ = see.time;
+  Localize(see);
+  const double gaze = self_.gaze();
+  for (const protocol::SeenObject& o : see.objects) {
+    const bool ball = o.name.kind == protocol::ObjectName::Kind::kBall ||
+                      o.name.kind == protocol::ObjectName::Kind::kCloseBall;
+    if (!ball || !o.dist) continue;
+    const double dir = gaze + Rad(o.dir);
+    Estimate e;
+    e.pos = self_.pos + Polar(*o.dist, dir);
+    if (o.dist_chg && o.dir_chg) {
+      e.vel = RelativeVelocity(*o.dist, dir, *o.dist_chg, *o.dir_chg) + self_.vel;
+    } else if (ball_ && ball_->seen_time == see.time - 1) {
+      e.vel = (e.pos - ball_->pos) + ball_->vel;  // the projection's miss, folded in
+    } else if (ball_) {
+      e.vel = ball_->vel;
+    }
+    e.confidence = 1.0;
+    e.seen_time = see.time;
+    ball_ = e;
+    if (!ball_distance_history_.empty()) ball_distance_history_.back() = *o.dist;
+  }
+  ResolvePlayers(see);
+}
+
+void WorldModel::ResolvePlayers(const protocol::See& see) {
+  const double gaze = self_.gaze();
+  std::vector<bool> updated(players_.size(), false);
+  for (const protocol::SeenObject& o : see.objects) {
+    const bool player = o.name.kind == protocol::ObjectName::Kind::kPlayer ||
+                        o.name.kind == protocol::ObjectName::Kind::kClosePlayer;
+    if (!player || !o.dist) continue;
+    // Step 1: where it is and which way it faces.
+    PlayerEstimate seen;
+    const double dir = gaze + Rad(o.dir);
+    seen.pos = self_.pos + Polar(*o.dist, dir);
+    seen.team = o.name.team;
+    seen.unum = o.name.unum;
+    seen.goalie = o.name.goalie;
+    if (o.body_dir) seen.body = Normalize(gaze + Rad(*o.body_dir));
+    if (o.dist_chg && o.dir_chg) {
+      seen.vel = RelativeVelocity(*o.dist, dir, *o.dist_chg, *o.dir_chg) + self_.vel;
+    }
+    seen.confidence = 1.0;
+    seen.seen_time = see.time;
+
+    // Step 2: the same player in memory: by number, else the nearest compatible one.
+    int match = -1;
+    if (seen.unum > 0) {
+      for (size_t i = 0; i < players_.size(); ++i) {
+        if (players_[i].team == seen.team && players_[i].unum == seen.unum)
+          match = static_cast<int>(i);
+      }
+    }
+    if (match < 0) {
+      double best = options_.resolve_distance;
+      for (size_t i = 0; i < players_.size(); ++i) {
+        const PlayerEstimate& m = players_[i];
+        if (i < updated.size() && updated[i]) continue;
+        if (!seen.team.empty() && !m.team.empty() && m.team != seen.team) continue;
+        if (seen.unum > 0 && m.unum > 0) continue;  // both numbered and different
+        const double d = (m.pos - seen.pos).norm();
+        if (d < best) {
+          best = d;
+          match = static_cast<int>(i);
+        }
+      }
+    }
+    if (match >= 0) {
+      PlayerEstimate& m = players_[match];
+      // Keep what the memory knows that this sighting does not say.
+      if (seen.team.empty()) seen.team = m.team;
+      if (seen.unum == 0) {
+        seen.unum = m.unum;
+        seen.goalie = m.goalie;
+      }
+      if (!seen.body) seen.body = m.body;
+      if (!(o.dist_chg && o.dir_chg)) {
+        seen.vel = m.seen_time == see.time - 1 ? Vec2(seen.pos - m.pos + m.vel) : m.vel;
+      }
+      m = seen;
+      if (static_cast<size_t>(match) < updated.size()) updated[match] = true;
+    } else {
+      players_.push_back(seen);
+    }
+  }
+}
+
+std::vector<const PlayerEstimate*> WorldModel::Teammates() const {
+  std::vector<const PlayerEstimate*> out;
+  for (const PlayerEstimate& p : players_) {
+    if (p.team == options_.team) out.push_back(&p);
+  }
+  return out;
+}
+
+std::vector<const PlayerEstimate*> WorldModel::Opponents() const {
+  std::vector<const PlayerEstimate*> out;
+  for (const PlayerEstimate& p : players_) {
+    if (!p.team.empty() && p.team != options_.team) out.push_back(&p);
+  }
+  return out;
+}
+
+const PlayerEstimate* WorldModel::Teammate(int unum) const {
+  for (const PlayerEstimate& p : players_) {
+    if (p.team == options_.team && p.unum == unum) return &p;
+  }
+  return nullptr;
+}
+
+bool WorldModel::BallKickable(double kickable_area) const {
+  return ball_ && ball_->confidence > 0.5 && (ball_->pos - self_.pos).norm() <= kickable_area;
+}
+
+bool WorldModel::HasBallSince(int cycles, double radius) const {
+  if (static_cast<int>(ball_distance_history_.size()) < cycles) return false;
+  for (int i = 0; i < cycles; ++i) {
+    if (ball_distance_history_[ball_distance_history_.size() - 1 - i] > radius) return false;
+  }
+  return true;
+}
+
+}  // namespace mural::agent

@@ -1,0 +1,112 @@
+// What one agent believes about the world, built only from the messages it receives
+// (sense_body, see, hear): its own pose from Appendix D triangulation, the ball and other
+// players with velocities from Appendix E, and memory of unseen objects that is projected
+// forward and forgotten as its confidence decays (§3.3.3, §4.3).
+//
+//   WorldModel wm(WorldModel::Options{.team = "Ref"});
+//   for (const ServerMessage& m : connection.Receive()) wm.Update(m);
+//   if (wm.ball()) ... wm.ball()->pos ...
+//
+// Coordinates are the server's global ones (the left team's frame: x toward the opponent
+// goal). Angles in radians, server convention. Not thread-safe.
+#ifndef MURAL_AGENT_WORLD_WORLD_MODEL_H_
+#define MURAL_AGENT_WORLD_WORLD_MODEL_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "Eigen/Core"
+#include "sim/protocol/messages.h"
+
+namespace mural::agent {
+
+using Vec2 = Eigen::Vector2d;
+
+struct SelfState {
+  Vec2 pos{0, 0};
+  Vec2 vel{0, 0};
+  double body = 0;  // radians
+  double neck = 0;  // radians, relative to body
+  double stamina = 0;
+  int time = -1;
+  bool localized = false;  // a triangulation has succeeded at least once
+  double gaze() const { return body + neck; }
+};
+
+struct Estimate {
+  Vec2 pos{0, 0};
+  Vec2 vel{0, 0};
+  double confidence = 0;  // 1.0 when just seen; decays while unseen
+  int seen_time = -1;
+};
+
+struct PlayerEstimate : Estimate {
+  std::string team;  // empty when never identified
+  int unum = 0;      // 0 when never identified
+  bool goalie = false;
+  std::optional<double> body;  // radians, when seen close enough
+};
+
+class WorldModel {
+ public:
+  struct Options {
+    std::string team;
+    // Per-cycle confidence decay of unseen objects, and the level below which they are
+    // forgotten. The dissertation gives no numbers; these keep a ball for ~30 cycles.
+    double confidence_decay = 0.95;
+    double forget_threshold = 0.2;
+    double ball_decay = 0.94;  // for projecting unseen objects forward
+    double player_decay = 0.4;
+    // How far (m) a newly seen anonymous player may be from a remembered one to be taken
+    // for it (§4.3, step 2).
+    double resolve_distance = 5.0;
+  };
+
+  explicit WorldModel(Options options) : options_(std::move(options)) {}
+
+  // Feeds one message. sense_body starts a new cycle: memory is projected one cycle
+  // forward and its confidence decays; see then corrects what it shows.
+  void Update(const protocol::ServerMessage& message);
+
+  const SelfState& self() const { return self_; }
+  const std::optional<Estimate>& ball() const { return ball_; }
+  const std::vector<PlayerEstimate>& players() const { return players_; }
+  std::vector<const PlayerEstimate*> Teammates() const;
+  std::vector<const PlayerEstimate*> Opponents() const;
+  // A remembered teammate by uniform number, or nullptr.
+  const PlayerEstimate* Teammate(int unum) const;
+
+  // The ball is within the kickable area of this player now.
+  bool BallKickable(double kickable_area = 1.085) const;
+  // Possession as an observable over time (§6's caution): the ball has stayed within
+  // `radius` of the player for the last `cycles` observations.
+  bool HasBallSince(int cycles, double radius = 1.085) const;
+
+  // Time of the last see message (-1: none yet).
+  int last_see_time() const { return last_see_time_; }
+  std::string play_mode() const { return play_mode_; }
+  protocol::Side side() const { return side_; }
+  int unum() const { return unum_; }
+
+ private:
+  void OnSenseBody(const protocol::SenseBody& sb);
+  void OnSee(const protocol::See& see);
+  void Localize(const protocol::See& see);
+  void ResolvePlayers(const protocol::See& see);
+
+  Options options_;
+  SelfState self_;
+  std::optional<Estimate> ball_;
+  std::vector<PlayerEstimate> players_;
+  std::vector<double> ball_distance_history_;   // newest last, for HasBallSince
+  double last_speed_ = 0, last_speed_dir_ = 0;  // from sense_body, relative to the head
+  std::string play_mode_ = "before_kick_off";
+  int last_see_time_ = -1;
+  protocol::Side side_ = protocol::Side::kLeft;
+  int unum_ = 0;
+};
+
+}  // namespace mural::agent
+
+#endif  // MURAL_AGENT_WORLD_WORLD_MODEL_H_

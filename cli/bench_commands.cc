@@ -1,0 +1,71 @@
+#include "cli/bench_commands.h"
+
+#include <cstdlib>
+#include <iostream>
+
+#include "absl/strings/str_format.h"
+#include "google/protobuf/struct.pb.h"
+#include "google/protobuf/util/json_util.h"
+#include "worker/skill_trials.h"
+
+namespace mural::cli {
+namespace {
+
+int Skills(const Args& args) {
+  int trials = 100;
+  if (args.Has("--trials")) {
+    char* end = nullptr;
+    const long n = std::strtol(args.Get("--trials").c_str(), &end, 10);
+    if (!end || *end != '\0' || n < 1 || n > 100000) {
+      std::cerr << "mural bench skills: --trials must be 1..100000\n";
+      return kExitUsage;
+    }
+    trials = static_cast<int>(n);
+  }
+  uint64_t seed = 1;
+  if (args.Has("--seed")) seed = std::strtoull(args.Get("--seed").c_str(), nullptr, 10);
+  const worker::SkillFigures f = worker::RunSkillBench(trials, seed);
+  const std::pair<const char*, double> rows[] = {
+      {"localization_error_mean_m", f.localization_error_mean_m},
+      {"localization_error_p95_m", f.localization_error_p95_m},
+      {"ball_velocity_error_mean", f.ball_velocity_error_mean},
+      {"pass_completion_10m", f.pass_completion_10m},
+      {"pass_completion_20m", f.pass_completion_20m},
+      {"pass_completion_30m", f.pass_completion_30m},
+      {"pass_completion_20m_one_opponent", f.pass_completion_20m_one_opponent},
+      {"interception_success", f.interception_success},
+      {"dribble_success", f.dribble_success},
+      {"dribble_mean_cycles", f.dribble_mean_cycles},
+  };
+  if (args.Has("--json")) {
+    google::protobuf::Struct root;
+    for (const auto& [key, value] : rows) (*root.mutable_fields())[key].set_number_value(value);
+    std::string json;
+    if (!google::protobuf::util::MessageToJsonString(root, &json).ok()) return kExitFailure;
+    std::cout << json << "\n";
+    return kExitOk;
+  }
+  std::cout << absl::StrFormat("skill bench: %d trials per figure, seed %d, in-process\n", trials,
+                               seed);
+  for (const auto& [key, value] : rows) std::cout << absl::StrFormat("  %-34s %8.3f\n", key, value);
+  return kExitOk;
+}
+
+}  // namespace
+
+Command BenchCommand() {
+  Command bench{.name = "bench", .summary = "End-to-end measurements."};
+  bench.subcommands.push_back(
+      Command{.name = "skills",
+              .summary = "Randomized skill trials judged by the simulator's ground truth.",
+              .flags = {{.name = "--json", .help = "print one JSON object"},
+                        {.name = "--trials",
+                         .takes_value = true,
+                         .help = "trials per figure (default 100)"},
+                        {.name = "--seed", .takes_value = true, .help = "first seed (default 1)"}},
+              .max_positional = 0,
+              .run = Skills});
+  return bench;
+}
+
+}  // namespace mural::cli

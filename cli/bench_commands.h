@@ -1,0 +1,13 @@
+// `mural bench ...`: end-to-end measurements (today: the agents' skills).
+#ifndef MURAL_CLI_BENCH_COMMANDS_H_
+#define MURAL_CLI_BENCH_COMMANDS_H_
+
+#include "cli/command.h"
+
+namespace mural::cli {
+
+Command BenchCommand();
+
+}  // namespace mural::cli
+
+#endif  // MURAL_CLI_BENCH_COMMANDS_H_

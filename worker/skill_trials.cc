@@ -1,0 +1,230 @@
+#include "worker/skill_trials.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <variant>
+
+#include "worker/in_process_connection.h"
+
+namespace mural::worker {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Uniform doubles from a seeded generator, identical on every platform.
+class Random {
+ public:
+  explicit Random(uint64_t seed) : rng_(seed) {}
+  double Uniform(double lo, double hi) {
+    return lo + (hi - lo) * static_cast<double>(rng_() >> 11) * (1.0 / 9007199254740992.0);
+  }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+Vec2 Polar(double r, double theta) { return Vec2(r * std::cos(theta), r * std::sin(theta)); }
+double Deg(double rad) { return rad * 180 / kPi; }
+
+bool OnPitch(const Vec2& p, double margin) {
+  return std::fabs(p.x()) < 52.5 - margin && std::fabs(p.y()) < 34 - margin;
+}
+
+}  // namespace
+
+SkillArena::SkillArena(uint64_t seed, const sim::ServerParams& params) : world_(params, seed) {}
+
+int SkillArena::AddAgent(const std::string& team, const Vec2& pos, double body_deg) {
+  const int id = *world_.Connect(team, false, 15);
+  const sim::PlayerState& s = world_.player(id);
+  world_.Trainer(sim::MovePlayer(team, s.unum, pos.x(), pos.y(), body_deg));
+  agent::WorldModel::Options options;
+  options.team = team;
+  agents_.push_back(Agent{id,
+                          ConnectInProcess(&world_, id),
+                          agent::WorldModel(options),
+                          agent::Agenda(std::make_unique<agent::WatchBall>()),
+                          {},
+                          {},
+                          {}});
+  return static_cast<int>(agents_.size() - 1);
+}
+
+void SkillArena::PlaceBall(const Vec2& pos, const Vec2& vel) {
+  world_.Trainer(sim::MoveBall(pos.x(), pos.y(), vel.x(), vel.y()));
+}
+
+void SkillArena::Start() { world_.Trainer(sim::ChangeMode("play_on")); }
+
+void SkillArena::Step() {
+  for (Agent& a : agents_) {
+    absl::StatusOr<std::vector<protocol::ServerMessage>> messages = a.connection->Receive();
+    if (messages.ok()) {
+      for (const protocol::ServerMessage& m : *messages) a.wm.Update(m);
+    }
+    // Ground-truth errors right after a see, while the world is still in the state the
+    // see described.
+    bool saw = false;
+    if (messages.ok()) {
+      for (const protocol::ServerMessage& m : *messages)
+        saw |= std::holds_alternative<protocol::See>(m);
+    }
+    if (saw && a.wm.self().localized) {
+      a.localization_errors.push_back((a.wm.self().pos - world_.player(a.id).pos).norm());
+      const std::optional<agent::Estimate>& ball = a.wm.ball();
+      if (ball && ball->seen_time == world_.time() && (ball->pos - a.wm.self().pos).norm() < 20) {
+        a.ball_velocity_errors.push_back((ball->vel - world_.ball().vel).norm());
+      }
+    }
+    std::vector<protocol::PlayerCommand> commands = a.agenda.Step(a.wm, &a.finished);
+    (void)a.connection->Send(commands);
+  }
+  world_.Step();
+}
+
+bool SkillArena::Kickable(int agent) const {
+  const sim::PlayerState& s = truth(agent);
+  const sim::ServerParams& p = world_.params();
+  return (world_.ball().pos - s.pos).norm() <= p.player_size + p.ball_size + p.kickable_margin;
+}
+
+bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane) {
+  Random r(seed);
+  Vec2 from, to;
+  double lane = 0;
+  do {
+    from = Vec2(r.Uniform(-40, 40), r.Uniform(-25, 25));
+    lane = r.Uniform(-kPi, kPi);
+    to = from + Polar(distance, lane);
+  } while (!OnPitch(to, 3));
+  SkillArena arena(seed);
+  const double facing = Deg(lane) + r.Uniform(-20, 20);
+  const int passer = arena.AddAgent("Ref", from, facing);
+  const int receiver = arena.AddAgent("Ref", to, Deg(lane + kPi));
+  int opponent = -1;
+  if (opponent_near_lane) {
+    const double side = r.Uniform(0, 1) < 0.5 ? -1 : 1;
+    const Vec2 mid = (from + to) / 2 + Polar(3.0, lane + side * kPi / 2);
+    opponent = arena.AddAgent("Opp", mid, Deg(lane - side * kPi / 2));
+  }
+  arena.PlaceBall(from + Polar(0.5, facing * kPi / 180));
+  arena.Start();
+  arena.Run(3);  // first sightings
+  const agent::PlayerEstimate* mate = arena.model(passer).Teammate(arena.truth(receiver).unum);
+  if (!mate) return false;  // the passer must see its receiver
+  arena.agenda(passer).Push(std::make_unique<agent::PassBall>(mate->pos));
+  for (int cycle = 0; cycle < 80; ++cycle) {
+    arena.Step();
+    if (opponent >= 0 && arena.Kickable(opponent)) return false;
+    if (arena.Kickable(receiver)) return true;
+  }
+  return false;
+}
+
+bool InterceptTrial(uint64_t seed) {
+  Random r(seed);
+  const Vec2 me(r.Uniform(-30, 30), r.Uniform(-20, 20));
+  const double from_angle = r.Uniform(-kPi, kPi);
+  const Vec2 start = me + Polar(r.Uniform(10, 20), from_angle);
+  const Vec2 aim = me + Polar(r.Uniform(-6, 6), from_angle + kPi / 2);
+  const Vec2 vel = (aim - start).normalized() * r.Uniform(1.2, 2.0);
+  SkillArena arena(seed);
+  const int a = arena.AddAgent("Ref", me, Deg(from_angle) + r.Uniform(-40, 40));
+  arena.PlaceBall(start, vel);
+  arena.Start();
+  arena.Run(2);
+  arena.agenda(a).Push(std::make_unique<agent::InterceptBall>(60));
+  for (int cycle = 0; cycle < 60; ++cycle) {
+    if (arena.Kickable(a)) return true;
+    arena.Step();
+  }
+  return arena.Kickable(a);
+}
+
+bool DribbleTrial(uint64_t seed, int* cycles) {
+  Random r(seed);
+  Vec2 me, goal;
+  double heading = 0;
+  do {
+    me = Vec2(r.Uniform(-40, 40), r.Uniform(-25, 25));
+    heading = r.Uniform(-kPi, kPi);
+    goal = me + Polar(r.Uniform(10, 15), heading);
+  } while (!OnPitch(goal, 3));
+  SkillArena arena(seed);
+  const int a = arena.AddAgent("Ref", me, Deg(heading) + r.Uniform(-30, 30));
+  arena.PlaceBall(me + Polar(0.5, heading));
+  arena.Start();
+  arena.Run(3);
+  arena.agenda(a).Push(std::make_unique<agent::DribbleBall>(std::vector<Vec2>{goal}, 1.5, 150));
+  for (int cycle = 1; cycle <= 150; ++cycle) {
+    arena.Step();
+    for (const std::string& f : arena.finished(a)) {
+      if (f == "dribble-ball:ok") {
+        *cycles = cycle;
+        return (arena.world().ball().pos - goal).norm() < 2.0;
+      }
+      if (f == "dribble-ball:failed") return false;
+    }
+  }
+  return false;
+}
+
+SkillFigures RunSkillBench(int trials, uint64_t seed) {
+  SkillFigures f;
+  // Localization and ball velocity: a standing agent watching a rolling ball; errors are
+  // taken right after each see, against the world's state that see described.
+  std::vector<double> loc, vel;
+  for (int t = 0; t < trials; ++t) {
+    Random r(seed + t);
+    const Vec2 me(r.Uniform(-45, 45), r.Uniform(-28, 28));
+    const double body = r.Uniform(-180, 180);
+    SkillArena arena(seed + t);
+    const int a = arena.AddAgent("Ref", me, body);
+    const Vec2 ball = me + Polar(r.Uniform(3, 15), body * kPi / 180 + r.Uniform(-0.5, 0.5));
+    arena.PlaceBall(ball, Polar(r.Uniform(0.3, 1.5), r.Uniform(-kPi, kPi)));
+    arena.Start();
+    arena.agenda(a).Push(std::make_unique<agent::GotoPosition>(me, 100.0));  // stand still
+    arena.Run(12);
+    loc.insert(loc.end(), arena.localization_errors(a).begin(), arena.localization_errors(a).end());
+    vel.insert(vel.end(), arena.ball_velocity_errors(a).begin(),
+               arena.ball_velocity_errors(a).end());
+  }
+  if (!loc.empty()) {
+    std::sort(loc.begin(), loc.end());
+    double sum = 0;
+    for (double e : loc) sum += e;
+    f.localization_error_mean_m = sum / loc.size();
+    f.localization_error_p95_m = loc[std::min(loc.size() - 1, loc.size() * 95 / 100)];
+  }
+  if (!vel.empty()) {
+    double sum = 0;
+    for (double e : vel) sum += e;
+    f.ball_velocity_error_mean = sum / vel.size();
+  }
+  int ok10 = 0, ok20 = 0, ok30 = 0, ok20o = 0, intercepts = 0, dribbles = 0;
+  int64_t dribble_cycles = 0;
+  for (int t = 0; t < trials; ++t) {
+    ok10 += PassTrial(seed + 1000 + t, 10, false);
+    ok20 += PassTrial(seed + 2000 + t, 20, false);
+    ok30 += PassTrial(seed + 3000 + t, 30, false);
+    ok20o += PassTrial(seed + 4000 + t, 20, true);
+    intercepts += InterceptTrial(seed + 5000 + t);
+    int cycles = 0;
+    if (DribbleTrial(seed + 6000 + t, &cycles)) {
+      ++dribbles;
+      dribble_cycles += cycles;
+    }
+  }
+  const double n = std::max(1, trials);
+  f.pass_completion_10m = ok10 / n;
+  f.pass_completion_20m = ok20 / n;
+  f.pass_completion_30m = ok30 / n;
+  f.pass_completion_20m_one_opponent = ok20o / n;
+  f.interception_success = intercepts / n;
+  f.dribble_success = dribbles / n;
+  f.dribble_mean_cycles = dribbles > 0 ? static_cast<double>(dribble_cycles) / dribbles : 0;
+  return f;
+}
+
+}  // namespace mural::worker

@@ -1,0 +1,94 @@
+// Randomized skill trials with ground truth from the simulator: agents (world model +
+// agenda) play in an in-process World; the world's true state judges them. Used by the
+// skill tests and by `mural bench skills`.
+//
+//   SkillArena arena(/*seed=*/3);
+//   int a = arena.AddAgent("Ref", {-10, 0}, 0);
+//   arena.agenda(a).Push(std::make_unique<agent::GotoPosition>(Vec2(0, 0)));
+//   arena.Run(50);
+//
+// Every trial is a pure function of its seed.
+#ifndef MURAL_WORKER_SKILL_TRIALS_H_
+#define MURAL_WORKER_SKILL_TRIALS_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "agent/connection.h"
+#include "agent/skills/skills.h"
+#include "agent/world/world_model.h"
+#include "sim/world.h"
+
+namespace mural::worker {
+
+using agent::Vec2;
+
+class SkillArena {
+ public:
+  // `params` defaults to the server's (noise on).
+  explicit SkillArena(uint64_t seed, const sim::ServerParams& params = sim::ServerParams());
+
+  // Connects a player, places it (body in degrees) and gives it a world model and an
+  // agenda whose default action is WatchBall. Returns its handle.
+  int AddAgent(const std::string& team, const Vec2& pos, double body_deg);
+  void PlaceBall(const Vec2& pos, const Vec2& vel = Vec2::Zero());
+  void Start();  // play_on
+
+  // One cycle: each agent reads its messages, updates its model, runs its agenda and
+  // sends; then the world steps.
+  void Step();
+  void Run(int cycles) {
+    for (int i = 0; i < cycles; ++i) Step();
+  }
+
+  sim::World& world() { return world_; }
+  agent::Agenda& agenda(int agent) { return agents_[agent].agenda; }
+  const agent::WorldModel& model(int agent) const { return agents_[agent].wm; }
+  const sim::PlayerState& truth(int agent) const { return world_.player(agents_[agent].id); }
+  // Outcomes of finished agenda actions since the agent started ("pass-ball:ok", ...).
+  const std::vector<std::string>& finished(int agent) const { return agents_[agent].finished; }
+  // Self-localization and ball-velocity errors measured right after each see.
+  const std::vector<double>& localization_errors(int agent) const {
+    return agents_[agent].localization_errors;
+  }
+  const std::vector<double>& ball_velocity_errors(int agent) const {
+    return agents_[agent].ball_velocity_errors;
+  }
+  // The ground truth: the ball is within the agent's kickable area.
+  bool Kickable(int agent) const;
+
+ private:
+  struct Agent {
+    int id;
+    std::unique_ptr<agent::ServerConnection> connection;
+    agent::WorldModel wm;
+    agent::Agenda agenda;
+    std::vector<std::string> finished;
+    std::vector<double> localization_errors;
+    std::vector<double> ball_velocity_errors;
+  };
+  sim::World world_;
+  std::vector<Agent> agents_;
+};
+
+// Figures of `mural bench skills`, each over `trials` seeded trials.
+struct SkillFigures {
+  double localization_error_mean_m = 0, localization_error_p95_m = 0;
+  double ball_velocity_error_mean = 0;
+  double pass_completion_10m = 0, pass_completion_20m = 0, pass_completion_30m = 0;
+  double pass_completion_20m_one_opponent = 0;
+  double interception_success = 0;
+  double dribble_success = 0, dribble_mean_cycles = 0;
+};
+
+// Single trials (true = success), for tests.
+bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane);
+bool InterceptTrial(uint64_t seed);
+bool DribbleTrial(uint64_t seed, int* cycles);
+
+SkillFigures RunSkillBench(int trials, uint64_t seed);
+
+}  // namespace mural::worker
+
+#endif  // MURAL_WORKER_SKILL_TRIALS_H_
