@@ -38,12 +38,42 @@ Vec2 BallAfter(const Estimate& ball, int cycles, double decay) {
 
 }  // namespace
 
-bool GoTowards(const WorldModel& wm, const BodyParams& body, const Vec2& target, double tolerance,
+// Obstacle avoidance in the spirit of the vector-field histogram: of the players the model
+// remembers, the nearest one standing in the corridor toward the goal (within kLookAhead
+// metres, closer than kClearance to the path) turns the heading to pass beside it.
+Vec2 AvoidObstacles(const WorldModel& wm, const Vec2& goal) {
+  constexpr double kLookAhead = 6.0, kClearance = 1.2, kDetour = 1.6;
+  const SelfState& me = wm.self();
+  const Vec2 path = goal - me.pos;
+  const double length = path.norm();
+  if (length < 1e-9) return goal;
+  const Vec2 dir = path / length;
+  const PlayerEstimate* block = nullptr;
+  double block_along = kLookAhead, block_side = 0;
+  for (const PlayerEstimate& p : wm.players()) {
+    const Vec2 rel = p.pos - me.pos;
+    const double along = rel.dot(dir);
+    const double side = dir.x() * rel.y() - dir.y() * rel.x();
+    if (along <= 0 || along >= std::min(length, block_along) || std::fabs(side) >= kClearance) {
+      continue;
+    }
+    block = &p;
+    block_along = along;
+    block_side = side;
+  }
+  if (!block) return goal;
+  // Pass on the side away from the obstacle (left when dead ahead).
+  const Vec2 normal(-dir.y(), dir.x());
+  return block->pos + normal * (block_side > 0 ? -kDetour : kDetour);
+}
+
+bool GoTowards(const WorldModel& wm, const BodyParams& body, const Vec2& goal, double tolerance,
                std::vector<protocol::PlayerCommand>* out, double dash_power) {
   const SelfState& me = wm.self();
+  if ((goal - me.pos).norm() <= tolerance) return false;
+  const Vec2 target = AvoidObstacles(wm, goal);
   const Vec2 d = target - me.pos;
   const double dist = d.norm();
-  if (dist <= tolerance) return false;
   const double diff = Normalize(AngleOf(d) - me.body);
   // Far from the target a small heading error still arrives within tolerance.
   const double allowed = std::max(std::atan2(tolerance, dist), Rad(5));

@@ -13,8 +13,8 @@
 
 namespace mural::agent {
 
-// Appends one body command that moves the player toward `target`; false when it is
-// already within `tolerance`.
+// Appends one body command that moves the player toward `target`, stepping around a
+// remembered player that blocks the way; false when it is already within `tolerance`.
 bool GoTowards(const WorldModel& wm, const BodyParams& body, const Vec2& target, double tolerance,
                std::vector<protocol::PlayerCommand>* out, double dash_power = 100);
 

@@ -1,0 +1,6 @@
+mural_cc_test(NAME agent_localization_test SRCS localization_test.cc DEPS mural::agent LABELS unit)
+mural_cc_test(NAME agent_velocity_test SRCS velocity_test.cc DEPS mural::agent LABELS unit)
+mural_cc_test(NAME agent_world_model_test SRCS world_model_test.cc DEPS mural::agent mural::sim LABELS sim)
+mural_cc_test(NAME agent_skills_test SRCS skills_test.cc DEPS mural::worker LABELS sim)
+target_compile_definitions(agent_skills_test PRIVATE MURAL_BIN="$<TARGET_FILE:mural>")
+add_dependencies(agent_skills_test mural)

@@ -1,0 +1,101 @@
+#include "agent/world/world_model.h"
+
+#include <variant>
+
+#include "gtest/gtest.h"
+#include "sim/world.h"
+
+namespace mural::agent {
+namespace {
+
+// Feeds a player's queued messages from a World into a model.
+void Feed(sim::World& w, int id, WorldModel& wm) {
+  for (const protocol::ServerMessage& m : w.TakeMessages(id)) wm.Update(m);
+}
+
+class WorldModelTest : public ::testing::Test {
+ protected:
+  WorldModelTest() : world_(sim::ServerParams::NoiseOff(), 3) {
+    me_ = *world_.Connect("Ref", false, 15);
+    opp_ = *world_.Connect("Opp", false, 15);
+    world_.Trainer(sim::MovePlayer("Ref", 1, -10, 5, 0));
+    world_.Trainer(sim::MovePlayer("Opp", 1, 5, 5, 180));
+    world_.Trainer(sim::MoveBall(0, 5, 0.5, 0));
+    world_.Trainer(sim::ChangeMode("play_on"));
+  }
+  void Cycle(WorldModel& wm) {
+    world_.Step();
+    Feed(world_, me_, wm);
+    world_.TakeMessages(opp_);
+  }
+  sim::World world_;
+  int me_, opp_;
+};
+
+TEST_F(WorldModelTest, LocalizesFromFlags) {
+  WorldModel wm({.team = "Ref"});
+  for (int i = 0; i < 3; ++i) Cycle(wm);
+  ASSERT_TRUE(wm.self().localized);
+  EXPECT_LT((wm.self().pos - world_.player(me_).pos).norm(), 0.5);
+  EXPECT_NEAR(wm.self().body, 0, 0.03);
+}
+
+TEST_F(WorldModelTest, BallPositionAndVelocityFromOneSee) {
+  WorldModel wm({.team = "Ref"});
+  for (int i = 0; i < 3; ++i) Cycle(wm);
+  ASSERT_TRUE(wm.ball().has_value());
+  const sim::BallState& truth = world_.ball();
+  EXPECT_LT((wm.ball()->pos - truth.pos).norm(), 0.6);
+  EXPECT_LT((wm.ball()->vel - truth.vel).norm(), 0.1);  // E.8/E.9 from dist/dir change
+  EXPECT_EQ(wm.ball()->confidence, 1.0);
+}
+
+TEST_F(WorldModelTest, UnseenObjectsDecayAndAreForgotten) {
+  WorldModel wm({.team = "Ref"});
+  for (int i = 0; i < 3; ++i) Cycle(wm);
+  ASSERT_TRUE(wm.ball().has_value());
+  // Look away: turn the body around, so the ball drops out of view.
+  ASSERT_TRUE(world_.Command(me_, sim::Turn(180)).ok());
+  Cycle(wm);
+  const int seen = wm.ball()->seen_time;
+  // Each unseen cycle multiplies the confidence by 0.95; it is forgotten below 0.2,
+  // i.e. after 32 unseen cycles (0.95^31 = 0.204, 0.95^32 = 0.194).
+  int unseen = 0;
+  while (wm.ball().has_value() && unseen < 100) {
+    if (wm.ball()->seen_time == seen) {
+      const double expected = std::pow(0.95, world_.time() - seen);
+      EXPECT_NEAR(wm.ball()->confidence, expected, 1e-9);
+    }
+    Cycle(wm);
+    ++unseen;
+  }
+  EXPECT_FALSE(wm.ball().has_value());
+  EXPECT_EQ(world_.time() - seen, 32);
+}
+
+TEST_F(WorldModelTest, AnonymousSightingResolvesToTheRememberedPlayer) {
+  WorldModel wm({.team = "Ref"});
+  for (int i = 0; i < 3; ++i) Cycle(wm);
+  ASSERT_EQ(wm.Opponents().size(), 1u);
+  EXPECT_EQ(wm.Opponents()[0]->unum, 1);  // 15 m away: identified
+  // Far away the server reports no number (and maybe no team): the sighting is taken for
+  // the remembered Opp 1, which keeps its number.
+  world_.Trainer(sim::MovePlayer("Ref", 1, -45, 5, 0));
+  for (int i = 0; i < 3; ++i) Cycle(wm);
+  ASSERT_EQ(wm.players().size(), 1u);
+  EXPECT_EQ(wm.players()[0].unum, 1);
+  EXPECT_EQ(wm.players()[0].team, "Opp");
+  EXPECT_LT((wm.players()[0].pos - world_.player(opp_).pos).norm(), 3.0);
+}
+
+TEST_F(WorldModelTest, PossessionNeedsTime) {
+  WorldModel wm({.team = "Ref"});
+  world_.Trainer(sim::MoveBall(-9.5, 5, 0, 0));  // at the player's feet, still
+  for (int i = 0; i < 6; ++i) Cycle(wm);
+  EXPECT_TRUE(wm.BallKickable());
+  EXPECT_TRUE(wm.HasBallSince(3));
+  EXPECT_FALSE(wm.HasBallSince(10));  // not yet for that long
+}
+
+}  // namespace
+}  // namespace mural::agent
