@@ -111,7 +111,19 @@ bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane) {
   arena.PlaceBall(from + Polar(0.5, facing * kPi / 180));
   arena.Start();
   arena.Run(3);  // first sightings
+  // The receiver as the passer sees it: by number, or (beyond 20 m the server often leaves
+  // the number out) the teammate nearest where the scenario put the receiver, as a plan's
+  // region would tell the agent.
   const agent::PlayerEstimate* mate = arena.model(passer).Teammate(arena.truth(receiver).unum);
+  if (!mate) {
+    double best = 5.0;
+    for (const agent::PlayerEstimate* p : arena.model(passer).Teammates()) {
+      if ((p->pos - to).norm() < best) {
+        best = (p->pos - to).norm();
+        mate = p;
+      }
+    }
+  }
   if (!mate) return false;  // the passer must see its receiver
   arena.agenda(passer).Push(std::make_unique<agent::PassBall>(mate->pos));
   for (int cycle = 0; cycle < 80; ++cycle) {
