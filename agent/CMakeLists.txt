@@ -6,6 +6,7 @@ mural_cc_library(NAME agent
     world/velocity.cc
     world/world_model.cc
     skills/skills.cc
+    skills/more_skills.cc
     connection.cc
   PUBLIC_DEPS mural::protocol Eigen3::Eigen absl::status absl::statusor absl::strings
 )

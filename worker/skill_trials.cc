@@ -78,6 +78,7 @@ void SkillArena::Step() {
       }
     }
     std::vector<protocol::PlayerCommand> commands = a.agenda.Step(a.wm, &a.finished);
+    a.wm.NoteSent(commands);
     (void)a.connection->Send(commands);
   }
   world_.Step();

@@ -44,6 +44,10 @@ class SkillArena {
 
   sim::World& world() { return world_; }
   agent::Agenda& agenda(int agent) { return agents_[agent].agenda; }
+  // Replaces an agent's default action (WatchBall) with another.
+  void SetDefault(int agent, std::unique_ptr<agent::Skill> skill) {
+    agents_[agent].agenda = agent::Agenda(std::move(skill));
+  }
   const agent::WorldModel& model(int agent) const { return agents_[agent].wm; }
   const sim::PlayerState& truth(int agent) const { return world_.player(agents_[agent].id); }
   // Outcomes of finished agenda actions since the agent started ("pass-ball:ok", ...).

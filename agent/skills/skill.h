@@ -53,6 +53,9 @@ class Agenda {
       : default_(std::move(default_action)), body_(body) {}
 
   // Actions run last-pushed first (a stack).
+  Agenda(Agenda&&) = default;
+  Agenda& operator=(Agenda&&) = default;
+
   void Push(std::unique_ptr<Skill> skill) { stack_.push_back(std::move(skill)); }
   bool empty() const { return stack_.empty(); }
   void Clear() { stack_.clear(); }

@@ -54,6 +54,27 @@ void WorldModel::Update(const protocol::ServerMessage& message) {
   }
 }
 
+void WorldModel::NoteSent(const std::vector<protocol::PlayerCommand>& commands) {
+  for (const protocol::PlayerCommand& c : commands) {
+    if (c.kind == protocol::PlayerCommand::Kind::kKick && ball_) {
+      const Vec2 rel = ball_->pos - self_.pos;
+      const double kickable = options_.player_size + options_.ball_size + options_.kickable_margin;
+      if (rel.norm() > kickable) continue;
+      const double dir_diff = std::fabs(Normalize(std::atan2(rel.y(), rel.x()) - self_.body));
+      const double dist_ball =
+          std::max(0.0, rel.norm() - options_.player_size - options_.ball_size);
+      const double power = std::clamp(c.a, -100.0, 100.0);
+      const double eff = power * options_.kick_power_rate *
+                         (1 - 0.25 * dir_diff / kPi - 0.25 * dist_ball / options_.kickable_margin);
+      pending_kick_ += Polar(eff, self_.body + Rad(std::clamp(c.b, -180.0, 180.0)));
+    } else if (c.kind == protocol::PlayerCommand::Kind::kTurn) {
+      const double moment = std::clamp(c.a, -180.0, 180.0);
+      self_.body =
+          Normalize(self_.body + Rad(moment) / (1 + options_.inertia_moment * self_.vel.norm()));
+    }
+  }
+}
+
 void WorldModel::OnSenseBody(const protocol::SenseBody& sb) {
   self_.time = sb.time;
   self_.neck = Rad(sb.head_angle);
@@ -66,6 +87,14 @@ void WorldModel::OnSenseBody(const protocol::SenseBody& sb) {
 
   // Memory: one cycle forward, less sure.
   if (ball_) {
+    if (pending_kick_.norm() > 0) {
+      Vec2 accel = pending_kick_;
+      if (accel.norm() > options_.ball_accel_max) accel *= options_.ball_accel_max / accel.norm();
+      ball_->vel += accel;
+      if (ball_->vel.norm() > options_.ball_speed_max) {
+        ball_->vel *= options_.ball_speed_max / ball_->vel.norm();
+      }
+    }
     ball_->pos += ball_->vel;
     ball_->vel *= options_.ball_decay;
     ball_->confidence *= options_.confidence_decay;
@@ -82,11 +111,13 @@ void WorldModel::OnSenseBody(const protocol::SenseBody& sb) {
                                 }),
                  players_.end());
   if (ball_) {
+    pending_kick_.setZero();
     ball_distance_history_.push_back((ball_->pos - self_.pos).norm());
     if (ball_distance_history_.size() > 50) {
       ball_distance_history_.erase(ball_distance_history_.begin());
     }
   } else {
+    pending_kick_.setZero();
     ball_distance_history_.clear();
   }
 }
@@ -103,11 +134,18 @@ void WorldModel::Localize(const protocol::See& see) {
     sightings.push_back({it->second, *o.dist, Rad(o.dir)});
   }
   if (sightings.size() < 2) return;
-  // Nearest flags have the smallest absolute distance error (log quantisation); the pair
-  // must be apart in direction, or the circles meet at a grazing angle.
-  std::sort(
-      sightings.begin(), sightings.end(),
-      [](const LandmarkSighting& a, const LandmarkSighting& b) { return a.distance < b.distance; });
+  // Nearer flags have smaller absolute distance errors (log quantisation), but within a
+  // few metres a flag's direction swings with every centimetre of position: prefer the
+  // nearest flags beyond kMinFlagDistance. The pair must also be apart in direction, or
+  // the circles meet at a grazing angle.
+  constexpr double kMinFlagDistance = 3.0;
+  std::sort(sightings.begin(), sightings.end(),
+            [](const LandmarkSighting& a, const LandmarkSighting& b) {
+              const bool a_near = a.distance < kMinFlagDistance;
+              const bool b_near = b.distance < kMinFlagDistance;
+              if (a_near != b_near) return b_near;
+              return a.distance < b.distance;
+            });
   const LandmarkSighting* first = &sightings[0];
   const LandmarkSighting* second = nullptr;
   for (size_t i = 1; i < sightings.size(); ++i) {

@@ -61,9 +61,18 @@ class WorldModel {
     // How far (m) a newly seen anonymous player may be from a remembered one to be taken
     // for it (§4.3, step 2).
     double resolve_distance = 5.0;
+    // For predicting the effect of the agent's own commands (the server's defaults).
+    double kick_power_rate = 0.027, kickable_margin = 0.7, player_size = 0.3, ball_size = 0.085;
+    double inertia_moment = 5.0, ball_accel_max = 2.7, ball_speed_max = 3.0;
   };
 
   explicit WorldModel(Options options) : options_(std::move(options)) {}
+
+  // Tells the model what the agent just sent, so that it expects the effects until the
+  // next see confirms them: a kick's push on the ball (the server's kick formula) and a
+  // turn's new heading. Without this the ball the agent just kicked would sit where it
+  // was in memory until it is seen again.
+  void NoteSent(const std::vector<protocol::PlayerCommand>& commands);
 
   // Feeds one message. sense_body starts a new cycle: memory is projected one cycle
   // forward and its confidence decays; see then corrects what it shows.
@@ -101,6 +110,7 @@ class WorldModel {
   std::vector<PlayerEstimate> players_;
   std::vector<double> ball_distance_history_;   // newest last, for HasBallSince
   double last_speed_ = 0, last_speed_dir_ = 0;  // from sense_body, relative to the head
+  Vec2 pending_kick_{0, 0};                     // expected ball acceleration, next step
   std::string play_mode_ = "before_kick_off";
   int last_see_time_ = -1;
   protocol::Side side_ = protocol::Side::kLeft;
