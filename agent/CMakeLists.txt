@@ -8,5 +8,6 @@ mural_cc_library(NAME agent
     skills/skills.cc
     skills/more_skills.cc
     connection.cc
+    trainer.cc
   PUBLIC_DEPS mural::protocol Eigen3::Eigen absl::status absl::statusor absl::strings
 )

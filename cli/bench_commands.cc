@@ -24,7 +24,28 @@ int Skills(const Args& args) {
   }
   uint64_t seed = 1;
   if (args.Has("--seed")) seed = std::strtoull(args.Get("--seed").c_str(), nullptr, 10);
-  const worker::SkillFigures f = worker::RunSkillBench(trials, seed);
+  std::unique_ptr<worker::Field> remote;
+  std::string where = "in-process";
+  if (args.Has("--server")) {
+    const std::string server = args.Get("--server");
+    const size_t colon = server.rfind(':');
+    char* end = nullptr;
+    const long port =
+        colon == std::string::npos ? 0 : std::strtol(server.c_str() + colon + 1, &end, 10);
+    if (colon == std::string::npos || !end || *end != '\0' || port < 1 || port > 65534) {
+      std::cerr << "mural bench skills: --server wants HOST:PORT (the player port)\n";
+      return kExitUsage;
+    }
+    absl::StatusOr<std::unique_ptr<worker::Field>> field =
+        worker::UdpField(server.substr(0, colon), static_cast<int>(port));
+    if (!field.ok()) {
+      std::cerr << "mural bench skills: " << field.status().message() << "\n";
+      return kExitFailure;
+    }
+    remote = *std::move(field);
+    where = "over UDP against " + server;
+  }
+  const worker::SkillFigures f = worker::RunSkillBench(trials, seed, remote.get());
   const std::pair<const char*, double> rows[] = {
       {"localization_error_mean_m", f.localization_error_mean_m},
       {"localization_error_p95_m", f.localization_error_p95_m},
@@ -45,8 +66,8 @@ int Skills(const Args& args) {
     std::cout << json << "\n";
     return kExitOk;
   }
-  std::cout << absl::StrFormat("skill bench: %d trials per figure, seed %d, in-process\n", trials,
-                               seed);
+  std::cout << absl::StrFormat("skill bench: %d trials per figure, seed %d, %s\n", trials, seed,
+                               where);
   for (const auto& [key, value] : rows) std::cout << absl::StrFormat("  %-34s %8.3f\n", key, value);
   return kExitOk;
 }
@@ -55,16 +76,20 @@ int Skills(const Args& args) {
 
 Command BenchCommand() {
   Command bench{.name = "bench", .summary = "End-to-end measurements."};
-  bench.subcommands.push_back(
-      Command{.name = "skills",
-              .summary = "Randomized skill trials judged by the simulator's ground truth.",
-              .flags = {{.name = "--json", .help = "print one JSON object"},
-                        {.name = "--trials",
-                         .takes_value = true,
-                         .help = "trials per figure (default 100)"},
-                        {.name = "--seed", .takes_value = true, .help = "first seed (default 1)"}},
-              .max_positional = 0,
-              .run = Skills});
+  bench.subcommands.push_back(Command{
+      .name = "skills",
+      .summary = "Randomized skill trials judged by the simulator's ground truth.",
+      .flags = {{.name = "--json", .help = "print one JSON object"},
+                {.name = "--trials",
+                 .takes_value = true,
+                 .help = "trials per figure (default 100)"},
+                {.name = "--seed", .takes_value = true, .help = "first seed (default 1)"},
+                {.name = "--server",
+                 .takes_value = true,
+                 .help = "HOST:PORT of a Soccer Server in synch mode (players on PORT, trainer "
+                         "on PORT+1) instead of the in-process simulator"}},
+      .max_positional = 0,
+      .run = Skills});
   return bench;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <variant>
 
@@ -33,16 +34,22 @@ bool OnPitch(const Vec2& p, double margin) {
 
 }  // namespace
 
-SkillArena::SkillArena(uint64_t seed, const sim::ServerParams& params) : world_(params, seed) {}
+SkillArena::SkillArena(uint64_t seed, const sim::ServerParams& params)
+    : owned_(InProcessField(seed, params)), field_(owned_.get()) {}
+
+SkillArena::SkillArena(Field* field) : field_(field) { field_->ParkAll(); }
 
 int SkillArena::AddAgent(const std::string& team, const Vec2& pos, double body_deg) {
-  const int id = *world_.Connect(team, false, 15);
-  const sim::PlayerState& s = world_.player(id);
-  world_.Trainer(sim::MovePlayer(team, s.unum, pos.x(), pos.y(), body_deg));
+  int index = 0;
+  for (const Agent& a : agents_) index += a.team == team ? 1 : 0;
+  absl::StatusOr<Field::Player> p = field_->GetPlayer(team, index);
+  if (!p.ok()) return -1;
+  field_->MovePlayer(team, p->unum, pos, body_deg);
   agent::WorldModel::Options options;
   options.team = team;
-  agents_.push_back(Agent{id,
-                          ConnectInProcess(&world_, id),
+  agents_.push_back(Agent{p->connection,
+                          team,
+                          p->unum,
                           agent::WorldModel(options),
                           agent::Agenda(std::make_unique<agent::WatchBall>()),
                           {},
@@ -51,46 +58,76 @@ int SkillArena::AddAgent(const std::string& team, const Vec2& pos, double body_d
   return static_cast<int>(agents_.size() - 1);
 }
 
-void SkillArena::PlaceBall(const Vec2& pos, const Vec2& vel) {
-  world_.Trainer(sim::MoveBall(pos.x(), pos.y(), vel.x(), vel.y()));
+void SkillArena::PlaceBall(const Vec2& pos, const Vec2& vel) { field_->MoveBall(pos, vel); }
+
+void SkillArena::Start() {
+  field_->PlayOn();
+  // Messages already on their way describe the field before this trial's placement (over
+  // UDP the previous cycle's): one idle cycle, its messages dropped, starts clean.
+  std::vector<agent::ServerConnection*> active;
+  for (Agent& a : agents_) {
+    active.push_back(a.connection);
+    (void)a.connection->Receive();
+    (void)a.connection->Send({});
+  }
+  field_->FinishCycle(active);
 }
 
-void SkillArena::Start() { world_.Trainer(sim::ChangeMode("play_on")); }
+const sim::PlayerState& SkillArena::truth(int agent) {
+  sim::World& w = world();
+  for (size_t i = 0; i < w.num_players(); ++i) {
+    const sim::PlayerState& s = w.player(static_cast<int>(i));
+    if (s.team == agents_[agent].team && s.unum == agents_[agent].unum) return s;
+  }
+  return w.player(0);
+}
+
+bool SkillArena::Kickable(int agent) {
+  const Truth t = field_->Look();
+  auto it = t.players.find({agents_[agent].team, agents_[agent].unum});
+  if (it == t.players.end()) return false;
+  return (t.ball_pos - it->second.pos).norm() <= 0.3 + 0.085 + 0.7;
+}
 
 void SkillArena::Step() {
+  std::optional<Truth> truth;  // looked up once, when some agent has seen
+  std::vector<agent::ServerConnection*> active;
   for (Agent& a : agents_) {
+    active.push_back(a.connection);
     absl::StatusOr<std::vector<protocol::ServerMessage>> messages = a.connection->Receive();
+    bool saw = false;
     if (messages.ok()) {
-      for (const protocol::ServerMessage& m : *messages) a.wm.Update(m);
+      for (const protocol::ServerMessage& m : *messages) {
+        a.wm.Update(m);
+        saw |= std::holds_alternative<protocol::See>(m);
+      }
     }
     // Ground-truth errors right after a see, while the world is still in the state the
     // see described.
-    bool saw = false;
-    if (messages.ok()) {
-      for (const protocol::ServerMessage& m : *messages)
-        saw |= std::holds_alternative<protocol::See>(m);
-    }
     if (saw && a.wm.self().localized) {
-      a.localization_errors.push_back((a.wm.self().pos - world_.player(a.id).pos).norm());
+      if (!truth) truth = field_->Look();
+      auto it = truth->players.find({a.team, a.unum});
+      if (it != truth->players.end()) {
+        a.localization_errors.push_back((a.wm.self().pos - it->second.pos).norm());
+      }
       const std::optional<agent::Estimate>& ball = a.wm.ball();
-      if (ball && ball->seen_time == world_.time() && (ball->pos - a.wm.self().pos).norm() < 20) {
-        a.ball_velocity_errors.push_back((ball->vel - world_.ball().vel).norm());
+      if (ball && ball->seen_time == truth->time && (ball->pos - a.wm.self().pos).norm() < 20) {
+        a.ball_velocity_errors.push_back((ball->vel - truth->ball_vel).norm());
       }
     }
     std::vector<protocol::PlayerCommand> commands = a.agenda.Step(a.wm, &a.finished);
     a.wm.NoteSent(commands);
     (void)a.connection->Send(commands);
   }
-  world_.Step();
+  field_->FinishCycle(active);
 }
 
-bool SkillArena::Kickable(int agent) const {
-  const sim::PlayerState& s = truth(agent);
-  const sim::ServerParams& p = world_.params();
-  return (world_.ball().pos - s.pos).norm() <= p.player_size + p.ball_size + p.kickable_margin;
+// An arena on `field`, or on a fresh in-process world with `seed`.
+std::unique_ptr<SkillArena> MakeArena(uint64_t seed, Field* field) {
+  return field ? std::make_unique<SkillArena>(field) : std::make_unique<SkillArena>(seed);
 }
 
-bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane) {
+bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane, Field* field) {
   Random r(seed);
   Vec2 from, to;
   double lane = 0;
@@ -99,7 +136,8 @@ bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane) {
     lane = r.Uniform(-kPi, kPi);
     to = from + Polar(distance, lane);
   } while (!OnPitch(to, 3));
-  SkillArena arena(seed);
+  std::unique_ptr<SkillArena> owned = MakeArena(seed, field);
+  SkillArena& arena = *owned;
   const double facing = Deg(lane) + r.Uniform(-20, 20);
   const int passer = arena.AddAgent("Ref", from, facing);
   const int receiver = arena.AddAgent("Ref", to, Deg(lane + kPi));
@@ -115,7 +153,7 @@ bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane) {
   // The receiver as the passer sees it: by number, or (beyond 20 m the server often leaves
   // the number out) the teammate nearest where the scenario put the receiver, as a plan's
   // region would tell the agent.
-  const agent::PlayerEstimate* mate = arena.model(passer).Teammate(arena.truth(receiver).unum);
+  const agent::PlayerEstimate* mate = arena.model(passer).Teammate(arena.unum(receiver));
   if (!mate) {
     double best = 5.0;
     for (const agent::PlayerEstimate* p : arena.model(passer).Teammates()) {
@@ -135,14 +173,15 @@ bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane) {
   return false;
 }
 
-bool InterceptTrial(uint64_t seed) {
+bool InterceptTrial(uint64_t seed, Field* field) {
   Random r(seed);
   const Vec2 me(r.Uniform(-30, 30), r.Uniform(-20, 20));
   const double from_angle = r.Uniform(-kPi, kPi);
   const Vec2 start = me + Polar(r.Uniform(10, 20), from_angle);
   const Vec2 aim = me + Polar(r.Uniform(-6, 6), from_angle + kPi / 2);
   const Vec2 vel = (aim - start).normalized() * r.Uniform(1.2, 2.0);
-  SkillArena arena(seed);
+  std::unique_ptr<SkillArena> owned = MakeArena(seed, field);
+  SkillArena& arena = *owned;
   const int a = arena.AddAgent("Ref", me, Deg(from_angle) + r.Uniform(-40, 40));
   arena.PlaceBall(start, vel);
   arena.Start();
@@ -155,7 +194,7 @@ bool InterceptTrial(uint64_t seed) {
   return arena.Kickable(a);
 }
 
-bool DribbleTrial(uint64_t seed, int* cycles) {
+bool DribbleTrial(uint64_t seed, int* cycles, Field* field) {
   Random r(seed);
   Vec2 me, goal;
   double heading = 0;
@@ -164,7 +203,8 @@ bool DribbleTrial(uint64_t seed, int* cycles) {
     heading = r.Uniform(-kPi, kPi);
     goal = me + Polar(r.Uniform(10, 15), heading);
   } while (!OnPitch(goal, 3));
-  SkillArena arena(seed);
+  std::unique_ptr<SkillArena> owned = MakeArena(seed, field);
+  SkillArena& arena = *owned;
   const int a = arena.AddAgent("Ref", me, Deg(heading) + r.Uniform(-30, 30));
   arena.PlaceBall(me + Polar(0.5, heading));
   arena.Start();
@@ -175,7 +215,7 @@ bool DribbleTrial(uint64_t seed, int* cycles) {
     for (const std::string& f : arena.finished(a)) {
       if (f == "dribble-ball:ok") {
         *cycles = cycle;
-        return (arena.world().ball().pos - goal).norm() < 2.0;
+        return (arena.Look().ball_pos - goal).norm() < 2.0;
       }
       if (f == "dribble-ball:failed") return false;
     }
@@ -183,7 +223,7 @@ bool DribbleTrial(uint64_t seed, int* cycles) {
   return false;
 }
 
-SkillFigures RunSkillBench(int trials, uint64_t seed) {
+SkillFigures RunSkillBench(int trials, uint64_t seed, Field* field) {
   SkillFigures f;
   // Localization and ball velocity: a standing agent watching a rolling ball; errors are
   // taken right after each see, against the world's state that see described.
@@ -192,7 +232,8 @@ SkillFigures RunSkillBench(int trials, uint64_t seed) {
     Random r(seed + t);
     const Vec2 me(r.Uniform(-45, 45), r.Uniform(-28, 28));
     const double body = r.Uniform(-180, 180);
-    SkillArena arena(seed + t);
+    std::unique_ptr<SkillArena> owned = MakeArena(seed + t, field);
+    SkillArena& arena = *owned;
     const int a = arena.AddAgent("Ref", me, body);
     const Vec2 ball = me + Polar(r.Uniform(3, 15), body * kPi / 180 + r.Uniform(-0.5, 0.5));
     arena.PlaceBall(ball, Polar(r.Uniform(0.3, 1.5), r.Uniform(-kPi, kPi)));
@@ -218,13 +259,13 @@ SkillFigures RunSkillBench(int trials, uint64_t seed) {
   int ok10 = 0, ok20 = 0, ok30 = 0, ok20o = 0, intercepts = 0, dribbles = 0;
   int64_t dribble_cycles = 0;
   for (int t = 0; t < trials; ++t) {
-    ok10 += PassTrial(seed + 1000 + t, 10, false);
-    ok20 += PassTrial(seed + 2000 + t, 20, false);
-    ok30 += PassTrial(seed + 3000 + t, 30, false);
-    ok20o += PassTrial(seed + 4000 + t, 20, true);
-    intercepts += InterceptTrial(seed + 5000 + t);
+    ok10 += PassTrial(seed + 1000 + t, 10, false, field);
+    ok20 += PassTrial(seed + 2000 + t, 20, false, field);
+    ok30 += PassTrial(seed + 3000 + t, 30, false, field);
+    ok20o += PassTrial(seed + 4000 + t, 20, true, field);
+    intercepts += InterceptTrial(seed + 5000 + t, field);
     int cycles = 0;
-    if (DribbleTrial(seed + 6000 + t, &cycles)) {
+    if (DribbleTrial(seed + 6000 + t, &cycles, field)) {
       ++dribbles;
       dribble_cycles += cycles;
     }

@@ -19,37 +19,43 @@
 #include "agent/skills/skills.h"
 #include "agent/world/world_model.h"
 #include "sim/world.h"
+#include "worker/field.h"
 
 namespace mural::worker {
 
-using agent::Vec2;
-
 class SkillArena {
  public:
-  // `params` defaults to the server's (noise on).
+  // A fresh in-process world with this seed; `params` defaults to the server's (noise on).
   explicit SkillArena(uint64_t seed, const sim::ServerParams& params = sim::ServerParams());
+  // Players borrowed from `field` (which must outlive the arena), parked at the start.
+  explicit SkillArena(Field* field);
 
-  // Connects a player, places it (body in degrees) and gives it a world model and an
-  // agenda whose default action is WatchBall. Returns its handle.
+  // Places a pooled player of `team` (body in degrees) and gives it a fresh world model
+  // and an agenda whose default action is WatchBall. Returns its handle.
   int AddAgent(const std::string& team, const Vec2& pos, double body_deg);
   void PlaceBall(const Vec2& pos, const Vec2& vel = Vec2::Zero());
   void Start();  // play_on
 
   // One cycle: each agent reads its messages, updates its model, runs its agenda and
-  // sends; then the world steps.
+  // sends; then the field advances.
   void Step();
   void Run(int cycles) {
     for (int i = 0; i < cycles; ++i) Step();
   }
 
-  sim::World& world() { return world_; }
+  // The in-process world (only for arenas on an in-process field).
+  sim::World& world() { return *field_->world(); }
   agent::Agenda& agenda(int agent) { return agents_[agent].agenda; }
   // Replaces an agent's default action (WatchBall) with another.
   void SetDefault(int agent, std::unique_ptr<agent::Skill> skill) {
     agents_[agent].agenda = agent::Agenda(std::move(skill));
   }
   const agent::WorldModel& model(int agent) const { return agents_[agent].wm; }
-  const sim::PlayerState& truth(int agent) const { return world_.player(agents_[agent].id); }
+  int unum(int agent) const { return agents_[agent].unum; }
+  // The agent's true state (in-process fields only).
+  const sim::PlayerState& truth(int agent);
+  // Ground truth from the field (a look over UDP).
+  Truth Look() { return field_->Look(); }
   // Outcomes of finished agenda actions since the agent started ("pass-ball:ok", ...).
   const std::vector<std::string>& finished(int agent) const { return agents_[agent].finished; }
   // Self-localization and ball-velocity errors measured right after each see.
@@ -60,19 +66,21 @@ class SkillArena {
     return agents_[agent].ball_velocity_errors;
   }
   // The ground truth: the ball is within the agent's kickable area.
-  bool Kickable(int agent) const;
+  bool Kickable(int agent);
 
  private:
   struct Agent {
-    int id;
-    std::unique_ptr<agent::ServerConnection> connection;
+    agent::ServerConnection* connection;
+    std::string team;
+    int unum;
     agent::WorldModel wm;
     agent::Agenda agenda;
     std::vector<std::string> finished;
     std::vector<double> localization_errors;
     std::vector<double> ball_velocity_errors;
   };
-  sim::World world_;
+  std::unique_ptr<Field> owned_;
+  Field* field_;
   std::vector<Agent> agents_;
 };
 
@@ -86,12 +94,13 @@ struct SkillFigures {
   double dribble_success = 0, dribble_mean_cycles = 0;
 };
 
-// Single trials (true = success), for tests.
-bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane);
-bool InterceptTrial(uint64_t seed);
-bool DribbleTrial(uint64_t seed, int* cycles);
+// Single trials (true = success), for tests. `field` null: a fresh in-process world with
+// the trial's seed; otherwise the trial borrows players from that field.
+bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane, Field* field = nullptr);
+bool InterceptTrial(uint64_t seed, Field* field = nullptr);
+bool DribbleTrial(uint64_t seed, int* cycles, Field* field = nullptr);
 
-SkillFigures RunSkillBench(int trials, uint64_t seed);
+SkillFigures RunSkillBench(int trials, uint64_t seed, Field* field = nullptr);
 
 }  // namespace mural::worker
 

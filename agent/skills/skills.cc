@@ -162,8 +162,20 @@ Skill::Status PassBall::Execute(const Context& ctx) {
     return Status::kRunning;
   }
   const Vec2 from = ctx.wm.ball()->pos;
-  const Vec2 to = target_ - from;
-  const double speed = PassSpeed(to.norm(), end_speed_, ctx.body);
+  Vec2 to = target_ - from;
+  // Free direction: an opponent near the lane gets less time (a faster ball) and a lane
+  // bent away from it by up to 1.5 m at the receiver, who intercepts the ball anyway.
+  double end_speed = end_speed_;
+  const Vec2 dir = to.normalized();
+  for (const PlayerEstimate* o : ctx.wm.Opponents()) {
+    const Vec2 rel = o->pos - from;
+    const double along = rel.dot(dir);
+    const double side = dir.x() * rel.y() - dir.y() * rel.x();
+    if (along <= 0 || along >= to.norm() || std::fabs(side) > 5) continue;
+    end_speed = std::max(end_speed, 1.8);
+    to += Vec2(-dir.y(), dir.x()) * (side > 0 ? -1.5 : 1.5);
+  }
+  const double speed = PassSpeed(to.norm(), end_speed, ctx.body);
   std::optional<KickPlan> k = PlanKick(ctx.wm, ctx.body, to.normalized() * speed);
   if (!k) return Status::kFailed;
   ctx.commands->push_back(

@@ -1,0 +1,56 @@
+// The trainer (offline coach) over UDP: places players and the ball for a scenario, sets
+// the play mode and reads the ground truth with (look). It never decides for players.
+//
+//   absl::StatusOr<std::unique_ptr<TrainerClient>> t = TrainerClient::Connect("127.0.0.1", 6001);
+//   (*t)->MovePlayer("Ref", 1, -10, 0, 0);
+//   (*t)->ChangeMode("play_on");
+//   absl::StatusOr<protocol::GlobalView> truth = (*t)->Look();
+#ifndef MURAL_AGENT_TRAINER_H_
+#define MURAL_AGENT_TRAINER_H_
+
+#include <netinet/in.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "sim/protocol/messages.h"
+
+namespace mural::agent {
+
+class TrainerClient {
+ public:
+  // Sends (init (version V)) to the trainer port and waits for (init ok).
+  static absl::StatusOr<std::unique_ptr<TrainerClient>> Connect(const std::string& host, int port,
+                                                                int version = 15,
+                                                                int timeout_ms = 5000);
+  ~TrainerClient();
+
+  // Sends one trainer command (text, checked by our codec first) and returns the reply,
+  // skipping unrelated messages (parameters, see_global). An (error ...) reply is an
+  // error status with the server's reason.
+  absl::StatusOr<protocol::ServerMessage> Send(const std::string& command);
+
+  absl::Status MoveBall(double x, double y, double vx = 0, double vy = 0);
+  absl::Status MovePlayer(const std::string& team, int unum, double x, double y, double body_deg,
+                          double vx = 0, double vy = 0);
+  absl::Status ChangeMode(const std::string& mode);
+  absl::Status Recover();
+  absl::StatusOr<protocol::GlobalView> Look();
+
+ private:
+  TrainerClient(int fd, int timeout_ms) : fd_(fd), timeout_ms_(timeout_ms) {}
+  TrainerClient(const TrainerClient&) = delete;
+  TrainerClient& operator=(const TrainerClient&) = delete;
+  absl::StatusOr<std::string> ReceiveText();
+  absl::Status SendText(const std::string& text);
+
+  int fd_;
+  int timeout_ms_;
+  sockaddr_in server_{};  // the trainer port, then the dedicated port that answered
+};
+
+}  // namespace mural::agent
+
+#endif  // MURAL_AGENT_TRAINER_H_

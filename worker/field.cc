@@ -1,0 +1,173 @@
+#include "worker/field.h"
+
+#include <cmath>
+#include <variant>
+
+#include "agent/trainer.h"
+#include "worker/in_process_connection.h"
+
+namespace mural::worker {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Off the pitch, spread out, so parked players neither collide nor block.
+Vec2 ParkingSpot(const std::string& team, int unum, const std::string& first_team) {
+  const double y = team == first_team ? -38.5 : 38.5;
+  return Vec2(-50 + 4.0 * unum, y);
+}
+
+class InProcess : public Field {
+ public:
+  InProcess(uint64_t seed, const sim::ServerParams& params) : world_(params, seed) {}
+
+  absl::StatusOr<Player> GetPlayer(const std::string& team, int index) override {
+    std::vector<Entry>& pool = pools_[team];
+    while (static_cast<int>(pool.size()) <= index) {
+      absl::StatusOr<int> id = world_.Connect(team, false, 15);
+      if (!id.ok()) return id.status();
+      if (first_team_.empty()) first_team_ = team;
+      pool.push_back({*id, ConnectInProcess(&world_, *id)});
+    }
+    const Entry& e = pool[index];
+    return Player{e.connection.get(), team, world_.player(e.id).unum};
+  }
+
+  void MovePlayer(const std::string& team, int unum, const Vec2& pos, double body_deg) override {
+    world_.Trainer(sim::MovePlayer(team, unum, pos.x(), pos.y(), body_deg));
+  }
+  void MoveBall(const Vec2& pos, const Vec2& vel) override {
+    world_.Trainer(sim::MoveBall(pos.x(), pos.y(), vel.x(), vel.y()));
+  }
+  void PlayOn() override { world_.Trainer(sim::ChangeMode("play_on")); }
+  void ParkAll() override {
+    for (auto& [team, pool] : pools_) {
+      for (const Entry& e : pool) {
+        const Vec2 spot = ParkingSpot(team, world_.player(e.id).unum, first_team_);
+        MovePlayer(team, world_.player(e.id).unum, spot, 0);
+      }
+    }
+  }
+  void FinishCycle(const std::vector<agent::ServerConnection*>& active) override {
+    // Idle players' queues are drained so that they do not grow.
+    for (auto& [team, pool] : pools_) {
+      for (const Entry& e : pool) {
+        bool used = false;
+        for (agent::ServerConnection* c : active) used |= c == e.connection.get();
+        if (!used) world_.TakeMessages(e.id);
+      }
+    }
+    world_.Step();
+  }
+  Truth Look() override {
+    Truth t;
+    t.time = world_.time();
+    t.ball_pos = world_.ball().pos;
+    t.ball_vel = world_.ball().vel;
+    for (size_t i = 0; i < world_.num_players(); ++i) {
+      const sim::PlayerState& s = world_.player(static_cast<int>(i));
+      t.players[{s.team, s.unum}] = {s.pos, s.body};
+    }
+    return t;
+  }
+  sim::World* world() override { return &world_; }
+
+ private:
+  struct Entry {
+    int id;
+    std::unique_ptr<agent::ServerConnection> connection;
+  };
+  sim::World world_;
+  std::map<std::string, std::vector<Entry>> pools_;
+  std::string first_team_;
+};
+
+class Udp : public Field {
+ public:
+  Udp(std::string host, int port, std::unique_ptr<agent::TrainerClient> trainer)
+      : host_(std::move(host)), port_(port), trainer_(std::move(trainer)) {}
+
+  absl::StatusOr<Player> GetPlayer(const std::string& team, int index) override {
+    std::vector<Entry>& pool = pools_[team];
+    while (static_cast<int>(pool.size()) <= index) {
+      absl::StatusOr<std::unique_ptr<agent::ServerConnection>> c =
+          agent::ConnectUdp(host_, port_, team, false, 15);
+      if (!c.ok()) return c.status();
+      if (first_team_.empty()) first_team_ = team;
+      const int unum = (*c)->init().unum;
+      pool.push_back({unum, *std::move(c)});
+    }
+    const Entry& e = pool[index];
+    return Player{e.connection.get(), team, e.unum};
+  }
+
+  void MovePlayer(const std::string& team, int unum, const Vec2& pos, double body_deg) override {
+    (void)trainer_->MovePlayer(team, unum, pos.x(), pos.y(), body_deg);
+  }
+  void MoveBall(const Vec2& pos, const Vec2& vel) override {
+    (void)trainer_->MoveBall(pos.x(), pos.y(), vel.x(), vel.y());
+  }
+  void PlayOn() override {
+    (void)trainer_->Recover();
+    (void)trainer_->ChangeMode("play_on");
+  }
+  void ParkAll() override {
+    for (auto& [team, pool] : pools_) {
+      for (const Entry& e : pool)
+        MovePlayer(team, e.unum, ParkingSpot(team, e.unum, first_team_), 0);
+    }
+  }
+  void FinishCycle(const std::vector<agent::ServerConnection*>& active) override {
+    // Synch mode waits for every connected player: idle ones read their cycle and answer.
+    for (auto& [team, pool] : pools_) {
+      for (const Entry& e : pool) {
+        bool used = false;
+        for (agent::ServerConnection* c : active) used |= c == e.connection.get();
+        if (used) continue;
+        (void)e.connection->Receive();
+        (void)e.connection->Send({});
+      }
+    }
+  }
+  Truth Look() override {
+    Truth t;
+    absl::StatusOr<protocol::GlobalView> v = trainer_->Look();
+    if (!v.ok()) return t;
+    t.time = v->time;
+    for (const protocol::GlobalObject& o : v->objects) {
+      if (o.kind == protocol::GlobalObject::Kind::kBall) {
+        t.ball_pos = Vec2(o.x, o.y);
+        t.ball_vel = Vec2(o.vx, o.vy);
+      } else if (o.kind == protocol::GlobalObject::Kind::kPlayer) {
+        t.players[{o.team, o.unum}] = {Vec2(o.x, o.y), o.body * kPi / 180};
+      }
+    }
+    return t;
+  }
+
+ private:
+  struct Entry {
+    int unum;
+    std::unique_ptr<agent::ServerConnection> connection;
+  };
+  std::string host_;
+  int port_;
+  std::unique_ptr<agent::TrainerClient> trainer_;
+  std::map<std::string, std::vector<Entry>> pools_;
+  std::string first_team_;
+};
+
+}  // namespace
+
+std::unique_ptr<Field> InProcessField(uint64_t seed, const sim::ServerParams& params) {
+  return std::make_unique<InProcess>(seed, params);
+}
+
+absl::StatusOr<std::unique_ptr<Field>> UdpField(const std::string& host, int port) {
+  absl::StatusOr<std::unique_ptr<agent::TrainerClient>> trainer =
+      agent::TrainerClient::Connect(host, port + 1);
+  if (!trainer.ok()) return trainer.status();
+  return std::unique_ptr<Field>(new Udp(host, port, *std::move(trainer)));
+}
+
+}  // namespace mural::worker

@@ -1,0 +1,72 @@
+// Where skill trials are played: our simulator in-process, or any Soccer-Server-compatible
+// server over UDP in synch mode (players on its player port, the trainer on port + 1 for
+// placing objects and reading the ground truth with look).
+//
+// A field keeps a pool of connected players per team and hands them to trials; between
+// trials they are parked off the pitch (a real server cannot disconnect players, and a
+// team has at most 11).
+#ifndef MURAL_WORKER_FIELD_H_
+#define MURAL_WORKER_FIELD_H_
+
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "Eigen/Core"
+#include "absl/status/statusor.h"
+#include "agent/connection.h"
+#include "sim/world.h"
+
+namespace mural::worker {
+
+using Vec2 = Eigen::Vector2d;
+
+struct Truth {
+  Vec2 ball_pos{0, 0}, ball_vel{0, 0};
+  struct Player {
+    Vec2 pos{0, 0};
+    double body = 0;  // radians
+  };
+  std::map<std::pair<std::string, int>, Player> players;  // by (team, uniform number)
+  int time = 0;
+};
+
+class Field {
+ public:
+  virtual ~Field() = default;
+
+  // The index-th pooled player of `team` (connected on first use).
+  struct Player {
+    agent::ServerConnection* connection;
+    std::string team;
+    int unum;
+  };
+  virtual absl::StatusOr<Player> GetPlayer(const std::string& team, int index) = 0;
+
+  virtual void MovePlayer(const std::string& team, int unum, const Vec2& pos, double body_deg) = 0;
+  virtual void MoveBall(const Vec2& pos, const Vec2& vel) = 0;
+  virtual void PlayOn() = 0;
+  // Moves every pooled player off the pitch (start of a trial).
+  virtual void ParkAll() = 0;
+  // After the trial's agents have sent this cycle's commands: pooled players not in the
+  // trial send nothing (over UDP they still answer (done), or synch mode would wait) and
+  // the world advances one cycle.
+  virtual void FinishCycle(const std::vector<agent::ServerConnection*>& active) = 0;
+  virtual Truth Look() = 0;
+
+  // The in-process world, or nullptr for a remote server.
+  virtual sim::World* world() { return nullptr; }
+};
+
+// A fresh in-process World with the given seed (noise on by default).
+std::unique_ptr<Field> InProcessField(uint64_t seed,
+                                      const sim::ServerParams& params = sim::ServerParams());
+
+// A remote server: players at host:port, trainer at host:port+1, synch mode expected.
+absl::StatusOr<std::unique_ptr<Field>> UdpField(const std::string& host, int port);
+
+}  // namespace mural::worker
+
+#endif  // MURAL_WORKER_FIELD_H_
