@@ -28,7 +28,7 @@ class UdpConnection : public ServerConnection {
 
   absl::Status Handshake(const std::string& init_text) {
     if (absl::Status s = SendText(init_text); !s.ok()) return s;
-    absl::StatusOr<std::string> reply = ReceiveText();
+    absl::StatusOr<std::string> reply = ReceiveText(timeout_ms_);
     if (!reply.ok()) return reply.status();
     absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(*reply);
     if (!m.ok()) return absl::UnavailableError(absl::StrCat("bad init reply: ", *reply));
@@ -43,13 +43,20 @@ class UdpConnection : public ServerConnection {
 
   absl::StatusOr<std::vector<protocol::ServerMessage>> Receive() override {
     std::vector<protocol::ServerMessage> out;
+    bool have_body = false;
     while (true) {
-      absl::StatusOr<std::string> text = ReceiveText();
-      if (!text.ok()) return text.status();
+      // Synch mode ends a cycle with (think); in real time a cycle is over when its
+      // sense_body has come and the line stays quiet for a moment.
+      absl::StatusOr<std::string> text = ReceiveText(have_body ? kQuietMs : timeout_ms_);
+      if (!text.ok()) {
+        if (have_body && absl::IsDeadlineExceeded(text.status())) return out;
+        return text.status();
+      }
       absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(*text);
       if (!m.ok()) continue;  // messages we do not model (e.g. player_type) are skipped
       if (std::holds_alternative<protocol::Think>(*m)) return out;
       if (std::holds_alternative<protocol::ServerParamText>(*m)) continue;
+      have_body |= std::holds_alternative<protocol::SenseBody>(*m);
       out.push_back(*std::move(m));
     }
   }
@@ -72,9 +79,11 @@ class UdpConnection : public ServerConnection {
     return absl::OkStatus();
   }
 
-  absl::StatusOr<std::string> ReceiveText() {
+  static constexpr int kQuietMs = 20;
+
+  absl::StatusOr<std::string> ReceiveText(int timeout_ms) {
     pollfd p{fd_, POLLIN, 0};
-    const int ready = ::poll(&p, 1, timeout_ms_);
+    const int ready = ::poll(&p, 1, timeout_ms);
     if (ready <= 0) return absl::DeadlineExceededError("no message from the server");
     char buf[16384];
     sockaddr_in from{};

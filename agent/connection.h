@@ -19,8 +19,10 @@ class ServerConnection {
  public:
   virtual ~ServerConnection() = default;
 
-  // The messages of the next cycle (sense_body, see, hear, ...). Over UDP in synch mode
-  // this blocks until the server's (think); in-process it returns what the world queued.
+  // The messages of the next cycle (sense_body, see, hear, ...). Over UDP this blocks
+  // until the server's (think) in synch mode, or in real time until the cycle's
+  // sense_body has come and 20 ms pass without another message; in-process it returns
+  // what the world queued.
   virtual absl::StatusOr<std::vector<protocol::ServerMessage>> Receive() = 0;
 
   // This cycle's commands; over UDP in synch mode followed by (done).

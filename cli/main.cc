@@ -1,4 +1,5 @@
 // `mural`: the MuRAL Cluster command line.
+#include "cli/agent_commands.h"
 #include "cli/bench_commands.h"
 #include "cli/command.h"
 #include "cli/plan_commands.h"
@@ -11,5 +12,7 @@ int main(int argc, char** argv) {
   root.subcommands.push_back(mural::cli::PlanCommand());
   root.subcommands.push_back(mural::cli::SimCommand());
   root.subcommands.push_back(mural::cli::BenchCommand());
+  root.subcommands.push_back(mural::cli::AgentCommand());
+  root.subcommands.push_back(mural::cli::TrainerCommand());
   return mural::cli::Dispatch(root, "mural", argc, argv, 1);
 }

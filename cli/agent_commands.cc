@@ -1,0 +1,141 @@
+#include "cli/agent_commands.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+
+#include "absl/strings/str_format.h"
+#include "agent/connection.h"
+#include "agent/skills/more_skills.h"
+#include "agent/trainer.h"
+#include "agent/world/world_model.h"
+#include "sim/protocol/codec.h"
+
+namespace mural::cli {
+namespace {
+
+bool ParsePort(const std::string& text, int* port) {
+  char* end = nullptr;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || !end || *end != '\0' || v < 1 || v > 65535) return false;
+  *port = static_cast<int>(v);
+  return true;
+}
+
+int Agent(const Args& args) {
+  int port = 6000;
+  if (args.Has("--port") && !ParsePort(args.Get("--port"), &port)) {
+    std::cerr << "mural agent: --port must be 1..65535\n";
+    return kExitUsage;
+  }
+  const std::string host = args.Has("--host") ? args.Get("--host") : "127.0.0.1";
+  const std::string team = args.Get("--team");
+  if (team.empty()) {
+    std::cerr << "mural agent: --team is required (see 'mural agent --help')\n";
+    return kExitUsage;
+  }
+  const long cycles =
+      args.Has("--cycles") ? std::strtol(args.Get("--cycles").c_str(), nullptr, 10) : -1;
+  const std::string behaviour = args.Has("--behaviour") ? args.Get("--behaviour") : "watch";
+  std::unique_ptr<agent::Skill> default_action;
+  if (behaviour == "watch") {
+    default_action = std::make_unique<agent::WatchBall>();
+  } else if (behaviour == "stand") {
+    default_action = std::make_unique<agent::Stand>();
+  } else if (behaviour == "guard") {
+    default_action = std::make_unique<agent::GuardGoal>(agent::Vec2(-52.5, 0), 1 << 30);
+  } else {
+    std::cerr << "mural agent: --behaviour is watch, stand or guard\n";
+    return kExitUsage;
+  }
+  absl::StatusOr<std::unique_ptr<agent::ServerConnection>> conn =
+      agent::ConnectUdp(host, port, team, args.Has("--goalie"), 15);
+  if (!conn.ok()) {
+    std::cerr << "mural agent: " << conn.status().message() << "\n";
+    return kExitFailure;
+  }
+  const protocol::InitReply& init = (*conn)->init();
+  std::cout << "mural agent: connected as " << team << " "
+            << (init.side == protocol::Side::kLeft ? "l" : "r") << " " << init.unum << std::endl;
+  agent::WorldModel::Options options;
+  options.team = team;
+  agent::WorldModel wm(options);
+  wm.Update(init);
+  agent::Agenda agenda(std::move(default_action));
+  long played = 0;
+  for (; cycles < 0 || played < cycles; ++played) {
+    absl::StatusOr<std::vector<protocol::ServerMessage>> messages = (*conn)->Receive();
+    if (!messages.ok()) {
+      std::cout << "mural agent: " << messages.status().message() << "; stopping" << std::endl;
+      break;
+    }
+    for (const protocol::ServerMessage& m : *messages) wm.Update(m);
+    std::vector<protocol::PlayerCommand> commands = agenda.Step(wm);
+    wm.NoteSent(commands);
+    if (absl::Status s = (*conn)->Send(commands); !s.ok()) {
+      std::cerr << "mural agent: " << s.message() << "\n";
+      return kExitFailure;
+    }
+  }
+  std::cout << absl::StrFormat("mural agent: %d cycles; believes it is at (%.2f, %.2f)", played,
+                               wm.self().pos.x(), wm.self().pos.y())
+            << std::endl;
+  return kExitOk;
+}
+
+int Trainer(const Args& args) {
+  int port = 6001;
+  if (args.Has("--port") && !ParsePort(args.Get("--port"), &port)) {
+    std::cerr << "mural trainer: --port must be 1..65535\n";
+    return kExitUsage;
+  }
+  const std::string host = args.Has("--host") ? args.Get("--host") : "127.0.0.1";
+  absl::StatusOr<std::unique_ptr<agent::TrainerClient>> t =
+      agent::TrainerClient::Connect(host, port);
+  if (!t.ok()) {
+    std::cerr << "mural trainer: " << t.status().message() << "\n";
+    return kExitFailure;
+  }
+  for (const std::string& command : args.positional) {
+    absl::StatusOr<protocol::ServerMessage> reply = (*t)->Send(command);
+    if (!reply.ok()) {
+      std::cerr << "mural trainer: " << command << ": " << reply.status().message() << "\n";
+      return kExitFailure;
+    }
+    std::cout << protocol::FormatServerMessage(*reply, 15) << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command AgentCommand() {
+  return Command{
+      .name = "agent",
+      .summary = "Run one player over UDP against a Soccer Server (ours or the real one).",
+      .flags = {{.name = "--host", .takes_value = true, .help = "server address (127.0.0.1)"},
+                {.name = "--port", .takes_value = true, .help = "player port (6000)"},
+                {.name = "--team", .takes_value = true, .help = "team name (required)"},
+                {.name = "--goalie", .help = "connect as the goalie"},
+                {.name = "--cycles", .takes_value = true, .help = "stop after N cycles"},
+                {.name = "--behaviour",
+                 .takes_value = true,
+                 .help = "default action: watch (intercept an approaching ball), stand, guard"}},
+      .max_positional = 0,
+      .run = Agent};
+}
+
+Command TrainerCommand() {
+  return Command{
+      .name = "trainer",
+      .summary =
+          "Send trainer (offline coach) commands, e.g. \"(move (ball) 0 0)\" \"(look)\", "
+          "and print the replies.",
+      .usage = "COMMAND...",
+      .flags = {{.name = "--host", .takes_value = true, .help = "server address (127.0.0.1)"},
+                {.name = "--port", .takes_value = true, .help = "trainer port (6001)"}},
+      .min_positional = 1,
+      .run = Trainer};
+}
+
+}  // namespace mural::cli
