@@ -6,6 +6,8 @@
 #ifndef MURAL_AGENT_SKILLS_SKILLS_H_
 #define MURAL_AGENT_SKILLS_SKILLS_H_
 
+#include <array>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -64,6 +66,11 @@ class InterceptBall : public Skill {
 class PassBall : public Skill {
  public:
   explicit PassBall(Vec2 target, double end_speed = 0.8) : target_(target), end_speed_(end_speed) {}
+  // pass-ball-to-area: to the centre of a quadrilateral area, with the speed that lets
+  // the ball roll out there (end speed 0: it covers v0 / (1 - decay) in all).
+  static std::unique_ptr<PassBall> ToArea(const std::array<Vec2, 4>& corners) {
+    return std::make_unique<PassBall>((corners[0] + corners[1] + corners[2] + corners[3]) / 4, 0.0);
+  }
   std::string name() const override { return "pass-ball"; }
   Status Execute(const Context& ctx) override;
 

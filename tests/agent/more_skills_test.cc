@@ -52,6 +52,19 @@ TEST(MoreSkillsTest, GotoAreaEndsInside) {
   EXPECT_TRUE(agent::GotoArea::Inside(diamond, arena.truth(a).pos));
 }
 
+TEST(MoreSkillsTest, PassToAnAreaStopsNearItsCentre) {
+  SkillArena arena(28);
+  const int a = arena.AddAgent("Ref", {-10, 0}, 0);
+  arena.PlaceBall({-9.5, 0});
+  arena.Start();
+  arena.Run(3);
+  const std::array<Vec2, 4> area = {Vec2(2, -3), Vec2(8, -3), Vec2(8, 3), Vec2(2, 3)};
+  arena.SetDefault(a, std::make_unique<agent::Stand>());  // nobody runs after the ball
+  arena.agenda(a).Push(agent::PassBall::ToArea(area));
+  arena.Run(60);
+  EXPECT_TRUE(agent::GotoArea::Inside(area, arena.world().ball().pos));
+}
+
 TEST(MoreSkillsTest, InsideTestOfAQuadrilateral) {
   const std::array<Vec2, 4> square = {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1)};
   EXPECT_TRUE(agent::GotoArea::Inside(square, {0.5, 0.5}));
