@@ -7,7 +7,10 @@ mural_cc_library(NAME agent
     world/world_model.cc
     skills/skills.cc
     skills/more_skills.cc
+    learning/geometry.cc
+    learning/similarity.cc
+    learning/selection.cc
     connection.cc
     trainer.cc
-  PUBLIC_DEPS mural::protocol Eigen3::Eigen absl::status absl::statusor absl::strings
+  PUBLIC_DEPS mural::protocol mural::plans Eigen3::Eigen absl::status absl::statusor absl::strings
 )

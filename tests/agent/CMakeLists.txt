@@ -5,3 +5,4 @@ mural_cc_test(NAME agent_skills_test SRCS skills_test.cc DEPS mural::worker LABE
 target_compile_definitions(agent_skills_test PRIVATE MURAL_BIN="$<TARGET_FILE:mural>")
 add_dependencies(agent_skills_test mural)
 mural_cc_test(NAME agent_more_skills_test SRCS more_skills_test.cc DEPS mural::worker LABELS sim)
+mural_cc_test(NAME agent_learning_test SRCS learning_test.cc DEPS mural::agent mural::plans LABELS unit)

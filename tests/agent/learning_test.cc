@@ -1,0 +1,166 @@
+// The pure parts of MuRAL learning, against numbers worked by hand: rotations (Fig. 4.5),
+// the plans' frames (DESIGN §3's worked checks on Appendix A), influence and similarity
+// (Eq. 3.1-3.2, Fig. 3.11), and case selection (§3.4.3).
+#include <cmath>
+
+#include "agent/learning/geometry.h"
+#include "agent/learning/selection.h"
+#include "agent/learning/similarity.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "plans/parser.h"
+
+namespace mural::agent {
+namespace {
+
+using ::testing::ElementsAre;
+constexpr double kPi = 3.14159265358979323846;
+double Rad(double d) { return d * kPi / 180; }
+
+TEST(RotationTest, Figure45AndThePlansLimits) {
+  EXPECT_THAT(RotationCandidates(80, 15), ElementsAre(0, 15, 30, -15, -30));
+  EXPECT_THAT(RotationCandidates(120, 15), ElementsAre(0, 15, 30, 45, 60, -15, -30, -45, -60));
+  EXPECT_THAT(RotationCandidates(120, 30), ElementsAre(0, 30, 60, -30, -60));
+  EXPECT_THAT(RotationCandidates(0, 0), ElementsAre(0));  // Interceptball: no limit given
+}
+
+// The centre of the region of condition `cond` of role `role` in a step's precondition
+// (or postcondition), in the role's frame.
+Vec2 RegionCentre(const plans::Plan& p, int step, bool pre, int role, int cond) {
+  const plans::Step& s = *p.FindStep(step);
+  const plans::Condition& c = (pre ? s.precondition : s.postcondition).roles[role].conditions[cond];
+  absl::StatusOr<Quad> q = RegionFromArgs(c.args, 1);
+  EXPECT_TRUE(q.ok());
+  return q.ok() ? Centre(*q) : Vec2::Zero();
+}
+
+void ExpectNear(const Vec2& a, const Vec2& b, double tol) {
+  EXPECT_NEAR(a.x(), b.x(), tol);
+  EXPECT_NEAR(a.y(), b.y(), tol);
+}
+
+TEST(FramesTest, GivengoRolesAgree) {
+  absl::StatusOr<plans::Plan> p = plans::ParsePlanFile("plans/library/givengo.mpl");
+  ASSERT_TRUE(p.ok()) << p.status();
+  const Vec2 a(0, 0), b(8, 6);
+  const double view_a = Rad(56.3099), view_b = Rad(225);
+  // A sees B's region centred at (9.43, -3.33): 10 m at -19.4 degrees, global 36.9: (8, 6).
+  const Vec2 b_from_a = RegionCentre(*p, 10, true, 0, 1);
+  ExpectNear(b_from_a, Vec2(9.43, -3.3275), 1e-9);
+  ExpectNear(RelToGlobal(b_from_a, a, view_a), b, 0.01);
+  // B sees A at (9.90, -1.41): back at (0, 0).
+  ExpectNear(RelToGlobal(RegionCentre(*p, 10, true, 1, 1), b, view_b), a, 0.01);
+  // Step 20: A's target region centred at (-2, 10), and B's view of it agrees to 0.01 m.
+  const Vec2 target_a = RelToGlobal(RegionCentre(*p, 20, false, 0, 0), a, view_a);
+  const Vec2 target_b = RelToGlobal(RegionCentre(*p, 20, false, 1, 0), b, view_b);
+  ExpectNear(target_a, Vec2(-2, 10), 0.01);
+  ExpectNear(target_b, target_a, 0.01);
+  // And back: the global point in A's frame is the region centre again.
+  ExpectNear(GlobalToRel(target_a, a, view_a), RegionCentre(*p, 20, false, 0, 0), 1e-9);
+}
+
+TEST(FramesTest, SinglepassAndUefaFourwaypass) {
+  absl::StatusOr<plans::Plan> single = plans::ParsePlanFile("plans/library/singlepass.mpl");
+  ASSERT_TRUE(single.ok());
+  // A (view 90) sees B 15 m straight ahead; B (view 270) sees A 15 m ahead.
+  const Vec2 b = RelToGlobal(RegionCentre(*single, 10, true, 0, 1), {0, 0}, Rad(90));
+  ExpectNear(b, Vec2(0, 15), 1e-9);
+  ExpectNear(RelToGlobal(RegionCentre(*single, 10, true, 1, 1), b, Rad(270)), Vec2(0, 0), 1e-9);
+
+  absl::StatusOr<plans::Plan> uefa = plans::ParsePlanFile("plans/library/uefa_fourwaypass.mpl");
+  ASSERT_TRUE(uefa.ok());
+  // With A at (0, 0), view 45: B at (15, 0), C at (15, 15), A's step-3 target at (0, 15).
+  ExpectNear(RelToGlobal(RegionCentre(*uefa, 1, true, 0, 1), {0, 0}, Rad(45)), Vec2(15, 0), 0.01);
+  ExpectNear(RelToGlobal(RegionCentre(*uefa, 1, true, 0, 2), {0, 0}, Rad(45)), Vec2(15, 15), 0.01);
+  ExpectNear(RelToGlobal(RegionCentre(*uefa, 3, false, 0, 1), {0, 0}, Rad(45)), Vec2(0, 15), 0.01);
+}
+
+TEST(FramesTest, AbsoluteRegionsAndInsideTest) {
+  absl::StatusOr<plans::Plan> p = plans::ParsePlanFile("plans/library/centerpass.mpl");
+  ASSERT_TRUE(p.ok());
+  // Centerpass R2 = (95 0 10 20): abs centre (100, 10), server (47.5, -24).
+  const Vec2 r2 = RegionCentre(*p, 1, false, 0, 0);
+  ExpectNear(r2, Vec2(100, 10), 1e-9);
+  ExpectNear(AbsToGlobal(r2), Vec2(47.5, -24), 1e-9);
+  absl::StatusOr<Quad> q =
+      RegionFromArgs(p->FindStep(1)->postcondition.roles[0].conditions[0].args, 1);
+  ASSERT_TRUE(q.ok());
+  EXPECT_TRUE(Inside(*q, Vec2(96, 19)));
+  EXPECT_FALSE(Inside(*q, Vec2(94, 5)));
+}
+
+TEST(SimilarityTest, Figure311Weights) {
+  EXPECT_EQ(InfluenceWeight(0), 2.0);    // 1 / 0.5
+  EXPECT_EQ(InfluenceWeight(1), 0.5);    // 1 / (0.5 - 0.75 + 2.25)
+  EXPECT_EQ(InfluenceWeight(2), 0.125);  // 1 / (0.5 - 1.5 + 9)
+  EXPECT_EQ(InfluenceWeight(3), 0.0);
+  // One player's region: 2 + 8 * 0.5 + 16 * 0.125 = 8, the count penalty.
+  EXPECT_EQ(2 + 8 * InfluenceWeight(1) + 16 * InfluenceWeight(2), kPlayerPenalty);
+}
+
+TEST(SimilarityTest, AConstellationWorkedByHand) {
+  using plans::GridCell;
+  EXPECT_EQ(ConstellationDifference({{3, 1}}, {{3, 1}}), 0);
+  // One opponent one cell apart: row y=0 differs by .125+.375+1.5+1.5+.375+.125 = 4, rows
+  // y=+-1 by 1 each, rows y=+-2 by .25 each: 6.5 over 1 opponent, below the threshold 8.
+  EXPECT_DOUBLE_EQ(ConstellationDifference({{0, 0}}, {{1, 0}}), 6.5);
+  EXPECT_TRUE(Similar({{0, 0}}, {{1, 0}}));
+  // Three cells apart the regions do not overlap: 8 + 8 = 16 > 8.
+  EXPECT_DOUBLE_EQ(ConstellationDifference({{0, 0}}, {{5, 0}}), 16);
+  EXPECT_FALSE(Similar({{0, 0}}, {{5, 0}}));
+  // A case with two opponents against a situation with one of them: the other's 8 over one
+  // opponent, plus the penalty 8 for the missing one: 16, exactly the threshold 2 * 8.
+  EXPECT_DOUBLE_EQ(ConstellationDifference({{0, 0}, {9, 9}}, {{0, 0}}), 16);
+  EXPECT_TRUE(Similar({{0, 0}, {9, 9}}, {{0, 0}}));
+  // Overlapping influences add: two players in one cell weigh 4 there.
+  EXPECT_DOUBLE_EQ(ConstellationDifference({{0, 0}, {0, 0}}, {{0, 0}}), 8.0 / 1 + 8);
+  // A case without a constellation does not depend on opponents.
+  EXPECT_TRUE(Similar({}, {{1, 2}, {3, 4}}));
+}
+
+TEST(SelectionTest, UntriedCasesAreUniform) {
+  EXPECT_THAT(SelectionProbabilities({{0, 0}, {0, 0}, {0, 0}, {0, 0}}),
+              ElementsAre(0.25, 0.25, 0.25, 0.25));
+}
+
+TEST(SelectionTest, FirstExampleOfTheText) {
+  // (S, F) = (0,0) (0,0) (1,2) (2,3) (0,0): rates 0, 0, 1/3, 2/5, 0; 8 trials, contribution
+  // 5/8; total 1/3 + 2/5 + 5 * 5/8 = 3.858333.
+  const std::vector<double> p = SelectionProbabilities({{0, 0}, {0, 0}, {1, 2}, {2, 3}, {0, 0}});
+  const double total = 1.0 / 3 + 2.0 / 5 + 5 * 0.625;
+  EXPECT_NEAR(p[0], 0.625 / total, 1e-12);
+  EXPECT_NEAR(p[2], (1.0 / 3 + 0.625) / total, 1e-12);
+  EXPECT_NEAR(p[3], (0.4 + 0.625) / total, 1e-12);
+  // The ordering the printed example shows: (2,3) over (1,2) over the untried ones.
+  EXPECT_GT(p[3], p[2]);
+  EXPECT_GT(p[2], p[0]);
+  EXPECT_EQ(p[0], p[1]);
+  double sum = 0;
+  for (double x : p) sum += x;
+  EXPECT_NEAR(sum, 1, 1e-12);
+}
+
+TEST(SelectionTest, UntriedCasesFadeAsTrialsGrow) {
+  // The second example: with 57 trials untried cases are much less likely than with 8.
+  const std::vector<double> few = SelectionProbabilities({{0, 0}, {0, 0}, {1, 2}, {2, 3}, {0, 0}});
+  const std::vector<double> many =
+      SelectionProbabilities({{1, 5}, {12, 34}, {0, 0}, {1, 2}, {1, 1}, {0, 0}, {0, 0}});
+  EXPECT_LT(many[2], few[0] / 2);
+  EXPECT_GT(many[4], many[3]);  // rate 1/2 beats 1/3
+  EXPECT_GT(many[3], many[1]);  // 1/3 beats 12/46
+  // In the limit of many trials the untried cases' share goes to zero.
+  const std::vector<double> huge = SelectionProbabilities({{500, 500}, {0, 0}});
+  EXPECT_LT(huge[1], 0.01);
+}
+
+TEST(SelectionTest, SelectIndexWalksTheCumulativeDistribution) {
+  const std::vector<double> p = {0.2, 0.5, 0.3};
+  EXPECT_EQ(SelectIndex(p, 0.0), 0u);
+  EXPECT_EQ(SelectIndex(p, 0.19), 0u);
+  EXPECT_EQ(SelectIndex(p, 0.2), 1u);
+  EXPECT_EQ(SelectIndex(p, 0.69), 1u);
+  EXPECT_EQ(SelectIndex(p, 0.99), 2u);
+}
+
+}  // namespace
+}  // namespace mural::agent
