@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "agent/learning/geometry.h"
+#include "agent/learning/search.h"
 #include "agent/learning/selection.h"
 #include "agent/learning/similarity.h"
 #include "gmock/gmock.h"
@@ -160,6 +161,117 @@ TEST(SelectionTest, SelectIndexWalksTheCumulativeDistribution) {
   EXPECT_EQ(SelectIndex(p, 0.2), 1u);
   EXPECT_EQ(SelectIndex(p, 0.69), 1u);
   EXPECT_EQ(SelectIndex(p, 0.99), 2u);
+}
+
+}  // namespace
+}  // namespace mural::agent
+
+namespace mural::agent {
+namespace {
+
+TEST(SearchTest, CellCentresAsAppendixB) {
+  // `dribble-ball-rel A 6.75 0.75` is cell (4, 0) at u = 1.5.
+  const Vec2 c = CellCentre({4, 0}, 1.5);
+  EXPECT_DOUBLE_EQ(c.x(), 6.75);
+  EXPECT_DOUBLE_EQ(c.y(), 0.75);
+  EXPECT_TRUE((CellOf({6.75, 0.75}, 1.5) == Cell{4, 0}));
+  EXPECT_TRUE((CellOf({-0.1, 2.9}, 1.5) == Cell{-1, 1}));
+}
+
+TEST(SearchTest, ProximityHeuristicByHand) {
+  SearchProblem p;
+  p.teammates = {{3, 0}};  // Manhattan 3: 2 / 3.1^2 = 0.20812
+  p.opponents = {{1, 1}};  // Manhattan 2: 2 / 2.1^2 * 5 = 2.26757
+  EXPECT_NEAR(ProximityHeuristic(p, {0, 0}), 2 / (3.1 * 3.1) + 10 / (2.1 * 2.1), 1e-12);
+}
+
+TEST(SearchTest, AClearLaneIsASinglePass) {
+  SearchProblem p;
+  p.me = {0, 0};
+  p.has_ball = true;
+  p.goal = Goal::kPass;
+  p.receiver = Cell{6, 0};
+  std::optional<Solution> s = Search(p);
+  ASSERT_TRUE(s.has_value());
+  ASSERT_EQ(s->operators.size(), 1u);
+  EXPECT_EQ(s->operators[0].kind, Operator::Kind::kPass);
+  const std::vector<plans::Action> a = Summarize(*s, p, "A", "B");
+  ASSERT_EQ(a.size(), 1u);
+  EXPECT_EQ(a[0].name, "pass-ball");
+  EXPECT_EQ(a[0].args[1].symbol, "B");
+}
+
+TEST(SearchTest, ABlockedLaneIsDribbledAround) {
+  // Passer in cell (0, 0) (centre (0.75, 0.75)), receiver in (6, 0) (9.75, 0.75), an
+  // opponent on the lane in (3, 0) (5.25, 0.75). Sideways from the start the lane stays
+  // cut for two cells (from (0, 2) the opponent is |9 * -3 - (-3) * 4.5| / |(9, -3)| =
+  // 1.42 m from it, under the 2 m lane radius). Best-first is not shortest-first: h2 = d^2
+  // toward the receiver pulls it east, the opponent's cost (5 * 2 / (m + 0.1)^2) pushes it
+  // off the line, and it passes from beyond the opponent, who is then behind the lane:
+  // east, east, north, east, east, pass. Appendix B keeps cases of this shape
+  // ("dribble-ball-rel A 6.75 0.75 6.75 -2.25" then "pass-ball A B").
+  SearchProblem p;
+  p.me = {0, 0};
+  p.has_ball = true;
+  p.goal = Goal::kPass;
+  p.receiver = Cell{6, 0};
+  p.opponents = {{3, 0}};
+  EXPECT_FALSE(LaneClear(p, {0, 0}));
+  EXPECT_FALSE(LaneClear(p, {0, 2}));
+  EXPECT_TRUE(LaneClear(p, {0, 3}));
+  std::optional<Solution> s = Search(p);
+  ASSERT_TRUE(s.has_value());
+  using K = Operator::Kind;
+  ASSERT_EQ(s->operators.size(), 6u);
+  const K expected[] = {K::kEast, K::kEast, K::kNorth, K::kEast, K::kEast, K::kPass};
+  for (size_t i = 0; i < 6; ++i) EXPECT_EQ(s->operators[i].kind, expected[i]) << i;
+  EXPECT_TRUE(LaneClear(p, s->path.back()));
+  // Summarized: one dribble through the cell centres where it turns and where it ends
+  // ((2, 0), (2, -1), (4, -1) at u = 1.5), then the pass.
+  const std::vector<plans::Action> a = Summarize(*s, p, "A", "B");
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_EQ(a[0].name, "dribble-ball-rel");
+  const double want[] = {3.75, 0.75, 3.75, -0.75, 6.75, -0.75};
+  ASSERT_EQ(a[0].args.size(), 7u);
+  for (size_t i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(a[0].args[i + 1].number, want[i]) << i;
+  EXPECT_EQ(a[1].name, "pass-ball");
+}
+
+TEST(SearchTest, ReachAreaWithoutTheBallIsGotoArea) {
+  SearchProblem p;
+  p.me = {0, 0};
+  p.goal = Goal::kReachArea;
+  p.area = Quad{Vec2(3.74, 7.9), Vec2(6.52, 3.74), Vec2(10.68, 6.52), Vec2(7.9, 10.68)};
+  std::optional<Solution> s = Search(p);
+  ASSERT_TRUE(s.has_value());
+  ASSERT_EQ(s->operators.size(), 1u);
+  const std::vector<plans::Action> a = Summarize(*s, p, "A", "");
+  ASSERT_EQ(a.size(), 1u);
+  EXPECT_EQ(a[0].name, "goto-area-rel");
+  EXPECT_EQ(a[0].args.size(), 9u);  // the role and four corners
+  EXPECT_EQ(a[0].args[1].number, 3.74);
+}
+
+TEST(SearchTest, ReceivingIsIntercepting) {
+  SearchProblem p;
+  p.goal = Goal::kReceive;
+  std::optional<Solution> s = Search(p);
+  ASSERT_TRUE(s.has_value());
+  const std::vector<plans::Action> a = Summarize(*s, p, "B", "");
+  ASSERT_EQ(a.size(), 1u);
+  EXPECT_EQ(a[0].name, "intercept-ball");
+}
+
+TEST(SearchTest, DepthLimitAndUndoPenalty) {
+  SearchProblem p;
+  p.me = {0, 0};
+  p.has_ball = true;
+  p.goal = Goal::kPass;
+  p.receiver = Cell{6, 0};
+  // A wall of opponents across the lane and beside it: no pass within 2 moves.
+  p.opponents = {{3, -3}, {3, -2}, {3, -1}, {3, 0}, {3, 1}, {3, 2}, {3, 3}};
+  p.max_depth = 2;
+  EXPECT_FALSE(Search(p).has_value());
 }
 
 }  // namespace
