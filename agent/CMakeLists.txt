@@ -11,6 +11,7 @@ mural_cc_library(NAME agent
     learning/similarity.cc
     learning/selection.cc
     learning/search.cc
+    learning/matching.cc
     connection.cc
     trainer.cc
   PUBLIC_DEPS mural::protocol mural::plans Eigen3::Eigen absl::status absl::statusor absl::strings

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "agent/learning/geometry.h"
+#include "agent/learning/matching.h"
 #include "agent/learning/search.h"
 #include "agent/learning/selection.h"
 #include "agent/learning/similarity.h"
@@ -272,6 +273,89 @@ TEST(SearchTest, DepthLimitAndUndoPenalty) {
   p.opponents = {{3, -3}, {3, -2}, {3, -1}, {3, 0}, {3, 1}, {3, 2}, {3, 3}};
   p.max_depth = 2;
   EXPECT_FALSE(Search(p).has_value());
+}
+
+}  // namespace
+}  // namespace mural::agent
+
+namespace mural::agent {
+namespace {
+
+class GivengoMatchTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    absl::StatusOr<plans::Plan> p = plans::ParsePlanFile("plans/library/givengo.mpl");
+    ASSERT_TRUE(p.ok()) << p.status();
+    plan_ = *p;
+  }
+  // A at (0, 0) with the ball, B (number 2) at (8, 6): DESIGN §3's worked constellation.
+  Situation AsA(double gaze_deg) const {
+    Situation s;
+    s.pos = {0, 0};
+    s.gaze = Rad(gaze_deg);
+    s.unum = 1;
+    s.has_ball = true;
+    s.teammates = {{2, {8, 6}, false}};
+    return s;
+  }
+  const plans::ConditionSet& Pre() const { return plan_.FindStep(10)->precondition; }
+  plans::Plan plan_;
+};
+
+TEST_F(GivengoMatchTest, ThePasserTakesRoleAAndAssignsB) {
+  std::optional<Match> m = MatchStep(plan_, Pre(), AsA(56.3099));
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->role, "A");
+  EXPECT_EQ(m->rotation, 0);
+  EXPECT_EQ(m->assignment.at("A"), 1);
+  EXPECT_EQ(m->assignment.at("B"), 2);
+}
+
+TEST_F(GivengoMatchTest, TheReceiverTakesRoleB) {
+  Situation s;
+  s.pos = {8, 6};
+  s.gaze = Rad(225);
+  s.unum = 2;
+  s.teammates = {{1, {0, 0}, true}};
+  std::optional<Match> m = MatchStep(plan_, Pre(), s);
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->role, "B");
+  EXPECT_EQ(m->assignment.at("A"), 1);
+}
+
+TEST_F(GivengoMatchTest, RotationsMakeUpForTheViewDirection) {
+  // Looking 60 degrees clockwise of the plan's view direction: no positive rotation and
+  // no rotation of 0 fits; a negative one does, and -60 fits exactly.
+  std::optional<Match> m = MatchStep(plan_, Pre(), AsA(116.3099));
+  ASSERT_TRUE(m.has_value());
+  EXPECT_LT(m->rotation, 0);
+  EXPECT_EQ(MatchRole(plan_, Pre(), AsA(116.3099), *m).value(), m->rotation);
+  Match roles{"A", 0, {{"A", 1}, {"B", 2}}};
+  EXPECT_TRUE(MatchRole(plan_, Pre(), AsA(56.3099), roles).has_value());
+  // Beyond the limit (120: +-60) nothing fits.
+  EXPECT_FALSE(MatchStep(plan_, Pre(), AsA(56.3099 + 150)).has_value());
+}
+
+TEST_F(GivengoMatchTest, NoTeammateInTheRegionNoMatch) {
+  Situation s = AsA(56.3099);
+  s.teammates = {{2, {-8, -6}, false}};
+  EXPECT_FALSE(MatchStep(plan_, Pre(), s).has_value());
+}
+
+TEST_F(GivengoMatchTest, ExternalStateHoldsTheOpponentsNearTheRegions) {
+  Situation s = AsA(56.3099);
+  s.opponents = {{4, 3}, {40, 30}};
+  const ExternalState e = ExternalStateOf(Pre(), "A", s, 0, 1.5);
+  // (4, 3) in A's frame: (0.5547 * 4 + 0.8321 * 3, -0.8321 * 4 + 0.5547 * 3) = (4.72, -1.66),
+  // cell (3, -2) at u = 1.5; (40, 30) is far outside the influence area.
+  ASSERT_EQ(e.opponents.size(), 1u);
+  EXPECT_EQ(e.opponents[0].x, 3);
+  EXPECT_EQ(e.opponents[0].y, -2);
+  // The area: the agent and B's region (x 5.96..12.9, y -6.8..0.14), 3 m around.
+  EXPECT_NEAR(e.min.x(), -3, 1e-9);
+  EXPECT_NEAR(e.max.x(), 15.9, 1e-9);
+  EXPECT_NEAR(e.min.y(), -9.8, 1e-9);
+  EXPECT_NEAR(e.max.y(), 3.14, 1e-9);
 }
 
 }  // namespace

@@ -1,0 +1,201 @@
+#include "agent/learning/matching.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mural::agent {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+double Rad(double d) { return d * kPi / 180; }
+
+// Where a role's player is and whether it has the ball, given an assignment.
+struct Player {
+  Vec2 pos;
+  bool has_ball;
+  int unum;
+};
+
+std::optional<Player> Find(const Situation& s, const std::map<std::string, int>& assignment,
+                           const std::string& role) {
+  auto it = assignment.find(role);
+  if (it == assignment.end()) return std::nullopt;
+  if (it->second == s.unum) return Player{s.pos, s.has_ball, s.unum};
+  for (const Situation::Mate& m : s.teammates) {
+    if (m.unum == it->second) return Player{m.pos, m.has_ball, m.unum};
+  }
+  return std::nullopt;
+}
+
+bool IsRegion(const plans::Condition& c) {
+  return c.name == "in-rectangle-rel" || c.name == "in-rectangle-abs";
+}
+
+std::optional<Quad> GlobalRegion(const plans::Condition& c, const Situation& s, double frame) {
+  absl::StatusOr<Quad> q = RegionFromArgs(c.args, 1);
+  if (!q.ok()) return std::nullopt;
+  if (c.name == "in-rectangle-abs") {
+    Quad g;
+    for (int i = 0; i < 4; ++i) g[i] = AbsToGlobal((*q)[i]);
+    return g;
+  }
+  return Transform(*q, s.pos, frame);
+}
+
+// A condition from the agent's perspective; nullopt when its role is not assigned.
+std::optional<bool> Holds(const plans::Condition& c, const Situation& s,
+                          const std::map<std::string, int>& assignment, double frame) {
+  const std::string& who = c.args.empty() ? "" : c.args[0].symbol;
+  bool value = false;
+  if (c.name == "true" || c.name == "ready-to-receive-pass") {
+    value = true;
+  } else if (c.name == "false") {
+    value = false;
+  } else if (c.name == "play-mode") {
+    value = c.args.size() > 1 && c.args[1].symbol == s.play_mode;
+  } else {
+    std::optional<Player> p = Find(s, assignment, who);
+    if (!p) return std::nullopt;
+    if (c.name == "has-ball") {
+      value = p->has_ball;
+    } else if (c.name == "uniform-no") {
+      value = c.args.size() > 1 && p->unum == static_cast<int>(c.args[1].number);
+    } else if (IsRegion(c)) {
+      std::optional<Quad> q = GlobalRegion(c, s, frame);
+      value = q && Inside(*q, p->pos);
+    }
+  }
+  return c.negated ? !value : value;
+}
+
+// Assigns unassigned roles that this perspective places in regions: the unassigned
+// teammate inside the region nearest its centre.
+void AssignByRegions(const plans::RolePerspective& r, const Situation& s, double frame,
+                     std::map<std::string, int>* assignment) {
+  for (const plans::Condition& c : r.conditions) {
+    if (!IsRegion(c) || c.negated || c.args.empty()) continue;
+    const std::string& who = c.args[0].symbol;
+    if (assignment->count(who)) continue;
+    std::optional<Quad> q = GlobalRegion(c, s, frame);
+    if (!q) continue;
+    const Situation::Mate* best = nullptr;
+    for (const Situation::Mate& m : s.teammates) {
+      bool taken = false;
+      for (const auto& [role, unum] : *assignment) taken |= unum == m.unum;
+      if (taken || !Inside(*q, m.pos)) continue;
+      if (!best || (m.pos - Centre(*q)).norm() < (best->pos - Centre(*q)).norm()) best = &m;
+    }
+    if (best) (*assignment)[who] = best->unum;
+  }
+}
+
+bool PerspectiveHolds(const plans::RolePerspective& r, const Situation& s,
+                      const std::map<std::string, int>& assignment, double frame) {
+  for (const plans::Condition& c : r.conditions) {
+    std::optional<bool> h = Holds(c, s, assignment, frame);
+    if (!h || !*h) return false;
+  }
+  return true;
+}
+
+std::vector<double> Rotations(const plans::Plan& plan) {
+  return plan.rotation_limit
+             ? RotationCandidates(plan.rotation_limit->max_rotation, plan.rotation_limit->increment)
+             : std::vector<double>{0};
+}
+
+}  // namespace
+
+Situation SituationFrom(const WorldModel& wm, double kickable_area) {
+  Situation s;
+  s.pos = wm.self().pos;
+  s.gaze = wm.self().gaze();
+  s.unum = wm.unum();
+  s.has_ball = wm.BallKickable(kickable_area);
+  s.play_mode = wm.play_mode();
+  for (const PlayerEstimate* p : wm.Teammates()) {
+    if (p->unum == 0 || p->unum == wm.unum()) continue;
+    const bool ball = wm.ball() && (wm.ball()->pos - p->pos).norm() <= kickable_area;
+    s.teammates.push_back({p->unum, p->pos, ball});
+  }
+  for (const PlayerEstimate* p : wm.Opponents()) s.opponents.push_back(p->pos);
+  return s;
+}
+
+std::optional<Match> MatchStep(const plans::Plan& plan, const plans::ConditionSet& conditions,
+                               const Situation& s) {
+  std::vector<const plans::RolePerspective*> order;
+  for (const plans::RolePerspective& r : conditions.roles) order.push_back(&r);
+  std::stable_sort(order.begin(), order.end(),
+                   [](const auto* a, const auto* b) { return a->priority > b->priority; });
+  for (double rotation : Rotations(plan)) {
+    const double frame = s.gaze + Rad(rotation);
+    for (const plans::RolePerspective* r : order) {
+      std::map<std::string, int> assignment = {{r->role, s.unum}};
+      AssignByRegions(*r, s, frame, &assignment);
+      // Roles the perspective does not place get the remaining teammates in plan order.
+      for (const plans::RolePerspective& other : conditions.roles) {
+        if (assignment.count(other.role)) continue;
+        for (const Situation::Mate& m : s.teammates) {
+          bool taken = false;
+          for (const auto& [role, unum] : assignment) taken |= unum == m.unum;
+          if (!taken) {
+            assignment[other.role] = m.unum;
+            break;
+          }
+        }
+      }
+      if (PerspectiveHolds(*r, s, assignment, frame)) return Match{r->role, rotation, assignment};
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<double> MatchRole(const plans::Plan& plan, const plans::ConditionSet& conditions,
+                                const Situation& s, const Match& roles) {
+  for (const plans::RolePerspective& r : conditions.roles) {
+    if (r.role != roles.role) continue;
+    for (double rotation : Rotations(plan)) {
+      if (PerspectiveHolds(r, s, roles.assignment, s.gaze + Rad(rotation))) return rotation;
+    }
+  }
+  return std::nullopt;
+}
+
+ExternalState ExternalStateOf(const plans::ConditionSet& conditions, const std::string& role,
+                              const Situation& s, double rotation, double gridunit, double margin) {
+  ExternalState e;
+  const double frame = s.gaze + Rad(rotation);
+  bool any = false;
+  auto include = [&](const Vec2& rel) {
+    if (!any) {
+      e.min = e.max = rel;
+      any = true;
+    }
+    e.min = e.min.cwiseMin(rel);
+    e.max = e.max.cwiseMax(rel);
+  };
+  include(Vec2::Zero());  // the agent itself
+  for (const plans::RolePerspective& r : conditions.roles) {
+    if (r.role != role) continue;
+    for (const plans::Condition& c : r.conditions) {
+      if (!IsRegion(c)) continue;
+      std::optional<Quad> q = GlobalRegion(c, s, frame);
+      if (!q) continue;
+      for (const Vec2& corner : *q) include(GlobalToRel(corner, s.pos, frame));
+    }
+  }
+  e.min -= Vec2(margin, margin);
+  e.max += Vec2(margin, margin);
+  for (const Vec2& o : s.opponents) {
+    const Vec2 rel = GlobalToRel(o, s.pos, frame);
+    if (rel.x() < e.min.x() || rel.y() < e.min.y() || rel.x() > e.max.x() || rel.y() > e.max.y()) {
+      continue;
+    }
+    e.opponents.push_back({static_cast<int>(std::floor(rel.x() / gridunit)),
+                           static_cast<int>(std::floor(rel.y() / gridunit))});
+  }
+  return e;
+}
+
+}  // namespace mural::agent

@@ -1,0 +1,71 @@
+// Matching a plan step's conditions to what the agent perceives (§3.3.6, Fig. 3.10, Fig.
+// 4.5): rotations within the plan's rotation-limit, role perspectives in priority order,
+// role assignment on the first step (the agent takes the first perspective it satisfies;
+// the other roles go to the teammates that satisfy their part of it; never communicated),
+// and the external state: the opponents inside the step's influence area.
+//
+//   Situation s = SituationFrom(world_model);
+//   std::optional<Match> m = MatchStep(plan, step.precondition, s);
+//   // m->role == "A", m->rotation == -30, m->assignment["B"] == 7 (B's uniform number)
+#ifndef MURAL_AGENT_LEARNING_MATCHING_H_
+#define MURAL_AGENT_LEARNING_MATCHING_H_
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agent/learning/geometry.h"
+#include "agent/world/world_model.h"
+#include "plans/model.h"
+
+namespace mural::agent {
+
+// What matching needs of the agent's beliefs.
+struct Situation {
+  Vec2 pos{0, 0};
+  double gaze = 0;  // radians: the view direction the role frames are relative to
+  int unum = 0;
+  bool has_ball = false;
+  struct Mate {
+    int unum;
+    Vec2 pos;
+    bool has_ball;
+  };
+  std::vector<Mate> teammates;
+  std::vector<Vec2> opponents;
+  std::string play_mode = "play_on";
+};
+
+Situation SituationFrom(const WorldModel& wm, double kickable_area = 1.085);
+
+struct Match {
+  std::string role;
+  double rotation = 0;                    // degrees
+  std::map<std::string, int> assignment;  // role -> uniform number (own role included)
+};
+
+// The first rotation (in RotationCandidates order) and perspective (higher priority
+// first, then plan order) that the situation satisfies; roles are assigned afresh.
+std::optional<Match> MatchStep(const plans::Plan& plan, const plans::ConditionSet& conditions,
+                               const Situation& s);
+
+// With roles already assigned (later steps): the first rotation at which the agent's own
+// role's perspective holds; nullopt when none does.
+std::optional<double> MatchRole(const plans::Plan& plan, const plans::ConditionSet& conditions,
+                                const Situation& s, const Match& roles);
+
+// The step's influence area for the agent's role at a rotation: the smallest rectangle,
+// in the rotated relative frame, holding every region the perspective names, expanded by
+// `margin` metres; and the opponents inside it as grid cells of `gridunit`.
+struct ExternalState {
+  Vec2 min{0, 0}, max{0, 0};  // relative frame
+  std::vector<plans::GridCell> opponents;
+};
+ExternalState ExternalStateOf(const plans::ConditionSet& conditions, const std::string& role,
+                              const Situation& s, double rotation, double gridunit,
+                              double margin = 3.0);
+
+}  // namespace mural::agent
+
+#endif  // MURAL_AGENT_LEARNING_MATCHING_H_
