@@ -1,6 +1,6 @@
 # Wire types (mural/v1/*.proto) -> mural_proto. Generated code is compiled without
 # the project's -Werror: it is protoc's, not ours.
-set(MURAL_PROTOS mural/v1/plan.proto)
+set(MURAL_PROTOS mural/v1/plan.proto mural/v1/experiment.proto)
 
 set(generated_srcs)
 foreach(proto ${MURAL_PROTOS})

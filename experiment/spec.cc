@@ -1,0 +1,160 @@
+#include "experiment/spec.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "google/protobuf/io/tokenizer.h"
+#include "google/protobuf/text_format.h"
+#include "plans/parser.h"
+
+namespace mural::experiment {
+namespace {
+
+class FirstError : public google::protobuf::io::ErrorCollector {
+ public:
+  void AddError(int line, int column, const std::string& message) override {
+    if (!set_) {
+      line_ = line + 1;  // the parser counts from 0
+      column_ = column + 1;
+      message_ = message;
+      set_ = true;
+    }
+  }
+  bool set_ = false;
+  int line_ = 0, column_ = 0;
+  std::string message_;
+};
+
+// splitmix64 over the scenario's coordinates: the same on every platform.
+uint64_t Mix(uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+class Random {
+ public:
+  explicit Random(uint64_t seed) : state_(seed) {}
+  double Uniform(double lo, double hi) {
+    state_ = Mix(state_);
+    return lo + (hi - lo) * static_cast<double>(state_ >> 11) * (1.0 / 9007199254740992.0);
+  }
+  uint64_t Next() { return state_ = Mix(state_); }
+
+ private:
+  uint64_t state_;
+};
+
+}  // namespace
+
+absl::StatusOr<mural::v1::ExperimentSpec> ParseSpec(const std::string& text,
+                                                    const std::string& filename) {
+  mural::v1::ExperimentSpec spec;
+  google::protobuf::TextFormat::Parser parser;
+  FirstError errors;
+  parser.RecordErrorsTo(&errors);
+  if (!parser.ParseFromString(text, &spec)) {
+    return absl::InvalidArgumentError(absl::StrCat(filename, ":", errors.line_, ":", errors.column_,
+                                                   ": error: ", errors.message_));
+  }
+  return spec;
+}
+
+absl::Status ValidateSpec(const mural::v1::ExperimentSpec& spec, const plans::Plan& plan,
+                          const std::string& filename) {
+  std::vector<std::string> errors;
+  auto error = [&](std::string m) { errors.push_back(absl::StrCat(filename, ": error: ", m)); };
+  if (plan.steps.empty() || plan.steps[0].is_goto()) {
+    error("the plan has no first step to start from");
+    return absl::InvalidArgumentError(absl::StrJoin(errors, "\n"));
+  }
+  const std::vector<std::string> roles = plan.steps[0].Roles();
+  std::set<std::string> placed;
+  for (const mural::v1::RoleStart& r : spec.team()) {
+    if (std::find(roles.begin(), roles.end(), r.role()) == roles.end()) {
+      error(absl::StrCat("team role ", r.role(), " is not a role of plan ", plan.name));
+    }
+    if (!placed.insert(r.role()).second) error(absl::StrCat("role ", r.role(), " is placed twice"));
+    if (std::fabs(r.pose().x()) > 52.5 || std::fabs(r.pose().y()) > 34) {
+      error(absl::StrCat("role ", r.role(), " starts off the pitch"));
+    }
+  }
+  for (const std::string& role : roles) {
+    if (!placed.count(role))
+      error(absl::StrCat("role ", role, " of plan ", plan.name, " has no start"));
+  }
+  if (!placed.count(spec.ball_holder())) {
+    error(absl::StrCat("ball_holder '", spec.ball_holder(), "' is not a placed role"));
+  }
+  if (spec.opponent_regions().empty()) error("no opponent_regions");
+  for (const mural::v1::Region& g : spec.opponent_regions()) {
+    if (!(g.width() > 0 && g.height() > 0)) error("an opponent region has no area");
+  }
+  if (spec.opponent_counts().empty()) error("no opponent_counts");
+  for (int k : spec.opponent_counts()) {
+    if (k < 1 || k > 5) error(absl::StrCat("opponent count ", k, " is outside 1..5"));
+  }
+  if (spec.training_trials() < 0 || spec.test_trials() < 0 || spec.rl_trials() < 0) {
+    error("trial counts must be non-negative");
+  }
+  if (spec.rl_round_size() < 1) error("rl_round_size must be at least 1");
+  if (!(spec.gridunit() > 0)) error("gridunit must be positive");
+  if (spec.search_depth() < 1) error("search_depth must be at least 1");
+  if (spec.cycle_limit() < 1) error("cycle_limit must be at least 1");
+  if (!errors.empty()) return absl::InvalidArgumentError(absl::StrJoin(errors, "\n"));
+  return absl::OkStatus();
+}
+
+absl::StatusOr<Experiment> LoadExperiment(const std::string& path, const std::string& root) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  absl::StatusOr<mural::v1::ExperimentSpec> spec = ParseSpec(ss.str(), path);
+  if (!spec.ok()) return spec.status();
+  absl::StatusOr<plans::Plan> plan =
+      plans::ParsePlanFile(absl::StrCat(root, "/", spec->plan_file()));
+  if (!plan.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": plan_file: ", plan.status().message()));
+  }
+  if (absl::Status s = ValidateSpec(*spec, *plan, path); !s.ok()) return s;
+  return Experiment{*std::move(spec), *std::move(plan)};
+}
+
+Scenario MakeScenario(const mural::v1::ExperimentSpec& spec, ScenarioSet set, int opponents,
+                      int index) {
+  // The four coordinates of the scenario, mixed: independent of every other scenario.
+  uint64_t key = Mix(spec.seed());
+  key = Mix(key ^ (set == ScenarioSet::kTraining ? 0x7261696eULL : 0x74657374ULL));
+  key = Mix(key ^ static_cast<uint64_t>(opponents));
+  key = Mix(key ^ static_cast<uint64_t>(index));
+  Random r(key);
+  Scenario s;
+  for (const mural::v1::RoleStart& t : spec.team()) {
+    s.team.push_back({t.role(), t.pose().x(), t.pose().y(), t.pose().body()});
+    if (t.role() == spec.ball_holder()) {
+      // At the holder's feet, half a metre along its body direction.
+      const double a = t.pose().body() * 3.14159265358979323846 / 180;
+      s.ball_x = t.pose().x() + 0.5 * std::cos(a);
+      s.ball_y = t.pose().y() + 0.5 * std::sin(a);
+    }
+  }
+  // Opponents: a region by turn, a uniform point in it, facing the ball.
+  for (int i = 0; i < opponents; ++i) {
+    const mural::v1::Region& g = spec.opponent_regions(i % spec.opponent_regions_size());
+    Scenario::Placed o;
+    o.x = r.Uniform(g.x(), g.x() + g.width());
+    o.y = r.Uniform(g.y(), g.y() + g.height());
+    o.body = std::atan2(s.ball_y - o.y, s.ball_x - o.x) * 180 / 3.14159265358979323846;
+    s.opponents.push_back(o);
+  }
+  s.seed = r.Next();
+  return s;
+}
+
+}  // namespace mural::experiment

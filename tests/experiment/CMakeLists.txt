@@ -1,0 +1,1 @@
+mural_cc_test(NAME experiment_spec_test SRCS spec_test.cc DEPS mural::experiment LABELS unit)
