@@ -2,6 +2,7 @@
 add_subdirectory(plans)
 add_subdirectory(agent)
 add_subdirectory(experiment)
+add_subdirectory(worker)
 add_subdirectory(cli)
 add_subdirectory(sim)
 if(MURAL_FUZZ)

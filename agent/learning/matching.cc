@@ -39,7 +39,7 @@ std::optional<Quad> GlobalRegion(const plans::Condition& c, const Situation& s, 
     for (int i = 0; i < 4; ++i) g[i] = AbsToGlobal((*q)[i]);
     return g;
   }
-  return Transform(*q, s.pos, frame);
+  return Transform(*q, s.frame_origin.value_or(s.pos), frame);
 }
 
 // A condition from the agent's perspective; nullopt when its role is not assigned.
@@ -109,7 +109,9 @@ std::vector<double> Rotations(const plans::Plan& plan) {
 Situation SituationFrom(const WorldModel& wm, double kickable_area) {
   Situation s;
   s.pos = wm.self().pos;
-  s.gaze = wm.self().gaze();
+  // The role frames follow the body: the neck looks around (at the ball, scanning) while
+  // the body keeps the heading the plan's view angles describe.
+  s.gaze = wm.self().body;
   s.unum = wm.unum();
   s.has_ball = wm.BallKickable(kickable_area);
   s.play_mode = wm.play_mode();
@@ -160,6 +162,13 @@ std::optional<double> MatchRole(const plans::Plan& plan, const plans::ConditionS
     }
   }
   return std::nullopt;
+}
+
+bool RoleHolds(const plans::ConditionSet& conditions, const Situation& s, const Match& roles) {
+  for (const plans::RolePerspective& r : conditions.roles) {
+    if (r.role == roles.role) return PerspectiveHolds(r, s, roles.assignment, s.gaze);
+  }
+  return false;
 }
 
 ExternalState ExternalStateOf(const plans::ConditionSet& conditions, const std::string& role,

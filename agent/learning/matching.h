@@ -24,7 +24,7 @@ namespace mural::agent {
 // What matching needs of the agent's beliefs.
 struct Situation {
   Vec2 pos{0, 0};
-  double gaze = 0;  // radians: the view direction the role frames are relative to
+  double gaze = 0;  // radians: the direction the role frames are relative to (the body's)
   int unum = 0;
   bool has_ball = false;
   struct Mate {
@@ -35,6 +35,10 @@ struct Situation {
   std::vector<Mate> teammates;
   std::vector<Vec2> opponents;
   std::string play_mode = "play_on";
+  // Where relative regions are anchored, when not at the agent: a step's postcondition is
+  // judged in the frame the step started in (else a role's own target region would move
+  // with it).
+  std::optional<Vec2> frame_origin;
 };
 
 Situation SituationFrom(const WorldModel& wm, double kickable_area = 1.085);
@@ -54,6 +58,9 @@ std::optional<Match> MatchStep(const plans::Plan& plan, const plans::ConditionSe
 // role's perspective holds; nullopt when none does.
 std::optional<double> MatchRole(const plans::Plan& plan, const plans::ConditionSet& conditions,
                                 const Situation& s, const Match& roles);
+
+// The agent's own perspective at exactly the situation's frame (no rotations tried).
+bool RoleHolds(const plans::ConditionSet& conditions, const Situation& s, const Match& roles);
 
 // The step's influence area for the agent's role at a rotation: the smallest rectangle,
 // in the rotated relative frame, holding every region the perspective names, expanded by

@@ -1,0 +1,297 @@
+#include "agent/learning/plan_agent.h"
+
+#include <cmath>
+
+#include "agent/learning/selection.h"
+#include "agent/learning/similarity.h"
+#include "agent/skills/more_skills.h"
+#include "agent/skills/skills.h"
+
+namespace mural::agent {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+double Rad(double d) { return d * kPi / 180; }
+
+uint64_t Mix(uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+const plans::RolePerspective* Perspective(const plans::ConditionSet& set, const std::string& role) {
+  for (const plans::RolePerspective& r : set.roles) {
+    if (r.role == role) return &r;
+  }
+  return nullptr;
+}
+
+std::optional<Vec2> TeammatePos(const Situation& s, int unum) {
+  if (unum == s.unum) return s.pos;
+  for (const Situation::Mate& m : s.teammates) {
+    if (m.unum == unum) return m.pos;
+  }
+  return std::nullopt;
+}
+
+bool SameActions(const std::vector<plans::Action>& a, const std::vector<plans::Action>& b) {
+  return a == b;
+}
+
+}  // namespace
+
+PlanAgent::PlanAgent(const plans::Plan& plan, Options options)
+    : plan_(plan),
+      options_(options),
+      agenda_(std::make_unique<WatchBall>()),
+      draws_(Mix(options.seed)) {}
+
+void PlanAgent::StartStep(size_t index, int time) {
+  step_ = index;
+  phase_ = Phase::kPrecondition;
+  phase_start_ = time;
+  pending_case_.reset();
+}
+
+void PlanAgent::Finish(bool success) {
+  finished_ = true;
+  success_ = success;
+  agenda_.Clear();
+}
+
+std::optional<SearchProblem> PlanAgent::ProblemFor(const plans::Step& step, const Situation& s,
+                                                   double rotation) const {
+  const plans::RolePerspective* post = Perspective(step.postcondition, match_->role);
+  if (!post) return std::nullopt;
+  const double frame = s.gaze + Rad(rotation);
+  SearchProblem p;
+  p.me = {0, 0};
+  p.has_ball = s.has_ball;
+  p.gridunit = options_.gridunit;
+  p.max_depth = options_.search_depth;
+  for (const Situation::Mate& m : s.teammates) {
+    p.teammates.push_back(CellOf(GlobalToRel(m.pos, s.pos, frame), p.gridunit));
+  }
+  for (const plans::GridCell& c :
+       ExternalStateOf(step.precondition, match_->role, s, rotation, p.gridunit).opponents) {
+    p.opponents.push_back({c.x, c.y});
+  }
+  for (const plans::Condition& c : post->conditions) {
+    if (c.negated || c.args.empty()) continue;
+    const std::string& who = c.args[0].symbol;
+    if (c.name == "ready-to-receive-pass" && who == match_->role) {
+      p.goal = Goal::kReceive;
+      return p;
+    }
+  }
+  for (const plans::Condition& c : post->conditions) {
+    if (c.negated || c.args.empty()) continue;
+    const std::string& who = c.args[0].symbol;
+    if ((c.name == "in-rectangle-rel" || c.name == "in-rectangle-abs") && who == match_->role) {
+      absl::StatusOr<Quad> q = RegionFromArgs(c.args, 1);
+      if (!q.ok()) continue;
+      if (c.name == "in-rectangle-abs") {
+        for (Vec2& v : *q) v = GlobalToRel(AbsToGlobal(v), s.pos, frame);
+      }
+      p.goal = Goal::kReachArea;
+      p.area = *q;
+      return p;
+    }
+    if (c.name == "has-ball" && who != match_->role && s.has_ball) {
+      auto it = match_->assignment.find(who);
+      if (it == match_->assignment.end()) continue;
+      std::optional<Vec2> at = TeammatePos(s, it->second);
+      if (!at) continue;
+      p.goal = Goal::kPass;
+      p.receiver = CellOf(GlobalToRel(*at, s.pos, frame), p.gridunit);
+      // The receiver's own cell must not block the search.
+      std::erase(p.teammates, *p.receiver);
+      return p;
+    }
+  }
+  return std::nullopt;  // no critical task: the default behaviour
+}
+
+void PlanAgent::PushActions(const std::vector<plans::Action>& actions, const WorldModel& wm,
+                            const Situation& s, double rotation) {
+  const double frame = s.gaze + Rad(rotation);
+  auto point = [&](const plans::Action& a, size_t i, bool abs) {
+    const Vec2 v(a.args[i].number, a.args[i + 1].number);
+    return abs ? AbsToGlobal(v) : RelToGlobal(v, s.pos, frame);
+  };
+  std::vector<std::unique_ptr<Skill>> skills;
+  for (const plans::Action& a : actions) {
+    const bool abs = a.name.size() > 4 && a.name.substr(a.name.size() - 4) == "-abs";
+    if (a.name == "pass-ball" && a.args.size() == 2) {
+      auto it = match_->assignment.find(a.args[1].symbol);
+      std::optional<Vec2> to =
+          it == match_->assignment.end() ? std::nullopt : TeammatePos(s, it->second);
+      if (to) skills.push_back(std::make_unique<PassBall>(*to));
+    } else if (a.name == "dribble-ball-rel" || a.name == "dribble-ball-abs") {
+      std::vector<Vec2> waypoints;
+      for (size_t i = 1; i + 1 < a.args.size(); i += 2) waypoints.push_back(point(a, i, abs));
+      skills.push_back(std::make_unique<DribbleBall>(waypoints));
+    } else if (a.name == "goto-area-rel" || a.name == "goto-area-abs" ||
+               a.name == "pass-ball-to-area-rel" || a.name == "pass-ball-to-area-abs") {
+      absl::StatusOr<Quad> q = RegionFromArgs(a.args, 1);
+      if (!q.ok()) continue;
+      Quad g;
+      for (int i = 0; i < 4; ++i)
+        g[i] = abs ? AbsToGlobal((*q)[i]) : RelToGlobal((*q)[i], s.pos, frame);
+      if (a.name.rfind("goto-area", 0) == 0) {
+        skills.push_back(std::make_unique<GotoArea>(g));
+      } else {
+        skills.push_back(PassBall::ToArea(g));
+      }
+    } else if (a.name == "goto-position-rel" || a.name == "goto-position-abs") {
+      skills.push_back(std::make_unique<GotoPosition>(point(a, 1, abs)));
+    } else if (a.name == "intercept-ball") {
+      skills.push_back(std::make_unique<InterceptBall>());
+    } else if (a.name == "goto-ball") {
+      skills.push_back(std::make_unique<GotoBall>());
+    } else if (a.name == "scan-field") {
+      skills.push_back(
+          std::make_unique<ScanField>(a.args.size() > 1 && a.args[1].symbol == "use_body"));
+    }
+  }
+  (void)wm;
+  agenda_.Clear();
+  // A stack: the first action goes on last.
+  for (auto it = skills.rbegin(); it != skills.rend(); ++it) agenda_.Push(std::move(*it));
+}
+
+void PlanAgent::Plan(const WorldModel& wm, const Situation& s, double rotation) {
+  const plans::Step& step = plan_.steps[step_];
+  std::optional<SearchProblem> problem = ProblemFor(step, s, rotation);
+  if (!problem) {
+    agenda_.Clear();  // default behaviour
+    return;
+  }
+  std::string receiver;
+  if (problem->goal == Goal::kPass) {
+    for (const auto& [role, unum] : match_->assignment) {
+      std::optional<Vec2> at = TeammatePos(s, unum);
+      if (at && CellOf(GlobalToRel(*at, s.pos, s.gaze + Rad(rotation)), problem->gridunit) ==
+                    *problem->receiver) {
+        receiver = role;
+      }
+    }
+  }
+  std::vector<plans::Action> actions;
+  if (options_.mode == Mode::kTraining || options_.mode == Mode::kSearch) {
+    std::optional<Solution> solution = Search(*problem);
+    if (!solution) {
+      agenda_.Clear();
+      return;
+    }
+    actions = Summarize(*solution, *problem, match_->role, receiver);
+    if (options_.mode == Mode::kTraining) {
+      plans::Case c;
+      c.plan = plan_.name;
+      c.role = match_->role;
+      c.step = step.number;
+      c.gridunit = options_.gridunit;
+      c.rotation = rotation;
+      c.action_sequence = actions;
+      // Keep the constellation only if the solution depends on it (Algorithm 3.1).
+      SearchProblem alone = *problem;
+      alone.opponents.clear();
+      std::optional<Solution> free = Search(alone);
+      if (!free || !SameActions(Summarize(*free, alone, match_->role, receiver), actions)) {
+        for (const Cell& o : problem->opponents) c.opponent_constellation.push_back({o.x, o.y});
+      }
+      pending_case_ = c;
+    }
+  } else {
+    // Retrieval and RL: a similar case of this role, chosen by its record.
+    std::vector<size_t> similar;
+    std::vector<std::pair<int64_t, int64_t>> counts;
+    std::vector<plans::GridCell> situation;
+    for (const Cell& o : problem->opponents) situation.push_back({o.x, o.y});
+    for (size_t i = 0; i < step.cases.size(); ++i) {
+      const plans::Case& c = step.cases[i];
+      if (c.role != match_->role || !Similar(c.opponent_constellation, situation)) continue;
+      similar.push_back(i);
+      counts.emplace_back(c.success, c.failure);
+    }
+    if (similar.empty()) {
+      agenda_.Clear();
+      return;
+    }
+    draws_ = Mix(draws_);
+    const double u = static_cast<double>(draws_ >> 11) * (1.0 / 9007199254740992.0);
+    const size_t chosen = similar[SelectIndex(SelectionProbabilities(counts), u)];
+    actions = step.cases[chosen].action_sequence;
+    outcomes_.push_back({step.number, false, chosen});  // completed when the step ends
+  }
+  PushActions(actions, wm, s, rotation);
+}
+
+std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
+  const int t = wm.self().time;
+  if (finished_ || t < 0 || !wm.self().localized) return agenda_.Step(wm);
+  if (phase_start_ < 0) phase_start_ = t;
+  if (step_ >= plan_.steps.size()) {
+    Finish(true);
+    return agenda_.Step(wm);
+  }
+  const plans::Step& step = plan_.steps[step_];
+  if (step.is_goto()) {
+    for (size_t i = 0; i < plan_.steps.size(); ++i) {
+      if (plan_.steps[i].number == *step.goto_step) StartStep(i, t);
+    }
+    return agenda_.Step(wm);
+  }
+  Situation s = SituationFrom(wm);
+  if (plan_frame_) s.gaze = *plan_frame_;
+  if (phase_ == Phase::kPrecondition) {
+    std::optional<double> rotation;
+    if (!match_) {
+      std::optional<Match> m = MatchStep(plan_, step.precondition, s);
+      if (m) {
+        match_ = m;
+        rotation = m->rotation;
+      }
+    } else {
+      rotation = MatchRole(plan_, step.precondition, s, *match_);
+    }
+    if (rotation) {
+      anchor_origin_ = s.pos;
+      anchor_frame_ = s.gaze + Rad(*rotation);
+      if (!plan_frame_) plan_frame_ = anchor_frame_;
+      Plan(wm, s, *rotation);
+      phase_ = Phase::kExecute;
+      phase_start_ = t;
+    } else if (t - phase_start_ > step.precondition.timeout) {
+      outcomes_.push_back({step.number, false, std::nullopt});
+      Finish(false);
+    }
+  } else {
+    Situation anchored = s;
+    anchored.frame_origin = anchor_origin_;
+    anchored.gaze = anchor_frame_;
+    const bool done = RoleHolds(step.postcondition, anchored, *match_);
+    if (done || t - phase_start_ > step.postcondition.timeout) {
+      if (!outcomes_.empty() && outcomes_.back().step == step.number &&
+          outcomes_.back().used_case && !outcomes_.back().success) {
+        outcomes_.back().success = done;  // the retrieved case's outcome
+      } else {
+        outcomes_.push_back({step.number, done, std::nullopt});
+      }
+      if (!done) {
+        Finish(false);
+      } else {
+        if (pending_case_) retained_.push_back(*pending_case_);
+        if (step_ + 1 >= plan_.steps.size()) {
+          Finish(true);
+        } else {
+          StartStep(step_ + 1, t);
+        }
+      }
+    }
+  }
+  return agenda_.Step(wm);
+}
+
+}  // namespace mural::agent

@@ -1,0 +1,89 @@
+// A team agent carrying out one plan (Algorithms 3.1-3.4 in outline): for each step it
+// waits for the precondition (matching, with role assignment on the first step), decides
+// what to do (training and search: best-first search; retrieval and RL: a similar case
+// from the casebase, chosen by §3.4.3's probabilities), runs the actions on its agenda,
+// and checks the postcondition until its timeout. A role with no critical task in a step
+// keeps the default behaviour (watch the ball, intercept one that comes).
+//
+// Training retains a case for each step the role completed with a searched solution; the
+// constellation is stored only when the solution depends on it (without the opponents the
+// search finds something else).
+#ifndef MURAL_AGENT_LEARNING_PLAN_AGENT_H_
+#define MURAL_AGENT_LEARNING_PLAN_AGENT_H_
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agent/learning/matching.h"
+#include "agent/learning/search.h"
+#include "agent/skills/skill.h"
+#include "plans/model.h"
+
+namespace mural::agent {
+
+enum class Mode { kTraining, kRetrieval, kRL, kSearch };
+
+struct StepOutcome {
+  int step = 0;
+  bool success = false;
+  // Retrieval and RL: the case used (index in the step's casebase), if any.
+  std::optional<size_t> used_case;
+};
+
+class PlanAgent {
+ public:
+  struct Options {
+    Mode mode = Mode::kTraining;
+    double gridunit = 1.5;
+    int search_depth = 8;
+    uint64_t seed = 1;  // case selection draws
+  };
+
+  PlanAgent(const plans::Plan& plan, Options options);
+
+  // One cycle: this cycle's commands.
+  std::vector<protocol::PlayerCommand> Step(const WorldModel& wm);
+
+  bool finished() const { return finished_; }
+  bool succeeded() const { return finished_ && success_; }
+  const std::string& role() const { return match_ ? match_->role : empty_; }
+  const std::vector<StepOutcome>& outcomes() const { return outcomes_; }
+  const std::vector<plans::Case>& retained() const { return retained_; }
+
+ private:
+  enum class Phase { kPrecondition, kExecute };
+  void StartStep(size_t index, int time);
+  void Finish(bool success);
+  // Decide the step's actions and put them on the agenda; false when the role has no
+  // critical task (default behaviour).
+  void Plan(const WorldModel& wm, const Situation& s, double rotation);
+  std::optional<SearchProblem> ProblemFor(const plans::Step& step, const Situation& s,
+                                          double rotation) const;
+  void PushActions(const std::vector<plans::Action>& actions, const WorldModel& wm,
+                   const Situation& s, double rotation);
+
+  const plans::Plan& plan_;
+  Options options_;
+  size_t step_ = 0;
+  Phase phase_ = Phase::kPrecondition;
+  int phase_start_ = -1;
+  std::optional<Match> match_;
+  Vec2 anchor_origin_{0, 0};  // where the current step started, and its frame
+  double anchor_frame_ = 0;
+  // The role's frame direction, fixed when the plan is first matched: later steps match
+  // (and their rel regions read) around it, not around wherever the body now points.
+  std::optional<double> plan_frame_;
+  Agenda agenda_;
+  bool finished_ = false, success_ = false;
+  std::vector<StepOutcome> outcomes_;
+  std::vector<plans::Case> retained_;
+  std::optional<plans::Case> pending_case_;  // retained if the step succeeds
+  uint64_t draws_;
+  std::string empty_;
+};
+
+}  // namespace mural::agent
+
+#endif  // MURAL_AGENT_LEARNING_PLAN_AGENT_H_

@@ -1,0 +1,100 @@
+// Plan trials in the simulator with fixed seeds (§3.6).
+#include "worker/trial.h"
+
+#include "gtest/gtest.h"
+#include "plans/parser.h"
+#include "plans/printer.h"
+
+namespace mural::worker {
+namespace {
+
+experiment::Experiment Load(const std::string& path) {
+  absl::StatusOr<experiment::Experiment> e = experiment::LoadExperiment(path);
+  EXPECT_TRUE(e.ok()) << e.status();
+  return e.ok() ? *e : experiment::Experiment{};
+}
+
+TEST(TrialTest, SinglepassTrainingSucceedsAndRetainsCasesForBothRoles) {
+  const experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
+  int successes = 0;
+  for (int i = 0; i < 10; ++i) {
+    const experiment::Scenario s = MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 1, i);
+    const TrialResult r = RunTrial(e, e.plan, agent::Mode::kTraining, s);
+    if (!r.success) continue;
+    ++successes;
+    ASSERT_EQ(r.agents.size(), 2u);
+    for (const AgentResult& a : r.agents) {
+      // Table 5.4: A learns passes, B the interception.
+      if (a.role == "B") {
+        ASSERT_EQ(a.cases.size(), 1u);
+        EXPECT_EQ(a.cases[0].action_sequence.back().name, "intercept-ball");
+      } else {
+        EXPECT_EQ(a.role, "A");
+        for (const plans::Case& c : a.cases) {
+          EXPECT_EQ(c.action_sequence.back().name, "pass-ball");
+          EXPECT_EQ(c.plan, "Singlepass");
+          EXPECT_EQ(c.step, 10);
+        }
+      }
+    }
+  }
+  EXPECT_GE(successes, 7);
+}
+
+TEST(TrialTest, RetainedCasesMakeAValidPlan) {
+  const experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
+  plans::Plan trained = e.plan;
+  for (int i = 0; i < 5; ++i) {
+    const TrialResult r = RunTrial(e, e.plan, agent::Mode::kTraining,
+                                   MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 2, i));
+    if (!r.success) continue;
+    for (const AgentResult& a : r.agents) {
+      for (const plans::Case& c : a.cases) trained.steps[0].cases.push_back(c);
+    }
+  }
+  EXPECT_FALSE(trained.steps[0].cases.empty());
+  // The printed plan parses and validates: cases are well-formed MuRAL-PL.
+  EXPECT_TRUE(plans::ParsePlan(plans::PrintPlan(trained), "trained.mpl").ok());
+}
+
+TEST(TrialTest, RetrievalUsesTheTrainedCases) {
+  const experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
+  plans::Plan trained = e.plan;
+  for (int i = 0; i < 5; ++i) {
+    const TrialResult r = RunTrial(e, e.plan, agent::Mode::kTraining,
+                                   MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 1, i));
+    if (!r.success) continue;
+    for (const AgentResult& a : r.agents) {
+      for (const plans::Case& c : a.cases) trained.steps[0].cases.push_back(c);
+    }
+  }
+  int used = 0, successes = 0;
+  for (int i = 0; i < 5; ++i) {
+    const TrialResult r = RunTrial(e, trained, agent::Mode::kRetrieval,
+                                   MakeScenario(e.spec, experiment::ScenarioSet::kTest, 1, i));
+    successes += r.success;
+    for (const AgentResult& a : r.agents) {
+      for (const agent::StepOutcome& o : a.steps) used += o.used_case.has_value();
+      EXPECT_TRUE(a.cases.empty());  // retrieval retains nothing
+    }
+  }
+  EXPECT_GT(used, 0);
+  EXPECT_GE(successes, 3);
+}
+
+TEST(TrialTest, SameInputsSameResult) {
+  const experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
+  const experiment::Scenario s = MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 3, 4);
+  const TrialResult a = RunTrial(e, e.plan, agent::Mode::kTraining, s);
+  const TrialResult b = RunTrial(e, e.plan, agent::Mode::kTraining, s);
+  EXPECT_EQ(a.success, b.success);
+  EXPECT_EQ(a.cycles, b.cycles);
+  ASSERT_EQ(a.agents.size(), b.agents.size());
+  for (size_t i = 0; i < a.agents.size(); ++i) {
+    EXPECT_EQ(a.agents[i].role, b.agents[i].role);
+    EXPECT_EQ(a.agents[i].cases, b.agents[i].cases);
+  }
+}
+
+}  // namespace
+}  // namespace mural::worker

@@ -1,0 +1,100 @@
+#include "worker/trial.h"
+
+#include <memory>
+
+#include "agent/skills/more_skills.h"
+#include "sim/game_log.h"
+#include "worker/in_process_connection.h"
+
+namespace mural::worker {
+
+const char* ModeName(agent::Mode m) {
+  switch (m) {
+    case agent::Mode::kTraining:
+      return "train";
+    case agent::Mode::kRetrieval:
+      return "retrieval";
+    case agent::Mode::kRL:
+      return "rl";
+    case agent::Mode::kSearch:
+      return "search";
+  }
+  return "?";
+}
+
+TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, agent::Mode mode,
+                     const experiment::Scenario& scenario, const std::string& log_path) {
+  sim::World world(sim::ServerParams(), scenario.seed);
+  struct Member {
+    int id;
+    std::unique_ptr<agent::ServerConnection> connection;
+    agent::WorldModel wm;
+    std::unique_ptr<agent::PlanAgent> plan_agent;  // team
+    std::unique_ptr<agent::Agenda> agenda;         // opponents
+  };
+  std::vector<Member> members;
+  auto add = [&](const std::string& team, const experiment::Scenario::Placed& at) -> Member& {
+    const int id = *world.Connect(team, false, 15);
+    world.Trainer(sim::MovePlayer(team, world.player(id).unum, at.x, at.y, at.body));
+    agent::WorldModel::Options o;
+    o.team = team;
+    members.push_back(
+        Member{id, ConnectInProcess(&world, id), agent::WorldModel(o), nullptr, nullptr});
+    return members.back();
+  };
+  agent::PlanAgent::Options options;
+  options.mode = mode;
+  options.gridunit = e.spec.gridunit();
+  options.search_depth = e.spec.search_depth();
+  for (size_t i = 0; i < scenario.team.size(); ++i) {
+    options.seed = scenario.seed + 17 * (i + 1);
+    add("MuRAL", scenario.team[i]).plan_agent = std::make_unique<agent::PlanAgent>(plan, options);
+  }
+  for (const experiment::Scenario::Placed& o : scenario.opponents) {
+    add("Opp", o).agenda =
+        std::make_unique<agent::Agenda>(agent::OpponentBehaviour(mode != agent::Mode::kTraining));
+  }
+  world.Trainer(sim::MoveBall(scenario.ball_x, scenario.ball_y));
+  world.Trainer(sim::ChangeMode("play_on"));
+  std::unique_ptr<sim::GameLogWriter> log;
+  if (!log_path.empty()) {
+    absl::StatusOr<std::unique_ptr<sim::GameLogWriter>> w =
+        sim::GameLogWriter::Open(log_path, world.params());
+    if (w.ok()) log = *std::move(w);
+  }
+
+  TrialResult result;
+  for (int cycle = 0; cycle < e.spec.cycle_limit(); ++cycle) {
+    bool all_done = true;
+    for (Member& m : members) {
+      absl::StatusOr<std::vector<protocol::ServerMessage>> messages = m.connection->Receive();
+      if (messages.ok()) {
+        for (const protocol::ServerMessage& msg : *messages) m.wm.Update(msg);
+      }
+      std::vector<protocol::PlayerCommand> commands =
+          m.plan_agent ? m.plan_agent->Step(m.wm) : m.agenda->Step(m.wm);
+      m.wm.NoteSent(commands);
+      (void)m.connection->Send(commands);
+      if (m.plan_agent && !m.plan_agent->finished()) all_done = false;
+    }
+    world.Step();
+    if (log) (void)log->Append(world);
+    result.cycles = cycle + 1;
+    if (all_done) break;
+  }
+  if (log) (void)log->Close();
+  result.success = true;
+  for (const Member& m : members) {
+    if (!m.plan_agent) continue;
+    AgentResult a;
+    a.role = m.plan_agent->role();
+    a.success = m.plan_agent->succeeded();
+    a.steps = m.plan_agent->outcomes();
+    a.cases = m.plan_agent->retained();
+    result.success = result.success && a.success;
+    result.agents.push_back(std::move(a));
+  }
+  return result;
+}
+
+}  // namespace mural::worker

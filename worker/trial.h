@@ -1,0 +1,41 @@
+// One trial of a plan (§3.6): a fresh in-process world from the scenario's seed, the team
+// agents carrying out the plan in the given mode, the opponents of §3.6 (still in training,
+// intercepting in application) and the trainer's placement. It ends when every team agent
+// has finished its plan or the cycle limit passes. Same inputs, identical result.
+//
+//   TrialResult r = RunTrial(experiment, experiment.plan, Mode::kTraining, scenario, 300);
+#ifndef MURAL_WORKER_TRIAL_H_
+#define MURAL_WORKER_TRIAL_H_
+
+#include <string>
+#include <vector>
+
+#include "agent/learning/plan_agent.h"
+#include "experiment/spec.h"
+#include "plans/model.h"
+
+namespace mural::worker {
+
+struct AgentResult {
+  std::string role;  // empty when the agent never matched the plan
+  bool success = false;
+  std::vector<agent::StepOutcome> steps;
+  std::vector<plans::Case> cases;  // training: retained
+};
+
+struct TrialResult {
+  bool success = false;  // every team agent succeeded
+  std::vector<AgentResult> agents;
+  int cycles = 0;
+};
+
+// `plan` carries the casebase for retrieval and RL (the experiment's skeletal plan for
+// training and search).
+TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, agent::Mode mode,
+                     const experiment::Scenario& scenario, const std::string& log_path = "");
+
+const char* ModeName(agent::Mode m);
+
+}  // namespace mural::worker
+
+#endif  // MURAL_WORKER_TRIAL_H_
