@@ -4,8 +4,7 @@
 #include <iostream>
 
 #include "absl/strings/str_format.h"
-#include "google/protobuf/struct.pb.h"
-#include "google/protobuf/util/json_util.h"
+#include "cli/json.h"
 #include "worker/skill_trials.h"
 
 namespace mural::cli {
@@ -59,11 +58,9 @@ int Skills(const Args& args) {
       {"dribble_mean_cycles", f.dribble_mean_cycles},
   };
   if (args.Has("--json")) {
-    google::protobuf::Struct root;
-    for (const auto& [key, value] : rows) (*root.mutable_fields())[key].set_number_value(value);
-    std::string json;
-    if (!google::protobuf::util::MessageToJsonString(root, &json).ok()) return kExitFailure;
-    std::cout << json << "\n";
+    Json root = Json::Object();
+    for (const auto& [key, value] : rows) root.Add(key, Json::Number(value));
+    std::cout << root.Dump() << "\n";
     return kExitOk;
   }
   std::cout << absl::StrFormat("skill bench: %d trials per figure, seed %d, %s\n", trials, seed,

@@ -4,6 +4,7 @@
 #include "cli/command.h"
 #include "cli/plan_commands.h"
 #include "cli/sim_commands.h"
+#include "cli/trial_command.h"
 
 int main(int argc, char** argv) {
   mural::cli::Command root{
@@ -14,5 +15,6 @@ int main(int argc, char** argv) {
   root.subcommands.push_back(mural::cli::BenchCommand());
   root.subcommands.push_back(mural::cli::AgentCommand());
   root.subcommands.push_back(mural::cli::TrainerCommand());
+  root.subcommands.push_back(mural::cli::TrialCommand());
   return mural::cli::Dispatch(root, "mural", argc, argv, 1);
 }

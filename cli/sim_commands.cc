@@ -4,8 +4,7 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "google/protobuf/struct.pb.h"
-#include "google/protobuf/util/json_util.h"
+#include "cli/json.h"
 #include "sim/trace.h"
 #include "sim/udp_server.h"
 
@@ -19,27 +18,23 @@ int Trace(const Args& args) {
     return report.status().code() == absl::StatusCode::kNotFound ? kExitUsage : kExitFailure;
   }
   if (args.Has("--json")) {
-    // A Struct keeps the JSON printing in protobuf's hands.
-    google::protobuf::Struct root;
-    (*root.mutable_fields())["ok"].set_bool_value(report->ok());
-    (*root.mutable_fields())["visual_phase"].set_string_value(report->visual_phase);
-    auto* list = (*root.mutable_fields())["scenarios"].mutable_list_value();
+    Json scenarios = Json::Array();
     for (const sim::ScenarioResult& s : report->scenarios) {
-      auto* fields = list->add_values()->mutable_struct_value()->mutable_fields();
-      (*fields)["name"].set_string_value(s.name);
-      (*fields)["ok"].set_bool_value(s.ok);
-      (*fields)["cycles"].set_number_value(s.cycles);
-      (*fields)["looks"].set_number_value(s.looks);
-      (*fields)["sense_bodies"].set_number_value(s.sense_bodies);
-      (*fields)["sees"].set_number_value(s.sees);
-      if (!s.ok) (*fields)["first_difference"].set_string_value(s.first_difference);
+      Json one = Json::Object();
+      one.Add("name", Json::String(s.name))
+          .Add("ok", Json::Bool(s.ok))
+          .Add("cycles", Json::Number(s.cycles))
+          .Add("looks", Json::Number(s.looks))
+          .Add("sense_bodies", Json::Number(s.sense_bodies))
+          .Add("sees", Json::Number(s.sees));
+      if (!s.ok) one.Add("first_difference", Json::String(s.first_difference));
+      scenarios.Push(std::move(one));
     }
-    std::string json;
-    google::protobuf::util::JsonPrintOptions options;
-    options.add_whitespace = true;
-    if (!google::protobuf::util::MessageToJsonString(root, &json, options).ok())
-      return kExitFailure;
-    std::cout << json;
+    Json root = Json::Object();
+    root.Add("ok", Json::Bool(report->ok()))
+        .Add("visual_phase", Json::String(report->visual_phase))
+        .Add("scenarios", std::move(scenarios));
+    std::cout << root.Dump() << "\n";
   } else {
     int passed = 0;
     for (const sim::ScenarioResult& s : report->scenarios) {

@@ -200,3 +200,30 @@ TEST_F(PlanCommandsTest, HashMatchesTheCanonicalText) {
 
 }  // namespace
 }  // namespace mural
+
+namespace mural {
+namespace {
+
+// `mural trial` and the other --json outputs: the same bytes on every run.
+TEST_F(PlanCommandsTest, TrialTwiceGivesTheSameBytes) {
+  const std::vector<std::string> args = {"trial",  "--spec",  "plans/experiments/singlepass.textpb",
+                                         "--mode", "train",   "--opponents",
+                                         "1",      "--index", "2",
+                                         "--json"};
+  Result a = Run(args), b = Run(args);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_THAT(a.out, StartsWith("{\"success\":"));
+  EXPECT_THAT(a.out, HasSubstr("\"agents\":[{\"role\":\"A\""));
+  EXPECT_THAT(a.out, HasSubstr("\"cases\":["));
+  Result bad = Run({"trial", "--spec", "plans/experiments/singlepass.textpb", "--mode", "fly"});
+  EXPECT_EQ(bad.exit_code, 2);
+  Result skills1 = Run({"bench", "skills", "--trials", "3", "--json"});
+  Result skills2 = Run({"bench", "skills", "--trials", "3", "--json"});
+  ASSERT_EQ(skills1.exit_code, 0);
+  EXPECT_EQ(skills1.out, skills2.out);
+  EXPECT_THAT(skills1.out, StartsWith("{\"localization_error_mean_m\":"));
+}
+
+}  // namespace
+}  // namespace mural

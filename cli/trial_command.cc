@@ -1,0 +1,139 @@
+#include "cli/trial_command.h"
+
+#include <cstdlib>
+#include <iostream>
+
+#include "cli/json.h"
+#include "plans/parser.h"
+#include "plans/printer.h"
+#include "worker/trial.h"
+
+namespace mural::cli {
+namespace {
+
+int Trial(const Args& args) {
+  if (!args.Has("--spec")) {
+    std::cerr << "mural trial: --spec FILE is required (see 'mural trial --help')\n";
+    return kExitUsage;
+  }
+  absl::StatusOr<experiment::Experiment> e = experiment::LoadExperiment(args.Get("--spec"));
+  if (!e.ok()) {
+    std::cerr << e.status().message() << "\n";
+    return e.status().code() == absl::StatusCode::kNotFound ? kExitUsage : kExitFailure;
+  }
+  const std::string mode_name = args.Has("--mode") ? args.Get("--mode") : "train";
+  agent::Mode mode;
+  if (mode_name == "train") {
+    mode = agent::Mode::kTraining;
+  } else if (mode_name == "retrieval") {
+    mode = agent::Mode::kRetrieval;
+  } else if (mode_name == "rl") {
+    mode = agent::Mode::kRL;
+  } else if (mode_name == "search") {
+    mode = agent::Mode::kSearch;
+  } else {
+    std::cerr << "mural trial: --mode is train, retrieval, rl or search\n";
+    return kExitUsage;
+  }
+  auto number = [&](const char* flag, long lo, long hi, long fallback, long* out) {
+    if (!args.Has(flag)) {
+      *out = fallback;
+      return true;
+    }
+    char* end = nullptr;
+    *out = std::strtol(args.Get(flag).c_str(), &end, 10);
+    return end && *end == '\0' && *out >= lo && *out <= hi;
+  };
+  long opponents = 0, index = 0;
+  if (!number("--opponents", 0, 5, 1, &opponents) || !number("--index", 0, 1 << 30, 0, &index)) {
+    std::cerr << "mural trial: --opponents is 0..5 and --index a non-negative integer\n";
+    return kExitUsage;
+  }
+  plans::Plan plan = e->plan;
+  if (args.Has("--plan")) {
+    absl::StatusOr<plans::Plan> p = plans::ParsePlanFile(args.Get("--plan"));
+    if (!p.ok()) {
+      std::cerr << p.status().message() << "\n";
+      return kExitFailure;
+    }
+    plan = *std::move(p);
+  }
+  const experiment::ScenarioSet set = mode == agent::Mode::kTraining
+                                          ? experiment::ScenarioSet::kTraining
+                                          : experiment::ScenarioSet::kTest;
+  const experiment::Scenario scenario =
+      experiment::MakeScenario(e->spec, set, static_cast<int>(opponents), static_cast<int>(index));
+  const worker::TrialResult r = worker::RunTrial(*e, plan, mode, scenario, args.Get("--log"));
+  if (args.Has("--json")) {
+    Json agents = Json::Array();
+    for (const worker::AgentResult& a : r.agents) {
+      Json steps = Json::Array();
+      for (const agent::StepOutcome& o : a.steps) {
+        Json step = Json::Object();
+        step.Add("step", Json::Number(o.step)).Add("success", Json::Bool(o.success));
+        if (o.used_case) step.Add("used_case", Json::Number(static_cast<double>(*o.used_case)));
+        steps.Push(std::move(step));
+      }
+      Json cases = Json::Array();
+      for (const plans::Case& c : a.cases) {
+        std::string text;
+        for (const plans::Action& action : c.action_sequence) {
+          text += "(" + action.name;
+          for (const plans::Arg& arg : action.args) {
+            text += " " + (arg.is_number() ? plans::FormatNumber(arg.number) : arg.symbol);
+          }
+          text += ")";
+        }
+        Json one = Json::Object();
+        one.Add("step", Json::Number(c.step))
+            .Add("rotation", Json::Number(c.rotation))
+            .Add("opponents", Json::Number(static_cast<double>(c.opponent_constellation.size())))
+            .Add("actions", Json::String(text));
+        cases.Push(std::move(one));
+      }
+      Json agent = Json::Object();
+      agent.Add("role", Json::String(a.role))
+          .Add("success", Json::Bool(a.success))
+          .Add("steps", std::move(steps))
+          .Add("cases", std::move(cases));
+      agents.Push(std::move(agent));
+    }
+    Json root = Json::Object();
+    root.Add("success", Json::Bool(r.success))
+        .Add("mode", Json::String(worker::ModeName(mode)))
+        .Add("cycles", Json::Number(r.cycles))
+        .Add("agents", std::move(agents));
+    std::cout << root.Dump() << "\n";
+  } else {
+    std::cout << "trial " << e->spec.name() << " " << worker::ModeName(mode) << ", " << opponents
+              << " opponents, index " << index << ": " << (r.success ? "success" : "failure")
+              << " in " << r.cycles << " cycles\n";
+    for (const worker::AgentResult& a : r.agents) {
+      std::cout << "  role " << (a.role.empty() ? "-" : a.role) << ": "
+                << (a.success ? "succeeded" : "failed") << ", " << a.cases.size()
+                << " cases retained\n";
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command TrialCommand() {
+  return Command{
+      .name = "trial",
+      .summary = "Run one plan trial (train, retrieval, rl or search) in the in-process simulator.",
+      .flags = {{.name = "--spec", .takes_value = true, .help = "experiment spec (required)"},
+                {.name = "--mode", .takes_value = true, .help = "train | retrieval | rl | search"},
+                {.name = "--opponents", .takes_value = true, .help = "0..5 (default 1)"},
+                {.name = "--index", .takes_value = true, .help = "scenario index (default 0)"},
+                {.name = "--plan",
+                 .takes_value = true,
+                 .help = "plan with cases for retrieval/rl (default: the spec's plan)"},
+                {.name = "--log", .takes_value = true, .help = "write an rcg game log"},
+                {.name = "--json", .help = "print the result as JSON"}},
+      .max_positional = 0,
+      .run = Trial};
+}
+
+}  // namespace mural::cli

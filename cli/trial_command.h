@@ -1,0 +1,13 @@
+// `mural trial`: one plan trial in the in-process simulator.
+#ifndef MURAL_CLI_TRIAL_COMMAND_H_
+#define MURAL_CLI_TRIAL_COMMAND_H_
+
+#include "cli/command.h"
+
+namespace mural::cli {
+
+Command TrialCommand();
+
+}  // namespace mural::cli
+
+#endif  // MURAL_CLI_TRIAL_COMMAND_H_
