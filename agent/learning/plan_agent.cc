@@ -91,8 +91,13 @@ std::optional<SearchProblem> PlanAgent::ProblemFor(const plans::Step& step, cons
     if ((c.name == "in-rectangle-rel" || c.name == "in-rectangle-abs") && who == match_->role) {
       absl::StatusOr<Quad> q = RegionFromArgs(c.args, 1);
       if (!q.ok()) continue;
-      if (c.name == "in-rectangle-abs") {
-        for (Vec2& v : *q) v = GlobalToRel(AbsToGlobal(v), s.pos, frame);
+      // The search works around the agent itself: the region in the agent's own frame
+      // (abs regions from the field, rel ones from where the plan's frame is anchored).
+      for (Vec2& v : *q) {
+        const Vec2 global = c.name == "in-rectangle-abs"
+                                ? AbsToGlobal(v)
+                                : RelToGlobal(v, s.frame_origin.value_or(s.pos), frame);
+        v = GlobalToRel(global, s.pos, frame);
       }
       p.goal = Goal::kReachArea;
       p.area = *q;
@@ -244,7 +249,10 @@ std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
     return agenda_.Step(wm);
   }
   Situation s = SituationFrom(wm);
-  if (plan_frame_) s.gaze = *plan_frame_;
+  if (plan_frame_) {
+    s.gaze = *plan_frame_;
+    s.frame_origin = plan_origin_;
+  }
   if (phase_ == Phase::kPrecondition) {
     std::optional<double> rotation;
     if (!match_) {
@@ -257,9 +265,12 @@ std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
       rotation = MatchRole(plan_, step.precondition, s, *match_);
     }
     if (rotation) {
-      anchor_origin_ = s.pos;
+      anchor_origin_ = s.frame_origin.value_or(s.pos);
       anchor_frame_ = s.gaze + Rad(*rotation);
-      if (!plan_frame_) plan_frame_ = anchor_frame_;
+      if (!plan_frame_) {
+        plan_frame_ = anchor_frame_;
+        plan_origin_ = s.pos;
+      }
       Plan(wm, s, *rotation);
       phase_ = Phase::kExecute;
       phase_start_ = t;

@@ -72,9 +72,12 @@ class PlanAgent {
   std::optional<Match> match_;
   Vec2 anchor_origin_{0, 0};  // where the current step started, and its frame
   double anchor_frame_ = 0;
-  // The role's frame direction, fixed when the plan is first matched: later steps match
-  // (and their rel regions read) around it, not around wherever the body now points.
+  // The role's frame, fixed when the plan is first matched: later steps match (and their
+  // rel regions read) in it, not around wherever the player has moved or now faces. The
+  // plans' regions describe one constellation (DESIGN §3's worked checks), so the
+  // starting frame is the one they agree in.
   std::optional<double> plan_frame_;
+  Vec2 plan_origin_{0, 0};
   Agenda agenda_;
   bool finished_ = false, success_ = false;
   std::vector<StepOutcome> outcomes_;

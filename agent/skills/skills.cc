@@ -237,6 +237,12 @@ Skill::Status WatchBall::Execute(const Context& ctx) {
       return Status::kRunning;
     }
   }
+  // A loose ball close by is ours to keep: go and trap it (a received pass that rolled on).
+  if (rel.norm() < 5 && rel.norm() > ctx.body.kickable_area() && ball->vel.norm() <= 0.3 &&
+      ball->confidence > 0.5) {
+    *ctx.push = std::make_unique<InterceptBall>(20);
+    return Status::kRunning;
+  }
   const double want =
       std::clamp(Normalize(AngleOf(ball->pos - me.pos) - me.body), Rad(-90), Rad(90));
   const double turn = Deg(want - me.neck);

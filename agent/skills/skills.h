@@ -98,7 +98,8 @@ class DribbleBall : public Skill {
 };
 
 // The default action (Algorithm 3.2, lines 6-8): watch the ball (turn the neck toward
-// it, or sweep the neck when it is not in memory) and intercept it when it comes this way.
+// it, or sweep the neck when it is not in memory), intercept it when it comes this way,
+// and trap a slow loose ball within 5 m.
 class WatchBall : public Skill {
  public:
   std::string name() const override { return "watch-ball"; }
