@@ -35,10 +35,6 @@ std::optional<Vec2> TeammatePos(const Situation& s, int unum) {
   return std::nullopt;
 }
 
-bool SameActions(const std::vector<plans::Action>& a, const std::vector<plans::Action>& b) {
-  return a == b;
-}
-
 }  // namespace
 
 PlanAgent::PlanAgent(const plans::Plan& plan, Options options)
@@ -118,8 +114,8 @@ std::optional<SearchProblem> PlanAgent::ProblemFor(const plans::Step& step, cons
   return std::nullopt;  // no critical task: the default behaviour
 }
 
-void PlanAgent::PushActions(const std::vector<plans::Action>& actions, const WorldModel& wm,
-                            const Situation& s, double rotation) {
+void PlanAgent::PushActions(const std::vector<plans::Action>& actions, const Situation& s,
+                            double rotation) {
   const double frame = s.gaze + Rad(rotation);
   auto point = [&](const plans::Action& a, size_t i, bool abs) {
     const Vec2 v(a.args[i].number, a.args[i + 1].number);
@@ -160,13 +156,12 @@ void PlanAgent::PushActions(const std::vector<plans::Action>& actions, const Wor
           std::make_unique<ScanField>(a.args.size() > 1 && a.args[1].symbol == "use_body"));
     }
   }
-  (void)wm;
   agenda_.Clear();
   // A stack: the first action goes on last.
   for (auto it = skills.rbegin(); it != skills.rend(); ++it) agenda_.Push(std::move(*it));
 }
 
-void PlanAgent::Plan(const WorldModel& wm, const Situation& s, double rotation) {
+void PlanAgent::Plan(const Situation& s, double rotation) {
   const plans::Step& step = plan_.steps[step_];
   std::optional<SearchProblem> problem = ProblemFor(step, s, rotation);
   if (!problem) {
@@ -203,7 +198,7 @@ void PlanAgent::Plan(const WorldModel& wm, const Situation& s, double rotation) 
       SearchProblem alone = *problem;
       alone.opponents.clear();
       std::optional<Solution> free = Search(alone);
-      if (!free || !SameActions(Summarize(*free, alone, match_->role, receiver), actions)) {
+      if (!free || Summarize(*free, alone, match_->role, receiver) != actions) {
         for (const Cell& o : problem->opponents) c.opponent_constellation.push_back({o.x, o.y});
       }
       pending_case_ = c;
@@ -230,7 +225,7 @@ void PlanAgent::Plan(const WorldModel& wm, const Situation& s, double rotation) 
     actions = step.cases[chosen].action_sequence;
     outcomes_.push_back({step.number, false, chosen});  // completed when the step ends
   }
-  PushActions(actions, wm, s, rotation);
+  PushActions(actions, s, rotation);
 }
 
 std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
@@ -271,7 +266,7 @@ std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
         plan_frame_ = anchor_frame_;
         plan_origin_ = s.pos;
       }
-      Plan(wm, s, *rotation);
+      Plan(s, *rotation);
       phase_ = Phase::kExecute;
       phase_start_ = t;
     } else if (t - phase_start_ > step.precondition.timeout) {

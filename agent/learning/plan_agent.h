@@ -56,13 +56,12 @@ class PlanAgent {
   enum class Phase { kPrecondition, kExecute };
   void StartStep(size_t index, int time);
   void Finish(bool success);
-  // Decide the step's actions and put them on the agenda; false when the role has no
-  // critical task (default behaviour).
-  void Plan(const WorldModel& wm, const Situation& s, double rotation);
+  // Decides the step's actions and puts them on the agenda; with no critical task for the
+  // role the agenda stays empty (the default behaviour).
+  void Plan(const Situation& s, double rotation);
   std::optional<SearchProblem> ProblemFor(const plans::Step& step, const Situation& s,
                                           double rotation) const;
-  void PushActions(const std::vector<plans::Action>& actions, const WorldModel& wm,
-                   const Situation& s, double rotation);
+  void PushActions(const std::vector<plans::Action>& actions, const Situation& s, double rotation);
 
   const plans::Plan& plan_;
   Options options_;
