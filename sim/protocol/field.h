@@ -1,5 +1,6 @@
-// Field geometry of the Soccer Server (facts sheet §1), known to server and clients alike: the 55 landmarks (53 flags and two
-// goals) in the order the server reports them, and the four boundary lines.
+// Field geometry of the Soccer Server (facts sheet §1), known to server and clients alike: the 55
+// landmarks (53 flags and two goals) in the order the server reports them, and the four boundary
+// lines.
 #ifndef MURAL_SIM_PROTOCOL_FIELD_H_
 #define MURAL_SIM_PROTOCOL_FIELD_H_
 
