@@ -3,11 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "agent/world/angles.h"
+
 namespace mural::agent {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-double Rad(double d) { return d * kPi / 180; }
 
 // Where a role's player is and whether it has the ball, given an assignment.
 struct Player {

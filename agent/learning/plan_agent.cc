@@ -6,12 +6,10 @@
 #include "agent/learning/similarity.h"
 #include "agent/skills/more_skills.h"
 #include "agent/skills/skills.h"
+#include "agent/world/angles.h"
 
 namespace mural::agent {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-double Rad(double d) { return d * kPi / 180; }
 
 uint64_t Mix(uint64_t z) {
   z += 0x9e3779b97f4a7c15ULL;

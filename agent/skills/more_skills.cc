@@ -3,19 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "agent/world/angles.h"
+
 namespace mural::agent {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-double Rad(double deg) { return deg * kPi / 180.0; }
-double Deg(double rad) { return rad * 180.0 / kPi; }
-double Normalize(double a) {
-  while (a > kPi) a -= 2 * kPi;
-  while (a <= -kPi) a += 2 * kPi;
-  return a;
-}
-double AngleOf(const Vec2& v) { return std::atan2(v.y(), v.x()); }
-Vec2 Polar(double r, double t) { return Vec2(r * std::cos(t), r * std::sin(t)); }
 
 protocol::PlayerCommand Cmd(protocol::PlayerCommand::Kind kind, double a, double b = 0) {
   protocol::PlayerCommand c;

@@ -2,19 +2,14 @@
 
 #include <cmath>
 
+#include "agent/world/angles.h"
+
 namespace mural::agent {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Appendix D's symmetricalAngleMargin: how close the two candidates' angle disagreements
 // must be for the pair to count as the symmetric (noisy tangent) case.
 constexpr double kSymmetricMargin = 0.5 * kPi / 180;
-
-double Normalize(double a) {
-  while (a > kPi) a -= 2 * kPi;
-  while (a <= -kPi) a += 2 * kPi;
-  return a;
-}
 
 double AngleTo(const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
   return std::atan2(to.y() - from.y(), to.x() - from.x());

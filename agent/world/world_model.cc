@@ -5,24 +5,13 @@
 #include <map>
 #include <variant>
 
+#include "agent/world/angles.h"
 #include "agent/world/localization.h"
 #include "agent/world/velocity.h"
 #include "sim/protocol/field.h"
 
 namespace mural::agent {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-double Rad(double deg) { return deg * kPi / 180.0; }
-
-Vec2 Polar(double r, double theta) { return Vec2(r * std::cos(theta), r * std::sin(theta)); }
-
-double Normalize(double a) {
-  while (a > kPi) a -= 2 * kPi;
-  while (a <= -kPi) a += 2 * kPi;
-  return a;
-}
 
 // Landmark positions by their see-message id ("f r t 10" -> (57.5, -10)).
 const std::map<std::string, Vec2>& LandmarkTable() {
