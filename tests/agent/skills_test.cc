@@ -16,10 +16,9 @@
 #include <string>
 
 #include "gtest/gtest.h"
+#include "tests/common/mural_process.h"
 #include "worker/in_process_connection.h"
 #include "worker/skill_trials.h"
-
-extern char** environ;
 
 namespace mural::worker {
 namespace {
@@ -69,49 +68,6 @@ TEST(SkillsTest, GotoAvoidsABlockingPlayer) {
 
 // --- The same skill over UDP -------------------------------------------------------------
 
-class Server {
- public:
-  Server() {
-    int out[2];
-    if (::pipe(out) != 0) return;
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, out[1], 1);
-    posix_spawn_file_actions_addclose(&actions, out[0]);
-    std::vector<std::string> args = {MURAL_BIN, "sim",     "serve",  "--port",
-                                     "0",       "--synch", "--seed", "5"};
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, MURAL_BIN, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-    ::close(out[1]);
-    out_ = ::fdopen(out[0], "r");
-    char line[512];
-    std::smatch m;
-    if (out_ && std::fgets(line, sizeof line, out_)) {
-      const std::string s(line);
-      if (std::regex_search(s, m, std::regex(R"(:(\d+) trainer (\d+))"))) {
-        player_port = std::stoi(m[1]);
-        trainer_port = std::stoi(m[2]);
-      }
-    }
-  }
-  ~Server() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      int status;
-      ::waitpid(pid_, &status, 0);
-    }
-    if (out_) std::fclose(out_);
-  }
-  int player_port = 0, trainer_port = 0;
-
- private:
-  pid_t pid_ = -1;
-  FILE* out_ = nullptr;
-};
-
 void SendTo(int port, const std::string& text) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
   sockaddr_in to{};
@@ -159,8 +115,8 @@ TEST(SkillsTest, TheSameSkillInProcessAndOverUdp) {
   EXPECT_LT((world.player(id).pos - Vec2(0, 3)).norm(), 1.0);
 
   // Over UDP, against a real server process in synch mode.
-  Server server;
-  ASSERT_GT(server.player_port, 0);
+  testing::SimServer server({"--synch", "--seed", "5"});
+  ASSERT_TRUE(server.ok());
   absl::StatusOr<std::unique_ptr<agent::ServerConnection>> udp =
       agent::ConnectUdp("127.0.0.1", server.player_port, "Ref", false, 15);
   ASSERT_TRUE(udp.ok()) << udp.status();

@@ -1,10 +1,5 @@
 // `mural agent` and `mural trainer` as separate processes against `mural sim serve`, all on
 // loopback with free ports; every process is started and stopped by the test (by PID).
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <regex>
@@ -13,65 +8,20 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-
-extern char** environ;
+#include "tests/common/mural_process.h"
 
 namespace mural {
 namespace {
 
 using ::testing::HasSubstr;
 
-// A child process with its stdout on a pipe.
-class Child {
- public:
-  explicit Child(std::vector<std::string> args) {
-    int out[2];
-    if (::pipe(out) != 0) return;
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, out[1], 1);
-    posix_spawn_file_actions_addclose(&actions, out[0]);
-    args.insert(args.begin(), MURAL_BIN);
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, MURAL_BIN, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-    ::close(out[1]);
-    out_ = ::fdopen(out[0], "r");
-  }
-  ~Child() {
-    Stop();
-    if (out_) std::fclose(out_);
-  }
-  std::string Line() {
-    char buf[4096];
-    return out_ && std::fgets(buf, sizeof buf, out_) ? std::string(buf) : "";
-  }
-  int Wait() {
-    int status = 0;
-    if (pid_ > 0 && ::waitpid(pid_, &status, 0) == pid_) pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  void Stop() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGTERM);
-    int status;
-    ::waitpid(pid_, &status, 0);
-    pid_ = -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-  FILE* out_ = nullptr;
-};
+using Child = testing::MuralProcess;
 
 TEST(AgentCommandsTest, AnAgentProcessInterceptsABallTheTrainerRolls) {
-  Child server({"sim", "serve", "--port", "0", "--synch", "--seed", "2"});
-  const std::string first = server.Line();
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(first, m, std::regex(R"(:(\d+) trainer (\d+))"))) << first;
-  const std::string player_port = m[1], trainer_port = m[2];
+  testing::SimServer server({"--synch", "--seed", "2"});
+  ASSERT_TRUE(server.ok());
+  const std::string player_port = std::to_string(server.player_port);
+  const std::string trainer_port = std::to_string(server.trainer_port);
 
   Child agent({"agent", "--port", player_port, "--team", "Ref", "--cycles", "40"});
   EXPECT_EQ(agent.Line(), "mural agent: connected as Ref l 1\n");
@@ -98,13 +48,11 @@ TEST(AgentCommandsTest, AnAgentProcessInterceptsABallTheTrainerRolls) {
 }
 
 TEST(AgentCommandsTest, TrainerRefusesBadCommandsAndAgentNeedsATeam) {
-  Child server({"sim", "serve", "--port", "0", "--synch"});
-  std::smatch m;
-  const std::string first = server.Line();
-  ASSERT_TRUE(std::regex_search(first, m, std::regex(R"(:(\d+) trainer (\d+))")));
-  Child bad({"trainer", "--port", m[2], "(move (ghost) 1 2)"});
+  testing::SimServer server({"--synch"});
+  ASSERT_TRUE(server.ok());
+  Child bad({"trainer", "--port", std::to_string(server.trainer_port), "(move (ghost) 1 2)"});
   EXPECT_EQ(bad.Wait(), 1);
-  Child no_team({"agent", "--port", m[1]});
+  Child no_team({"agent", "--port", std::to_string(server.player_port)});
   EXPECT_EQ(no_team.Wait(), 2);
 }
 

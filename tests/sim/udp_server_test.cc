@@ -21,8 +21,7 @@
 #include "gtest/gtest.h"
 #include "sim/protocol/codec.h"
 #include "sim/world.h"
-
-extern char** environ;
+#include "tests/common/mural_process.h"
 
 namespace mural::sim {
 namespace {
@@ -77,53 +76,17 @@ class UdpClient {
   sockaddr_in server_{};
 };
 
-// Starts `mural sim serve --port 0 ARGS...` and reads its ports from the first line.
+// `mural sim serve --port 0 ARGS...` on free ports.
 class ServerProcess {
  public:
-  explicit ServerProcess(std::vector<std::string> extra) {
-    int out[2];
-    if (::pipe(out) != 0) return;
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, out[1], 1);
-    posix_spawn_file_actions_addclose(&actions, out[0]);
-    std::vector<std::string> args = {MURAL_BIN, "sim", "serve", "--port", "0"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, MURAL_BIN, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-    ::close(out[1]);
-    out_ = ::fdopen(out[0], "r");
-    char line[512];
-    if (out_ && std::fgets(line, sizeof line, out_)) {
-      std::smatch m;
-      const std::string s(line);
-      if (std::regex_search(s, m, std::regex(R"(:(\d+) trainer (\d+) coach (\d+))"))) {
-        player_port_ = std::stoi(m[1]);
-        trainer_port_ = std::stoi(m[2]);
-        coach_port_ = std::stoi(m[3]);
-      }
-    }
-  }
-  ~ServerProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-    }
-    if (out_) std::fclose(out_);
-  }
-  bool ok() const { return pid_ > 0 && player_port_ > 0; }
-  int player_port() const { return player_port_; }
-  int trainer_port() const { return trainer_port_; }
-  int coach_port() const { return coach_port_; }
+  explicit ServerProcess(std::vector<std::string> extra) : server_(std::move(extra)) {}
+  bool ok() const { return server_.ok(); }
+  int player_port() const { return server_.player_port; }
+  int trainer_port() const { return server_.trainer_port; }
+  int coach_port() const { return server_.coach_port; }
 
  private:
-  pid_t pid_ = -1;
-  FILE* out_ = nullptr;
-  int player_port_ = 0, trainer_port_ = 0, coach_port_ = 0;
+  testing::SimServer server_;
 };
 
 // A server.conf with the noise off, so that positions can be checked by hand.

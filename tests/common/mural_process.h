@@ -1,0 +1,97 @@
+// The `mural` binary as a child process of a test: started with arguments, its stdout read
+// line by line, stopped by its PID (SIGTERM, then waited for) when the object goes away.
+// MURAL_BIN (the binary's path) is defined by the test's CMake target.
+#ifndef MURAL_TESTS_COMMON_MURAL_PROCESS_H_
+#define MURAL_TESTS_COMMON_MURAL_PROCESS_H_
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <regex>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace mural::testing {
+
+class MuralProcess {
+ public:
+  explicit MuralProcess(std::vector<std::string> args) {
+    int out[2];
+    if (::pipe(out) != 0) return;
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, out[1], 1);
+    posix_spawn_file_actions_addclose(&actions, out[0]);
+    args.insert(args.begin(), MURAL_BIN);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, MURAL_BIN, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(out[1]);
+    out_ = ::fdopen(out[0], "r");
+  }
+  MuralProcess(const MuralProcess&) = delete;
+  MuralProcess& operator=(const MuralProcess&) = delete;
+  ~MuralProcess() {
+    Stop();
+    if (out_) std::fclose(out_);
+  }
+
+  bool running() const { return pid_ > 0; }
+  // The next line of stdout ("" at its end).
+  std::string Line() {
+    char buf[4096];
+    return out_ && std::fgets(buf, sizeof buf, out_) ? std::string(buf) : "";
+  }
+  // Waits for the exit; its status (-1 when it did not exit normally).
+  int Wait() {
+    int status = 0;
+    if (pid_ > 0 && ::waitpid(pid_, &status, 0) == pid_) pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  void Stop() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGTERM);
+    int status;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  FILE* out_ = nullptr;
+};
+
+// `mural sim serve --port 0 ARGS...`, with the ports it printed on its first line.
+class SimServer {
+ public:
+  explicit SimServer(std::vector<std::string> extra = {}) : process_(Args(std::move(extra))) {
+    std::smatch m;
+    const std::string first = process_.Line();
+    if (std::regex_search(first, m, std::regex(R"(:(\d+) trainer (\d+) coach (\d+))"))) {
+      player_port = std::stoi(m[1]);
+      trainer_port = std::stoi(m[2]);
+      coach_port = std::stoi(m[3]);
+    }
+  }
+  bool ok() const { return process_.running() && player_port > 0; }
+  int player_port = 0, trainer_port = 0, coach_port = 0;
+
+ private:
+  static std::vector<std::string> Args(std::vector<std::string> extra) {
+    std::vector<std::string> args = {"sim", "serve", "--port", "0"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  }
+  MuralProcess process_;
+};
+
+}  // namespace mural::testing
+
+#endif  // MURAL_TESTS_COMMON_MURAL_PROCESS_H_
