@@ -13,6 +13,7 @@ mural_cc_library(NAME agent
     learning/search.cc
     learning/matching.cc
     learning/plan_agent.cc
+    udp_socket.cc
     connection.cc
     trainer.cc
   PUBLIC_DEPS mural::protocol mural::plans Eigen3::Eigen absl::status absl::statusor absl::strings

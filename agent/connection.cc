@@ -1,17 +1,9 @@
 #include "agent/connection.h"
 
-#include <arpa/inet.h>
-#include <netdb.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
 #include <variant>
 
 #include "absl/strings/str_cat.h"
+#include "agent/udp_socket.h"
 #include "sim/protocol/codec.h"
 
 namespace mural::agent {
@@ -19,11 +11,10 @@ namespace {
 
 class UdpConnection : public ServerConnection {
  public:
-  UdpConnection(int fd, sockaddr_in server, int timeout_ms)
-      : fd_(fd), server_(server), timeout_ms_(timeout_ms) {}
+  UdpConnection(std::unique_ptr<UdpSocket> socket, int timeout_ms)
+      : socket_(std::move(socket)), timeout_ms_(timeout_ms) {}
   ~UdpConnection() override {
-    (void)SendText("(bye)");  // best effort: the server forgets us either way
-    ::close(fd_);
+    (void)socket_->Send("(bye)");  // best effort: the server forgets us either way
   }
 
   absl::Status Handshake(const std::string& init_text) {
@@ -71,33 +62,13 @@ class UdpConnection : public ServerConnection {
   const protocol::InitReply& init() const override { return init_; }
 
  private:
-  absl::Status SendText(const std::string& text) {
-    if (::sendto(fd_, text.data(), text.size(), 0, reinterpret_cast<const sockaddr*>(&server_),
-                 sizeof server_) < 0) {
-      return absl::UnavailableError(absl::StrCat("send: ", std::strerror(errno)));
-    }
-    return absl::OkStatus();
-  }
-
+  // In real time, a cycle's messages are over after this long without another.
   static constexpr int kQuietMs = 20;
 
-  absl::StatusOr<std::string> ReceiveText(int timeout_ms) {
-    pollfd p{fd_, POLLIN, 0};
-    const int ready = ::poll(&p, 1, timeout_ms);
-    if (ready <= 0) return absl::DeadlineExceededError("no message from the server");
-    char buf[16384];
-    sockaddr_in from{};
-    socklen_t len = sizeof from;
-    const ssize_t n = ::recvfrom(fd_, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &len);
-    if (n < 0) return absl::UnavailableError(absl::StrCat("recv: ", std::strerror(errno)));
-    server_ = from;  // the dedicated port after init
-    std::string text(buf, static_cast<size_t>(n));
-    if (size_t nul = text.find('\0'); nul != std::string::npos) text.resize(nul);
-    return text;
-  }
+  absl::Status SendText(const std::string& text) { return socket_->Send(text); }
+  absl::StatusOr<std::string> ReceiveText(int timeout_ms) { return socket_->Receive(timeout_ms); }
 
-  int fd_;
-  sockaddr_in server_;
+  std::unique_ptr<UdpSocket> socket_;
   int timeout_ms_;
   protocol::InitReply init_;
 };
@@ -107,19 +78,9 @@ class UdpConnection : public ServerConnection {
 absl::StatusOr<std::unique_ptr<ServerConnection>> ConnectUdp(const std::string& host, int port,
                                                              const std::string& team, bool goalie,
                                                              int version, int timeout_ms) {
-  addrinfo hints{};
-  hints.ai_family = AF_INET;
-  hints.ai_socktype = SOCK_DGRAM;
-  addrinfo* res = nullptr;
-  if (::getaddrinfo(host.c_str(), nullptr, &hints, &res) != 0 || !res) {
-    return absl::InvalidArgumentError(absl::StrCat("cannot resolve ", host));
-  }
-  sockaddr_in server = *reinterpret_cast<sockaddr_in*>(res->ai_addr);
-  ::freeaddrinfo(res);
-  server.sin_port = htons(static_cast<uint16_t>(port));
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  if (fd < 0) return absl::UnavailableError(absl::StrCat("socket: ", std::strerror(errno)));
-  auto conn = std::make_unique<UdpConnection>(fd, server, timeout_ms);
+  absl::StatusOr<std::unique_ptr<UdpSocket>> socket = UdpSocket::Open(host, port);
+  if (!socket.ok()) return socket.status();
+  auto conn = std::make_unique<UdpConnection>(*std::move(socket), timeout_ms);
   const std::string init =
       absl::StrCat("(init ", team, " (version ", version, ")", goalie ? " (goalie)" : "", ")");
   if (absl::Status s = conn->Handshake(init); !s.ok()) return s;

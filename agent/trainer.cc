@@ -1,40 +1,21 @@
 #include "agent/trainer.h"
 
-#include <arpa/inet.h>
-#include <netdb.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
 #include <variant>
 
 #include "absl/strings/str_cat.h"
+#include "agent/udp_socket.h"
 #include "sim/protocol/codec.h"
 
 namespace mural::agent {
 
-TrainerClient::~TrainerClient() { ::close(fd_); }
+TrainerClient::~TrainerClient() = default;
 
 absl::StatusOr<std::unique_ptr<TrainerClient>> TrainerClient::Connect(const std::string& host,
                                                                       int port, int version,
                                                                       int timeout_ms) {
-  addrinfo hints{};
-  hints.ai_family = AF_INET;
-  hints.ai_socktype = SOCK_DGRAM;
-  addrinfo* res = nullptr;
-  if (::getaddrinfo(host.c_str(), nullptr, &hints, &res) != 0 || !res) {
-    return absl::InvalidArgumentError(absl::StrCat("cannot resolve ", host));
-  }
-  sockaddr_in address = *reinterpret_cast<sockaddr_in*>(res->ai_addr);
-  address.sin_port = htons(static_cast<uint16_t>(port));
-  ::freeaddrinfo(res);
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  if (fd < 0) return absl::UnavailableError(absl::StrCat("socket: ", std::strerror(errno)));
-  std::unique_ptr<TrainerClient> t(new TrainerClient(fd, timeout_ms));
-  t->server_ = address;
+  absl::StatusOr<std::unique_ptr<UdpSocket>> socket = UdpSocket::Open(host, port);
+  if (!socket.ok()) return socket.status();
+  std::unique_ptr<TrainerClient> t(new TrainerClient(*std::move(socket), timeout_ms));
   if (absl::Status s = t->SendText(absl::StrCat("(init (version ", version, "))")); !s.ok()) {
     return s;
   }
@@ -47,28 +28,9 @@ absl::StatusOr<std::unique_ptr<TrainerClient>> TrainerClient::Connect(const std:
   return t;
 }
 
-absl::Status TrainerClient::SendText(const std::string& text) {
-  if (::sendto(fd_, text.data(), text.size(), 0, reinterpret_cast<const sockaddr*>(&server_),
-               sizeof server_) < 0) {
-    return absl::UnavailableError(absl::StrCat("send: ", std::strerror(errno)));
-  }
-  return absl::OkStatus();
-}
+absl::Status TrainerClient::SendText(const std::string& text) { return socket_->Send(text); }
 
-absl::StatusOr<std::string> TrainerClient::ReceiveText() {
-  pollfd p{fd_, POLLIN, 0};
-  if (::poll(&p, 1, timeout_ms_) <= 0)
-    return absl::DeadlineExceededError("no reply from the trainer port");
-  char buf[16384];
-  sockaddr_in from{};
-  socklen_t len = sizeof from;
-  const ssize_t n = ::recvfrom(fd_, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &len);
-  if (n < 0) return absl::UnavailableError(absl::StrCat("recv: ", std::strerror(errno)));
-  server_ = from;  // the dedicated port after init
-  std::string text(buf, static_cast<size_t>(n));
-  if (size_t nul = text.find('\0'); nul != std::string::npos) text.resize(nul);
-  return text;
-}
+absl::StatusOr<std::string> TrainerClient::ReceiveText() { return socket_->Receive(timeout_ms_); }
 
 absl::StatusOr<protocol::ServerMessage> TrainerClient::Send(const std::string& command) {
   absl::StatusOr<std::vector<protocol::TrainerCommand>> parsed =

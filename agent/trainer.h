@@ -8,13 +8,12 @@
 #ifndef MURAL_AGENT_TRAINER_H_
 #define MURAL_AGENT_TRAINER_H_
 
-#include <netinet/in.h>
-
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "agent/udp_socket.h"
 #include "sim/protocol/messages.h"
 
 namespace mural::agent {
@@ -40,15 +39,15 @@ class TrainerClient {
   absl::StatusOr<protocol::GlobalView> Look();
 
  private:
-  TrainerClient(int fd, int timeout_ms) : fd_(fd), timeout_ms_(timeout_ms) {}
+  TrainerClient(std::unique_ptr<UdpSocket> socket, int timeout_ms)
+      : socket_(std::move(socket)), timeout_ms_(timeout_ms) {}
   TrainerClient(const TrainerClient&) = delete;
   TrainerClient& operator=(const TrainerClient&) = delete;
   absl::StatusOr<std::string> ReceiveText();
   absl::Status SendText(const std::string& text);
 
-  int fd_;
+  std::unique_ptr<UdpSocket> socket_;  // to the trainer port, then the port that answered
   int timeout_ms_;
-  sockaddr_in server_{};  // the trainer port, then the dedicated port that answered
 };
 
 }  // namespace mural::agent
