@@ -22,6 +22,17 @@ const char* ModeName(agent::Mode m) {
   return "?";
 }
 
+void ApplyReinforcement(const AgentResult& agent, plans::Plan* plan) {
+  for (const agent::StepOutcome& o : agent.steps) {
+    if (!o.used_case) continue;
+    plans::Step* step = plan->FindStep(o.step);
+    if (!step || *o.used_case >= step->cases.size()) continue;
+    plans::Case& c = step->cases[*o.used_case];
+    ++(o.success ? c.success : c.failure);
+  }
+  ++(agent.success ? plan->success : plan->failure);
+}
+
 TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, agent::Mode mode,
                      const experiment::Scenario& scenario, const std::string& log_path) {
   sim::World world(sim::ServerParams(), scenario.seed);

@@ -36,6 +36,11 @@ TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, a
 
 const char* ModeName(agent::Mode m);
 
+// Naive RL (§3.6.3): this agent's reinforcement of its copy of the plan. Each case it used
+// gets a success or a failure by the step's outcome; the plan's own counts get the trial's
+// outcome for this agent. Cases it did not use keep their counts.
+void ApplyReinforcement(const AgentResult& agent, plans::Plan* plan);
+
 }  // namespace mural::worker
 
 #endif  // MURAL_WORKER_TRIAL_H_

@@ -1,6 +1,8 @@
 // Plan trials in the simulator with fixed seeds (§3.6).
 #include "worker/trial.h"
 
+#include <algorithm>
+
 #include "gtest/gtest.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
@@ -94,6 +96,46 @@ TEST(TrialTest, SameInputsSameResult) {
     EXPECT_EQ(a.agents[i].role, b.agents[i].role);
     EXPECT_EQ(a.agents[i].cases, b.agents[i].cases);
   }
+}
+
+}  // namespace
+}  // namespace mural::worker
+
+namespace mural::worker {
+namespace {
+
+TEST(TrialTest, ReinforcementChangesOnlyTheCasesUsed) {
+  absl::StatusOr<experiment::Experiment> e =
+      experiment::LoadExperiment("plans/experiments/singlepass.textpb");
+  ASSERT_TRUE(e.ok());
+  plans::Plan trained = e->plan;
+  for (int i = 0; i < 6; ++i) {
+    const TrialResult r = RunTrial(*e, e->plan, agent::Mode::kTraining,
+                                   MakeScenario(e->spec, experiment::ScenarioSet::kTraining, 1, i));
+    if (!r.success) continue;
+    for (const AgentResult& a : r.agents) {
+      for (const plans::Case& c : a.cases) trained.steps[0].cases.push_back(c);
+    }
+  }
+  ASSERT_GE(trained.steps[0].cases.size(), 2u);
+  const TrialResult r = RunTrial(*e, trained, agent::Mode::kRL,
+                                 MakeScenario(e->spec, experiment::ScenarioSet::kTest, 1, 0));
+  ASSERT_FALSE(r.agents.empty());
+  const AgentResult& a = r.agents[0];
+  plans::Plan updated = trained;
+  ApplyReinforcement(a, &updated);
+  std::vector<bool> used(trained.steps[0].cases.size(), false);
+  for (const agent::StepOutcome& o : a.steps) {
+    if (o.used_case) used[*o.used_case] = true;
+  }
+  EXPECT_NE(std::find(used.begin(), used.end(), true), used.end());  // it did use a case
+  for (size_t i = 0; i < used.size(); ++i) {
+    const plans::Case& before = trained.steps[0].cases[i];
+    const plans::Case& after = updated.steps[0].cases[i];
+    const int64_t delta = after.success + after.failure - before.success - before.failure;
+    EXPECT_EQ(delta, used[i] ? 1 : 0) << i;
+  }
+  EXPECT_EQ(updated.success + updated.failure, trained.success + trained.failure + 1);
 }
 
 }  // namespace
