@@ -146,7 +146,7 @@ void PlanAgent::PushActions(const std::vector<plans::Action>& actions, const Sit
     } else if (a.name == "goto-position-rel" || a.name == "goto-position-abs") {
       skills.push_back(std::make_unique<GotoPosition>(point(a, 1, abs)));
     } else if (a.name == "intercept-ball") {
-      skills.push_back(std::make_unique<InterceptBall>());
+      skills.push_back(std::make_unique<ReceivePass>());
     } else if (a.name == "goto-ball") {
       skills.push_back(std::make_unique<GotoBall>());
     } else if (a.name == "scan-field") {
@@ -163,7 +163,20 @@ void PlanAgent::Plan(const Situation& s, double rotation) {
   const plans::Step& step = plan_.steps[step_];
   std::optional<SearchProblem> problem = ProblemFor(step, s, rotation);
   if (!problem) {
-    agenda_.Clear();  // default behaviour
+    // No critical task: the default behaviour, keeping an eye on where the postcondition
+    // expects a teammate (its region), since this role must see it get there.
+    agenda_.Clear();
+    if (const plans::RolePerspective* post = Perspective(step.postcondition, match_->role)) {
+      for (const plans::Condition& c : post->conditions) {
+        if (c.name != "in-rectangle-rel" || c.negated || c.args.empty()) continue;
+        absl::StatusOr<Quad> q = RegionFromArgs(c.args, 1);
+        if (!q.ok()) continue;
+        const Vec2 centre =
+            RelToGlobal(Centre(*q), s.frame_origin.value_or(s.pos), s.gaze + Rad(rotation));
+        agenda_.Push(std::make_unique<LookAt>(centre));
+        break;
+      }
+    }
     return;
   }
   std::string receiver;
@@ -261,6 +274,26 @@ std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
       anchor_origin_ = s.frame_origin.value_or(s.pos);
       anchor_frame_ = s.gaze + Rad(*rotation);
       if (!plan_frame_) {
+        // The first match fixes the plan's frame. Rotations come in coarse steps, so align
+        // it on the teammates: turn it by the mean angle between where each region the
+        // perspective names has its centre and where that role's player actually is.
+        double turn = 0;
+        int n = 0;
+        for (const plans::RolePerspective& r : step.precondition.roles) {
+          if (r.role != match_->role) continue;
+          for (const plans::Condition& c : r.conditions) {
+            if (c.name != "in-rectangle-rel" || c.negated || c.args.empty()) continue;
+            auto who = match_->assignment.find(c.args[0].symbol);
+            absl::StatusOr<Quad> q = RegionFromArgs(c.args, 1);
+            if (who == match_->assignment.end() || !q.ok() || who->second == s.unum) continue;
+            std::optional<Vec2> at = TeammatePos(s, who->second);
+            if (!at) continue;
+            const Vec2 expected = RelToGlobal(Centre(*q), s.pos, anchor_frame_);
+            turn += Normalize(AngleOf(*at - s.pos) - AngleOf(expected - s.pos));
+            ++n;
+          }
+        }
+        if (n > 0) anchor_frame_ = Normalize(anchor_frame_ + turn / n);
         plan_frame_ = anchor_frame_;
         plan_origin_ = s.pos;
       }

@@ -149,6 +149,34 @@ Skill::Status TurnBall::Execute(const Context& ctx) {
   return Status::kRunning;
 }
 
+Skill::Status ReceivePass::Execute(const Context& ctx) {
+  if (++cycles_ > timeout_) return Status::kFailed;
+  if (ctx.wm.BallKickable(ctx.body.kickable_area())) return Status::kSucceeded;
+  const std::optional<Estimate>& ball = ctx.wm.ball();
+  const SelfState& me = ctx.wm.self();
+  if (ball && ball->vel.norm() > 0.3 && ball->vel.dot(me.pos - ball->pos) > 0) {
+    *ctx.push = std::make_unique<InterceptBall>(60);
+    return Status::kRunning;
+  }
+  if (ball) {
+    const double want =
+        std::clamp(Normalize(AngleOf(ball->pos - me.pos) - me.body), Rad(-90), Rad(90));
+    const double turn = Deg(want - me.neck);
+    if (std::fabs(turn) >= 1)
+      ctx.commands->push_back(Cmd(protocol::PlayerCommand::Kind::kTurnNeck, turn));
+  }
+  return Status::kRunning;
+}
+
+Skill::Status LookAt::Execute(const Context& ctx) {
+  const SelfState& me = ctx.wm.self();
+  const double want = std::clamp(Normalize(AngleOf(point_ - me.pos) - me.body), Rad(-90), Rad(90));
+  const double turn = Deg(want - me.neck);
+  if (std::fabs(turn) >= 1)
+    ctx.commands->push_back(Cmd(protocol::PlayerCommand::Kind::kTurnNeck, turn));
+  return Status::kRunning;
+}
+
 std::unique_ptr<Skill> OpponentBehaviour(bool application) {
   if (application) return std::make_unique<WatchBall>();
   return std::make_unique<Stand>();

@@ -105,6 +105,29 @@ class TurnBall : public Skill {
   int timeout_, cycles_ = 0;
 };
 
+// The receiver's intercept-ball in a plan: wait for the pass watching the ball, and run for
+// it only once it comes this way; succeeds when the ball is kickable.
+class ReceivePass : public Skill {
+ public:
+  explicit ReceivePass(int timeout = 200) : timeout_(timeout) {}
+  std::string name() const override { return "receive-pass"; }
+  Status Execute(const Context& ctx) override;
+
+ private:
+  int timeout_, cycles_ = 0;
+};
+
+// Keep the neck turned toward a point (a teammate's target region), running until popped.
+class LookAt : public Skill {
+ public:
+  explicit LookAt(Vec2 point) : point_(point) {}
+  std::string name() const override { return "look-at"; }
+  Status Execute(const Context& ctx) override;
+
+ private:
+  Vec2 point_;
+};
+
 // Do nothing: the opponents of training (§3.6, Interceptball "still").
 class Stand : public Skill {
  public:

@@ -140,3 +140,36 @@ TEST(TrialTest, ReinforcementChangesOnlyTheCasesUsed) {
 
 }  // namespace
 }  // namespace mural::worker
+
+namespace mural::worker {
+namespace {
+
+TEST(TrialTest, GivengoTrainingCompletesItsThreeSteps) {
+  absl::StatusOr<experiment::Experiment> e =
+      experiment::LoadExperiment("plans/experiments/givengo.textpb");
+  ASSERT_TRUE(e.ok());
+  int successes = 0;
+  for (int i = 0; i < 10; ++i) {
+    const TrialResult r = RunTrial(*e, e->plan, agent::Mode::kTraining,
+                                   MakeScenario(e->spec, experiment::ScenarioSet::kTraining, 1, i));
+    if (!r.success) continue;
+    ++successes;
+    for (const AgentResult& a : r.agents) {
+      ASSERT_EQ(a.steps.size(), 3u);
+      // Table 5.3: A keeps cases for steps 10 (pass) and 20 (run); B for 10 and 30.
+      for (const plans::Case& c : a.cases) {
+        if (a.role == "A" && c.step == 20) {
+          EXPECT_EQ(c.action_sequence[0].name, "goto-area-rel");
+        }
+        if (a.role == "B" && c.step == 30) {
+          EXPECT_EQ(c.action_sequence.back().name, "pass-ball");
+        }
+      }
+    }
+  }
+  // With this seed set half the trials complete; the rest fail in steps 20 and 30.
+  EXPECT_GE(successes, 4);
+}
+
+}  // namespace
+}  // namespace mural::worker
