@@ -3,13 +3,18 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 
 #include "absl/strings/str_format.h"
 #include "agent/connection.h"
+#include "agent/learning/plan_agent.h"
 #include "agent/skills/more_skills.h"
 #include "agent/trainer.h"
 #include "agent/world/world_model.h"
+#include "plans/parser.h"
+#include "plans/printer.h"
 #include "sim/protocol/codec.h"
+#include "worker/trial.h"
 
 namespace mural::cli {
 namespace {
@@ -48,6 +53,49 @@ int Agent(const Args& args) {
     std::cerr << "mural agent: --behaviour is watch, stand or guard\n";
     return kExitUsage;
   }
+  // With a plan the player carries out its role in it (PlanAgent); without one it runs the
+  // default action forever.
+  std::optional<plans::Plan> plan;
+  agent::PlanAgent::Options plan_options;
+  if (args.Has("--plan") != args.Has("--role")) {
+    std::cerr << "mural agent: --plan and --role go together\n";
+    return kExitUsage;
+  }
+  if (args.Has("--plan")) {
+    absl::StatusOr<plans::Plan> p = plans::ParsePlanFile(args.Get("--plan"));
+    if (!p.ok()) {
+      std::cerr << p.status().message() << "\n";
+      return kExitFailure;
+    }
+    plan = *std::move(p);
+    plan_options.role = args.Get("--role");
+    bool known = false;
+    if (!plan->steps.empty()) {
+      for (const plans::RolePerspective& r : plan->steps.front().precondition.roles) {
+        known |= r.role == plan_options.role;
+      }
+    }
+    if (!known) {
+      std::cerr << "mural agent: plan " << plan->name << " has no role " << plan_options.role
+                << " in its first step\n";
+      return kExitUsage;
+    }
+    const std::optional<agent::Mode> mode =
+        worker::ParseModeName(args.Has("--mode") ? args.Get("--mode") : "train");
+    if (!mode) {
+      std::cerr << "mural agent: --mode is train, retrieval, rl or search\n";
+      return kExitUsage;
+    }
+    plan_options.mode = *mode;
+    if (args.Has("--seed")) {
+      char* end = nullptr;
+      plan_options.seed = std::strtoull(args.Get("--seed").c_str(), &end, 10);
+      if (!end || *end != '\0') {
+        std::cerr << "mural agent: --seed must be a non-negative integer\n";
+        return kExitUsage;
+      }
+    }
+  }
   absl::StatusOr<std::unique_ptr<agent::ServerConnection>> conn =
       agent::ConnectUdp(host, port, team, args.Has("--goalie"), 15);
   if (!conn.ok()) {
@@ -62,15 +110,18 @@ int Agent(const Args& args) {
   agent::WorldModel wm(options);
   wm.Update(init);
   agent::Agenda agenda(std::move(default_action));
+  std::unique_ptr<agent::PlanAgent> plan_agent;
+  if (plan) plan_agent = std::make_unique<agent::PlanAgent>(*plan, plan_options);
   long played = 0;
-  for (; cycles < 0 || played < cycles; ++played) {
+  for (; (cycles < 0 || played < cycles) && !(plan_agent && plan_agent->finished()); ++played) {
     absl::StatusOr<std::vector<protocol::ServerMessage>> messages = (*conn)->Receive();
     if (!messages.ok()) {
       std::cout << "mural agent: " << messages.status().message() << "; stopping" << std::endl;
       break;
     }
     for (const protocol::ServerMessage& m : *messages) wm.Update(m);
-    std::vector<protocol::PlayerCommand> commands = agenda.Step(wm);
+    std::vector<protocol::PlayerCommand> commands =
+        plan_agent ? plan_agent->Step(wm) : agenda.Step(wm);
     wm.NoteSent(commands);
     if (absl::Status s = (*conn)->Send(commands); !s.ok()) {
       std::cerr << "mural agent: " << s.message() << "\n";
@@ -80,6 +131,30 @@ int Agent(const Args& args) {
   std::cout << absl::StrFormat("mural agent: %d cycles; believes it is at (%.2f, %.2f)", played,
                                wm.self().pos.x(), wm.self().pos.y())
             << std::endl;
+  if (plan_agent) {
+    std::string steps;
+    for (const agent::StepOutcome& o : plan_agent->outcomes()) {
+      steps += absl::StrFormat(" %d:%s", o.step, o.success ? "ok" : "failed");
+    }
+    std::cout << absl::StrFormat("mural agent: plan %s role %s: %s; steps%s; %d cases retained",
+                                 plan->name, plan_options.role,
+                                 !plan_agent->finished()   ? "unfinished"
+                                 : plan_agent->succeeded() ? "succeeded"
+                                                           : "failed",
+                                 steps.empty() ? " none" : steps, plan_agent->retained().size())
+              << std::endl;
+    if (!plan_agent->succeeded()) return kExitFailure;
+    // Only a fully successful trial keeps its cases (§3.4.2): the plan with this role's
+    // retained cases, ready for `mural plan merge` with the other roles' files.
+    if (args.Has("--cases-out")) {
+      const plans::Plan learned = worker::PlanWithCases(*plan, plan_agent->retained());
+      if (absl::Status s = WriteFileAtomically(args.Get("--cases-out"), plans::PrintPlan(learned));
+          !s.ok()) {
+        std::cerr << "mural agent: " << s.message() << "\n";
+        return kExitFailure;
+      }
+    }
+  }
   return kExitOk;
 }
 
@@ -120,7 +195,18 @@ Command AgentCommand() {
                 {.name = "--cycles", .takes_value = true, .help = "stop after N cycles"},
                 {.name = "--behaviour",
                  .takes_value = true,
-                 .help = "default action: watch (intercept an approaching ball), stand, guard"}},
+                 .help = "default action: watch (intercept an approaching ball), stand, guard"},
+                {.name = "--plan",
+                 .takes_value = true,
+                 .help = "carry out this plan (with --role)"},
+                {.name = "--role", .takes_value = true, .help = "the plan role to play"},
+                {.name = "--mode",
+                 .takes_value = true,
+                 .help = "with --plan: train (default) | retrieval | rl | search"},
+                {.name = "--seed", .takes_value = true, .help = "with --plan: case selection seed"},
+                {.name = "--cases-out",
+                 .takes_value = true,
+                 .help = "with --plan: on success write the plan with the retained cases here"}},
       .max_positional = 0,
       .run = Agent};
 }

@@ -1,5 +1,10 @@
 #include "cli/command.h"
 
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "absl/strings/match.h"
@@ -98,6 +103,32 @@ int Dispatch(const Command& c, const std::string& path, int argc, char** argv, i
         path, absl::StrCat("unexpected argument '", args.positional[c.max_positional], "'"));
   }
   return c.run(args);
+}
+
+absl::Status WriteFileAtomically(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text;
+    std::cout.flush();
+    return std::cout ? absl::OkStatus() : absl::DataLossError("stdout: write failed");
+  }
+  const std::string tmp = absl::StrCat(path, ".tmp.", ::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot write"));
+    out << text;
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      return absl::DataLossError(absl::StrCat(path, ": write failed"));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    return absl::PermissionDeniedError(absl::StrCat(path, ": ", ec.message()));
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace mural::cli

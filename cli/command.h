@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/status.h"
+
 namespace mural::cli {
 
 inline constexpr int kExitOk = 0;
@@ -46,6 +48,10 @@ struct Command {
 
 // Runs `command` on argv[first..]. `path` is the command's full name for messages.
 int Dispatch(const Command& command, const std::string& path, int argc, char** argv, int first);
+
+// Writes `text` to `path` ("-": stdout) through a temporary file in the same directory and
+// a rename, so a reader never sees half a file.
+absl::Status WriteFileAtomically(const std::string& path, const std::string& text);
 
 }  // namespace mural::cli
 

@@ -29,34 +29,6 @@ int ExitFor(const absl::Status& s) {
 
 void Report(const absl::Status& s) { std::cerr << s.message() << "\n"; }
 
-// Writes `text` to `path` through a temporary file in the same directory and a rename,
-// so a reader never sees half a plan.
-absl::Status WriteFileAtomically(const std::string& path, const std::string& text) {
-  if (path == "-") {
-    std::cout << text;
-    std::cout.flush();
-    return std::cout ? absl::OkStatus() : absl::DataLossError("stdout: write failed");
-  }
-  const std::string tmp = absl::StrCat(path, ".tmp.", ::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot write"));
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      return absl::DataLossError(absl::StrCat(path, ": write failed"));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    return absl::PermissionDeniedError(absl::StrCat(path, ": ", ec.message()));
-  }
-  return absl::OkStatus();
-}
-
 int Check(const Args& args) {
   int code = kExitOk;
   for (const std::string& path : args.positional) {

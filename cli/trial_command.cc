@@ -22,19 +22,12 @@ int Trial(const Args& args) {
     return e.status().code() == absl::StatusCode::kNotFound ? kExitUsage : kExitFailure;
   }
   const std::string mode_name = args.Has("--mode") ? args.Get("--mode") : "train";
-  agent::Mode mode;
-  if (mode_name == "train") {
-    mode = agent::Mode::kTraining;
-  } else if (mode_name == "retrieval") {
-    mode = agent::Mode::kRetrieval;
-  } else if (mode_name == "rl") {
-    mode = agent::Mode::kRL;
-  } else if (mode_name == "search") {
-    mode = agent::Mode::kSearch;
-  } else {
+  const std::optional<agent::Mode> parsed = worker::ParseModeName(mode_name);
+  if (!parsed) {
     std::cerr << "mural trial: --mode is train, retrieval, rl or search\n";
     return kExitUsage;
   }
+  const agent::Mode mode = *parsed;
   auto number = [&](const char* flag, long lo, long hi, long fallback, long* out) {
     if (!args.Has(flag)) {
       *out = fallback;
@@ -64,6 +57,16 @@ int Trial(const Args& args) {
   const experiment::Scenario scenario =
       experiment::MakeScenario(e->spec, set, static_cast<int>(opponents), static_cast<int>(index));
   const worker::TrialResult r = worker::RunTrial(*e, plan, mode, scenario, args.Get("--log"));
+  // Only a fully successful training trial contributes its cases (§3.4.2); otherwise no
+  // file is written, so a shell loop can merge whatever files exist.
+  if (args.Has("--cases-out") && mode == agent::Mode::kTraining && r.success) {
+    const plans::Plan learned = worker::PlanWithCases(plan, worker::RetainedCases(r));
+    if (absl::Status s = WriteFileAtomically(args.Get("--cases-out"), plans::PrintPlan(learned));
+        !s.ok()) {
+      std::cerr << "mural trial: " << s.message() << "\n";
+      return kExitFailure;
+    }
+  }
   if (args.Has("--json")) {
     Json agents = Json::Array();
     for (const worker::AgentResult& a : r.agents) {
@@ -131,6 +134,9 @@ Command TrialCommand() {
                  .takes_value = true,
                  .help = "plan with cases for retrieval/rl (default: the spec's plan)"},
                 {.name = "--log", .takes_value = true, .help = "write an rcg game log"},
+                {.name = "--cases-out",
+                 .takes_value = true,
+                 .help = "train: if the trial succeeds, write the plan with its cases here"},
                 {.name = "--json", .help = "print the result as JSON"}},
       .max_positional = 0,
       .run = Trial};

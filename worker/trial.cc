@@ -22,6 +22,30 @@ const char* ModeName(agent::Mode m) {
   return "?";
 }
 
+std::optional<agent::Mode> ParseModeName(std::string_view name) {
+  for (agent::Mode m :
+       {agent::Mode::kTraining, agent::Mode::kRetrieval, agent::Mode::kRL, agent::Mode::kSearch}) {
+    if (name == ModeName(m)) return m;
+  }
+  return std::nullopt;
+}
+
+plans::Plan PlanWithCases(const plans::Plan& plan, const std::vector<plans::Case>& cases) {
+  plans::Plan out = plan;
+  for (const plans::Case& c : cases) {
+    for (plans::Step& step : out.steps) {
+      if (step.number == c.step && !step.is_goto()) step.cases.push_back(c);
+    }
+  }
+  return out;
+}
+
+std::vector<plans::Case> RetainedCases(const TrialResult& r) {
+  std::vector<plans::Case> cases;
+  for (const AgentResult& a : r.agents) cases.insert(cases.end(), a.cases.begin(), a.cases.end());
+  return cases;
+}
+
 void ApplyReinforcement(const AgentResult& agent, plans::Plan* plan) {
   for (const agent::StepOutcome& o : agent.steps) {
     if (!o.used_case) continue;

@@ -7,7 +7,9 @@
 #ifndef MURAL_WORKER_TRIAL_H_
 #define MURAL_WORKER_TRIAL_H_
 
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "agent/learning/plan_agent.h"
@@ -35,6 +37,14 @@ TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, a
                      const experiment::Scenario& scenario, const std::string& log_path = "");
 
 const char* ModeName(agent::Mode m);
+// The inverse of ModeName ("train", "retrieval", "rl", "search"); nullopt otherwise.
+std::optional<agent::Mode> ParseModeName(std::string_view name);
+
+// The plan with `cases` added to the steps they belong to: what a fully successful training
+// trial contributes (§3.4.2), ready for plans::MergePlans with other trials' plans.
+plans::Plan PlanWithCases(const plans::Plan& plan, const std::vector<plans::Case>& cases);
+// Every agent's retained cases, in agent order.
+std::vector<plans::Case> RetainedCases(const TrialResult& r);
 
 // Naive RL (§3.6.3): this agent's reinforcement of its copy of the plan. Each case it used
 // gets a success or a failure by the step's outcome; the plan's own counts get the trial's

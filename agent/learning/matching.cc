@@ -124,9 +124,11 @@ Situation SituationFrom(const WorldModel& wm, double kickable_area) {
 }
 
 std::optional<Match> MatchStep(const plans::Plan& plan, const plans::ConditionSet& conditions,
-                               const Situation& s) {
+                               const Situation& s, std::string_view only_role) {
   std::vector<const plans::RolePerspective*> order;
-  for (const plans::RolePerspective& r : conditions.roles) order.push_back(&r);
+  for (const plans::RolePerspective& r : conditions.roles) {
+    if (only_role.empty() || r.role == only_role) order.push_back(&r);
+  }
   std::stable_sort(order.begin(), order.end(),
                    [](const auto* a, const auto* b) { return a->priority > b->priority; });
   for (double rotation : Rotations(plan)) {

@@ -13,6 +13,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "agent/learning/geometry.h"
@@ -50,9 +51,10 @@ struct Match {
 };
 
 // The first rotation (in RotationCandidates order) and perspective (higher priority
-// first, then plan order) that the situation satisfies; roles are assigned afresh.
+// first, then plan order) that the situation satisfies; roles are assigned afresh. A
+// non-empty `only_role` tries that role's perspective alone (an agent told its role).
 std::optional<Match> MatchStep(const plans::Plan& plan, const plans::ConditionSet& conditions,
-                               const Situation& s);
+                               const Situation& s, std::string_view only_role = {});
 
 // With roles already assigned (later steps): the first rotation at which the agent's own
 // role's perspective holds; nullopt when none does.

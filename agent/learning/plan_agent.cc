@@ -262,7 +262,7 @@ std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
   if (phase_ == Phase::kPrecondition) {
     std::optional<double> rotation;
     if (!match_) {
-      std::optional<Match> m = MatchStep(plan_, step.precondition, s);
+      std::optional<Match> m = MatchStep(plan_, step.precondition, s, options_.role);
       if (m) {
         match_ = m;
         rotation = m->rotation;

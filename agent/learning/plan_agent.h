@@ -39,6 +39,7 @@ class PlanAgent {
     double gridunit = 1.5;
     int search_depth = 8;
     uint64_t seed = 1;  // case selection draws
+    std::string role;   // when set, the agent plays this role only (else the first that matches)
   };
 
   PlanAgent(const plans::Plan& plan, Options options);

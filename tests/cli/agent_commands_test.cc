@@ -47,6 +47,53 @@ TEST(AgentCommandsTest, AnAgentProcessInterceptsABallTheTrainerRolls) {
   EXPECT_EQ(look.Wait(), 0);
 }
 
+// Two agent processes carry out Singlepass (A.3) over UDP, each told its role; the trainer
+// sets up the experiment's constellation (A at (-10,-10) facing 90, B 15 m along that view,
+// the ball at A's feet) and both roles report the plan done, with one case each retained.
+TEST(AgentCommandsTest, TwoAgentProcessesCarryOutSinglepassInTheirRoles) {
+  testing::SimServer server({"--synch", "--seed", "2"});
+  ASSERT_TRUE(server.ok());
+  const std::string player_port = std::to_string(server.player_port);
+  const char* plan = "plans/library/singlepass.mpl";
+  const std::string cases_a = ::testing::TempDir() + "/singlepass_a.mpl";
+  const std::string cases_b = ::testing::TempDir() + "/singlepass_b.mpl";
+  Child a({"agent", "--port", player_port, "--team", "MuRAL", "--plan", plan, "--role", "A",
+           "--cycles", "300", "--cases-out", cases_a});
+  EXPECT_EQ(a.Line(), "mural agent: connected as MuRAL l 1\n");
+  Child b({"agent", "--port", player_port, "--team", "MuRAL", "--plan", plan, "--role", "B",
+           "--cycles", "300", "--cases-out", cases_b});
+  EXPECT_EQ(b.Line(), "mural agent: connected as MuRAL l 2\n");
+  Child setup({"trainer", "--port", std::to_string(server.trainer_port),
+               "(move (player MuRAL 1) -10 -10 90)", "(move (player MuRAL 2) -10 5 270)",
+               "(move (ball) -10 -9.5)", "(change_mode play_on)"});
+  EXPECT_EQ(setup.Wait(), 0);
+  for (Child* c : {&a, &b}) {
+    EXPECT_THAT(c->Line(), HasSubstr("cycles; believes it is at ("));
+  }
+  EXPECT_THAT(a.Line(), HasSubstr("plan Singlepass role A: succeeded; steps 10:ok; 1 cases"));
+  EXPECT_THAT(b.Line(), HasSubstr("plan Singlepass role B: succeeded; steps 10:ok; 1 cases"));
+  EXPECT_EQ(a.Wait(), 0);
+  EXPECT_EQ(b.Wait(), 0);
+
+  // The two files merge into one plan holding a case for each role.
+  const std::string merged = ::testing::TempDir() + "/singlepass_ab.mpl";
+  Child merge({"plan", "merge", "-o", merged, cases_a, cases_b});
+  EXPECT_EQ(merge.Wait(), 0);
+  Child stats({"plan", "stats", "--json", merged});
+  std::string json;
+  for (std::string line = stats.Line(); !line.empty(); line = stats.Line()) json += line;
+  EXPECT_EQ(stats.Wait(), 0);
+  EXPECT_THAT(json, HasSubstr("\"cases\": \"2\"")) << json;
+}
+
+TEST(AgentCommandsTest, AgentRefusesARoleThePlanDoesNotHave) {
+  Child ghost(
+      {"agent", "--team", "MuRAL", "--plan", "plans/library/singlepass.mpl", "--role", "Z"});
+  EXPECT_EQ(ghost.Wait(), 2);
+  Child lone({"agent", "--team", "MuRAL", "--role", "A"});
+  EXPECT_EQ(lone.Wait(), 2);
+}
+
 TEST(AgentCommandsTest, TrainerRefusesBadCommandsAndAgentNeedsATeam) {
   testing::SimServer server({"--synch"});
   ASSERT_TRUE(server.ok());

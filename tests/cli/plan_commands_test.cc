@@ -227,3 +227,46 @@ TEST_F(PlanCommandsTest, TrialTwiceGivesTheSameBytes) {
 
 }  // namespace
 }  // namespace mural
+
+namespace mural {
+namespace {
+
+// The pipeline by hand: training trials write their plan with cases only when the whole
+// team succeeded; the files merge without duplicates; retrieval then uses those cases.
+TEST_F(PlanCommandsTest, SuccessfulTrainingTrialsWriteCasesThatMergeAndAreRetrieved) {
+  const std::string spec = "plans/experiments/singlepass.textpb";
+  std::vector<std::string> merge = {"plan", "merge", "-o", dir_ + "/merged.mpl"};
+  int successes = 0, failures = 0;
+  for (int i = 0; i < 6; ++i) {
+    const std::string out = dir_ + "/trained" + std::to_string(i) + ".mpl";
+    Result r = Run({"trial", "--spec", spec, "--mode", "train", "--opponents", "1", "--index",
+                    std::to_string(i), "--cases-out", out});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const bool success = r.out.find(": success in ") != std::string::npos;
+    EXPECT_EQ(std::filesystem::exists(out), success) << r.out;
+    if (success) {
+      ++successes;
+      merge.push_back(out);
+      EXPECT_THAT(ReadAll(out), HasSubstr("(case ")) << out;
+    } else {
+      ++failures;
+    }
+  }
+  // Index 0 fails (A's pass is cut out); most of the rest succeed.
+  EXPECT_GE(failures, 1);
+  ASSERT_GE(successes, 3);
+  Result merged = Run(merge);
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  Result applied = Run({"trial", "--spec", spec, "--mode", "retrieval", "--plan",
+                        dir_ + "/merged.mpl", "--opponents", "1", "--index", "1", "--json"});
+  ASSERT_EQ(applied.exit_code, 0) << applied.err;
+  EXPECT_THAT(applied.out, HasSubstr("\"used_case\":"));
+  // Search and retrieval runs never write cases.
+  Result search = Run({"trial", "--spec", spec, "--mode", "search", "--opponents", "1",
+                       "--cases-out", dir_ + "/none.mpl"});
+  EXPECT_EQ(search.exit_code, 0);
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/none.mpl"));
+}
+
+}  // namespace
+}  // namespace mural
