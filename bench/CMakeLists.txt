@@ -1,2 +1,3 @@
 add_subdirectory(plans)
 add_subdirectory(sim)
+add_subdirectory(worker)
