@@ -27,16 +27,13 @@ int Skills(const Args& args) {
   std::string where = "in-process";
   if (args.Has("--server")) {
     const std::string server = args.Get("--server");
-    const size_t colon = server.rfind(':');
-    char* end = nullptr;
-    const long port =
-        colon == std::string::npos ? 0 : std::strtol(server.c_str() + colon + 1, &end, 10);
-    if (colon == std::string::npos || !end || *end != '\0' || port < 1 || port > 65534) {
+    std::string host;
+    int port = 0;
+    if (!ParseServerAddress(server, &host, &port)) {
       std::cerr << "mural bench skills: --server wants HOST:PORT (the player port)\n";
       return kExitUsage;
     }
-    absl::StatusOr<std::unique_ptr<worker::Field>> field =
-        worker::UdpField(server.substr(0, colon), static_cast<int>(port));
+    absl::StatusOr<std::unique_ptr<worker::Field>> field = worker::UdpField(host, port);
     if (!field.ok()) {
       std::cerr << "mural bench skills: " << field.status().message() << "\n";
       return kExitFailure;

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -103,6 +104,17 @@ int Dispatch(const Command& c, const std::string& path, int argc, char** argv, i
         path, absl::StrCat("unexpected argument '", args.positional[c.max_positional], "'"));
   }
   return c.run(args);
+}
+
+bool ParseServerAddress(const std::string& text, std::string* host, int* port) {
+  const size_t colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0) return false;
+  char* end = nullptr;
+  const long p = std::strtol(text.c_str() + colon + 1, &end, 10);
+  if (!end || *end != '\0' || end == text.c_str() + colon + 1 || p < 1 || p > 65534) return false;
+  *host = text.substr(0, colon);
+  *port = static_cast<int>(p);
+  return true;
 }
 
 absl::Status WriteFileAtomically(const std::string& path, const std::string& text) {

@@ -49,6 +49,9 @@ struct Command {
 // Runs `command` on argv[first..]. `path` is the command's full name for messages.
 int Dispatch(const Command& command, const std::string& path, int argc, char** argv, int first);
 
+// "HOST:PORT" with PORT in 1..65534 (a Soccer Server's player port; the trainer is PORT+1).
+bool ParseServerAddress(const std::string& text, std::string* host, int* port);
+
 // Writes `text` to `path` ("-": stdout) through a temporary file in the same directory and
 // a rename, so a reader never sees half a file.
 absl::Status WriteFileAtomically(const std::string& path, const std::string& text);

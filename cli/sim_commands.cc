@@ -126,7 +126,7 @@ Command SimCommand() {
                  .help = "IPv4 address to listen on (default 127.0.0.1)"},
                 {.name = "--port",
                  .takes_value = true,
-                 .help = "player port (default 6000); 0 picks three free ports"},
+                 .help = "player port (default 6000); 0 picks three consecutive free ports"},
                 {.name = "--synch", .help = "synch mode: step when every client said (done)"},
                 {.name = "--log", .takes_value = true, .help = "write an rcg game log here"},
                 {.name = "--seed", .takes_value = true, .help = "random seed (default 1)"},

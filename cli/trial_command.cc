@@ -56,7 +56,29 @@ int Trial(const Args& args) {
                                           : experiment::ScenarioSet::kTest;
   const experiment::Scenario scenario =
       experiment::MakeScenario(e->spec, set, static_cast<int>(opponents), static_cast<int>(index));
-  const worker::TrialResult r = worker::RunTrial(*e, plan, mode, scenario, args.Get("--log"));
+  worker::TrialResult r;
+  if (args.Has("--server")) {
+    std::string host;
+    int port = 0;
+    if (!ParseServerAddress(args.Get("--server"), &host, &port)) {
+      std::cerr << "mural trial: --server wants HOST:PORT (the player port)\n";
+      return kExitUsage;
+    }
+    if (args.Has("--log")) {
+      std::cerr << "mural trial: --log needs the in-process simulator (the server keeps its own)\n";
+      return kExitUsage;
+    }
+    absl::StatusOr<std::unique_ptr<worker::Field>> field = worker::UdpField(host, port);
+    absl::StatusOr<worker::TrialResult> remote =
+        field.ok() ? worker::RunTrialOn(**field, *e, plan, mode, scenario) : field.status();
+    if (!remote.ok()) {
+      std::cerr << "mural trial: " << remote.status().message() << "\n";
+      return kExitFailure;
+    }
+    r = *std::move(remote);
+  } else {
+    r = worker::RunTrial(*e, plan, mode, scenario, args.Get("--log"));
+  }
   // Only a fully successful training trial contributes its cases (§3.4.2); otherwise no
   // file is written, so a shell loop can merge whatever files exist.
   if (args.Has("--cases-out") && mode == agent::Mode::kTraining && r.success) {
@@ -134,6 +156,9 @@ Command TrialCommand() {
                  .takes_value = true,
                  .help = "plan with cases for retrieval/rl (default: the spec's plan)"},
                 {.name = "--log", .takes_value = true, .help = "write an rcg game log"},
+                {.name = "--server",
+                 .takes_value = true,
+                 .help = "HOST:PORT: play over UDP on a Soccer Server in synch mode"},
                 {.name = "--cases-out",
                  .takes_value = true,
                  .help = "train: if the trial succeeds, write the plan with its cases here"},

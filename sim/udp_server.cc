@@ -416,16 +416,40 @@ UdpServer::~UdpServer() = default;
 
 absl::StatusOr<std::unique_ptr<UdpServer>> UdpServer::Start(const ServerOptions& options) {
   auto impl = std::make_unique<Impl>(options);
-  const bool any = options.port == 0;
-  absl::StatusOr<int> p = BindSocket(options.bind, options.port);
-  if (!p.ok()) return p.status();
-  impl->player_fd = *p;
-  absl::StatusOr<int> t = BindSocket(options.bind, any ? 0 : options.port + 1);
-  if (!t.ok()) return t.status();
-  impl->trainer_fd = *t;
-  absl::StatusOr<int> c = BindSocket(options.bind, any ? 0 : options.port + 2);
-  if (!c.ok()) return c.status();
-  impl->coach_fd = *c;
+  if (options.port != 0) {
+    absl::StatusOr<int> p = BindSocket(options.bind, options.port);
+    if (!p.ok()) return p.status();
+    impl->player_fd = *p;
+    absl::StatusOr<int> t = BindSocket(options.bind, options.port + 1);
+    if (!t.ok()) return t.status();
+    impl->trainer_fd = *t;
+    absl::StatusOr<int> c = BindSocket(options.bind, options.port + 2);
+    if (!c.ok()) return c.status();
+    impl->coach_fd = *c;
+  } else {
+    // A free player port P whose P+1 and P+2 are free too: clients (ours and others')
+    // find the trainer at P+1 as on the real server. Retried when a neighbour is taken.
+    for (int attempt = 0; attempt < 64 && impl->coach_fd < 0; ++attempt) {
+      absl::StatusOr<int> p = BindSocket(options.bind, 0);
+      if (!p.ok()) return p.status();
+      const int port = PortOf(*p);
+      absl::StatusOr<int> t =
+          port < 65534 ? BindSocket(options.bind, port + 1) : absl::StatusOr<int>(-1);
+      absl::StatusOr<int> c =
+          t.ok() && *t >= 0 ? BindSocket(options.bind, port + 2) : absl::StatusOr<int>(-1);
+      if (c.ok() && *c >= 0) {
+        impl->player_fd = *p;
+        impl->trainer_fd = *t;
+        impl->coach_fd = *c;
+        break;
+      }
+      ::close(*p);
+      if (t.ok() && *t >= 0) ::close(*t);
+    }
+    if (impl->coach_fd < 0) {
+      return absl::UnavailableError("no three consecutive free UDP ports after 64 tries");
+    }
+  }
   if (!options.log_path.empty()) {
     absl::StatusOr<std::unique_ptr<GameLogWriter>> log =
         GameLogWriter::Open(options.log_path, options.params);

@@ -8,7 +8,7 @@
 //   (*server)->Run(&stop);             // until `stop` becomes true (another thread/signal)
 //
 // Ports: players talk to `port`, the trainer (offline coach) to `port + 1`, online coaches
-// to `port + 2`; with port 0 each socket gets a free port of its own (see *_port()). Each
+// to `port + 2`; with port 0 a free P with P+1 and P+2 free too (see *_port()). Each
 // client, after its init, is answered from a dedicated socket, and all its later messages
 // go there, as with the real server.
 //
@@ -36,7 +36,7 @@ struct ServerOptions {
   // Loopback by default: the real server listens on every interface with no way to
   // restrict it; we do not.
   std::string bind = "127.0.0.1";
-  int port = 6000;  // players; trainer port + 1, coach port + 2; 0: three free ports
+  int port = 6000;  // players; trainer port + 1, coach port + 2; 0: three consecutive free ports
   bool synch = false;
   uint64_t seed = 1;
   ServerParams params;

@@ -1,5 +1,6 @@
 #include "worker/trial.h"
 
+#include <map>
 #include <memory>
 
 #include "agent/skills/more_skills.h"
@@ -59,44 +60,62 @@ void ApplyReinforcement(const AgentResult& agent, plans::Plan* plan) {
 
 TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, agent::Mode mode,
                      const experiment::Scenario& scenario, const std::string& log_path) {
-  sim::World world(sim::ServerParams(), scenario.seed);
+  std::unique_ptr<Field> field = InProcessField(scenario.seed);
+  absl::StatusOr<TrialResult> r = RunTrialOn(*field, e, plan, mode, scenario, log_path);
+  return r.ok() ? *std::move(r) : TrialResult{};  // in-process connects cannot fail
+}
+
+absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experiment& e,
+                                       const plans::Plan& plan, agent::Mode mode,
+                                       const experiment::Scenario& scenario,
+                                       const std::string& log_path) {
   struct Member {
-    int id;
-    std::unique_ptr<agent::ServerConnection> connection;
+    agent::ServerConnection* connection;
     agent::WorldModel wm;
     std::unique_ptr<agent::PlanAgent> plan_agent;  // team
     std::unique_ptr<agent::Agenda> agenda;         // opponents
   };
   std::vector<Member> members;
-  auto add = [&](const std::string& team, const experiment::Scenario::Placed& at) -> Member& {
-    const int id = *world.Connect(team, false, 15);
-    world.Trainer(sim::MovePlayer(team, world.player(id).unum, at.x, at.y, at.body));
+  std::map<std::string, int> used;  // pooled players taken per team
+  auto add = [&](const std::string& team,
+                 const experiment::Scenario::Placed& at) -> absl::StatusOr<Member*> {
+    absl::StatusOr<Field::Player> p = field.GetPlayer(team, used[team]++);
+    if (!p.ok()) return p.status();
+    field.MovePlayer(team, p->unum, Vec2(at.x, at.y), at.body);
     agent::WorldModel::Options o;
     o.team = team;
-    members.push_back(
-        Member{id, ConnectInProcess(&world, id), agent::WorldModel(o), nullptr, nullptr});
-    return members.back();
+    members.push_back(Member{p->connection, agent::WorldModel(o), nullptr, nullptr});
+    members.back().wm.Update(p->connection->init());
+    return &members.back();
   };
+  members.reserve(scenario.team.size() + scenario.opponents.size());
+  field.ParkAll();
   agent::PlanAgent::Options options;
   options.mode = mode;
   options.gridunit = e.spec.gridunit();
   options.search_depth = e.spec.search_depth();
   for (size_t i = 0; i < scenario.team.size(); ++i) {
     options.seed = scenario.seed + 17 * (i + 1);
-    add("MuRAL", scenario.team[i]).plan_agent = std::make_unique<agent::PlanAgent>(plan, options);
+    absl::StatusOr<Member*> m = add("MuRAL", scenario.team[i]);
+    if (!m.ok()) return m.status();
+    (*m)->plan_agent = std::make_unique<agent::PlanAgent>(plan, options);
   }
   for (const experiment::Scenario::Placed& o : scenario.opponents) {
-    add("Opp", o).agenda =
+    absl::StatusOr<Member*> m = add("Opp", o);
+    if (!m.ok()) return m.status();
+    (*m)->agenda =
         std::make_unique<agent::Agenda>(agent::OpponentBehaviour(mode != agent::Mode::kTraining));
   }
-  world.Trainer(sim::MoveBall(scenario.ball_x, scenario.ball_y));
-  world.Trainer(sim::ChangeMode("play_on"));
+  field.MoveBall(Vec2(scenario.ball_x, scenario.ball_y), Vec2(0, 0));
+  field.PlayOn();
   std::unique_ptr<sim::GameLogWriter> log;
-  if (!log_path.empty()) {
+  if (!log_path.empty() && field.world()) {
     absl::StatusOr<std::unique_ptr<sim::GameLogWriter>> w =
-        sim::GameLogWriter::Open(log_path, world.params());
+        sim::GameLogWriter::Open(log_path, field.world()->params());
     if (w.ok()) log = *std::move(w);
   }
+  std::vector<agent::ServerConnection*> active;
+  for (const Member& m : members) active.push_back(m.connection);
 
   TrialResult result;
   for (int cycle = 0; cycle < e.spec.cycle_limit(); ++cycle) {
@@ -112,8 +131,8 @@ TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, a
       (void)m.connection->Send(commands);
       if (m.plan_agent && !m.plan_agent->finished()) all_done = false;
     }
-    world.Step();
-    if (log) (void)log->Append(world);
+    field.FinishCycle(active);
+    if (log) (void)log->Append(*field.world());
     result.cycles = cycle + 1;
     if (all_done) break;
   }

@@ -15,6 +15,7 @@
 #include "agent/learning/plan_agent.h"
 #include "experiment/spec.h"
 #include "plans/model.h"
+#include "worker/field.h"
 
 namespace mural::worker {
 
@@ -35,6 +36,15 @@ struct TrialResult {
 // training and search).
 TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, agent::Mode mode,
                      const experiment::Scenario& scenario, const std::string& log_path = "");
+
+// The same trial on a field: a fresh in-process world (what RunTrial uses) or a remote
+// Soccer Server over UDP in synch mode. The field's pooled players are parked, the team
+// ("MuRAL") and opponents ("Opp") taken from the pools and placed. A game log needs the
+// in-process world. Errors: a player that cannot connect.
+absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experiment& e,
+                                       const plans::Plan& plan, agent::Mode mode,
+                                       const experiment::Scenario& scenario,
+                                       const std::string& log_path = "");
 
 const char* ModeName(agent::Mode m);
 // The inverse of ModeName ("train", "retrieval", "rl", "search"); nullopt otherwise.

@@ -86,6 +86,28 @@ TEST(AgentCommandsTest, TwoAgentProcessesCarryOutSinglepassInTheirRoles) {
   EXPECT_THAT(json, HasSubstr("\"cases\": \"2\"")) << json;
 }
 
+// The same trial over UDP against our server (its port 0 picks consecutive ports, so the
+// trainer is at the player port + 1 as on the real server) ends as it does in-process.
+TEST(AgentCommandsTest, ATrialOverUdpEndsAsItDoesInProcess) {
+  testing::SimServer server({"--synch", "--seed", "2"});
+  ASSERT_TRUE(server.ok());
+  EXPECT_EQ(server.trainer_port, server.player_port + 1);
+  const std::vector<std::string> args = {"trial",  "--spec",  "plans/experiments/singlepass.textpb",
+                                         "--mode", "train",   "--opponents",
+                                         "1",      "--index", "1"};
+  std::vector<std::string> remote = args;
+  remote.push_back("--server");
+  remote.push_back("127.0.0.1:" + std::to_string(server.player_port));
+  Child udp(remote), local(args);
+  EXPECT_THAT(udp.Line(), HasSubstr("index 1: success in "));
+  EXPECT_THAT(local.Line(), HasSubstr("index 1: success in "));
+  EXPECT_THAT(udp.Line(), HasSubstr("role A: succeeded, 1 cases retained"));
+  EXPECT_EQ(udp.Wait(), 0);
+  EXPECT_EQ(local.Wait(), 0);
+  Child bad({"trial", "--spec", "plans/experiments/singlepass.textpb", "--server", "nowhere"});
+  EXPECT_EQ(bad.Wait(), 2);
+}
+
 TEST(AgentCommandsTest, AgentRefusesARoleThePlanDoesNotHave) {
   Child ghost(
       {"agent", "--team", "MuRAL", "--plan", "plans/library/singlepass.mpl", "--role", "Z"});

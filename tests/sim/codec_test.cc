@@ -2,10 +2,9 @@
 // the real server sent in the shared reference trace, sense_body field presence by client
 // version (facts sheet §5), and the errors of the client-side parsers.
 //
-// The trace is read from the shared reference folder beside the repository:
-// ../shared/reference/soccer-server-traces/traces-v15-noise-off.txt relative to the source
-// directory (ctest runs the tests there). In CI the repository is cloned with a copy of
-// shared/ beside it.
+// The trace is the repository's copy of the reference recording,
+// tests/sim/testdata/traces-v15-noise-off.txt, relative to the source directory (ctest
+// runs the tests there).
 #include "sim/protocol/codec.h"
 
 #include <fstream>

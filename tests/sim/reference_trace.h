@@ -1,5 +1,5 @@
 // The reference trace recorded from the real Soccer Server, for the simulator's tests.
-// Tests run from the source directory, with shared/ beside the repository (as in CI).
+// Tests run from the source directory; the recording is kept in tests/sim/testdata.
 #ifndef MURAL_TESTS_SIM_REFERENCE_TRACE_H_
 #define MURAL_TESTS_SIM_REFERENCE_TRACE_H_
 
@@ -11,8 +11,7 @@
 
 namespace mural::testing {
 
-inline constexpr char kReferenceTracePath[] =
-    "../shared/reference/soccer-server-traces/traces-v15-noise-off.txt";
+inline constexpr char kReferenceTracePath[] = "tests/sim/testdata/traces-v15-noise-off.txt";
 
 // The whole trace, or a failure naming where the file was looked for.
 inline ::testing::AssertionResult ReadReferenceTrace(std::string* text) {
@@ -20,8 +19,7 @@ inline ::testing::AssertionResult ReadReferenceTrace(std::string* text) {
   if (!in) {
     return ::testing::AssertionFailure()
            << "reference trace not found at " << kReferenceTracePath
-           << " (relative to the working directory; tests must run from the source directory "
-              "with shared/ beside the repository)";
+           << " (relative to the working directory; tests run from the source directory)";
   }
   std::stringstream ss;
   ss << in.rdbuf();

@@ -1,9 +1,8 @@
 // Replaying the real Soccer Server's recorded traces (sim/trace.h) on our simulator.
 //
-// The trace is read from the shared reference folder beside the repository:
-// ../shared/reference/soccer-server-traces/traces-v15-noise-off.txt relative to the source
-// directory (ctest runs the tests there). In CI the repository is cloned with a copy of
-// shared/ beside it.
+// The trace is the repository's copy of the reference recording,
+// tests/sim/testdata/traces-v15-noise-off.txt, relative to the source directory (ctest
+// runs the tests there).
 #include "sim/trace.h"
 
 #include <fstream>
