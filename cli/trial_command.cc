@@ -147,7 +147,7 @@ int Trial(const Args& args) {
 Command TrialCommand() {
   return Command{
       .name = "trial",
-      .summary = "Run one plan trial (train, retrieval, rl or search) in the in-process simulator.",
+      .summary = "Run one plan trial (train, retrieval, rl or search), in-process or on a server.",
       .flags = {{.name = "--spec", .takes_value = true, .help = "experiment spec (required)"},
                 {.name = "--mode", .takes_value = true, .help = "train | retrieval | rl | search"},
                 {.name = "--opponents", .takes_value = true, .help = "0..5 (default 1)"},

@@ -433,18 +433,21 @@ absl::StatusOr<std::unique_ptr<UdpServer>> UdpServer::Start(const ServerOptions&
       absl::StatusOr<int> p = BindSocket(options.bind, 0);
       if (!p.ok()) return p.status();
       const int port = PortOf(*p);
-      absl::StatusOr<int> t =
-          port < 65534 ? BindSocket(options.bind, port + 1) : absl::StatusOr<int>(-1);
-      absl::StatusOr<int> c =
-          t.ok() && *t >= 0 ? BindSocket(options.bind, port + 2) : absl::StatusOr<int>(-1);
-      if (c.ok() && *c >= 0) {
-        impl->player_fd = *p;
-        impl->trainer_fd = *t;
-        impl->coach_fd = *c;
-        break;
+      absl::StatusOr<int> t = port < 65534 ? BindSocket(options.bind, port + 1)
+                                           : absl::UnavailableError("no port above");
+      if (!t.ok()) {
+        ::close(*p);
+        continue;
       }
-      ::close(*p);
-      if (t.ok() && *t >= 0) ::close(*t);
+      absl::StatusOr<int> c = BindSocket(options.bind, port + 2);
+      if (!c.ok()) {
+        ::close(*p);
+        ::close(*t);
+        continue;
+      }
+      impl->player_fd = *p;
+      impl->trainer_fd = *t;
+      impl->coach_fd = *c;
     }
     if (impl->coach_fd < 0) {
       return absl::UnavailableError("no three consecutive free UDP ports after 64 tries");

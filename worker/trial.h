@@ -3,7 +3,7 @@
 // intercepting in application) and the trainer's placement. It ends when every team agent
 // has finished its plan or the cycle limit passes. Same inputs, identical result.
 //
-//   TrialResult r = RunTrial(experiment, experiment.plan, Mode::kTraining, scenario, 300);
+//   TrialResult r = RunTrial(experiment, experiment.plan, agent::Mode::kTraining, scenario);
 #ifndef MURAL_WORKER_TRIAL_H_
 #define MURAL_WORKER_TRIAL_H_
 

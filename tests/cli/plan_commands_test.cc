@@ -252,7 +252,7 @@ TEST_F(PlanCommandsTest, SuccessfulTrainingTrialsWriteCasesThatMergeAndAreRetrie
       ++failures;
     }
   }
-  // Index 0 fails (A's pass is cut out); most of the rest succeed.
+  // With these seeds index 0 fails and most of the rest succeed: both kinds are seen.
   EXPECT_GE(failures, 1);
   ASSERT_GE(successes, 3);
   Result merged = Run(merge);
