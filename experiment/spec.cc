@@ -106,6 +106,7 @@ absl::Status ValidateSpec(const mural::v1::ExperimentSpec& spec, const plans::Pl
   if (!(spec.gridunit() > 0)) error("gridunit must be positive");
   if (spec.search_depth() < 1) error("search_depth must be at least 1");
   if (spec.cycle_limit() < 1) error("cycle_limit must be at least 1");
+  if (spec.look_cycles() < 0 || spec.look_cycles() > 100) error("look_cycles must be in 0..100");
   if (!errors.empty()) return absl::InvalidArgumentError(absl::StrJoin(errors, "\n"));
   return absl::OkStatus();
 }

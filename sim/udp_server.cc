@@ -81,7 +81,6 @@ struct UdpServer::Impl {
   bool started = false;
   int64_t cycles = 0;
   std::unique_ptr<GameLogWriter> log;
-  PlayMode announced_mode = PlayMode::kBeforeKickOff;
 
   explicit Impl(const ServerOptions& o) : options(o), world(o.params, o.seed, World::Options()) {}
 
@@ -320,14 +319,14 @@ struct UdpServer::Impl {
     }
   }
 
-  // Players hear the referee announce each new play mode.
+  // Players hear the referee announce each new play mode at once: a trainer's change
+  // leaves only the world's referee messages queued, and they go out now.
   void AnnouncePlayMode() {
-    if (world.play_mode() == announced_mode) return;
-    announced_mode = world.play_mode();
-    const std::string msg =
-        absl::StrCat("(hear ", world.time(), " referee ", PlayModeName(announced_mode), ")");
-    for (const Client& c : clients) {
-      if (c.kind == Client::Kind::kPlayer && !c.gone) Send(c, msg);
+    for (Client& c : clients) {
+      if (c.kind != Client::Kind::kPlayer) continue;
+      for (const protocol::ServerMessage& m : world.TakeMessages(c.world_id)) {
+        if (!c.gone) Send(c, protocol::FormatServerMessage(m, c.version));
+      }
     }
   }
 
@@ -357,7 +356,6 @@ struct UdpServer::Impl {
     world.Step();
     ++cycles;
     if (log) (void)log->Append(world);
-    AnnouncePlayMode();
     for (Client& c : clients) {
       if (c.gone) continue;
       if (c.kind == Client::Kind::kPlayer) {

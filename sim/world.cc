@@ -362,15 +362,15 @@ void World::Referee() {
   if (std::fabs(b.x()) > kPitchHalfLength + params_.ball_size) {
     const bool right = b.x() > 0;
     if (std::fabs(b.y()) < half_goal && std::fabs(b.x()) < kPitchHalfLength + 2.44 + 0.085) {
-      play_mode_ = right ? PlayMode::kGoalL : PlayMode::kGoalR;
+      SetPlayMode(right ? PlayMode::kGoalL : PlayMode::kGoalR);
       ++(right ? score_left_ : score_right_);
     } else if ((right && last_kicker_side_ == -1) || (!right && last_kicker_side_ == 1)) {
-      play_mode_ = right ? PlayMode::kCornerKickL : PlayMode::kCornerKickR;
+      SetPlayMode(right ? PlayMode::kCornerKickL : PlayMode::kCornerKickR);
     } else {
-      play_mode_ = right ? PlayMode::kGoalKickR : PlayMode::kGoalKickL;
+      SetPlayMode(right ? PlayMode::kGoalKickR : PlayMode::kGoalKickL);
     }
   } else if (std::fabs(b.y()) > kPitchHalfWidth + params_.ball_size) {
-    play_mode_ = last_kicker_side_ == 1 ? PlayMode::kKickInR : PlayMode::kKickInL;
+    SetPlayMode(last_kicker_side_ == 1 ? PlayMode::kKickInR : PlayMode::kKickInL);
     ball_.pos.y() = std::copysign(kPitchHalfWidth, b.y());
   } else {
     return;
@@ -453,6 +453,15 @@ void World::Step() {
         p.outbox.push_back(See(static_cast<int>(i)));
       }
     }
+  }
+}
+
+void World::SetPlayMode(PlayMode m) {
+  if (m == play_mode_) return;
+  play_mode_ = m;
+  // The referee announces every change to every player at once, as the server does.
+  for (Player& p : players_) {
+    p.outbox.push_back(protocol::ServerMessage(protocol::Hear{time_, "referee", PlayModeName(m)}));
   }
 }
 
@@ -672,12 +681,12 @@ protocol::ServerMessage World::Trainer(const TrainerCommand& cmd) {
   };
   switch (cmd.kind) {
     case K::kStart:
-      play_mode_ = PlayMode::kKickOffL;
+      SetPlayMode(PlayMode::kKickOffL);
       return ok("start");
     case K::kChangeMode: {
       std::optional<PlayMode> m = PlayModeFromName(cmd.text);
       if (!m) return error("illegal_mode");
-      play_mode_ = *m;
+      SetPlayMode(*m);
       return ok("change_mode");
     }
     case K::kMoveBall:

@@ -126,7 +126,7 @@ class World {
   void Step();
 
   // The messages queued for a player since the last call, in the order the server sends
-  // them (sense_body, then see).
+  // them (a referee's hear when the play mode changed, sense_body, then see).
   std::vector<protocol::ServerMessage> TakeMessages(int id);
 
   // Sensor snapshots of the current state (what Step queues).
@@ -154,6 +154,8 @@ class World {
                   double rand, double decay);
   void ResolveCollisions();
   void Referee();
+  // Changes the play mode, queueing the referee's (hear T referee MODE) for every player.
+  void SetPlayMode(PlayMode m);
   void UpdateStamina(PlayerState& s);
   int VisualPeriodTicks(const PlayerState& s) const;
   void Kick(Player& p, double power, double dir_deg);

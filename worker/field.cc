@@ -11,6 +11,15 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// The trainer's move clamps its angle to [-180, 180] (as the server bounds it), so a body of
+// 270 must be sent as -90.
+double NormalizedDeg(double deg) {
+  deg = std::fmod(deg, 360);
+  if (deg > 180) deg -= 360;
+  if (deg <= -180) deg += 360;
+  return deg;
+}
+
 // Off the pitch, spread out, so parked players neither collide nor block.
 Vec2 ParkingSpot(const std::string& team, int unum, const std::string& first_team) {
   const double y = team == first_team ? -38.5 : 38.5;
@@ -34,7 +43,7 @@ class InProcess : public Field {
   }
 
   void MovePlayer(const std::string& team, int unum, const Vec2& pos, double body_deg) override {
-    world_.Trainer(sim::MovePlayer(team, unum, pos.x(), pos.y(), body_deg));
+    world_.Trainer(sim::MovePlayer(team, unum, pos.x(), pos.y(), NormalizedDeg(body_deg)));
   }
   void MoveBall(const Vec2& pos, const Vec2& vel) override {
     world_.Trainer(sim::MoveBall(pos.x(), pos.y(), vel.x(), vel.y()));
@@ -102,7 +111,7 @@ class Udp : public Field {
   }
 
   void MovePlayer(const std::string& team, int unum, const Vec2& pos, double body_deg) override {
-    (void)trainer_->MovePlayer(team, unum, pos.x(), pos.y(), body_deg);
+    (void)trainer_->MovePlayer(team, unum, pos.x(), pos.y(), NormalizedDeg(body_deg));
   }
   void MoveBall(const Vec2& pos, const Vec2& vel) override {
     (void)trainer_->MoveBall(pos.x(), pos.y(), vel.x(), vel.y());

@@ -107,7 +107,6 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
         std::make_unique<agent::Agenda>(agent::OpponentBehaviour(mode != agent::Mode::kTraining));
   }
   field.MoveBall(Vec2(scenario.ball_x, scenario.ball_y), Vec2(0, 0));
-  field.PlayOn();
   std::unique_ptr<sim::GameLogWriter> log;
   if (!log_path.empty() && field.world()) {
     absl::StatusOr<std::unique_ptr<sim::GameLogWriter>> w =
@@ -116,9 +115,8 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
   }
   std::vector<agent::ServerConnection*> active;
   for (const Member& m : members) active.push_back(m.connection);
-
-  TrialResult result;
-  for (int cycle = 0; cycle < e.spec.cycle_limit(); ++cycle) {
+  // One cycle for everyone; true when every team agent has finished its plan.
+  auto cycle = [&]() {
     bool all_done = true;
     for (Member& m : members) {
       absl::StatusOr<std::vector<protocol::ServerMessage>> messages = m.connection->Receive();
@@ -133,7 +131,16 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
     }
     field.FinishCycle(active);
     if (log) (void)log->Append(*field.world());
-    result.cycles = cycle + 1;
+    return all_done;
+  };
+
+  // Before kick-off the clock stands and the players look around.
+  for (int i = 0; i < e.spec.look_cycles(); ++i) cycle();
+  field.PlayOn();
+  TrialResult result;
+  for (int c = 0; c < e.spec.cycle_limit(); ++c) {
+    const bool all_done = cycle();
+    result.cycles = c + 1;
     if (all_done) break;
   }
   if (log) (void)log->Close();

@@ -21,7 +21,7 @@ std::optional<Player> Find(const Situation& s, const std::map<std::string, int>&
   if (it == assignment.end()) return std::nullopt;
   if (it->second == s.unum) return Player{s.pos, s.has_ball, s.unum};
   for (const Situation::Mate& m : s.teammates) {
-    if (m.unum == it->second) return Player{m.pos, m.has_ball, m.unum};
+    if (MateKey(m) == it->second) return Player{m.pos, m.has_ball, m.unum};
   }
   return std::nullopt;
 }
@@ -80,11 +80,11 @@ void AssignByRegions(const plans::RolePerspective& r, const Situation& s, double
     const Situation::Mate* best = nullptr;
     for (const Situation::Mate& m : s.teammates) {
       bool taken = false;
-      for (const auto& [role, unum] : *assignment) taken |= unum == m.unum;
+      for (const auto& [role, key] : *assignment) taken |= key == MateKey(m);
       if (taken || !Inside(*q, m.pos)) continue;
       if (!best || (m.pos - Centre(*q)).norm() < (best->pos - Centre(*q)).norm()) best = &m;
     }
-    if (best) (*assignment)[who] = best->unum;
+    if (best) (*assignment)[who] = MateKey(*best);
   }
 }
 
@@ -105,6 +105,50 @@ std::vector<double> Rotations(const plans::Plan& plan) {
 
 }  // namespace
 
+int MateKey(const Situation::Mate& m) { return m.unum > 0 ? m.unum : -m.track; }
+
+std::optional<Vec2> PositionOf(const Situation& s, int key) {
+  if (key == s.unum) return s.pos;
+  for (const Situation::Mate& m : s.teammates) {
+    if (MateKey(m) == key) return m.pos;
+  }
+  return std::nullopt;
+}
+
+void Relink(const Situation& s, Match* m, std::map<std::string, Vec2>* last_seen) {
+  auto bound = [&](int key) {
+    for (const auto& [role, k] : m->assignment) {
+      if (k == key) return true;
+    }
+    return false;
+  };
+  for (auto& [role, key] : m->assignment) {
+    if (key == s.unum) continue;
+    if (key < 0) {
+      for (const Situation::Mate& mate : s.teammates) {
+        if (mate.track == -key && mate.unum > 0) key = mate.unum;
+      }
+    }
+    if (std::optional<Vec2> at = PositionOf(s, key)) {
+      (*last_seen)[role] = *at;
+      continue;
+    }
+    auto last = last_seen->find(role);
+    if (key > 0 || last == last_seen->end()) continue;
+    const Situation::Mate* best = nullptr;
+    for (const Situation::Mate& mate : s.teammates) {
+      if (bound(MateKey(mate))) continue;
+      if (!best || (mate.pos - last->second).norm() < (best->pos - last->second).norm()) {
+        best = &mate;
+      }
+    }
+    if (best) {
+      key = MateKey(*best);
+      last->second = best->pos;
+    }
+  }
+}
+
 Situation SituationFrom(const WorldModel& wm, double kickable_area) {
   Situation s;
   s.pos = wm.self().pos;
@@ -115,9 +159,9 @@ Situation SituationFrom(const WorldModel& wm, double kickable_area) {
   s.has_ball = wm.BallKickable(kickable_area);
   s.play_mode = wm.play_mode();
   for (const PlayerEstimate* p : wm.Teammates()) {
-    if (p->unum == 0 || p->unum == wm.unum()) continue;
+    if (p->unum == wm.unum()) continue;
     const bool ball = wm.ball() && (wm.ball()->pos - p->pos).norm() <= kickable_area;
-    s.teammates.push_back({p->unum, p->pos, ball});
+    s.teammates.push_back({p->unum, p->pos, ball, p->track});
   }
   for (const PlayerEstimate* p : wm.Opponents()) s.opponents.push_back(p->pos);
   return s;
@@ -141,9 +185,9 @@ std::optional<Match> MatchStep(const plans::Plan& plan, const plans::ConditionSe
         if (assignment.count(other.role)) continue;
         for (const Situation::Mate& m : s.teammates) {
           bool taken = false;
-          for (const auto& [role, unum] : assignment) taken |= unum == m.unum;
+          for (const auto& [role, key] : assignment) taken |= key == MateKey(m);
           if (!taken) {
-            assignment[other.role] = m.unum;
+            assignment[other.role] = MateKey(m);
             break;
           }
         }

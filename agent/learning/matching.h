@@ -29,9 +29,10 @@ struct Situation {
   int unum = 0;
   bool has_ball = false;
   struct Mate {
-    int unum;
+    int unum;  // 0 while its number has not been seen
     Vec2 pos;
     bool has_ball;
+    int track = 0;  // the world model's track, for a mate not yet numbered
   };
   std::vector<Mate> teammates;
   std::vector<Vec2> opponents;
@@ -44,11 +45,23 @@ struct Situation {
 
 Situation SituationFrom(const WorldModel& wm, double kickable_area = 1.085);
 
+// Who a role is bound to: the uniform number, or for a teammate whose number has not been
+// seen (beyond unum_too_far_length the server never shows it) minus its world-model track.
+int MateKey(const Situation::Mate& m);
+// Where the player with this key (the agent's own number included) is; nullopt if unseen.
+std::optional<Vec2> PositionOf(const Situation& s, int key);
+
 struct Match {
   std::string role;
   double rotation = 0;                    // degrees
-  std::map<std::string, int> assignment;  // role -> uniform number (own role included)
+  std::map<std::string, int> assignment;  // role -> MateKey (own role: own uniform number)
 };
+
+// Keeps role bindings to teammates seen without a number alive: a role bound to a track
+// whose number has since been seen is re-keyed to the number; a role whose anonymous track
+// the world model has forgotten (unseen too long) goes to the teammate bound to no role
+// nearest where it was last seen. `last_seen` (role -> position) is the caller's memory.
+void Relink(const Situation& s, Match* m, std::map<std::string, Vec2>* last_seen);
 
 // The first rotation (in RotationCandidates order) and perspective (higher priority
 // first, then plan order) that the situation satisfies; roles are assigned afresh. A

@@ -25,14 +25,6 @@ const plans::RolePerspective* Perspective(const plans::ConditionSet& set, const 
   return nullptr;
 }
 
-std::optional<Vec2> TeammatePos(const Situation& s, int unum) {
-  if (unum == s.unum) return s.pos;
-  for (const Situation::Mate& m : s.teammates) {
-    if (m.unum == unum) return m.pos;
-  }
-  return std::nullopt;
-}
-
 }  // namespace
 
 PlanAgent::PlanAgent(const plans::Plan& plan, Options options)
@@ -46,6 +38,9 @@ void PlanAgent::StartStep(size_t index, int time) {
   phase_ = Phase::kPrecondition;
   phase_start_ = time;
   pending_case_.reset();
+  // What the last step left running (looking at a region, say) is not this step's: back to
+  // the default behaviour, which keeps a received ball that rolled on.
+  agenda_.Clear();
 }
 
 void PlanAgent::Finish(bool success) {
@@ -100,7 +95,7 @@ std::optional<SearchProblem> PlanAgent::ProblemFor(const plans::Step& step, cons
     if (c.name == "has-ball" && who != match_->role && s.has_ball) {
       auto it = match_->assignment.find(who);
       if (it == match_->assignment.end()) continue;
-      std::optional<Vec2> at = TeammatePos(s, it->second);
+      std::optional<Vec2> at = PositionOf(s, it->second);
       if (!at) continue;
       p.goal = Goal::kPass;
       p.receiver = CellOf(GlobalToRel(*at, s.pos, frame), p.gridunit);
@@ -125,7 +120,7 @@ void PlanAgent::PushActions(const std::vector<plans::Action>& actions, const Sit
     if (a.name == "pass-ball" && a.args.size() == 2) {
       auto it = match_->assignment.find(a.args[1].symbol);
       std::optional<Vec2> to =
-          it == match_->assignment.end() ? std::nullopt : TeammatePos(s, it->second);
+          it == match_->assignment.end() ? std::nullopt : PositionOf(s, it->second);
       if (to) skills.push_back(std::make_unique<PassBall>(*to));
     } else if (a.name == "dribble-ball-rel" || a.name == "dribble-ball-abs") {
       std::vector<Vec2> waypoints;
@@ -159,6 +154,22 @@ void PlanAgent::PushActions(const std::vector<plans::Action>& actions, const Sit
   for (auto it = skills.rbegin(); it != skills.rend(); ++it) agenda_.Push(std::move(*it));
 }
 
+std::optional<Vec2> PlanAgent::WatchPoint(const plans::ConditionSet& set, const Situation& s,
+                                          double rotation) const {
+  const plans::RolePerspective* r = Perspective(set, match_->role);
+  if (!r) return std::nullopt;
+  for (const plans::Condition& c : r->conditions) {
+    const bool rel = c.name == "in-rectangle-rel";
+    if ((!rel && c.name != "in-rectangle-abs") || c.negated || c.args.empty()) continue;
+    if (c.args[0].symbol == match_->role) continue;
+    absl::StatusOr<Quad> q = RegionFromArgs(c.args, 1);
+    if (!q.ok()) continue;
+    return rel ? RelToGlobal(Centre(*q), s.frame_origin.value_or(s.pos), s.gaze + Rad(rotation))
+               : AbsToGlobal(Centre(*q));
+  }
+  return std::nullopt;
+}
+
 void PlanAgent::Plan(const Situation& s, double rotation) {
   const plans::Step& step = plan_.steps[step_];
   std::optional<SearchProblem> problem = ProblemFor(step, s, rotation);
@@ -166,23 +177,15 @@ void PlanAgent::Plan(const Situation& s, double rotation) {
     // No critical task: the default behaviour, keeping an eye on where the postcondition
     // expects a teammate (its region), since this role must see it get there.
     agenda_.Clear();
-    if (const plans::RolePerspective* post = Perspective(step.postcondition, match_->role)) {
-      for (const plans::Condition& c : post->conditions) {
-        if (c.name != "in-rectangle-rel" || c.negated || c.args.empty()) continue;
-        absl::StatusOr<Quad> q = RegionFromArgs(c.args, 1);
-        if (!q.ok()) continue;
-        const Vec2 centre =
-            RelToGlobal(Centre(*q), s.frame_origin.value_or(s.pos), s.gaze + Rad(rotation));
-        agenda_.Push(std::make_unique<LookAt>(centre));
-        break;
-      }
+    if (std::optional<Vec2> at = WatchPoint(step.postcondition, s, rotation)) {
+      agenda_.Push(std::make_unique<WatchBall>(*at));
     }
     return;
   }
   std::string receiver;
   if (problem->goal == Goal::kPass) {
-    for (const auto& [role, unum] : match_->assignment) {
-      std::optional<Vec2> at = TeammatePos(s, unum);
+    for (const auto& [role, key] : match_->assignment) {
+      std::optional<Vec2> at = PositionOf(s, key);
       if (at && CellOf(GlobalToRel(*at, s.pos, s.gaze + Rad(rotation)), problem->gridunit) ==
                     *problem->receiver) {
         receiver = role;
@@ -242,6 +245,12 @@ void PlanAgent::Plan(const Situation& s, double rotation) {
 std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
   const int t = wm.self().time;
   if (finished_ || t < 0 || !wm.self().localized) return agenda_.Step(wm);
+  if (wm.play_mode() == "before_kick_off") {
+    // The clock stands until kick-off: look around, so the first match has every teammate
+    // (and the ball) in memory.
+    if (agenda_.empty()) agenda_.Push(std::make_unique<LookAround>());
+    return agenda_.Step(wm);
+  }
   if (phase_start_ < 0) phase_start_ = t;
   if (step_ >= plan_.steps.size()) {
     Finish(true);
@@ -255,6 +264,7 @@ std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
     return agenda_.Step(wm);
   }
   Situation s = SituationFrom(wm);
+  if (match_) Relink(s, &*match_, &last_seen_);
   if (plan_frame_) {
     s.gaze = *plan_frame_;
     s.frame_origin = plan_origin_;
@@ -266,9 +276,19 @@ std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
       if (m) {
         match_ = m;
         rotation = m->rotation;
+      } else if (agenda_.empty()) {
+        // Nothing to go on yet (no roles, no frame): find the teammates.
+        agenda_.Push(std::make_unique<LookAround>());
       }
     } else {
       rotation = MatchRole(plan_, step.precondition, s, *match_);
+      // Waiting on a teammate: look where the precondition expects it (else a player who
+      // has just dribbled, eyes on the ball, never sees its receiver arrive).
+      if (!rotation && agenda_.empty()) {
+        if (std::optional<Vec2> at = WatchPoint(step.precondition, s, 0)) {
+          agenda_.Push(std::make_unique<WatchBall>(*at));
+        }
+      }
     }
     if (rotation) {
       anchor_origin_ = s.frame_origin.value_or(s.pos);
@@ -286,7 +306,7 @@ std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
             auto who = match_->assignment.find(c.args[0].symbol);
             absl::StatusOr<Quad> q = RegionFromArgs(c.args, 1);
             if (who == match_->assignment.end() || !q.ok() || who->second == s.unum) continue;
-            std::optional<Vec2> at = TeammatePos(s, who->second);
+            std::optional<Vec2> at = PositionOf(s, who->second);
             if (!at) continue;
             const Vec2 expected = RelToGlobal(Centre(*q), s.pos, anchor_frame_);
             turn += Normalize(AngleOf(*at - s.pos) - AngleOf(expected - s.pos));

@@ -11,6 +11,7 @@
 #ifndef MURAL_AGENT_LEARNING_PLAN_AGENT_H_
 #define MURAL_AGENT_LEARNING_PLAN_AGENT_H_
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -62,6 +63,10 @@ class PlanAgent {
   void Plan(const Situation& s, double rotation);
   std::optional<SearchProblem> ProblemFor(const plans::Step& step, const Situation& s,
                                           double rotation) const;
+  // The centre of the first region the role's perspective names for another role: where
+  // to look while that role is awaited.
+  std::optional<Vec2> WatchPoint(const plans::ConditionSet& set, const Situation& s,
+                                 double rotation) const;
   void PushActions(const std::vector<plans::Action>& actions, const Situation& s, double rotation);
 
   const plans::Plan& plan_;
@@ -70,7 +75,8 @@ class PlanAgent {
   Phase phase_ = Phase::kPrecondition;
   int phase_start_ = -1;
   std::optional<Match> match_;
-  Vec2 anchor_origin_{0, 0};  // where the current step started, and its frame
+  std::map<std::string, Vec2> last_seen_;  // role -> where its player was last seen
+  Vec2 anchor_origin_{0, 0};               // where the current step started, and its frame
   double anchor_frame_ = 0;
   // The role's frame, fixed when the plan is first matched: later steps match (and their
   // rel regions read) in it, not around wherever the player has moved or now faces. The

@@ -48,6 +48,15 @@ Vec2 Target(const SearchProblem& p) {
   return CellCentre(p.me, p.gridunit);
 }
 
+// The cell's centre and the points `margin` from it along the grid axes are in the area.
+bool WellInside(const Quad& area, const Vec2& c, double margin) {
+  for (const Vec2& d :
+       {Vec2(0, 0), Vec2(margin, 0), Vec2(-margin, 0), Vec2(0, margin), Vec2(0, -margin)}) {
+    if (!Inside(area, c + d)) return false;
+  }
+  return true;
+}
+
 struct Node {
   Cell at;
   int depth = 0;
@@ -125,7 +134,7 @@ std::optional<Solution> Search(const SearchProblem& p) {
     }
     if (p.goal == Goal::kReceive) push(Operator::Kind::kIntercept, node.at, true, 0);
     if (p.goal == Goal::kReachArea && p.area) {
-      if (Inside(*p.area, CellCentre(node.at, p.gridunit))) {
+      if (WellInside(*p.area, CellCentre(node.at, p.gridunit), p.reach_margin)) {
         nodes[index].done = true;  // already there: the empty remainder
         open.push({static_cast<double>(node.depth), index});
         continue;

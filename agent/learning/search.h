@@ -55,6 +55,10 @@ struct SearchProblem {
   // Passing model: a pass reaches its receiver unless an opponent stands within
   // `lane_radius` metres of the segment between passer and receiver, strictly between them.
   double lane_radius = 2.0;
+  // kReachArea ends in a cell whose centre is `reach_margin` metres inside the region along
+  // both grid axes: the skills stop within 1.5 m of a waypoint (DribbleBall's tolerance), so
+  // a waypoint on the region's edge would leave the player outside it.
+  double reach_margin = 1.5;
 };
 
 struct Operator {

@@ -128,6 +128,14 @@ Skill::Status ScanField::Execute(const Context& ctx) {
   return Status::kRunning;
 }
 
+Skill::Status LookAround::Execute(const Context& ctx) {
+  static constexpr double kTargets[] = {-60, 0, 60};
+  const double turn = kTargets[(cycles_++ / 2) % 3] - Deg(ctx.wm.self().neck);
+  if (std::fabs(turn) >= 1)
+    ctx.commands->push_back(Cmd(protocol::PlayerCommand::Kind::kTurnNeck, turn));
+  return Status::kRunning;
+}
+
 Skill::Status TurnBall::Execute(const Context& ctx) {
   if (++cycles_ > timeout_) return Status::kFailed;
   if (!ctx.wm.BallKickable(ctx.body.kickable_area())) return Status::kFailed;
@@ -165,15 +173,6 @@ Skill::Status ReceivePass::Execute(const Context& ctx) {
     if (std::fabs(turn) >= 1)
       ctx.commands->push_back(Cmd(protocol::PlayerCommand::Kind::kTurnNeck, turn));
   }
-  return Status::kRunning;
-}
-
-Skill::Status LookAt::Execute(const Context& ctx) {
-  const SelfState& me = ctx.wm.self();
-  const double want = std::clamp(Normalize(AngleOf(point_ - me.pos) - me.body), Rad(-90), Rad(90));
-  const double turn = Deg(want - me.neck);
-  if (std::fabs(turn) >= 1)
-    ctx.commands->push_back(Cmd(protocol::PlayerCommand::Kind::kTurnNeck, turn));
   return Status::kRunning;
 }
 

@@ -117,15 +117,16 @@ class ReceivePass : public Skill {
   int timeout_, cycles_ = 0;
 };
 
-// Keep the neck turned toward a point (a teammate's target region), running until popped.
-class LookAt : public Skill {
+// Sweep the neck over -60, 0 and +60 degrees, two cycles at each (a see comes every 1.5
+// cycles), running until popped: with the 90-degree view cone every direction within 105
+// degrees of the body is seen every six cycles, teammates at the cone's edges included.
+class LookAround : public Skill {
  public:
-  explicit LookAt(Vec2 point) : point_(point) {}
-  std::string name() const override { return "look-at"; }
+  std::string name() const override { return "look-around"; }
   Status Execute(const Context& ctx) override;
 
  private:
-  Vec2 point_;
+  int cycles_ = 0;
 };
 
 // Do nothing: the opponents of training (§3.6, Interceptball "still").

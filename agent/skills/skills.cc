@@ -235,8 +235,9 @@ Skill::Status WatchBall::Execute(const Context& ctx) {
     *ctx.push = std::make_unique<InterceptBall>(20);
     return Status::kRunning;
   }
-  const double want =
-      std::clamp(Normalize(AngleOf(ball->pos - me.pos) - me.body), Rad(-90), Rad(90));
+  const bool ball_needs_eyes = rel.norm() < 5 && rel.norm() > ctx.body.kickable_area();
+  const Vec2 point = look_at_ && !ball_needs_eyes ? *look_at_ : ball->pos;
+  const double want = std::clamp(Normalize(AngleOf(point - me.pos) - me.body), Rad(-90), Rad(90));
   const double turn = Deg(want - me.neck);
   if (std::fabs(turn) >= 1)
     ctx.commands->push_back(Command(protocol::PlayerCommand::Kind::kTurnNeck, turn));

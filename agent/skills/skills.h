@@ -99,11 +99,17 @@ class DribbleBall : public Skill {
 
 // The default action (Algorithm 3.2, lines 6-8): watch the ball (turn the neck toward
 // it, or sweep the neck when it is not in memory), intercept it when it comes this way,
-// and trap a slow loose ball within 5 m.
+// and trap a slow loose ball within 5 m. With a `look_at` point (where a teammate is
+// expected) the neck turns there instead whenever the ball is at the feet or far away.
 class WatchBall : public Skill {
  public:
+  WatchBall() = default;
+  explicit WatchBall(Vec2 look_at) : look_at_(look_at) {}
   std::string name() const override { return "watch-ball"; }
   Status Execute(const Context& ctx) override;
+
+ private:
+  std::optional<Vec2> look_at_;
 };
 
 }  // namespace mural::agent

@@ -86,6 +86,14 @@ void WorldModel::OnSenseBody(const protocol::SenseBody& sb) {
     }
     ball_->pos += ball_->vel;
     ball_->vel *= options_.ball_decay;
+    if (sb.collision_ball) {
+      // The server pushes a ball that overlaps a player out and multiplies its velocity by
+      // -0.1: without this a trap would kick against a velocity the ball no longer has.
+      const Vec2 off = ball_->pos - self_.pos;
+      const double touch = options_.player_size + options_.ball_size;
+      ball_->pos = self_.pos + (off.norm() > 0 ? Vec2(off.normalized()) : Vec2(1, 0)) * touch;
+      ball_->vel *= -0.1;
+    }
     ball_->confidence *= options_.confidence_decay;
     if (ball_->confidence < options_.forget_threshold) ball_.reset();
   }
@@ -208,7 +216,7 @@ void WorldModel::ResolvePlayers(const protocol::See& see) {
       }
     }
     if (match < 0) {
-      double best = options_.resolve_distance;
+      double best = std::max(options_.resolve_distance, options_.resolve_fraction * *o.dist);
       for (size_t i = 0; i < players_.size(); ++i) {
         const PlayerEstimate& m = players_[i];
         if (i < updated.size() && updated[i]) continue;
@@ -230,12 +238,14 @@ void WorldModel::ResolvePlayers(const protocol::See& see) {
         seen.goalie = m.goalie;
       }
       if (!seen.body) seen.body = m.body;
+      seen.track = m.track;
       if (!(o.dist_chg && o.dir_chg)) {
         seen.vel = m.seen_time == see.time - 1 ? Vec2(seen.pos - m.pos + m.vel) : m.vel;
       }
       m = seen;
       if (static_cast<size_t>(match) < updated.size()) updated[match] = true;
     } else {
+      seen.track = next_track_++;
       players_.push_back(seen);
     }
   }

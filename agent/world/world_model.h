@@ -44,6 +44,9 @@ struct Estimate {
 struct PlayerEstimate : Estimate {
   std::string team;  // empty when never identified
   int unum = 0;      // 0 when never identified
+  // Stable within one model while the player is remembered (1, 2, ...): what a role is
+  // bound to before the player's number has been seen (far players are shown without it).
+  int track = 0;
   bool goalie = false;
   std::optional<double> body;  // radians, when seen close enough
 };
@@ -60,7 +63,10 @@ class WorldModel {
     double player_decay = 0.4;
     // How far (m) a newly seen anonymous player may be from a remembered one to be taken
     // for it (§4.3, step 2).
+    // Quantised distances err by about a tenth of the distance, so far players get the
+    // larger of the two.
     double resolve_distance = 5.0;
+    double resolve_fraction = 0.15;
     // For predicting the effect of the agent's own commands (the server's defaults).
     double kick_power_rate = 0.027, kickable_margin = 0.7, player_size = 0.3, ball_size = 0.085;
     double inertia_moment = 5.0, ball_accel_max = 2.7, ball_speed_max = 3.0;
@@ -115,6 +121,7 @@ class WorldModel {
   int last_see_time_ = -1;
   protocol::Side side_ = protocol::Side::kLeft;
   int unum_ = 0;
+  int next_track_ = 1;
 };
 
 }  // namespace mural::agent

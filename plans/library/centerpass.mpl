@@ -3,8 +3,8 @@
 ;; Reconstructed: the appendix text lost the beginning of this plan (plan header, rotation-limit,
 ;; step 1 and its precondition). Every line written from Sec. 3.7 instead of the appendix is
 ;; marked ";; reconstructed". Step 1: A (with the ball) dribbles from R1 to R2 while B runs from
-;; R3 to R4; step 2: A passes to B. R1 (70 0 10 20) and R3 (70 40 10 20) are chosen so that A
-;; dribbles ~25 m along the touchline into the corner strip R2 (95 0 10 20) and B runs into R4
+;; R3 to R4; step 2: A passes to B. R1 (75 0 10 20) and R3 (70 40 10 20) are chosen so that A
+;; dribbles ~15-20 m along the touchline into the corner strip R2 (95 0 10 20) and B runs into R4
 ;; (86.25 20 17.5 30) in front of goal, matching the surviving postconditions. rotation-limit
 ;; 120 15 as in the other Appendix A plans.
 ;; in-rectangle-abs here is (x y width height) in the plans' abs frame: origin at the field
@@ -19,13 +19,13 @@
       (timeout 30) ;; reconstructed
       (role A -1 ;; view angle=90 ;; reconstructed
         (has-ball A) ;; reconstructed
-        (in-rectangle-abs A 70 0 10 20) ;; reconstructed
+        (in-rectangle-abs A 75 0 10 20) ;; reconstructed
         (in-rectangle-abs B 70 40 10 20) ;; reconstructed
       ) ;; reconstructed
       (role B -1 ;; view angle=296.565 ;; reconstructed
         (not has-ball B) ;; reconstructed
         (in-rectangle-abs B 70 40 10 20) ;; reconstructed
-        (in-rectangle-abs A 70 0 10 20) ;; reconstructed
+        (in-rectangle-abs A 75 0 10 20) ;; reconstructed
       ) ;; reconstructed
     ) ;; end precondition ;; reconstructed
     (postcondition

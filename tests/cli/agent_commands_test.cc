@@ -64,7 +64,7 @@ TEST(AgentCommandsTest, TwoAgentProcessesCarryOutSinglepassInTheirRoles) {
            "--cycles", "300", "--cases-out", cases_b});
   EXPECT_EQ(b.Line(), "mural agent: connected as MuRAL l 2\n");
   Child setup({"trainer", "--port", std::to_string(server.trainer_port),
-               "(move (player MuRAL 1) -10 -10 90)", "(move (player MuRAL 2) -10 5 270)",
+               "(move (player MuRAL 1) -10 -10 90)", "(move (player MuRAL 2) -10 5 -90)",
                "(move (ball) -10 -9.5)", "(change_mode play_on)"});
   EXPECT_EQ(setup.Wait(), 0);
   for (Child* c : {&a, &b}) {

@@ -260,6 +260,10 @@ TEST(UdpServerTest, SameMessagesAsTheInProcessWorld) {
   world.Trainer(MoveBall(1, 2, 0.5, -0.2));
   world.Trainer(MovePlayer("Ref", 1, -3, 1, 30));
   world.Trainer(ChangeMode("play_on"));
+  // The referee's announcement, which the server sent at once (before the first think).
+  const std::vector<protocol::ServerMessage> heard = world.TakeMessages(me);
+  ASSERT_EQ(heard.size(), 1u);
+  EXPECT_EQ(protocol::FormatServerMessage(heard[0], 15), "(hear 0 referee play_on)");
 
   const std::vector<std::string> script = {
       "(dash 80)", "(turn 20)",   "(dash 100 30)",           "(turn_neck 40)",
