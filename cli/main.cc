@@ -3,6 +3,7 @@
 #include "cli/bench_commands.h"
 #include "cli/command.h"
 #include "cli/plan_commands.h"
+#include "cli/run_command.h"
 #include "cli/sim_commands.h"
 #include "cli/trial_command.h"
 
@@ -16,5 +17,6 @@ int main(int argc, char** argv) {
   root.subcommands.push_back(mural::cli::AgentCommand());
   root.subcommands.push_back(mural::cli::TrainerCommand());
   root.subcommands.push_back(mural::cli::TrialCommand());
+  root.subcommands.push_back(mural::cli::RunCommand());
   return mural::cli::Dispatch(root, "mural", argc, argv, 1);
 }

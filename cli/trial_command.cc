@@ -93,7 +93,7 @@ int Trial(const Args& args) {
     Json agents = Json::Array();
     for (const worker::AgentResult& a : r.agents) {
       Json steps = Json::Array();
-      for (const agent::StepOutcome& o : a.steps) {
+      for (const experiment::StepOutcome& o : a.steps) {
         Json step = Json::Object();
         step.Add("step", Json::Number(o.step)).Add("success", Json::Bool(o.success));
         if (o.used_case) step.Add("used_case", Json::Number(static_cast<double>(*o.used_case)));

@@ -1,5 +1,5 @@
 # Trials: the simulator and agents joined in one thread -> mural_worker.
 mural_cc_library(NAME worker
-  SRCS in_process_connection.cc field.cc skill_trials.cc trial.cc
+  SRCS in_process_connection.cc field.cc skill_trials.cc trial.cc pool_executor.cc
   PUBLIC_DEPS mural::agent mural::sim mural::experiment
 )

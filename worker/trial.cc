@@ -31,33 +31,6 @@ std::optional<agent::Mode> ParseModeName(std::string_view name) {
   return std::nullopt;
 }
 
-plans::Plan PlanWithCases(const plans::Plan& plan, const std::vector<plans::Case>& cases) {
-  plans::Plan out = plan;
-  for (const plans::Case& c : cases) {
-    for (plans::Step& step : out.steps) {
-      if (step.number == c.step && !step.is_goto()) step.cases.push_back(c);
-    }
-  }
-  return out;
-}
-
-std::vector<plans::Case> RetainedCases(const TrialResult& r) {
-  std::vector<plans::Case> cases;
-  for (const AgentResult& a : r.agents) cases.insert(cases.end(), a.cases.begin(), a.cases.end());
-  return cases;
-}
-
-void ApplyReinforcement(const AgentResult& agent, plans::Plan* plan) {
-  for (const agent::StepOutcome& o : agent.steps) {
-    if (!o.used_case) continue;
-    plans::Step* step = plan->FindStep(o.step);
-    if (!step || *o.used_case >= step->cases.size()) continue;
-    plans::Case& c = step->cases[*o.used_case];
-    ++(o.success ? c.success : c.failure);
-  }
-  ++(agent.success ? plan->success : plan->failure);
-}
-
 TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, agent::Mode mode,
                      const experiment::Scenario& scenario, const std::string& log_path) {
   std::unique_ptr<Field> field = InProcessField(scenario.seed);
@@ -65,10 +38,28 @@ TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, a
   return r.ok() ? *std::move(r) : TrialResult{};  // in-process connects cannot fail
 }
 
+TrialResult RunTrial(const experiment::Experiment& e, const std::vector<const plans::Plan*>& plans,
+                     agent::Mode mode, const experiment::Scenario& scenario) {
+  std::unique_ptr<Field> field = InProcessField(scenario.seed);
+  absl::StatusOr<TrialResult> r = RunTrialOn(*field, e, plans, mode, scenario);
+  return r.ok() ? *std::move(r) : TrialResult{};
+}
+
 absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experiment& e,
                                        const plans::Plan& plan, agent::Mode mode,
                                        const experiment::Scenario& scenario,
                                        const std::string& log_path) {
+  const std::vector<const plans::Plan*> plans(scenario.team.size(), &plan);
+  return RunTrialOn(field, e, plans, mode, scenario, log_path);
+}
+
+absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experiment& e,
+                                       const std::vector<const plans::Plan*>& plans,
+                                       agent::Mode mode, const experiment::Scenario& scenario,
+                                       const std::string& log_path) {
+  if (plans.size() != scenario.team.size()) {
+    return absl::InvalidArgumentError("one plan per team member is needed");
+  }
   struct Member {
     agent::ServerConnection* connection;
     agent::WorldModel wm;
@@ -98,7 +89,7 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
     options.seed = scenario.seed + 17 * (i + 1);
     absl::StatusOr<Member*> m = add("MuRAL", scenario.team[i]);
     if (!m.ok()) return m.status();
-    (*m)->plan_agent = std::make_unique<agent::PlanAgent>(plan, options);
+    (*m)->plan_agent = std::make_unique<agent::PlanAgent>(*plans[i], options);
   }
   for (const experiment::Scenario::Placed& o : scenario.opponents) {
     absl::StatusOr<Member*> m = add("Opp", o);
@@ -150,7 +141,9 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
     AgentResult a;
     a.role = m.plan_agent->role();
     a.success = m.plan_agent->succeeded();
-    a.steps = m.plan_agent->outcomes();
+    for (const agent::StepOutcome& o : m.plan_agent->outcomes()) {
+      a.steps.push_back({o.step, o.success, o.used_case});
+    }
     a.cases = m.plan_agent->retained();
     result.success = result.success && a.success;
     result.agents.push_back(std::move(a));

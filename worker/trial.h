@@ -14,28 +14,27 @@
 
 #include "agent/learning/plan_agent.h"
 #include "experiment/spec.h"
+#include "experiment/trial_result.h"
 #include "plans/model.h"
 #include "worker/field.h"
 
 namespace mural::worker {
 
-struct AgentResult {
-  std::string role;  // empty when the agent never matched the plan
-  bool success = false;
-  std::vector<agent::StepOutcome> steps;
-  std::vector<plans::Case> cases;  // training: retained
-};
-
-struct TrialResult {
-  bool success = false;  // every team agent succeeded
-  std::vector<AgentResult> agents;
-  int cycles = 0;
-};
+// The result types and their plan operations live in experiment/, which the driver (and
+// the coordinator) use without linking the simulator.
+using experiment::AgentResult;
+using experiment::ApplyReinforcement;
+using experiment::PlanWithCases;
+using experiment::RetainedCases;
+using experiment::TrialResult;
 
 // `plan` carries the casebase for retrieval and RL (the experiment's skeletal plan for
 // training and search).
 TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, agent::Mode mode,
                      const experiment::Scenario& scenario, const std::string& log_path = "");
+// Each team member (in the spec's team order) with its own plan: RL's per-role copies.
+TrialResult RunTrial(const experiment::Experiment& e, const std::vector<const plans::Plan*>& plans,
+                     agent::Mode mode, const experiment::Scenario& scenario);
 
 // The same trial on a field: a fresh in-process world (what RunTrial uses) or a remote
 // Soccer Server over UDP in synch mode. The field's pooled players are parked, the team
@@ -45,21 +44,14 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
                                        const plans::Plan& plan, agent::Mode mode,
                                        const experiment::Scenario& scenario,
                                        const std::string& log_path = "");
+absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experiment& e,
+                                       const std::vector<const plans::Plan*>& plans,
+                                       agent::Mode mode, const experiment::Scenario& scenario,
+                                       const std::string& log_path = "");
 
 const char* ModeName(agent::Mode m);
 // The inverse of ModeName ("train", "retrieval", "rl", "search"); nullopt otherwise.
 std::optional<agent::Mode> ParseModeName(std::string_view name);
-
-// The plan with `cases` added to the steps they belong to: what a fully successful training
-// trial contributes (§3.4.2), ready for plans::MergePlans with other trials' plans.
-plans::Plan PlanWithCases(const plans::Plan& plan, const std::vector<plans::Case>& cases);
-// Every agent's retained cases, in agent order.
-std::vector<plans::Case> RetainedCases(const TrialResult& r);
-
-// Naive RL (§3.6.3): this agent's reinforcement of its copy of the plan. Each case it used
-// gets a success or a failure by the step's outcome; the plan's own counts get the trial's
-// outcome for this agent. Cases it did not use keep their counts.
-void ApplyReinforcement(const AgentResult& agent, plans::Plan* plan);
 
 }  // namespace mural::worker
 

@@ -130,9 +130,12 @@ void PlanAgent::PushActions(const std::vector<plans::Action>& actions, const Sit
                a.name == "pass-ball-to-area-rel" || a.name == "pass-ball-to-area-abs") {
       absl::StatusOr<Quad> q = RegionFromArgs(a.args, 1);
       if (!q.ok()) continue;
+      // Relative to the plan's anchor (see Plan).
       Quad g;
-      for (int i = 0; i < 4; ++i)
-        g[i] = abs ? AbsToGlobal((*q)[i]) : RelToGlobal((*q)[i], s.pos, frame);
+      for (int i = 0; i < 4; ++i) {
+        g[i] = abs ? AbsToGlobal((*q)[i])
+                   : RelToGlobal((*q)[i], s.frame_origin.value_or(s.pos), frame);
+      }
       if (a.name.rfind("goto-area", 0) == 0) {
         skills.push_back(std::make_unique<GotoArea>(g));
       } else {
@@ -200,6 +203,20 @@ void PlanAgent::Plan(const Situation& s, double rotation) {
       return;
     }
     actions = Summarize(*solution, *problem, match_->role, receiver);
+    // A goto-area's region is the plan's (where the step's postcondition wants the role),
+    // so it is kept relative to the plan's anchor, not to wherever earlier steps left the
+    // player: a case learnt after a long dribble then applies after a short one too.
+    const double frame = s.gaze + Rad(rotation);
+    const Vec2 anchor = s.frame_origin.value_or(s.pos);
+    for (plans::Action& a : actions) {
+      if (a.name != "goto-area-rel" && a.name != "pass-ball-to-area-rel") continue;
+      for (size_t i = 1; i + 1 < a.args.size(); i += 2) {
+        const Vec2 v = GlobalToRel(
+            RelToGlobal(Vec2(a.args[i].number, a.args[i + 1].number), s.pos, frame), anchor, frame);
+        a.args[i].number = v.x();
+        a.args[i + 1].number = v.y();
+      }
+    }
     if (options_.mode == Mode::kTraining) {
       plans::Case c;
       c.plan = plan_.name;

@@ -93,7 +93,7 @@ TEST_P(PlanTrialsTest, RetrievalWithTheMergedCasesSucceedsAndUsesThem) {
                                    MakeScenario(e_.spec, experiment::ScenarioSet::kTest, 1, i));
     successes += r.success;
     for (const AgentResult& a : r.agents) {
-      for (const agent::StepOutcome& o : a.steps) used += o.used_case.has_value();
+      for (const experiment::StepOutcome& o : a.steps) used += o.used_case.has_value();
       EXPECT_TRUE(a.cases.empty());  // retrieval retains nothing
     }
   }
@@ -110,7 +110,7 @@ TEST_P(PlanTrialsTest, ReinforcementChangesOnlyTheCasesUsed) {
     plans::Plan updated = trained;
     ApplyReinforcement(a, &updated);
     std::set<std::pair<int, size_t>> used;
-    for (const agent::StepOutcome& o : a.steps) {
+    for (const experiment::StepOutcome& o : a.steps) {
       if (o.used_case) used.insert({o.step, *o.used_case});
     }
     total_used += static_cast<int>(used.size());
@@ -136,7 +136,7 @@ TEST_P(PlanTrialsTest, SearchRunsWithoutCases) {
     EXPECT_GT(r.cycles, 0);
     for (const AgentResult& a : r.agents) {
       EXPECT_TRUE(a.cases.empty());
-      for (const agent::StepOutcome& o : a.steps) EXPECT_FALSE(o.used_case.has_value());
+      for (const experiment::StepOutcome& o : a.steps) EXPECT_FALSE(o.used_case.has_value());
     }
   }
   EXPECT_GE(successes, 1);

@@ -1,0 +1,77 @@
+// The experiment pipeline of §3.6 (DESIGN §4.5): training on the training set of every
+// opponent count, merge of the fully successful trials' cases into one operationalized plan,
+// then retrieval (merged plan), search (skeletal plan) and naive RL on the test set. The
+// driver never runs a trial itself: an Executor does (a local thread pool for `mural run`,
+// remote workers for the coordinator), so both give the same bytes.
+//
+//   PoolExecutor pool(experiment, /*threads=*/2);        // worker/pool_executor.h
+//   absl::StatusOr<ExperimentRun> run = RunExperiment(experiment, 0.1, pool, on_progress);
+//   run->merged ... run->rl_plans[3][0] (role of team member 0, 3 opponents) ...
+//
+// RL chains (§3.6.3): one per opponent count, each team member with its own copy of the
+// merged plan. Trials run in rounds of rl_round_size: every trial of a round sees the same
+// plan state, and the round's count updates are applied in trial order before the next
+// round. Round size 1 is the dissertation's sequential run. Nothing depends on how many
+// threads or workers run the trials, or in which order they finish.
+#ifndef MURAL_EXPERIMENT_DRIVER_H_
+#define MURAL_EXPERIMENT_DRIVER_H_
+
+#include <functional>
+#include <map>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "experiment/spec.h"
+#include "experiment/trial_result.h"
+#include "plans/model.h"
+
+namespace mural::experiment {
+
+enum class Phase { kTraining, kRetrieval, kSearch, kRL };
+inline constexpr Phase kPhases[] = {Phase::kTraining, Phase::kRetrieval, Phase::kSearch,
+                                    Phase::kRL};
+// "train", "retrieval", "search", "rl".
+const char* PhaseName(Phase p);
+
+struct TrialRequest {
+  Phase phase = Phase::kTraining;
+  int opponents = 1;
+  int index = 0;  // in the phase's scenario set: training for kTraining, test otherwise
+  // One plan per team member, in the spec's team order (the same plan for all but RL).
+  std::vector<const plans::Plan*> plans;
+};
+
+class Executor {
+ public:
+  virtual ~Executor() = default;
+  // Runs every request; result i belongs to request i. Trials may run at once and finish in
+  // any order; `done(i)` is called (never concurrently) as request i finishes.
+  virtual absl::StatusOr<std::vector<TrialResult>> Run(const std::vector<TrialRequest>& requests,
+                                                       const std::function<void(size_t)>& done) = 0;
+};
+
+// Trials per opponent count after --scale (each at least 1).
+struct TrialCounts {
+  int training = 0, test = 0, rl = 0;
+};
+TrialCounts ScaledCounts(const mural::v1::ExperimentSpec& spec, double scale);
+
+struct ExperimentRun {
+  TrialCounts counts;
+  plans::Plan merged;
+  // Opponent count -> one plan per team member (spec order), after the whole chain.
+  std::map<int, std::vector<plans::Plan>> rl_plans;
+  // Phase -> opponent count -> the trials' results in index order. Training results keep
+  // their retained cases; application results drop them (they have none).
+  std::map<Phase, std::map<int, std::vector<TrialResult>>> results;
+};
+
+// Called as trials finish: trials done and in all of `phase`.
+using ProgressFn = std::function<void(Phase phase, int done, int total)>;
+
+absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, Executor& executor,
+                                            const ProgressFn& progress = nullptr);
+
+}  // namespace mural::experiment
+
+#endif  // MURAL_EXPERIMENT_DRIVER_H_

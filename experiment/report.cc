@@ -1,0 +1,298 @@
+#include "experiment/report.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+
+namespace mural::experiment {
+namespace {
+
+constexpr const char* kModes[] = {"rl", "retrieval", "search"};
+struct Comparison {
+  const char* name;
+  const char* a;
+  const char* b;
+};
+constexpr Comparison kComparisons[] = {{"RL vs Retrieval", "rl", "retrieval"},
+                                       {"RL vs Search", "rl", "search"},
+                                       {"Retrieval vs Search", "retrieval", "search"}};
+
+std::vector<double> Outcomes(const std::vector<TrialResult>& results, size_t n) {
+  std::vector<double> out;
+  for (size_t i = 0; i < n && i < results.size(); ++i) out.push_back(results[i].success ? 1 : 0);
+  return out;
+}
+
+// JSON numbers: fixed precision (same bytes on every run); null for what JSON cannot hold.
+std::string Num(double v) {
+  if (!std::isfinite(v)) return "null";
+  return absl::StrFormat("%.6f", v);
+}
+
+std::string Quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string Rate(const std::map<std::string, std::map<int, double>>& m, const std::string& mode,
+                 int k) {
+  auto it = m.find(mode);
+  if (it == m.end()) return "";
+  auto jt = it->second.find(k);
+  return jt == it->second.end() ? "" : absl::StrFormat("%.3f", jt->second);
+}
+
+}  // namespace
+
+Report BuildReport(const Experiment& e, const ExperimentRun& run) {
+  Report r;
+  r.plan = e.plan.name;
+  r.spec = e.spec.name();
+  r.opponents.assign(e.spec.opponent_counts().begin(), e.spec.opponent_counts().end());
+  r.dissertation = DissertationResultsFor(e.plan.name);
+  for (Phase p : kPhases) {
+    int n = 0;
+    if (auto it = run.results.find(p); it != run.results.end()) {
+      for (const auto& [k, results] : it->second) n += static_cast<int>(results.size());
+    }
+    r.trials[PhaseName(p)] = n;
+  }
+  auto results = [&](Phase p, int k) -> const std::vector<TrialResult>& {
+    static const std::vector<TrialResult> kNone;
+    auto it = run.results.find(p);
+    if (it == run.results.end()) return kNone;
+    auto jt = it->second.find(k);
+    return jt == it->second.end() ? kNone : jt->second;
+  };
+  for (int k : r.opponents) {
+    for (Phase p : {Phase::kRetrieval, Phase::kSearch}) {
+      const std::vector<double> x = Outcomes(results(p, k), results(p, k).size());
+      r.success_rate[PhaseName(p)][k] = Mean(x);
+    }
+    std::vector<double>& curve = r.rl_curves[k];
+    int successes = 0;
+    for (const TrialResult& t : results(Phase::kRL, k)) {
+      successes += t.success;
+      curve.push_back(static_cast<double>(successes) / static_cast<double>(curve.size() + 1));
+    }
+    const std::vector<double> last(curve.end() - std::min<size_t>(100, curve.size()), curve.end());
+    r.rl_last100_mean[k] = Mean(last);
+    r.rl_last100_std[k] = SampleStdDev(last);
+    r.success_rate["rl"][k] = Mean(last);
+  }
+  // Cases per step and role of the merged plan, every role of the step listed.
+  int position = 0;
+  for (const plans::Step& step : run.merged.steps) {
+    if (step.is_goto()) continue;
+    ++position;
+    for (const plans::RolePerspective& role : step.precondition.roles) {
+      const int count = static_cast<int>(std::count_if(
+          step.cases.begin(), step.cases.end(),
+          [&](const plans::Case& c) { return c.role == role.role; }));
+      r.cases.push_back({step.number, position, role.role, count});
+    }
+  }
+  // Overall: the per-count rates paired (df = counts - 1).
+  for (const Comparison& c : kComparisons) {
+    std::vector<double> a, b;
+    for (int k : r.opponents) {
+      a.push_back(r.success_rate[c.a][k]);
+      b.push_back(r.success_rate[c.b][k]);
+    }
+    if (absl::StatusOr<TTest> t = PairedTTest(a, b); t.ok()) {
+      r.t_tests.push_back({c.name, "all", *t});
+    }
+  }
+  // Per count: the test scenarios paired trial by trial (RL's first trials run the same
+  // test scenarios as retrieval and search).
+  for (int k : r.opponents) {
+    const std::map<std::string, const std::vector<TrialResult>*> by_mode = {
+        {"rl", &results(Phase::kRL, k)},
+        {"retrieval", &results(Phase::kRetrieval, k)},
+        {"search", &results(Phase::kSearch, k)}};
+    size_t n = SIZE_MAX;
+    for (const auto& [mode, v] : by_mode) n = std::min(n, v->size());
+    for (const Comparison& c : kComparisons) {
+      absl::StatusOr<TTest> t =
+          PairedTTest(Outcomes(*by_mode.at(c.a), n), Outcomes(*by_mode.at(c.b), n));
+      if (t.ok()) r.t_tests.push_back({c.name, absl::StrCat(k), *t});
+    }
+  }
+  return r;
+}
+
+std::string ReportJson(const Report& r) {
+  std::string out = "{\n";
+  absl::StrAppend(&out, "  \"plan\": ", Quote(r.plan), ",\n  \"spec\": ", Quote(r.spec), ",\n");
+  std::vector<std::string> parts;
+  for (const auto& [phase, n] : r.trials) parts.push_back(absl::StrCat(Quote(phase), ": ", n));
+  absl::StrAppend(&out, "  \"trials\": {", absl::StrJoin(parts, ", "), "},\n");
+  parts.clear();
+  for (const char* mode : kModes) {
+    std::vector<std::string> rates;
+    auto it = r.success_rate.find(mode);
+    if (it != r.success_rate.end()) {
+      for (const auto& [k, v] : it->second) {
+        rates.push_back(absl::StrCat(Quote(absl::StrCat(k)), ": ", Num(v)));
+      }
+    }
+    parts.push_back(absl::StrCat("    ", Quote(mode), ": {", absl::StrJoin(rates, ", "), "}"));
+  }
+  absl::StrAppend(&out, "  \"success_rate\": {\n", absl::StrJoin(parts, ",\n"), "\n  },\n");
+  parts.clear();
+  for (int k : r.opponents) {
+    parts.push_back(absl::StrCat("    ", Quote(absl::StrCat(k)), ": {\"mean\": ",
+                                 Num(r.rl_last100_mean.at(k)),
+                                 ", \"std\": ", Num(r.rl_last100_std.at(k)), "}"));
+  }
+  absl::StrAppend(&out, "  \"rl_last100\": {\n", absl::StrJoin(parts, ",\n"), "\n  },\n");
+  parts.clear();
+  for (const Report::Cases& c : r.cases) {
+    parts.push_back(absl::StrCat("    {\"step\": ", c.step, ", \"position\": ", c.position,
+                                 ", \"role\": ", Quote(c.role), ", \"count\": ", c.count, "}"));
+  }
+  absl::StrAppend(&out, "  \"cases\": [\n", absl::StrJoin(parts, ",\n"), "\n  ],\n");
+  parts.clear();
+  for (const Report::Test& t : r.t_tests) {
+    parts.push_back(absl::StrCat("    {\"comparison\": ", Quote(t.comparison),
+                                 ", \"opponents\": ", Quote(t.opponents), ", \"n\": ", t.test.n,
+                                 ", \"t\": ", Num(t.test.t), ", \"p\": ", Num(t.test.p), "}"));
+  }
+  absl::StrAppend(&out, "  \"t_tests\": [\n", absl::StrJoin(parts, ",\n"), "\n  ]");
+  if (r.dissertation) {
+    parts.clear();
+    for (const auto& [mode, rates] : r.dissertation->success_rate) {
+      std::vector<std::string> v;
+      for (const auto& [k, x] : rates) v.push_back(absl::StrCat(Quote(absl::StrCat(k)), ": ", Num(x)));
+      parts.push_back(absl::StrCat("    ", Quote(mode), ": {", absl::StrJoin(v, ", "), "}"));
+    }
+    absl::StrAppend(&out, ",\n  \"dissertation_success_rate\": {\n", absl::StrJoin(parts, ",\n"),
+                    "\n  }");
+  }
+  return out + "\n}\n";
+}
+
+std::string ReportMarkdown(const Report& r) {
+  std::string out = absl::StrCat("# ", r.plan, " (spec ", r.spec, ")\n\nTrials run:");
+  for (const auto& [phase, n] : r.trials) absl::StrAppend(&out, " ", phase, " ", n, ";");
+  out.back() = '\n';
+  const bool ref = r.dissertation.has_value();
+  absl::StrAppend(&out, "\n## Cases per step and role (Tables 5.2-5.5)\n\n",
+                  ref ? "| step | role | cases | dissertation |\n|---|---|---|---|\n"
+                      : "| step | role | cases |\n|---|---|---|\n");
+  for (const Report::Cases& c : r.cases) {
+    absl::StrAppend(&out, "| ", c.step, " | ", c.role, " | ", c.count, " |");
+    if (ref) {
+      auto it = r.dissertation->cases.find({c.position, c.role});
+      absl::StrAppend(&out, " ", it == r.dissertation->cases.end() ? "" : absl::StrCat(it->second),
+                      " |");
+    }
+    out += "\n";
+  }
+  absl::StrAppend(&out, "\n## Success rates (Tables 5.6/5.10/5.14/5.18)\n\n",
+                  ref ? "Ours, and in brackets the dissertation's.\n\n" : "", "| mode |");
+  for (int k : r.opponents) absl::StrAppend(&out, " ", k, " opp |");
+  out += "\n|---|";
+  for (size_t i = 0; i < r.opponents.size(); ++i) out += "---|";
+  out += "\n";
+  for (const char* mode : kModes) {
+    absl::StrAppend(&out, "| ", mode, " |");
+    for (int k : r.opponents) {
+      absl::StrAppend(&out, " ", Rate(r.success_rate, mode, k));
+      if (ref) absl::StrAppend(&out, " (", Rate(r.dissertation->success_rate, mode, k), ")");
+      out += " |";
+    }
+    out += "\n";
+  }
+  absl::StrAppend(&out, "\n## RL: the last 100 running success rates (Table 5.7 and peers)\n\n",
+                  "| | ");
+  for (int k : r.opponents) absl::StrAppend(&out, k, " opp | ");
+  out += "\n|---|";
+  for (size_t i = 0; i < r.opponents.size(); ++i) out += "---|";
+  out += "\n| mean |";
+  for (int k : r.opponents) absl::StrAppend(&out, absl::StrFormat(" %.3f |", r.rl_last100_mean.at(k)));
+  out += "\n| std. dev. |";
+  for (int k : r.opponents) absl::StrAppend(&out, absl::StrFormat(" %.3f |", r.rl_last100_std.at(k)));
+  absl::StrAppend(&out, "\n\n## Paired t-tests (Tables 5.8 and 5.9 and peers)\n\n",
+                  "\"all\" pairs the per-opponent success rates; a count pairs the test trials "
+                  "one by one.\n\n| opponents | pairs | comparison | t | p | 95% |\n"
+                  "|---|---|---|---|---|---|\n");
+  for (const Report::Test& t : r.t_tests) {
+    absl::StrAppend(&out, "| ", t.opponents, " | ", t.test.n, " | ", t.comparison, " | ",
+                    std::isfinite(t.test.t) ? absl::StrFormat("%.3f", t.test.t) : "inf", " | ",
+                    absl::StrFormat("%.3f", t.test.p), " | ", t.test.p < 0.05 ? "yes" : "no",
+                    " |\n");
+  }
+  absl::StrAppend(&out, "\nRunning RL success curves: curves.svg.\n");
+  return out;
+}
+
+std::string CurvesSvg(const Report& r) {
+  constexpr int kW = 720, kH = 420, kLeft = 60, kRight = 140, kTop = 40, kBottom = 50;
+  constexpr const char* kColours[] = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e"};
+  const int pw = kW - kLeft - kRight, ph = kH - kTop - kBottom;
+  size_t n = 1;
+  for (const auto& [k, c] : r.rl_curves) n = std::max(n, c.size());
+  std::string out = absl::StrFormat(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" "
+      "viewBox=\"0 0 %d %d\" font-family=\"sans-serif\" font-size=\"12\">\n"
+      "<rect width=\"%d\" height=\"%d\" fill=\"white\"/>\n"
+      "<text x=\"%d\" y=\"22\" font-size=\"15\">%s: running RL success rate per opponent "
+      "count</text>\n",
+      kW, kH, kW, kH, kW, kH, kLeft, r.plan);
+  // Axes, with grid lines every 0.2 and the trial count at the end.
+  for (int i = 0; i <= 5; ++i) {
+    const double y = kTop + ph * (1 - i / 5.0);
+    absl::StrAppend(&out, absl::StrFormat("<line x1=\"%d\" y1=\"%.1f\" x2=\"%d\" y2=\"%.1f\" "
+                                          "stroke=\"#ddd\"/>\n<text x=\"%d\" y=\"%.1f\" "
+                                          "text-anchor=\"end\">%.1f</text>\n",
+                                          kLeft, y, kLeft + pw, y, kLeft - 6, y + 4, i / 5.0));
+  }
+  absl::StrAppend(
+      &out,
+      absl::StrFormat("<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%d\" stroke=\"black\"/>\n"
+                      "<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%d\" stroke=\"black\"/>\n"
+                      "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">RL trials run (of %d)</text>\n"
+                      "<text x=\"%d\" y=\"%d\">0</text><text x=\"%d\" y=\"%d\" "
+                      "text-anchor=\"end\">%d</text>\n"
+                      "<text x=\"16\" y=\"%d\" transform=\"rotate(-90 16 %d)\" "
+                      "text-anchor=\"middle\">success rate so far</text>\n",
+                      kLeft, kTop + ph, kLeft + pw, kTop + ph, kLeft, kTop, kLeft, kTop + ph,
+                      kLeft + pw / 2, kH - 12, static_cast<int>(n), kLeft, kTop + ph + 16,
+                      kLeft + pw, kTop + ph + 16, static_cast<int>(n), kTop + ph / 2,
+                      kTop + ph / 2));
+  int line = 0;
+  for (const auto& [k, curve] : r.rl_curves) {
+    const char* colour = kColours[line % 5];
+    std::string points;
+    // At most ~1 point per pixel column.
+    const size_t stride = std::max<size_t>(1, curve.size() / pw);
+    for (size_t i = 0; i < curve.size(); i += stride) {
+      const double x = kLeft + pw * (n > 1 ? static_cast<double>(i) / (n - 1) : 0.0);
+      const double y = kTop + ph * (1 - curve[i]);
+      absl::StrAppend(&points, absl::StrFormat("%.1f,%.1f ", x, y));
+    }
+    if (!curve.empty()) {
+      const double x = kLeft + pw * (n > 1 ? static_cast<double>(curve.size() - 1) / (n - 1) : 0.0);
+      absl::StrAppend(&points, absl::StrFormat("%.1f,%.1f", x, kTop + ph * (1 - curve.back())));
+    }
+    const double last = curve.empty() ? 0 : curve.back();
+    absl::StrAppend(&out,
+                    absl::StrFormat("<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"2\" "
+                                    "points=\"%s\"/>\n<text x=\"%d\" y=\"%d\" fill=\"%s\">%d "
+                                    "opponent%s: %.3f</text>\n",
+                                    colour, points, kLeft + pw + 10, kTop + 16 + 18 * line,
+                                    colour, k, k == 1 ? "" : "s", last));
+    ++line;
+  }
+  return out + "</svg>\n";
+}
+
+}  // namespace mural::experiment

@@ -1,0 +1,58 @@
+// The report of an experiment run, laid out beside Chapter 5: cases per step and role
+// (Tables 5.2-5.5), success rates per mode and opponent count (Tables 5.6/5.10/5.14/5.18)
+// with the dissertation's numbers, the mean and standard deviation of RL's last 100
+// running success rates (Table 5.7 and peers), paired t-tests overall (the five per-count
+// rates, Table 5.8) and per opponent count (trial by trial, Table 5.9), and the running RL
+// success curves (Figs. 5.1-5.4). Three renderings: JSON, Markdown, SVG.
+//
+//   Report r = BuildReport(experiment, run);
+//   WriteFile("report.json", ReportJson(r));
+#ifndef MURAL_EXPERIMENT_REPORT_H_
+#define MURAL_EXPERIMENT_REPORT_H_
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "experiment/dissertation.h"
+#include "experiment/driver.h"
+#include "experiment/statistics.h"
+
+namespace mural::experiment {
+
+struct Report {
+  std::string plan;
+  std::string spec;
+  std::vector<int> opponents;
+  std::map<std::string, int> trials;                            // phase -> trials run
+  std::map<std::string, std::map<int, double>> success_rate;    // mode -> count -> rate
+  std::map<int, double> rl_last100_mean, rl_last100_std;        // count -> value
+  struct Cases {
+    int step = 0;      // the plan's number
+    int position = 0;  // from 1, as Chapter 5 counts steps
+    std::string role;
+    int count = 0;
+  };
+  std::vector<Cases> cases;
+  struct Test {
+    std::string comparison;  // "RL vs Retrieval", "RL vs Search", "Retrieval vs Search"
+    std::string opponents;   // "all" (the per-count rates paired) or "1".."5" (trials paired)
+    TTest test;
+  };
+  std::vector<Test> t_tests;
+  std::map<int, std::vector<double>> rl_curves;  // count -> running success rate per trial
+  std::optional<DissertationResults> dissertation;
+};
+
+// RL's rate is the mean of the last 100 values of its running success rate (§5.3: "the
+// average of the last 100"); retrieval's and search's are successes over trials.
+Report BuildReport(const Experiment& e, const ExperimentRun& run);
+
+std::string ReportJson(const Report& r);
+std::string ReportMarkdown(const Report& r);
+std::string CurvesSvg(const Report& r);
+
+}  // namespace mural::experiment
+
+#endif  // MURAL_EXPERIMENT_REPORT_H_

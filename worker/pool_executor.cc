@@ -1,0 +1,60 @@
+#include "worker/pool_executor.h"
+
+#include <algorithm>
+#include <atomic>
+#include <thread>
+
+#include "absl/synchronization/mutex.h"
+#include "worker/trial.h"
+
+namespace mural::worker {
+
+experiment::TrialResult RunRequest(const experiment::Experiment& e,
+                                   const experiment::TrialRequest& request) {
+  using experiment::Phase;
+  agent::Mode mode = agent::Mode::kTraining;
+  switch (request.phase) {
+    case Phase::kTraining:
+      mode = agent::Mode::kTraining;
+      break;
+    case Phase::kRetrieval:
+      mode = agent::Mode::kRetrieval;
+      break;
+    case Phase::kSearch:
+      mode = agent::Mode::kSearch;
+      break;
+    case Phase::kRL:
+      mode = agent::Mode::kRL;
+      break;
+  }
+  const experiment::ScenarioSet set = request.phase == Phase::kTraining
+                                          ? experiment::ScenarioSet::kTraining
+                                          : experiment::ScenarioSet::kTest;
+  return RunTrial(e, request.plans, mode,
+                  experiment::MakeScenario(e.spec, set, request.opponents, request.index));
+}
+
+absl::StatusOr<std::vector<experiment::TrialResult>> PoolExecutor::Run(
+    const std::vector<experiment::TrialRequest>& requests,
+    const std::function<void(size_t)>& done) {
+  std::vector<experiment::TrialResult> results(requests.size());
+  std::atomic<size_t> next{0};
+  absl::Mutex mu;  // serializes `done`
+  auto work = [&] {
+    for (size_t i = next++; i < requests.size(); i = next++) {
+      results[i] = RunRequest(e_, requests[i]);
+      if (done) {
+        absl::MutexLock lock(&mu);
+        done(i);
+      }
+    }
+  };
+  const int n = std::clamp(threads_, 1, static_cast<int>(std::max<size_t>(1, requests.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < n; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  return results;
+}
+
+}  // namespace mural::worker

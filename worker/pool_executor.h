@@ -1,0 +1,35 @@
+// The local executor of the experiment driver: a pool of threads on this machine, each
+// running whole trials with RunTrial. Results land in request order, so the output does not
+// depend on the thread count.
+//
+//   PoolExecutor pool(experiment, /*threads=*/2);
+//   absl::StatusOr<ExperimentRun> run = experiment::RunExperiment(experiment, 1.0, pool);
+#ifndef MURAL_WORKER_POOL_EXECUTOR_H_
+#define MURAL_WORKER_POOL_EXECUTOR_H_
+
+#include "experiment/driver.h"
+#include "experiment/spec.h"
+
+namespace mural::worker {
+
+class PoolExecutor : public experiment::Executor {
+ public:
+  PoolExecutor(const experiment::Experiment& e, int threads) : e_(e), threads_(threads) {}
+
+  absl::StatusOr<std::vector<experiment::TrialResult>> Run(
+      const std::vector<experiment::TrialRequest>& requests,
+      const std::function<void(size_t)>& done) override;
+
+ private:
+  const experiment::Experiment& e_;
+  int threads_;
+};
+
+// One request as a trial: its scenario (training set for training, test set otherwise) and
+// the mode of its phase.
+experiment::TrialResult RunRequest(const experiment::Experiment& e,
+                                   const experiment::TrialRequest& request);
+
+}  // namespace mural::worker
+
+#endif  // MURAL_WORKER_POOL_EXECUTOR_H_
