@@ -202,13 +202,30 @@ void PlanAgent::Plan(const Situation& s, double rotation) {
       agenda_.Clear();
       return;
     }
-    actions = Summarize(*solution, *problem, match_->role, receiver);
+    const std::vector<plans::Action> raw = Summarize(*solution, *problem, match_->role, receiver);
+    actions = raw;
     // A goto-area's region is the plan's (where the step's postcondition wants the role),
     // so it is kept relative to the plan's anchor, not to wherever earlier steps left the
     // player: a case learnt after a long dribble then applies after a short one too.
     const double frame = s.gaze + Rad(rotation);
     const Vec2 anchor = s.frame_origin.value_or(s.pos);
+    // An absolute target region stays absolute: the field does not turn with the frame.
+    const plans::Condition* abs_area = nullptr;
+    if (const plans::RolePerspective* post = Perspective(step.postcondition, match_->role)) {
+      for (const plans::Condition& c : post->conditions) {
+        if (c.name == "in-rectangle-abs" && !c.negated && !c.args.empty() &&
+            c.args[0].symbol == match_->role) {
+          abs_area = &c;
+          break;
+        }
+      }
+    }
     for (plans::Action& a : actions) {
+      if (a.name == "goto-area-rel" && abs_area) {
+        a.name = "goto-area-abs";
+        a.args.assign(abs_area->args.begin(), abs_area->args.end());
+        continue;
+      }
       if (a.name != "goto-area-rel" && a.name != "pass-ball-to-area-rel") continue;
       for (size_t i = 1; i + 1 < a.args.size(); i += 2) {
         const Vec2 v = GlobalToRel(
@@ -229,7 +246,7 @@ void PlanAgent::Plan(const Situation& s, double rotation) {
       SearchProblem alone = *problem;
       alone.opponents.clear();
       std::optional<Solution> free = Search(alone);
-      if (!free || Summarize(*free, alone, match_->role, receiver) != actions) {
+      if (!free || Summarize(*free, alone, match_->role, receiver) != raw) {
         for (const Cell& o : problem->opponents) c.opponent_constellation.push_back({o.x, o.y});
       }
       pending_case_ = c;
@@ -243,6 +260,13 @@ void PlanAgent::Plan(const Situation& s, double rotation) {
     for (size_t i = 0; i < step.cases.size(); ++i) {
       const plans::Case& c = step.cases[i];
       if (c.role != match_->role || !Similar(c.opponent_constellation, situation)) continue;
+      // A case that starts with the ball (dribble, pass) was learnt by a holder and cannot be
+      // carried out without it.
+      if (!s.has_ball && !c.action_sequence.empty() &&
+          (c.action_sequence[0].name.rfind("dribble-ball", 0) == 0 ||
+           c.action_sequence[0].name.rfind("pass-ball", 0) == 0)) {
+        continue;
+      }
       similar.push_back(i);
       counts.emplace_back(c.success, c.failure);
     }

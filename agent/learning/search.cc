@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <queue>
+#include <set>
+#include <utility>
 
 namespace mural::agent {
 namespace {
@@ -110,12 +112,19 @@ std::optional<Solution> Search(const SearchProblem& p) {
   std::priority_queue<Entry, std::vector<Entry>, decltype(later)> open(later);
   open.push({0.0, 0});
   const Vec2 target = Target(p);
+  std::set<std::pair<int, int>> expanded;
   Solution s;
   while (!open.empty()) {
     const int index = open.top().second;
     open.pop();
     ++s.expanded;
     const Node node = nodes[index];
+    if (!node.done) {
+      // Graph search: a cell is expanded once (the first time is the cheapest by f), so a
+      // goal out of reach costs the cells within the depth limit, not 4^depth paths.
+      if (!expanded.insert({node.at.x, node.at.y}).second) continue;
+      if (static_cast<int>(expanded.size()) > p.max_expansions) return std::nullopt;
+    }
     if (node.done) {
       for (int i = index; nodes[i].parent >= 0; i = nodes[i].parent) {
         s.operators.insert(s.operators.begin(), nodes[i].op);

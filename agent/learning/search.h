@@ -10,6 +10,7 @@
 // h' = h1 + h2 + undoCost: h1 the proximity heuristic (player_cost 2 / (Manhattan distance
 // + 0.1)^2, times 5 for opponents, summed), h2 = d^2 to the target, undoCost 1000 for
 // reversing the previous move; h' = 0 for PassBall and InterceptBall.
+// A cell is expanded at most once (graph search) and at most max_expansions cells are.
 //
 //   SearchProblem p{.me = {0, 0}, .has_ball = true, .goal = Goal::kPass, .receiver = {{6, 0}}};
 //   p.opponents = {{3, 0}};
@@ -52,6 +53,7 @@ struct SearchProblem {
   std::vector<Cell> opponents;
   double gridunit = 1.5;
   int max_depth = 8;
+  int max_expansions = 20000;  // cells; beyond it the search gives up
   // Passing model: a pass reaches its receiver unless an opponent stands within
   // `lane_radius` metres of the segment between passer and receiver, strictly between them.
   double lane_radius = 2.0;

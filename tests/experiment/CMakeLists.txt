@@ -1,1 +1,2 @@
 mural_cc_test(NAME experiment_spec_test SRCS spec_test.cc DEPS mural::experiment LABELS unit)
+mural_cc_test(NAME experiment_statistics_test SRCS statistics_test.cc DEPS mural::experiment LABELS unit)

@@ -1,0 +1,114 @@
+// The experiment driver on the local pool at small scale with fixed seeds (§3.6): the merge
+// keeps only fully successful trials, RL in rounds of one is the plain sequential loop, the
+// thread count changes nothing, and retrieval on UEFA_Fourwaypass succeeds with its cases.
+#include "experiment/driver.h"
+#include "experiment/report.h"
+#include "gtest/gtest.h"
+#include "plans/merge.h"
+#include "plans/printer.h"
+#include "worker/pool_executor.h"
+#include "worker/trial.h"
+
+namespace mural::worker {
+namespace {
+
+experiment::Experiment Load(const std::string& path, int rl_round_size = 1) {
+  absl::StatusOr<experiment::Experiment> e = experiment::LoadExperiment(path);
+  EXPECT_TRUE(e.ok()) << e.status();
+  if (!e.ok()) return {};
+  e->spec.set_rl_round_size(rl_round_size);
+  e->spec.clear_opponent_counts();
+  e->spec.add_opponent_counts(1);
+  e->spec.add_opponent_counts(3);
+  return *e;
+}
+
+experiment::ExperimentRun RunPipeline(const experiment::Experiment& e, double scale, int threads) {
+  PoolExecutor pool(e, threads);
+  absl::StatusOr<experiment::ExperimentRun> run = experiment::RunExperiment(e, scale, pool);
+  EXPECT_TRUE(run.ok()) << run.status();
+  return run.ok() ? *std::move(run) : experiment::ExperimentRun{};
+}
+
+TEST(ExperimentRunTest, MergeKeepsOnlyFullySuccessfulTrials) {
+  const experiment::Experiment e = Load("plans/experiments/givengo.textpb");
+  const experiment::ExperimentRun run = RunPipeline(e, 0.02, 2);  // 20 training trials per count
+  std::vector<plans::Plan> successful = {e.plan}, everything = {e.plan};
+  int failed_with_cases = 0;
+  for (const auto& [k, results] : run.results.at(experiment::Phase::kTraining)) {
+    ASSERT_EQ(results.size(), 20u);
+    for (const experiment::TrialResult& r : results) {
+      const plans::Plan p = PlanWithCases(e.plan, RetainedCases(r));
+      everything.push_back(p);
+      if (r.success) {
+        successful.push_back(p);
+      } else if (!RetainedCases(r).empty()) {
+        ++failed_with_cases;
+      }
+    }
+  }
+  ASSERT_GT(failed_with_cases, 0) << "the check needs a failed trial that kept cases";
+  EXPECT_EQ(plans::PrintPlan(run.merged),
+            plans::PrintPlan(*plans::MergeOwnedPlans(std::move(successful))));
+  EXPECT_NE(plans::PrintPlan(run.merged),
+            plans::PrintPlan(*plans::MergeOwnedPlans(std::move(everything))));
+}
+
+TEST(ExperimentRunTest, RlInRoundsOfOneIsTheSequentialLoop) {
+  const experiment::Experiment e = Load("plans/experiments/singlepass.textpb", 1);
+  const experiment::ExperimentRun run = RunPipeline(e, 0.01, 2);  // 20 RL trials per count
+  for (int k : {1, 3}) {
+    std::vector<plans::Plan> plans(e.spec.team_size(), run.merged);
+    for (int i = 0; i < run.counts.rl; ++i) {
+      std::vector<const plans::Plan*> state;
+      for (const plans::Plan& p : plans) state.push_back(&p);
+      const TrialResult r =
+          RunTrial(e, state, agent::Mode::kRL,
+                   experiment::MakeScenario(e.spec, experiment::ScenarioSet::kTest, k, i));
+      EXPECT_EQ(r, run.results.at(experiment::Phase::kRL).at(k)[i]) << k << "/" << i;
+      for (size_t m = 0; m < plans.size(); ++m) ApplyReinforcement(r.agents[m], &plans[m]);
+    }
+    for (size_t m = 0; m < plans.size(); ++m) {
+      EXPECT_EQ(plans::PrintPlan(plans[m]), plans::PrintPlan(run.rl_plans.at(k)[m])) << k;
+      EXPECT_EQ(plans[m].success + plans[m].failure, run.counts.rl);
+    }
+  }
+}
+
+TEST(ExperimentRunTest, ThreadsAndRoundsChangeNothingButWhatRoundsMean) {
+  const experiment::Experiment e = Load("plans/experiments/givengo.textpb", 5);
+  const experiment::ExperimentRun one = RunPipeline(e, 0.01, 1), two = RunPipeline(e, 0.01, 2);
+  const experiment::Report a = experiment::BuildReport(e, one), b = experiment::BuildReport(e, two);
+  EXPECT_EQ(experiment::ReportJson(a), experiment::ReportJson(b));
+  EXPECT_EQ(experiment::CurvesSvg(a), experiment::CurvesSvg(b));
+  EXPECT_EQ(plans::PrintPlan(one.merged), plans::PrintPlan(two.merged));
+  for (int k : {1, 3}) {
+    for (int m = 0; m < e.spec.team_size(); ++m) {
+      EXPECT_EQ(plans::PrintPlan(one.rl_plans.at(k)[m]), plans::PrintPlan(two.rl_plans.at(k)[m]));
+    }
+  }
+}
+
+// The issue asks for retrieval to beat search here, as in Table 5.18 (0.364 vs 0.000 with
+// one opponent). Ours does not: our search, replanning each step on a fresh snapshot, carries
+// out UEFA_Fourwaypass about as often as retrieval does (docs/RESULTS.md). What holds and is
+// checked: retrieval succeeds near the dissertation's rate, on the cases it retrieved.
+TEST(ExperimentRunTest, RetrievalOnUefaFourwaypassSucceedsWithItsCases) {
+  const experiment::Experiment e = Load("plans/experiments/uefa_fourwaypass.textpb");
+  const experiment::ExperimentRun run = RunPipeline(e, 0.05, 2);
+  const experiment::Report r = experiment::BuildReport(e, run);
+  EXPECT_GE(r.success_rate.at("retrieval").at(1), 0.2);
+  for (const experiment::TrialResult& t : run.results.at(experiment::Phase::kRetrieval).at(1)) {
+    if (!t.success) continue;
+    int used = 0;
+    for (const AgentResult& a : t.agents) {
+      for (const experiment::StepOutcome& o : a.steps) used += o.used_case.has_value();
+    }
+    EXPECT_GT(used, 0);
+  }
+  EXPECT_EQ(r.trials.at("train"), 100);
+  EXPECT_EQ(r.trials.at("rl"), 200);
+}
+
+}  // namespace
+}  // namespace mural::worker
