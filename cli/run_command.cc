@@ -112,9 +112,9 @@ int Run(const Args& args) {
       {"curves.svg", experiment::CurvesSvg(report)}};
   for (const auto& [k, plans_by_member] : run->rl_plans) {
     for (size_t m = 0; m < plans_by_member.size(); ++m) {
-      files.push_back({absl::StrCat("rl-", e->spec.team(static_cast<int>(m)).role(), "-", k,
-                                    "opp.mpl"),
-                       plans::PrintPlan(plans_by_member[m])});
+      files.push_back(
+          {absl::StrCat("rl-", e->spec.team(static_cast<int>(m)).role(), "-", k, "opp.mpl"),
+           plans::PrintPlan(plans_by_member[m])});
     }
   }
   for (const auto& [name, text] : files) {
@@ -125,9 +125,10 @@ int Run(const Args& args) {
   }
   int trials = 0;
   for (const auto& [phase, n] : report.trials) trials += n;
-  std::cerr << absl::StrFormat("mural run: %d trials in %.1f s (%.0f trials/s, %d threads); "
-                               "wrote %s/{merged.mpl,rl-*.mpl,report.json,report.md,curves.svg}\n",
-                               trials, secs, trials / std::max(secs, 1e-9), threads, out);
+  std::cerr << absl::StrFormat(
+      "mural run: %d trials in %.1f s (%.0f trials/s, %d threads); "
+      "wrote %s/{merged.mpl,rl-*.mpl,report.json,report.md,curves.svg}\n",
+      trials, secs, trials / std::max(secs, 1e-9), threads, out);
   return kExitOk;
 }
 

@@ -93,9 +93,9 @@ Report BuildReport(const Experiment& e, const ExperimentRun& run) {
     if (step.is_goto()) continue;
     ++position;
     for (const plans::RolePerspective& role : step.precondition.roles) {
-      const int count = static_cast<int>(std::count_if(
-          step.cases.begin(), step.cases.end(),
-          [&](const plans::Case& c) { return c.role == role.role; }));
+      const int count = static_cast<int>(
+          std::count_if(step.cases.begin(), step.cases.end(),
+                        [&](const plans::Case& c) { return c.role == role.role; }));
       r.cases.push_back({step.number, position, role.role, count});
     }
   }
@@ -148,8 +148,8 @@ std::string ReportJson(const Report& r) {
   absl::StrAppend(&out, "  \"success_rate\": {\n", absl::StrJoin(parts, ",\n"), "\n  },\n");
   parts.clear();
   for (int k : r.opponents) {
-    parts.push_back(absl::StrCat("    ", Quote(absl::StrCat(k)), ": {\"mean\": ",
-                                 Num(r.rl_last100_mean.at(k)),
+    parts.push_back(absl::StrCat("    ", Quote(absl::StrCat(k)),
+                                 ": {\"mean\": ", Num(r.rl_last100_mean.at(k)),
                                  ", \"std\": ", Num(r.rl_last100_std.at(k)), "}"));
   }
   absl::StrAppend(&out, "  \"rl_last100\": {\n", absl::StrJoin(parts, ",\n"), "\n  },\n");
@@ -170,7 +170,8 @@ std::string ReportJson(const Report& r) {
     parts.clear();
     for (const auto& [mode, rates] : r.dissertation->success_rate) {
       std::vector<std::string> v;
-      for (const auto& [k, x] : rates) v.push_back(absl::StrCat(Quote(absl::StrCat(k)), ": ", Num(x)));
+      for (const auto& [k, x] : rates)
+        v.push_back(absl::StrCat(Quote(absl::StrCat(k)), ": ", Num(x)));
       parts.push_back(absl::StrCat("    ", Quote(mode), ": {", absl::StrJoin(v, ", "), "}"));
     }
     absl::StrAppend(&out, ",\n  \"dissertation_success_rate\": {\n", absl::StrJoin(parts, ",\n"),
@@ -217,9 +218,11 @@ std::string ReportMarkdown(const Report& r) {
   out += "\n|---|";
   for (size_t i = 0; i < r.opponents.size(); ++i) out += "---|";
   out += "\n| mean |";
-  for (int k : r.opponents) absl::StrAppend(&out, absl::StrFormat(" %.3f |", r.rl_last100_mean.at(k)));
+  for (int k : r.opponents)
+    absl::StrAppend(&out, absl::StrFormat(" %.3f |", r.rl_last100_mean.at(k)));
   out += "\n| std. dev. |";
-  for (int k : r.opponents) absl::StrAppend(&out, absl::StrFormat(" %.3f |", r.rl_last100_std.at(k)));
+  for (int k : r.opponents)
+    absl::StrAppend(&out, absl::StrFormat(" %.3f |", r.rl_last100_std.at(k)));
   absl::StrAppend(&out, "\n\n## Paired t-tests (Tables 5.8 and 5.9 and peers)\n\n",
                   "\"all\" pairs the per-opponent success rates; a count pairs the test trials "
                   "one by one.\n\n| opponents | pairs | comparison | t | p | 95% |\n"
@@ -256,18 +259,17 @@ std::string CurvesSvg(const Report& r) {
                                           kLeft, y, kLeft + pw, y, kLeft - 6, y + 4, i / 5.0));
   }
   absl::StrAppend(
-      &out,
-      absl::StrFormat("<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%d\" stroke=\"black\"/>\n"
-                      "<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%d\" stroke=\"black\"/>\n"
-                      "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">RL trials run (of %d)</text>\n"
-                      "<text x=\"%d\" y=\"%d\">0</text><text x=\"%d\" y=\"%d\" "
-                      "text-anchor=\"end\">%d</text>\n"
-                      "<text x=\"16\" y=\"%d\" transform=\"rotate(-90 16 %d)\" "
-                      "text-anchor=\"middle\">success rate so far</text>\n",
-                      kLeft, kTop + ph, kLeft + pw, kTop + ph, kLeft, kTop, kLeft, kTop + ph,
-                      kLeft + pw / 2, kH - 12, static_cast<int>(n), kLeft, kTop + ph + 16,
-                      kLeft + pw, kTop + ph + 16, static_cast<int>(n), kTop + ph / 2,
-                      kTop + ph / 2));
+      &out, absl::StrFormat(
+                "<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%d\" stroke=\"black\"/>\n"
+                "<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%d\" stroke=\"black\"/>\n"
+                "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">RL trials run (of %d)</text>\n"
+                "<text x=\"%d\" y=\"%d\">0</text><text x=\"%d\" y=\"%d\" "
+                "text-anchor=\"end\">%d</text>\n"
+                "<text x=\"16\" y=\"%d\" transform=\"rotate(-90 16 %d)\" "
+                "text-anchor=\"middle\">success rate so far</text>\n",
+                kLeft, kTop + ph, kLeft + pw, kTop + ph, kLeft, kTop, kLeft, kTop + ph,
+                kLeft + pw / 2, kH - 12, static_cast<int>(n), kLeft, kTop + ph + 16, kLeft + pw,
+                kTop + ph + 16, static_cast<int>(n), kTop + ph / 2, kTop + ph / 2));
   int line = 0;
   for (const auto& [k, curve] : r.rl_curves) {
     const char* colour = kColours[line % 5];
@@ -284,12 +286,12 @@ std::string CurvesSvg(const Report& r) {
       absl::StrAppend(&points, absl::StrFormat("%.1f,%.1f", x, kTop + ph * (1 - curve.back())));
     }
     const double last = curve.empty() ? 0 : curve.back();
-    absl::StrAppend(&out,
-                    absl::StrFormat("<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"2\" "
-                                    "points=\"%s\"/>\n<text x=\"%d\" y=\"%d\" fill=\"%s\">%d "
-                                    "opponent%s: %.3f</text>\n",
-                                    colour, points, kLeft + pw + 10, kTop + 16 + 18 * line,
-                                    colour, k, k == 1 ? "" : "s", last));
+    absl::StrAppend(
+        &out, absl::StrFormat("<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"2\" "
+                              "points=\"%s\"/>\n<text x=\"%d\" y=\"%d\" fill=\"%s\">%d "
+                              "opponent%s: %.3f</text>\n",
+                              colour, points, kLeft + pw + 10, kTop + 16 + 18 * line, colour, k,
+                              k == 1 ? "" : "s", last));
     ++line;
   }
   return out + "</svg>\n";

@@ -25,9 +25,9 @@ struct Report {
   std::string plan;
   std::string spec;
   std::vector<int> opponents;
-  std::map<std::string, int> trials;                            // phase -> trials run
-  std::map<std::string, std::map<int, double>> success_rate;    // mode -> count -> rate
-  std::map<int, double> rl_last100_mean, rl_last100_std;        // count -> value
+  std::map<std::string, int> trials;                          // phase -> trials run
+  std::map<std::string, std::map<int, double>> success_rate;  // mode -> count -> rate
+  std::map<int, double> rl_last100_mean, rl_last100_std;      // count -> value
   struct Cases {
     int step = 0;      // the plan's number
     int position = 0;  // from 1, as Chapter 5 counts steps

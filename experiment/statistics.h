@@ -16,11 +16,11 @@ double Mean(const std::vector<double>& x);
 double SampleStdDev(const std::vector<double>& x);
 
 struct TTest {
-  int n = 0;       // pairs
-  int df = 0;      // n - 1
-  double t = 0;    // mean difference over its standard error; +-inf when every pair differs
-                   // by the same non-zero amount, 0 when every pair is equal
-  double p = 1;    // two-sided
+  int n = 0;     // pairs
+  int df = 0;    // n - 1
+  double t = 0;  // mean difference over its standard error; +-inf when every pair differs
+                 // by the same non-zero amount, 0 when every pair is equal
+  double p = 1;  // two-sided
 };
 
 // a[i] is paired with b[i]. Errors: different lengths, fewer than two pairs.

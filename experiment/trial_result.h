@@ -33,7 +33,7 @@ struct AgentResult {
 };
 
 struct TrialResult {
-  bool success = false;  // every team agent succeeded
+  bool success = false;             // every team agent succeeded
   std::vector<AgentResult> agents;  // in the spec's team order
   int cycles = 0;
   friend bool operator==(const TrialResult&, const TrialResult&) = default;
