@@ -2,6 +2,7 @@
 #include "cli/agent_commands.h"
 #include "cli/bench_commands.h"
 #include "cli/command.h"
+#include "cli/job_commands.h"
 #include "cli/plan_commands.h"
 #include "cli/run_command.h"
 #include "cli/sim_commands.h"
@@ -18,5 +19,6 @@ int main(int argc, char** argv) {
   root.subcommands.push_back(mural::cli::TrainerCommand());
   root.subcommands.push_back(mural::cli::TrialCommand());
   root.subcommands.push_back(mural::cli::RunCommand());
+  root.subcommands.push_back(mural::cli::JobCommand());
   return mural::cli::Dispatch(root, "mural", argc, argv, 1);
 }

@@ -111,6 +111,17 @@ absl::Status ValidateSpec(const mural::v1::ExperimentSpec& spec, const plans::Pl
   return absl::OkStatus();
 }
 
+absl::StatusOr<Experiment> ExperimentFromText(const std::string& spec_text,
+                                              const std::string& plan_text,
+                                              const std::string& source) {
+  absl::StatusOr<mural::v1::ExperimentSpec> spec = ParseSpec(spec_text, source + " (spec)");
+  if (!spec.ok()) return spec.status();
+  absl::StatusOr<plans::Plan> plan = plans::ParsePlan(plan_text, source + " (plan)");
+  if (!plan.ok()) return plan.status();
+  if (absl::Status s = ValidateSpec(*spec, *plan, source + " (spec)"); !s.ok()) return s;
+  return Experiment{*std::move(spec), *std::move(plan)};
+}
+
 absl::StatusOr<Experiment> LoadExperiment(const std::string& path, const std::string& root) {
   std::ifstream in(path);
   if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));

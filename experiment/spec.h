@@ -26,6 +26,11 @@ struct Experiment {
 
 // Parses and validates a spec; `root` is where plan_file is relative to.
 absl::StatusOr<Experiment> LoadExperiment(const std::string& path, const std::string& root = ".");
+// The same from texts (a job submitted over the wire): the spec's plan_file is ignored, the
+// plan is `plan_text`. Errors name `source`.
+absl::StatusOr<Experiment> ExperimentFromText(const std::string& spec_text,
+                                              const std::string& plan_text,
+                                              const std::string& source);
 absl::StatusOr<mural::v1::ExperimentSpec> ParseSpec(const std::string& text,
                                                     const std::string& filename);
 absl::Status ValidateSpec(const mural::v1::ExperimentSpec& spec, const plans::Plan& plan,

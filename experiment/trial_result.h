@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/statusor.h"
+#include "mural/v1/experiment.pb.h"
 #include "plans/model.h"
 
 namespace mural::experiment {
@@ -49,6 +51,11 @@ std::vector<plans::Case> RetainedCases(const TrialResult& r);
 // gets a success or a failure by the step's outcome; the plan's own counts get the trial's
 // outcome for this agent. Cases it did not use keep their counts.
 void ApplyReinforcement(const AgentResult& agent, plans::Plan* plan);
+
+// The wire form (proto/mural/v1/experiment.proto), lossless. FromProto checks what a
+// remote worker could get wrong: cases (as plans::FromProto does) and negative indices.
+mural::v1::TrialResult ToProto(const TrialResult& r);
+absl::StatusOr<TrialResult> FromProto(const mural::v1::TrialResult& proto);
 
 }  // namespace mural::experiment
 

@@ -78,6 +78,55 @@ absl::Status ConditionSetFromProto(const mural::v1::ConditionSet& in, absl::stri
 
 }  // namespace
 
+mural::v1::Case ToProto(const Case& c) {
+  mural::v1::Case pc;
+  pc.set_plan(c.plan);
+  pc.set_role(c.role);
+  pc.set_step(c.step);
+  pc.set_gridunit(c.gridunit);
+  pc.set_success(c.success);
+  pc.set_failure(c.failure);
+  pc.set_rotation(c.rotation);
+  for (const GridCell& g : c.opponent_constellation) {
+    mural::v1::GridCell* pg = pc.add_opponent_constellation();
+    pg->set_x(g.x);
+    pg->set_y(g.y);
+  }
+  for (const Action& a : c.action_sequence) {
+    mural::v1::Action* pa = pc.add_action_sequence();
+    pa->set_name(a.name);
+    ArgsToProto(a.args, pa->mutable_args());
+  }
+  return pc;
+}
+
+absl::StatusOr<Case> FromProto(const mural::v1::Case& pc, absl::string_view where) {
+  Case c;
+  c.plan = pc.plan();
+  c.role = pc.role();
+  c.step = pc.step();
+  c.gridunit = pc.gridunit();
+  c.success = pc.success();
+  c.failure = pc.failure();
+  c.rotation = pc.rotation();
+  if (!std::isfinite(c.gridunit) || !std::isfinite(c.rotation)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, ": a case's gridunit or rotation is not finite"));
+  }
+  if (c.rotation == 0) c.rotation = 0;  // fold -0 as the parser does
+  c.opponent_constellation.reserve(pc.opponent_constellation_size());
+  for (const mural::v1::GridCell& g : pc.opponent_constellation()) {
+    c.opponent_constellation.push_back({g.x(), g.y()});
+  }
+  c.action_sequence.reserve(pc.action_sequence_size());
+  for (const mural::v1::Action& pa : pc.action_sequence()) {
+    Action& a = c.action_sequence.emplace_back();
+    a.name = pa.name();
+    MURAL_RETURN_IF_ERROR(ArgsFromProto(pa.args(), where, &a.args));
+  }
+  return c;
+}
+
 mural::v1::Plan ToProto(const Plan& plan) {
   mural::v1::Plan out;
   out.set_name(plan.name);
@@ -97,26 +146,7 @@ mural::v1::Plan ToProto(const Plan& plan) {
     ConditionSetToProto(step.precondition, ps->mutable_precondition());
     ConditionSetToProto(step.postcondition, ps->mutable_postcondition());
     ps->mutable_cases()->Reserve(static_cast<int>(step.cases.size()));
-    for (const Case& c : step.cases) {
-      mural::v1::Case* pc = ps->add_cases();
-      pc->set_plan(c.plan);
-      pc->set_role(c.role);
-      pc->set_step(c.step);
-      pc->set_gridunit(c.gridunit);
-      pc->set_success(c.success);
-      pc->set_failure(c.failure);
-      pc->set_rotation(c.rotation);
-      for (const GridCell& g : c.opponent_constellation) {
-        mural::v1::GridCell* pg = pc->add_opponent_constellation();
-        pg->set_x(g.x);
-        pg->set_y(g.y);
-      }
-      for (const Action& a : c.action_sequence) {
-        mural::v1::Action* pa = pc->add_action_sequence();
-        pa->set_name(a.name);
-        ArgsToProto(a.args, pa->mutable_args());
-      }
-    }
+    for (const Case& c : step.cases) *ps->add_cases() = ToProto(c);
   }
   return out;
 }
@@ -146,29 +176,8 @@ absl::StatusOr<Plan> FromProto(const mural::v1::Plan& in, absl::string_view sour
     MURAL_RETURN_IF_ERROR(ConditionSetFromProto(ps.postcondition(), where, &step.postcondition));
     step.cases.reserve(ps.cases_size());
     for (const mural::v1::Case& pc : ps.cases()) {
-      Case& c = step.cases.emplace_back();
-      c.plan = pc.plan();
-      c.role = pc.role();
-      c.step = pc.step();
-      c.gridunit = pc.gridunit();
-      c.success = pc.success();
-      c.failure = pc.failure();
-      c.rotation = pc.rotation();
-      if (!std::isfinite(c.gridunit) || !std::isfinite(c.rotation)) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(where, ": a case's gridunit or rotation is not finite"));
-      }
-      if (c.rotation == 0) c.rotation = 0;  // fold -0 as the parser does
-      c.opponent_constellation.reserve(pc.opponent_constellation_size());
-      for (const mural::v1::GridCell& g : pc.opponent_constellation()) {
-        c.opponent_constellation.push_back({g.x(), g.y()});
-      }
-      c.action_sequence.reserve(pc.action_sequence_size());
-      for (const mural::v1::Action& pa : pc.action_sequence()) {
-        Action& a = c.action_sequence.emplace_back();
-        a.name = pa.name();
-        MURAL_RETURN_IF_ERROR(ArgsFromProto(pa.args(), where, &a.args));
-      }
+      MURAL_ASSIGN_OR_RETURN(Case c, FromProto(pc, where));
+      step.cases.push_back(std::move(c));
     }
   }
   MURAL_RETURN_IF_ERROR(ValidatePlan(plan, source));

@@ -18,6 +18,9 @@
 namespace mural::plans {
 
 mural::v1::Plan ToProto(const Plan& plan);
+// One case (a trial's retained case crosses the wire alone). `where` prefixes errors.
+mural::v1::Case ToProto(const Case& c);
+absl::StatusOr<Case> FromProto(const mural::v1::Case& proto, absl::string_view where);
 absl::StatusOr<Plan> FromProto(const mural::v1::Plan& proto, absl::string_view source = "<proto>");
 
 mural::v1::PlanStats ToProto(const PlanStats& stats);

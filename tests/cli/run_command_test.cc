@@ -5,19 +5,14 @@
 #include <sstream>
 
 #include "gtest/gtest.h"
+#include "tests/common/files.h"
 #include "tests/common/mural_process.h"
 
 namespace mural {
 namespace {
 
 using testing::MuralProcess;
-
-std::string Read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::ReadFile;
 
 int RunInto(const std::string& dir, const std::string& threads) {
   MuralProcess p({"run", "plans/experiments/singlepass.textpb", "--scale", "0.01", "--threads",
@@ -34,12 +29,12 @@ TEST(RunCommandTest, WritesTheSameBytesTwiceAndOnAnyThreadCount) {
   const std::vector<std::string> files = {"merged.mpl", "report.json",   "report.md",
                                           "curves.svg", "rl-A-1opp.mpl", "rl-B-5opp.mpl"};
   for (const std::string& f : files) {
-    const std::string a = Read(base + "/a/" + f);
+    const std::string a = ReadFile(base + "/a/" + f);
     EXPECT_FALSE(a.empty()) << f;
-    EXPECT_EQ(a, Read(base + "/b/" + f)) << f << ": run twice";
-    EXPECT_EQ(a, Read(base + "/c/" + f)) << f << ": one thread";
+    EXPECT_EQ(a, ReadFile(base + "/b/" + f)) << f << ": run twice";
+    EXPECT_EQ(a, ReadFile(base + "/c/" + f)) << f << ": one thread";
   }
-  const std::string json = Read(base + "/a/report.json");
+  const std::string json = ReadFile(base + "/a/report.json");
   for (const char* key : {"\"plan\": \"Singlepass\"", "\"success_rate\"", "\"rl\": {\"1\":",
                           "\"retrieval\": {\"1\":", "\"search\": {\"1\":", "\"cases\"",
                           "\"t_tests\"", "\"opponents\": \"all\"", "\"trials\": {"}) {
@@ -47,7 +42,7 @@ TEST(RunCommandTest, WritesTheSameBytesTwiceAndOnAnyThreadCount) {
   }
   // 1% of 1000 training trials for each of five counts.
   EXPECT_NE(json.find("\"train\": 50"), std::string::npos) << json;
-  EXPECT_NE(Read(base + "/a/curves.svg").find("<polyline"), std::string::npos);
+  EXPECT_NE(ReadFile(base + "/a/curves.svg").find("<polyline"), std::string::npos);
 }
 
 TEST(RunCommandTest, BadFlagsAreUsageErrors) {

@@ -1,6 +1,6 @@
-// The `mural` binary as a child process of a test: started with arguments, its stdout read
-// line by line, stopped by its PID (SIGTERM, then waited for) when the object goes away.
-// MURAL_BIN (the binary's path) is defined by the test's CMake target.
+// A binary as a child process of a test: started with arguments, its stdout read line by
+// line, signalled and stopped by its PID (SIGTERM, then waited for) when the object goes
+// away. MuralProcess runs `mural`; MURAL_BIN (its path) is defined by the test's target.
 #ifndef MURAL_TESTS_COMMON_MURAL_PROCESS_H_
 #define MURAL_TESTS_COMMON_MURAL_PROCESS_H_
 
@@ -20,18 +20,21 @@ namespace mural::testing {
 
 class MuralProcess {
  public:
-  explicit MuralProcess(std::vector<std::string> args) {
+#ifdef MURAL_BIN
+  explicit MuralProcess(std::vector<std::string> args) : MuralProcess(MURAL_BIN, std::move(args)) {}
+#endif
+  MuralProcess(const std::string& binary, std::vector<std::string> args) {
     int out[2];
     if (::pipe(out) != 0) return;
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_adddup2(&actions, out[1], 1);
     posix_spawn_file_actions_addclose(&actions, out[0]);
-    args.insert(args.begin(), MURAL_BIN);
+    args.insert(args.begin(), binary);
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
-    if (posix_spawn(&pid_, MURAL_BIN, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    if (posix_spawn(&pid_, binary.c_str(), &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
     posix_spawn_file_actions_destroy(&actions);
     ::close(out[1]);
     out_ = ::fdopen(out[0], "r");
@@ -44,6 +47,10 @@ class MuralProcess {
   }
 
   bool running() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
+  void Signal(int sig) {
+    if (pid_ > 0) ::kill(pid_, sig);
+  }
   // The next line of stdout ("" at its end).
   std::string Line() {
     char buf[4096];

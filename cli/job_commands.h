@@ -1,0 +1,14 @@
+// `mural job submit|list|status|download|report`: the coordinator's user API from the
+// command line.
+#ifndef MURAL_CLI_JOB_COMMANDS_H_
+#define MURAL_CLI_JOB_COMMANDS_H_
+
+#include "cli/command.h"
+
+namespace mural::cli {
+
+Command JobCommand();
+
+}  // namespace mural::cli
+
+#endif  // MURAL_CLI_JOB_COMMANDS_H_

@@ -1,0 +1,17 @@
+# The coordinator (DESIGN §4.6). Never links the simulator or the agents.
+# -> mural_coordinator: the lease state machine, the SQLite store, jobs and their driver.
+mural_cc_library(NAME coordinator
+  SRCS lease_table.cc store.cc coordinator.cc
+  PUBLIC_DEPS mural::experiment mural::proto SQLite::SQLite3 absl::status absl::statusor
+    absl::strings absl::time absl::synchronization
+)
+
+mural_cc_library(NAME coordinator_service
+  SRCS service.cc
+  PUBLIC_DEPS mural::coordinator mural::proto_grpc
+)
+
+# The daemon.
+mural_cc_binary(NAME mural-coordinator SRCS main.cc
+  DEPS mural::coordinator_service gRPC::grpc++_reflection absl::flags absl::flags_parse
+    absl::flags_usage)

@@ -1,0 +1,368 @@
+#include "coordinator/coordinator.h"
+
+#include "absl/strings/str_cat.h"
+#include "experiment/report.h"
+#include "experiment/trial_result.h"
+#include "plans/printer.h"
+
+namespace mural::coordinator {
+
+struct Coordinator::JobRun {
+  int64_t id = 0;
+  std::string spec_text, plan_text;
+  experiment::Experiment e;
+  double scale = 1;
+  std::map<ResultKey, std::string> stored;              // results committed before this run started
+  std::map<std::string, std::pair<int, int>> progress;  // phase -> (done, total)
+  std::string state;
+  bool failed = false;
+  std::string failure;
+  std::thread thread;
+};
+
+// The driver's executor: stored results first, the rest leased to workers.
+class Coordinator::RemoteExecutor : public experiment::Executor {
+ public:
+  RemoteExecutor(Coordinator* c, JobRun* run) : c_(c), run_(run) {}
+
+  absl::StatusOr<std::vector<experiment::TrialResult>> Run(
+      const std::vector<experiment::TrialRequest>& requests,
+      const std::function<void(size_t)>& done) override {
+    const size_t n = requests.size();
+    std::vector<experiment::TrialResult> results(n);
+    std::unique_ptr<bool[]> filled(new bool[n]());
+    std::vector<bool> reported(n, false);
+    std::vector<int64_t> tasks;
+    {
+      absl::MutexLock lock(&c_->mu_);
+      std::map<const plans::Plan*, std::string> hashes;  // this batch's plan versions
+      for (size_t i = 0; i < n; ++i) {
+        const experiment::TrialRequest& q = requests[i];
+        const ResultKey key{experiment::PhaseName(q.phase), q.opponents, q.index};
+        if (auto it = run_->stored.find(key); it != run_->stored.end()) {
+          mural::v1::TrialResult p;
+          if (p.ParseFromString(it->second)) {
+            if (absl::StatusOr<experiment::TrialResult> r = experiment::FromProto(p); r.ok()) {
+              results[i] = *std::move(r);
+              filled[i] = true;
+              continue;
+            }
+          }
+        }
+        Pending pending{run_, key.phase, q.opponents, q.index, {}, &results[i], &filled[i]};
+        for (const plans::Plan* plan : q.plans) {
+          auto [it, fresh] = hashes.try_emplace(plan);
+          if (fresh) {
+            it->second = plans::PlanHash(*plan);
+            if (!c_->plans_.count(it->second)) c_->plans_[it->second] = plans::PrintPlan(*plan);
+          }
+          pending.plan_hashes.push_back(it->second);
+        }
+        const int64_t id = c_->next_task_++;
+        c_->pending_[id] = std::move(pending);
+        c_->leases_.Add(id);
+        tasks.push_back(id);
+      }
+    }
+    size_t count = 0;
+    while (true) {
+      {
+        absl::MutexLock lock(&c_->mu_);
+        auto progress = [&] {
+          if (c_->stopping_ || run_->failed) return true;
+          for (size_t i = 0; i < n; ++i) {
+            if (filled[i] && !reported[i]) return true;
+          }
+          return count == n;
+        };
+        c_->mu_.AwaitWithTimeout(absl::Condition(&progress), absl::Seconds(1));
+        if (c_->stopping_) return absl::CancelledError("the coordinator is stopping");
+        c_->leases_.ExpireLeases(absl::Now());
+        for (int64_t id : tasks) {
+          if (auto f = c_->leases_.failed().find(id); f != c_->leases_.failed().end()) {
+            run_->failed = true;
+            run_->failure = f->second;
+          }
+        }
+        if (run_->failed) return absl::AbortedError(run_->failure);
+      }
+      for (size_t i = 0; i < n; ++i) {
+        if (filled[i] && !reported[i]) {
+          reported[i] = true;
+          ++count;
+          if (done) done(i);
+        }
+      }
+      if (count == n) return results;
+    }
+  }
+
+ private:
+  Coordinator* c_;
+  JobRun* run_;
+};
+
+Coordinator::Coordinator(Store* store, Options options)
+    : store_(store),
+      options_(options),
+      leases_({options.lease, options.max_attempts, options.straggler_after}) {}
+
+Coordinator::~Coordinator() {
+  std::vector<std::thread> threads;
+  {
+    absl::MutexLock lock(&mu_);
+    stopping_ = true;
+    for (auto& [id, run] : runs_) threads.push_back(std::move(run->thread));
+  }
+  for (std::thread& t : threads) {
+    if (t.joinable()) t.join();
+  }
+}
+
+absl::Status Coordinator::ResumeJobs() {
+  absl::StatusOr<std::vector<JobRecord>> jobs = store_->ListJobs();
+  if (!jobs.ok()) return jobs.status();
+  for (const JobRecord& r : *jobs) {
+    if (r.state == "done" || r.state == "failed" || r.state == "cancelled") continue;
+    absl::StatusOr<experiment::Experiment> e =
+        experiment::ExperimentFromText(r.spec, r.plan, absl::StrCat("job ", r.id));
+    if (!e.ok()) {
+      (void)store_->SetJobState(r.id, "failed", std::string(e.status().message()));
+      continue;
+    }
+    absl::StatusOr<std::map<ResultKey, std::string>> stored = store_->Results(r.id);
+    if (!stored.ok()) return stored.status();
+    auto run = std::make_unique<JobRun>();
+    run->id = r.id;
+    run->spec_text = r.spec;
+    run->plan_text = r.plan;
+    run->e = *std::move(e);
+    run->scale = r.scale;
+    run->stored = *std::move(stored);
+    run->state = r.state;
+    absl::MutexLock lock(&mu_);
+    JobRun* raw = run.get();
+    runs_[r.id] = std::move(run);
+    raw->thread = std::thread([this, raw] { RunJob(raw); });
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<mural::v1::Job> Coordinator::Submit(const std::string& spec, const std::string& plan,
+                                                   double scale) {
+  if (spec.size() > options_.max_spec_bytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the spec is over ", options_.max_spec_bytes, " bytes"));
+  }
+  if (plan.size() > options_.max_plan_bytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the plan is over ", options_.max_plan_bytes, " bytes"));
+  }
+  if (scale == 0) scale = 1;
+  if (!(scale > 0) || scale > 100) {
+    return absl::InvalidArgumentError(absl::StrCat("scale must be in (0, 100], not ", scale));
+  }
+  absl::StatusOr<experiment::Experiment> e = experiment::ExperimentFromText(spec, plan, "job");
+  if (!e.ok()) return absl::InvalidArgumentError(e.status().message());
+  JobRecord record;
+  record.spec = spec;
+  record.plan = plan;
+  record.scale = scale;
+  absl::StatusOr<int64_t> id = store_->CreateJob(record);
+  if (!id.ok()) return id.status();
+  if (absl::Status s = store_->PutOutput(*id, "skeletal.mpl", plans::PrintPlan(e->plan)); !s.ok()) {
+    return s;
+  }
+  auto run = std::make_unique<JobRun>();
+  run->id = *id;
+  run->spec_text = spec;
+  run->plan_text = plan;
+  run->e = *std::move(e);
+  run->scale = scale;
+  run->state = "submitted";
+  absl::MutexLock lock(&mu_);
+  JobRun* raw = run.get();
+  runs_[*id] = std::move(run);
+  raw->thread = std::thread([this, raw] { RunJob(raw); });
+  record.id = *id;
+  return Describe(record);
+}
+
+void Coordinator::RunJob(JobRun* run) {
+  RemoteExecutor executor(this, run);
+  auto set_state = [&](const std::string& state) {
+    if (run->state == state) return;
+    run->state = state;
+    (void)store_->SetJobState(run->id, state);
+  };
+  {
+    absl::MutexLock lock(&mu_);
+    set_state("training");
+  }
+  absl::StatusOr<experiment::ExperimentRun> result = experiment::RunExperiment(
+      run->e, run->scale, executor, [&](experiment::Phase phase, int done, int total) {
+        absl::MutexLock lock(&mu_);
+        run->progress[experiment::PhaseName(phase)] = {done, total};
+        if (phase == experiment::Phase::kTraining) {
+          set_state(done == total ? "merging" : "training");
+        } else {
+          set_state("application");
+        }
+      });
+  absl::MutexLock lock(&mu_);
+  if (!result.ok()) {
+    if (stopping_) return;  // resumed on the next start
+    run->state = "failed";
+    (void)store_->SetJobState(run->id, "failed", std::string(result.status().message()));
+    return;
+  }
+  const experiment::Report report = experiment::BuildReport(run->e, *result);
+  std::vector<std::pair<std::string, std::string>> files = {
+      {"merged.mpl", plans::PrintPlan(result->merged)},
+      {"report.json", experiment::ReportJson(report)},
+      {"report.md", experiment::ReportMarkdown(report)},
+      {"curves.svg", experiment::CurvesSvg(report)}};
+  for (const auto& [k, plans_by_member] : result->rl_plans) {
+    for (size_t m = 0; m < plans_by_member.size(); ++m) {
+      files.push_back(
+          {absl::StrCat("rl-", run->e.spec.team(static_cast<int>(m)).role(), "-", k, "opp.mpl"),
+           plans::PrintPlan(plans_by_member[m])});
+    }
+  }
+  for (const auto& [name, text] : files) {
+    if (absl::Status s = store_->PutOutput(run->id, name, text); !s.ok()) {
+      run->state = "failed";
+      (void)store_->SetJobState(run->id, "failed", std::string(s.message()));
+      return;
+    }
+  }
+  run->state = "done";
+  (void)store_->SetJobState(run->id, "done");
+}
+
+mural::v1::Job Coordinator::Describe(const JobRecord& r) {
+  mural::v1::Job j;
+  j.set_id(r.id);
+  j.set_state(r.state);
+  j.set_reason(r.reason);
+  j.set_scale(r.scale);
+  auto it = runs_.find(r.id);
+  if (it != runs_.end()) {
+    const JobRun& run = *it->second;
+    j.set_name(run.e.spec.name());
+    j.set_plan(run.e.plan.name);
+    for (const auto& t : run.e.spec.team()) j.add_roles(t.role());
+    for (int k : run.e.spec.opponent_counts()) j.add_opponent_counts(k);
+    if (!run.state.empty()) j.set_state(run.state);
+    for (const char* phase : {"train", "retrieval", "search", "rl"}) {
+      auto p = run.progress.find(phase);
+      if (p == run.progress.end()) continue;
+      mural::v1::Job::PhaseProgress* pp = j.add_progress();
+      pp->set_phase(phase);
+      pp->set_done(p->second.first);
+      pp->set_total(p->second.second);
+    }
+  }
+  return j;
+}
+
+absl::StatusOr<mural::v1::Job> Coordinator::GetJob(int64_t id) {
+  absl::MutexLock lock(&mu_);
+  absl::StatusOr<JobRecord> r = store_->GetJob(id);
+  if (!r.ok()) return r.status();
+  return Describe(*r);
+}
+
+absl::StatusOr<std::vector<mural::v1::Job>> Coordinator::ListJobs() {
+  absl::MutexLock lock(&mu_);
+  absl::StatusOr<std::vector<JobRecord>> jobs = store_->ListJobs();
+  if (!jobs.ok()) return jobs.status();
+  std::vector<mural::v1::Job> out;
+  for (const JobRecord& r : *jobs) out.push_back(Describe(r));
+  return out;
+}
+
+absl::StatusOr<std::string> Coordinator::Output(int64_t job, const std::string& name) {
+  absl::MutexLock lock(&mu_);
+  if (absl::StatusOr<JobRecord> r = store_->GetJob(job); !r.ok()) return r.status();
+  return store_->GetOutput(job, name);
+}
+
+std::string Coordinator::Register(const std::string& name) {
+  absl::MutexLock lock(&mu_);
+  return absl::StrCat(name.empty() ? "worker" : name, "#", next_worker_++);
+}
+
+absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::string& worker,
+                                                                int max_tasks) {
+  if (max_tasks < 1 || max_tasks > 256) {
+    return absl::InvalidArgumentError("max_tasks must be in 1..256");
+  }
+  absl::MutexLock lock(&mu_);
+  std::vector<mural::v1::Task> out;
+  for (const LeaseTable::Lease& l : leases_.Acquire(worker, max_tasks, absl::Now())) {
+    auto it = pending_.find(l.task);
+    if (it == pending_.end()) continue;
+    const Pending& p = it->second;
+    mural::v1::Task& t = out.emplace_back();
+    t.set_job(p.job->id);
+    t.set_task(l.task);
+    t.set_attempt(l.attempt);
+    t.set_token(l.token);
+    t.set_phase(p.key_phase);
+    t.set_opponents(p.opponents);
+    t.set_index(p.index);
+    for (const std::string& h : p.plan_hashes) t.add_plan_hashes(h);
+    t.set_spec(p.job->spec_text);
+  }
+  return out;
+}
+
+absl::Status Coordinator::Renew(int64_t task, uint64_t token) {
+  absl::MutexLock lock(&mu_);
+  return leases_.Renew(task, token, absl::Now());
+}
+
+absl::Status Coordinator::Release(int64_t task, uint64_t token) {
+  absl::MutexLock lock(&mu_);
+  return leases_.Release(task, token);
+}
+
+absl::StatusOr<bool> Coordinator::Report(int64_t task, uint64_t token,
+                                         const mural::v1::TrialResult& result) {
+  absl::StatusOr<experiment::TrialResult> parsed = experiment::FromProto(result);
+  if (!parsed.ok()) return absl::InvalidArgumentError(parsed.status().message());
+  absl::MutexLock lock(&mu_);
+  auto it = pending_.find(task);
+  absl::StatusOr<LeaseTable::Accepted> accepted = leases_.Complete(task, token, absl::Now());
+  if (!accepted.ok()) return accepted.status();
+  if (*accepted == LeaseTable::Accepted::kRepeat || it == pending_.end()) return false;
+  Pending& p = it->second;
+  if (p.job->e.spec.team_size() != static_cast<int>(parsed->agents.size())) {
+    // Not the trial we asked for; the lease is spent, so fail the job rather than hang.
+    p.job->failed = true;
+    p.job->failure =
+        absl::StrCat("task ", task, ": a result for ", parsed->agents.size(), " team members");
+    return absl::InvalidArgumentError(p.job->failure);
+  }
+  absl::StatusOr<bool> stored = store_->PutResult(p.job->id, {p.key_phase, p.opponents, p.index},
+                                                  experiment::ToProto(*parsed).SerializeAsString());
+  if (!stored.ok()) {
+    p.job->failed = true;
+    p.job->failure = std::string(stored.status().message());
+    return stored.status();
+  }
+  *p.slot = *std::move(parsed);
+  *p.filled = true;
+  pending_.erase(it);
+  return true;
+}
+
+absl::StatusOr<std::string> Coordinator::Plan(const std::string& hash) {
+  absl::MutexLock lock(&mu_);
+  auto it = plans_.find(hash);
+  if (it == plans_.end()) return absl::NotFoundError(absl::StrCat("no plan ", hash));
+  return it->second;
+}
+
+}  // namespace mural::coordinator

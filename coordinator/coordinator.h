@@ -1,0 +1,98 @@
+// The coordinator (DESIGN §4.6): jobs submitted by users run the experiment driver of
+// `mural run` with the workers as its executor. Every trial the driver asks for becomes a
+// leased task (LeaseTable); a worker's accepted result is committed to the store before it
+// is acknowledged, and the driver gets results in request order — so a job's merged plan,
+// RL plans and report are the bytes `mural run` writes, whatever the workers do. A
+// restarted coordinator resumes every unfinished job: its driver runs again and finds each
+// stored result instead of leasing the trial again.
+//
+//   Coordinator c(store, {.lease = absl::Seconds(20)});
+//   c.ResumeJobs();
+//   absl::StatusOr<mural::v1::Job> job = c.Submit(spec_text, plan_text, 0.1);
+//   ... workers: c.Lease(worker, 4), c.Renew(...), c.Report(...) ...
+#ifndef MURAL_COORDINATOR_COORDINATOR_H_
+#define MURAL_COORDINATOR_COORDINATOR_H_
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
+#include "coordinator/lease_table.h"
+#include "coordinator/store.h"
+#include "experiment/driver.h"
+#include "mural/v1/cluster.pb.h"
+
+namespace mural::coordinator {
+
+class Coordinator {
+ public:
+  struct Options {
+    absl::Duration lease = absl::Seconds(20);
+    int max_attempts = 5;
+    absl::Duration straggler_after = absl::Seconds(60);
+    size_t max_spec_bytes = 1 << 20;
+    size_t max_plan_bytes = 64 << 20;
+  };
+
+  Coordinator(Store* store, Options options);
+  ~Coordinator();  // stops the job threads (their jobs stay unfinished in the store)
+
+  // Starts a thread for every job the store holds unfinished.
+  absl::Status ResumeJobs();
+
+  // INVALID_ARGUMENT with the reason for a bad spec, plan or scale; nothing is stored then.
+  absl::StatusOr<mural::v1::Job> Submit(const std::string& spec, const std::string& plan,
+                                        double scale);
+  absl::StatusOr<mural::v1::Job> GetJob(int64_t id);
+  absl::StatusOr<std::vector<mural::v1::Job>> ListJobs();
+  // A finished job's outputs: "merged.mpl", "rl-A-3opp.mpl", "report.json", ...; the
+  // skeletal plan ("skeletal.mpl") from submission on. NOT_FOUND otherwise.
+  absl::StatusOr<std::string> Output(int64_t job, const std::string& name);
+
+  // Workers.
+  std::string Register(const std::string& name);
+  absl::StatusOr<std::vector<mural::v1::Task>> Lease(const std::string& worker, int max_tasks);
+  absl::Status Renew(int64_t task, uint64_t token);
+  // true: accepted now; false: a repeat of the accepted report. FAILED_PRECONDITION for a
+  // stale lease, INVALID_ARGUMENT for a malformed result.
+  absl::StatusOr<bool> Report(int64_t task, uint64_t token, const mural::v1::TrialResult& result);
+  absl::Status Release(int64_t task, uint64_t token);
+  absl::StatusOr<std::string> Plan(const std::string& hash);
+  absl::Duration lease() const { return options_.lease; }
+
+ private:
+  struct JobRun;
+  class RemoteExecutor;
+  struct Pending {  // a leased trial awaiting its result
+    JobRun* job;
+    std::string key_phase;
+    int opponents, index;
+    std::vector<std::string> plan_hashes;
+    experiment::TrialResult* slot;
+    bool* filled;
+  };
+
+  void RunJob(JobRun* run);
+  mural::v1::Job Describe(const JobRecord& r) ABSL_SHARED_LOCKS_REQUIRED(mu_);
+
+  Store* store_;
+  Options options_;
+  absl::Mutex mu_;
+  LeaseTable leases_ ABSL_GUARDED_BY(mu_);
+  std::map<int64_t, Pending> pending_ ABSL_GUARDED_BY(mu_);        // task id ->
+  std::map<std::string, std::string> plans_ ABSL_GUARDED_BY(mu_);  // hash -> text
+  std::map<int64_t, std::unique_ptr<JobRun>> runs_ ABSL_GUARDED_BY(mu_);
+  int64_t next_task_ ABSL_GUARDED_BY(mu_) = 1;
+  int next_worker_ ABSL_GUARDED_BY(mu_) = 1;
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+};
+
+}  // namespace mural::coordinator
+
+#endif  // MURAL_COORDINATOR_COORDINATOR_H_

@@ -1,0 +1,117 @@
+#include "coordinator/lease_table.h"
+
+#include <algorithm>
+
+#include "absl/strings/str_cat.h"
+
+namespace mural::coordinator {
+
+void LeaseTable::Add(int64_t task) {
+  if (!tasks_.try_emplace(task).second) return;
+  queue_.push_back(task);
+}
+
+LeaseTable::Lease LeaseTable::Grant(int64_t id, Task& t, const std::string& worker,
+                                    absl::Time now) {
+  Lease l{id, ++t.attempts, next_token_++, now + options_.lease, now, worker};
+  t.live.push_back(l);
+  return l;
+}
+
+void LeaseTable::ExpireLeases(absl::Time now) {
+  for (auto& [id, t] : tasks_) {
+    if (t.done || t.live.empty()) continue;
+    const size_t before = t.live.size();
+    std::erase_if(t.live, [&](const Lease& l) { return l.deadline <= now; });
+    if (t.live.size() == before || !t.live.empty()) continue;
+    // Its last lease lapsed: try again, or give up.
+    if (t.attempts >= options_.max_attempts) {
+      failed_[id] = absl::StrCat("task ", id, ": ", t.attempts, " leases expired without a result");
+    } else {
+      queue_.push_back(id);
+    }
+  }
+}
+
+std::vector<LeaseTable::Lease> LeaseTable::Acquire(const std::string& worker, int n,
+                                                   absl::Time now) {
+  ExpireLeases(now);
+  std::vector<Lease> out;
+  while (static_cast<int>(out.size()) < n && !queue_.empty()) {
+    const int64_t id = queue_.front();
+    queue_.pop_front();
+    Task& t = tasks_.at(id);
+    if (t.done || failed_.count(id) || !t.live.empty()) continue;
+    out.push_back(Grant(id, t, worker, now));
+  }
+  // Stragglers: a second lease of a task another worker has held for long.
+  for (auto& [id, t] : tasks_) {
+    if (static_cast<int>(out.size()) >= n) break;
+    if (t.done || t.live.size() != 1 || failed_.count(id)) continue;
+    const Lease& held = t.live.front();
+    if (held.worker == worker || now - held.granted < options_.straggler_after) continue;
+    if (t.attempts >= options_.max_attempts) continue;
+    out.push_back(Grant(id, t, worker, now));
+  }
+  return out;
+}
+
+absl::Status LeaseTable::Renew(int64_t task, uint64_t token, absl::Time now) {
+  ExpireLeases(now);
+  auto it = tasks_.find(task);
+  if (it == tasks_.end()) return absl::NotFoundError(absl::StrCat("no task ", task));
+  for (Lease& l : it->second.live) {
+    if (l.token == token) {
+      l.deadline = now + options_.lease;
+      return absl::OkStatus();
+    }
+  }
+  return absl::FailedPreconditionError(
+      absl::StrCat("task ", task, ": token ", token, " holds no live lease"));
+}
+
+absl::Status LeaseTable::Release(int64_t task, uint64_t token) {
+  auto it = tasks_.find(task);
+  if (it == tasks_.end()) return absl::NotFoundError(absl::StrCat("no task ", task));
+  Task& t = it->second;
+  const size_t before = t.live.size();
+  std::erase_if(t.live, [&](const Lease& l) { return l.token == token; });
+  if (t.live.size() == before) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("task ", task, ": token ", token, " holds no live lease"));
+  }
+  --t.attempts;  // given back, not failed
+  if (t.live.empty() && !t.done) queue_.push_front(task);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<LeaseTable::Accepted> LeaseTable::Complete(int64_t task, uint64_t token,
+                                                          absl::Time now) {
+  ExpireLeases(now);
+  auto it = tasks_.find(task);
+  if (it == tasks_.end()) return absl::NotFoundError(absl::StrCat("no task ", task));
+  Task& t = it->second;
+  if (t.done) {
+    if (t.accepted_token == token) return Accepted::kRepeat;
+    return absl::FailedPreconditionError(
+        absl::StrCat("task ", task, ": already completed under another lease"));
+  }
+  const bool live =
+      std::any_of(t.live.begin(), t.live.end(), [&](const Lease& l) { return l.token == token; });
+  if (!live) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("task ", task, ": token ", token, " holds no live lease"));
+  }
+  t.done = true;
+  t.accepted_token = token;
+  t.live.clear();  // a straggler's twin is now stale
+  ++done_count_;
+  return Accepted::kFirst;
+}
+
+bool LeaseTable::done(int64_t task) const {
+  auto it = tasks_.find(task);
+  return it != tasks_.end() && it->second.done;
+}
+
+}  // namespace mural::coordinator

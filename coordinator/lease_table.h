@@ -1,0 +1,102 @@
+// The tasks of a job and their leases (DESIGN §4.6): a worker leases queued tasks; a lease
+// has a deadline, an attempt number and a fencing token; renewals extend it; an expired lease
+// puts the task back in the queue with the next attempt; a report whose token is not a live
+// lease of the task is rejected; a repeated report of an accepted attempt is acknowledged and
+// ignored; a task whose attempts run out fails (no endless retries). Near the end, when the
+// queue is empty, a task leased long enough ago may be leased a second time (a straggler);
+// the first accepted report wins.
+//
+//   LeaseTable t({.lease = absl::Seconds(30), .max_attempts = 5});
+//   t.Add(7);
+//   std::vector<LeaseTable::Lease> got = t.Acquire("w1", 4, now);
+//   t.Renew(got[0].task, got[0].token, now + absl::Seconds(10));
+//   absl::StatusOr<LeaseTable::Accepted> a = t.Complete(got[0].task, got[0].token, now);
+//
+// Pure and single-threaded: the coordinator holds it under its lock and persists what it
+// accepts. Time comes from the caller, so tests need no clock.
+#ifndef MURAL_COORDINATOR_LEASE_TABLE_H_
+#define MURAL_COORDINATOR_LEASE_TABLE_H_
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+
+namespace mural::coordinator {
+
+class LeaseTable {
+ public:
+  struct Options {
+    absl::Duration lease = absl::Seconds(30);
+    int max_attempts = 5;
+    // With the queue empty, a task leased at least this long ago may be leased again.
+    absl::Duration straggler_after = absl::Seconds(60);
+  };
+
+  struct Lease {
+    int64_t task = 0;
+    int attempt = 0;     // 1 for the first lease of the task
+    uint64_t token = 0;  // unique over the table's life
+    absl::Time deadline;
+    absl::Time granted;
+    std::string worker;
+  };
+
+  enum class Accepted { kFirst, kRepeat };  // kRepeat: already accepted, ignore the result
+
+  explicit LeaseTable(Options options) : options_(options) {}
+
+  // Queues a task (ids unique; a known id is ignored).
+  void Add(int64_t task);
+
+  // Up to `n` leases for `worker`: queued tasks first (in the order added, re-queued ones
+  // after them), then stragglers. Expired leases are reclaimed first.
+  std::vector<Lease> Acquire(const std::string& worker, int n, absl::Time now);
+
+  // Extends a live lease to now + lease. FAILED_PRECONDITION when the token is not a live
+  // lease of the task (expired, released, superseded, or the task is done): the worker must
+  // abort it. NOT_FOUND for an unknown task.
+  absl::Status Renew(int64_t task, uint64_t token, absl::Time now);
+
+  // A worker gives a lease back (draining): the task is queued again, same attempt count.
+  absl::Status Release(int64_t task, uint64_t token);
+
+  // A result for a lease. kFirst: accept it (the caller stores it); kRepeat: the same token
+  // was accepted before. FAILED_PRECONDITION for a token that holds no live lease (a late
+  // report after expiry, or another lease's result was accepted first).
+  absl::StatusOr<Accepted> Complete(int64_t task, uint64_t token, absl::Time now);
+
+  // Reclaims expired leases: the task is queued again with the next attempt, or fails once
+  // max_attempts leases have expired.
+  void ExpireLeases(absl::Time now);
+
+  bool done(int64_t task) const;
+  // Tasks that ran out of attempts, with the reason.
+  const std::map<int64_t, std::string>& failed() const { return failed_; }
+  size_t queued() const { return queue_.size(); }
+  size_t remaining() const { return tasks_.size() - done_count_ - failed_.size(); }
+
+ private:
+  struct Task {
+    int attempts = 0;  // leases handed out that counted as attempts
+    bool done = false;
+    uint64_t accepted_token = 0;
+    std::vector<Lease> live;  // usually one; two for a straggler
+  };
+  Lease Grant(int64_t id, Task& t, const std::string& worker, absl::Time now);
+
+  Options options_;
+  std::map<int64_t, Task> tasks_;
+  std::deque<int64_t> queue_;
+  uint64_t next_token_ = 1;
+  size_t done_count_ = 0;
+  std::map<int64_t, std::string> failed_;
+};
+
+}  // namespace mural::coordinator
+
+#endif  // MURAL_COORDINATOR_LEASE_TABLE_H_

@@ -1,0 +1,179 @@
+#include "coordinator/service.h"
+
+#include "absl/strings/str_cat.h"
+
+namespace mural::coordinator {
+namespace {
+
+enum class Role { kUser, kWorker };
+
+// The caller's role check, before the method does anything.
+grpc::Status Authorize(const grpc::ServerContext* ctx, const Tokens& tokens, Role want) {
+  const auto& md = ctx->client_metadata();
+  auto it = md.find("authorization");
+  if (it == md.end()) {
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "no authorization metadata");
+  }
+  const std::string value(it->second.data(), it->second.size());
+  constexpr std::string_view kBearer = "Bearer ";
+  if (value.rfind(kBearer, 0) != 0) {
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "authorization is not a bearer token");
+  }
+  const std::string token = value.substr(kBearer.size());
+  const bool user = !tokens.user.empty() && token == tokens.user;
+  const bool worker = !tokens.worker.empty() && token == tokens.worker;
+  if (!user && !worker) return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "unknown token");
+  if ((want == Role::kUser && !user) || (want == Role::kWorker && !worker)) {
+    return grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
+                        want == Role::kUser ? "a worker token cannot call the user API"
+                                            : "a user token cannot call the worker API");
+  }
+  return grpc::Status::OK;
+}
+
+#define MURAL_AUTHORIZE(role)                                          \
+  if (grpc::Status auth = Authorize(ctx, tokens_, role); !auth.ok()) { \
+    return auth;                                                       \
+  }
+
+}  // namespace
+
+grpc::Status ToGrpc(const absl::Status& s) {
+  if (s.ok()) return grpc::Status::OK;
+  return grpc::Status(static_cast<grpc::StatusCode>(s.code()), std::string(s.message()));
+}
+
+grpc::Status UserServiceImpl::SubmitJob(grpc::ServerContext* ctx,
+                                        const mural::v1::SubmitJobRequest* req,
+                                        mural::v1::SubmitJobResponse* resp) {
+  MURAL_AUTHORIZE(Role::kUser);
+  absl::StatusOr<mural::v1::Job> job = c_->Submit(req->spec(), req->plan(), req->scale());
+  if (!job.ok()) return ToGrpc(job.status());
+  *resp->mutable_job() = *std::move(job);
+  return grpc::Status::OK;
+}
+
+grpc::Status UserServiceImpl::GetJob(grpc::ServerContext* ctx, const mural::v1::GetJobRequest* req,
+                                     mural::v1::Job* resp) {
+  MURAL_AUTHORIZE(Role::kUser);
+  absl::StatusOr<mural::v1::Job> job = c_->GetJob(req->id());
+  if (!job.ok()) return ToGrpc(job.status());
+  *resp = *std::move(job);
+  return grpc::Status::OK;
+}
+
+grpc::Status UserServiceImpl::ListJobs(grpc::ServerContext* ctx, const mural::v1::ListJobsRequest*,
+                                       mural::v1::ListJobsResponse* resp) {
+  MURAL_AUTHORIZE(Role::kUser);
+  absl::StatusOr<std::vector<mural::v1::Job>> jobs = c_->ListJobs();
+  if (!jobs.ok()) return ToGrpc(jobs.status());
+  for (mural::v1::Job& j : *jobs) *resp->add_jobs() = std::move(j);
+  return grpc::Status::OK;
+}
+
+grpc::Status UserServiceImpl::DownloadPlan(grpc::ServerContext* ctx,
+                                           const mural::v1::DownloadPlanRequest* req,
+                                           grpc::ServerWriter<mural::v1::PlanChunk>* writer) {
+  MURAL_AUTHORIZE(Role::kUser);
+  std::string name;
+  if (req->what() == "skeletal" || req->what() == "merged") {
+    name = req->what() + ".mpl";
+  } else if (req->what() == "rl") {
+    if (req->role().empty() || req->role().size() > 64 || req->opponents() < 1 ||
+        req->opponents() > 5) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          "rl needs a role and an opponent count in 1..5");
+    }
+    name = absl::StrCat("rl-", req->role(), "-", req->opponents(), "opp.mpl");
+  } else {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "what is skeletal, merged or rl");
+  }
+  absl::StatusOr<std::string> text = c_->Output(req->job(), name);
+  if (!text.ok()) return ToGrpc(text.status());
+  constexpr size_t kChunk = 1 << 20;  // well under the message size limit
+  for (size_t at = 0; at < text->size() || at == 0; at += kChunk) {
+    mural::v1::PlanChunk chunk;
+    chunk.set_text(text->substr(at, kChunk));
+    if (!writer->Write(chunk)) break;
+    if (text->empty()) break;
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status UserServiceImpl::GetReport(grpc::ServerContext* ctx,
+                                        const mural::v1::GetReportRequest* req,
+                                        mural::v1::Report* resp) {
+  MURAL_AUTHORIZE(Role::kUser);
+  absl::StatusOr<std::string> json = c_->Output(req->job(), "report.json");
+  if (!json.ok()) return ToGrpc(json.status());
+  resp->set_json(*json);
+  if (absl::StatusOr<std::string> md = c_->Output(req->job(), "report.md"); md.ok()) {
+    resp->set_markdown(*md);
+  }
+  if (absl::StatusOr<std::string> svg = c_->Output(req->job(), "curves.svg"); svg.ok()) {
+    resp->set_svg(*svg);
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
+                                               const mural::v1::RegisterWorkerRequest* req,
+                                               mural::v1::RegisterWorkerResponse* resp) {
+  MURAL_AUTHORIZE(Role::kWorker);
+  if (req->name().size() > 128) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "a worker name is at most 128 bytes");
+  }
+  resp->set_worker_id(c_->Register(req->name()));
+  return grpc::Status::OK;
+}
+
+grpc::Status WorkerServiceImpl::LeaseTasks(grpc::ServerContext* ctx,
+                                           const mural::v1::LeaseTasksRequest* req,
+                                           mural::v1::LeaseTasksResponse* resp) {
+  MURAL_AUTHORIZE(Role::kWorker);
+  if (req->worker_id().empty()) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "register first: no worker_id");
+  }
+  absl::StatusOr<std::vector<mural::v1::Task>> tasks =
+      c_->Lease(req->worker_id(), req->max_tasks());
+  if (!tasks.ok()) return ToGrpc(tasks.status());
+  for (mural::v1::Task& t : *tasks) *resp->add_tasks() = std::move(t);
+  resp->set_lease_ms(absl::ToInt64Milliseconds(c_->lease()));
+  return grpc::Status::OK;
+}
+
+grpc::Status WorkerServiceImpl::RenewLease(grpc::ServerContext* ctx,
+                                           const mural::v1::RenewLeaseRequest* req,
+                                           mural::v1::RenewLeaseResponse*) {
+  MURAL_AUTHORIZE(Role::kWorker);
+  return ToGrpc(c_->Renew(req->task(), req->token()));
+}
+
+grpc::Status WorkerServiceImpl::ReportResult(grpc::ServerContext* ctx,
+                                             const mural::v1::ReportResultRequest* req,
+                                             mural::v1::ReportResultResponse* resp) {
+  MURAL_AUTHORIZE(Role::kWorker);
+  absl::StatusOr<bool> accepted = c_->Report(req->task(), req->token(), req->result());
+  if (!accepted.ok()) return ToGrpc(accepted.status());
+  resp->set_accepted(*accepted);
+  return grpc::Status::OK;
+}
+
+grpc::Status WorkerServiceImpl::ReleaseTask(grpc::ServerContext* ctx,
+                                            const mural::v1::ReleaseTaskRequest* req,
+                                            mural::v1::ReleaseTaskResponse*) {
+  MURAL_AUTHORIZE(Role::kWorker);
+  return ToGrpc(c_->Release(req->task(), req->token()));
+}
+
+grpc::Status WorkerServiceImpl::GetPlan(grpc::ServerContext* ctx,
+                                        const mural::v1::GetPlanRequest* req,
+                                        mural::v1::GetPlanResponse* resp) {
+  MURAL_AUTHORIZE(Role::kWorker);
+  absl::StatusOr<std::string> text = c_->Plan(req->hash());
+  if (!text.ok()) return ToGrpc(text.status());
+  resp->set_text(*std::move(text));
+  return grpc::Status::OK;
+}
+
+}  // namespace mural::coordinator

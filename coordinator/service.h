@@ -1,0 +1,67 @@
+// The coordinator's gRPC face: UserService and WorkerService over a Coordinator, with
+// bearer-token authentication in two roles. Every call must carry `authorization: Bearer
+// TOKEN`; no token or an unknown one is UNAUTHENTICATED, a worker token on a user method
+// (or the reverse) PERMISSION_DENIED, and neither reaches the Coordinator, so neither
+// changes anything. The check runs in each method, before anything else: gRPC's auth
+// metadata processor only runs with secure credentials, and tokens must hold over
+// plaintext loopback too.
+#ifndef MURAL_COORDINATOR_SERVICE_H_
+#define MURAL_COORDINATOR_SERVICE_H_
+
+#include <string>
+
+#include "coordinator/coordinator.h"
+#include "mural/v1/cluster.grpc.pb.h"
+
+namespace mural::coordinator {
+
+struct Tokens {
+  std::string user, worker;
+};
+
+class UserServiceImpl final : public mural::v1::UserService::Service {
+ public:
+  UserServiceImpl(Coordinator* c, Tokens tokens) : c_(c), tokens_(std::move(tokens)) {}
+  grpc::Status SubmitJob(grpc::ServerContext* ctx, const mural::v1::SubmitJobRequest* req,
+                         mural::v1::SubmitJobResponse* resp) override;
+  grpc::Status GetJob(grpc::ServerContext* ctx, const mural::v1::GetJobRequest* req,
+                      mural::v1::Job* resp) override;
+  grpc::Status ListJobs(grpc::ServerContext* ctx, const mural::v1::ListJobsRequest* req,
+                        mural::v1::ListJobsResponse* resp) override;
+  grpc::Status DownloadPlan(grpc::ServerContext* ctx, const mural::v1::DownloadPlanRequest* req,
+                            grpc::ServerWriter<mural::v1::PlanChunk>* writer) override;
+  grpc::Status GetReport(grpc::ServerContext* ctx, const mural::v1::GetReportRequest* req,
+                         mural::v1::Report* resp) override;
+
+ private:
+  Coordinator* c_;
+  Tokens tokens_;
+};
+
+class WorkerServiceImpl final : public mural::v1::WorkerService::Service {
+ public:
+  WorkerServiceImpl(Coordinator* c, Tokens tokens) : c_(c), tokens_(std::move(tokens)) {}
+  grpc::Status RegisterWorker(grpc::ServerContext* ctx, const mural::v1::RegisterWorkerRequest* req,
+                              mural::v1::RegisterWorkerResponse* resp) override;
+  grpc::Status LeaseTasks(grpc::ServerContext* ctx, const mural::v1::LeaseTasksRequest* req,
+                          mural::v1::LeaseTasksResponse* resp) override;
+  grpc::Status RenewLease(grpc::ServerContext* ctx, const mural::v1::RenewLeaseRequest* req,
+                          mural::v1::RenewLeaseResponse* resp) override;
+  grpc::Status ReportResult(grpc::ServerContext* ctx, const mural::v1::ReportResultRequest* req,
+                            mural::v1::ReportResultResponse* resp) override;
+  grpc::Status ReleaseTask(grpc::ServerContext* ctx, const mural::v1::ReleaseTaskRequest* req,
+                           mural::v1::ReleaseTaskResponse* resp) override;
+  grpc::Status GetPlan(grpc::ServerContext* ctx, const mural::v1::GetPlanRequest* req,
+                       mural::v1::GetPlanResponse* resp) override;
+
+ private:
+  Coordinator* c_;
+  Tokens tokens_;
+};
+
+// absl::Status -> grpc::Status, code and message kept.
+grpc::Status ToGrpc(const absl::Status& s);
+
+}  // namespace mural::coordinator
+
+#endif  // MURAL_COORDINATOR_SERVICE_H_

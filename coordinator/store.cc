@@ -1,0 +1,250 @@
+#include "coordinator/store.h"
+
+#include <sqlite3.h>
+
+#include <ctime>
+#include <functional>
+
+#include "absl/strings/str_cat.h"
+
+namespace mural::coordinator {
+
+// A prepared statement, finalized on scope exit.
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) : db_(db) {
+    rc_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr);
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  absl::Status status() const {
+    return rc_ == SQLITE_OK ? absl::OkStatus()
+                            : absl::InternalError(absl::StrCat("sqlite: ", sqlite3_errmsg(db_)));
+  }
+  void Bind(int i, int64_t v) { sqlite3_bind_int64(stmt_, i, v); }
+  void Bind(int i, double v) { sqlite3_bind_double(stmt_, i, v); }
+  void Bind(int i, const std::string& v) {
+    sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+  }
+  void BindBlob(int i, const std::string& v) {
+    sqlite3_bind_blob(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+  }
+  // SQLITE_ROW, SQLITE_DONE or an error code.
+  int Step() { return sqlite3_step(stmt_); }
+  int64_t Int(int col) { return sqlite3_column_int64(stmt_, col); }
+  double Double(int col) { return sqlite3_column_double(stmt_, col); }
+  std::string Text(int col) {
+    const void* p = sqlite3_column_blob(stmt_, col);
+    const int n = sqlite3_column_bytes(stmt_, col);
+    return p ? std::string(static_cast<const char*>(p), static_cast<size_t>(n)) : std::string();
+  }
+  absl::Status Error() const {
+    return absl::InternalError(absl::StrCat("sqlite: ", sqlite3_errmsg(db_)));
+  }
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+  int rc_;
+};
+
+namespace {
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS jobs(
+  id INTEGER PRIMARY KEY,
+  spec TEXT NOT NULL,
+  plan TEXT NOT NULL,
+  scale REAL NOT NULL,
+  state TEXT NOT NULL,
+  reason TEXT NOT NULL DEFAULT '',
+  created_unix INTEGER NOT NULL);
+CREATE TABLE IF NOT EXISTS results(
+  job INTEGER NOT NULL REFERENCES jobs(id),
+  phase TEXT NOT NULL,
+  opponents INTEGER NOT NULL,
+  idx INTEGER NOT NULL,
+  result BLOB NOT NULL,
+  PRIMARY KEY(job, phase, opponents, idx));
+CREATE TABLE IF NOT EXISTS outputs(
+  job INTEGER NOT NULL REFERENCES jobs(id),
+  name TEXT NOT NULL,
+  text BLOB NOT NULL,
+  PRIMARY KEY(job, name));
+)sql";
+
+JobRecord JobFrom(Statement& s) {
+  return JobRecord{s.Int(0), s.Text(1), s.Text(2), s.Double(3), s.Text(4), s.Text(5), s.Int(6)};
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
+      SQLITE_OK) {
+    const std::string why = db ? sqlite3_errmsg(db) : "out of memory";
+    sqlite3_close(db);
+    return absl::UnavailableError(absl::StrCat(path, ": ", why));
+  }
+  std::unique_ptr<Store> store(new Store(db));
+  sqlite3_busy_timeout(db, 5000);
+  for (const char* pragma :
+       {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL", "PRAGMA foreign_keys=ON"}) {
+    if (absl::Status s = store->Exec(pragma); !s.ok()) return s;
+  }
+  if (absl::Status s = store->Exec(kSchema); !s.ok()) return s;
+  return store;
+}
+
+Store::~Store() { sqlite3_close(db_); }
+
+absl::Status Store::Exec(const char* sql) {
+  char* error = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &error) != SQLITE_OK) {
+    const std::string why = error ? error : sqlite3_errmsg(db_);
+    sqlite3_free(error);
+    return absl::InternalError(absl::StrCat("sqlite: ", why));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<int> Store::Write(const char* sql, const std::function<void(Statement&)>& bind) {
+  if (absl::Status s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  int changes = 0;
+  absl::Status status;
+  {
+    Statement st(db_, sql);
+    status = st.status();
+    if (status.ok()) {
+      bind(st);
+      if (st.Step() != SQLITE_DONE) status = st.Error();
+      changes = sqlite3_changes(db_);
+    }
+  }
+  if (!status.ok()) {
+    (void)Exec("ROLLBACK");
+    return status;
+  }
+  if (absl::Status s = Exec("COMMIT"); !s.ok()) return s;
+  return changes;
+}
+
+absl::StatusOr<int64_t> Store::CreateJob(const JobRecord& job) {
+  const int64_t created =
+      job.created_unix ? job.created_unix : static_cast<int64_t>(std::time(nullptr));
+  absl::StatusOr<int> done = Write(
+      "INSERT INTO jobs(spec, plan, scale, state, reason, created_unix) VALUES(?, ?, ?, ?, ?, ?)",
+      [&](Statement& st) {
+        st.Bind(1, job.spec);
+        st.Bind(2, job.plan);
+        st.Bind(3, job.scale);
+        st.Bind(4, job.state);
+        st.Bind(5, job.reason);
+        st.Bind(6, created);
+      });
+  if (!done.ok()) return done.status();
+  return sqlite3_last_insert_rowid(db_);
+}
+
+absl::Status Store::SetJobState(int64_t job, const std::string& state, const std::string& reason) {
+  absl::StatusOr<int> changed =
+      Write("UPDATE jobs SET state = ?, reason = ? WHERE id = ?", [&](Statement& st) {
+        st.Bind(1, state);
+        st.Bind(2, reason);
+        st.Bind(3, job);
+      });
+  if (!changed.ok()) return changed.status();
+  if (*changed == 0) return absl::NotFoundError(absl::StrCat("no job ", job));
+  return absl::OkStatus();
+}
+
+absl::StatusOr<JobRecord> Store::GetJob(int64_t job) {
+  Statement st(db_,
+               "SELECT id, spec, plan, scale, state, reason, created_unix FROM jobs WHERE id = ?");
+  if (!st.status().ok()) return st.status();
+  st.Bind(1, job);
+  const int rc = st.Step();
+  if (rc == SQLITE_ROW) return JobFrom(st);
+  if (rc == SQLITE_DONE) return absl::NotFoundError(absl::StrCat("no job ", job));
+  return st.Error();
+}
+
+absl::StatusOr<std::vector<JobRecord>> Store::ListJobs() {
+  Statement st(db_,
+               "SELECT id, spec, plan, scale, state, reason, created_unix FROM jobs ORDER BY id");
+  if (!st.status().ok()) return st.status();
+  std::vector<JobRecord> out;
+  int rc;
+  while ((rc = st.Step()) == SQLITE_ROW) out.push_back(JobFrom(st));
+  if (rc != SQLITE_DONE) return st.Error();
+  return out;
+}
+
+absl::StatusOr<bool> Store::PutResult(int64_t job, const ResultKey& key,
+                                      const std::string& result) {
+  absl::StatusOr<int> changed = Write(
+      "INSERT OR IGNORE INTO results(job, phase, opponents, idx, result) VALUES(?, ?, ?, ?, ?)",
+      [&](Statement& st) {
+        st.Bind(1, job);
+        st.Bind(2, key.phase);
+        st.Bind(3, static_cast<int64_t>(key.opponents));
+        st.Bind(4, static_cast<int64_t>(key.index));
+        st.BindBlob(5, result);
+      });
+  if (!changed.ok()) return changed.status();
+  return *changed > 0;
+}
+
+absl::StatusOr<std::map<ResultKey, std::string>> Store::Results(int64_t job) {
+  Statement st(db_, "SELECT phase, opponents, idx, result FROM results WHERE job = ?");
+  if (!st.status().ok()) return st.status();
+  st.Bind(1, job);
+  std::map<ResultKey, std::string> out;
+  int rc;
+  while ((rc = st.Step()) == SQLITE_ROW) {
+    out[{st.Text(0), static_cast<int>(st.Int(1)), static_cast<int>(st.Int(2))}] = st.Text(3);
+  }
+  if (rc != SQLITE_DONE) return st.Error();
+  return out;
+}
+
+absl::Status Store::PutOutput(int64_t job, const std::string& name, const std::string& text) {
+  return Write("INSERT OR REPLACE INTO outputs(job, name, text) VALUES(?, ?, ?)",
+               [&](Statement& st) {
+                 st.Bind(1, job);
+                 st.Bind(2, name);
+                 st.BindBlob(3, text);
+               })
+      .status();
+}
+
+absl::StatusOr<std::string> Store::GetOutput(int64_t job, const std::string& name) {
+  Statement st(db_, "SELECT text FROM outputs WHERE job = ? AND name = ?");
+  if (!st.status().ok()) return st.status();
+  st.Bind(1, job);
+  st.Bind(2, name);
+  const int rc = st.Step();
+  if (rc == SQLITE_ROW) return st.Text(0);
+  if (rc == SQLITE_DONE) {
+    return absl::NotFoundError(absl::StrCat("job ", job, " has no ", name));
+  }
+  return st.Error();
+}
+
+absl::StatusOr<std::string> Store::IntegrityCheck() {
+  Statement st(db_, "PRAGMA integrity_check");
+  if (!st.status().ok()) return st.status();
+  std::string out;
+  int rc;
+  while ((rc = st.Step()) == SQLITE_ROW) {
+    if (!out.empty()) out += "\n";
+    out += st.Text(0);
+  }
+  if (rc != SQLITE_DONE) return st.Error();
+  return out;
+}
+
+}  // namespace mural::coordinator

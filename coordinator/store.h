@@ -1,0 +1,90 @@
+// The coordinator's durable state: one SQLite file (DESIGN §4.6). WAL journal; every write
+// in a BEGIN IMMEDIATE transaction; synchronous=FULL, so a result whose commit returned has
+// reached the disk and survives SIGKILL of the coordinator (and power loss).
+//
+//   absl::StatusOr<std::unique_ptr<Store>> s = Store::Open("/var/lib/mural/coordinator.db");
+//   int64_t job = *(*s)->CreateJob(record);   // a JobRecord: spec text, plan text, scale
+//   bool fresh = *(*s)->PutResult(job, {Phase::kTraining, 3, 17}, bytes);  // false: had it
+//
+// Results are stored per trial, keyed by (job, phase, opponent count, index): a trial's
+// result never changes (the driver asks for each once, with its plan state fixed), so a
+// restarted coordinator replays its driver and finds every acknowledged result again.
+// Not thread-safe: the coordinator calls it under its lock.
+#ifndef MURAL_COORDINATOR_STORE_H_
+#define MURAL_COORDINATOR_STORE_H_
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+struct sqlite3;
+
+namespace mural::coordinator {
+class Statement;
+}
+
+namespace mural::coordinator {
+
+struct JobRecord {
+  int64_t id = 0;
+  std::string spec;  // text-format ExperimentSpec
+  std::string plan;  // MuRAL-PL text of the skeletal plan
+  double scale = 1;
+  std::string state =
+      "submitted";     // submitted, training, merging, application, done, failed, cancelled
+  std::string reason;  // why it failed or was cancelled
+  int64_t created_unix = 0;
+};
+
+struct ResultKey {
+  std::string phase;  // experiment::PhaseName
+  int opponents = 0;
+  int index = 0;
+  friend bool operator<(const ResultKey& a, const ResultKey& b) {
+    return std::tie(a.phase, a.opponents, a.index) < std::tie(b.phase, b.opponents, b.index);
+  }
+};
+
+class Store {
+ public:
+  static absl::StatusOr<std::unique_ptr<Store>> Open(const std::string& path);
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  absl::StatusOr<int64_t> CreateJob(const JobRecord& job);
+  // NOT_FOUND for an unknown job.
+  absl::Status SetJobState(int64_t job, const std::string& state, const std::string& reason = "");
+  absl::StatusOr<JobRecord> GetJob(int64_t job);
+  absl::StatusOr<std::vector<JobRecord>> ListJobs();
+
+  // Stores a trial's serialized result. true when stored now; false when the key was
+  // already there (the first result stays: repeated reports change nothing).
+  absl::StatusOr<bool> PutResult(int64_t job, const ResultKey& key, const std::string& result);
+  absl::StatusOr<std::map<ResultKey, std::string>> Results(int64_t job);
+
+  // A finished job's files (merged.mpl, report.json, ...), replaced when written again.
+  absl::Status PutOutput(int64_t job, const std::string& name, const std::string& text);
+  absl::StatusOr<std::string> GetOutput(int64_t job, const std::string& name);
+
+  // PRAGMA integrity_check: "ok" for a sound file.
+  absl::StatusOr<std::string> IntegrityCheck();
+
+ private:
+  explicit Store(sqlite3* db) : db_(db) {}
+  absl::Status Exec(const char* sql);
+  // One statement in a BEGIN IMMEDIATE transaction, committed (or rolled back on error);
+  // the rows it changed.
+  absl::StatusOr<int> Write(const char* sql, const std::function<void(Statement&)>& bind);
+  sqlite3* db_;
+};
+
+}  // namespace mural::coordinator
+
+#endif  // MURAL_COORDINATOR_STORE_H_

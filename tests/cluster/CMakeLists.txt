@@ -1,0 +1,7 @@
+# The coordinator, workers and `mural job` as real processes on loopback.
+mural_cc_test(NAME cluster_test SRCS cluster_test.cc DEPS mural::coordinator LABELS system)
+target_compile_definitions(cluster_test PRIVATE
+  MURAL_BIN="$<TARGET_FILE:mural>"
+  COORDINATOR_BIN="$<TARGET_FILE:mural-coordinator>"
+  WORKER_BIN="$<TARGET_FILE:mural-worker>")
+add_dependencies(cluster_test mural mural-coordinator mural-worker)

@@ -1,0 +1,228 @@
+// The cluster with real processes on loopback: a coordinator and workers, each started and
+// stopped by this test by its PID, jobs submitted with `mural job`. Whatever the number of
+// workers, their crashes and stalls, or a coordinator killed and restarted, a job's plans
+// and report are the bytes `mural run` writes for the same spec and scale. Every wait is
+// bounded.
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "coordinator/store.h"
+#include "gtest/gtest.h"
+#include "tests/common/files.h"
+#include "tests/common/mural_process.h"
+
+namespace mural {
+namespace {
+
+using testing::MuralProcess;
+using testing::ReadFile;
+using testing::WriteFile;
+
+class Cluster {
+ public:
+  explicit Cluster(const std::string& name) : dir_(::testing::TempDir() + "/cluster_" + name) {
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    WriteFile(dir_ + "/user.token", "user-token-for-tests-0123456789\n");
+    WriteFile(dir_ + "/worker.token", "worker-token-for-tests-0123456789\n");
+  }
+  ~Cluster() {
+    workers_.clear();
+    coordinator_.reset();
+  }
+
+  // Port 0 the first time; the same port on a restart.
+  bool StartCoordinator(int lease_seconds = 20) {
+    coordinator_ = std::make_unique<MuralProcess>(
+        COORDINATOR_BIN,
+        std::vector<std::string>{"--listen", "127.0.0.1:" + std::to_string(port_), "--db", db(),
+                                 "--user-token-file", dir_ + "/user.token", "--worker-token-file",
+                                 dir_ + "/worker.token", "--lease-seconds",
+                                 std::to_string(lease_seconds)});
+    std::smatch m;
+    const std::string line = coordinator_->Line();
+    if (!std::regex_search(line, m, std::regex(R"(listening on (127\.0\.0\.1:(\d+)))"))) {
+      return false;
+    }
+    address_ = m[1];
+    port_ = std::stoi(m[2]);
+    return true;
+  }
+  MuralProcess& coordinator() { return *coordinator_; }
+  void StopCoordinator() { coordinator_.reset(); }
+
+  MuralProcess& AddWorker(const std::string& token_file = "worker.token") {
+    workers_.push_back(std::make_unique<MuralProcess>(
+        WORKER_BIN, std::vector<std::string>{"--coordinator", address_, "--token-file",
+                                             dir_ + "/" + token_file, "--threads", "1", "--name",
+                                             "w" + std::to_string(workers_.size())}));
+    return *workers_.back();
+  }
+
+  // `mural job ARGS... --coordinator ADDR --token-file user.token`.
+  MuralProcess Job(std::vector<std::string> args, const std::string& token_file = "user.token") {
+    args.insert(args.begin(), "job");
+    args.insert(args.end(), {"--coordinator", address_, "--token-file", dir_ + "/" + token_file});
+    return MuralProcess(MURAL_BIN, std::move(args));
+  }
+
+  std::string Submit(const std::string& spec, const std::string& scale) {
+    MuralProcess p = Job({"submit", spec, "--scale", scale});
+    std::string id = p.Line();
+    if (!id.empty() && id.back() == '\n') id.pop_back();
+    return p.Wait() == 0 ? id : "";
+  }
+
+  // Polls `mural job status` until the job is done or failed, at most `seconds`.
+  std::string WaitForEnd(const std::string& id, int seconds = 120) {
+    std::string line;
+    for (int i = 0; i < seconds * 5; ++i) {
+      MuralProcess p = Job({"status", id});
+      line = p.Line();
+      p.Wait();
+      if (line.find(": done") != std::string::npos || line.find(": failed") != std::string::npos) {
+        return line;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    return line;
+  }
+
+  // Downloads everything into DIR/out-ID.
+  std::string Fetch(const std::string& id) {
+    const std::string out = dir_ + "/out-" + id;
+    for (const char* what : {"merged", "rl"}) {
+      MuralProcess p = Job({"download", id, "--what", what, "-o", out});
+      while (!p.Line().empty()) {
+      }
+      EXPECT_EQ(p.Wait(), 0) << what;
+    }
+    MuralProcess r = Job({"report", id, "-o", out});
+    while (!r.Line().empty()) {
+    }
+    EXPECT_EQ(r.Wait(), 0);
+    return out;
+  }
+
+  std::string db() const { return dir_ + "/coordinator.db"; }
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string dir_;
+  std::string address_;
+  int port_ = 0;
+  std::unique_ptr<MuralProcess> coordinator_;
+  std::vector<std::unique_ptr<MuralProcess>> workers_;
+};
+
+// What `mural run` writes for the spec and scale, into DIR.
+std::string Reference(const std::string& dir, const std::string& spec, const std::string& scale) {
+  const std::string out = dir + "/reference";
+  MuralProcess p(MURAL_BIN, {"run", spec, "--scale", scale, "--threads", "2", "--out", out});
+  EXPECT_EQ(p.Wait(), 0);
+  return out;
+}
+
+void ExpectSameFiles(const std::string& reference, const std::string& got) {
+  int compared = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(reference)) {
+    const std::string name = entry.path().filename();
+    EXPECT_EQ(ReadFile(entry.path()), ReadFile(got + "/" + name)) << name;
+    ++compared;
+  }
+  EXPECT_GE(compared, 6);
+}
+
+constexpr const char* kSpec = "plans/experiments/singlepass.textpb";
+
+TEST(ClusterTest, OneWorkerAndThreeWorkersGiveTheBytesOfMuralRun) {
+  for (int n : {1, 3}) {
+    Cluster c("workers" + std::to_string(n));
+    ASSERT_TRUE(c.StartCoordinator());
+    for (int i = 0; i < n; ++i) c.AddWorker();
+    const std::string id = c.Submit(kSpec, "0.01");
+    ASSERT_FALSE(id.empty());
+    EXPECT_NE(c.WaitForEnd(id).find(": done"), std::string::npos) << n;
+    ExpectSameFiles(Reference(c.dir(), kSpec, "0.01"), c.Fetch(id));
+  }
+}
+
+TEST(ClusterTest, TokensAndRolesAreChecked) {
+  Cluster c("tokens");
+  ASSERT_TRUE(c.StartCoordinator());
+  WriteFile(c.dir() + "/wrong.token", "not-a-token-anyone-knows-0123\n");
+  {
+    MuralProcess p = c.Job({"list"}, "wrong.token");
+    EXPECT_EQ(p.Wait(), 1);
+  }
+  {
+    MuralProcess p = c.Job({"list"}, "worker.token");  // a worker token on the user API
+    EXPECT_EQ(p.Wait(), 1);
+  }
+  {
+    MuralProcess p = c.Job({"list"}, "missing.token");
+    EXPECT_EQ(p.Wait(), 2);
+  }
+  // A worker with the user token is refused at registration and exits.
+  MuralProcess& w = c.AddWorker("user.token");
+  EXPECT_EQ(w.Wait(), 1);
+  // Nothing was stored by any of them.
+  MuralProcess list = c.Job({"list"});
+  EXPECT_EQ(list.Line(), "");
+  EXPECT_EQ(list.Wait(), 0);
+  // A scale out of range reaches the coordinator and is refused as INVALID_ARGUMENT.
+  MuralProcess bad = c.Job({"submit", kSpec, "--scale", "1000"});
+  EXPECT_EQ(bad.Wait(), 2);
+}
+
+TEST(ClusterTest, ACoordinatorKilledMidJobResumesWithTheSameBytes) {
+  Cluster c("restart");
+  ASSERT_TRUE(c.StartCoordinator());
+  c.AddWorker();
+  c.AddWorker();
+  const std::string id = c.Submit("plans/experiments/givengo.textpb", "0.05");
+  ASSERT_FALSE(id.empty());
+  // Let it get going, then SIGKILL: no chance to flush or say goodbye.
+  for (int i = 0; i < 100; ++i) {
+    MuralProcess p = c.Job({"status", id});
+    const std::string line = p.Line();
+    p.Wait();
+    if (line.find("train 5") != std::string::npos ||
+        line.find("application") != std::string::npos) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  c.coordinator().Signal(SIGKILL);
+  c.coordinator().Wait();
+  ASSERT_TRUE(c.StartCoordinator());  // same port: the workers reconnect by themselves
+  EXPECT_NE(c.WaitForEnd(id).find(": done"), std::string::npos);
+  ExpectSameFiles(Reference(c.dir(), "plans/experiments/givengo.textpb", "0.05"), c.Fetch(id));
+  c.StopCoordinator();
+  absl::StatusOr<std::unique_ptr<coordinator::Store>> store = coordinator::Store::Open(c.db());
+  ASSERT_TRUE(store.ok());
+  EXPECT_EQ(*(*store)->IntegrityCheck(), "ok");
+}
+
+TEST(ClusterTest, AWorkerKilledOrStalledPastItsLeaseChangesNothing) {
+  Cluster c("workers_fail");
+  ASSERT_TRUE(c.StartCoordinator(/*lease_seconds=*/1));
+  MuralProcess& doomed = c.AddWorker();
+  MuralProcess& stalled = c.AddWorker();
+  c.AddWorker();
+  const std::string id = c.Submit(kSpec, "0.02");
+  ASSERT_FALSE(id.empty());
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  doomed.Signal(SIGKILL);
+  stalled.Signal(SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // past the 1 s lease
+  stalled.Signal(SIGCONT);  // its late report must be refused, not counted
+  EXPECT_NE(c.WaitForEnd(id).find(": done"), std::string::npos);
+  ExpectSameFiles(Reference(c.dir(), kSpec, "0.02"), c.Fetch(id));
+}
+
+}  // namespace
+}  // namespace mural

@@ -1,0 +1,2 @@
+mural_cc_test(NAME coordinator_lease_table_test SRCS lease_table_test.cc DEPS mural::coordinator LABELS unit)
+mural_cc_test(NAME coordinator_store_test SRCS store_test.cc DEPS mural::coordinator LABELS unit)

@@ -1,0 +1,117 @@
+// The lease state machine: deadlines, attempts, fencing tokens, idempotent reports,
+// re-queue limits and stragglers, with time supplied by the test.
+#include "coordinator/lease_table.h"
+
+#include <set>
+
+#include "gtest/gtest.h"
+
+namespace mural::coordinator {
+namespace {
+
+const absl::Time t0 = absl::FromUnixSeconds(1000);
+absl::Time At(int seconds) { return t0 + absl::Seconds(seconds); }
+
+LeaseTable::Options Opts(int max_attempts = 3) {
+  return {.lease = absl::Seconds(30),
+          .max_attempts = max_attempts,
+          .straggler_after = absl::Seconds(60)};
+}
+
+TEST(LeaseTableTest, LeasesQueuedTasksInOrderWithUniqueTokens) {
+  LeaseTable t(Opts());
+  for (int id : {5, 3, 9}) t.Add(id);
+  t.Add(3);  // known: ignored
+  const std::vector<LeaseTable::Lease> a = t.Acquire("w1", 2, At(0));
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_EQ(a[0].task, 5);
+  EXPECT_EQ(a[1].task, 3);
+  EXPECT_EQ(a[0].attempt, 1);
+  EXPECT_EQ(a[0].deadline, At(30));
+  const std::vector<LeaseTable::Lease> b = t.Acquire("w2", 5, At(1));
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0].task, 9);
+  std::set<uint64_t> tokens = {a[0].token, a[1].token, b[0].token};
+  EXPECT_EQ(tokens.size(), 3u);
+  EXPECT_TRUE(t.Acquire("w3", 5, At(2)).empty());  // nothing queued, no straggler yet
+  EXPECT_EQ(t.remaining(), 3u);
+}
+
+TEST(LeaseTableTest, RenewalsKeepALeaseAliveAndExpiryRequeuesWithTheNextAttempt) {
+  LeaseTable t(Opts());
+  t.Add(1);
+  const LeaseTable::Lease first = t.Acquire("w1", 1, At(0))[0];
+  EXPECT_TRUE(t.Renew(1, first.token, At(25)).ok());  // deadline now 55
+  EXPECT_TRUE(t.Acquire("w2", 1, At(50)).empty());
+  // Past the deadline: the lease is gone, the task queued again as attempt 2.
+  EXPECT_EQ(t.Renew(1, first.token, At(56)).code(), absl::StatusCode::kFailedPrecondition);
+  const std::vector<LeaseTable::Lease> again = t.Acquire("w2", 1, At(57));
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].attempt, 2);
+  EXPECT_NE(again[0].token, first.token);
+  // The late report of the first lease is fenced off; the current one is accepted once.
+  EXPECT_EQ(t.Complete(1, first.token, At(58)).status().code(),
+            absl::StatusCode::kFailedPrecondition);
+  absl::StatusOr<LeaseTable::Accepted> ok = t.Complete(1, again[0].token, At(59));
+  ASSERT_TRUE(ok.ok());
+  EXPECT_EQ(*ok, LeaseTable::Accepted::kFirst);
+  // Repeated: acknowledged and ignored. The first lease stays rejected.
+  EXPECT_EQ(*t.Complete(1, again[0].token, At(60)), LeaseTable::Accepted::kRepeat);
+  EXPECT_FALSE(t.Complete(1, first.token, At(61)).ok());
+  EXPECT_TRUE(t.done(1));
+  EXPECT_EQ(t.remaining(), 0u);
+  EXPECT_EQ(t.Renew(1, again[0].token, At(62)).code(), absl::StatusCode::kFailedPrecondition);
+}
+
+TEST(LeaseTableTest, ATaskFailsWhenItsAttemptsRunOut) {
+  LeaseTable t(Opts(/*max_attempts=*/3));
+  t.Add(4);
+  int clock = 0;
+  for (int attempt = 1; attempt <= 3; ++attempt) {
+    const std::vector<LeaseTable::Lease> l = t.Acquire("w", 1, At(clock));
+    ASSERT_EQ(l.size(), 1u) << attempt;
+    EXPECT_EQ(l[0].attempt, attempt);
+    clock += 31;  // let it expire
+  }
+  EXPECT_TRUE(t.Acquire("w", 1, At(clock)).empty());
+  ASSERT_EQ(t.failed().count(4), 1u);
+  EXPECT_NE(t.failed().at(4).find("3 leases expired"), std::string::npos);
+  EXPECT_EQ(t.remaining(), 0u);
+}
+
+TEST(LeaseTableTest, ReleaseGivesTheTaskBackWithoutSpendingAnAttempt) {
+  LeaseTable t(Opts(/*max_attempts=*/1));
+  t.Add(8);
+  const LeaseTable::Lease l = t.Acquire("w1", 1, At(0))[0];
+  EXPECT_TRUE(t.Release(8, l.token).ok());
+  EXPECT_FALSE(t.Release(8, l.token).ok());  // once
+  const std::vector<LeaseTable::Lease> again = t.Acquire("w2", 1, At(1));
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].attempt, 1);
+  EXPECT_TRUE(t.Complete(8, again[0].token, At(2)).ok());
+}
+
+TEST(LeaseTableTest, AStragglerIsLeasedTwiceAndTheFirstReportWins) {
+  LeaseTable t(Opts());
+  t.Add(2);
+  const LeaseTable::Lease slow = t.Acquire("slow", 1, At(0))[0];
+  for (int s = 20; s <= 80; s += 20) ASSERT_TRUE(t.Renew(2, slow.token, At(s)).ok());
+  EXPECT_TRUE(t.Acquire("slow", 1, At(70)).empty());  // not to the same worker
+  const std::vector<LeaseTable::Lease> twin = t.Acquire("fast", 1, At(70));
+  ASSERT_EQ(twin.size(), 1u);
+  EXPECT_EQ(twin[0].attempt, 2);
+  EXPECT_TRUE(t.Complete(2, twin[0].token, At(75)).ok());
+  // The slow worker learns it lost the task at its next renewal, and its report is refused.
+  EXPECT_EQ(t.Renew(2, slow.token, At(80)).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_FALSE(t.Complete(2, slow.token, At(81)).ok());
+}
+
+TEST(LeaseTableTest, UnknownTasksAreNotFound) {
+  LeaseTable t(Opts());
+  EXPECT_EQ(t.Renew(99, 1, At(0)).code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(t.Complete(99, 1, At(0)).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(t.Release(99, 1).code(), absl::StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace mural::coordinator

@@ -1,0 +1,64 @@
+// The coordinator's SQLite store on a real file: jobs and per-trial results survive a
+// reopen, a repeated result changes nothing, and the file passes integrity_check.
+#include "coordinator/store.h"
+
+#include <filesystem>
+
+#include "gtest/gtest.h"
+
+namespace mural::coordinator {
+namespace {
+
+std::string FreshPath(const std::string& name) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+  return path;
+}
+
+TEST(StoreTest, JobsAndResultsSurviveAReopen) {
+  const std::string path = FreshPath("store_test_reopen.db");
+  int64_t job = 0;
+  {
+    absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
+    ASSERT_TRUE(s.ok()) << s.status();
+    JobRecord record;
+    record.spec = "name: \"x\"";
+    record.plan = "(plan X)";
+    record.scale = 0.5;
+    absl::StatusOr<int64_t> id = (*s)->CreateJob(record);
+    ASSERT_TRUE(id.ok()) << id.status();
+    job = *id;
+    ASSERT_TRUE((*s)->SetJobState(job, "training").ok());
+    EXPECT_TRUE(*(*s)->PutResult(job, {"train", 1, 0}, std::string("a\0b", 3)));
+    EXPECT_TRUE(*(*s)->PutResult(job, {"train", 1, 1}, "second"));
+    // A repeated report: acknowledged, the first result stays.
+    EXPECT_FALSE(*(*s)->PutResult(job, {"train", 1, 0}, "other"));
+  }
+  absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
+  ASSERT_TRUE(s.ok());
+  absl::StatusOr<JobRecord> j = (*s)->GetJob(job);
+  ASSERT_TRUE(j.ok());
+  EXPECT_EQ(j->state, "training");
+  EXPECT_EQ(j->spec, "name: \"x\"");
+  EXPECT_EQ(j->scale, 0.5);
+  EXPECT_GT(j->created_unix, 0);
+  absl::StatusOr<std::map<ResultKey, std::string>> r = (*s)->Results(job);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->size(), 2u);
+  EXPECT_EQ(r->at({"train", 1, 0}), std::string("a\0b", 3));  // bytes, not text
+  EXPECT_EQ(*(*s)->IntegrityCheck(), "ok");
+  EXPECT_EQ((*s)->ListJobs()->size(), 1u);
+}
+
+TEST(StoreTest, UnknownJobsAndBadPaths) {
+  absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(FreshPath("store_test_unknown.db"));
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ((*s)->GetJob(42).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ((*s)->SetJobState(42, "done").code(), absl::StatusCode::kNotFound);
+  // A result for a job that does not exist breaks the foreign key and is refused.
+  EXPECT_FALSE((*s)->PutResult(42, {"train", 1, 0}, "x").ok());
+  EXPECT_FALSE(Store::Open("/nonexistent-dir/x/store.db").ok());
+}
+
+}  // namespace
+}  // namespace mural::coordinator

@@ -1,0 +1,56 @@
+// A trial's result crosses the wire losslessly, and a malformed one is refused.
+#include "experiment/trial_result.h"
+
+#include "gtest/gtest.h"
+
+namespace mural::experiment {
+namespace {
+
+TrialResult Example() {
+  plans::Case c;
+  c.plan = "Singlepass";
+  c.role = "A";
+  c.step = 10;
+  c.gridunit = 1.5;
+  c.rotation = -15;
+  c.opponent_constellation = {{3, -1}, {4, 2}};
+  c.action_sequence = {
+      {"dribble-ball-rel",
+       {plans::Arg::Symbol("A"), plans::Arg::Number(6.75), plans::Arg::Number(0.75)},
+       {}},
+      {"pass-ball", {plans::Arg::Symbol("A"), plans::Arg::Symbol("B")}, {}}};
+  TrialResult r;
+  r.success = true;
+  r.cycles = 27;
+  r.agents = {{"A", true, {{10, true, std::nullopt}}, {c}}, {"B", true, {{10, true, 3}}, {}}};
+  return r;
+}
+
+TEST(TrialResultProtoTest, RoundTripsLosslessly) {
+  const TrialResult r = Example();
+  const mural::v1::TrialResult p = ToProto(r);
+  EXPECT_EQ(p.agents(1).steps(0).used_case(), 3);
+  EXPECT_FALSE(p.agents(0).steps(0).has_used_case());
+  absl::StatusOr<TrialResult> back = FromProto(p);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(*back, r);
+  // And through bytes, as the store keeps it.
+  mural::v1::TrialResult parsed;
+  ASSERT_TRUE(parsed.ParseFromString(p.SerializeAsString()));
+  EXPECT_EQ(*FromProto(parsed), r);
+}
+
+TEST(TrialResultProtoTest, MalformedResultsAreRefused) {
+  mural::v1::TrialResult p = ToProto(Example());
+  p.mutable_agents(1)->mutable_steps(0)->set_used_case(-1);
+  EXPECT_FALSE(FromProto(p).ok());
+  p = ToProto(Example());
+  p.set_cycles(-5);
+  EXPECT_FALSE(FromProto(p).ok());
+  p = ToProto(Example());
+  p.mutable_agents(0)->mutable_cases(0)->set_gridunit(std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(FromProto(p).ok());
+}
+
+}  // namespace
+}  // namespace mural::experiment

@@ -1,0 +1,284 @@
+// mural-worker: a worker node. Registers with the coordinator, leases as many tasks as it has
+// threads, runs each with RunTrial (worker/pool_executor.h's RunRequest), renews the leases
+// of what it is running, and reports the results; a result whose lease it lost is dropped.
+// Results it finished are kept until the coordinator takes them (retrying with jittered
+// exponential backoff while it is away). SIGTERM/SIGINT: stop leasing, finish what it
+// holds, exit.
+//
+//   mural-worker --coordinator 127.0.0.1:7400 --token-file worker.token --threads 2
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/strip.h"
+#include "absl/synchronization/mutex.h"
+#include "base/dashed_flags.h"
+#include "grpcpp/grpcpp.h"
+#include "mural/v1/cluster.grpc.pb.h"
+#include "plans/parser.h"
+#include "plans/printer.h"
+#include "worker/pool_executor.h"
+
+ABSL_FLAG(std::string, coordinator, "127.0.0.1:7400", "the coordinator's HOST:PORT");
+ABSL_FLAG(std::string, token_file, "", "file whose first line is the worker token (required)");
+ABSL_FLAG(int, threads, 0, "trial threads (default: the machine's cores)");
+ABSL_FLAG(std::string, name, "", "this worker's name (default: the host name)");
+
+namespace {
+
+std::atomic<bool> stopping{false};
+void OnSignal(int) { stopping = true; }
+
+class Worker {
+ public:
+  Worker(std::shared_ptr<grpc::Channel> channel, std::string token)
+      : stub_(mural::v1::WorkerService::NewStub(channel)), token_(std::move(token)) {}
+
+  bool Register(const std::string& name, int cores) {
+    for (int attempt = 0; !stopping; ++attempt) {
+      grpc::ClientContext ctx;
+      Prepare(ctx);
+      mural::v1::RegisterWorkerRequest req;
+      req.set_name(name);
+      req.set_cores(cores);
+      req.set_version("mural-worker 1");
+      mural::v1::RegisterWorkerResponse resp;
+      const grpc::Status s = stub_->RegisterWorker(&ctx, req, &resp);
+      if (s.ok()) {
+        id_ = resp.worker_id();
+        return true;
+      }
+      if (s.error_code() == grpc::StatusCode::UNAUTHENTICATED ||
+          s.error_code() == grpc::StatusCode::PERMISSION_DENIED) {
+        std::cerr << "mural-worker: " << s.error_message() << "\n";
+        return false;
+      }
+      Backoff(attempt);
+    }
+    return false;
+  }
+
+  // One trial thread: lease, run, report, until stopped.
+  void Loop() {
+    int idle = 0;
+    while (!stopping) {
+      grpc::ClientContext ctx;
+      Prepare(ctx);
+      mural::v1::LeaseTasksRequest req;
+      req.set_worker_id(id_);
+      req.set_max_tasks(1);
+      mural::v1::LeaseTasksResponse resp;
+      const grpc::Status s = stub_->LeaseTasks(&ctx, req, &resp);
+      if (!s.ok() || resp.tasks_size() == 0) {
+        Backoff(s.ok() ? std::min(idle++, 3) : idle++);
+        continue;
+      }
+      idle = 0;
+      lease_ms_ = resp.lease_ms();
+      for (const mural::v1::Task& t : resp.tasks()) Run(t);
+    }
+  }
+
+  // Renews the leases of the tasks in flight, a few times per lease.
+  void RenewLoop() {
+    while (!stopping || InFlight() > 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(std::max<int64_t>(100, lease_ms_ / 4)));
+      std::vector<std::pair<int64_t, uint64_t>> held;
+      {
+        absl::MutexLock lock(&mu_);
+        for (const auto& [task, token] : in_flight_) held.push_back({task, token});
+      }
+      for (const auto& [task, token] : held) {
+        grpc::ClientContext ctx;
+        Prepare(ctx);
+        mural::v1::RenewLeaseRequest req;
+        req.set_worker_id(id_);
+        req.set_task(task);
+        req.set_token(token);
+        mural::v1::RenewLeaseResponse resp;
+        if (stub_->RenewLease(&ctx, req, &resp).error_code() ==
+            grpc::StatusCode::FAILED_PRECONDITION) {
+          absl::MutexLock lock(&mu_);
+          lost_.insert(task);
+        }
+      }
+    }
+  }
+
+ private:
+  void Prepare(grpc::ClientContext& ctx) {
+    ctx.AddMetadata("authorization", "Bearer " + token_);
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  }
+
+  void Backoff(int attempt) {
+    // 100 ms doubling to 5 s, with +-50% jitter so restarted workers do not march in step.
+    static thread_local std::minstd_rand rng(
+        static_cast<unsigned>(getpid()) ^ std::hash<std::thread::id>()(std::this_thread::get_id()));
+    const double base = std::min(5000.0, 100.0 * (1 << std::min(attempt, 6)));
+    const double ms = base * std::uniform_real_distribution<double>(0.5, 1.5)(rng);
+    std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<int64_t>(ms)));
+  }
+
+  size_t InFlight() {
+    absl::MutexLock lock(&mu_);
+    return in_flight_.size();
+  }
+
+  // The experiment and plans a task names, fetched once and cached (plans by content hash).
+  absl::StatusOr<std::shared_ptr<const mural::plans::Plan>> PlanFor(const std::string& hash) {
+    {
+      absl::MutexLock lock(&mu_);
+      if (auto it = plans_.find(hash); it != plans_.end()) return it->second;
+    }
+    for (int attempt = 0;; ++attempt) {
+      grpc::ClientContext ctx;
+      Prepare(ctx);
+      mural::v1::GetPlanRequest req;
+      req.set_hash(hash);
+      mural::v1::GetPlanResponse resp;
+      const grpc::Status s = stub_->GetPlan(&ctx, req, &resp);
+      if (s.ok()) {
+        absl::StatusOr<mural::plans::Plan> p = mural::plans::ParsePlan(resp.text(), hash);
+        if (!p.ok()) return p.status();
+        auto shared = std::make_shared<const mural::plans::Plan>(*std::move(p));
+        absl::MutexLock lock(&mu_);
+        plans_[hash] = shared;
+        return shared;
+      }
+      if (s.error_code() != grpc::StatusCode::UNAVAILABLE || stopping) {
+        return absl::UnavailableError(s.error_message());
+      }
+      Backoff(attempt);
+    }
+  }
+
+  void Run(const mural::v1::Task& t) {
+    {
+      absl::MutexLock lock(&mu_);
+      in_flight_[t.task()] = t.token();
+    }
+    std::vector<std::shared_ptr<const mural::plans::Plan>> held;
+    absl::Status problem;
+    for (const std::string& h : t.plan_hashes()) {
+      absl::StatusOr<std::shared_ptr<const mural::plans::Plan>> p = PlanFor(h);
+      if (!p.ok()) {
+        problem = p.status();
+        break;
+      }
+      held.push_back(*p);
+    }
+    absl::StatusOr<mural::experiment::Experiment> e =
+        problem.ok() && !held.empty()
+            ? mural::experiment::ExperimentFromText(t.spec(), mural::plans::PrintPlan(*held[0]),
+                                                    absl::StrCat("job ", t.job()))
+            : absl::StatusOr<mural::experiment::Experiment>(
+                  problem.ok() ? absl::InvalidArgumentError("a task without plans") : problem);
+    std::optional<mural::experiment::TrialResult> result;
+    if (e.ok()) {
+      mural::experiment::TrialRequest q;
+      q.opponents = t.opponents();
+      q.index = t.index();
+      for (mural::experiment::Phase p : mural::experiment::kPhases) {
+        if (t.phase() == mural::experiment::PhaseName(p)) q.phase = p;
+      }
+      for (const auto& p : held) q.plans.push_back(p.get());
+      result = mural::worker::RunRequest(*e, q);
+    } else {
+      std::cerr << "mural-worker: task " << t.task() << ": " << e.status().message() << "\n";
+    }
+    if (result) Report(t, *result);
+    absl::MutexLock lock(&mu_);
+    in_flight_.erase(t.task());
+    lost_.erase(t.task());
+  }
+
+  void Report(const mural::v1::Task& t, const mural::experiment::TrialResult& r) {
+    mural::v1::ReportResultRequest req;
+    req.set_worker_id(id_);
+    req.set_task(t.task());
+    req.set_token(t.token());
+    *req.mutable_result() = mural::experiment::ToProto(r);
+    for (int attempt = 0;; ++attempt) {
+      {
+        absl::MutexLock lock(&mu_);
+        if (lost_.count(t.task())) return;  // another lease has it now
+      }
+      grpc::ClientContext ctx;
+      Prepare(ctx);
+      mural::v1::ReportResultResponse resp;
+      const grpc::Status s = stub_->ReportResult(&ctx, req, &resp);
+      if (s.ok() || s.error_code() == grpc::StatusCode::FAILED_PRECONDITION ||
+          s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ||
+          s.error_code() == grpc::StatusCode::NOT_FOUND) {
+        return;
+      }
+      Backoff(attempt);  // the coordinator is away: keep the result and retry
+    }
+  }
+
+  std::unique_ptr<mural::v1::WorkerService::Stub> stub_;
+  std::string token_;
+  std::string id_;
+  std::atomic<int64_t> lease_ms_{20000};
+  absl::Mutex mu_;
+  std::map<int64_t, uint64_t> in_flight_ ABSL_GUARDED_BY(mu_);
+  std::set<int64_t> lost_ ABSL_GUARDED_BY(mu_);
+  std::map<std::string, std::shared_ptr<const mural::plans::Plan>> plans_ ABSL_GUARDED_BY(mu_);
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage("a MuRAL Cluster worker (see docs/coordinator.md)");
+  mural::DashesToUnderscores(argc, argv);
+  absl::ParseCommandLine(argc, argv);
+  std::ifstream in(absl::GetFlag(FLAGS_token_file));
+  std::string token;
+  if (!in || !std::getline(in, token) || absl::StripAsciiWhitespace(token).empty()) {
+    std::cerr << "mural-worker: --token-file FILE with the worker token is required\n";
+    return 2;
+  }
+  token = std::string(absl::StripAsciiWhitespace(token));
+  int threads = absl::GetFlag(FLAGS_threads);
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::string name = absl::GetFlag(FLAGS_name);
+  if (name.empty()) {
+    char host[256] = {};
+    gethostname(host, sizeof host - 1);
+    name = host;
+  }
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 30000);
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 10000);
+  args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  args.SetMaxReceiveMessageSize(128 << 20);
+  args.SetMaxSendMessageSize(128 << 20);
+  Worker worker(grpc::CreateCustomChannel(absl::GetFlag(FLAGS_coordinator),
+                                          grpc::InsecureChannelCredentials(), args),
+                token);
+  signal(SIGINT, OnSignal);
+  signal(SIGTERM, OnSignal);
+  if (!worker.Register(name, threads)) return stopping ? 0 : 1;
+  std::cout << "mural-worker: registered with " << absl::GetFlag(FLAGS_coordinator) << ", "
+            << threads << " threads" << std::endl;
+  std::vector<std::thread> pool;
+  for (int i = 0; i < threads; ++i) pool.emplace_back([&] { worker.Loop(); });
+  std::thread renewer([&] { worker.RenewLoop(); });
+  for (std::thread& t : pool) t.join();
+  renewer.join();
+  std::cout << "mural-worker: stopped" << std::endl;
+  return 0;
+}
