@@ -1,0 +1,137 @@
+// The coordinator without the network: in-process "workers" lease, run and report, with
+// repeats, stale tokens and abandoned leases thrown in. A record of every report's outcome
+// shows each trial accepted exactly once, and the job ends with the bytes of the local
+// pool's run.
+#include "coordinator/coordinator.h"
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "experiment/report.h"
+#include "gtest/gtest.h"
+#include "plans/parser.h"
+#include "plans/printer.h"
+#include "worker/pool_executor.h"
+
+namespace mural::coordinator {
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
+  const std::string db = ::testing::TempDir() + "/coordinator_test.db";
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
+  absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(db);
+  ASSERT_TRUE(store.ok());
+  Coordinator::Options options;
+  options.lease = absl::Milliseconds(300);
+  Coordinator c(store->get(), options);
+  const std::string spec_text = Slurp("plans/experiments/singlepass.textpb");
+  const std::string plan_text = Slurp("plans/library/singlepass.mpl");
+  absl::StatusOr<mural::v1::Job> job = c.Submit(spec_text, plan_text, 0.01);
+  ASSERT_TRUE(job.ok()) << job.status();
+
+  std::map<std::string, int> accepted;  // "phase/k/index" -> accepted reports
+  std::map<std::string, int> outcomes;  // outcome -> count
+  std::map<std::string, std::shared_ptr<plans::Plan>> plans;
+  const std::string worker = c.Register("test");
+  int abandoned = 0;
+  for (int round = 0; round < 20000; ++round) {
+    absl::StatusOr<mural::v1::Job> now = c.GetJob(job->id());
+    ASSERT_TRUE(now.ok());
+    if (now->state() == "done" || now->state() == "failed") break;
+    absl::StatusOr<std::vector<mural::v1::Task>> tasks = c.Lease(worker, 4);
+    ASSERT_TRUE(tasks.ok());
+    if (tasks->empty()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    for (const mural::v1::Task& t : *tasks) {
+      // Every 7th lease is abandoned: it must expire and come back with a new attempt.
+      if (t.attempt() == 1 && t.task() % 7 == 0) {
+        ++abandoned;
+        continue;
+      }
+      std::vector<const plans::Plan*> member_plans;
+      for (const std::string& h : t.plan_hashes()) {
+        if (!plans.count(h)) {
+          absl::StatusOr<std::string> text = c.Plan(h);
+          ASSERT_TRUE(text.ok());
+          plans[h] = std::make_shared<plans::Plan>(*plans::ParsePlan(*text, h));
+        }
+        member_plans.push_back(plans[h].get());
+      }
+      absl::StatusOr<experiment::Experiment> e =
+          experiment::ExperimentFromText(t.spec(), plan_text, "task");
+      ASSERT_TRUE(e.ok());
+      experiment::TrialRequest q;
+      for (experiment::Phase p : experiment::kPhases) {
+        if (t.phase() == experiment::PhaseName(p)) q.phase = p;
+      }
+      q.opponents = t.opponents();
+      q.index = t.index();
+      q.plans = member_plans;
+      const mural::v1::TrialResult r = experiment::ToProto(worker::RunRequest(*e, q));
+      const std::string key = absl::StrCat(t.phase(), "/", t.opponents(), "/", t.index());
+      // A stale token first, then the real report, then its repeat.
+      absl::StatusOr<bool> stale = c.Report(t.task(), t.token() + 1000000, r);
+      ++outcomes[stale.ok() ? "stale accepted" : "stale refused"];
+      absl::StatusOr<bool> first = c.Report(t.task(), t.token(), r);
+      if (first.ok() && *first) ++accepted[key];
+      ++outcomes[first.ok() ? (*first ? "accepted" : "repeat") : "refused"];
+      absl::StatusOr<bool> again = c.Report(t.task(), t.token(), r);
+      ++outcomes[again.ok() ? (*again ? "accepted twice" : "repeat") : "refused"];
+    }
+  }
+  absl::StatusOr<mural::v1::Job> end = c.GetJob(job->id());
+  ASSERT_TRUE(end.ok());
+  ASSERT_EQ(end->state(), "done") << end->reason();
+  EXPECT_GT(abandoned, 0);
+  EXPECT_EQ(outcomes["stale accepted"], 0);
+  EXPECT_EQ(outcomes["accepted twice"], 0);
+  // 0.01 of Singlepass: 10 training, 10 retrieval, 10 search and 20 RL trials per count.
+  EXPECT_EQ(accepted.size(), 250u);
+  for (const auto& [key, n] : accepted) EXPECT_EQ(n, 1) << key;
+
+  // The same bytes as the local pool.
+  absl::StatusOr<experiment::Experiment> e =
+      experiment::ExperimentFromText(spec_text, plan_text, "spec");
+  ASSERT_TRUE(e.ok());
+  worker::PoolExecutor pool(*e, 2);
+  absl::StatusOr<experiment::ExperimentRun> local = experiment::RunExperiment(*e, 0.01, pool);
+  ASSERT_TRUE(local.ok());
+  EXPECT_EQ(*c.Output(job->id(), "merged.mpl"), plans::PrintPlan(local->merged));
+  EXPECT_EQ(*c.Output(job->id(), "report.json"),
+            experiment::ReportJson(experiment::BuildReport(*e, *local)));
+}
+
+TEST(CoordinatorTest, BadSubmissionsAreRefusedAndStoreNothing) {
+  const std::string db = ::testing::TempDir() + "/coordinator_bad_test.db";
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
+  absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(db);
+  ASSERT_TRUE(store.ok());
+  Coordinator c(store->get(), Coordinator::Options());
+  const std::string spec = Slurp("plans/experiments/singlepass.textpb");
+  const std::string plan = Slurp("plans/library/singlepass.mpl");
+  EXPECT_EQ(c.Submit("name: 3 3", plan, 1).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(c.Submit(spec, "(plan", 1).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(c.Submit(spec, plan, -1).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(c.Submit(std::string(2 << 20, ' '), plan, 1).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(c.ListJobs()->empty());
+  EXPECT_EQ(c.GetJob(1).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(c.Lease("w", 0).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(c.Renew(5, 5).code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(c.Plan("sha256:nope").status().code(), absl::StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace mural::coordinator
