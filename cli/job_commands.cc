@@ -1,5 +1,7 @@
 #include "cli/job_commands.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -263,7 +265,71 @@ int Report(const Args& args, Client* c, int64_t id) {
   return kExitOk;
 }
 
+int Cancel(const Args&, Client* c, int64_t id) {
+  grpc::ClientContext ctx;
+  c->Prepare(ctx);
+  mural::v1::CancelJobRequest req;
+  req.set_id(id);
+  mural::v1::Job job;
+  if (grpc::Status s = c->stub().CancelJob(&ctx, req, &job); !s.ok()) return Fail("cancel", s);
+  std::cout << Line(job) << "\n";
+  return kExitOk;
+}
+
+// Progress as the coordinator streams it: redrawn bars on a terminal, lines otherwise.
+int Watch(const Args&, Client* c, int64_t id) {
+  grpc::ClientContext ctx;
+  c->Prepare(ctx, 24 * 3600);
+  mural::v1::WatchJobRequest req;
+  req.set_id(id);
+  std::unique_ptr<grpc::ClientReader<mural::v1::Job>> reader = c->stub().WatchJob(&ctx, req);
+  const bool tty = isatty(STDOUT_FILENO) == 1;
+  mural::v1::Job job;
+  int drawn = 0;
+  while (reader->Read(&job)) {
+    if (!tty) {
+      std::cout << Line(job) << std::endl;
+      continue;
+    }
+    std::string out;
+    for (int i = 0; i < drawn; ++i) out += "\033[A\033[K";  // back over the last drawing
+    out += absl::StrCat("job ", job.id(), " ", job.name(), ": ", job.state(), "\n");
+    for (const auto& p : job.progress()) {
+      constexpr int kWidth = 30;
+      const int filled = p.total() > 0 ? kWidth * p.done() / p.total() : kWidth;
+      out += absl::StrFormat("  %-9s [%s%s] %d/%d\n", p.phase(), std::string(filled, '#'),
+                             std::string(kWidth - filled, '.'), p.done(), p.total());
+    }
+    drawn = 1 + job.progress_size();
+    std::cout << out << std::flush;
+  }
+  if (grpc::Status s = reader->Finish(); !s.ok()) return Fail("watch", s);
+  if (!job.reason().empty()) std::cout << job.reason() << "\n";
+  return job.state() == "done" ? kExitOk : kExitFailure;
+}
+
+int Workers(const Args&, Client* c, int64_t) {
+  grpc::ClientContext ctx;
+  c->Prepare(ctx);
+  mural::v1::ListWorkersResponse resp;
+  if (grpc::Status s = c->stub().ListWorkers(&ctx, {}, &resp); !s.ok()) return Fail("workers", s);
+  for (const mural::v1::WorkerInfo& w : resp.workers()) {
+    std::cout << absl::StrFormat("%s  %s  %d cores  %s (seen %.1f s ago)  %d leased, %d accepted\n",
+                                 w.id(), w.name(), w.cores(), w.active() ? "active" : "gone",
+                                 w.last_seen_ms() / 1000.0, w.tasks_leased(), w.results_accepted());
+  }
+  return kExitOk;
+}
+
 }  // namespace
+
+Command WorkersCommand() {
+  return Command{.name = "workers",
+                 .summary = "List the coordinator's workers.",
+                 .flags = With({}),
+                 .max_positional = 0,
+                 .run = WithClient("workers", false, Workers)};
+}
 
 Command JobCommand() {
   Command job{.name = "job", .summary = "Submit experiments to a coordinator and fetch results."};
@@ -288,6 +354,20 @@ Command JobCommand() {
                                     .min_positional = 1,
                                     .max_positional = 1,
                                     .run = WithClient("status", true, Status)});
+  job.subcommands.push_back(Command{.name = "watch",
+                                    .summary = "Follow a job's progress until it ends.",
+                                    .usage = "JOB",
+                                    .flags = With({}),
+                                    .min_positional = 1,
+                                    .max_positional = 1,
+                                    .run = WithClient("watch", true, Watch)});
+  job.subcommands.push_back(Command{.name = "cancel",
+                                    .summary = "Stop a job that has not ended.",
+                                    .usage = "JOB",
+                                    .flags = With({}),
+                                    .min_positional = 1,
+                                    .max_positional = 1,
+                                    .run = WithClient("cancel", true, Cancel)});
   job.subcommands.push_back(Command{
       .name = "download",
       .summary = "Download a job's plans as MuRAL-PL.",

@@ -1,5 +1,5 @@
-// `mural job submit|list|status|download|report`: the coordinator's user API from the
-// command line.
+// `mural job submit|list|status|watch|cancel|download|report` and `mural workers`: the
+// coordinator's user API from the command line.
 #ifndef MURAL_CLI_JOB_COMMANDS_H_
 #define MURAL_CLI_JOB_COMMANDS_H_
 
@@ -8,6 +8,7 @@
 namespace mural::cli {
 
 Command JobCommand();
+Command WorkersCommand();  // `mural workers`
 
 }  // namespace mural::cli
 

@@ -20,5 +20,6 @@ int main(int argc, char** argv) {
   root.subcommands.push_back(mural::cli::TrialCommand());
   root.subcommands.push_back(mural::cli::RunCommand());
   root.subcommands.push_back(mural::cli::JobCommand());
+  root.subcommands.push_back(mural::cli::WorkersCommand());
   return mural::cli::Dispatch(root, "mural", argc, argv, 1);
 }

@@ -16,6 +16,7 @@ struct Coordinator::JobRun {
   std::map<std::string, std::pair<int, int>> progress;  // phase -> (done, total)
   std::string state;
   bool failed = false;
+  bool cancelled = false;
   std::string failure;
   std::thread thread;
 };
@@ -49,7 +50,7 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
             }
           }
         }
-        Pending pending{run_, key.phase, q.opponents, q.index, {}, &results[i], &filled[i]};
+        Pending pending{run_, key.phase, q.opponents, q.index, {}, &results[i], &filled[i], ""};
         for (const plans::Plan* plan : q.plans) {
           auto [it, fresh] = hashes.try_emplace(plan);
           if (fresh) {
@@ -69,7 +70,7 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
       {
         absl::MutexLock lock(&c_->mu_);
         auto progress = [&] {
-          if (c_->stopping_ || run_->failed) return true;
+          if (c_->stopping_ || run_->failed || run_->cancelled) return true;
           for (size_t i = 0; i < n; ++i) {
             if (filled[i] && !reported[i]) return true;
           }
@@ -77,6 +78,13 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
         };
         c_->mu_.AwaitWithTimeout(absl::Condition(&progress), absl::Seconds(1));
         if (c_->stopping_) return absl::CancelledError("the coordinator is stopping");
+        if (run_->cancelled) {
+          for (int64_t id : tasks) {
+            c_->leases_.Drop(id);
+            c_->pending_.erase(id);
+          }
+          return absl::CancelledError("the job was cancelled");
+        }
         c_->leases_.ExpireLeases(absl::Now());
         for (int64_t id : tasks) {
           if (auto f = c_->leases_.failed().find(id); f != c_->leases_.failed().end()) {
@@ -211,7 +219,8 @@ void Coordinator::RunJob(JobRun* run) {
       });
   absl::MutexLock lock(&mu_);
   if (!result.ok()) {
-    if (stopping_) return;  // resumed on the next start
+    if (stopping_) return;       // resumed on the next start
+    if (run->cancelled) return;  // Cancel stored the state
     run->state = "failed";
     (void)store_->SetJobState(run->id, "failed", std::string(result.status().message()));
     return;
@@ -288,9 +297,57 @@ absl::StatusOr<std::string> Coordinator::Output(int64_t job, const std::string& 
   return store_->GetOutput(job, name);
 }
 
-std::string Coordinator::Register(const std::string& name) {
+std::string Coordinator::Register(const std::string& name, int cores) {
   absl::MutexLock lock(&mu_);
-  return absl::StrCat(name.empty() ? "worker" : name, "#", next_worker_++);
+  const std::string id = absl::StrCat(name.empty() ? "worker" : name, "#", next_worker_++);
+  workers_[id] = WorkerRecord{name, cores, absl::Now(), 0, 0};
+  return id;
+}
+
+void Coordinator::Seen(const std::string& worker, int leased, int accepted) {
+  auto it = workers_.find(worker);
+  if (it == workers_.end()) return;  // registered before a restart: still welcome
+  it->second.last_seen = absl::Now();
+  it->second.leased += leased;
+  it->second.accepted += accepted;
+}
+
+std::vector<mural::v1::WorkerInfo> Coordinator::Workers() {
+  absl::MutexLock lock(&mu_);
+  const absl::Time now = absl::Now();
+  std::vector<mural::v1::WorkerInfo> out;
+  for (const auto& [id, w] : workers_) {
+    mural::v1::WorkerInfo& info = out.emplace_back();
+    info.set_id(id);
+    info.set_name(w.name);
+    info.set_cores(w.cores);
+    info.set_active(now - w.last_seen < 2 * options_.lease);
+    info.set_last_seen_ms(absl::ToInt64Milliseconds(now - w.last_seen));
+    info.set_tasks_leased(w.leased);
+    info.set_results_accepted(w.accepted);
+  }
+  return out;
+}
+
+absl::StatusOr<mural::v1::Job> Coordinator::Cancel(int64_t id) {
+  absl::MutexLock lock(&mu_);
+  absl::StatusOr<JobRecord> r = store_->GetJob(id);
+  if (!r.ok()) return r.status();
+  auto it = runs_.find(id);
+  const std::string state = it != runs_.end() ? it->second->state : r->state;
+  if (state == "done" || state == "failed" || state == "cancelled") {
+    return absl::FailedPreconditionError(absl::StrCat("job ", id, " has already ended: ", state));
+  }
+  if (absl::Status s = store_->SetJobState(id, "cancelled", "cancelled by a user"); !s.ok()) {
+    return s;
+  }
+  r->state = "cancelled";
+  r->reason = "cancelled by a user";
+  if (it != runs_.end()) {
+    it->second->cancelled = true;
+    it->second->state = "cancelled";
+  }
+  return Describe(*r);
 }
 
 absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::string& worker,
@@ -300,10 +357,13 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
   }
   absl::MutexLock lock(&mu_);
   std::vector<mural::v1::Task> out;
-  for (const LeaseTable::Lease& l : leases_.Acquire(worker, max_tasks, absl::Now())) {
+  const std::vector<LeaseTable::Lease> got = leases_.Acquire(worker, max_tasks, absl::Now());
+  Seen(worker, static_cast<int>(got.size()), 0);
+  for (const LeaseTable::Lease& l : got) {
     auto it = pending_.find(l.task);
     if (it == pending_.end()) continue;
-    const Pending& p = it->second;
+    Pending& p = it->second;
+    p.worker = worker;
     mural::v1::Task& t = out.emplace_back();
     t.set_job(p.job->id);
     t.set_task(l.task);
@@ -354,6 +414,7 @@ absl::StatusOr<bool> Coordinator::Report(int64_t task, uint64_t token,
   }
   *p.slot = *std::move(parsed);
   *p.filled = true;
+  Seen(p.worker, 0, 1);
   pending_.erase(it);
   return true;
 }

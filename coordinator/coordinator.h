@@ -54,9 +54,13 @@ class Coordinator {
   // A finished job's outputs: "merged.mpl", "rl-A-3opp.mpl", "report.json", ...; the
   // skeletal plan ("skeletal.mpl") from submission on. NOT_FOUND otherwise.
   absl::StatusOr<std::string> Output(int64_t job, const std::string& name);
+  // Stops a job that has not ended: its trials are no longer leased, results for them are
+  // refused, its state is "cancelled". FAILED_PRECONDITION for a job that already ended.
+  absl::StatusOr<mural::v1::Job> Cancel(int64_t id);
+  std::vector<mural::v1::WorkerInfo> Workers();
 
   // Workers.
-  std::string Register(const std::string& name);
+  std::string Register(const std::string& name, int cores = 0);
   absl::StatusOr<std::vector<mural::v1::Task>> Lease(const std::string& worker, int max_tasks);
   absl::Status Renew(int64_t task, uint64_t token);
   // true: accepted now; false: a repeat of the accepted report. FAILED_PRECONDITION for a
@@ -76,9 +80,17 @@ class Coordinator {
     std::vector<std::string> plan_hashes;
     experiment::TrialResult* slot;
     bool* filled;
+    std::string worker;  // who holds the current lease
   };
 
   void RunJob(JobRun* run);
+  void Seen(const std::string& worker, int leased, int accepted) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  struct WorkerRecord {
+    std::string name;
+    int cores = 0;
+    absl::Time last_seen;
+    int64_t leased = 0, accepted = 0;
+  };
   mural::v1::Job Describe(const JobRecord& r) ABSL_SHARED_LOCKS_REQUIRED(mu_);
 
   Store* store_;
@@ -88,6 +100,7 @@ class Coordinator {
   std::map<int64_t, Pending> pending_ ABSL_GUARDED_BY(mu_);        // task id ->
   std::map<std::string, std::string> plans_ ABSL_GUARDED_BY(mu_);  // hash -> text
   std::map<int64_t, std::unique_ptr<JobRun>> runs_ ABSL_GUARDED_BY(mu_);
+  std::map<std::string, WorkerRecord> workers_ ABSL_GUARDED_BY(mu_);
   int64_t next_task_ ABSL_GUARDED_BY(mu_) = 1;
   int next_worker_ ABSL_GUARDED_BY(mu_) = 1;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;

@@ -40,7 +40,9 @@ std::vector<LeaseTable::Lease> LeaseTable::Acquire(const std::string& worker, in
   while (static_cast<int>(out.size()) < n && !queue_.empty()) {
     const int64_t id = queue_.front();
     queue_.pop_front();
-    Task& t = tasks_.at(id);
+    auto it = tasks_.find(id);
+    if (it == tasks_.end()) continue;  // dropped
+    Task& t = it->second;
     if (t.done || failed_.count(id) || !t.live.empty()) continue;
     out.push_back(Grant(id, t, worker, now));
   }
@@ -107,6 +109,14 @@ absl::StatusOr<LeaseTable::Accepted> LeaseTable::Complete(int64_t task, uint64_t
   t.live.clear();  // a straggler's twin is now stale
   ++done_count_;
   return Accepted::kFirst;
+}
+
+void LeaseTable::Drop(int64_t task) {
+  auto it = tasks_.find(task);
+  if (it == tasks_.end()) return;
+  if (it->second.done) --done_count_;
+  tasks_.erase(it);
+  failed_.erase(task);
 }
 
 bool LeaseTable::done(int64_t task) const {

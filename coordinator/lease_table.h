@@ -74,6 +74,10 @@ class LeaseTable {
   // max_attempts leases have expired.
   void ExpireLeases(absl::Time now);
 
+  // Forgets a task (its job was cancelled): it is never leased again, and its leases'
+  // renewals and reports get NOT_FOUND.
+  void Drop(int64_t task);
+
   bool done(int64_t task) const;
   // Tasks that ran out of attempts, with the reason.
   const std::map<int64_t, std::string>& failed() const { return failed_; }

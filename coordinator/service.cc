@@ -1,6 +1,7 @@
 #include "coordinator/service.h"
 
 #include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
 
 namespace mural::coordinator {
 namespace {
@@ -116,6 +117,45 @@ grpc::Status UserServiceImpl::GetReport(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
+grpc::Status UserServiceImpl::WatchJob(grpc::ServerContext* ctx,
+                                       const mural::v1::WatchJobRequest* req,
+                                       grpc::ServerWriter<mural::v1::Job>* writer) {
+  MURAL_AUTHORIZE(Role::kUser);
+  std::string last;
+  // Bounded by the job's end or the caller going away.
+  while (!ctx->IsCancelled()) {
+    absl::StatusOr<mural::v1::Job> job = c_->GetJob(req->id());
+    if (!job.ok()) return ToGrpc(job.status());
+    const std::string now = job->SerializeAsString();
+    if (now != last) {
+      if (!writer->Write(*job)) return grpc::Status::OK;
+      last = now;
+    }
+    const std::string& state = job->state();
+    if (state == "done" || state == "failed" || state == "cancelled") return grpc::Status::OK;
+    absl::SleepFor(absl::Milliseconds(200));
+  }
+  return grpc::Status(grpc::StatusCode::CANCELLED, "the caller went away");
+}
+
+grpc::Status UserServiceImpl::CancelJob(grpc::ServerContext* ctx,
+                                        const mural::v1::CancelJobRequest* req,
+                                        mural::v1::Job* resp) {
+  MURAL_AUTHORIZE(Role::kUser);
+  absl::StatusOr<mural::v1::Job> job = c_->Cancel(req->id());
+  if (!job.ok()) return ToGrpc(job.status());
+  *resp = *std::move(job);
+  return grpc::Status::OK;
+}
+
+grpc::Status UserServiceImpl::ListWorkers(grpc::ServerContext* ctx,
+                                          const mural::v1::ListWorkersRequest*,
+                                          mural::v1::ListWorkersResponse* resp) {
+  MURAL_AUTHORIZE(Role::kUser);
+  for (mural::v1::WorkerInfo& w : c_->Workers()) *resp->add_workers() = std::move(w);
+  return grpc::Status::OK;
+}
+
 grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
                                                const mural::v1::RegisterWorkerRequest* req,
                                                mural::v1::RegisterWorkerResponse* resp) {
@@ -123,7 +163,10 @@ grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
   if (req->name().size() > 128) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "a worker name is at most 128 bytes");
   }
-  resp->set_worker_id(c_->Register(req->name()));
+  if (req->cores() < 0 || req->cores() > 4096) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "cores must be in 0..4096");
+  }
+  resp->set_worker_id(c_->Register(req->name(), req->cores()));
   return grpc::Status::OK;
 }
 

@@ -32,6 +32,12 @@ class UserServiceImpl final : public mural::v1::UserService::Service {
                             grpc::ServerWriter<mural::v1::PlanChunk>* writer) override;
   grpc::Status GetReport(grpc::ServerContext* ctx, const mural::v1::GetReportRequest* req,
                          mural::v1::Report* resp) override;
+  grpc::Status WatchJob(grpc::ServerContext* ctx, const mural::v1::WatchJobRequest* req,
+                        grpc::ServerWriter<mural::v1::Job>* writer) override;
+  grpc::Status CancelJob(grpc::ServerContext* ctx, const mural::v1::CancelJobRequest* req,
+                         mural::v1::Job* resp) override;
+  grpc::Status ListWorkers(grpc::ServerContext* ctx, const mural::v1::ListWorkersRequest* req,
+                           mural::v1::ListWorkersResponse* resp) override;
 
  private:
   Coordinator* c_;

@@ -83,7 +83,8 @@ class Cluster {
       MuralProcess p = Job({"status", id});
       line = p.Line();
       p.Wait();
-      if (line.find(": done") != std::string::npos || line.find(": failed") != std::string::npos) {
+      if (line.find(": done") != std::string::npos || line.find(": failed") != std::string::npos ||
+          line.find(": cancelled") != std::string::npos) {
         return line;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -108,6 +109,7 @@ class Cluster {
   }
 
   std::string db() const { return dir_ + "/coordinator.db"; }
+  const std::string& address() const { return address_; }
   const std::string& dir() const { return dir_; }
 
  private:
@@ -222,6 +224,43 @@ TEST(ClusterTest, AWorkerKilledOrStalledPastItsLeaseChangesNothing) {
   stalled.Signal(SIGCONT);  // its late report must be refused, not counted
   EXPECT_NE(c.WaitForEnd(id).find(": done"), std::string::npos);
   ExpectSameFiles(Reference(c.dir(), kSpec, "0.02"), c.Fetch(id));
+}
+
+TEST(ClusterTest, WatchCancelAndWorkers) {
+  Cluster c("watch_cancel");
+  ASSERT_TRUE(c.StartCoordinator());
+  c.AddWorker();
+  // A small job, watched to its end: the last line says done, and the exit is 0.
+  const std::string small = c.Submit(kSpec, "0.01");
+  ASSERT_FALSE(small.empty());
+  {
+    MuralProcess watch = c.Job({"watch", small});
+    std::string line, last;
+    for (int i = 0; i < 10000 && !(line = watch.Line()).empty(); ++i) last = line;
+    EXPECT_NE(last.find(": done; train 50/50"), std::string::npos) << last;
+    EXPECT_EQ(watch.Wait(), 0);
+  }
+  {
+    MuralProcess workers(MURAL_BIN, {"workers", "--coordinator", c.address(), "--token-file",
+                                     c.dir() + "/user.token"});
+    const std::string line = workers.Line();
+    EXPECT_NE(line.find("active"), std::string::npos) << line;
+    EXPECT_NE(line.find("250 accepted"), std::string::npos) << line;
+    EXPECT_EQ(workers.Wait(), 0);
+  }
+  // A big one, cancelled: it stops, says so, and cannot be cancelled twice.
+  const std::string big = c.Submit("plans/experiments/uefa_fourwaypass.textpb", "1");
+  ASSERT_FALSE(big.empty());
+  {
+    MuralProcess cancel = c.Job({"cancel", big});
+    EXPECT_NE(cancel.Line().find(": cancelled"), std::string::npos);
+    EXPECT_EQ(cancel.Wait(), 0);
+  }
+  EXPECT_EQ(c.Job({"cancel", big}).Wait(), 1);
+  EXPECT_NE(c.WaitForEnd(big, 10).find(": cancelled"), std::string::npos);
+  EXPECT_EQ(c.Job({"watch", big}).Wait(), 1);
+  EXPECT_EQ(c.Job({"status", "999"}).Wait(), 1);  // NOT_FOUND
+  EXPECT_EQ(c.Job({"status", "x"}).Wait(), 2);
 }
 
 }  // namespace
