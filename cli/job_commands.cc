@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
+#include "cli/cluster_command.h"
 #include "experiment/spec.h"
 #include "grpcpp/grpcpp.h"
 #include "mural/v1/cluster.grpc.pb.h"
@@ -27,7 +28,10 @@ const std::vector<Flag> kConnection = {
      .help = "HOST:PORT (default $MURAL_COORDINATOR, else 127.0.0.1:7400)"},
     {.name = "--token-file",
      .takes_value = true,
-     .help = "the user token's file (default $MURAL_TOKEN_FILE)"}};
+     .help = "the user token's file (default $MURAL_TOKEN_FILE)"},
+    {.name = "--state-dir",
+     .takes_value = true,
+     .help = "where `mural cluster up` keeps its address and tokens"}};
 
 std::vector<Flag> With(std::vector<Flag> flags) {
   flags.insert(flags.end(), kConnection.begin(), kConnection.end());
@@ -37,15 +41,28 @@ std::vector<Flag> With(std::vector<Flag> flags) {
 class Client {
  public:
   static absl::StatusOr<Client> Connect(const Args& args) {
+    // Flags, then the environment, then the cluster `mural cluster up` recorded.
+    const std::string state = StateDir(args.Get("--state-dir"));
     std::string address = args.Get("--coordinator");
-    if (address.empty() && std::getenv("MURAL_COORDINATOR"))
+    if (address.empty() && std::getenv("MURAL_COORDINATOR")) {
       address = std::getenv("MURAL_COORDINATOR");
+    }
+    if (address.empty()) {
+      std::ifstream recorded(state + "/cluster");
+      std::getline(recorded, address);
+    }
     if (address.empty()) address = "127.0.0.1:7400";
     std::string token_file = args.Get("--token-file");
-    if (token_file.empty() && std::getenv("MURAL_TOKEN_FILE"))
+    if (token_file.empty() && std::getenv("MURAL_TOKEN_FILE")) {
       token_file = std::getenv("MURAL_TOKEN_FILE");
+    }
+    if (token_file.empty() && std::filesystem::exists(state + "/user.token")) {
+      token_file = state + "/user.token";
+    }
     if (token_file.empty()) {
-      return absl::InvalidArgumentError("--token-file (or MURAL_TOKEN_FILE) is required");
+      return absl::InvalidArgumentError(
+          "--token-file (or MURAL_TOKEN_FILE, or a cluster started by `mural cluster up`) is "
+          "required");
     }
     std::ifstream in(token_file);
     std::string token;

@@ -1,6 +1,7 @@
 // `mural`: the MuRAL Cluster command line.
 #include "cli/agent_commands.h"
 #include "cli/bench_commands.h"
+#include "cli/cluster_command.h"
 #include "cli/command.h"
 #include "cli/job_commands.h"
 #include "cli/plan_commands.h"
@@ -21,5 +22,6 @@ int main(int argc, char** argv) {
   root.subcommands.push_back(mural::cli::RunCommand());
   root.subcommands.push_back(mural::cli::JobCommand());
   root.subcommands.push_back(mural::cli::WorkersCommand());
+  root.subcommands.push_back(mural::cli::ClusterCommand());
   return mural::cli::Dispatch(root, "mural", argc, argv, 1);
 }

@@ -94,7 +94,11 @@ class Worker {
   // Renews the leases of the tasks in flight, a few times per lease.
   void RenewLoop() {
     while (!stopping || InFlight() > 0) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(std::max<int64_t>(100, lease_ms_ / 4)));
+      // A quarter lease between renewals, in short naps so SIGTERM is not kept waiting.
+      const int64_t period = std::max<int64_t>(100, lease_ms_ / 4);
+      for (int64_t slept = 0; slept < period && !(stopping && InFlight() == 0); slept += 50) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
       std::vector<std::pair<int64_t, uint64_t>> held;
       {
         absl::MutexLock lock(&mu_);

@@ -263,5 +263,31 @@ TEST(ClusterTest, WatchCancelAndWorkers) {
   EXPECT_EQ(c.Job({"status", "x"}).Wait(), 2);
 }
 
+TEST(ClusterTest, ClusterUpIsTheEmbeddedDefault) {
+  const std::string state = ::testing::TempDir() + "/cluster_up_state";
+  std::filesystem::remove_all(state);
+  MuralProcess up(MURAL_BIN, {"cluster", "up", "--workers", "2", "--state-dir", state});
+  EXPECT_NE(up.Line().find("mural cluster: coordinator at 127.0.0.1:"), std::string::npos);
+  // No --coordinator, no --token-file: the state dir says where and how.
+  MuralProcess submit(MURAL_BIN,
+                      {"job", "submit", kSpec, "--scale", "0.01", "--wait", "--state-dir", state});
+  EXPECT_EQ(submit.Line(), "1\n");
+  EXPECT_EQ(submit.Wait(), 0);
+  MuralProcess report(MURAL_BIN,
+                      {"job", "report", "1", "--state-dir", state, "-o", state + "/out"});
+  while (!report.Line().empty()) {
+  }
+  EXPECT_EQ(report.Wait(), 0);
+  const std::string reference = Reference(state, kSpec, "0.01");
+  EXPECT_EQ(ReadFile(state + "/out/report.json"), ReadFile(reference + "/report.json"));
+  EXPECT_TRUE(std::filesystem::exists(state + "/cluster"));
+  up.Signal(SIGTERM);
+  EXPECT_EQ(up.Wait(), 0);
+  EXPECT_FALSE(std::filesystem::exists(state + "/cluster"));
+  // The tokens are private to their owner.
+  const auto perms = std::filesystem::status(state + "/user.token").permissions();
+  EXPECT_EQ(perms & std::filesystem::perms::group_read, std::filesystem::perms::none);
+}
+
 }  // namespace
 }  // namespace mural
