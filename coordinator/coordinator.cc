@@ -31,8 +31,7 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
       const std::function<void(size_t)>& done) override {
     const size_t n = requests.size();
     std::vector<experiment::TrialResult> results(n);
-    std::unique_ptr<bool[]> filled(new bool[n]());
-    std::vector<bool> reported(n, false);
+    std::vector<size_t> arrivals;  // filled slots, in arrival order (guarded by mu_)
     std::vector<int64_t> tasks;
     {
       absl::MutexLock lock(&c_->mu_);
@@ -45,12 +44,12 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
           if (p.ParseFromString(it->second)) {
             if (absl::StatusOr<experiment::TrialResult> r = experiment::FromProto(p); r.ok()) {
               results[i] = *std::move(r);
-              filled[i] = true;
+              arrivals.push_back(i);
               continue;
             }
           }
         }
-        Pending pending{run_, key.phase, q.opponents, q.index, {}, &results[i], &filled[i], ""};
+        Pending pending{run_, key.phase, q.opponents, q.index, {}, &results[i], i, &arrivals, ""};
         for (const plans::Plan* plan : q.plans) {
           auto [it, fresh] = hashes.try_emplace(plan);
           if (fresh) {
@@ -65,16 +64,13 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
         tasks.push_back(id);
       }
     }
-    size_t count = 0;
+    size_t consumed = 0;
     while (true) {
+      std::vector<size_t> fresh;
       {
         absl::MutexLock lock(&c_->mu_);
         auto progress = [&] {
-          if (c_->stopping_ || run_->failed || run_->cancelled) return true;
-          for (size_t i = 0; i < n; ++i) {
-            if (filled[i] && !reported[i]) return true;
-          }
-          return count == n;
+          return c_->stopping_ || run_->failed || run_->cancelled || arrivals.size() > consumed;
         };
         c_->mu_.AwaitWithTimeout(absl::Condition(&progress), absl::Seconds(1));
         if (c_->stopping_) return absl::CancelledError("the coordinator is stopping");
@@ -85,23 +81,24 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
           }
           return absl::CancelledError("the job was cancelled");
         }
-        c_->leases_.ExpireLeases(absl::Now());
-        for (int64_t id : tasks) {
-          if (auto f = c_->leases_.failed().find(id); f != c_->leases_.failed().end()) {
-            run_->failed = true;
-            run_->failure = f->second;
+        if (arrivals.size() == consumed) {
+          // Quiet for a second: reclaim lapsed leases, and give up on tasks out of attempts.
+          c_->leases_.ExpireLeases(absl::Now());
+          for (int64_t id : tasks) {
+            if (auto f = c_->leases_.failed().find(id); f != c_->leases_.failed().end()) {
+              run_->failed = true;
+              run_->failure = f->second;
+            }
           }
         }
         if (run_->failed) return absl::AbortedError(run_->failure);
+        fresh.assign(arrivals.begin() + static_cast<std::ptrdiff_t>(consumed), arrivals.end());
+        consumed = arrivals.size();
       }
-      for (size_t i = 0; i < n; ++i) {
-        if (filled[i] && !reported[i]) {
-          reported[i] = true;
-          ++count;
-          if (done) done(i);
-        }
+      if (done) {
+        for (size_t i : fresh) done(i);
       }
-      if (count == n) return results;
+      if (consumed == n) return results;
     }
   }
 
@@ -388,32 +385,72 @@ absl::Status Coordinator::Release(int64_t task, uint64_t token) {
   return leases_.Release(task, token);
 }
 
+absl::StatusOr<bool> Coordinator::Commit(Store::NewResult r) {
+  absl::MutexLock lock(&commit_mu_);
+  const uint64_t ticket = ++enqueued_;
+  commit_queue_.push_back(std::move(r));
+  while (committed_ < ticket) {
+    if (committing_) {
+      auto moved = [&] { return !committing_ || committed_ >= ticket; };
+      commit_mu_.Await(absl::Condition(&moved));
+      continue;
+    }
+    // Lead: commit everything queued (tickets committed_+1 .. enqueued_).
+    committing_ = true;
+    std::vector<Store::NewResult> batch;
+    batch.swap(commit_queue_);
+    const uint64_t first = committed_ + 1, last = enqueued_;
+    commit_mu_.Unlock();
+    absl::StatusOr<std::vector<bool>> stored = store_->PutResults(batch);
+    commit_mu_.Lock();
+    for (uint64_t t = first; t <= last; ++t) {
+      commit_outcomes_[t] = stored.ok() ? absl::StatusOr<bool>((*stored)[t - first])
+                                        : absl::StatusOr<bool>(stored.status());
+    }
+    committed_ = last;
+    committing_ = false;
+  }
+  absl::StatusOr<bool> outcome = commit_outcomes_[ticket];
+  commit_outcomes_.erase(ticket);
+  return outcome;
+}
+
 absl::StatusOr<bool> Coordinator::Report(int64_t task, uint64_t token,
                                          const mural::v1::TrialResult& result) {
   absl::StatusOr<experiment::TrialResult> parsed = experiment::FromProto(result);
   if (!parsed.ok()) return absl::InvalidArgumentError(parsed.status().message());
+  Store::NewResult row;
+  {
+    absl::MutexLock lock(&mu_);
+    auto it = pending_.find(task);
+    absl::StatusOr<LeaseTable::Accepted> accepted = leases_.Complete(task, token, absl::Now());
+    if (!accepted.ok()) return accepted.status();
+    if (*accepted == LeaseTable::Accepted::kRepeat || it == pending_.end()) return false;
+    Pending& p = it->second;
+    if (p.job->e.spec.team_size() != static_cast<int>(parsed->agents.size())) {
+      // Not the trial we asked for; the lease is spent, so fail the job rather than hang.
+      p.job->failed = true;
+      p.job->failure =
+          absl::StrCat("task ", task, ": a result for ", parsed->agents.size(), " team members");
+      return absl::InvalidArgumentError(p.job->failure);
+    }
+    row = {p.job->id,
+           {p.key_phase, p.opponents, p.index},
+           experiment::ToProto(*parsed).SerializeAsString()};
+  }
+  // Durable before acknowledged; reports arriving meanwhile share the transaction.
+  absl::StatusOr<bool> stored = Commit(std::move(row));
   absl::MutexLock lock(&mu_);
   auto it = pending_.find(task);
-  absl::StatusOr<LeaseTable::Accepted> accepted = leases_.Complete(task, token, absl::Now());
-  if (!accepted.ok()) return accepted.status();
-  if (*accepted == LeaseTable::Accepted::kRepeat || it == pending_.end()) return false;
+  if (it == pending_.end()) return true;  // its job was cancelled meanwhile
   Pending& p = it->second;
-  if (p.job->e.spec.team_size() != static_cast<int>(parsed->agents.size())) {
-    // Not the trial we asked for; the lease is spent, so fail the job rather than hang.
-    p.job->failed = true;
-    p.job->failure =
-        absl::StrCat("task ", task, ": a result for ", parsed->agents.size(), " team members");
-    return absl::InvalidArgumentError(p.job->failure);
-  }
-  absl::StatusOr<bool> stored = store_->PutResult(p.job->id, {p.key_phase, p.opponents, p.index},
-                                                  experiment::ToProto(*parsed).SerializeAsString());
   if (!stored.ok()) {
     p.job->failed = true;
     p.job->failure = std::string(stored.status().message());
     return stored.status();
   }
   *p.slot = *std::move(parsed);
-  *p.filled = true;
+  p.arrivals->push_back(p.slot_index);
   Seen(p.worker, 0, 1);
   pending_.erase(it);
   return true;

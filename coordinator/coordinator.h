@@ -79,11 +79,15 @@ class Coordinator {
     int opponents, index;
     std::vector<std::string> plan_hashes;
     experiment::TrialResult* slot;
-    bool* filled;
-    std::string worker;  // who holds the current lease
+    size_t slot_index;              // in the batch
+    std::vector<size_t>* arrivals;  // the batch's filled slots, in arrival order
+    std::string worker;             // who holds the current lease
   };
 
   void RunJob(JobRun* run);
+  // Group commit: a report's result goes into the queue; whoever finds no commit running
+  // commits everything queued in one transaction (one fsync) for all waiting reports.
+  absl::StatusOr<bool> Commit(Store::NewResult r) ABSL_LOCKS_EXCLUDED(mu_, commit_mu_);
   void Seen(const std::string& worker, int leased, int accepted) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   struct WorkerRecord {
     std::string name;
@@ -104,6 +108,13 @@ class Coordinator {
   int64_t next_task_ ABSL_GUARDED_BY(mu_) = 1;
   int next_worker_ ABSL_GUARDED_BY(mu_) = 1;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+
+  absl::Mutex commit_mu_;
+  std::vector<Store::NewResult> commit_queue_ ABSL_GUARDED_BY(commit_mu_);
+  uint64_t enqueued_ ABSL_GUARDED_BY(commit_mu_) = 0;   // tickets handed out
+  uint64_t committed_ ABSL_GUARDED_BY(commit_mu_) = 0;  // tickets whose batch finished
+  bool committing_ ABSL_GUARDED_BY(commit_mu_) = false;
+  std::map<uint64_t, absl::StatusOr<bool>> commit_outcomes_ ABSL_GUARDED_BY(commit_mu_);
 };
 
 }  // namespace mural::coordinator

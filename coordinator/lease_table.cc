@@ -15,15 +15,23 @@ LeaseTable::Lease LeaseTable::Grant(int64_t id, Task& t, const std::string& work
                                     absl::Time now) {
   Lease l{id, ++t.attempts, next_token_++, now + options_.lease, now, worker};
   t.live.push_back(l);
+  deadlines_.insert({l.deadline, id, l.token});
+  held_.insert(id);
   return l;
 }
 
+void LeaseTable::Forget(const Lease& l) { deadlines_.erase({l.deadline, l.task, l.token}); }
+
 void LeaseTable::ExpireLeases(absl::Time now) {
-  for (auto& [id, t] : tasks_) {
-    if (t.done || t.live.empty()) continue;
-    const size_t before = t.live.size();
-    std::erase_if(t.live, [&](const Lease& l) { return l.deadline <= now; });
-    if (t.live.size() == before || !t.live.empty()) continue;
+  while (!deadlines_.empty() && std::get<0>(*deadlines_.begin()) <= now) {
+    const auto [deadline, id, token] = *deadlines_.begin();
+    deadlines_.erase(deadlines_.begin());
+    auto it = tasks_.find(id);
+    if (it == tasks_.end()) continue;
+    Task& t = it->second;
+    std::erase_if(t.live, [&, token = token](const Lease& l) { return l.token == token; });
+    if (t.done || !t.live.empty()) continue;
+    held_.erase(id);
     // Its last lease lapsed: try again, or give up.
     if (t.attempts >= options_.max_attempts) {
       failed_[id] = absl::StrCat("task ", id, ": ", t.attempts, " leases expired without a result");
@@ -47,8 +55,9 @@ std::vector<LeaseTable::Lease> LeaseTable::Acquire(const std::string& worker, in
     out.push_back(Grant(id, t, worker, now));
   }
   // Stragglers: a second lease of a task another worker has held for long.
-  for (auto& [id, t] : tasks_) {
+  for (int64_t id : held_) {
     if (static_cast<int>(out.size()) >= n) break;
+    Task& t = tasks_.at(id);
     if (t.done || t.live.size() != 1 || failed_.count(id)) continue;
     const Lease& held = t.live.front();
     if (held.worker == worker || now - held.granted < options_.straggler_after) continue;
@@ -64,7 +73,9 @@ absl::Status LeaseTable::Renew(int64_t task, uint64_t token, absl::Time now) {
   if (it == tasks_.end()) return absl::NotFoundError(absl::StrCat("no task ", task));
   for (Lease& l : it->second.live) {
     if (l.token == token) {
+      Forget(l);
       l.deadline = now + options_.lease;
+      deadlines_.insert({l.deadline, task, token});
       return absl::OkStatus();
     }
   }
@@ -77,12 +88,17 @@ absl::Status LeaseTable::Release(int64_t task, uint64_t token) {
   if (it == tasks_.end()) return absl::NotFoundError(absl::StrCat("no task ", task));
   Task& t = it->second;
   const size_t before = t.live.size();
-  std::erase_if(t.live, [&](const Lease& l) { return l.token == token; });
+  std::erase_if(t.live, [&](const Lease& l) {
+    if (l.token != token) return false;
+    Forget(l);
+    return true;
+  });
   if (t.live.size() == before) {
     return absl::FailedPreconditionError(
         absl::StrCat("task ", task, ": token ", token, " holds no live lease"));
   }
   --t.attempts;  // given back, not failed
+  if (t.live.empty()) held_.erase(task);
   if (t.live.empty() && !t.done) queue_.push_front(task);
   return absl::OkStatus();
 }
@@ -106,7 +122,9 @@ absl::StatusOr<LeaseTable::Accepted> LeaseTable::Complete(int64_t task, uint64_t
   }
   t.done = true;
   t.accepted_token = token;
+  for (const Lease& l : t.live) Forget(l);
   t.live.clear();  // a straggler's twin is now stale
+  held_.erase(task);
   ++done_count_;
   return Accepted::kFirst;
 }
@@ -115,6 +133,8 @@ void LeaseTable::Drop(int64_t task) {
   auto it = tasks_.find(task);
   if (it == tasks_.end()) return;
   if (it->second.done) --done_count_;
+  for (const Lease& l : it->second.live) Forget(l);
+  held_.erase(task);
   tasks_.erase(it);
   failed_.erase(task);
 }

@@ -20,7 +20,9 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -93,8 +95,13 @@ class LeaseTable {
   };
   Lease Grant(int64_t id, Task& t, const std::string& worker, absl::Time now);
 
+  void Forget(const Lease& l);  // out of deadlines_ and held_
+
   Options options_;
   std::map<int64_t, Task> tasks_;
+  // Every live lease by deadline, so expiry costs the leases that lapsed, not the table.
+  std::set<std::tuple<absl::Time, int64_t, uint64_t>> deadlines_;
+  std::set<int64_t> held_;  // tasks with a live lease: the straggler candidates
   std::deque<int64_t> queue_;
   uint64_t next_token_ = 1;
   size_t done_count_ = 0;

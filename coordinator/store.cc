@@ -31,6 +31,11 @@ class Statement {
   void BindBlob(int i, const std::string& v) {
     sqlite3_bind_blob(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
   }
+  // For the next row of a batch: the same statement, bindings cleared.
+  void Reset() {
+    sqlite3_reset(stmt_);
+    sqlite3_clear_bindings(stmt_);
+  }
   // SQLITE_ROW, SQLITE_DONE or an error code.
   int Step() { return sqlite3_step(stmt_); }
   int64_t Int(int col) { return sqlite3_column_int64(stmt_, col); }
@@ -133,6 +138,7 @@ absl::StatusOr<int> Store::Write(const char* sql, const std::function<void(State
 }
 
 absl::StatusOr<int64_t> Store::CreateJob(const JobRecord& job) {
+  absl::MutexLock lock(&mu_);
   const int64_t created =
       job.created_unix ? job.created_unix : static_cast<int64_t>(std::time(nullptr));
   absl::StatusOr<int> done = Write(
@@ -150,6 +156,7 @@ absl::StatusOr<int64_t> Store::CreateJob(const JobRecord& job) {
 }
 
 absl::Status Store::SetJobState(int64_t job, const std::string& state, const std::string& reason) {
+  absl::MutexLock lock(&mu_);
   absl::StatusOr<int> changed =
       Write("UPDATE jobs SET state = ?, reason = ? WHERE id = ?", [&](Statement& st) {
         st.Bind(1, state);
@@ -162,6 +169,7 @@ absl::Status Store::SetJobState(int64_t job, const std::string& state, const std
 }
 
 absl::StatusOr<JobRecord> Store::GetJob(int64_t job) {
+  absl::MutexLock lock(&mu_);
   Statement st(db_,
                "SELECT id, spec, plan, scale, state, reason, created_unix FROM jobs WHERE id = ?");
   if (!st.status().ok()) return st.status();
@@ -173,6 +181,7 @@ absl::StatusOr<JobRecord> Store::GetJob(int64_t job) {
 }
 
 absl::StatusOr<std::vector<JobRecord>> Store::ListJobs() {
+  absl::MutexLock lock(&mu_);
   Statement st(db_,
                "SELECT id, spec, plan, scale, state, reason, created_unix FROM jobs ORDER BY id");
   if (!st.status().ok()) return st.status();
@@ -185,20 +194,46 @@ absl::StatusOr<std::vector<JobRecord>> Store::ListJobs() {
 
 absl::StatusOr<bool> Store::PutResult(int64_t job, const ResultKey& key,
                                       const std::string& result) {
-  absl::StatusOr<int> changed = Write(
-      "INSERT OR IGNORE INTO results(job, phase, opponents, idx, result) VALUES(?, ?, ?, ?, ?)",
-      [&](Statement& st) {
-        st.Bind(1, job);
-        st.Bind(2, key.phase);
-        st.Bind(3, static_cast<int64_t>(key.opponents));
-        st.Bind(4, static_cast<int64_t>(key.index));
-        st.BindBlob(5, result);
-      });
-  if (!changed.ok()) return changed.status();
-  return *changed > 0;
+  absl::StatusOr<std::vector<bool>> stored = PutResults({{job, key, result}});
+  if (!stored.ok()) return stored.status();
+  return (*stored)[0];
+}
+
+absl::StatusOr<std::vector<bool>> Store::PutResults(const std::vector<NewResult>& results) {
+  absl::MutexLock lock(&mu_);
+  if (absl::Status s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  std::vector<bool> stored;
+  absl::Status status;
+  {
+    Statement st(db_,
+                 "INSERT OR IGNORE INTO results(job, phase, opponents, idx, result) "
+                 "VALUES(?, ?, ?, ?, ?)");
+    status = st.status();
+    for (size_t i = 0; status.ok() && i < results.size(); ++i) {
+      const NewResult& r = results[i];
+      st.Reset();
+      st.Bind(1, r.job);
+      st.Bind(2, r.key.phase);
+      st.Bind(3, static_cast<int64_t>(r.key.opponents));
+      st.Bind(4, static_cast<int64_t>(r.key.index));
+      st.BindBlob(5, r.result);
+      if (st.Step() != SQLITE_DONE) {
+        status = st.Error();
+      } else {
+        stored.push_back(sqlite3_changes(db_) > 0);
+      }
+    }
+  }
+  if (!status.ok()) {
+    (void)Exec("ROLLBACK");
+    return status;
+  }
+  if (absl::Status s = Exec("COMMIT"); !s.ok()) return s;
+  return stored;
 }
 
 absl::StatusOr<std::map<ResultKey, std::string>> Store::Results(int64_t job) {
+  absl::MutexLock lock(&mu_);
   Statement st(db_, "SELECT phase, opponents, idx, result FROM results WHERE job = ?");
   if (!st.status().ok()) return st.status();
   st.Bind(1, job);
@@ -212,6 +247,7 @@ absl::StatusOr<std::map<ResultKey, std::string>> Store::Results(int64_t job) {
 }
 
 absl::Status Store::PutOutput(int64_t job, const std::string& name, const std::string& text) {
+  absl::MutexLock lock(&mu_);
   return Write("INSERT OR REPLACE INTO outputs(job, name, text) VALUES(?, ?, ?)",
                [&](Statement& st) {
                  st.Bind(1, job);
@@ -222,6 +258,7 @@ absl::Status Store::PutOutput(int64_t job, const std::string& name, const std::s
 }
 
 absl::StatusOr<std::string> Store::GetOutput(int64_t job, const std::string& name) {
+  absl::MutexLock lock(&mu_);
   Statement st(db_, "SELECT text FROM outputs WHERE job = ? AND name = ?");
   if (!st.status().ok()) return st.status();
   st.Bind(1, job);
@@ -235,6 +272,7 @@ absl::StatusOr<std::string> Store::GetOutput(int64_t job, const std::string& nam
 }
 
 absl::StatusOr<std::string> Store::IntegrityCheck() {
+  absl::MutexLock lock(&mu_);
   Statement st(db_, "PRAGMA integrity_check");
   if (!st.status().ok()) return st.status();
   std::string out;

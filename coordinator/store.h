@@ -9,7 +9,7 @@
 // Results are stored per trial, keyed by (job, phase, opponent count, index): a trial's
 // result never changes (the driver asks for each once, with its plan state fixed), so a
 // restarted coordinator replays its driver and finds every acknowledged result again.
-// Not thread-safe: the coordinator calls it under its lock.
+// Thread-safe: one connection, its calls serialized by the store's own lock.
 #ifndef MURAL_COORDINATOR_STORE_H_
 #define MURAL_COORDINATOR_STORE_H_
 
@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 
 struct sqlite3;
 
@@ -68,6 +69,13 @@ class Store {
   // already there (the first result stays: repeated reports change nothing).
   absl::StatusOr<bool> PutResult(int64_t job, const ResultKey& key, const std::string& result);
   absl::StatusOr<std::map<ResultKey, std::string>> Results(int64_t job);
+  // Several results in one transaction (one fsync): what group commit hands over.
+  struct NewResult {
+    int64_t job;
+    ResultKey key;
+    std::string result;
+  };
+  absl::StatusOr<std::vector<bool>> PutResults(const std::vector<NewResult>& results);
 
   // A finished job's files (merged.mpl, report.json, ...), replaced when written again.
   absl::Status PutOutput(int64_t job, const std::string& name, const std::string& text);
@@ -82,6 +90,7 @@ class Store {
   // One statement in a BEGIN IMMEDIATE transaction, committed (or rolled back on error);
   // the rows it changed.
   absl::StatusOr<int> Write(const char* sql, const std::function<void(Statement&)>& bind);
+  absl::Mutex mu_;
   sqlite3* db_;
 };
 

@@ -1,0 +1,146 @@
+// Coordinator throughput over real gRPC on loopback: W simulated workers (threads with their
+// own channels) lease tasks 8 at a time and report a synthetic result for each at once, so
+// the figure is the coordinator's — leasing, fencing, the SQLite commit of every accepted
+// result — and not the trials'. Prints accepted reports/s and the p50/p99 latency of
+// LeaseTasks and ReportResult.
+//   build/release/bench/coordinator/coordinator_bench [WORKERS [SCALE]]   (from the repo root)
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "absl/synchronization/mutex.h"
+#include "coordinator/service.h"
+#include "grpcpp/grpcpp.h"
+
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * (v.size() - 1))];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int workers = argc > 1 ? std::atoi(argv[1]) : 16;
+  const double scale = argc > 2 ? std::atof(argv[2]) : 1.0;
+  const std::string db = std::filesystem::temp_directory_path() / "mural_coordinator_bench.db";
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
+  auto store = mural::coordinator::Store::Open(db);
+  if (!store.ok()) return 1;
+  mural::coordinator::Coordinator c(store->get(), {});
+  const mural::coordinator::Tokens tokens{"bench-user-token-0123456789", "bench-worker-token-0123"};
+  mural::coordinator::UserServiceImpl users(&c, tokens);
+  mural::coordinator::WorkerServiceImpl worker_service(&c, tokens);
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&users);
+  builder.RegisterService(&worker_service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  const std::string address = "127.0.0.1:" + std::to_string(port);
+
+  // Singlepass with RL in one round, so no phase waits on another's stragglers.
+  std::string spec = Slurp("plans/experiments/singlepass.textpb");
+  spec.replace(spec.find("rl_round_size: 1"), 16, "rl_round_size: 100000");
+  absl::StatusOr<mural::v1::Job> job = c.Submit(spec, Slurp("plans/library/singlepass.mpl"), scale);
+  if (!job.ok()) {
+    std::fprintf(stderr, "%s\n", std::string(job.status().message()).c_str());
+    return 1;
+  }
+  std::atomic<int64_t> accepted{0};
+  std::atomic<bool> done{false};
+  absl::Mutex mu;
+  std::vector<double> lease_ms, report_ms;
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w) {
+    pool.emplace_back([&, w] {
+      grpc::ChannelArguments args;
+      args.SetInt("mural.bench.worker", w);  // a channel (and connection) per worker
+      auto stub = mural::v1::WorkerService::NewStub(
+          grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
+      auto call = [&](grpc::ClientContext& ctx) {
+        ctx.AddMetadata("authorization", "Bearer " + tokens.worker);
+        ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+      };
+      std::string id;
+      {
+        grpc::ClientContext ctx;
+        call(ctx);
+        mural::v1::RegisterWorkerRequest req;
+        req.set_name("bench");
+        mural::v1::RegisterWorkerResponse resp;
+        if (!stub->RegisterWorker(&ctx, req, &resp).ok()) return;
+        id = resp.worker_id();
+      }
+      std::vector<double> my_lease, my_report;
+      while (!done) {
+        grpc::ClientContext ctx;
+        call(ctx);
+        mural::v1::LeaseTasksRequest req;
+        req.set_worker_id(id);
+        req.set_max_tasks(8);
+        mural::v1::LeaseTasksResponse resp;
+        const auto t0 = std::chrono::steady_clock::now();
+        if (!stub->LeaseTasks(&ctx, req, &resp).ok()) break;
+        my_lease.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
+        if (resp.tasks_size() == 0) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));
+          continue;
+        }
+        for (const mural::v1::Task& t : resp.tasks()) {
+          mural::v1::ReportResultRequest r;
+          r.set_worker_id(id);
+          r.set_task(t.task());
+          r.set_token(t.token());
+          for (int m = 0; m < 2; ++m) r.mutable_result()->add_agents()->set_role(m ? "B" : "A");
+          grpc::ClientContext rctx;
+          call(rctx);
+          mural::v1::ReportResultResponse rr;
+          const auto t1 = std::chrono::steady_clock::now();
+          const grpc::Status s = stub->ReportResult(&rctx, r, &rr);
+          my_report.push_back(
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1)
+                  .count());
+          if (s.ok() && rr.accepted()) ++accepted;
+        }
+      }
+      absl::MutexLock lock(&mu);
+      lease_ms.insert(lease_ms.end(), my_lease.begin(), my_lease.end());
+      report_ms.insert(report_ms.end(), my_report.begin(), my_report.end());
+    });
+  }
+  while (true) {
+    absl::StatusOr<mural::v1::Job> now = c.GetJob(job->id());
+    if (!now.ok() || now->state() == "done" || now->state() == "failed") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const double secs =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  done = true;
+  for (std::thread& t : pool) t.join();
+  server->Shutdown();
+  std::printf("coordinator_bench: %d workers, %lld reports accepted in %.2f s: %.0f reports/s\n",
+              workers, static_cast<long long>(accepted.load()), secs, accepted / secs);
+  std::printf("  LeaseTasks   p50 %.2f ms  p99 %.2f ms  (%zu calls)\n", Percentile(lease_ms, 0.5),
+              Percentile(lease_ms, 0.99), lease_ms.size());
+  std::printf("  ReportResult p50 %.2f ms  p99 %.2f ms  (%zu calls)\n", Percentile(report_ms, 0.5),
+              Percentile(report_ms, 0.99), report_ms.size());
+  return 0;
+}
