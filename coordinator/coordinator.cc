@@ -59,6 +59,7 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
           pending.plan_hashes.push_back(it->second);
         }
         const int64_t id = c_->next_task_++;
+        for (const std::string& h : pending.plan_hashes) ++c_->plan_refs_[h];
         c_->pending_[id] = std::move(pending);
         c_->leases_.Add(id);
         tasks.push_back(id);
@@ -77,7 +78,7 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
         if (run_->cancelled) {
           for (int64_t id : tasks) {
             c_->leases_.Drop(id);
-            c_->pending_.erase(id);
+            c_->ErasePending(id);
           }
           return absl::CancelledError("the job was cancelled");
         }
@@ -354,7 +355,15 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
   }
   absl::MutexLock lock(&mu_);
   std::vector<mural::v1::Task> out;
-  const std::vector<LeaseTable::Lease> got = leases_.Acquire(worker, max_tasks, absl::Now());
+  std::vector<LeaseTable::Lease> got = leases_.Acquire(worker, max_tasks, absl::Now());
+  if (got.empty()) {
+    // Long poll: an RL round's next trials appear moments after its last result, and a
+    // worker told "nothing" would otherwise sleep through them.
+    auto work = [&] { return stopping_ || leases_.queued() > 0; };
+    if (mu_.AwaitWithTimeout(absl::Condition(&work), options_.long_poll) && !stopping_) {
+      got = leases_.Acquire(worker, max_tasks, absl::Now());
+    }
+  }
   Seen(worker, static_cast<int>(got.size()), 0);
   for (const LeaseTable::Lease& l : got) {
     auto it = pending_.find(l.task);
@@ -452,8 +461,21 @@ absl::StatusOr<bool> Coordinator::Report(int64_t task, uint64_t token,
   *p.slot = *std::move(parsed);
   p.arrivals->push_back(p.slot_index);
   Seen(p.worker, 0, 1);
-  pending_.erase(it);
+  ErasePending(task);
   return true;
+}
+
+void Coordinator::ErasePending(int64_t task) {
+  auto it = pending_.find(task);
+  if (it == pending_.end()) return;
+  // A plan version no pending trial uses is dropped (RL makes a new one every round).
+  for (const std::string& h : it->second.plan_hashes) {
+    if (--plan_refs_[h] == 0) {
+      plan_refs_.erase(h);
+      plans_.erase(h);
+    }
+  }
+  pending_.erase(it);
 }
 
 absl::StatusOr<std::string> Coordinator::Plan(const std::string& hash) {

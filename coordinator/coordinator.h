@@ -36,6 +36,8 @@ class Coordinator {
     absl::Duration lease = absl::Seconds(20);
     int max_attempts = 5;
     absl::Duration straggler_after = absl::Seconds(60);
+    // How long LeaseTasks waits for work before answering "none".
+    absl::Duration long_poll = absl::Milliseconds(500);
     size_t max_spec_bytes = 1 << 20;
     size_t max_plan_bytes = 64 << 20;
   };
@@ -85,6 +87,7 @@ class Coordinator {
   };
 
   void RunJob(JobRun* run);
+  void ErasePending(int64_t task) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Group commit: a report's result goes into the queue; whoever finds no commit running
   // commits everything queued in one transaction (one fsync) for all waiting reports.
   absl::StatusOr<bool> Commit(Store::NewResult r) ABSL_LOCKS_EXCLUDED(mu_, commit_mu_);
@@ -103,6 +106,7 @@ class Coordinator {
   LeaseTable leases_ ABSL_GUARDED_BY(mu_);
   std::map<int64_t, Pending> pending_ ABSL_GUARDED_BY(mu_);        // task id ->
   std::map<std::string, std::string> plans_ ABSL_GUARDED_BY(mu_);  // hash -> text
+  std::map<std::string, int> plan_refs_ ABSL_GUARDED_BY(mu_);      // pending trials using it
   std::map<int64_t, std::unique_ptr<JobRun>> runs_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, WorkerRecord> workers_ ABSL_GUARDED_BY(mu_);
   int64_t next_task_ ABSL_GUARDED_BY(mu_) = 1;

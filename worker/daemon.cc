@@ -81,10 +81,11 @@ class Worker {
       req.set_max_tasks(1);
       mural::v1::LeaseTasksResponse resp;
       const grpc::Status s = stub_->LeaseTasks(&ctx, req, &resp);
-      if (!s.ok() || resp.tasks_size() == 0) {
-        Backoff(s.ok() ? std::min(idle++, 3) : idle++);
+      if (!s.ok()) {
+        Backoff(idle++);  // the coordinator is away
         continue;
       }
+      if (resp.tasks_size() == 0) continue;  // the coordinator already waited (long poll)
       idle = 0;
       lease_ms_ = resp.lease_ms();
       for (const mural::v1::Task& t : resp.tasks()) Run(t);
@@ -159,6 +160,8 @@ class Worker {
         if (!p.ok()) return p.status();
         auto shared = std::make_shared<const mural::plans::Plan>(*std::move(p));
         absl::MutexLock lock(&mu_);
+        // RL makes a plan version per round: keep the cache small, the running ones alive.
+        if (plans_.size() >= 64) plans_.clear();
         plans_[hash] = shared;
         return shared;
       }
