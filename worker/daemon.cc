@@ -43,6 +43,8 @@ void OnSignal(int) { stopping = true; }
 
 class Worker {
  public:
+  static constexpr int kBatch = 8;  // tasks leased (and reported) together per thread
+
   Worker(std::shared_ptr<grpc::Channel> channel, std::string token)
       : stub_(mural::v1::WorkerService::NewStub(channel)), token_(std::move(token)) {}
 
@@ -78,7 +80,7 @@ class Worker {
       Prepare(ctx);
       mural::v1::LeaseTasksRequest req;
       req.set_worker_id(id_);
-      req.set_max_tasks(1);
+      req.set_max_tasks(kBatch);
       mural::v1::LeaseTasksResponse resp;
       const grpc::Status s = stub_->LeaseTasks(&ctx, req, &resp);
       if (!s.ok()) {
@@ -88,7 +90,21 @@ class Worker {
       if (resp.tasks_size() == 0) continue;  // the coordinator already waited (long poll)
       idle = 0;
       lease_ms_ = resp.lease_ms();
-      for (const mural::v1::Task& t : resp.tasks()) Run(t);
+      // Run the batch, then report it all at once: the reports arrive together and share
+      // one of the coordinator's commits instead of waiting on one each.
+      std::vector<std::optional<mural::experiment::TrialResult>> results;
+      for (const mural::v1::Task& t : resp.tasks()) results.push_back(Run(t));
+      std::vector<std::thread> senders;
+      for (int i = 0; i < resp.tasks_size(); ++i) {
+        senders.emplace_back([&, i] {
+          const mural::v1::Task& t = resp.tasks(i);
+          if (results[i]) Report(t, *results[i]);
+          absl::MutexLock lock(&mu_);
+          in_flight_.erase(t.task());
+          lost_.erase(t.task());
+        });
+      }
+      for (std::thread& t : senders) t.join();
     }
   }
 
@@ -172,7 +188,8 @@ class Worker {
     }
   }
 
-  void Run(const mural::v1::Task& t) {
+  // Runs a task (its lease renewed meanwhile); nullopt when it cannot be run.
+  std::optional<mural::experiment::TrialResult> Run(const mural::v1::Task& t) {
     {
       absl::MutexLock lock(&mu_);
       in_flight_[t.task()] = t.token();
@@ -206,10 +223,7 @@ class Worker {
     } else {
       std::cerr << "mural-worker: task " << t.task() << ": " << e.status().message() << "\n";
     }
-    if (result) Report(t, *result);
-    absl::MutexLock lock(&mu_);
-    in_flight_.erase(t.task());
-    lost_.erase(t.task());
+    return result;
   }
 
   void Report(const mural::v1::Task& t, const mural::experiment::TrialResult& r) {
