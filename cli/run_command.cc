@@ -104,19 +104,7 @@ int Run(const Args& args) {
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  const experiment::Report report = experiment::BuildReport(*e, *run);
-  std::vector<std::pair<std::string, std::string>> files = {
-      {"merged.mpl", plans::PrintPlan(run->merged)},
-      {"report.json", experiment::ReportJson(report)},
-      {"report.md", experiment::ReportMarkdown(report)},
-      {"curves.svg", experiment::CurvesSvg(report)}};
-  for (const auto& [k, plans_by_member] : run->rl_plans) {
-    for (size_t m = 0; m < plans_by_member.size(); ++m) {
-      files.push_back(
-          {absl::StrCat("rl-", e->spec.team(static_cast<int>(m)).role(), "-", k, "opp.mpl"),
-           plans::PrintPlan(plans_by_member[m])});
-    }
-  }
+  const std::vector<std::pair<std::string, std::string>> files = experiment::RunFiles(*e, *run);
   for (const auto& [name, text] : files) {
     if (absl::Status s = WriteFileAtomically(out + "/" + name, text); !s.ok()) {
       std::cerr << "mural run: " << s.message() << "\n";
@@ -124,7 +112,9 @@ int Run(const Args& args) {
     }
   }
   int trials = 0;
-  for (const auto& [phase, n] : report.trials) trials += n;
+  for (const auto& [phase, by_count] : run->results) {
+    for (const auto& [k, results] : by_count) trials += static_cast<int>(results.size());
+  }
   std::cerr << absl::StrFormat(
       "mural run: %d trials in %.1f s (%.0f trials/s, %d threads); "
       "wrote %s/{merged.mpl,rl-*.mpl,report.json,report.md,curves.svg}\n",

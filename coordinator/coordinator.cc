@@ -1,5 +1,7 @@
 #include "coordinator/coordinator.h"
 
+#include <algorithm>
+
 #include "absl/strings/str_cat.h"
 #include "experiment/report.h"
 #include "experiment/trial_result.h"
@@ -33,9 +35,18 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
     std::vector<experiment::TrialResult> results(n);
     std::vector<size_t> arrivals;  // filled slots, in arrival order (guarded by mu_)
     std::vector<int64_t> tasks;
+    // Each plan version of the batch printed and hashed once, outside the lock.
+    std::map<const plans::Plan*, std::pair<std::string, std::string>> versions;  // hash, text
+    for (const experiment::TrialRequest& q : requests) {
+      for (const plans::Plan* plan : q.plans) {
+        auto [it, fresh] = versions.try_emplace(plan);
+        if (!fresh) continue;
+        it->second.second = plans::PrintPlan(*plan);
+        it->second.first = plans::TextHash(it->second.second);
+      }
+    }
     {
       absl::MutexLock lock(&c_->mu_);
-      std::map<const plans::Plan*, std::string> hashes;  // this batch's plan versions
       for (size_t i = 0; i < n; ++i) {
         const experiment::TrialRequest& q = requests[i];
         const ResultKey key{experiment::PhaseName(q.phase), q.opponents, q.index};
@@ -51,17 +62,15 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
         }
         Pending pending{run_, key.phase, q.opponents, q.index, {}, &results[i], i, &arrivals, ""};
         for (const plans::Plan* plan : q.plans) {
-          auto [it, fresh] = hashes.try_emplace(plan);
-          if (fresh) {
-            it->second = plans::PlanHash(*plan);
-            if (!c_->plans_.count(it->second)) c_->plans_[it->second] = plans::PrintPlan(*plan);
-          }
-          pending.plan_hashes.push_back(it->second);
+          const auto& [hash, text] = versions.at(plan);
+          if (!c_->plans_.count(hash)) c_->plans_[hash] = text;
+          pending.plan_hashes.push_back(hash);
         }
         const int64_t id = c_->next_task_++;
         for (const std::string& h : pending.plan_hashes) ++c_->plan_refs_[h];
         c_->pending_[id] = std::move(pending);
-        c_->leases_.Add(id);
+        // RL chains wait on every trial; retrieval and search only fill the time.
+        c_->leases_.Add(id, /*urgent=*/q.phase == experiment::Phase::kRL);
         tasks.push_back(id);
       }
     }
@@ -223,19 +232,8 @@ void Coordinator::RunJob(JobRun* run) {
     (void)store_->SetJobState(run->id, "failed", std::string(result.status().message()));
     return;
   }
-  const experiment::Report report = experiment::BuildReport(run->e, *result);
-  std::vector<std::pair<std::string, std::string>> files = {
-      {"merged.mpl", plans::PrintPlan(result->merged)},
-      {"report.json", experiment::ReportJson(report)},
-      {"report.md", experiment::ReportMarkdown(report)},
-      {"curves.svg", experiment::CurvesSvg(report)}};
-  for (const auto& [k, plans_by_member] : result->rl_plans) {
-    for (size_t m = 0; m < plans_by_member.size(); ++m) {
-      files.push_back(
-          {absl::StrCat("rl-", run->e.spec.team(static_cast<int>(m)).role(), "-", k, "opp.mpl"),
-           plans::PrintPlan(plans_by_member[m])});
-    }
-  }
+  const std::vector<std::pair<std::string, std::string>> files =
+      experiment::RunFiles(run->e, *result);
   for (const auto& [name, text] : files) {
     if (absl::Status s = store_->PutOutput(run->id, name, text); !s.ok()) {
       run->state = "failed";
@@ -355,13 +353,13 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
   }
   absl::MutexLock lock(&mu_);
   std::vector<mural::v1::Task> out;
-  std::vector<LeaseTable::Lease> got = leases_.Acquire(worker, max_tasks, absl::Now());
+  std::vector<LeaseTable::Lease> got = leases_.Acquire(worker, FairShare(max_tasks), absl::Now());
   if (got.empty()) {
     // Long poll: an RL round's next trials appear moments after its last result, and a
     // worker told "nothing" would otherwise sleep through them.
     auto work = [&] { return stopping_ || leases_.queued() > 0; };
     if (mu_.AwaitWithTimeout(absl::Condition(&work), options_.long_poll) && !stopping_) {
-      got = leases_.Acquire(worker, max_tasks, absl::Now());
+      got = leases_.Acquire(worker, FairShare(max_tasks), absl::Now());
     }
   }
   Seen(worker, static_cast<int>(got.size()), 0);
@@ -384,6 +382,20 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
   return out;
 }
 
+int Coordinator::FairShare(int max_tasks) {
+  // The queue split over the threads of the workers seen lately: a worker asking for a batch
+  // must not take all of a small RL round while others' threads idle.
+  const absl::Time now = absl::Now();
+  int64_t threads = 0;
+  for (const auto& [id, w] : workers_) {
+    if (now - w.last_seen < 2 * options_.lease) threads += std::max(1, w.cores);
+  }
+  const int64_t queued = static_cast<int64_t>(leases_.queued());
+  const int64_t share =
+      (queued + std::max<int64_t>(1, threads) - 1) / std::max<int64_t>(1, threads);
+  return static_cast<int>(std::clamp<int64_t>(share, 1, max_tasks));
+}
+
 absl::Status Coordinator::Renew(int64_t task, uint64_t token) {
   absl::MutexLock lock(&mu_);
   return leases_.Renew(task, token, absl::Now());
@@ -394,13 +406,17 @@ absl::Status Coordinator::Release(int64_t task, uint64_t token) {
   return leases_.Release(task, token);
 }
 
-absl::StatusOr<bool> Coordinator::Commit(Store::NewResult r) {
+std::vector<absl::StatusOr<bool>> Coordinator::Commit(std::vector<Store::NewResult> rows) {
   absl::MutexLock lock(&commit_mu_);
-  const uint64_t ticket = ++enqueued_;
-  commit_queue_.push_back(std::move(r));
-  while (committed_ < ticket) {
+  const uint64_t first_ticket = enqueued_ + 1;
+  for (Store::NewResult& r : rows) {
+    ++enqueued_;
+    commit_queue_.push_back(std::move(r));
+  }
+  const uint64_t last_ticket = enqueued_;
+  while (committed_ < last_ticket) {
     if (committing_) {
-      auto moved = [&] { return !committing_ || committed_ >= ticket; };
+      auto moved = [&] { return !committing_ || committed_ >= last_ticket; };
       commit_mu_.Await(absl::Condition(&moved));
       continue;
     }
@@ -419,50 +435,82 @@ absl::StatusOr<bool> Coordinator::Commit(Store::NewResult r) {
     committed_ = last;
     committing_ = false;
   }
-  absl::StatusOr<bool> outcome = commit_outcomes_[ticket];
-  commit_outcomes_.erase(ticket);
-  return outcome;
+  std::vector<absl::StatusOr<bool>> outcomes;
+  for (uint64_t t = first_ticket; t <= last_ticket; ++t) {
+    outcomes.push_back(std::move(commit_outcomes_[t]));
+    commit_outcomes_.erase(t);
+  }
+  return outcomes;
 }
 
 absl::StatusOr<bool> Coordinator::Report(int64_t task, uint64_t token,
                                          const mural::v1::TrialResult& result) {
-  absl::StatusOr<experiment::TrialResult> parsed = experiment::FromProto(result);
-  if (!parsed.ok()) return absl::InvalidArgumentError(parsed.status().message());
-  Store::NewResult row;
+  return Report({{task, token, &result}}).front();
+}
+
+std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn>& reports) {
+  std::vector<absl::StatusOr<bool>> out(reports.size(), false);
+  std::vector<std::optional<experiment::TrialResult>> parsed(reports.size());
+  for (size_t i = 0; i < reports.size(); ++i) {
+    absl::StatusOr<experiment::TrialResult> r = experiment::FromProto(*reports[i].result);
+    if (r.ok()) {
+      parsed[i] = *std::move(r);
+    } else {
+      out[i] = absl::InvalidArgumentError(r.status().message());
+    }
+  }
+  std::vector<Store::NewResult> rows;
+  std::vector<size_t> row_of;  // rows[j] is reports[row_of[j]]
   {
     absl::MutexLock lock(&mu_);
-    auto it = pending_.find(task);
-    absl::StatusOr<LeaseTable::Accepted> accepted = leases_.Complete(task, token, absl::Now());
-    if (!accepted.ok()) return accepted.status();
-    if (*accepted == LeaseTable::Accepted::kRepeat || it == pending_.end()) return false;
-    Pending& p = it->second;
-    if (p.job->e.spec.team_size() != static_cast<int>(parsed->agents.size())) {
-      // Not the trial we asked for; the lease is spent, so fail the job rather than hang.
-      p.job->failed = true;
-      p.job->failure =
-          absl::StrCat("task ", task, ": a result for ", parsed->agents.size(), " team members");
-      return absl::InvalidArgumentError(p.job->failure);
+    for (size_t i = 0; i < reports.size(); ++i) {
+      if (!parsed[i]) continue;
+      const int64_t task = reports[i].task;
+      auto it = pending_.find(task);
+      absl::StatusOr<LeaseTable::Accepted> accepted =
+          leases_.Complete(task, reports[i].token, absl::Now());
+      if (!accepted.ok()) {
+        out[i] = accepted.status();
+        continue;
+      }
+      if (*accepted == LeaseTable::Accepted::kRepeat || it == pending_.end()) continue;  // false
+      Pending& p = it->second;
+      if (p.job->e.spec.team_size() != static_cast<int>(parsed[i]->agents.size())) {
+        // Not the trial we asked for; the lease is spent, so fail the job rather than hang.
+        p.job->failed = true;
+        p.job->failure = absl::StrCat("task ", task, ": a result for ", parsed[i]->agents.size(),
+                                      " team members");
+        out[i] = absl::InvalidArgumentError(p.job->failure);
+        continue;
+      }
+      rows.push_back({p.job->id,
+                      {p.key_phase, p.opponents, p.index},
+                      experiment::ToProto(*parsed[i]).SerializeAsString()});
+      row_of.push_back(i);
     }
-    row = {p.job->id,
-           {p.key_phase, p.opponents, p.index},
-           experiment::ToProto(*parsed).SerializeAsString()};
   }
+  if (rows.empty()) return out;
   // Durable before acknowledged; reports arriving meanwhile share the transaction.
-  absl::StatusOr<bool> stored = Commit(std::move(row));
+  std::vector<absl::StatusOr<bool>> stored = Commit(std::move(rows));
   absl::MutexLock lock(&mu_);
-  auto it = pending_.find(task);
-  if (it == pending_.end()) return true;  // its job was cancelled meanwhile
-  Pending& p = it->second;
-  if (!stored.ok()) {
-    p.job->failed = true;
-    p.job->failure = std::string(stored.status().message());
-    return stored.status();
+  for (size_t j = 0; j < row_of.size(); ++j) {
+    const size_t i = row_of[j];
+    out[i] = true;
+    auto it = pending_.find(reports[i].task);
+    if (it == pending_.end()) continue;  // its job was cancelled meanwhile
+    Pending& p = it->second;
+    if (!stored[j].ok()) {
+      p.job->failed = true;
+      p.job->failure = std::string(stored[j].status().message());
+      out[i] = stored[j].status();
+      continue;
+    }
+    *p.slot = *std::move(parsed[i]);
+    p.arrivals->push_back(p.slot_index);
+    Seen(p.worker, 0, 1);
+    ErasePending(reports[i].task);
   }
-  *p.slot = *std::move(parsed);
-  p.arrivals->push_back(p.slot_index);
-  Seen(p.worker, 0, 1);
-  ErasePending(task);
-  return true;
+  return out;
 }
 
 void Coordinator::ErasePending(int64_t task) {

@@ -68,6 +68,13 @@ class Coordinator {
   // true: accepted now; false: a repeat of the accepted report. FAILED_PRECONDITION for a
   // stale lease, INVALID_ARGUMENT for a malformed result.
   absl::StatusOr<bool> Report(int64_t task, uint64_t token, const mural::v1::TrialResult& result);
+  // Several at once, sharing one commit; an outcome per report, in order.
+  struct ReportIn {
+    int64_t task = 0;
+    uint64_t token = 0;
+    const mural::v1::TrialResult* result = nullptr;
+  };
+  std::vector<absl::StatusOr<bool>> Report(const std::vector<ReportIn>& reports);
   absl::Status Release(int64_t task, uint64_t token);
   absl::StatusOr<std::string> Plan(const std::string& hash);
   absl::Duration lease() const { return options_.lease; }
@@ -88,10 +95,13 @@ class Coordinator {
 
   void RunJob(JobRun* run);
   void ErasePending(int64_t task) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // Group commit: a report's result goes into the queue; whoever finds no commit running
+  // Group commit: reports' results go into the queue; whoever finds no commit running
   // commits everything queued in one transaction (one fsync) for all waiting reports.
-  absl::StatusOr<bool> Commit(Store::NewResult r) ABSL_LOCKS_EXCLUDED(mu_, commit_mu_);
+  std::vector<absl::StatusOr<bool>> Commit(std::vector<Store::NewResult> rows)
+      ABSL_LOCKS_EXCLUDED(mu_, commit_mu_);
   void Seen(const std::string& worker, int leased, int accepted) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // How many of up to `max_tasks` queued tasks one lease may take.
+  int FairShare(int max_tasks) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   struct WorkerRecord {
     std::string name;
     int cores = 0;

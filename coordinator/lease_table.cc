@@ -6,9 +6,11 @@
 
 namespace mural::coordinator {
 
-void LeaseTable::Add(int64_t task) {
-  if (!tasks_.try_emplace(task).second) return;
-  queue_.push_back(task);
+void LeaseTable::Add(int64_t task, bool urgent) {
+  auto [it, fresh] = tasks_.try_emplace(task);
+  if (!fresh) return;
+  it->second.urgent = urgent;
+  queues_[urgent].push_back(task);
 }
 
 LeaseTable::Lease LeaseTable::Grant(int64_t id, Task& t, const std::string& worker,
@@ -36,7 +38,7 @@ void LeaseTable::ExpireLeases(absl::Time now) {
     if (t.attempts >= options_.max_attempts) {
       failed_[id] = absl::StrCat("task ", id, ": ", t.attempts, " leases expired without a result");
     } else {
-      queue_.push_back(id);
+      queues_[t.urgent].push_back(id);
     }
   }
 }
@@ -45,9 +47,10 @@ std::vector<LeaseTable::Lease> LeaseTable::Acquire(const std::string& worker, in
                                                    absl::Time now) {
   ExpireLeases(now);
   std::vector<Lease> out;
-  while (static_cast<int>(out.size()) < n && !queue_.empty()) {
-    const int64_t id = queue_.front();
-    queue_.pop_front();
+  while (static_cast<int>(out.size()) < n && queued() > 0) {
+    std::deque<int64_t>& queue = queues_[1].empty() ? queues_[0] : queues_[1];
+    const int64_t id = queue.front();
+    queue.pop_front();
     auto it = tasks_.find(id);
     if (it == tasks_.end()) continue;  // dropped
     Task& t = it->second;
@@ -99,7 +102,7 @@ absl::Status LeaseTable::Release(int64_t task, uint64_t token) {
   }
   --t.attempts;  // given back, not failed
   if (t.live.empty()) held_.erase(task);
-  if (t.live.empty() && !t.done) queue_.push_front(task);
+  if (t.live.empty() && !t.done) queues_[t.urgent].push_front(task);
   return absl::OkStatus();
 }
 

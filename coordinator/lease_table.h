@@ -17,6 +17,7 @@
 #ifndef MURAL_COORDINATOR_LEASE_TABLE_H_
 #define MURAL_COORDINATOR_LEASE_TABLE_H_
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -52,11 +53,14 @@ class LeaseTable {
 
   explicit LeaseTable(Options options) : options_(options) {}
 
-  // Queues a task (ids unique; a known id is ignored).
-  void Add(int64_t task);
+  // Queues a task (ids unique; a known id is ignored). Urgent tasks are leased before all
+  // others: a chain of RL rounds waits on each of its trials, while retrieval and search
+  // trials only fill the time.
+  void Add(int64_t task, bool urgent = false);
 
-  // Up to `n` leases for `worker`: queued tasks first (in the order added, re-queued ones
-  // after them), then stragglers. Expired leases are reclaimed first.
+  // Up to `n` leases for `worker`: queued tasks first (urgent ones, then the others; each in
+  // the order added, re-queued ones after them), then stragglers. Expired leases are
+  // reclaimed first.
   std::vector<Lease> Acquire(const std::string& worker, int n, absl::Time now);
 
   // Extends a live lease to now + lease. FAILED_PRECONDITION when the token is not a live
@@ -83,12 +87,13 @@ class LeaseTable {
   bool done(int64_t task) const;
   // Tasks that ran out of attempts, with the reason.
   const std::map<int64_t, std::string>& failed() const { return failed_; }
-  size_t queued() const { return queue_.size(); }
+  size_t queued() const { return queues_[0].size() + queues_[1].size(); }
   size_t remaining() const { return tasks_.size() - done_count_ - failed_.size(); }
 
  private:
   struct Task {
     int attempts = 0;  // leases handed out that counted as attempts
+    bool urgent = false;
     bool done = false;
     uint64_t accepted_token = 0;
     std::vector<Lease> live;  // usually one; two for a straggler
@@ -101,8 +106,8 @@ class LeaseTable {
   std::map<int64_t, Task> tasks_;
   // Every live lease by deadline, so expiry costs the leases that lapsed, not the table.
   std::set<std::tuple<absl::Time, int64_t, uint64_t>> deadlines_;
-  std::set<int64_t> held_;  // tasks with a live lease: the straggler candidates
-  std::deque<int64_t> queue_;
+  std::set<int64_t> held_;                     // tasks with a live lease: the straggler candidates
+  std::array<std::deque<int64_t>, 2> queues_;  // [1]: urgent
   uint64_t next_token_ = 1;
   size_t done_count_ = 0;
   std::map<int64_t, std::string> failed_;

@@ -202,6 +202,29 @@ grpc::Status WorkerServiceImpl::ReportResult(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
+grpc::Status WorkerServiceImpl::ReportResults(grpc::ServerContext* ctx,
+                                              const mural::v1::ReportResultsRequest* req,
+                                              mural::v1::ReportResultsResponse* resp) {
+  MURAL_AUTHORIZE(Role::kWorker);
+  if (req->reports_size() > 256) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "at most 256 reports per call");
+  }
+  std::vector<Coordinator::ReportIn> in;
+  for (const auto& r : req->reports()) in.push_back({r.task(), r.token(), &r.result()});
+  const std::vector<absl::StatusOr<bool>> outcomes = c_->Report(in);
+  for (size_t i = 0; i < outcomes.size(); ++i) {
+    mural::v1::ReportResultsResponse::Outcome* o = resp->add_outcomes();
+    o->set_task(in[i].task);
+    o->set_code(static_cast<int>(outcomes[i].status().code()));
+    if (outcomes[i].ok()) {
+      o->set_accepted(*outcomes[i]);
+    } else {
+      o->set_message(std::string(outcomes[i].status().message()));
+    }
+  }
+  return grpc::Status::OK;
+}
+
 grpc::Status WorkerServiceImpl::ReleaseTask(grpc::ServerContext* ctx,
                                             const mural::v1::ReleaseTaskRequest* req,
                                             mural::v1::ReleaseTaskResponse*) {

@@ -55,6 +55,8 @@ class WorkerServiceImpl final : public mural::v1::WorkerService::Service {
                           mural::v1::RenewLeaseResponse* resp) override;
   grpc::Status ReportResult(grpc::ServerContext* ctx, const mural::v1::ReportResultRequest* req,
                             mural::v1::ReportResultResponse* resp) override;
+  grpc::Status ReportResults(grpc::ServerContext* ctx, const mural::v1::ReportResultsRequest* req,
+                             mural::v1::ReportResultsResponse* resp) override;
   grpc::Status ReleaseTask(grpc::ServerContext* ctx, const mural::v1::ReleaseTaskRequest* req,
                            mural::v1::ReleaseTaskResponse* resp) override;
   grpc::Status GetPlan(grpc::ServerContext* ctx, const mural::v1::GetPlanRequest* req,

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "plans/merge.h"
 
 namespace mural::experiment {
@@ -22,6 +24,13 @@ const char* PhaseName(Phase p) {
   return "?";
 }
 
+std::optional<Phase> ParsePhaseName(std::string_view name) {
+  for (Phase p : kPhases) {
+    if (name == PhaseName(p)) return p;
+  }
+  return std::nullopt;
+}
+
 TrialCounts ScaledCounts(const mural::v1::ExperimentSpec& spec, double scale) {
   auto scaled = [&](int n) { return std::max(1, static_cast<int>(std::lround(n * scale))); };
   return {scaled(spec.training_trials()), scaled(spec.test_trials()), scaled(spec.rl_trials())};
@@ -29,26 +38,29 @@ TrialCounts ScaledCounts(const mural::v1::ExperimentSpec& spec, double scale) {
 
 namespace {
 
-// Runs a batch, reporting each finished trial to the phase it belongs to.
+// Runs batches, reporting each finished trial to the phase it belongs to. Batches may run
+// at once from several threads (the RL chains, retrieval and search); progress is
+// serialized here.
 class Batch {
  public:
-  Batch(Executor& executor, const ProgressFn& progress, std::map<Phase, int>& done,
-        const std::map<Phase, int>& total)
-      : executor_(executor), progress_(progress), done_(done), total_(total) {}
+  Batch(Executor& executor, const ProgressFn& progress, const std::map<Phase, int>& total)
+      : executor_(executor), progress_(progress), total_(total) {}
 
   absl::StatusOr<std::vector<TrialResult>> Run(const std::vector<TrialRequest>& requests) {
     return executor_.Run(requests, [&](size_t i) {
       const Phase p = requests[i].phase;
-      ++done_[p];
-      if (progress_) progress_(p, done_[p], total_.at(p));
+      absl::MutexLock lock(&mu_);
+      const int d = ++done_[p];
+      if (progress_) progress_(p, d, total_.at(p));
     });
   }
 
  private:
   Executor& executor_;
   const ProgressFn& progress_;
-  std::map<Phase, int>& done_;
   const std::map<Phase, int>& total_;
+  absl::Mutex mu_;
+  std::map<Phase, int> done_ ABSL_GUARDED_BY(mu_);
 };
 
 }  // namespace
@@ -63,11 +75,11 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
   const std::vector<int> ks(e.spec.opponent_counts().begin(), e.spec.opponent_counts().end());
   const size_t members = e.spec.team_size();
   const int nk = static_cast<int>(ks.size());
-  std::map<Phase, int> done, total = {{Phase::kTraining, run.counts.training * nk},
+  const std::map<Phase, int> total = {{Phase::kTraining, run.counts.training * nk},
                                       {Phase::kRetrieval, run.counts.test * nk},
                                       {Phase::kSearch, run.counts.test * nk},
                                       {Phase::kRL, run.counts.rl * nk}};
-  Batch batch(executor, progress, done, total);
+  Batch batch(executor, progress, total);
   const std::vector<const plans::Plan*> skeletal(members, &e.plan);
 
   // Training, then the merge of every fully successful trial in (count, index) order.
@@ -89,39 +101,69 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
   if (!merged.ok()) return merged.status();
   run.merged = *std::move(merged);
 
-  // Application: retrieval and search ride along with the first RL round, then the rounds.
-  for (int k : ks) run.rl_plans[k] = std::vector<plans::Plan>(members, run.merged);
-  const std::vector<const plans::Plan*> merged_plan(members, &run.merged);
-  requests.clear();
+  // Application. Retrieval and search, and each opponent count's RL chain, are independent:
+  // they run at once, so the chains' round trips leave no executor idle. Each writes only
+  // its own slots of `run`, made before the threads start.
   for (int k : ks) {
-    for (int i = 0; i < run.counts.test; ++i) {
-      requests.push_back({Phase::kRetrieval, k, i, merged_plan});
-      requests.push_back({Phase::kSearch, k, i, skeletal});
-    }
+    run.rl_plans[k] = std::vector<plans::Plan>(members, run.merged);
+    for (Phase p : {Phase::kRetrieval, Phase::kSearch, Phase::kRL}) run.results[p][k];
   }
-  const int round = std::max(1, e.spec.rl_round_size());
-  for (int start = 0; start < run.counts.rl; start += round) {
-    const int end = std::min(run.counts.rl, start + round);
+  const std::vector<const plans::Plan*> merged_plan(members, &run.merged);
+  absl::Status tests_status;
+  std::thread tests([&] {
+    std::vector<TrialRequest> requests;
     for (int k : ks) {
-      std::vector<const plans::Plan*> state;
-      for (const plans::Plan& p : run.rl_plans[k]) state.push_back(&p);
-      for (int i = start; i < end; ++i) requests.push_back({Phase::kRL, k, i, state});
+      for (int i = 0; i < run.counts.test; ++i) {
+        requests.push_back({Phase::kRetrieval, k, i, merged_plan});
+        requests.push_back({Phase::kSearch, k, i, skeletal});
+      }
     }
     absl::StatusOr<std::vector<TrialResult>> results = batch.Run(requests);
-    if (!results.ok()) return results.status();
-    // In request order, which is trial order within each chain.
-    for (size_t r = 0; r < requests.size(); ++r) {
-      TrialResult& result = (*results)[r];
-      const TrialRequest& q = requests[r];
-      if (q.phase == Phase::kRL) {
-        std::vector<plans::Plan>& plans = run.rl_plans[q.opponents];
-        for (size_t m = 0; m < result.agents.size() && m < plans.size(); ++m) {
-          ApplyReinforcement(result.agents[m], &plans[m]);
+    if (!results.ok()) {
+      tests_status = results.status();
+      return;
+    }
+    for (size_t r = 0; r < requests.size(); ++r) {  // at(): lookups only, safe across threads
+      run.results.at(requests[r].phase)
+          .at(requests[r].opponents)
+          .push_back(std::move((*results)[r]));
+    }
+  });
+  const int round = std::max(1, e.spec.rl_round_size());
+  std::vector<absl::Status> chain_status(ks.size());
+  std::vector<std::thread> chains;
+  for (size_t c = 0; c < ks.size(); ++c) {
+    chains.emplace_back([&, c] {
+      const int k = ks[c];
+      std::vector<plans::Plan>& plans = run.rl_plans.at(k);
+      std::vector<TrialResult>& chain_results = run.results.at(Phase::kRL).at(k);
+      std::vector<const plans::Plan*> state;
+      for (const plans::Plan& p : plans) state.push_back(&p);
+      for (int start = 0; start < run.counts.rl; start += round) {
+        std::vector<TrialRequest> requests;
+        for (int i = start; i < std::min(run.counts.rl, start + round); ++i) {
+          requests.push_back({Phase::kRL, k, i, state});
+        }
+        absl::StatusOr<std::vector<TrialResult>> results = batch.Run(requests);
+        if (!results.ok()) {
+          chain_status[c] = results.status();
+          return;
+        }
+        // In trial order: the round's updates, then the next round sees them.
+        for (TrialResult& result : *results) {
+          for (size_t m = 0; m < result.agents.size() && m < plans.size(); ++m) {
+            ApplyReinforcement(result.agents[m], &plans[m]);
+          }
+          chain_results.push_back(std::move(result));
         }
       }
-      run.results[q.phase][q.opponents].push_back(std::move(result));
-    }
-    requests.clear();
+    });
+  }
+  tests.join();
+  for (std::thread& t : chains) t.join();
+  if (!tests_status.ok()) return tests_status;
+  for (const absl::Status& s : chain_status) {
+    if (!s.ok()) return s;
   }
   return run;
 }

@@ -18,6 +18,8 @@
 
 #include <functional>
 #include <map>
+#include <optional>
+#include <string_view>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -32,6 +34,8 @@ inline constexpr Phase kPhases[] = {Phase::kTraining, Phase::kRetrieval, Phase::
                                     Phase::kRL};
 // "train", "retrieval", "search", "rl".
 const char* PhaseName(Phase p);
+// The phase of such a name (from the wire); nullopt for any other text.
+std::optional<Phase> ParsePhaseName(std::string_view name);
 
 struct TrialRequest {
   Phase phase = Phase::kTraining;
@@ -45,7 +49,9 @@ class Executor {
  public:
   virtual ~Executor() = default;
   // Runs every request; result i belongs to request i. Trials may run at once and finish in
-  // any order; `done(i)` is called (never concurrently) as request i finishes.
+  // any order; `done(i)` is called (never concurrently within one Run) as request i
+  // finishes. The driver calls Run from several threads at once: the RL chain of every
+  // opponent count and the retrieval/search batch run side by side.
   virtual absl::StatusOr<std::vector<TrialResult>> Run(const std::vector<TrialRequest>& requests,
                                                        const std::function<void(size_t)>& done) = 0;
 };

@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "plans/printer.h"
 
 namespace mural::experiment {
 namespace {
@@ -295,6 +296,24 @@ std::string CurvesSvg(const Report& r) {
     ++line;
   }
   return out + "</svg>\n";
+}
+
+std::vector<std::pair<std::string, std::string>> RunFiles(const Experiment& e,
+                                                          const ExperimentRun& run) {
+  const Report report = BuildReport(e, run);
+  std::vector<std::pair<std::string, std::string>> files = {
+      {"merged.mpl", plans::PrintPlan(run.merged)},
+      {"report.json", ReportJson(report)},
+      {"report.md", ReportMarkdown(report)},
+      {"curves.svg", CurvesSvg(report)}};
+  for (const auto& [k, plans_by_member] : run.rl_plans) {
+    for (size_t m = 0; m < plans_by_member.size(); ++m) {
+      files.push_back(
+          {absl::StrCat("rl-", e.spec.team(static_cast<int>(m)).role(), "-", k, "opp.mpl"),
+           plans::PrintPlan(plans_by_member[m])});
+    }
+  }
+  return files;
 }
 
 }  // namespace mural::experiment

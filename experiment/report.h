@@ -53,6 +53,11 @@ std::string ReportJson(const Report& r);
 std::string ReportMarkdown(const Report& r);
 std::string CurvesSvg(const Report& r);
 
+// Everything a run writes, as (file name, bytes): merged.mpl, report.json, report.md,
+// curves.svg and rl-<role>-<k>opp.mpl — the same list for `mural run` and the coordinator.
+std::vector<std::pair<std::string, std::string>> RunFiles(const Experiment& e,
+                                                          const ExperimentRun& run);
+
 }  // namespace mural::experiment
 
 #endif  // MURAL_EXPERIMENT_REPORT_H_

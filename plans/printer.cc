@@ -184,8 +184,9 @@ std::string PrintPlan(const Plan& plan) {
   return out;
 }
 
-std::string PlanHash(const Plan& plan) {
-  const std::string text = PrintPlan(plan);
+std::string PlanHash(const Plan& plan) { return TextHash(PrintPlan(plan)); }
+
+std::string TextHash(const std::string& text) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int len = 0;
   EVP_Digest(text.data(), text.size(), digest, &len, EVP_sha256(), nullptr);

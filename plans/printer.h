@@ -26,6 +26,8 @@ std::string FormatNumber(double value);
 
 // "sha256:" + lowercase hex SHA-256 of PrintPlan(plan).
 std::string PlanHash(const Plan& plan);
+// The same of a plan already printed: PlanHash(p) == TextHash(PrintPlan(p)).
+std::string TextHash(const std::string& printed);
 
 }  // namespace mural::plans
 

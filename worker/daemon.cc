@@ -90,21 +90,16 @@ class Worker {
       if (resp.tasks_size() == 0) continue;  // the coordinator already waited (long poll)
       idle = 0;
       lease_ms_ = resp.lease_ms();
-      // Run the batch, then report it all at once: the reports arrive together and share
-      // one of the coordinator's commits instead of waiting on one each.
+      // Run the batch, then report it in one call: one round trip, and one of the
+      // coordinator's commits, instead of one each.
       std::vector<std::optional<mural::experiment::TrialResult>> results;
       for (const mural::v1::Task& t : resp.tasks()) results.push_back(Run(t));
-      std::vector<std::thread> senders;
-      for (int i = 0; i < resp.tasks_size(); ++i) {
-        senders.emplace_back([&, i] {
-          const mural::v1::Task& t = resp.tasks(i);
-          if (results[i]) Report(t, *results[i]);
-          absl::MutexLock lock(&mu_);
-          in_flight_.erase(t.task());
-          lost_.erase(t.task());
-        });
+      Report(resp.tasks(), results);
+      absl::MutexLock lock(&mu_);
+      for (const mural::v1::Task& t : resp.tasks()) {
+        in_flight_.erase(t.task());
+        lost_.erase(t.task());
       }
-      for (std::thread& t : senders) t.join();
     }
   }
 
@@ -204,49 +199,88 @@ class Worker {
       }
       held.push_back(*p);
     }
-    absl::StatusOr<mural::experiment::Experiment> e =
-        problem.ok() && !held.empty()
-            ? mural::experiment::ExperimentFromText(t.spec(), mural::plans::PrintPlan(*held[0]),
-                                                    absl::StrCat("job ", t.job()))
-            : absl::StatusOr<mural::experiment::Experiment>(
-                  problem.ok() ? absl::InvalidArgumentError("a task without plans") : problem);
-    std::optional<mural::experiment::TrialResult> result;
-    if (e.ok()) {
-      mural::experiment::TrialRequest q;
-      q.opponents = t.opponents();
-      q.index = t.index();
-      for (mural::experiment::Phase p : mural::experiment::kPhases) {
-        if (t.phase() == mural::experiment::PhaseName(p)) q.phase = p;
-      }
-      for (const auto& p : held) q.plans.push_back(p.get());
-      result = mural::worker::RunRequest(*e, q);
-    } else {
-      std::cerr << "mural-worker: task " << t.task() << ": " << e.status().message() << "\n";
+    const std::optional<mural::experiment::Phase> phase =
+        mural::experiment::ParsePhaseName(t.phase());
+    if (problem.ok() && held.empty()) problem = absl::InvalidArgumentError("a task without plans");
+    if (problem.ok() && !phase) {
+      problem = absl::InvalidArgumentError(absl::StrCat("unknown phase \"", t.phase(), "\""));
     }
-    return result;
+    absl::StatusOr<std::shared_ptr<const mural::experiment::Experiment>> e =
+        problem.ok() ? ExperimentFor(t, *held[0]) : problem;
+    if (!e.ok()) {
+      std::cerr << "mural-worker: task " << t.task() << ": " << e.status().message() << "\n";
+      return std::nullopt;
+    }
+    mural::experiment::TrialRequest q;
+    q.phase = *phase;
+    q.opponents = t.opponents();
+    q.index = t.index();
+    for (const auto& p : held) q.plans.push_back(p.get());
+    return mural::worker::RunRequest(**e, q);
   }
 
-  void Report(const mural::v1::Task& t, const mural::experiment::TrialResult& r) {
-    mural::v1::ReportResultRequest req;
-    req.set_worker_id(id_);
-    req.set_task(t.task());
-    req.set_token(t.token());
-    *req.mutable_result() = mural::experiment::ToProto(r);
-    for (int attempt = 0;; ++attempt) {
+  // A job's experiment, parsed once per job rather than per task (the spec is checked
+  // against the task's first plan: every version of a job's plan has the same roles).
+  absl::StatusOr<std::shared_ptr<const mural::experiment::Experiment>> ExperimentFor(
+      const mural::v1::Task& t, const mural::plans::Plan& plan) {
+    {
+      absl::MutexLock lock(&mu_);
+      auto it = experiments_.find(t.job());
+      if (it != experiments_.end() && it->second.first == t.spec()) return it->second.second;
+    }
+    absl::StatusOr<mural::experiment::Experiment> e = mural::experiment::ExperimentFromText(
+        t.spec(), mural::plans::PrintPlan(plan), absl::StrCat("job ", t.job()));
+    if (!e.ok()) return e.status();
+    auto shared = std::make_shared<const mural::experiment::Experiment>(*std::move(e));
+    absl::MutexLock lock(&mu_);
+    if (experiments_.size() >= 16) experiments_.clear();
+    experiments_[t.job()] = {t.spec(), shared};
+    return shared;
+  }
+
+  // Reports a batch's results, retrying (with the same tokens) while the coordinator is away;
+  // a result whose lease was lost, or that the coordinator refused, is dropped.
+  void Report(const google::protobuf::RepeatedPtrField<mural::v1::Task>& tasks,
+              const std::vector<std::optional<mural::experiment::TrialResult>>& results) {
+    std::map<int64_t, mural::v1::ReportResultsRequest::Report> unsent;
+    for (int i = 0; i < tasks.size(); ++i) {
+      if (!results[i]) continue;
+      mural::v1::ReportResultsRequest::Report& r = unsent[tasks[i].task()];
+      r.set_task(tasks[i].task());
+      r.set_token(tasks[i].token());
+      *r.mutable_result() = mural::experiment::ToProto(*results[i]);
+    }
+    for (int attempt = 0; !unsent.empty(); ++attempt) {
+      mural::v1::ReportResultsRequest req;
+      req.set_worker_id(id_);
       {
         absl::MutexLock lock(&mu_);
-        if (lost_.count(t.task())) return;  // another lease has it now
+        for (auto it = unsent.begin(); it != unsent.end();) {
+          if (lost_.count(it->first)) {
+            it = unsent.erase(it);  // another lease has it now
+          } else {
+            *req.add_reports() = it++->second;
+          }
+        }
       }
+      if (req.reports().empty()) return;
       grpc::ClientContext ctx;
       Prepare(ctx);
-      mural::v1::ReportResultResponse resp;
-      const grpc::Status s = stub_->ReportResult(&ctx, req, &resp);
-      if (s.ok() || s.error_code() == grpc::StatusCode::FAILED_PRECONDITION ||
-          s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ||
-          s.error_code() == grpc::StatusCode::NOT_FOUND) {
+      mural::v1::ReportResultsResponse resp;
+      const grpc::Status s = stub_->ReportResults(&ctx, req, &resp);
+      if (s.ok()) {
+        // Taken (accepted, a repeat) or refused for good (stale lease, malformed, unknown).
+        for (const auto& o : resp.outcomes()) {
+          if (o.code() != grpc::StatusCode::UNAVAILABLE) unsent.erase(o.task());
+        }
+        if (unsent.empty()) return;
+      } else if (s.error_code() == grpc::StatusCode::UNAUTHENTICATED ||
+                 s.error_code() == grpc::StatusCode::PERMISSION_DENIED ||
+                 s.error_code() == grpc::StatusCode::INVALID_ARGUMENT) {
+        std::cerr << "mural-worker: results refused: " << s.error_message() << "\n";
         return;
       }
-      Backoff(attempt);  // the coordinator is away: keep the result and retry
+      Backoff(attempt);  // the coordinator is away: keep the results and retry
     }
   }
 
@@ -258,6 +292,9 @@ class Worker {
   std::map<int64_t, uint64_t> in_flight_ ABSL_GUARDED_BY(mu_);
   std::set<int64_t> lost_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::shared_ptr<const mural::plans::Plan>> plans_ ABSL_GUARDED_BY(mu_);
+  // job -> (spec text, experiment)
+  std::map<int64_t, std::pair<std::string, std::shared_ptr<const mural::experiment::Experiment>>>
+      experiments_ ABSL_GUARDED_BY(mu_);
 };
 
 }  // namespace

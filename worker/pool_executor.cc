@@ -42,7 +42,17 @@ absl::StatusOr<std::vector<experiment::TrialResult>> PoolExecutor::Run(
   absl::Mutex mu;  // serializes `done`
   auto work = [&] {
     for (size_t i = next++; i < requests.size(); i = next++) {
+      {
+        absl::MutexLock lock(&mu_);
+        mu_.Await(absl::Condition(
+            +[](int* free) { return *free > 0; }, &free_));
+        --free_;
+      }
       results[i] = RunRequest(e_, requests[i]);
+      {
+        absl::MutexLock lock(&mu_);
+        ++free_;
+      }
       if (done) {
         absl::MutexLock lock(&mu);
         done(i);

@@ -1,12 +1,16 @@
 // The local executor of the experiment driver: a pool of threads on this machine, each
 // running whole trials with RunTrial. Results land in request order, so the output does not
-// depend on the thread count.
+// depend on the thread count. Runs called at once (the driver's RL chains beside retrieval
+// and search) share the pool's `threads` trial slots, so the machine is never oversubscribed.
 //
 //   PoolExecutor pool(experiment, /*threads=*/2);
 //   absl::StatusOr<ExperimentRun> run = experiment::RunExperiment(experiment, 1.0, pool);
 #ifndef MURAL_WORKER_POOL_EXECUTOR_H_
 #define MURAL_WORKER_POOL_EXECUTOR_H_
 
+#include <algorithm>
+
+#include "absl/synchronization/mutex.h"
 #include "experiment/driver.h"
 #include "experiment/spec.h"
 
@@ -14,7 +18,8 @@ namespace mural::worker {
 
 class PoolExecutor : public experiment::Executor {
  public:
-  PoolExecutor(const experiment::Experiment& e, int threads) : e_(e), threads_(threads) {}
+  PoolExecutor(const experiment::Experiment& e, int threads)
+      : e_(e), threads_(std::max(1, threads)), free_(threads_) {}
 
   absl::StatusOr<std::vector<experiment::TrialResult>> Run(
       const std::vector<experiment::TrialRequest>& requests,
@@ -22,7 +27,9 @@ class PoolExecutor : public experiment::Executor {
 
  private:
   const experiment::Experiment& e_;
-  int threads_;
+  const int threads_;
+  absl::Mutex mu_;
+  int free_ ABSL_GUARDED_BY(mu_);  // trial slots not in use
 };
 
 // One request as a trial: its scenario (training set for training, test set otherwise) and

@@ -5,26 +5,20 @@
 #include "coordinator/coordinator.h"
 
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <thread>
 
 #include "experiment/report.h"
 #include "gtest/gtest.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
+#include "tests/common/files.h"
 #include "worker/pool_executor.h"
 
 namespace mural::coordinator {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ::mural::testing::ReadFile;
 
 TEST(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   const std::string db = ::testing::TempDir() + "/coordinator_test.db";
@@ -34,8 +28,8 @@ TEST(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   Coordinator::Options options;
   options.lease = absl::Milliseconds(300);
   Coordinator c(store->get(), options);
-  const std::string spec_text = Slurp("plans/experiments/singlepass.textpb");
-  const std::string plan_text = Slurp("plans/library/singlepass.mpl");
+  const std::string spec_text = ReadFile("plans/experiments/singlepass.textpb");
+  const std::string plan_text = ReadFile("plans/library/singlepass.mpl");
   absl::StatusOr<mural::v1::Job> job = c.Submit(spec_text, plan_text, 0.01);
   ASSERT_TRUE(job.ok()) << job.status();
 
@@ -73,22 +67,31 @@ TEST(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
           experiment::ExperimentFromText(t.spec(), plan_text, "task");
       ASSERT_TRUE(e.ok());
       experiment::TrialRequest q;
-      for (experiment::Phase p : experiment::kPhases) {
-        if (t.phase() == experiment::PhaseName(p)) q.phase = p;
-      }
+      ASSERT_TRUE(experiment::ParsePhaseName(t.phase()).has_value()) << t.phase();
+      q.phase = *experiment::ParsePhaseName(t.phase());
       q.opponents = t.opponents();
       q.index = t.index();
       q.plans = member_plans;
       const mural::v1::TrialResult r = experiment::ToProto(worker::RunRequest(*e, q));
       const std::string key = absl::StrCat(t.phase(), "/", t.opponents(), "/", t.index());
-      // A stale token first, then the real report, then its repeat.
-      absl::StatusOr<bool> stale = c.Report(t.task(), t.token() + 1000000, r);
-      ++outcomes[stale.ok() ? "stale accepted" : "stale refused"];
-      absl::StatusOr<bool> first = c.Report(t.task(), t.token(), r);
-      if (first.ok() && *first) ++accepted[key];
-      ++outcomes[first.ok() ? (*first ? "accepted" : "repeat") : "refused"];
-      absl::StatusOr<bool> again = c.Report(t.task(), t.token(), r);
-      ++outcomes[again.ok() ? (*again ? "accepted twice" : "repeat") : "refused"];
+      // A stale token first, then the real report, then its repeat: one call each for odd
+      // tasks, all three in one batch (ReportResults) for even ones.
+      std::vector<absl::StatusOr<bool>> got;
+      if (t.task() % 2 == 1) {
+        got.push_back(c.Report(t.task(), t.token() + 1000000, r));
+        got.push_back(c.Report(t.task(), t.token(), r));
+        got.push_back(c.Report(t.task(), t.token(), r));
+      } else {
+        got = c.Report({{t.task(), t.token() + 1000000, &r},
+                        {t.task(), t.token(), &r},
+                        {t.task(), t.token(), &r}});
+        ++outcomes["batched"];
+      }
+      ASSERT_EQ(got.size(), 3u);
+      ++outcomes[got[0].ok() ? "stale accepted" : "stale refused"];
+      if (got[1].ok() && *got[1]) ++accepted[key];
+      ++outcomes[got[1].ok() ? (*got[1] ? "accepted" : "repeat") : "refused"];
+      ++outcomes[got[2].ok() ? (*got[2] ? "accepted twice" : "repeat") : "refused"];
     }
   }
   absl::StatusOr<mural::v1::Job> end = c.GetJob(job->id());
@@ -97,6 +100,7 @@ TEST(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   EXPECT_GT(abandoned, 0);
   EXPECT_EQ(outcomes["stale accepted"], 0);
   EXPECT_EQ(outcomes["accepted twice"], 0);
+  EXPECT_GT(outcomes["batched"], 0);
   // 0.01 of Singlepass: 10 training, 10 retrieval, 10 search and 20 RL trials per count.
   EXPECT_EQ(accepted.size(), 250u);
   for (const auto& [key, n] : accepted) EXPECT_EQ(n, 1) << key;
@@ -119,8 +123,8 @@ TEST(CoordinatorTest, BadSubmissionsAreRefusedAndStoreNothing) {
   absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(db);
   ASSERT_TRUE(store.ok());
   Coordinator c(store->get(), Coordinator::Options());
-  const std::string spec = Slurp("plans/experiments/singlepass.textpb");
-  const std::string plan = Slurp("plans/library/singlepass.mpl");
+  const std::string spec = ReadFile("plans/experiments/singlepass.textpb");
+  const std::string plan = ReadFile("plans/library/singlepass.mpl");
   EXPECT_EQ(c.Submit("name: 3 3", plan, 1).status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(c.Submit(spec, "(plan", 1).status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(c.Submit(spec, plan, -1).status().code(), absl::StatusCode::kInvalidArgument);

@@ -37,6 +37,35 @@ TEST(LeaseTableTest, LeasesQueuedTasksInOrderWithUniqueTokens) {
   EXPECT_EQ(t.remaining(), 3u);
 }
 
+TEST(LeaseTableTest, UrgentTasksAreLeasedFirstAndStayUrgentWhenRequeued) {
+  LeaseTable t(Opts());
+  for (int id : {1, 2, 3}) t.Add(id);  // retrieval/search: fill the time
+  t.Add(10, /*urgent=*/true);          // an RL chain's trials: leased first
+  t.Add(11, /*urgent=*/true);
+  EXPECT_EQ(t.queued(), 5u);
+  std::vector<LeaseTable::Lease> a = t.Acquire("w1", 3, At(0));
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_EQ(a[0].task, 10);
+  EXPECT_EQ(a[1].task, 11);
+  EXPECT_EQ(a[2].task, 1);
+  // 10's lease lapses: it comes back ahead of the plain tasks still queued.
+  EXPECT_TRUE(t.Renew(11, a[1].token, At(20)).ok());
+  EXPECT_TRUE(t.Renew(1, a[2].token, At(20)).ok());
+  std::vector<LeaseTable::Lease> b = t.Acquire("w2", 2, At(31));
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(b[0].task, 10);
+  EXPECT_EQ(b[0].attempt, 2);
+  EXPECT_EQ(b[1].task, 2);
+  // Released urgent work goes back to the front of its queue, too.
+  EXPECT_TRUE(t.Release(10, b[0].token).ok());
+  t.Add(12, /*urgent=*/true);
+  std::vector<LeaseTable::Lease> c = t.Acquire("w3", 3, At(32));
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_EQ(c[0].task, 10);
+  EXPECT_EQ(c[1].task, 12);
+  EXPECT_EQ(c[2].task, 3);
+}
+
 TEST(LeaseTableTest, RenewalsKeepALeaseAliveAndExpiryRequeuesWithTheNextAttempt) {
   LeaseTable t(Opts());
   t.Add(1);
