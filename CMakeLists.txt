@@ -27,6 +27,7 @@ endif()
 
 enable_testing()
 
+add_subdirectory(base)
 add_subdirectory(proto)
 add_subdirectory(plans)
 add_subdirectory(sim)

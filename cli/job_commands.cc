@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
+#include "base/grpc_tls.h"
 #include "cli/cluster_command.h"
 #include "experiment/spec.h"
 #include "grpcpp/grpcpp.h"
@@ -31,7 +32,23 @@ const std::vector<Flag> kConnection = {
      .help = "the user token's file (default $MURAL_TOKEN_FILE)"},
     {.name = "--state-dir",
      .takes_value = true,
-     .help = "where `mural cluster up` keeps its address and tokens"}};
+     .help = "where `mural cluster up` keeps its address and tokens"},
+    {.name = "--tls-ca",
+     .takes_value = true,
+     .help = "PEM CA of the coordinator's certificate: connect with TLS (default $MURAL_TLS_CA)"},
+    {.name = "--tls-cert",
+     .takes_value = true,
+     .help = "PEM client certificate, for a coordinator that asks (default $MURAL_TLS_CERT)"},
+    {.name = "--tls-key",
+     .takes_value = true,
+     .help = "PEM private key of --tls-cert (default $MURAL_TLS_KEY)"}};
+
+// A flag's value, else the environment variable's.
+std::string FlagOrEnv(const Args& args, const char* flag, const char* env) {
+  std::string v = args.Get(flag);
+  if (v.empty() && std::getenv(env)) v = std::getenv(env);
+  return v;
+}
 
 std::vector<Flag> With(std::vector<Flag> flags) {
   flags.insert(flags.end(), kConnection.begin(), kConnection.end());
@@ -43,19 +60,13 @@ class Client {
   static absl::StatusOr<Client> Connect(const Args& args) {
     // Flags, then the environment, then the cluster `mural cluster up` recorded.
     const std::string state = StateDir(args.Get("--state-dir"));
-    std::string address = args.Get("--coordinator");
-    if (address.empty() && std::getenv("MURAL_COORDINATOR")) {
-      address = std::getenv("MURAL_COORDINATOR");
-    }
+    std::string address = FlagOrEnv(args, "--coordinator", "MURAL_COORDINATOR");
     if (address.empty()) {
       std::ifstream recorded(state + "/cluster");
       std::getline(recorded, address);
     }
     if (address.empty()) address = "127.0.0.1:7400";
-    std::string token_file = args.Get("--token-file");
-    if (token_file.empty() && std::getenv("MURAL_TOKEN_FILE")) {
-      token_file = std::getenv("MURAL_TOKEN_FILE");
-    }
+    std::string token_file = FlagOrEnv(args, "--token-file", "MURAL_TOKEN_FILE");
     if (token_file.empty() && std::filesystem::exists(state + "/user.token")) {
       token_file = state + "/user.token";
     }
@@ -69,13 +80,18 @@ class Client {
     if (!in || !std::getline(in, token)) {
       return absl::NotFoundError(absl::StrCat(token_file, ": cannot read the token"));
     }
+    absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+        ChannelCredentialsFor({.ca = FlagOrEnv(args, "--tls-ca", "MURAL_TLS_CA"),
+                               .cert = FlagOrEnv(args, "--tls-cert", "MURAL_TLS_CERT"),
+                               .key = FlagOrEnv(args, "--tls-key", "MURAL_TLS_KEY")});
+    if (!credentials.ok()) return credentials.status();
     grpc::ChannelArguments ch;
     ch.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 30000);
     ch.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 10000);
     ch.SetMaxReceiveMessageSize(128 << 20);
-    return Client(mural::v1::UserService::NewStub(
-                      grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), ch)),
-                  std::string(absl::StripAsciiWhitespace(token)));
+    return Client(
+        mural::v1::UserService::NewStub(grpc::CreateCustomChannel(address, *credentials, ch)),
+        std::string(absl::StripAsciiWhitespace(token)));
   }
 
   void Prepare(grpc::ClientContext& ctx, int seconds = 30) const {

@@ -4,9 +4,14 @@
 //   mural-coordinator --listen 127.0.0.1:7400 --db state.db
 //       --user-token-file user.token --worker-token-file worker.token
 //
+//   mural-coordinator --listen 0.0.0.0:7400 --db state.db ... --tls-cert server.pem
+//       --tls-key server.key [--client-ca clients-ca.pem]
+//
 // Prints "mural-coordinator: listening on ADDR" once serving (with port 0: the port it got).
-// A non-loopback address is refused: this build serves plaintext only, and tokens must not
-// cross a network in clear. SIGINT/SIGTERM stop it; unfinished jobs resume on the next start.
+// TLS when --tls-cert/--tls-key are given; with --client-ca every client must also present
+// a certificate that CA signed. A non-loopback address without TLS is refused unless
+// --allow-insecure: tokens must not cross a network in clear. SIGINT/SIGTERM stop it;
+// unfinished jobs resume on the next start.
 #include <signal.h>
 
 #include <atomic>
@@ -22,17 +27,23 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
 #include "base/dashed_flags.h"
+#include "base/grpc_tls.h"
 #include "coordinator/service.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/grpcpp.h"
 #include "grpcpp/health_check_service_interface.h"
 
-ABSL_FLAG(std::string, listen, "127.0.0.1:7400", "HOST:PORT to serve on (loopback only)");
+ABSL_FLAG(std::string, listen, "127.0.0.1:7400",
+          "HOST:PORT to serve on (beyond loopback only with TLS or --allow-insecure)");
 ABSL_FLAG(std::string, db, "", "SQLite file holding jobs and results (required)");
 ABSL_FLAG(std::string, user_token_file, "", "file whose first line is the user token");
 ABSL_FLAG(std::string, worker_token_file, "", "file whose first line is the worker token");
 ABSL_FLAG(int, lease_seconds, 20, "task lease length");
 ABSL_FLAG(int, max_attempts, 5, "leases a task may lose before its job fails");
+ABSL_FLAG(std::string, tls_cert, "", "PEM certificate chain: serve TLS (with --tls-key)");
+ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
+ABSL_FLAG(std::string, client_ca, "", "PEM CA: clients must present a certificate it signed");
+ABSL_FLAG(bool, allow_insecure, false, "serve plaintext on a non-loopback address");
 
 namespace {
 
@@ -48,11 +59,6 @@ absl::StatusOr<std::string> ReadToken(const std::string& path) {
   return token;
 }
 
-bool Loopback(const std::string& address) {
-  return address.rfind("127.", 0) == 0 || address.rfind("localhost:", 0) == 0 ||
-         address.rfind("[::1]:", 0) == 0;
-}
-
 std::atomic<bool> stop_requested{false};
 void OnSignal(int) { stop_requested = true; }
 
@@ -63,9 +69,19 @@ int main(int argc, char** argv) {
   mural::DashesToUnderscores(argc, argv);
   absl::ParseCommandLine(argc, argv);
   const std::string listen = absl::GetFlag(FLAGS_listen);
-  if (!Loopback(listen)) {
+  const mural::TlsFiles tls{.ca = absl::GetFlag(FLAGS_client_ca),
+                            .cert = absl::GetFlag(FLAGS_tls_cert),
+                            .key = absl::GetFlag(FLAGS_tls_key)};
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      mural::ServerCredentialsFor(tls);
+  if (!credentials.ok()) {
+    std::cerr << "mural-coordinator: " << credentials.status().message() << "\n";
+    return 2;
+  }
+  if (!tls.any() && !mural::IsLoopbackAddress(listen) && !absl::GetFlag(FLAGS_allow_insecure)) {
     std::cerr << "mural-coordinator: " << listen
-              << " is not a loopback address; this build serves plaintext only\n";
+              << " is not a loopback address: give --tls-cert and --tls-key (tokens must not "
+                 "cross a network in clear), or --allow-insecure\n";
     return 2;
   }
   if (absl::GetFlag(FLAGS_db).empty() || absl::GetFlag(FLAGS_user_token_file).empty() ||
@@ -109,7 +125,7 @@ int main(int argc, char** argv) {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(listen, *credentials, &port);
   builder.RegisterService(&users);
   builder.RegisterService(&workers);
   builder.SetMaxReceiveMessageSize(128 << 20);
@@ -125,7 +141,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   const std::string host = listen.substr(0, listen.rfind(':'));
-  std::cout << "mural-coordinator: listening on " << host << ":" << port << std::endl;
+  std::cout << "mural-coordinator: listening on " << host << ":" << port
+            << (tls.any() ? " (TLS)" : "") << std::endl;
 
   signal(SIGINT, OnSignal);
   signal(SIGTERM, OnSignal);

@@ -6,6 +6,7 @@
 // holds, exit.
 //
 //   mural-worker --coordinator 127.0.0.1:7400 --token-file worker.token --threads 2
+//   mural-worker --coordinator coord.example:7400 --token-file worker.token --tls-ca ca.pem
 #include <signal.h>
 #include <unistd.h>
 
@@ -25,6 +26,7 @@
 #include "absl/strings/strip.h"
 #include "absl/synchronization/mutex.h"
 #include "base/dashed_flags.h"
+#include "base/grpc_tls.h"
 #include "grpcpp/grpcpp.h"
 #include "mural/v1/cluster.grpc.pb.h"
 #include "plans/parser.h"
@@ -35,6 +37,9 @@ ABSL_FLAG(std::string, coordinator, "127.0.0.1:7400", "the coordinator's HOST:PO
 ABSL_FLAG(std::string, token_file, "", "file whose first line is the worker token (required)");
 ABSL_FLAG(int, threads, 0, "trial threads (default: the machine's cores)");
 ABSL_FLAG(std::string, name, "", "this worker's name (default: the host name)");
+ABSL_FLAG(std::string, tls_ca, "", "PEM CA of the coordinator's certificate: connect with TLS");
+ABSL_FLAG(std::string, tls_cert, "", "PEM client certificate (a coordinator with --client-ca)");
+ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
 
 namespace {
 
@@ -324,8 +329,15 @@ int main(int argc, char** argv) {
   args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   args.SetMaxReceiveMessageSize(128 << 20);
   args.SetMaxSendMessageSize(128 << 20);
-  Worker worker(grpc::CreateCustomChannel(absl::GetFlag(FLAGS_coordinator),
-                                          grpc::InsecureChannelCredentials(), args),
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+      mural::ChannelCredentialsFor({.ca = absl::GetFlag(FLAGS_tls_ca),
+                                    .cert = absl::GetFlag(FLAGS_tls_cert),
+                                    .key = absl::GetFlag(FLAGS_tls_key)});
+  if (!credentials.ok()) {
+    std::cerr << "mural-worker: " << credentials.status().message() << "\n";
+    return 2;
+  }
+  Worker worker(grpc::CreateCustomChannel(absl::GetFlag(FLAGS_coordinator), *credentials, args),
                 token);
   signal(SIGINT, OnSignal);
   signal(SIGTERM, OnSignal);

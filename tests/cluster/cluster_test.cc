@@ -3,6 +3,7 @@
 // workers, their crashes and stalls, or a coordinator killed and restarted, a job's plans
 // and report are the bytes `mural run` writes for the same spec and scale. Every wait is
 // bounded.
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -34,14 +35,24 @@ class Cluster {
     coordinator_.reset();
   }
 
+  // Arguments added to every coordinator, worker and `mural job` this cluster starts
+  // (TLS files).
+  std::vector<std::string> coordinator_args, worker_args, job_args;
+
   // Port 0 the first time; the same port on a restart.
   bool StartCoordinator(int lease_seconds = 20) {
-    coordinator_ = std::make_unique<MuralProcess>(
-        COORDINATOR_BIN,
-        std::vector<std::string>{"--listen", "127.0.0.1:" + std::to_string(port_), "--db", db(),
-                                 "--user-token-file", dir_ + "/user.token", "--worker-token-file",
-                                 dir_ + "/worker.token", "--lease-seconds",
-                                 std::to_string(lease_seconds)});
+    std::vector<std::string> args = {"--listen",
+                                     "127.0.0.1:" + std::to_string(port_),
+                                     "--db",
+                                     db(),
+                                     "--user-token-file",
+                                     dir_ + "/user.token",
+                                     "--worker-token-file",
+                                     dir_ + "/worker.token",
+                                     "--lease-seconds",
+                                     std::to_string(lease_seconds)};
+    args.insert(args.end(), coordinator_args.begin(), coordinator_args.end());
+    coordinator_ = std::make_unique<MuralProcess>(COORDINATOR_BIN, std::move(args));
     std::smatch m;
     const std::string line = coordinator_->Line();
     if (!std::regex_search(line, m, std::regex(R"(listening on (127\.0\.0\.1:(\d+)))"))) {
@@ -55,10 +66,11 @@ class Cluster {
   void StopCoordinator() { coordinator_.reset(); }
 
   MuralProcess& AddWorker(const std::string& token_file = "worker.token") {
-    workers_.push_back(std::make_unique<MuralProcess>(
-        WORKER_BIN, std::vector<std::string>{"--coordinator", address_, "--token-file",
-                                             dir_ + "/" + token_file, "--threads", "1", "--name",
-                                             "w" + std::to_string(workers_.size())}));
+    std::vector<std::string> args = {
+        "--coordinator", address_, "--token-file", dir_ + "/" + token_file,
+        "--threads",     "1",      "--name",       "w" + std::to_string(workers_.size())};
+    args.insert(args.end(), worker_args.begin(), worker_args.end());
+    workers_.push_back(std::make_unique<MuralProcess>(WORKER_BIN, std::move(args)));
     return *workers_.back();
   }
 
@@ -66,6 +78,7 @@ class Cluster {
   MuralProcess Job(std::vector<std::string> args, const std::string& token_file = "user.token") {
     args.insert(args.begin(), "job");
     args.insert(args.end(), {"--coordinator", address_, "--token-file", dir_ + "/" + token_file});
+    args.insert(args.end(), job_args.begin(), job_args.end());
     return MuralProcess(MURAL_BIN, std::move(args));
   }
 
@@ -287,6 +300,101 @@ TEST(ClusterTest, ClusterUpIsTheEmbeddedDefault) {
   // The tokens are private to their owner.
   const auto perms = std::filesystem::status(state + "/user.token").permissions();
   EXPECT_EQ(perms & std::filesystem::perms::group_read, std::filesystem::perms::none);
+}
+
+// A test CA, and certificates it signs, made with the openssl command (DIR/NAME.pem and
+// NAME.key): "server" for 127.0.0.1, "client" for client authentication.
+bool MakeCertificates(const std::string& dir) {
+  WriteFile(dir + "/server.ext", "subjectAltName=IP:127.0.0.1,DNS:localhost\n");
+  WriteFile(dir + "/client.ext", "extendedKeyUsage=clientAuth\n");
+  const std::string key = "-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes";
+  const std::string d = "'" + dir + "'";
+  const std::vector<std::string> commands = {
+      "openssl req -x509 " + key + " -keyout " + d + "/ca.key -out " + d +
+          "/ca.pem -days 2 -subj '/CN=mural test CA'",
+      "openssl req " + key + " -keyout " + d + "/server.key -out " + d +
+          "/server.csr -subj '/CN=localhost'",
+      "openssl x509 -req -in " + d + "/server.csr -CA " + d + "/ca.pem -CAkey " + d +
+          "/ca.key -CAcreateserial -days 2 -extfile " + d + "/server.ext -out " + d + "/server.pem",
+      "openssl req " + key + " -keyout " + d + "/client.key -out " + d +
+          "/client.csr -subj '/CN=mural worker'",
+      "openssl x509 -req -in " + d + "/client.csr -CA " + d + "/ca.pem -CAkey " + d +
+          "/ca.key -CAcreateserial -days 2 -extfile " + d + "/client.ext -out " + d +
+          "/client.pem"};
+  for (const std::string& c : commands) {
+    if (std::system((c + " >/dev/null 2>&1").c_str()) != 0) {
+      ADD_FAILURE() << c;
+      return false;
+    }
+  }
+  return true;
+}
+
+TEST(ClusterTest, OverTlsAJobRunsAndPlaintextClientsAreTurnedAway) {
+  Cluster c("tls");
+  ASSERT_TRUE(MakeCertificates(c.dir()));
+  const std::string d = c.dir();
+  c.coordinator_args = {"--tls-cert", d + "/server.pem", "--tls-key", d + "/server.key"};
+  c.worker_args = {"--tls-ca", d + "/ca.pem"};
+  c.job_args = {"--tls-ca", d + "/ca.pem"};
+  ASSERT_TRUE(c.StartCoordinator());
+  c.AddWorker();
+  const std::string id = c.Submit(kSpec, "0.01");
+  ASSERT_FALSE(id.empty());
+  EXPECT_NE(c.WaitForEnd(id).find(": done"), std::string::npos);
+  ExpectSameFiles(Reference(c.dir(), kSpec, "0.01"), c.Fetch(id));
+  // A plaintext client cannot talk to a TLS server: UNAVAILABLE, exit 1.
+  c.job_args.clear();
+  {
+    MuralProcess p = c.Job({"list"});
+    EXPECT_EQ(p.Wait(), 1);
+  }
+  // A CA file that is not PEM is a usage error, before any call.
+  WriteFile(d + "/junk.pem", "not a certificate\n");
+  c.job_args = {"--tls-ca", d + "/junk.pem"};
+  {
+    MuralProcess p = c.Job({"list"});
+    EXPECT_EQ(p.Wait(), 2);
+  }
+}
+
+TEST(ClusterTest, WithAClientCaEveryClientNeedsACertificate) {
+  Cluster c("mtls");
+  ASSERT_TRUE(MakeCertificates(c.dir()));
+  const std::string d = c.dir();
+  c.coordinator_args = {"--tls-cert",      d + "/server.pem", "--tls-key",
+                        d + "/server.key", "--client-ca",     d + "/ca.pem"};
+  const std::vector<std::string> with_cert = {"--tls-ca",        d + "/ca.pem", "--tls-cert",
+                                              d + "/client.pem", "--tls-key",   d + "/client.key"};
+  c.worker_args = with_cert;
+  ASSERT_TRUE(c.StartCoordinator());
+  c.job_args = {"--tls-ca", d + "/ca.pem"};  // TLS, but no client certificate
+  {
+    MuralProcess p = c.Job({"list"});
+    EXPECT_EQ(p.Wait(), 1);
+  }
+  c.job_args = with_cert;
+  c.AddWorker();
+  const std::string id = c.Submit(kSpec, "0.01");
+  ASSERT_FALSE(id.empty());
+  EXPECT_NE(c.WaitForEnd(id).find(": done"), std::string::npos);
+}
+
+TEST(ClusterTest, PlaintextBeyondLoopbackIsRefusedAtStart) {
+  Cluster c("insecure");
+  const std::string d = c.dir();
+  // Refused before it binds anything: no address but loopback is ever used here.
+  MuralProcess p(COORDINATOR_BIN, {"--listen", "0.0.0.0:0", "--db", c.db(), "--user-token-file",
+                                   d + "/user.token", "--worker-token-file", d + "/worker.token"});
+  EXPECT_EQ(p.Line(), "");
+  EXPECT_EQ(p.Wait(), 2);
+  // A certificate without its key, likewise.
+  ASSERT_TRUE(MakeCertificates(d));
+  MuralProcess q(COORDINATOR_BIN,
+                 {"--listen", "127.0.0.1:0", "--db", c.db(), "--user-token-file", d + "/user.token",
+                  "--worker-token-file", d + "/worker.token", "--tls-cert", d + "/server.pem"});
+  EXPECT_EQ(q.Wait(), 2);
+  EXPECT_FALSE(std::filesystem::exists(c.db()));  // nothing was created
 }
 
 }  // namespace
