@@ -1,9 +1,11 @@
 // Coordinator throughput over real gRPC on loopback: W simulated workers (threads with their
-// own channels) lease tasks 8 at a time and report a synthetic result for each at once, so
-// the figure is the coordinator's — leasing, fencing, the SQLite commit of every accepted
-// result — and not the trials'. Prints accepted reports/s and the p50/p99 latency of
-// LeaseTasks and ReportResult.
-//   build/release/bench/coordinator/coordinator_bench [WORKERS [SCALE]]   (from the repo root)
+// own channels) lease tasks 8 at a time and report a synthetic result for each, so the
+// figure is the coordinator's — leasing, fencing, the SQLite commit of every accepted
+// result — and not the trials'. MODE "batch" (what mural-worker does) reports a lease's
+// results in one ReportResults call; "single" makes a ReportResult call for each. Prints
+// accepted reports/s and the p50/p99 latency of LeaseTasks and of the report calls.
+//   build/release/bench/coordinator/coordinator_bench [WORKERS [SCALE [MODE]]]
+//   (from the repo root)
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -37,6 +39,7 @@ double Percentile(std::vector<double> v, double q) {
 int main(int argc, char** argv) {
   const int workers = argc > 1 ? std::atoi(argv[1]) : 16;
   const double scale = argc > 2 ? std::atof(argv[2]) : 1.0;
+  const bool batch = argc > 3 ? std::string(argv[3]) != "single" : true;
   const std::string db = std::filesystem::temp_directory_path() / "mural_coordinator_bench.db";
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
   auto store = mural::coordinator::Store::Open(db);
@@ -104,12 +107,37 @@ int main(int argc, char** argv) {
           std::this_thread::sleep_for(std::chrono::milliseconds(2));
           continue;
         }
+        auto synthetic = [](mural::v1::TrialResult* r) {
+          for (int m = 0; m < 2; ++m) r->add_agents()->set_role(m ? "B" : "A");
+        };
+        if (batch) {
+          mural::v1::ReportResultsRequest r;
+          r.set_worker_id(id);
+          for (const mural::v1::Task& t : resp.tasks()) {
+            mural::v1::ReportResultsRequest::Report* one = r.add_reports();
+            one->set_task(t.task());
+            one->set_token(t.token());
+            synthetic(one->mutable_result());
+          }
+          grpc::ClientContext rctx;
+          call(rctx);
+          mural::v1::ReportResultsResponse rr;
+          const auto t1 = std::chrono::steady_clock::now();
+          const grpc::Status s = stub->ReportResults(&rctx, r, &rr);
+          my_report.push_back(
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1)
+                  .count());
+          for (const auto& o : rr.outcomes()) {
+            if (s.ok() && o.code() == 0 && o.accepted()) ++accepted;
+          }
+          continue;
+        }
         for (const mural::v1::Task& t : resp.tasks()) {
           mural::v1::ReportResultRequest r;
           r.set_worker_id(id);
           r.set_task(t.task());
           r.set_token(t.token());
-          for (int m = 0; m < 2; ++m) r.mutable_result()->add_agents()->set_role(m ? "B" : "A");
+          synthetic(r.mutable_result());
           grpc::ClientContext rctx;
           call(rctx);
           mural::v1::ReportResultResponse rr;
@@ -136,11 +164,14 @@ int main(int argc, char** argv) {
   done = true;
   for (std::thread& t : pool) t.join();
   server->Shutdown();
-  std::printf("coordinator_bench: %d workers, %lld reports accepted in %.2f s: %.0f reports/s\n",
-              workers, static_cast<long long>(accepted.load()), secs, accepted / secs);
+  std::printf(
+      "coordinator_bench: %d workers (%s), %lld reports accepted in %.2f s: %.0f reports/s\n",
+      workers, batch ? "ReportResults per lease" : "ReportResult each",
+      static_cast<long long>(accepted.load()), secs, accepted / secs);
   std::printf("  LeaseTasks   p50 %.2f ms  p99 %.2f ms  (%zu calls)\n", Percentile(lease_ms, 0.5),
               Percentile(lease_ms, 0.99), lease_ms.size());
-  std::printf("  ReportResult p50 %.2f ms  p99 %.2f ms  (%zu calls)\n", Percentile(report_ms, 0.5),
+  std::printf("  %s p50 %.2f ms  p99 %.2f ms  (%zu calls)\n",
+              batch ? "ReportResults" : "ReportResult", Percentile(report_ms, 0.5),
               Percentile(report_ms, 0.99), report_ms.size());
   return 0;
 }
