@@ -1,20 +1,30 @@
 #include "coordinator/coordinator.h"
 
 #include <algorithm>
+#include <deque>
 
 #include "absl/strings/str_cat.h"
 #include "experiment/report.h"
 #include "experiment/trial_result.h"
+#include "google/protobuf/io/coded_stream.h"
+#include "google/protobuf/io/zero_copy_stream_impl_lite.h"
 #include "plans/printer.h"
 
 namespace mural::coordinator {
+
+// RL deltas a task carries per member: a worker that missed up to this many of its chain's
+// rounds still makes the plan from a base it holds.
+constexpr size_t kDeltaHistory = 16;
 
 struct Coordinator::JobRun {
   int64_t id = 0;
   std::string spec_text, plan_text;
   experiment::Experiment e;
   double scale = 1;
-  std::map<ResultKey, std::string> stored;              // results committed before this run started
+  std::map<ResultKey, std::string> stored;  // results committed before this run started
+  std::map<std::pair<int, int>, std::string> rl_versions;  // (k, member) -> its last plan version
+  // (k, member) -> the deltas that made its last versions, oldest first
+  std::map<std::pair<int, int>, std::deque<mural::v1::PlanDelta>> rl_deltas;
   std::map<std::string, std::pair<int, int>> progress;  // phase -> (done, total)
   std::string state;
   bool failed = false;
@@ -35,18 +45,73 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
     std::vector<experiment::TrialResult> results(n);
     std::vector<size_t> arrivals;  // filled slots, in arrival order (guarded by mu_)
     std::vector<int64_t> tasks;
-    // Each plan version of the batch printed and hashed once, outside the lock.
-    std::map<const plans::Plan*, std::pair<std::string, std::string>> versions;  // hash, text
+    // Each plan version of the batch named once. An RL plan that a delta makes from the
+    // version its chain's previous round used is named by that delta (a few counts, no
+    // printing: the workers apply it to the base they hold); any other plan is printed and
+    // named by its text's hash. Outside the lock, but for reading the chains' last versions.
+    struct Version {
+      std::string hash, text;      // text: empty for a delta version (printed on demand)
+      mural::v1::PlanDelta delta;  // base_hash empty: no delta
+      const plans::Plan* live = nullptr;
+      int k = 0, member = -1;  // an RL chain's member, or -1
+    };
+    std::map<const plans::Plan*, Version> versions;
+    std::map<std::pair<int, int>, std::string> bases;    // (k, member) -> last version's hash
+    std::map<std::pair<int, int>, std::string> touched;  // the chains this batch moves on
+    {
+      absl::MutexLock lock(&c_->mu_);
+      for (const auto& [key, hash] : run_->rl_versions) bases[key] = hash;
+    }
     for (const experiment::TrialRequest& q : requests) {
-      for (const plans::Plan* plan : q.plans) {
-        auto [it, fresh] = versions.try_emplace(plan);
+      for (size_t m = 0; m < q.plans.size(); ++m) {
+        auto [it, fresh] = versions.try_emplace(q.plans[m]);
         if (!fresh) continue;
-        it->second.second = plans::PrintPlan(*plan);
-        it->second.first = plans::TextHash(it->second.second);
+        Version& v = it->second;
+        v.live = q.plans[m];
+        if (q.phase == experiment::Phase::kRL) {
+          v.k = q.opponents;
+          v.member = static_cast<int>(m);
+        }
+        auto base = bases.find({v.k, v.member});
+        if (v.member >= 0 && q.plan_delta && m < q.plan_delta->size() && base != bases.end()) {
+          v.delta.set_member(static_cast<int>(m));
+          v.delta.set_base_hash(base->second);
+          for (const experiment::AgentResult& a : (*q.plan_delta)[m]) {
+            *v.delta.add_applied() = experiment::ToProto(a);
+          }
+          std::string bytes;
+          {
+            google::protobuf::io::StringOutputStream stream(&bytes);
+            google::protobuf::io::CodedOutputStream coded(&stream);
+            coded.SetSerializationDeterministic(true);
+            v.delta.SerializeToCodedStream(&coded);
+          }
+          v.hash = plans::TextHash(
+              absl::StrCat("delta job ", run_->id, " k ", v.k, " member ", m, "\n", bytes));
+          v.delta.set_result_hash(v.hash);
+        } else {
+          v.text = plans::PrintPlan(*v.live);
+          v.hash = plans::TextHash(v.text);
+        }
+        if (v.member >= 0) {
+          bases[{v.k, v.member}] = v.hash;
+          touched[{v.k, v.member}] = v.hash;
+        }
       }
     }
     {
       absl::MutexLock lock(&c_->mu_);
+      for (const auto& [key, hash] : touched) run_->rl_versions[key] = hash;
+      for (const auto& [plan, v] : versions) {
+        if (v.member < 0) continue;
+        std::deque<mural::v1::PlanDelta>& history = run_->rl_deltas[{v.k, v.member}];
+        if (v.delta.base_hash().empty()) {
+          history.clear();  // a whole version: workers fetch it
+          continue;
+        }
+        history.push_back(v.delta);
+        while (history.size() > kDeltaHistory) history.pop_front();
+      }
       for (size_t i = 0; i < n; ++i) {
         const experiment::TrialRequest& q = requests[i];
         const ResultKey key{experiment::PhaseName(q.phase), q.opponents, q.index};
@@ -60,14 +125,20 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
             }
           }
         }
-        Pending pending{run_, key.phase, q.opponents, q.index, {}, &results[i], i, &arrivals, ""};
+        Pending pending{run_, key.phase,   q.opponents, q.index,   {},
+                        {},   &results[i], i,           &arrivals, ""};
         for (const plans::Plan* plan : q.plans) {
-          const auto& [hash, text] = versions.at(plan);
-          if (!c_->plans_.count(hash)) c_->plans_[hash] = text;
-          pending.plan_hashes.push_back(hash);
+          const Version& v = versions.at(plan);
+          if (!c_->plans_.count(v.hash)) c_->plans_[v.hash] = {v.text, v.live};
+          pending.plan_hashes.push_back(v.hash);
+          if (v.member < 0) continue;
+          for (const mural::v1::PlanDelta& d : run_->rl_deltas[{v.k, v.member}]) {
+            pending.plan_deltas.push_back(d);
+          }
         }
         const int64_t id = c_->next_task_++;
         for (const std::string& h : pending.plan_hashes) ++c_->plan_refs_[h];
+        if (q.phase == experiment::Phase::kRL) ++c_->rl_pending_;
         c_->pending_[id] = std::move(pending);
         // RL chains wait on every trial; retrieval and search only fill the time.
         c_->leases_.Add(id, /*urgent=*/q.phase == experiment::Phase::kRL);
@@ -377,14 +448,18 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
     t.set_opponents(p.opponents);
     t.set_index(p.index);
     for (const std::string& h : p.plan_hashes) t.add_plan_hashes(h);
+    for (const mural::v1::PlanDelta& d : p.plan_deltas) *t.add_plan_deltas() = d;
     t.set_spec(p.job->spec_text);
   }
   return out;
 }
 
 int Coordinator::FairShare(int max_tasks) {
+  // While RL chains run, every trial is leased alone: a chain waits on each of its trials,
+  // and one must not sit behind others in a worker's batch.
+  if (rl_pending_ > 0) return 1;
   // The queue split over the threads of the workers seen lately: a worker asking for a batch
-  // must not take all of a small RL round while others' threads idle.
+  // must not take all of a small round while others' threads idle.
   const absl::Time now = absl::Now();
   int64_t threads = 0;
   for (const auto& [id, w] : workers_) {
@@ -517,6 +592,7 @@ void Coordinator::ErasePending(int64_t task) {
   auto it = pending_.find(task);
   if (it == pending_.end()) return;
   // A plan version no pending trial uses is dropped (RL makes a new one every round).
+  if (it->second.key_phase == experiment::PhaseName(experiment::Phase::kRL)) --rl_pending_;
   for (const std::string& h : it->second.plan_hashes) {
     if (--plan_refs_[h] == 0) {
       plan_refs_.erase(h);
@@ -530,7 +606,10 @@ absl::StatusOr<std::string> Coordinator::Plan(const std::string& hash) {
   absl::MutexLock lock(&mu_);
   auto it = plans_.find(hash);
   if (it == plans_.end()) return absl::NotFoundError(absl::StrCat("no plan ", hash));
-  return it->second;
+  // A delta version is printed when a worker without its base asks; its chain does not move
+  // on while a trial that uses it is pending.
+  if (it->second.text.empty()) it->second.text = plans::PrintPlan(*it->second.live);
+  return it->second.text;
 }
 
 }  // namespace mural::coordinator

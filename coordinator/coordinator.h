@@ -87,6 +87,7 @@ class Coordinator {
     std::string key_phase;
     int opponents, index;
     std::vector<std::string> plan_hashes;
+    std::vector<mural::v1::PlanDelta> plan_deltas;  // RL: recent deltas of each member's chain
     experiment::TrialResult* slot;
     size_t slot_index;              // in the batch
     std::vector<size_t>* arrivals;  // the batch's filled slots, in arrival order
@@ -114,12 +115,17 @@ class Coordinator {
   Options options_;
   absl::Mutex mu_;
   LeaseTable leases_ ABSL_GUARDED_BY(mu_);
-  std::map<int64_t, Pending> pending_ ABSL_GUARDED_BY(mu_);        // task id ->
-  std::map<std::string, std::string> plans_ ABSL_GUARDED_BY(mu_);  // hash -> text
-  std::map<std::string, int> plan_refs_ ABSL_GUARDED_BY(mu_);      // pending trials using it
+  std::map<int64_t, Pending> pending_ ABSL_GUARDED_BY(mu_);  // task id ->
+  struct PlanSource {
+    std::string text;                   // empty until asked for, for a delta version
+    const plans::Plan* live = nullptr;  // the driver's plan, unchanged while trials use it
+  };
+  std::map<std::string, PlanSource> plans_ ABSL_GUARDED_BY(mu_);  // hash ->
+  std::map<std::string, int> plan_refs_ ABSL_GUARDED_BY(mu_);     // pending trials using it
   std::map<int64_t, std::unique_ptr<JobRun>> runs_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, WorkerRecord> workers_ ABSL_GUARDED_BY(mu_);
   int64_t next_task_ ABSL_GUARDED_BY(mu_) = 1;
+  int rl_pending_ ABSL_GUARDED_BY(mu_) = 0;  // RL trials awaiting their results
   int next_worker_ ABSL_GUARDED_BY(mu_) = 1;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
 

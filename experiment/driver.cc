@@ -139,10 +139,11 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
       std::vector<TrialResult>& chain_results = run.results.at(Phase::kRL).at(k);
       std::vector<const plans::Plan*> state;
       for (const plans::Plan& p : plans) state.push_back(&p);
+      std::vector<std::vector<AgentResult>> delta;  // what the last round applied, per member
       for (int start = 0; start < run.counts.rl; start += round) {
         std::vector<TrialRequest> requests;
         for (int i = start; i < std::min(run.counts.rl, start + round); ++i) {
-          requests.push_back({Phase::kRL, k, i, state});
+          requests.push_back({Phase::kRL, k, i, state, start > 0 ? &delta : nullptr});
         }
         absl::StatusOr<std::vector<TrialResult>> results = batch.Run(requests);
         if (!results.ok()) {
@@ -150,9 +151,13 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
           return;
         }
         // In trial order: the round's updates, then the next round sees them.
+        delta.assign(plans.size(), {});
         for (TrialResult& result : *results) {
           for (size_t m = 0; m < result.agents.size() && m < plans.size(); ++m) {
             ApplyReinforcement(result.agents[m], &plans[m]);
+            AgentResult applied = result.agents[m];
+            applied.cases.clear();  // RL results have none; the counts are what matter
+            delta[m].push_back(std::move(applied));
           }
           chain_results.push_back(std::move(result));
         }

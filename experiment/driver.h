@@ -43,6 +43,10 @@ struct TrialRequest {
   int index = 0;  // in the phase's scenario set: training for kTraining, test otherwise
   // One plan per team member, in the spec's team order (the same plan for all but RL).
   std::vector<const plans::Plan*> plans;
+  // RL after a chain's first round: per team member, the agent results applied (in order)
+  // to the plan the chain's previous round used, which made `plans`. An executor that ships
+  // plans elsewhere can send these few counts instead of whole plans. Null otherwise.
+  const std::vector<std::vector<AgentResult>>* plan_delta = nullptr;
 };
 
 class Executor {

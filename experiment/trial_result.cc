@@ -32,23 +32,47 @@ void ApplyReinforcement(const AgentResult& agent, plans::Plan* plan) {
   ++(agent.success ? plan->success : plan->failure);
 }
 
+mural::v1::AgentResult ToProto(const AgentResult& a) {
+  mural::v1::AgentResult pa;
+  pa.set_role(a.role);
+  pa.set_success(a.success);
+  for (const StepOutcome& o : a.steps) {
+    mural::v1::StepOutcome* po = pa.add_steps();
+    po->set_step(o.step);
+    po->set_success(o.success);
+    if (o.used_case) po->set_used_case(static_cast<int64_t>(*o.used_case));
+  }
+  for (const plans::Case& c : a.cases) *pa.add_cases() = plans::ToProto(c);
+  return pa;
+}
+
 mural::v1::TrialResult ToProto(const TrialResult& r) {
   mural::v1::TrialResult out;
   out.set_success(r.success);
   out.set_cycles(r.cycles);
-  for (const AgentResult& a : r.agents) {
-    mural::v1::AgentResult* pa = out.add_agents();
-    pa->set_role(a.role);
-    pa->set_success(a.success);
-    for (const StepOutcome& o : a.steps) {
-      mural::v1::StepOutcome* po = pa->add_steps();
-      po->set_step(o.step);
-      po->set_success(o.success);
-      if (o.used_case) po->set_used_case(static_cast<int64_t>(*o.used_case));
-    }
-    for (const plans::Case& c : a.cases) *pa->add_cases() = plans::ToProto(c);
-  }
+  for (const AgentResult& a : r.agents) *out.add_agents() = ToProto(a);
   return out;
+}
+
+absl::StatusOr<AgentResult> FromProto(const mural::v1::AgentResult& pa) {
+  AgentResult a;
+  a.role = pa.role();
+  a.success = pa.success();
+  for (const mural::v1::StepOutcome& po : pa.steps()) {
+    StepOutcome& o = a.steps.emplace_back();
+    o.step = po.step();
+    o.success = po.success();
+    if (po.has_used_case()) {
+      if (po.used_case() < 0) return absl::InvalidArgumentError("a used case index is negative");
+      o.used_case = static_cast<size_t>(po.used_case());
+    }
+  }
+  for (const mural::v1::Case& pc : pa.cases()) {
+    absl::StatusOr<plans::Case> c = plans::FromProto(pc, absl::StrCat("role ", a.role));
+    if (!c.ok()) return c.status();
+    a.cases.push_back(*std::move(c));
+  }
+  return a;
 }
 
 absl::StatusOr<TrialResult> FromProto(const mural::v1::TrialResult& in) {
@@ -57,23 +81,9 @@ absl::StatusOr<TrialResult> FromProto(const mural::v1::TrialResult& in) {
   r.cycles = in.cycles();
   if (r.cycles < 0) return absl::InvalidArgumentError("a trial's cycles are negative");
   for (const mural::v1::AgentResult& pa : in.agents()) {
-    AgentResult& a = r.agents.emplace_back();
-    a.role = pa.role();
-    a.success = pa.success();
-    for (const mural::v1::StepOutcome& po : pa.steps()) {
-      StepOutcome& o = a.steps.emplace_back();
-      o.step = po.step();
-      o.success = po.success();
-      if (po.has_used_case()) {
-        if (po.used_case() < 0) return absl::InvalidArgumentError("a used case index is negative");
-        o.used_case = static_cast<size_t>(po.used_case());
-      }
-    }
-    for (const mural::v1::Case& pc : pa.cases()) {
-      absl::StatusOr<plans::Case> c = plans::FromProto(pc, absl::StrCat("role ", a.role));
-      if (!c.ok()) return c.status();
-      a.cases.push_back(*std::move(c));
-    }
+    absl::StatusOr<AgentResult> a = FromProto(pa);
+    if (!a.ok()) return a.status();
+    r.agents.push_back(*std::move(a));
   }
   return r;
 }

@@ -56,6 +56,8 @@ void ApplyReinforcement(const AgentResult& agent, plans::Plan* plan);
 // remote worker could get wrong: cases (as plans::FromProto does) and negative indices.
 mural::v1::TrialResult ToProto(const TrialResult& r);
 absl::StatusOr<TrialResult> FromProto(const mural::v1::TrialResult& proto);
+mural::v1::AgentResult ToProto(const AgentResult& a);
+absl::StatusOr<AgentResult> FromProto(const mural::v1::AgentResult& proto);
 
 }  // namespace mural::experiment
 

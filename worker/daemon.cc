@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <deque>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -95,17 +96,56 @@ class Worker {
       if (resp.tasks_size() == 0) continue;  // the coordinator already waited (long poll)
       idle = 0;
       lease_ms_ = resp.lease_ms();
-      // Run the batch, then report it in one call: one round trip, and one of the
-      // coordinator's commits, instead of one each.
-      std::vector<std::optional<mural::experiment::TrialResult>> results;
-      for (const mural::v1::Task& t : resp.tasks()) results.push_back(Run(t));
-      Report(resp.tasks(), results);
-      absl::MutexLock lock(&mu_);
+      // The batch's results go to the reporter together (one call, one commit), and this
+      // thread leases and runs the next batch while they are sent. (While RL chains run the
+      // coordinator leases one trial at a time, so a chain never waits on a batch.)
+      std::vector<std::pair<mural::v1::Task, mural::experiment::TrialResult>> done;
       for (const mural::v1::Task& t : resp.tasks()) {
+        std::optional<mural::experiment::TrialResult> result = Run(t);
+        if (result) {
+          done.push_back({t, *std::move(result)});
+        } else {
+          absl::MutexLock lock(&mu_);
+          in_flight_.erase(t.task());  // cannot be run: its lease will lapse
+          lost_.erase(t.task());
+        }
+      }
+      absl::MutexLock lock(&mu_);
+      for (auto& d : done) outbox_.push_back(std::move(d));
+    }
+    absl::MutexLock lock(&mu_);
+    --running_loops_;
+  }
+
+  // Sends what the trial threads finished, everything waiting in one ReportResults call (one
+  // round trip and one of the coordinator's commits), until they have stopped and it is sent.
+  void ReportLoop() {
+    while (true) {
+      std::vector<std::pair<mural::v1::Task, mural::experiment::TrialResult>> batch;
+      {
+        absl::MutexLock lock(&mu_);
+        auto ready = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+          return !outbox_.empty() || running_loops_ == 0;
+        };
+        mu_.Await(absl::Condition(&ready));
+        if (outbox_.empty()) return;  // the trial threads are done, and so is this
+        while (!outbox_.empty() && batch.size() < 256) {
+          batch.push_back(std::move(outbox_.front()));
+          outbox_.pop_front();
+        }
+      }
+      Report(batch);
+      absl::MutexLock lock(&mu_);
+      for (const auto& [t, r] : batch) {
         in_flight_.erase(t.task());
         lost_.erase(t.task());
       }
     }
+  }
+
+  void SetLoops(int n) {
+    absl::MutexLock lock(&mu_);
+    running_loops_ = n;
   }
 
   // Renews the leases of the tasks in flight, a few times per lease.
@@ -158,11 +198,46 @@ class Worker {
     return in_flight_.size();
   }
 
-  // The experiment and plans a task names, fetched once and cached (plans by content hash).
-  absl::StatusOr<std::shared_ptr<const mural::plans::Plan>> PlanFor(const std::string& hash) {
+  // A plan version a task names: cached by hash; else made from the newest base of its
+  // chain's recent deltas that is cached (an RL round's counts, instead of the whole plan);
+  // else fetched.
+  absl::StatusOr<std::shared_ptr<const mural::plans::Plan>> PlanFor(const mural::v1::Task& t,
+                                                                    int member) {
+    const std::string& hash = t.plan_hashes(member);
+    std::vector<const mural::v1::PlanDelta*> chain;  // this member's deltas, oldest first
+    for (const mural::v1::PlanDelta& d : t.plan_deltas()) {
+      if (d.member() == member) chain.push_back(&d);
+    }
+    std::shared_ptr<const mural::plans::Plan> base;
+    size_t from = chain.size();
     {
       absl::MutexLock lock(&mu_);
       if (auto it = plans_.find(hash); it != plans_.end()) return it->second;
+      for (size_t j = chain.size(); j-- > 0;) {
+        if (auto it = plans_.find(chain[j]->base_hash()); it != plans_.end()) {
+          base = it->second;
+          from = j;
+          break;
+        }
+      }
+    }
+    if (base && chain.back()->result_hash() == hash) {
+      auto made = std::make_shared<mural::plans::Plan>(*base);
+      bool ok = true;
+      for (size_t j = from; j < chain.size() && ok; ++j) {
+        for (const mural::v1::AgentResult& a : chain[j]->applied()) {
+          absl::StatusOr<mural::experiment::AgentResult> r = mural::experiment::FromProto(a);
+          if (!r.ok()) {
+            ok = false;  // fetch it whole instead
+            break;
+          }
+          mural::experiment::ApplyReinforcement(*r, made.get());
+        }
+      }
+      if (ok) {
+        Cache(hash, made);
+        return made;
+      }
     }
     for (int attempt = 0;; ++attempt) {
       grpc::ClientContext ctx;
@@ -175,16 +250,25 @@ class Worker {
         absl::StatusOr<mural::plans::Plan> p = mural::plans::ParsePlan(resp.text(), hash);
         if (!p.ok()) return p.status();
         auto shared = std::make_shared<const mural::plans::Plan>(*std::move(p));
-        absl::MutexLock lock(&mu_);
-        // RL makes a plan version per round: keep the cache small, the running ones alive.
-        if (plans_.size() >= 64) plans_.clear();
-        plans_[hash] = shared;
+        Cache(hash, shared);
         return shared;
       }
       if (s.error_code() != grpc::StatusCode::UNAVAILABLE || stopping) {
         return absl::UnavailableError(s.error_message());
       }
       Backoff(attempt);
+    }
+  }
+
+  // RL makes a plan version per round and chain: keep the newest 64 (the running ones and
+  // the bases of the next deltas), dropping the oldest.
+  void Cache(const std::string& hash, std::shared_ptr<const mural::plans::Plan> plan) {
+    absl::MutexLock lock(&mu_);
+    if (!plans_.emplace(hash, std::move(plan)).second) return;
+    plan_order_.push_back(hash);
+    while (plan_order_.size() > 64) {
+      plans_.erase(plan_order_.front());
+      plan_order_.pop_front();
     }
   }
 
@@ -196,8 +280,8 @@ class Worker {
     }
     std::vector<std::shared_ptr<const mural::plans::Plan>> held;
     absl::Status problem;
-    for (const std::string& h : t.plan_hashes()) {
-      absl::StatusOr<std::shared_ptr<const mural::plans::Plan>> p = PlanFor(h);
+    for (int m = 0; m < t.plan_hashes_size(); ++m) {
+      absl::StatusOr<std::shared_ptr<const mural::plans::Plan>> p = PlanFor(t, m);
       if (!p.ok()) {
         problem = p.status();
         break;
@@ -245,15 +329,14 @@ class Worker {
 
   // Reports a batch's results, retrying (with the same tokens) while the coordinator is away;
   // a result whose lease was lost, or that the coordinator refused, is dropped.
-  void Report(const google::protobuf::RepeatedPtrField<mural::v1::Task>& tasks,
-              const std::vector<std::optional<mural::experiment::TrialResult>>& results) {
+  void Report(
+      const std::vector<std::pair<mural::v1::Task, mural::experiment::TrialResult>>& batch) {
     std::map<int64_t, mural::v1::ReportResultsRequest::Report> unsent;
-    for (int i = 0; i < tasks.size(); ++i) {
-      if (!results[i]) continue;
-      mural::v1::ReportResultsRequest::Report& r = unsent[tasks[i].task()];
-      r.set_task(tasks[i].task());
-      r.set_token(tasks[i].token());
-      *r.mutable_result() = mural::experiment::ToProto(*results[i]);
+    for (const auto& [t, result] : batch) {
+      mural::v1::ReportResultsRequest::Report& r = unsent[t.task()];
+      r.set_task(t.task());
+      r.set_token(t.token());
+      *r.mutable_result() = mural::experiment::ToProto(result);
     }
     for (int attempt = 0; !unsent.empty(); ++attempt) {
       mural::v1::ReportResultsRequest req;
@@ -294,9 +377,13 @@ class Worker {
   std::string id_;
   std::atomic<int64_t> lease_ms_{20000};
   absl::Mutex mu_;
-  std::map<int64_t, uint64_t> in_flight_ ABSL_GUARDED_BY(mu_);
+  std::map<int64_t, uint64_t> in_flight_ ABSL_GUARDED_BY(mu_);  // leased, not yet reported
+  std::deque<std::pair<mural::v1::Task, mural::experiment::TrialResult>> outbox_
+      ABSL_GUARDED_BY(mu_);  // finished, to report
+  int running_loops_ ABSL_GUARDED_BY(mu_) = 0;
   std::set<int64_t> lost_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::shared_ptr<const mural::plans::Plan>> plans_ ABSL_GUARDED_BY(mu_);
+  std::deque<std::string> plan_order_ ABSL_GUARDED_BY(mu_);  // plans_ keys, oldest first
   // job -> (spec text, experiment)
   std::map<int64_t, std::pair<std::string, std::shared_ptr<const mural::experiment::Experiment>>>
       experiments_ ABSL_GUARDED_BY(mu_);
@@ -345,9 +432,12 @@ int main(int argc, char** argv) {
   std::cout << "mural-worker: registered with " << absl::GetFlag(FLAGS_coordinator) << ", "
             << threads << " threads" << std::endl;
   std::vector<std::thread> pool;
+  worker.SetLoops(threads);
   for (int i = 0; i < threads; ++i) pool.emplace_back([&] { worker.Loop(); });
+  std::thread reporter([&] { worker.ReportLoop(); });
   std::thread renewer([&] { worker.RenewLoop(); });
   for (std::thread& t : pool) t.join();
+  reporter.join();
   renewer.join();
   std::cout << "mural-worker: stopped" << std::endl;
   return 0;

@@ -50,7 +50,7 @@ void PlanAgent::Finish(bool success) {
 }
 
 std::optional<SearchProblem> PlanAgent::ProblemFor(const plans::Step& step, const Situation& s,
-                                                   double rotation) const {
+                                                   double rotation, std::string* receiver) const {
   const plans::RolePerspective* post = Perspective(step.postcondition, match_->role);
   if (!post) return std::nullopt;
   const double frame = s.gaze + Rad(rotation);
@@ -99,6 +99,7 @@ std::optional<SearchProblem> PlanAgent::ProblemFor(const plans::Step& step, cons
       if (!at) continue;
       p.goal = Goal::kPass;
       p.receiver = CellOf(GlobalToRel(*at, s.pos, frame), p.gridunit);
+      *receiver = who;
       // The receiver's own cell must not block the search.
       std::erase(p.teammates, *p.receiver);
       return p;
@@ -175,7 +176,10 @@ std::optional<Vec2> PlanAgent::WatchPoint(const plans::ConditionSet& set, const 
 
 void PlanAgent::Plan(const Situation& s, double rotation) {
   const plans::Step& step = plan_.steps[step_];
-  std::optional<SearchProblem> problem = ProblemFor(step, s, rotation);
+  // The receiver by name, not by matching cells: a teammate in the passer's own cell would
+  // otherwise be mistaken for the passer, and the case would pass to itself.
+  std::string receiver;
+  std::optional<SearchProblem> problem = ProblemFor(step, s, rotation, &receiver);
   if (!problem) {
     // No critical task: the default behaviour, keeping an eye on where the postcondition
     // expects a teammate (its region), since this role must see it get there.
@@ -184,16 +188,6 @@ void PlanAgent::Plan(const Situation& s, double rotation) {
       agenda_.Push(std::make_unique<WatchBall>(*at));
     }
     return;
-  }
-  std::string receiver;
-  if (problem->goal == Goal::kPass) {
-    for (const auto& [role, key] : match_->assignment) {
-      std::optional<Vec2> at = PositionOf(s, key);
-      if (at && CellOf(GlobalToRel(*at, s.pos, s.gaze + Rad(rotation)), problem->gridunit) ==
-                    *problem->receiver) {
-        receiver = role;
-      }
-    }
   }
   std::vector<plans::Action> actions;
   if (options_.mode == Mode::kTraining || options_.mode == Mode::kSearch) {

@@ -61,8 +61,10 @@ class PlanAgent {
   // Decides the step's actions and puts them on the agenda; with no critical task for the
   // role the agenda stays empty (the default behaviour).
   void Plan(const Situation& s, double rotation);
+  // The step's critical task as a search problem; for a pass, `receiver` is the role the
+  // postcondition gives the ball to.
   std::optional<SearchProblem> ProblemFor(const plans::Step& step, const Situation& s,
-                                          double rotation) const;
+                                          double rotation, std::string* receiver) const;
   // The centre of the first region the role's perspective names for another role: where
   // to look while that role is awaited.
   std::optional<Vec2> WatchPoint(const plans::ConditionSet& set, const Situation& s,

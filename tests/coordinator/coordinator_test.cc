@@ -54,6 +54,20 @@ TEST(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
         ++abandoned;
         continue;
       }
+      // An RL version's newest delta, applied to its base, is the version itself.
+      for (const mural::v1::PlanDelta& d : t.plan_deltas()) {
+        if (d.result_hash() != t.plan_hashes(d.member()) || !plans.count(d.base_hash())) continue;
+        plans::Plan made = *plans[d.base_hash()];
+        for (const mural::v1::AgentResult& a : d.applied()) {
+          absl::StatusOr<experiment::AgentResult> r = experiment::FromProto(a);
+          ASSERT_TRUE(r.ok());
+          experiment::ApplyReinforcement(*r, &made);
+        }
+        absl::StatusOr<std::string> whole = c.Plan(d.result_hash());
+        ASSERT_TRUE(whole.ok());
+        EXPECT_EQ(plans::PrintPlan(made), *whole);
+        ++outcomes["delta checked"];
+      }
       std::vector<const plans::Plan*> member_plans;
       for (const std::string& h : t.plan_hashes()) {
         if (!plans.count(h)) {
@@ -101,6 +115,7 @@ TEST(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   EXPECT_EQ(outcomes["stale accepted"], 0);
   EXPECT_EQ(outcomes["accepted twice"], 0);
   EXPECT_GT(outcomes["batched"], 0);
+  EXPECT_GT(outcomes["delta checked"], 0);
   // 0.01 of Singlepass: 10 training, 10 retrieval, 10 search and 20 RL trials per count.
   EXPECT_EQ(accepted.size(), 250u);
   for (const auto& [key, n] : accepted) EXPECT_EQ(n, 1) << key;

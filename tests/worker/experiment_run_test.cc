@@ -5,6 +5,7 @@
 #include "experiment/report.h"
 #include "gtest/gtest.h"
 #include "plans/merge.h"
+#include "plans/parser.h"
 #include "plans/printer.h"
 #include "worker/pool_executor.h"
 #include "worker/trial.h"
@@ -52,6 +53,28 @@ TEST(ExperimentRunTest, MergeKeepsOnlyFullySuccessfulTrials) {
             plans::PrintPlan(*plans::MergeOwnedPlans(std::move(successful))));
   EXPECT_NE(plans::PrintPlan(run.merged),
             plans::PrintPlan(*plans::MergeOwnedPlans(std::move(everything))));
+}
+
+// Every plan a run writes reads back as the same plan. Givengo's training trial 556 with one
+// opponent met its receiver in the passer's own grid cell, and the case once recorded
+// "(pass-ball B B)", which no parser accepts: the merged file could not be loaded again.
+TEST(ExperimentRunTest, EveryPlanARunWritesParsesBack) {
+  experiment::Experiment e = Load("plans/experiments/givengo.textpb");
+  e.spec.clear_opponent_counts();
+  e.spec.add_opponent_counts(1);
+  e.spec.set_training_trials(600);
+  e.spec.set_test_trials(1);
+  e.spec.set_rl_trials(1);
+  const experiment::ExperimentRun run = RunPipeline(e, 1, 2);
+  int plans_checked = 0;
+  for (const auto& [name, text] : experiment::RunFiles(e, run)) {
+    if (!name.ends_with(".mpl")) continue;
+    absl::StatusOr<plans::Plan> back = plans::ParsePlan(text, name);
+    ASSERT_TRUE(back.ok()) << back.status();
+    EXPECT_EQ(plans::PrintPlan(*back), text) << name;
+    ++plans_checked;
+  }
+  EXPECT_EQ(plans_checked, 3);  // merged, rl-A-1opp, rl-B-1opp
 }
 
 TEST(ExperimentRunTest, RlInRoundsOfOneIsTheSequentialLoop) {
