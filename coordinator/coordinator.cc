@@ -41,12 +41,73 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
   absl::StatusOr<std::vector<experiment::TrialResult>> Run(
       const std::vector<experiment::TrialRequest>& requests,
       const std::function<void(size_t)>& done) override {
-    const size_t n = requests.size();
+    std::vector<TaskSpec> specs;
+    for (const experiment::TrialRequest& q : requests) specs.push_back({q});
+    return RunTasks(specs, done);
+  }
+
+  // An RL chain in pieces of rl_task_trials (whole rounds): each piece is one task, run by
+  // one worker round after round, so the chain waits on a round trip per piece, not per
+  // trial. The next piece's plans are this one's with its results applied, here as there.
+  absl::StatusOr<std::vector<experiment::TrialResult>> RunChain(
+      const experiment::ChainSegment& segment, const std::function<void(size_t)>& done) override {
+    const int round = std::max(1, segment.round_size);
+    const int piece = std::max(1, c_->options_.rl_task_trials / round) * round;
+    std::vector<plans::Plan> state;
+    for (const plans::Plan* p : segment.plans) state.push_back(*p);
+    std::vector<const plans::Plan*> now;
+    for (const plans::Plan& p : state) now.push_back(&p);
+    std::vector<std::vector<experiment::AgentResult>> delta;
+    std::vector<experiment::TrialResult> out;
+    for (int start = segment.first; start < segment.end; start += piece) {
+      TaskSpec spec{{experiment::Phase::kRL, segment.opponents, start, now},
+                    std::min(piece, segment.end - start),
+                    round,
+                    start > segment.first ? &delta : nullptr};
+      const size_t offset = out.size();
+      absl::StatusOr<std::vector<experiment::TrialResult>> results =
+          RunTasks({spec}, [&](size_t i) {
+            if (done) done(offset + i);
+          });
+      if (!results.ok()) return results.status();
+      delta.assign(state.size(), {});
+      for (experiment::TrialResult& r : *results) {
+        for (size_t m = 0; m < r.agents.size() && m < state.size(); ++m) {
+          experiment::ApplyReinforcement(r.agents[m], &state[m]);
+          experiment::AgentResult applied = r.agents[m];
+          applied.cases.clear();  // RL results have none; the counts are what matter
+          delta[m].push_back(std::move(applied));
+        }
+        out.push_back(std::move(r));
+      }
+    }
+    return out;
+  }
+
+ private:
+  // A task: `count` trials from q.index of q's phase and count (more than one only for an
+  // RL chain piece, in rounds of `round`). RL: `delta` is how q.plans follow from the
+  // plans of the chain's previous task (null for the chain's first).
+  struct TaskSpec {
+    experiment::TrialRequest q;
+    int count = 1;
+    int round = 1;
+    const std::vector<std::vector<experiment::AgentResult>>* delta = nullptr;
+  };
+
+  absl::StatusOr<std::vector<experiment::TrialResult>> RunTasks(
+      const std::vector<TaskSpec>& specs, const std::function<void(size_t)>& done) {
+    size_t n = 0;
+    std::vector<size_t> first_slot;
+    for (const TaskSpec& t : specs) {
+      first_slot.push_back(n);
+      n += static_cast<size_t>(t.count);
+    }
     std::vector<experiment::TrialResult> results(n);
     std::vector<size_t> arrivals;  // filled slots, in arrival order (guarded by mu_)
     std::vector<int64_t> tasks;
     // Each plan version of the batch named once. An RL plan that a delta makes from the
-    // version its chain's previous round used is named by that delta (a few counts, no
+    // version its chain's previous task used is named by that delta (a few counts, no
     // printing: the workers apply it to the base they hold); any other plan is printed and
     // named by its text's hash. Outside the lock, but for reading the chains' last versions.
     struct Version {
@@ -62,7 +123,8 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
       absl::MutexLock lock(&c_->mu_);
       for (const auto& [key, hash] : run_->rl_versions) bases[key] = hash;
     }
-    for (const experiment::TrialRequest& q : requests) {
+    for (const TaskSpec& spec : specs) {
+      const experiment::TrialRequest& q = spec.q;
       for (size_t m = 0; m < q.plans.size(); ++m) {
         auto [it, fresh] = versions.try_emplace(q.plans[m]);
         if (!fresh) continue;
@@ -73,10 +135,10 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
           v.member = static_cast<int>(m);
         }
         auto base = bases.find({v.k, v.member});
-        if (v.member >= 0 && q.plan_delta && m < q.plan_delta->size() && base != bases.end()) {
+        if (v.member >= 0 && spec.delta && m < spec.delta->size() && base != bases.end()) {
           v.delta.set_member(static_cast<int>(m));
           v.delta.set_base_hash(base->second);
-          for (const experiment::AgentResult& a : (*q.plan_delta)[m]) {
+          for (const experiment::AgentResult& a : (*spec.delta)[m]) {
             *v.delta.add_applied() = experiment::ToProto(a);
           }
           std::string bytes;
@@ -112,21 +174,37 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
         history.push_back(v.delta);
         while (history.size() > kDeltaHistory) history.pop_front();
       }
-      for (size_t i = 0; i < n; ++i) {
-        const experiment::TrialRequest& q = requests[i];
-        const ResultKey key{experiment::PhaseName(q.phase), q.opponents, q.index};
-        if (auto it = run_->stored.find(key); it != run_->stored.end()) {
+      for (size_t t = 0; t < specs.size(); ++t) {
+        const experiment::TrialRequest& q = specs[t].q;
+        const std::string phase = experiment::PhaseName(q.phase);
+        // Stored (a restart): every trial of the task was committed together.
+        std::vector<experiment::TrialResult> stored;
+        for (int j = 0; j < specs[t].count; ++j) {
+          auto it = run_->stored.find(ResultKey{phase, q.opponents, q.index + j});
+          if (it == run_->stored.end()) break;
           mural::v1::TrialResult p;
-          if (p.ParseFromString(it->second)) {
-            if (absl::StatusOr<experiment::TrialResult> r = experiment::FromProto(p); r.ok()) {
-              results[i] = *std::move(r);
-              arrivals.push_back(i);
-              continue;
-            }
-          }
+          if (!p.ParseFromString(it->second)) break;
+          absl::StatusOr<experiment::TrialResult> r = experiment::FromProto(p);
+          if (!r.ok()) break;
+          stored.push_back(*std::move(r));
         }
-        Pending pending{run_, key.phase,   q.opponents, q.index,   {},
-                        {},   &results[i], i,           &arrivals, ""};
+        if (static_cast<int>(stored.size()) == specs[t].count) {
+          for (int j = 0; j < specs[t].count; ++j) {
+            results[first_slot[t] + j] = std::move(stored[j]);
+            arrivals.push_back(first_slot[t] + j);
+          }
+          continue;
+        }
+        Pending pending;
+        pending.job = run_;
+        pending.key_phase = phase;
+        pending.opponents = q.opponents;
+        pending.index = q.index;
+        pending.count = specs[t].count;
+        pending.round = specs[t].round;
+        pending.slot = &results[first_slot[t]];
+        pending.slot_index = first_slot[t];
+        pending.arrivals = &arrivals;
         for (const plans::Plan* plan : q.plans) {
           const Version& v = versions.at(plan);
           if (!c_->plans_.count(v.hash)) c_->plans_[v.hash] = {v.text, v.live};
@@ -140,7 +218,7 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
         for (const std::string& h : pending.plan_hashes) ++c_->plan_refs_[h];
         if (q.phase == experiment::Phase::kRL) ++c_->rl_pending_;
         c_->pending_[id] = std::move(pending);
-        // RL chains wait on every trial; retrieval and search only fill the time.
+        // RL chains wait on every task; retrieval and search only fill the time.
         c_->leases_.Add(id, /*urgent=*/q.phase == experiment::Phase::kRL);
         tasks.push_back(id);
       }
@@ -183,7 +261,6 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
     }
   }
 
- private:
   Coordinator* c_;
   JobRun* run_;
 };
@@ -449,6 +526,10 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
     t.set_index(p.index);
     for (const std::string& h : p.plan_hashes) t.add_plan_hashes(h);
     for (const mural::v1::PlanDelta& d : p.plan_deltas) *t.add_plan_deltas() = d;
+    if (p.count > 1) {
+      t.set_count(p.count);
+      t.set_round_size(p.round);
+    }
     t.set_spec(p.job->spec_text);
   }
   return out;
@@ -520,28 +601,39 @@ std::vector<absl::StatusOr<bool>> Coordinator::Commit(std::vector<Store::NewResu
 
 absl::StatusOr<bool> Coordinator::Report(int64_t task, uint64_t token,
                                          const mural::v1::TrialResult& result) {
-  return Report({{task, token, &result}}).front();
+  return Report({{task, token, {&result}}}).front();
 }
 
 std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn>& reports) {
   std::vector<absl::StatusOr<bool>> out(reports.size(), false);
-  std::vector<std::optional<experiment::TrialResult>> parsed(reports.size());
+  std::vector<std::optional<std::vector<experiment::TrialResult>>> parsed(reports.size());
   for (size_t i = 0; i < reports.size(); ++i) {
-    absl::StatusOr<experiment::TrialResult> r = experiment::FromProto(*reports[i].result);
-    if (r.ok()) {
-      parsed[i] = *std::move(r);
-    } else {
-      out[i] = absl::InvalidArgumentError(r.status().message());
+    std::vector<experiment::TrialResult> trials;
+    for (const mural::v1::TrialResult* proto : reports[i].results) {
+      absl::StatusOr<experiment::TrialResult> r = experiment::FromProto(*proto);
+      if (!r.ok()) {
+        out[i] = absl::InvalidArgumentError(r.status().message());
+        break;
+      }
+      trials.push_back(*std::move(r));
     }
+    if (trials.size() == reports[i].results.size()) parsed[i] = std::move(trials);
   }
   std::vector<Store::NewResult> rows;
-  std::vector<size_t> row_of;  // rows[j] is reports[row_of[j]]
+  std::vector<size_t> rows_of;  // rows_of[i]: how many rows reports[i] added
   {
     absl::MutexLock lock(&mu_);
     for (size_t i = 0; i < reports.size(); ++i) {
+      rows_of.push_back(0);
       if (!parsed[i]) continue;
       const int64_t task = reports[i].task;
       auto it = pending_.find(task);
+      if (it != pending_.end() && parsed[i]->size() != static_cast<size_t>(it->second.count)) {
+        // Checked before the lease is spent: a worker that sent the wrong number may retry.
+        out[i] = absl::InvalidArgumentError(absl::StrCat("task ", task, " has ", it->second.count,
+                                                         " trials, not ", parsed[i]->size()));
+        continue;
+      }
       absl::StatusOr<LeaseTable::Accepted> accepted =
           leases_.Complete(task, reports[i].token, absl::Now());
       if (!accepted.ok()) {
@@ -550,39 +642,54 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
       }
       if (*accepted == LeaseTable::Accepted::kRepeat || it == pending_.end()) continue;  // false
       Pending& p = it->second;
-      if (p.job->e.spec.team_size() != static_cast<int>(parsed[i]->agents.size())) {
-        // Not the trial we asked for; the lease is spent, so fail the job rather than hang.
+      bool fits = true;
+      for (const experiment::TrialResult& r : *parsed[i]) {
+        fits &= p.job->e.spec.team_size() == static_cast<int>(r.agents.size());
+      }
+      if (!fits) {
+        // Not the trials we asked for; the lease is spent, so fail the job rather than hang.
         p.job->failed = true;
-        p.job->failure = absl::StrCat("task ", task, ": a result for ", parsed[i]->agents.size(),
-                                      " team members");
+        p.job->failure = absl::StrCat("task ", task, ": a result for another team size");
         out[i] = absl::InvalidArgumentError(p.job->failure);
         continue;
       }
-      rows.push_back({p.job->id,
-                      {p.key_phase, p.opponents, p.index},
-                      experiment::ToProto(*parsed[i]).SerializeAsString()});
-      row_of.push_back(i);
+      for (size_t j = 0; j < parsed[i]->size(); ++j) {
+        rows.push_back({p.job->id,
+                        {p.key_phase, p.opponents, p.index + static_cast<int>(j)},
+                        // checked by FromProto above; stored as it came
+                        reports[i].results[j]->SerializeAsString()});
+      }
+      rows_of[i] = parsed[i]->size();
     }
   }
   if (rows.empty()) return out;
   // Durable before acknowledged; reports arriving meanwhile share the transaction.
   std::vector<absl::StatusOr<bool>> stored = Commit(std::move(rows));
   absl::MutexLock lock(&mu_);
-  for (size_t j = 0; j < row_of.size(); ++j) {
-    const size_t i = row_of[j];
+  size_t row = 0;
+  for (size_t i = 0; i < reports.size(); ++i) {
+    if (rows_of[i] == 0) continue;
+    const size_t first_row = row;
+    row += rows_of[i];
     out[i] = true;
     auto it = pending_.find(reports[i].task);
     if (it == pending_.end()) continue;  // its job was cancelled meanwhile
     Pending& p = it->second;
-    if (!stored[j].ok()) {
+    absl::Status failed;
+    for (size_t r = first_row; r < row; ++r) {
+      if (!stored[r].ok()) failed = stored[r].status();
+    }
+    if (!failed.ok()) {
       p.job->failed = true;
-      p.job->failure = std::string(stored[j].status().message());
-      out[i] = stored[j].status();
+      p.job->failure = std::string(failed.message());
+      out[i] = failed;
       continue;
     }
-    *p.slot = *std::move(parsed[i]);
-    p.arrivals->push_back(p.slot_index);
-    Seen(p.worker, 0, 1);
+    for (size_t j = 0; j < rows_of[i]; ++j) {
+      p.slot[j] = std::move((*parsed[i])[j]);
+      p.arrivals->push_back(p.slot_index + j);
+    }
+    Seen(p.worker, 0, static_cast<int>(rows_of[i]));
     ErasePending(reports[i].task);
   }
   return out;

@@ -40,6 +40,8 @@ class Coordinator {
     absl::Duration long_poll = absl::Milliseconds(500);
     size_t max_spec_bytes = 1 << 20;
     size_t max_plan_bytes = 64 << 20;
+    // An RL chain is leased in pieces of this many trials (whole rounds; at least one).
+    int rl_task_trials = 50;
   };
 
   Coordinator(Store* store, Options options);
@@ -72,7 +74,7 @@ class Coordinator {
   struct ReportIn {
     int64_t task = 0;
     uint64_t token = 0;
-    const mural::v1::TrialResult* result = nullptr;
+    std::vector<const mural::v1::TrialResult*> results;  // one per trial of the task
   };
   std::vector<absl::StatusOr<bool>> Report(const std::vector<ReportIn>& reports);
   absl::Status Release(int64_t task, uint64_t token);
@@ -82,16 +84,18 @@ class Coordinator {
  private:
   struct JobRun;
   class RemoteExecutor;
-  struct Pending {  // a leased trial awaiting its result
-    JobRun* job;
+  struct Pending {  // a leased task awaiting its results
+    JobRun* job = nullptr;
     std::string key_phase;
-    int opponents, index;
+    int opponents = 0, index = 0;
+    int count = 1;  // trials from index (an RL chain's piece: more than one)
+    int round = 1;  // RL: the rounds the piece runs in
     std::vector<std::string> plan_hashes;
     std::vector<mural::v1::PlanDelta> plan_deltas;  // RL: recent deltas of each member's chain
-    experiment::TrialResult* slot;
-    size_t slot_index;              // in the batch
-    std::vector<size_t>* arrivals;  // the batch's filled slots, in arrival order
-    std::string worker;             // who holds the current lease
+    experiment::TrialResult* slot = nullptr;        // count slots from here
+    size_t slot_index = 0;                          // in the batch
+    std::vector<size_t>* arrivals = nullptr;        // the batch's filled slots, in arrival order
+    std::string worker;                             // who holds the current lease
   };
 
   void RunJob(JobRun* run);

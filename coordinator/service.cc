@@ -210,7 +210,15 @@ grpc::Status WorkerServiceImpl::ReportResults(grpc::ServerContext* ctx,
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "at most 256 reports per call");
   }
   std::vector<Coordinator::ReportIn> in;
-  for (const auto& r : req->reports()) in.push_back({r.task(), r.token(), &r.result()});
+  for (const auto& r : req->reports()) {
+    Coordinator::ReportIn one{r.task(), r.token(), {}};
+    if (r.results_size() > 0) {
+      for (const mural::v1::TrialResult& t : r.results()) one.results.push_back(&t);
+    } else {
+      one.results.push_back(&r.result());
+    }
+    in.push_back(std::move(one));
+  }
   const std::vector<absl::StatusOr<bool>> outcomes = c_->Report(in);
   for (size_t i = 0; i < outcomes.size(); ++i) {
     mural::v1::ReportResultsResponse::Outcome* o = resp->add_outcomes();

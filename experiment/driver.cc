@@ -36,6 +36,41 @@ TrialCounts ScaledCounts(const mural::v1::ExperimentSpec& spec, double scale) {
   return {scaled(spec.training_trials()), scaled(spec.test_trials()), scaled(spec.rl_trials())};
 }
 
+absl::StatusOr<std::vector<TrialResult>> RunChainRounds(const ChainSegment& segment,
+                                                        const RoundRunner& run_round) {
+  std::vector<plans::Plan> state;
+  for (const plans::Plan* p : segment.plans) state.push_back(*p);
+  std::vector<const plans::Plan*> now;
+  for (const plans::Plan& p : state) now.push_back(&p);
+  const int round = std::max(1, segment.round_size);
+  std::vector<TrialResult> out;
+  for (int start = segment.first; start < segment.end; start += round) {
+    std::vector<TrialRequest> requests;
+    for (int i = start; i < std::min(segment.end, start + round); ++i) {
+      requests.push_back({Phase::kRL, segment.opponents, i, now});
+    }
+    absl::StatusOr<std::vector<TrialResult>> results =
+        run_round(requests, static_cast<size_t>(start - segment.first));
+    if (!results.ok()) return results.status();
+    for (TrialResult& result : *results) {  // in trial order
+      for (size_t m = 0; m < result.agents.size() && m < state.size(); ++m) {
+        ApplyReinforcement(result.agents[m], &state[m]);
+      }
+      out.push_back(std::move(result));
+    }
+  }
+  return out;
+}
+
+absl::StatusOr<std::vector<TrialResult>> Executor::RunChain(
+    const ChainSegment& segment, const std::function<void(size_t)>& done) {
+  return RunChainRounds(segment, [&](const std::vector<TrialRequest>& round, size_t offset) {
+    return Run(round, [&](size_t i) {
+      if (done) done(offset + i);
+    });
+  });
+}
+
 namespace {
 
 // Runs batches, reporting each finished trial to the phase it belongs to. Batches may run
@@ -47,18 +82,22 @@ class Batch {
       : executor_(executor), progress_(progress), total_(total) {}
 
   absl::StatusOr<std::vector<TrialResult>> Run(const std::vector<TrialRequest>& requests) {
-    return executor_.Run(requests, [&](size_t i) {
-      const Phase p = requests[i].phase;
-      absl::MutexLock lock(&mu_);
-      const int d = ++done_[p];
-      if (progress_) progress_(p, d, total_.at(p));
-    });
+    return executor_.Run(requests, [&](size_t i) { Done(requests[i].phase); });
+  }
+  absl::StatusOr<std::vector<TrialResult>> RunChain(const ChainSegment& segment) {
+    return executor_.RunChain(segment, [&](size_t) { Done(Phase::kRL); });
   }
 
  private:
   Executor& executor_;
   const ProgressFn& progress_;
   const std::map<Phase, int>& total_;
+  void Done(Phase p) {
+    absl::MutexLock lock(&mu_);
+    const int d = ++done_[p];
+    if (progress_) progress_(p, d, total_.at(p));
+  }
+
   absl::Mutex mu_;
   std::map<Phase, int> done_ ABSL_GUARDED_BY(mu_);
 };
@@ -137,30 +176,20 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
       const int k = ks[c];
       std::vector<plans::Plan>& plans = run.rl_plans.at(k);
       std::vector<TrialResult>& chain_results = run.results.at(Phase::kRL).at(k);
-      std::vector<const plans::Plan*> state;
-      for (const plans::Plan& p : plans) state.push_back(&p);
-      std::vector<std::vector<AgentResult>> delta;  // what the last round applied, per member
-      for (int start = 0; start < run.counts.rl; start += round) {
-        std::vector<TrialRequest> requests;
-        for (int i = start; i < std::min(run.counts.rl, start + round); ++i) {
-          requests.push_back({Phase::kRL, k, i, state, start > 0 ? &delta : nullptr});
+      std::vector<const plans::Plan*> start;
+      for (const plans::Plan& p : plans) start.push_back(&p);
+      absl::StatusOr<std::vector<TrialResult>> results =
+          batch.RunChain({k, 0, run.counts.rl, round, start});
+      if (!results.ok()) {
+        chain_status[c] = results.status();
+        return;
+      }
+      // The chain's reinforcements, in trial order: the plans it ends with.
+      for (TrialResult& result : *results) {
+        for (size_t m = 0; m < result.agents.size() && m < plans.size(); ++m) {
+          ApplyReinforcement(result.agents[m], &plans[m]);
         }
-        absl::StatusOr<std::vector<TrialResult>> results = batch.Run(requests);
-        if (!results.ok()) {
-          chain_status[c] = results.status();
-          return;
-        }
-        // In trial order: the round's updates, then the next round sees them.
-        delta.assign(plans.size(), {});
-        for (TrialResult& result : *results) {
-          for (size_t m = 0; m < result.agents.size() && m < plans.size(); ++m) {
-            ApplyReinforcement(result.agents[m], &plans[m]);
-            AgentResult applied = result.agents[m];
-            applied.cases.clear();  // RL results have none; the counts are what matter
-            delta[m].push_back(std::move(applied));
-          }
-          chain_results.push_back(std::move(result));
-        }
+        chain_results.push_back(std::move(result));
       }
     });
   }

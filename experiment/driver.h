@@ -43,10 +43,16 @@ struct TrialRequest {
   int index = 0;  // in the phase's scenario set: training for kTraining, test otherwise
   // One plan per team member, in the spec's team order (the same plan for all but RL).
   std::vector<const plans::Plan*> plans;
-  // RL after a chain's first round: per team member, the agent results applied (in order)
-  // to the plan the chain's previous round used, which made `plans`. An executor that ships
-  // plans elsewhere can send these few counts instead of whole plans. Null otherwise.
-  const std::vector<std::vector<AgentResult>>* plan_delta = nullptr;
+};
+
+// A stretch of an RL chain (§3.6.3): trials [first, end) of one opponent count's chain, in
+// rounds of round_size from `first`. Every trial of a round sees the same plans; a round's
+// results are applied to them in trial order before the next round.
+struct ChainSegment {
+  int opponents = 1;
+  int first = 0, end = 0;
+  int round_size = 1;
+  std::vector<const plans::Plan*> plans;  // each team member's plan at `first`
 };
 
 class Executor {
@@ -58,7 +64,20 @@ class Executor {
   // opponent count and the retrieval/search batch run side by side.
   virtual absl::StatusOr<std::vector<TrialResult>> Run(const std::vector<TrialRequest>& requests,
                                                        const std::function<void(size_t)>& done) = 0;
+  // Runs a chain segment; result i is trial first + i, `done(i)` as for Run. The plans given
+  // are not changed. By default each round is a Run on a copy of the plans; an executor may
+  // instead hand longer stretches to one place (the coordinator gives a worker a piece of
+  // the chain as one task, so the chain does not wait on a round trip per trial).
+  virtual absl::StatusOr<std::vector<TrialResult>> RunChain(
+      const ChainSegment& segment, const std::function<void(size_t)>& done);
 };
+
+// Runs a segment's rounds with `run_round` (a round's requests, and the index of its first
+// trial within the segment), applying each round's results to a copy of the plans.
+using RoundRunner = std::function<absl::StatusOr<std::vector<TrialResult>>(
+    const std::vector<TrialRequest>& round, size_t offset)>;
+absl::StatusOr<std::vector<TrialResult>> RunChainRounds(const ChainSegment& segment,
+                                                        const RoundRunner& run_round);
 
 // Trials per opponent count after --scale (each at least 1).
 struct TrialCounts {

@@ -49,6 +49,7 @@ void OnSignal(int) { stopping = true; }
 
 class Worker {
  public:
+  using Results = std::vector<mural::experiment::TrialResult>;  // a task's, one per trial
   static constexpr int kBatch = 8;  // tasks leased (and reported) together per thread
 
   Worker(std::shared_ptr<grpc::Channel> channel, std::string token)
@@ -99,9 +100,9 @@ class Worker {
       // The batch's results go to the reporter together (one call, one commit), and this
       // thread leases and runs the next batch while they are sent. (While RL chains run the
       // coordinator leases one trial at a time, so a chain never waits on a batch.)
-      std::vector<std::pair<mural::v1::Task, mural::experiment::TrialResult>> done;
+      std::vector<std::pair<mural::v1::Task, Results>> done;
       for (const mural::v1::Task& t : resp.tasks()) {
-        std::optional<mural::experiment::TrialResult> result = Run(t);
+        std::optional<Results> result = Run(t);
         if (result) {
           done.push_back({t, *std::move(result)});
         } else {
@@ -121,7 +122,7 @@ class Worker {
   // round trip and one of the coordinator's commits), until they have stopped and it is sent.
   void ReportLoop() {
     while (true) {
-      std::vector<std::pair<mural::v1::Task, mural::experiment::TrialResult>> batch;
+      std::vector<std::pair<mural::v1::Task, Results>> batch;
       {
         absl::MutexLock lock(&mu_);
         auto ready = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
@@ -273,7 +274,7 @@ class Worker {
   }
 
   // Runs a task (its lease renewed meanwhile); nullopt when it cannot be run.
-  std::optional<mural::experiment::TrialResult> Run(const mural::v1::Task& t) {
+  std::optional<Results> Run(const mural::v1::Task& t) {
     {
       absl::MutexLock lock(&mu_);
       in_flight_[t.task()] = t.token();
@@ -300,12 +301,29 @@ class Worker {
       std::cerr << "mural-worker: task " << t.task() << ": " << e.status().message() << "\n";
       return std::nullopt;
     }
+    std::vector<const mural::plans::Plan*> plans;
+    for (const auto& p : held) plans.push_back(p.get());
+    if (t.count() > 1 && *phase == mural::experiment::Phase::kRL) {
+      // A piece of an RL chain: its rounds one after the other, reinforcing as the driver.
+      absl::StatusOr<Results> results = mural::experiment::RunChainRounds(
+          {t.opponents(), static_cast<int>(t.index()), static_cast<int>(t.index() + t.count()),
+           std::max(1, t.round_size()), plans},
+          [&](const std::vector<mural::experiment::TrialRequest>& round, size_t) {
+            Results out;
+            for (const mural::experiment::TrialRequest& q : round) {
+              out.push_back(mural::worker::RunRequest(**e, q));
+            }
+            return absl::StatusOr<Results>(std::move(out));
+          });
+      if (!results.ok()) return std::nullopt;
+      return *std::move(results);
+    }
     mural::experiment::TrialRequest q;
     q.phase = *phase;
     q.opponents = t.opponents();
     q.index = t.index();
-    for (const auto& p : held) q.plans.push_back(p.get());
-    return mural::worker::RunRequest(**e, q);
+    q.plans = plans;
+    return Results{mural::worker::RunRequest(**e, q)};
   }
 
   // A job's experiment, parsed once per job rather than per task (the spec is checked
@@ -329,14 +347,17 @@ class Worker {
 
   // Reports a batch's results, retrying (with the same tokens) while the coordinator is away;
   // a result whose lease was lost, or that the coordinator refused, is dropped.
-  void Report(
-      const std::vector<std::pair<mural::v1::Task, mural::experiment::TrialResult>>& batch) {
+  void Report(const std::vector<std::pair<mural::v1::Task, Results>>& batch) {
     std::map<int64_t, mural::v1::ReportResultsRequest::Report> unsent;
-    for (const auto& [t, result] : batch) {
+    for (const auto& [t, results] : batch) {
       mural::v1::ReportResultsRequest::Report& r = unsent[t.task()];
       r.set_task(t.task());
       r.set_token(t.token());
-      *r.mutable_result() = mural::experiment::ToProto(result);
+      if (results.size() == 1) {
+        *r.mutable_result() = mural::experiment::ToProto(results[0]);
+      } else {
+        for (const auto& one : results) *r.add_results() = mural::experiment::ToProto(one);
+      }
     }
     for (int attempt = 0; !unsent.empty(); ++attempt) {
       mural::v1::ReportResultsRequest req;
@@ -368,6 +389,13 @@ class Worker {
         std::cerr << "mural-worker: results refused: " << s.error_message() << "\n";
         return;
       }
+      if (stopping && attempt >= 3) {
+        // Told to stop and the coordinator is away: give the results up. Their leases lapse
+        // and the trials run again elsewhere; nothing unacknowledged was counted.
+        std::cerr << "mural-worker: stopping with " << unsent.size()
+                  << " results the coordinator did not take\n";
+        return;
+      }
       Backoff(attempt);  // the coordinator is away: keep the results and retry
     }
   }
@@ -378,7 +406,7 @@ class Worker {
   std::atomic<int64_t> lease_ms_{20000};
   absl::Mutex mu_;
   std::map<int64_t, uint64_t> in_flight_ ABSL_GUARDED_BY(mu_);  // leased, not yet reported
-  std::deque<std::pair<mural::v1::Task, mural::experiment::TrialResult>> outbox_
+  std::deque<std::pair<mural::v1::Task, Results>> outbox_
       ABSL_GUARDED_BY(mu_);  // finished, to report
   int running_loops_ ABSL_GUARDED_BY(mu_) = 0;
   std::set<int64_t> lost_ ABSL_GUARDED_BY(mu_);

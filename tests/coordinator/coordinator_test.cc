@@ -27,6 +27,7 @@ TEST(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   ASSERT_TRUE(store.ok());
   Coordinator::Options options;
   options.lease = absl::Milliseconds(300);
+  options.rl_task_trials = 4;  // RL chains of 20 trials in pieces of 4: deltas between them
   Coordinator c(store->get(), options);
   const std::string spec_text = ReadFile("plans/experiments/singlepass.textpb");
   const std::string plan_text = ReadFile("plans/library/singlepass.mpl");
@@ -80,30 +81,52 @@ TEST(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
       absl::StatusOr<experiment::Experiment> e =
           experiment::ExperimentFromText(t.spec(), plan_text, "task");
       ASSERT_TRUE(e.ok());
-      experiment::TrialRequest q;
       ASSERT_TRUE(experiment::ParsePhaseName(t.phase()).has_value()) << t.phase();
-      q.phase = *experiment::ParsePhaseName(t.phase());
-      q.opponents = t.opponents();
-      q.index = t.index();
-      q.plans = member_plans;
-      const mural::v1::TrialResult r = experiment::ToProto(worker::RunRequest(*e, q));
-      const std::string key = absl::StrCat(t.phase(), "/", t.opponents(), "/", t.index());
-      // A stale token first, then the real report, then its repeat: one call each for odd
-      // tasks, all three in one batch (ReportResults) for even ones.
-      std::vector<absl::StatusOr<bool>> got;
-      if (t.task() % 2 == 1) {
-        got.push_back(c.Report(t.task(), t.token() + 1000000, r));
-        got.push_back(c.Report(t.task(), t.token(), r));
-        got.push_back(c.Report(t.task(), t.token(), r));
+      const experiment::Phase phase = *experiment::ParsePhaseName(t.phase());
+      std::vector<experiment::TrialResult> results;
+      if (t.count() > 1) {  // a piece of an RL chain, round after round
+        ASSERT_EQ(phase, experiment::Phase::kRL);
+        ++outcomes["chain pieces"];
+        absl::StatusOr<std::vector<experiment::TrialResult>> piece = experiment::RunChainRounds(
+            {t.opponents(), static_cast<int>(t.index()), static_cast<int>(t.index() + t.count()),
+             t.round_size(), member_plans},
+            [&](const std::vector<experiment::TrialRequest>& round, size_t) {
+              std::vector<experiment::TrialResult> out;
+              for (const experiment::TrialRequest& q : round) {
+                out.push_back(worker::RunRequest(*e, q));
+              }
+              return absl::StatusOr<std::vector<experiment::TrialResult>>(std::move(out));
+            });
+        ASSERT_TRUE(piece.ok());
+        results = *std::move(piece);
       } else {
-        got = c.Report({{t.task(), t.token() + 1000000, &r},
-                        {t.task(), t.token(), &r},
-                        {t.task(), t.token(), &r}});
+        experiment::TrialRequest q{phase, t.opponents(), static_cast<int>(t.index()), member_plans};
+        results.push_back(worker::RunRequest(*e, q));
+      }
+      std::vector<mural::v1::TrialResult> protos;
+      for (const experiment::TrialResult& r : results) protos.push_back(experiment::ToProto(r));
+      std::vector<const mural::v1::TrialResult*> r;
+      for (const mural::v1::TrialResult& p : protos) r.push_back(&p);
+      // A stale token first, then the real report, then its repeat: one call each for odd
+      // tasks of one trial, all three in one batch (ReportResults) for the others.
+      std::vector<absl::StatusOr<bool>> got;
+      if (t.task() % 2 == 1 && r.size() == 1) {
+        got.push_back(c.Report(t.task(), t.token() + 1000000, *r[0]));
+        got.push_back(c.Report(t.task(), t.token(), *r[0]));
+        got.push_back(c.Report(t.task(), t.token(), *r[0]));
+      } else {
+        got = c.Report({{t.task(), t.token() + 1000000, r},
+                        {t.task(), t.token(), r},
+                        {t.task(), t.token(), r}});
         ++outcomes["batched"];
       }
       ASSERT_EQ(got.size(), 3u);
       ++outcomes[got[0].ok() ? "stale accepted" : "stale refused"];
-      if (got[1].ok() && *got[1]) ++accepted[key];
+      if (got[1].ok() && *got[1]) {
+        for (int j = 0; j < std::max(1, t.count()); ++j) {
+          ++accepted[absl::StrCat(t.phase(), "/", t.opponents(), "/", t.index() + j)];
+        }
+      }
       ++outcomes[got[1].ok() ? (*got[1] ? "accepted" : "repeat") : "refused"];
       ++outcomes[got[2].ok() ? (*got[2] ? "accepted twice" : "repeat") : "refused"];
     }
@@ -116,6 +139,7 @@ TEST(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   EXPECT_EQ(outcomes["accepted twice"], 0);
   EXPECT_GT(outcomes["batched"], 0);
   EXPECT_GT(outcomes["delta checked"], 0);
+  EXPECT_GT(outcomes["chain pieces"], 0);
   // 0.01 of Singlepass: 10 training, 10 retrieval, 10 search and 20 RL trials per count.
   EXPECT_EQ(accepted.size(), 250u);
   for (const auto& [key, n] : accepted) EXPECT_EQ(n, 1) << key;
