@@ -52,7 +52,10 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
   absl::StatusOr<std::vector<experiment::TrialResult>> RunChain(
       const experiment::ChainSegment& segment, const std::function<void(size_t)>& done) override {
     const int round = std::max(1, segment.round_size);
-    const int piece = std::max(1, c_->options_.rl_task_trials / round) * round;
+    const int per_task = std::max(1, c_->options_.rl_task_trials);
+    // Small rounds: several whole rounds per task. Large rounds: a round at a time, cut into
+    // tasks of per_task trials that run at once (a round's trials share one plan state).
+    const int piece = round >= per_task ? round : (per_task / round) * round;
     std::vector<plans::Plan> state;
     for (const plans::Plan* p : segment.plans) state.push_back(*p);
     std::vector<const plans::Plan*> now;
@@ -60,15 +63,23 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
     std::vector<std::vector<experiment::AgentResult>> delta;
     std::vector<experiment::TrialResult> out;
     for (int start = segment.first; start < segment.end; start += piece) {
-      TaskSpec spec{{experiment::Phase::kRL, segment.opponents, start, now},
-                    std::min(piece, segment.end - start),
-                    round,
-                    start > segment.first ? &delta : nullptr};
+      const int len = std::min(piece, segment.end - start);
+      std::vector<TaskSpec> specs;
+      const auto* from = start > segment.first ? &delta : nullptr;
+      if (round >= per_task) {
+        for (int at = start; at < start + len; at += per_task) {
+          const int count = std::min(per_task, start + len - at);
+          specs.push_back(
+              {{experiment::Phase::kRL, segment.opponents, at, now}, count, count, from});
+        }
+      } else {
+        specs.push_back(
+            {{experiment::Phase::kRL, segment.opponents, start, now}, len, round, from});
+      }
       const size_t offset = out.size();
-      absl::StatusOr<std::vector<experiment::TrialResult>> results =
-          RunTasks({spec}, [&](size_t i) {
-            if (done) done(offset + i);
-          });
+      absl::StatusOr<std::vector<experiment::TrialResult>> results = RunTasks(specs, [&](size_t i) {
+        if (done) done(offset + i);
+      });
       if (!results.ok()) return results.status();
       delta.assign(state.size(), {});
       for (experiment::TrialResult& r : *results) {
@@ -216,7 +227,6 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
         }
         const int64_t id = c_->next_task_++;
         for (const std::string& h : pending.plan_hashes) ++c_->plan_refs_[h];
-        if (q.phase == experiment::Phase::kRL) ++c_->rl_pending_;
         c_->pending_[id] = std::move(pending);
         // RL chains wait on every task; retrieval and search only fill the time.
         c_->leases_.Add(id, /*urgent=*/q.phase == experiment::Phase::kRL);
@@ -501,13 +511,16 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
   }
   absl::MutexLock lock(&mu_);
   std::vector<mural::v1::Task> out;
-  std::vector<LeaseTable::Lease> got = leases_.Acquire(worker, FairShare(max_tasks), absl::Now());
+  // One RL task per lease: a worker runs its lease's tasks one after another, and a chain
+  // waits on its task (the others of the lease are run after it).
+  std::vector<LeaseTable::Lease> got =
+      leases_.Acquire(worker, FairShare(max_tasks), absl::Now(), /*max_urgent=*/1);
   if (got.empty()) {
     // Long poll: an RL round's next trials appear moments after its last result, and a
     // worker told "nothing" would otherwise sleep through them.
     auto work = [&] { return stopping_ || leases_.queued() > 0; };
     if (mu_.AwaitWithTimeout(absl::Condition(&work), options_.long_poll) && !stopping_) {
-      got = leases_.Acquire(worker, FairShare(max_tasks), absl::Now());
+      got = leases_.Acquire(worker, FairShare(max_tasks), absl::Now(), /*max_urgent=*/1);
     }
   }
   Seen(worker, static_cast<int>(got.size()), 0);
@@ -536,9 +549,6 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
 }
 
 int Coordinator::FairShare(int max_tasks) {
-  // While RL chains run, every trial is leased alone: a chain waits on each of its trials,
-  // and one must not sit behind others in a worker's batch.
-  if (rl_pending_ > 0) return 1;
   // The queue split over the threads of the workers seen lately: a worker asking for a batch
   // must not take all of a small round while others' threads idle.
   const absl::Time now = absl::Now();
@@ -699,7 +709,6 @@ void Coordinator::ErasePending(int64_t task) {
   auto it = pending_.find(task);
   if (it == pending_.end()) return;
   // A plan version no pending trial uses is dropped (RL makes a new one every round).
-  if (it->second.key_phase == experiment::PhaseName(experiment::Phase::kRL)) --rl_pending_;
   for (const std::string& h : it->second.plan_hashes) {
     if (--plan_refs_[h] == 0) {
       plan_refs_.erase(h);

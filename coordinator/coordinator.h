@@ -129,7 +129,6 @@ class Coordinator {
   std::map<int64_t, std::unique_ptr<JobRun>> runs_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, WorkerRecord> workers_ ABSL_GUARDED_BY(mu_);
   int64_t next_task_ ABSL_GUARDED_BY(mu_) = 1;
-  int rl_pending_ ABSL_GUARDED_BY(mu_) = 0;  // RL trials awaiting their results
   int next_worker_ ABSL_GUARDED_BY(mu_) = 1;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
 

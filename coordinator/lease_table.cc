@@ -43,12 +43,15 @@ void LeaseTable::ExpireLeases(absl::Time now) {
   }
 }
 
-std::vector<LeaseTable::Lease> LeaseTable::Acquire(const std::string& worker, int n,
-                                                   absl::Time now) {
+std::vector<LeaseTable::Lease> LeaseTable::Acquire(const std::string& worker, int n, absl::Time now,
+                                                   int max_urgent) {
   ExpireLeases(now);
   std::vector<Lease> out;
-  while (static_cast<int>(out.size()) < n && queued() > 0) {
-    std::deque<int64_t>& queue = queues_[1].empty() ? queues_[0] : queues_[1];
+  int urgent = 0;
+  while (static_cast<int>(out.size()) < n) {
+    const bool take_urgent = !queues_[1].empty() && urgent < max_urgent;
+    if (!take_urgent && queues_[0].empty()) break;
+    std::deque<int64_t>& queue = take_urgent ? queues_[1] : queues_[0];
     const int64_t id = queue.front();
     queue.pop_front();
     auto it = tasks_.find(id);
@@ -56,6 +59,7 @@ std::vector<LeaseTable::Lease> LeaseTable::Acquire(const std::string& worker, in
     Task& t = it->second;
     if (t.done || failed_.count(id) || !t.live.empty()) continue;
     out.push_back(Grant(id, t, worker, now));
+    urgent += take_urgent;
   }
   // Stragglers: a second lease of a task another worker has held for long.
   for (int64_t id : held_) {

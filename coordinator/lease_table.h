@@ -61,7 +61,10 @@ class LeaseTable {
   // Up to `n` leases for `worker`: queued tasks first (urgent ones, then the others; each in
   // the order added, re-queued ones after them), then stragglers. Expired leases are
   // reclaimed first.
-  std::vector<Lease> Acquire(const std::string& worker, int n, absl::Time now);
+  // At most `max_urgent` of them urgent (a worker runs its leases one after the other, so
+  // two urgent tasks in one lease would wait on each other).
+  std::vector<Lease> Acquire(const std::string& worker, int n, absl::Time now,
+                             int max_urgent = 1 << 30);
 
   // Extends a live lease to now + lease. FAILED_PRECONDITION when the token is not a live
   // lease of the task (expired, released, superseded, or the task is done): the worker must

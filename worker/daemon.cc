@@ -98,12 +98,15 @@ class Worker {
       idle = 0;
       lease_ms_ = resp.lease_ms();
       // The batch's results go to the reporter together (one call, one commit), and this
-      // thread leases and runs the next batch while they are sent. (While RL chains run the
-      // coordinator leases one trial at a time, so a chain never waits on a batch.)
+      // thread leases and runs the next batch while they are sent; an RL task's (leased
+      // first, at most one per batch) as soon as it is done.
       std::vector<std::pair<mural::v1::Task, Results>> done;
       for (const mural::v1::Task& t : resp.tasks()) {
         std::optional<Results> result = Run(t);
-        if (result) {
+        if (result && t.phase() == "rl") {
+          absl::MutexLock lock(&mu_);
+          outbox_.push_back({t, *std::move(result)});  // its chain waits on it: send it now
+        } else if (result) {
           done.push_back({t, *std::move(result)});
         } else {
           absl::MutexLock lock(&mu_);

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
   auto store = mural::coordinator::Store::Open(db);
   if (!store.ok()) return 1;
-  mural::coordinator::Coordinator c(store->get(), {});
+  mural::coordinator::Coordinator c(store->get(), {.rl_task_trials = 1});
   const mural::coordinator::Tokens tokens{"bench-user-token-0123456789", "bench-worker-token-0123"};
   mural::coordinator::UserServiceImpl users(&c, tokens);
   mural::coordinator::WorkerServiceImpl worker_service(&c, tokens);
@@ -56,7 +56,8 @@ int main(int argc, char** argv) {
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   const std::string address = "127.0.0.1:" + std::to_string(port);
 
-  // Singlepass with RL in one round, so no phase waits on another's stragglers.
+  // Singlepass with RL in one round, so no phase waits on another's stragglers; the chains
+  // in pieces of one trial, so every trial is a report.
   std::string spec = Slurp("plans/experiments/singlepass.textpb");
   spec.replace(spec.find("rl_round_size: 1"), 16, "rl_round_size: 100000");
   absl::StatusOr<mural::v1::Job> job = c.Submit(spec, Slurp("plans/library/singlepass.mpl"), scale);
@@ -117,7 +118,11 @@ int main(int argc, char** argv) {
             mural::v1::ReportResultsRequest::Report* one = r.add_reports();
             one->set_task(t.task());
             one->set_token(t.token());
-            synthetic(one->mutable_result());
+            if (t.count() > 1) {  // a piece of an RL chain: a result per trial
+              for (int j = 0; j < t.count(); ++j) synthetic(one->add_results());
+            } else {
+              synthetic(one->mutable_result());
+            }
           }
           grpc::ClientContext rctx;
           call(rctx);
@@ -127,8 +132,10 @@ int main(int argc, char** argv) {
           my_report.push_back(
               std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1)
                   .count());
-          for (const auto& o : rr.outcomes()) {
-            if (s.ok() && o.code() == 0 && o.accepted()) ++accepted;
+          for (int o = 0; o < rr.outcomes_size(); ++o) {
+            if (s.ok() && rr.outcomes(o).code() == 0 && rr.outcomes(o).accepted()) {
+              accepted += std::max(1, resp.tasks(o).count());
+            }
           }
           continue;
         }

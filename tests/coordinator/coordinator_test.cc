@@ -20,16 +20,28 @@ namespace {
 
 using ::mural::testing::ReadFile;
 
-TEST(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
-  const std::string db = ::testing::TempDir() + "/coordinator_test.db";
+// RL rounds and the trials of an RL task: several whole rounds per task (rounds of 1, tasks
+// of 4), or rounds cut into tasks run at once (rounds of 5, tasks of 2).
+struct Sharding {
+  int rl_round_size, rl_task_trials;
+};
+
+class CoordinatorTest : public ::testing::TestWithParam<Sharding> {};
+
+TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
+  const std::string db = ::testing::TempDir() + "/coordinator_test_" +
+                         std::to_string(GetParam().rl_round_size) + ".db";
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
   absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(db);
   ASSERT_TRUE(store.ok());
   Coordinator::Options options;
   options.lease = absl::Milliseconds(300);
-  options.rl_task_trials = 4;  // RL chains of 20 trials in pieces of 4: deltas between them
+  options.rl_task_trials = GetParam().rl_task_trials;  // deltas between a chain's tasks
   Coordinator c(store->get(), options);
-  const std::string spec_text = ReadFile("plans/experiments/singlepass.textpb");
+  std::string spec_text = ReadFile("plans/experiments/singlepass.textpb");
+  ASSERT_NE(spec_text.find("rl_round_size: 1\n"), std::string::npos);
+  spec_text.replace(spec_text.find("rl_round_size: 1\n"), 17,
+                    absl::StrCat("rl_round_size: ", GetParam().rl_round_size, "\n"));
   const std::string plan_text = ReadFile("plans/library/singlepass.mpl");
   absl::StatusOr<mural::v1::Job> job = c.Submit(spec_text, plan_text, 0.01);
   ASSERT_TRUE(job.ok()) << job.status();
@@ -151,12 +163,20 @@ TEST(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   worker::PoolExecutor pool(*e, 2);
   absl::StatusOr<experiment::ExperimentRun> local = experiment::RunExperiment(*e, 0.01, pool);
   ASSERT_TRUE(local.ok());
-  EXPECT_EQ(*c.Output(job->id(), "merged.mpl"), plans::PrintPlan(local->merged));
-  EXPECT_EQ(*c.Output(job->id(), "report.json"),
-            experiment::ReportJson(experiment::BuildReport(*e, *local)));
+  for (const auto& [name, text] : experiment::RunFiles(*e, *local)) {
+    absl::StatusOr<std::string> got = c.Output(job->id(), name);
+    ASSERT_TRUE(got.ok()) << name;
+    EXPECT_EQ(*got, text) << name;
+  }
 }
 
-TEST(CoordinatorTest, BadSubmissionsAreRefusedAndStoreNothing) {
+INSTANTIATE_TEST_SUITE_P(Rounds, CoordinatorTest, ::testing::Values(Sharding{1, 4}, Sharding{5, 2}),
+                         [](const ::testing::TestParamInfo<Sharding>& p) {
+                           return absl::StrCat("round", p.param.rl_round_size, "_task",
+                                               p.param.rl_task_trials);
+                         });
+
+TEST(CoordinatorSubmitTest, BadSubmissionsAreRefusedAndStoreNothing) {
   const std::string db = ::testing::TempDir() + "/coordinator_bad_test.db";
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
   absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(db);

@@ -59,11 +59,14 @@ TEST(LeaseTableTest, UrgentTasksAreLeasedFirstAndStayUrgentWhenRequeued) {
   // Released urgent work goes back to the front of its queue, too.
   EXPECT_TRUE(t.Release(10, b[0].token).ok());
   t.Add(12, /*urgent=*/true);
-  std::vector<LeaseTable::Lease> c = t.Acquire("w3", 3, At(32));
-  ASSERT_EQ(c.size(), 3u);
+  // At most one urgent task in a lease when asked: the rest of it is plain work.
+  std::vector<LeaseTable::Lease> c = t.Acquire("w3", 3, At(32), /*max_urgent=*/1);
+  ASSERT_EQ(c.size(), 2u);
   EXPECT_EQ(c[0].task, 10);
-  EXPECT_EQ(c[1].task, 12);
-  EXPECT_EQ(c[2].task, 3);
+  EXPECT_EQ(c[1].task, 3);
+  std::vector<LeaseTable::Lease> d = t.Acquire("w4", 3, At(33));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].task, 12);
 }
 
 TEST(LeaseTableTest, RenewalsKeepALeaseAliveAndExpiryRequeuesWithTheNextAttempt) {
