@@ -123,6 +123,31 @@ std::string Line(const mural::v1::Job& j) {
   return out;
 }
 
+// Live success rates: "rl 1:0.61 2:0.43 ..." per application phase with trials done.
+std::string Rates(const mural::v1::Job& j) {
+  std::string out;
+  for (const char* phase : {"retrieval", "search", "rl"}) {
+    std::string line;
+    for (const auto& c : j.counts()) {
+      if (c.phase() != phase || c.done() == 0) continue;
+      absl::StrAppend(&line, " ", c.opponents(), ":",
+                      absl::StrFormat("%.2f", static_cast<double>(c.successes()) / c.done()));
+    }
+    if (!line.empty()) absl::StrAppend(&out, out.empty() ? "" : "; ", phase, line);
+  }
+  return out;
+}
+
+// Workers, trials/s and ETA.
+std::string Pace(const mural::v1::Job& j) {
+  std::string out = absl::StrCat(j.active_workers(), " workers");
+  if (j.trials_per_second() > 0) {
+    absl::StrAppend(&out, absl::StrFormat(", %.0f trials/s", j.trials_per_second()));
+  }
+  if (j.eta_seconds() > 0) absl::StrAppend(&out, absl::StrFormat(", ETA %.0fs", j.eta_seconds()));
+  return out;
+}
+
 bool Terminal(const std::string& state) {
   return state == "done" || state == "failed" || state == "cancelled";
 }
@@ -321,7 +346,9 @@ int Watch(const Args&, Client* c, int64_t id) {
   int drawn = 0;
   while (reader->Read(&job)) {
     if (!tty) {
-      std::cout << Line(job) << std::endl;
+      std::cout << Line(job) << "; " << Pace(job);
+      if (const std::string rates = Rates(job); !rates.empty()) std::cout << "; " << rates;
+      std::cout << std::endl;
       continue;
     }
     std::string out;
@@ -333,7 +360,10 @@ int Watch(const Args&, Client* c, int64_t id) {
       out += absl::StrFormat("  %-9s [%s%s] %d/%d\n", p.phase(), std::string(filled, '#'),
                              std::string(kWidth - filled, '.'), p.done(), p.total());
     }
-    drawn = 1 + job.progress_size();
+    out += absl::StrCat("  ", Pace(job), "\n");
+    const std::string rates = Rates(job);
+    if (!rates.empty()) out += absl::StrCat("  success ", rates, "\n");
+    drawn = 2 + job.progress_size() + (rates.empty() ? 0 : 1);
     std::cout << out << std::flush;
   }
   if (grpc::Status s = reader->Finish(); !s.ok()) return Fail("watch", s);

@@ -9,6 +9,7 @@
 #include "google/protobuf/io/coded_stream.h"
 #include "google/protobuf/io/zero_copy_stream_impl_lite.h"
 #include "plans/printer.h"
+#include "plans/stats.h"
 
 namespace mural::coordinator {
 
@@ -26,6 +27,11 @@ struct Coordinator::JobRun {
   // (k, member) -> the deltas that made its last versions, oldest first
   std::map<std::pair<int, int>, std::deque<mural::v1::PlanDelta>> rl_deltas;
   std::map<std::string, std::pair<int, int>> progress;  // phase -> (done, total)
+  // (phase, opponent count) -> trials done, of them successes
+  std::map<std::pair<std::string, int>, std::pair<int, int>> by_count;
+  std::vector<mural::v1::Job::CaseCount> cases;  // of the merged plan
+  absl::Time started = absl::Now();
+  int64_t run_here = 0;  // trials whose results workers sent since `started`
   std::string state;
   bool failed = false;
   bool cancelled = false;
@@ -110,10 +116,14 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
       const std::vector<TaskSpec>& specs, const std::function<void(size_t)>& done) {
     size_t n = 0;
     std::vector<size_t> first_slot;
+    std::vector<std::pair<std::string, int>> slot_key;  // (phase, count) of each slot
+    std::vector<bool> from_store;                       // filled from a stored result
     for (const TaskSpec& t : specs) {
       first_slot.push_back(n);
       n += static_cast<size_t>(t.count);
+      slot_key.resize(n, {experiment::PhaseName(t.q.phase), t.q.opponents});
     }
+    from_store.resize(n, false);
     std::vector<experiment::TrialResult> results(n);
     std::vector<size_t> arrivals;  // filled slots, in arrival order (guarded by mu_)
     std::vector<int64_t> tasks;
@@ -203,6 +213,7 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
           for (int j = 0; j < specs[t].count; ++j) {
             results[first_slot[t] + j] = std::move(stored[j]);
             arrivals.push_back(first_slot[t] + j);
+            from_store[first_slot[t] + j] = true;
           }
           continue;
         }
@@ -263,6 +274,12 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
         if (run_->failed) return absl::AbortedError(run_->failure);
         fresh.assign(arrivals.begin() + static_cast<std::ptrdiff_t>(consumed), arrivals.end());
         consumed = arrivals.size();
+        for (size_t i : fresh) {  // the running counts and rates GetJob reports
+          std::pair<int, int>& c = run_->by_count[slot_key[i]];
+          ++c.first;
+          c.second += results[i].success ? 1 : 0;
+          if (!from_store[i]) ++run_->run_here;
+        }
       }
       if (done) {
         for (size_t i : fresh) done(i);
@@ -373,13 +390,25 @@ void Coordinator::RunJob(JobRun* run) {
     set_state("training");
   }
   absl::StatusOr<experiment::ExperimentRun> result = experiment::RunExperiment(
-      run->e, run->scale, executor, [&](experiment::Phase phase, int done, int total) {
+      run->e, run->scale, executor,
+      [&](experiment::Phase phase, int done, int total) {
         absl::MutexLock lock(&mu_);
         run->progress[experiment::PhaseName(phase)] = {done, total};
         if (phase == experiment::Phase::kTraining) {
           set_state(done == total ? "merging" : "training");
         } else {
           set_state("application");
+        }
+      },
+      [&](const plans::Plan& merged) {
+        const plans::PlanStats stats = plans::ComputeStats(merged);
+        absl::MutexLock lock(&mu_);
+        run->cases.clear();
+        for (const plans::RoleStats& r : stats.rows) {
+          mural::v1::Job::CaseCount& c = run->cases.emplace_back();
+          c.set_step(r.step);
+          c.set_role(r.role);
+          c.set_count(r.cases);
         }
       });
   absl::MutexLock lock(&mu_);
@@ -417,6 +446,7 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
     for (const auto& t : run.e.spec.team()) j.add_roles(t.role());
     for (int k : run.e.spec.opponent_counts()) j.add_opponent_counts(k);
     if (!run.state.empty()) j.set_state(run.state);
+    int64_t done = 0, total = 0;
     for (const char* phase : {"train", "retrieval", "search", "rl"}) {
       auto p = run.progress.find(phase);
       if (p == run.progress.end()) continue;
@@ -424,6 +454,35 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
       pp->set_phase(phase);
       pp->set_done(p->second.first);
       pp->set_total(p->second.second);
+    }
+    const experiment::TrialCounts per_count = experiment::ScaledCounts(run.e.spec, run.scale);
+    for (const char* phase : {"train", "retrieval", "search", "rl"}) {
+      const int n = std::string(phase) == "train" ? per_count.training
+                    : std::string(phase) == "rl"  ? per_count.rl
+                                                  : per_count.test;
+      for (int k : run.e.spec.opponent_counts()) {
+        total += n;
+        auto it = run.by_count.find({phase, k});
+        if (it == run.by_count.end()) continue;
+        mural::v1::Job::CountProgress* c = j.add_counts();
+        c->set_phase(phase);
+        c->set_opponents(k);
+        c->set_done(it->second.first);
+        c->set_total(n);
+        c->set_successes(it->second.second);
+        done += it->second.first;
+      }
+    }
+    for (const mural::v1::Job::CaseCount& c : run.cases) *j.add_cases() = c;
+    const absl::Time now = absl::Now();
+    int active = 0;
+    for (const auto& [id, w] : workers_) active += now - w.last_seen < 2 * options_.lease ? 1 : 0;
+    j.set_active_workers(active);
+    const double secs = absl::ToDoubleSeconds(now - run.started);
+    const bool ended = run.state == "done" || run.state == "failed" || run.state == "cancelled";
+    if (secs > 0 && run.run_here > 0) {
+      j.set_trials_per_second(static_cast<double>(run.run_here) / secs);
+      if (!ended) j.set_eta_seconds(static_cast<double>(total - done) / j.trials_per_second());
     }
   }
   return j;

@@ -105,7 +105,7 @@ class Batch {
 }  // namespace
 
 absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, Executor& executor,
-                                            const ProgressFn& progress) {
+                                            const ProgressFn& progress, const MergedFn& on_merged) {
   if (!(scale > 0) || !std::isfinite(scale)) {
     return absl::InvalidArgumentError(absl::StrCat("scale must be positive, not ", scale));
   }
@@ -139,6 +139,7 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
   absl::StatusOr<plans::Plan> merged = plans::MergeOwnedPlans(std::move(contributions));
   if (!merged.ok()) return merged.status();
   run.merged = *std::move(merged);
+  if (on_merged) on_merged(run.merged);
 
   // Application. Retrieval and search, and each opponent count's RL chain, are independent:
   // they run at once, so the chains' round trips leave no executor idle. Each writes only

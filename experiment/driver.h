@@ -98,8 +98,12 @@ struct ExperimentRun {
 // Called as trials finish: trials done and in all of `phase`.
 using ProgressFn = std::function<void(Phase phase, int done, int total)>;
 
+// Called once, with the merged plan, before the application phases start.
+using MergedFn = std::function<void(const plans::Plan& merged)>;
+
 absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, Executor& executor,
-                                            const ProgressFn& progress = nullptr);
+                                            const ProgressFn& progress = nullptr,
+                                            const MergedFn& merged = nullptr);
 
 }  // namespace mural::experiment
 

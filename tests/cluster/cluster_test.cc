@@ -251,6 +251,12 @@ TEST(ClusterTest, WatchCancelAndWorkers) {
     std::string line, last;
     for (int i = 0; i < 10000 && !(line = watch.Line()).empty(); ++i) last = line;
     EXPECT_NE(last.find(": done; train 50/50"), std::string::npos) << last;
+    // With the pace and the live success rates per mode and opponent count.
+    EXPECT_NE(last.find("1 workers, "), std::string::npos) << last;
+    EXPECT_NE(last.find(" trials/s"), std::string::npos) << last;
+    for (const char* mode : {"retrieval 1:", "search 1:", "rl 1:"}) {
+      EXPECT_NE(last.find(mode), std::string::npos) << mode << " in " << last;
+    }
     EXPECT_EQ(watch.Wait(), 0);
   }
   {

@@ -163,6 +163,19 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   worker::PoolExecutor pool(*e, 2);
   absl::StatusOr<experiment::ExperimentRun> local = experiment::RunExperiment(*e, 0.01, pool);
   ASSERT_TRUE(local.ok());
+  // The job's running counts end at the totals, with the report's retrieval and search rates.
+  const experiment::Report report = experiment::BuildReport(*e, *local);
+  ASSERT_EQ(end->counts_size(), 4 * e->spec.opponent_counts_size());
+  for (const mural::v1::Job::CountProgress& count : end->counts()) {
+    EXPECT_EQ(count.done(), count.total()) << count.phase() << " " << count.opponents();
+    if (count.phase() == "retrieval" || count.phase() == "search") {
+      EXPECT_DOUBLE_EQ(static_cast<double>(count.successes()) / count.done(),
+                       report.success_rate.at(count.phase()).at(count.opponents()))
+          << count.phase() << " " << count.opponents();
+    }
+  }
+  EXPECT_GT(end->cases_size(), 0);
+  EXPECT_EQ(end->eta_seconds(), 0);
   for (const auto& [name, text] : experiment::RunFiles(*e, *local)) {
     absl::StatusOr<std::string> got = c.Output(job->id(), name);
     ASSERT_TRUE(got.ok()) << name;
