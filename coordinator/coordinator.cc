@@ -44,12 +44,43 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
  public:
   RemoteExecutor(Coordinator* c, JobRun* run) : c_(c), run_(run) {}
 
+  // Consecutive trials of a phase and count (same plans) go into tasks of up to task_trials.
   absl::StatusOr<std::vector<experiment::TrialResult>> Run(
       const std::vector<experiment::TrialRequest>& requests,
       const std::function<void(size_t)>& done) override {
+    const int per_task = std::max(1, c_->options_.task_trials);
     std::vector<TaskSpec> specs;
-    for (const experiment::TrialRequest& q : requests) specs.push_back({q});
-    return RunTasks(specs, done);
+    std::vector<std::vector<size_t>> members;  // the requests of each spec, in trial order
+    std::map<std::pair<experiment::Phase, int>, size_t> open;  // (phase, k) -> growing spec
+    for (size_t i = 0; i < requests.size(); ++i) {
+      const experiment::TrialRequest& q = requests[i];
+      auto it = open.find({q.phase, q.opponents});
+      if (it != open.end()) {
+        TaskSpec& t = specs[it->second];
+        if (t.count < per_task && t.q.index + t.count == q.index && t.q.plans == q.plans) {
+          ++t.count;
+          t.round = t.count;  // outside RL a round means nothing: one "round" of all
+          members[it->second].push_back(i);
+          continue;
+        }
+      }
+      open[{q.phase, q.opponents}] = specs.size();
+      specs.push_back({q});
+      members.push_back({i});
+    }
+    std::vector<size_t> request_of;  // slot -> request
+    for (const std::vector<size_t>& m : members)
+      request_of.insert(request_of.end(), m.begin(), m.end());
+    absl::StatusOr<std::vector<experiment::TrialResult>> by_slot =
+        RunTasks(specs, [&](size_t slot) {
+          if (done) done(request_of[slot]);
+        });
+    if (!by_slot.ok()) return by_slot.status();
+    std::vector<experiment::TrialResult> out(requests.size());
+    for (size_t slot = 0; slot < request_of.size(); ++slot) {
+      out[request_of[slot]] = std::move((*by_slot)[slot]);
+    }
+    return out;
   }
 
   // An RL chain in pieces of rl_task_trials (whole rounds): each piece is one task, run by

@@ -40,7 +40,9 @@ class Coordinator {
     absl::Duration long_poll = absl::Milliseconds(500);
     size_t max_spec_bytes = 1 << 20;
     size_t max_plan_bytes = 64 << 20;
-    // An RL chain is leased in pieces of this many trials (whole rounds; at least one).
+    // Trials per task: training, retrieval and search (consecutive trials of a phase and
+    // opponent count), and an RL chain's pieces (whole rounds, or parts of a large round).
+    int task_trials = 1;
     int rl_task_trials = 50;
   };
 

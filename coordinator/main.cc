@@ -40,6 +40,7 @@ ABSL_FLAG(std::string, user_token_file, "", "file whose first line is the user t
 ABSL_FLAG(std::string, worker_token_file, "", "file whose first line is the worker token");
 ABSL_FLAG(int, lease_seconds, 20, "task lease length");
 ABSL_FLAG(int, max_attempts, 5, "leases a task may lose before its job fails");
+ABSL_FLAG(int, task_trials, 1, "training, retrieval or search trials in one task");
 ABSL_FLAG(int, rl_task_trials, 50, "trials of an RL chain in one task (whole rounds)");
 ABSL_FLAG(std::string, tls_cert, "", "PEM certificate chain: serve TLS (with --tls-key)");
 ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
@@ -115,10 +116,11 @@ int main(int argc, char** argv) {
   options.lease = absl::Seconds(absl::GetFlag(FLAGS_lease_seconds));
   options.max_attempts = absl::GetFlag(FLAGS_max_attempts);
   options.rl_task_trials = absl::GetFlag(FLAGS_rl_task_trials);
-  if (options.rl_task_trials < 1 || options.max_attempts < 1 ||
+  options.task_trials = absl::GetFlag(FLAGS_task_trials);
+  if (options.rl_task_trials < 1 || options.task_trials < 1 || options.max_attempts < 1 ||
       absl::GetFlag(FLAGS_lease_seconds) < 1) {
-    std::cerr << "mural-coordinator: --rl-task-trials, --max-attempts and --lease-seconds must "
-                 "be at least 1\n";
+    std::cerr << "mural-coordinator: --task-trials, --rl-task-trials, --max-attempts and "
+                 "--lease-seconds must be at least 1\n";
     return 2;
   }
   auto coordinator = std::make_unique<mural::coordinator::Coordinator>(store->get(), options);

@@ -321,12 +321,16 @@ class Worker {
       if (!results.ok()) return std::nullopt;
       return *std::move(results);
     }
-    mural::experiment::TrialRequest q;
-    q.phase = *phase;
-    q.opponents = t.opponents();
-    q.index = t.index();
-    q.plans = plans;
-    return Results{mural::worker::RunRequest(**e, q)};
+    Results out;  // the task's trials, one after the other, on the same plans
+    for (int j = 0; j < std::max(1, t.count()); ++j) {
+      mural::experiment::TrialRequest q;
+      q.phase = *phase;
+      q.opponents = t.opponents();
+      q.index = static_cast<int>(t.index()) + j;
+      q.plans = plans;
+      out.push_back(mural::worker::RunRequest(**e, q));
+    }
+    return out;
   }
 
   // A job's experiment, parsed once per job rather than per task (the spec is checked

@@ -156,6 +156,8 @@ constexpr const char* kSpec = "plans/experiments/singlepass.textpb";
 TEST(ClusterTest, OneWorkerAndThreeWorkersGiveTheBytesOfMuralRun) {
   for (int n : {1, 3}) {
     Cluster c("workers" + std::to_string(n));
+    // With 3 workers, tasks of several trials too: the bytes do not change.
+    if (n == 3) c.coordinator_args = {"--task-trials", "4", "--rl-task-trials", "7"};
     ASSERT_TRUE(c.StartCoordinator());
     for (int i = 0; i < n; ++i) c.AddWorker();
     const std::string id = c.Submit(kSpec, "0.01");

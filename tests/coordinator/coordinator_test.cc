@@ -21,9 +21,10 @@ namespace {
 using ::mural::testing::ReadFile;
 
 // RL rounds and the trials of an RL task: several whole rounds per task (rounds of 1, tasks
-// of 4), or rounds cut into tasks run at once (rounds of 5, tasks of 2).
+// of 4), or rounds cut into tasks run at once (rounds of 5, tasks of 2); other trials one
+// per task, or three.
 struct Sharding {
-  int rl_round_size, rl_task_trials;
+  int rl_round_size, rl_task_trials, task_trials;
 };
 
 class CoordinatorTest : public ::testing::TestWithParam<Sharding> {};
@@ -37,6 +38,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   Coordinator::Options options;
   options.lease = absl::Milliseconds(300);
   options.rl_task_trials = GetParam().rl_task_trials;  // deltas between a chain's tasks
+  options.task_trials = GetParam().task_trials;
   Coordinator c(store->get(), options);
   std::string spec_text = ReadFile("plans/experiments/singlepass.textpb");
   ASSERT_NE(spec_text.find("rl_round_size: 1\n"), std::string::npos);
@@ -96,8 +98,14 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
       ASSERT_TRUE(experiment::ParsePhaseName(t.phase()).has_value()) << t.phase();
       const experiment::Phase phase = *experiment::ParsePhaseName(t.phase());
       std::vector<experiment::TrialResult> results;
-      if (t.count() > 1) {  // a piece of an RL chain, round after round
-        ASSERT_EQ(phase, experiment::Phase::kRL);
+      if (t.count() > 1 && phase != experiment::Phase::kRL) {  // consecutive trials
+        ++outcomes["multi-trial tasks"];
+        for (int j = 0; j < t.count(); ++j) {
+          experiment::TrialRequest q{phase, t.opponents(), static_cast<int>(t.index()) + j,
+                                     member_plans};
+          results.push_back(worker::RunRequest(*e, q));
+        }
+      } else if (t.count() > 1) {  // a piece of an RL chain, round after round
         ++outcomes["chain pieces"];
         absl::StatusOr<std::vector<experiment::TrialResult>> piece = experiment::RunChainRounds(
             {t.opponents(), static_cast<int>(t.index()), static_cast<int>(t.index() + t.count()),
@@ -152,6 +160,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   EXPECT_GT(outcomes["batched"], 0);
   EXPECT_GT(outcomes["delta checked"], 0);
   EXPECT_GT(outcomes["chain pieces"], 0);
+  EXPECT_EQ(outcomes["multi-trial tasks"] > 0, GetParam().task_trials > 1);
   // 0.01 of Singlepass: 10 training, 10 retrieval, 10 search and 20 RL trials per count.
   EXPECT_EQ(accepted.size(), 250u);
   for (const auto& [key, n] : accepted) EXPECT_EQ(n, 1) << key;
@@ -183,10 +192,12 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Rounds, CoordinatorTest, ::testing::Values(Sharding{1, 4}, Sharding{5, 2}),
+INSTANTIATE_TEST_SUITE_P(Rounds, CoordinatorTest,
+                         ::testing::Values(Sharding{1, 4, 1}, Sharding{5, 2, 3}),
                          [](const ::testing::TestParamInfo<Sharding>& p) {
-                           return absl::StrCat("round", p.param.rl_round_size, "_task",
-                                               p.param.rl_task_trials);
+                           return absl::StrCat("round", p.param.rl_round_size, "_rltask",
+                                               p.param.rl_task_trials, "_task",
+                                               p.param.task_trials);
                          });
 
 TEST(CoordinatorSubmitTest, BadSubmissionsAreRefusedAndStoreNothing) {
