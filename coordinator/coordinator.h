@@ -42,8 +42,9 @@ class Coordinator {
     size_t max_plan_bytes = 64 << 20;
     // Trials per task: training, retrieval and search (consecutive trials of a phase and
     // opponent count), and an RL chain's pieces (whole rounds, or parts of a large round).
-    int task_trials = 1;
-    int rl_task_trials = 50;
+    // Bigger tasks cost fewer round trips; smaller ones spread a small job over more workers.
+    int task_trials = 8;
+    int rl_task_trials = 200;
   };
 
   Coordinator(Store* store, Options options);

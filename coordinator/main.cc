@@ -40,8 +40,8 @@ ABSL_FLAG(std::string, user_token_file, "", "file whose first line is the user t
 ABSL_FLAG(std::string, worker_token_file, "", "file whose first line is the worker token");
 ABSL_FLAG(int, lease_seconds, 20, "task lease length");
 ABSL_FLAG(int, max_attempts, 5, "leases a task may lose before its job fails");
-ABSL_FLAG(int, task_trials, 1, "training, retrieval or search trials in one task");
-ABSL_FLAG(int, rl_task_trials, 50, "trials of an RL chain in one task (whole rounds)");
+ABSL_FLAG(int, task_trials, 8, "training, retrieval or search trials in one task");
+ABSL_FLAG(int, rl_task_trials, 200, "trials of an RL chain in one task (whole rounds)");
 ABSL_FLAG(std::string, tls_cert, "", "PEM certificate chain: serve TLS (with --tls-key)");
 ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
 ABSL_FLAG(std::string, client_ca, "", "PEM CA: clients must present a certificate it signed");

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
   auto store = mural::coordinator::Store::Open(db);
   if (!store.ok()) return 1;
-  mural::coordinator::Coordinator c(store->get(), {.rl_task_trials = 1});
+  mural::coordinator::Coordinator c(store->get(), {.task_trials = 1, .rl_task_trials = 1});
   const mural::coordinator::Tokens tokens{"bench-user-token-0123456789", "bench-worker-token-0123"};
   mural::coordinator::UserServiceImpl users(&c, tokens);
   mural::coordinator::WorkerServiceImpl worker_service(&c, tokens);
