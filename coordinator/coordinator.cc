@@ -14,8 +14,10 @@
 namespace mural::coordinator {
 
 // RL deltas a task carries per member: a worker that missed up to this many of its chain's
-// rounds still makes the plan from a base it holds.
+// tasks still makes the plan from a base it holds. Bounded in agent results too, so tasks
+// of long chain pieces stay small (the newest delta is always kept).
 constexpr size_t kDeltaHistory = 16;
+constexpr int kDeltaHistoryResults = 512;
 
 struct Coordinator::JobRun {
   int64_t id = 0;
@@ -224,7 +226,13 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
           continue;
         }
         history.push_back(v.delta);
-        while (history.size() > kDeltaHistory) history.pop_front();
+        int results = 0;
+        for (const mural::v1::PlanDelta& d : history) results += d.applied_size();
+        while (history.size() > kDeltaHistory ||
+               (history.size() > 1 && results > kDeltaHistoryResults)) {
+          results -= history.front().applied_size();
+          history.pop_front();
+        }
       }
       for (size_t t = 0; t < specs.size(); ++t) {
         const experiment::TrialRequest& q = specs[t].q;
