@@ -174,7 +174,7 @@ std::optional<Vec2> PlanAgent::WatchPoint(const plans::ConditionSet& set, const 
   return std::nullopt;
 }
 
-void PlanAgent::Plan(const Situation& s, double rotation) {
+bool PlanAgent::Plan(const Situation& s, double rotation) {
   const plans::Step& step = plan_.steps[step_];
   // The receiver by name, not by matching cells: a teammate in the passer's own cell would
   // otherwise be mistaken for the passer, and the case would pass to itself.
@@ -187,14 +187,15 @@ void PlanAgent::Plan(const Situation& s, double rotation) {
     if (std::optional<Vec2> at = WatchPoint(step.postcondition, s, rotation)) {
       agenda_.Push(std::make_unique<WatchBall>(*at));
     }
-    return;
+    return true;
   }
   std::vector<plans::Action> actions;
   if (options_.mode == Mode::kTraining || options_.mode == Mode::kSearch) {
     std::optional<Solution> solution = Search(*problem);
     if (!solution) {
-      agenda_.Clear();
-      return;
+      // Algorithm 3.1, line 46: no sequence within maxSearchDepth fails the step at once
+      // (retrieval without a case instead watches the postcondition with an empty solution).
+      return false;
     }
     const std::vector<plans::Action> raw = Summarize(*solution, *problem, match_->role, receiver);
     actions = raw;
@@ -266,7 +267,7 @@ void PlanAgent::Plan(const Situation& s, double rotation) {
     }
     if (similar.empty()) {
       agenda_.Clear();
-      return;
+      return true;
     }
     draws_ = Mix(draws_);
     const double u = static_cast<double>(draws_ >> 11) * (1.0 / 9007199254740992.0);
@@ -275,6 +276,7 @@ void PlanAgent::Plan(const Situation& s, double rotation) {
     outcomes_.push_back({step.number, false, chosen});  // completed when the step ends
   }
   PushActions(actions, s, rotation);
+  return true;
 }
 
 std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
@@ -352,7 +354,11 @@ std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
         plan_frame_ = anchor_frame_;
         plan_origin_ = s.pos;
       }
-      Plan(s, *rotation);
+      if (!Plan(s, *rotation)) {
+        outcomes_.push_back({step.number, false, std::nullopt});
+        Finish(false);
+        return agenda_.Step(wm);
+      }
       phase_ = Phase::kExecute;
       phase_start_ = t;
     } else if (t - phase_start_ > step.precondition.timeout) {

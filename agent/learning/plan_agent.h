@@ -59,8 +59,9 @@ class PlanAgent {
   void StartStep(size_t index, int time);
   void Finish(bool success);
   // Decides the step's actions and puts them on the agenda; with no critical task for the
-  // role the agenda stays empty (the default behaviour).
-  void Plan(const Situation& s, double rotation);
+  // role the agenda stays empty (the default behaviour). False when the step has failed
+  // already: training and search found no sequence.
+  bool Plan(const Situation& s, double rotation);
   // The step's critical task as a search problem; for a pass, `receiver` is the role the
   // postcondition gives the ball to.
   std::optional<SearchProblem> ProblemFor(const plans::Step& step, const Situation& s,

@@ -95,3 +95,55 @@ TEST(TrialTest, GivengoTrainingCompletesItsThreeSteps) {
 
 }  // namespace
 }  // namespace mural::worker
+
+namespace mural::worker {
+namespace {
+
+// A one-role plan: A, holding the ball, dribbles into a region 6-15 m ahead of it (its view
+// is the x axis of the relative frame).
+constexpr char kDribbleAhead[] = R"((plan DribbleAhead
+  (rotation-limit 120 15)
+  (step 1
+    (precondition (timeout 15)
+      (role A -1 (has-ball A)))
+    (postcondition (timeout 80)
+      (role A -1 (in-rectangle-rel A 6 -4 15 -4 15 4 6 4)))))
+)";
+
+experiment::Scenario DribbleAheadScenario() {
+  experiment::Scenario s;
+  s.team.push_back({"A", -20, 0, 0});
+  s.ball_x = -19.5;
+  s.seed = 7;
+  return s;
+}
+
+// Algorithm 3.1, line 46: when best-first search finds no sequence within maxSearchDepth,
+// the step fails there and then; it does not wait out the postcondition's timeout. With
+// depth 1 a single dribble move cannot reach the region; with the spec's depth 8 it can.
+TEST(TrialTest, SearchWithoutASolutionFailsTheStepAtOnce) {
+  experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
+  absl::StatusOr<plans::Plan> plan = plans::ParsePlan(kDribbleAhead, "dribble_ahead.mpl");
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  for (agent::Mode mode : {agent::Mode::kSearch, agent::Mode::kTraining}) {
+    e.spec.set_search_depth(1);
+    const TrialResult shallow = RunTrial(e, *plan, mode, DribbleAheadScenario());
+    ASSERT_EQ(shallow.agents.size(), 1u);
+    EXPECT_FALSE(shallow.success);
+    ASSERT_EQ(shallow.agents[0].steps.size(), 1u);
+    EXPECT_FALSE(shallow.agents[0].steps[0].success);
+    EXPECT_TRUE(shallow.agents[0].cases.empty());
+    // Matched in the first cycles of play and failed in the same cycle: far below the
+    // 80-cycle postcondition timeout it would otherwise have waited for.
+    EXPECT_LE(shallow.cycles, 5) << ModeName(mode);
+
+    e.spec.set_search_depth(8);
+    const TrialResult deep = RunTrial(e, *plan, mode, DribbleAheadScenario());
+    ASSERT_EQ(deep.agents.size(), 1u);
+    EXPECT_TRUE(deep.success) << ModeName(mode);
+    EXPECT_GT(deep.cycles, 5);
+  }
+}
+
+}  // namespace
+}  // namespace mural::worker
