@@ -112,14 +112,15 @@ int Agent(const Args& args) {
   agent::Agenda agenda(std::move(default_action));
   std::unique_ptr<agent::PlanAgent> plan_agent;
   if (plan) plan_agent = std::make_unique<agent::PlanAgent>(*plan, plan_options);
-  long played = 0;
-  for (; (cycles < 0 || played < cycles) && !(plan_agent && plan_agent->finished()); ++played) {
+  long played = 0;  // cycles of play: before kick-off the clock stands
+  while ((cycles < 0 || played < cycles) && !(plan_agent && plan_agent->finished())) {
     absl::StatusOr<std::vector<protocol::ServerMessage>> messages = (*conn)->Receive();
     if (!messages.ok()) {
       std::cout << "mural agent: " << messages.status().message() << "; stopping" << std::endl;
       break;
     }
     for (const protocol::ServerMessage& m : *messages) wm.Update(m);
+    if (wm.play_mode() != "before_kick_off") ++played;
     std::vector<protocol::PlayerCommand> commands =
         plan_agent ? plan_agent->Step(wm) : agenda.Step(wm);
     wm.NoteSent(commands);
@@ -192,7 +193,9 @@ Command AgentCommand() {
                 {.name = "--port", .takes_value = true, .help = "player port (6000)"},
                 {.name = "--team", .takes_value = true, .help = "team name (required)"},
                 {.name = "--goalie", .help = "connect as the goalie"},
-                {.name = "--cycles", .takes_value = true, .help = "stop after N cycles"},
+                {.name = "--cycles",
+                 .takes_value = true,
+                 .help = "stop after N cycles of play (not counting those before kick-off)"},
                 {.name = "--behaviour",
                  .takes_value = true,
                  .help = "default action: watch (intercept an approaching ball), stand, guard"},

@@ -59,6 +59,8 @@ bool SameAddress(const sockaddr_in& a, const sockaddr_in& b) {
   return a.sin_addr.s_addr == b.sin_addr.s_addr && a.sin_port == b.sin_port;
 }
 
+constexpr int kBeforeKickOffPauseMs = 50;
+
 }  // namespace
 
 struct UdpServer::Impl {
@@ -68,9 +70,10 @@ struct UdpServer::Impl {
     int fd = -1;  // dedicated socket
     sockaddr_in addr{};
     int version = 15;
-    int world_id = -1;  // players
-    bool done = false;  // answered (done) this cycle
-    bool eye = false;   // trainer / coach: see_global every cycle
+    int world_id = -1;   // players
+    bool asked = false;  // synch mode: sent this cycle's (think), so the step waits for it
+    bool done = false;   // answered (done) this cycle
+    bool eye = false;    // trainer / coach: see_global every cycle
     bool gone = false;
   };
 
@@ -79,6 +82,12 @@ struct UdpServer::Impl {
   int player_fd = -1, trainer_fd = -1, coach_fd = -1;
   std::vector<Client> clients;
   bool started = false;
+  // Synch mode: a cycle's (think) has gone out and the step waits for the (done)s. Cycles
+  // run from the first player on, before kick-off too (the clock stands, nothing moves),
+  // as in the Soccer Server: players look around before the trainer starts play.
+  bool cycle_open = false;
+  // Before kick-off the Soccer Server sleeps 50 ms per (think) (facts §7): the next think.
+  Clock::time_point think_at{};
   int64_t cycles = 0;
   std::unique_ptr<GameLogWriter> log;
 
@@ -211,8 +220,7 @@ struct UdpServer::Impl {
     absl::StatusOr<Client*> c = NewClient(Client::Kind::kPlayer, from, version);
     if (!c.ok()) return;
     (*c)->world_id = *id;
-    // A player that joins after the clock started owes its (done) from the next cycle on.
-    (*c)->done = started;
+    // A player that joins during a cycle owes its (done) from the next cycle on.
     const PlayerState& s = world.player(*id);
     protocol::InitReply r;
     r.side = s.side;
@@ -298,8 +306,6 @@ struct UdpServer::Impl {
         if (r && r->kind == protocol::Reply::Kind::kOk && !started) {
           started = true;
           next_step = Clock::now();
-          AnnouncePlayMode();
-          SendThink();
         }
       }
     }
@@ -330,25 +336,37 @@ struct UdpServer::Impl {
     }
   }
 
-  bool Waiting(const Client& c) const {
+  // Who is asked to think: every player, and a trainer or coach with its eye on.
+  bool Thinks(const Client& c) const {
     if (c.gone) return false;
     if (c.kind == Client::Kind::kPlayer) return true;
     return c.eye;
   }
 
+  bool HasPlayers() const {
+    for (const Client& c : clients) {
+      if (!c.gone && c.kind == Client::Kind::kPlayer) return true;
+    }
+    return false;
+  }
+
+  // Every client asked this cycle has answered; clients that came since wait for the next.
   bool AllDone() const {
     for (const Client& c : clients) {
-      if (Waiting(c) && !c.done) return false;
+      if (c.asked && !c.gone && !c.done) return false;
     }
     return true;
   }
 
   void SendThink() {
     if (!options.synch) return;
+    cycle_open = false;  // with nobody to wait for, the clock waits for a player
     for (Client& c : clients) {
-      if (!Waiting(c)) continue;
+      c.asked = Thinks(c);
+      if (!c.asked) continue;
       c.done = false;
       Send(c, "(think)");
+      cycle_open = true;
     }
   }
 
@@ -369,6 +387,11 @@ struct UdpServer::Impl {
     // Disconnected players' queues must not grow.
     for (const Client& c : clients) {
       if (c.gone && c.kind == Client::Kind::kPlayer) world.TakeMessages(c.world_id);
+    }
+    if (options.synch && world.play_mode() == PlayMode::kBeforeKickOff) {
+      cycle_open = false;  // the loop sends the next think after the pause
+      think_at = Clock::now() + std::chrono::milliseconds(kBeforeKickOffPauseMs);
+      return;
     }
     SendThink();
   }
@@ -480,16 +503,27 @@ absl::Status UdpServer::Run(const std::atomic<bool>* stop) {
           std::chrono::duration_cast<std::chrono::milliseconds>(s.next_step - Clock::now());
       timeout_ms = static_cast<int>(std::max<int64_t>(0, std::min<int64_t>(20, wait.count())));
     }
-    if (s.started && s.options.synch && s.AllDone()) timeout_ms = 0;
+    if (s.options.synch && s.cycle_open && s.AllDone()) timeout_ms = 0;
+    if (s.options.synch && !s.cycle_open && s.HasPlayers()) {
+      const auto wait =
+          std::chrono::duration_cast<std::chrono::milliseconds>(s.think_at - Clock::now());
+      timeout_ms = static_cast<int>(std::max<int64_t>(0, std::min<int64_t>(20, wait.count())));
+    }
     const int ready = ::poll(fds.data(), fds.size(), timeout_ms);
     if (ready < 0 && errno != EINTR) return Errno("poll");
     for (const pollfd& p : fds) {
       if (p.revents & POLLIN) s.Receive(p.fd);
     }
-    if (!s.started) continue;
     if (s.options.synch) {
-      if (s.AllDone()) s.StepAndSend();
-    } else if (Clock::now() >= s.next_step) {
+      if (!s.cycle_open) {
+        if (s.HasPlayers() && Clock::now() >= s.think_at) s.SendThink();
+      } else if (s.AllDone()) {
+        s.StepAndSend();
+      }
+      continue;
+    }
+    if (!s.started) continue;
+    if (Clock::now() >= s.next_step) {
       s.StepAndSend();
       s.next_step += step;
     }

@@ -12,10 +12,13 @@
 // client, after its init, is answered from a dedicated socket, and all its later messages
 // go there, as with the real server.
 //
-// Timing: the clock starts with the trainer's `(start)` or a `change_mode`. Real-time
-// mode steps every simulator_step (100 ms). Synch mode sends `(think)` after each cycle's
-// sensory messages and steps as soon as every connected player (and the trainer, when its
-// eye is on) has answered `(done)`; it never sleeps.
+// Timing: real-time mode starts its clock with the trainer's `(start)` or a `change_mode`
+// and steps every simulator_step (100 ms). Synch mode runs cycles from the first player
+// on, as the Soccer Server does: before kick-off the clock stands (nothing moves, the time
+// stays 0) and each `(think)` follows a 50 ms pause; from kick-off on it sends `(think)`
+// after each cycle's sensory messages and steps as soon as every client it asked (every
+// player, and the trainer when its eye is on) has answered `(done)`, without sleeping. A
+// client that joins during a cycle is asked from the next one on.
 //
 // Bad input gets `(error ...)` and changes nothing; no input crashes the server.
 // Not thread-safe: Run() owns the server; Stop requests come through the atomic flag.

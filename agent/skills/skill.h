@@ -26,6 +26,7 @@ struct BodyParams {
   double ball_accel_max = 2.7;
   double player_decay = 0.4, player_speed_max = 1.05, dash_power_rate = 0.006;
   double inertia_moment = 5.0, max_power = 100;
+  double visible_distance = 3.0;  // objects this close are sensed whichever way one looks
   double kickable_area() const { return player_size + ball_size + kickable_margin; }
 };
 
@@ -63,6 +64,9 @@ class Agenda {
   // One cycle: runs the top action (popping finished ones, running pushed helpers at
   // once); the default action when the stack is empty. `finished` (optional) receives the
   // outcome of each action that ended this cycle, as "name:ok" / "name:failed".
+  // When the actions leave the neck alone, the neck keeps the ball in view (turn_neck goes
+  // with any body command in a cycle): a player running into space still sees the pass
+  // it waits for, instead of an estimate that drifted since it last looked.
   std::vector<protocol::PlayerCommand> Step(const WorldModel& wm,
                                             std::vector<std::string>* finished = nullptr);
 

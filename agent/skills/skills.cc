@@ -28,6 +28,23 @@ Vec2 BallAfter(const Estimate& ball, int cycles, double decay) {
   return p;
 }
 
+// The neck toward the ball when this cycle's commands do not turn it and the ball is
+// beyond the distance at which it is sensed anyway (at the feet the eyes are free).
+void TrackBallWithNeck(const WorldModel& wm, const BodyParams& body,
+                       std::vector<protocol::PlayerCommand>* out) {
+  for (const protocol::PlayerCommand& c : *out) {
+    if (c.kind == protocol::PlayerCommand::Kind::kTurnNeck) return;
+  }
+  const std::optional<Estimate>& ball = wm.ball();
+  if (!ball || wm.last_see_time() < 0) return;
+  const SelfState& me = wm.self();
+  if ((ball->pos - me.pos).norm() <= body.visible_distance) return;
+  const double want =
+      std::clamp(Normalize(AngleOf(ball->pos - me.pos) - me.body), Rad(-90), Rad(90));
+  const double turn = Deg(want - me.neck);
+  if (std::fabs(turn) >= 1) out->push_back(Command(protocol::PlayerCommand::Kind::kTurnNeck, turn));
+}
+
 }  // namespace
 
 // Obstacle avoidance in the spirit of the vector-field histogram: of the players the model
@@ -264,6 +281,7 @@ std::vector<protocol::PlayerCommand> Agenda::Step(const WorldModel& wm,
     stack_.pop_back();
     if (!out.empty()) break;  // the finished action already acted this cycle
   }
+  TrackBallWithNeck(wm, body_, &out);
   return out;
 }
 

@@ -117,6 +117,9 @@ TEST(UdpServerTest, PlayerAndTrainerConversationInSynchMode) {
   EXPECT_THAT(player.Receive().value_or(""), StartsWith("(player_param "));
   EXPECT_THAT(player.Receive().value_or(""),
               StartsWith("(player_type (id 0)(player_speed_max 1.05)"));
+  // Cycles run from the first player on, before kick-off too (facts §7): it is asked to
+  // think at once, and the clock stands until it is done.
+  ASSERT_TRUE(player.ReceiveStartingWith("(think)"));
 
   UdpClient trainer(server.trainer_port());
   trainer.Send("(init (version 15))");
@@ -129,9 +132,8 @@ TEST(UdpServerTest, PlayerAndTrainerConversationInSynchMode) {
   trainer.Send("(change_mode play_on)");
   EXPECT_EQ(trainer.Receive().value_or(""), "(ok change_mode)");
 
-  // The clock has started: the player hears the referee and is asked to think.
+  // Play is on: the player hears the referee at once; its cycle is still open.
   EXPECT_EQ(player.Receive().value_or(""), "(hear 0 referee play_on)");
-  EXPECT_EQ(player.Receive().value_or(""), "(think)");
 
   // Bad input gets the server's error and changes nothing.
   player.Send("(frobnicate 1)");
@@ -177,29 +179,38 @@ TEST(UdpServerTest, SynchModeWaitsForEveryPlayerAndTheTrainerEye) {
   ASSERT_TRUE(server.ok());
   UdpClient a(server.player_port()), b(server.player_port());
   a.Send("(init A (version 15))");
-  b.Send("(init B (version 15))");
   EXPECT_EQ(a.Receive().value_or(""), "(init l 1 before_kick_off)");
+  // The first player opens a cycle before kick-off.
+  ASSERT_TRUE(a.ReceiveStartingWith("(think)"));
+  // Who joins during a cycle is waited for from the next one on: b, and the trainer's eye.
+  b.Send("(init B (version 15))");
   EXPECT_EQ(b.Receive().value_or(""), "(init r 1 before_kick_off)");
   UdpClient trainer(server.trainer_port());
   trainer.Send("(init (version 15))");
   ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type"));
   trainer.Send("(eye on)");
   EXPECT_EQ(trainer.Receive().value_or(""), "(ok eye on)");
-  trainer.Send("(change_mode play_on)");
-  EXPECT_EQ(trainer.Receive().value_or(""), "(ok change_mode)");
+  a.Send("(done)");
+  // The clock stands before kick-off: the step is cycle 0 again, and everyone is asked.
+  std::optional<std::string> sb0 = a.ReceiveStartingWith("(sense_body");
+  ASSERT_TRUE(sb0);
+  EXPECT_THAT(*sb0, StartsWith("(sense_body 0 "));
   ASSERT_TRUE(a.ReceiveStartingWith("(think)"));
   ASSERT_TRUE(b.ReceiveStartingWith("(think)"));
-  EXPECT_EQ(trainer.Receive().value_or(""), "(think)");
+  ASSERT_TRUE(trainer.ReceiveStartingWith("(think)"));
 
+  trainer.Send("(change_mode play_on)");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(ok change_mode)");
   a.Send("(done)");
   b.Send("(done)");
-  // The trainer's eye is on: no step until it is done too.
+  // The trainer's eye is on: no step until it is done too (a hears the referee, no more).
+  EXPECT_EQ(a.Receive().value_or(""), "(hear 0 referee play_on)");
   EXPECT_FALSE(a.Receive(300).has_value());
   trainer.Send("(done)");
   std::optional<std::string> sb = a.ReceiveStartingWith("(sense_body");
   ASSERT_TRUE(sb);
   EXPECT_THAT(*sb, StartsWith("(sense_body 1 "));
-  std::optional<std::string> global = trainer.ReceiveStartingWith("(see_global");
+  std::optional<std::string> global = trainer.ReceiveStartingWith("(see_global 1");
   ASSERT_TRUE(global);
   EXPECT_THAT(*global, StartsWith("(see_global 1 ((g r) 52.5 0) ((g l) -52.5 0) ((b) 0 0 0 0)"));
 }
@@ -260,7 +271,7 @@ TEST(UdpServerTest, SameMessagesAsTheInProcessWorld) {
   world.Trainer(MoveBall(1, 2, 0.5, -0.2));
   world.Trainer(MovePlayer("Ref", 1, -3, 1, 30));
   world.Trainer(ChangeMode("play_on"));
-  // The referee's announcement, which the server sent at once (before the first think).
+  // The referee's announcement, which the server sent at once.
   const std::vector<protocol::ServerMessage> heard = world.TakeMessages(me);
   ASSERT_EQ(heard.size(), 1u);
   EXPECT_EQ(protocol::FormatServerMessage(heard[0], 15), "(hear 0 referee play_on)");
@@ -268,7 +279,9 @@ TEST(UdpServerTest, SameMessagesAsTheInProcessWorld) {
   const std::vector<std::string> script = {
       "(dash 80)", "(turn 20)",   "(dash 100 30)",           "(turn_neck 40)",
       "(dash 60)", "(kick 50 0)", "(change_view wide high)", "(dash 100)"};
-  ASSERT_TRUE(player.ReceiveStartingWith("(think)"));  // after the referee's play_on
+  // The cycle opened before kick-off, then the referee's play_on, heard at once.
+  ASSERT_TRUE(player.ReceiveStartingWith("(think)"));
+  EXPECT_EQ(player.Receive().value_or(""), "(hear 0 referee play_on)");
   for (const std::string& cmd : script) {
     player.Send(cmd + "(done)");
     absl::StatusOr<std::vector<protocol::PlayerCommand>> parsed =
