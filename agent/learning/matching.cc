@@ -160,7 +160,10 @@ Situation SituationFrom(const WorldModel& wm, double kickable_area) {
   s.play_mode = wm.play_mode();
   for (const PlayerEstimate* p : wm.Teammates()) {
     if (p->unum == wm.unum()) continue;
-    const bool ball = wm.ball() && (wm.ball()->pos - p->pos).norm() <= kickable_area;
+    const double seen_from =
+        wm.ball() ? std::max((wm.ball()->pos - s.pos).norm(), (p->pos - s.pos).norm()) : 0;
+    const bool ball = wm.ball() && (wm.ball()->pos - p->pos).norm() <=
+                                       kickable_area + kSeenDistanceError * seen_from;
     s.teammates.push_back({p->unum, p->pos, ball, p->track});
   }
   for (const PlayerEstimate* p : wm.Opponents()) s.opponents.push_back(p->pos);

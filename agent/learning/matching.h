@@ -43,6 +43,12 @@ struct Situation {
   std::optional<Vec2> frame_origin;
 };
 
+// A teammate has the ball when the ball is within the kickable area of it, widened by
+// what one observation's distance can be off: the server quantizes a seen distance d on a
+// log scale (quantize_step 0.1), so it may be off by d (e^0.05 - 1), about 5%. Seen from
+// 12 m, a teammate holding the ball 0.4 m away can look 1.2 m from it; without the
+// allowance an onlooker missed the passes it had to see (UEFA_Fourwaypass B, step 1).
+inline constexpr double kSeenDistanceError = 0.05127;  // e^0.05 - 1
 Situation SituationFrom(const WorldModel& wm, double kickable_area = 1.085);
 
 // Who a role is bound to: the uniform number, or for a teammate whose number has not been

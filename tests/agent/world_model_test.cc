@@ -2,6 +2,7 @@
 
 #include <variant>
 
+#include "agent/learning/matching.h"
 #include "gtest/gtest.h"
 #include "sim/world.h"
 
@@ -95,6 +96,43 @@ TEST_F(WorldModelTest, PossessionNeedsTime) {
   EXPECT_TRUE(wm.BallKickable());
   EXPECT_TRUE(wm.HasBallSince(3));
   EXPECT_FALSE(wm.HasBallSince(10));  // not yet for that long
+}
+
+}  // namespace
+}  // namespace mural::agent
+
+namespace mural::agent {
+namespace {
+
+// An onlooker 11-12 m away judges whether a teammate has the ball from two quantized
+// distances (facts sheet: log-scale quantize_step 0.1). In this constellation (UEFA step 1,
+// B watching A receive) the two estimates come out more than the kickable area apart though
+// the ball is 0.47 m from A: the allowance for one observation's error counts it as A's.
+TEST(SituationTest, ATeammateHoldingTheBallFarAwayHasIt) {
+  for (const double ball_offset : {0.47, 3.0}) {
+    sim::World world(sim::ServerParams(), 5);
+    const int me = *world.Connect("Ref", false, 15);
+    const int mate = *world.Connect("Ref", false, 15);
+    world.Trainer(sim::MovePlayer("Ref", 1, -5, -10, 180));
+    world.Trainer(sim::MovePlayer("Ref", 2, -16.7, -9.59, 0));
+    world.Trainer(sim::MoveBall(-16.7 + ball_offset * 0.6, -9.59 - ball_offset * 0.8, 0, 0));
+    WorldModel wm({.team = "Ref"});
+    for (int i = 0; i < 3; ++i) {
+      world.Step();
+      Feed(world, me, wm);
+      world.TakeMessages(mate);
+    }
+    ASSERT_TRUE(wm.ball().has_value());
+    const Situation s = SituationFrom(wm);
+    ASSERT_EQ(s.teammates.size(), 1u);
+    const double seen_apart = (wm.ball()->pos - s.teammates[0].pos).norm();
+    if (ball_offset < 1) {
+      EXPECT_GT(seen_apart, 1.085);  // the plain kickable-area test would miss it
+      EXPECT_TRUE(s.teammates[0].has_ball) << seen_apart;
+    } else {
+      EXPECT_FALSE(s.teammates[0].has_ball) << seen_apart;
+    }
+  }
 }
 
 }  // namespace
