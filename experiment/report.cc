@@ -118,9 +118,9 @@ Report BuildReport(const Experiment& e, const ExperimentRun& run) {
         {"rl", &results(Phase::kRL, k)},
         {"retrieval", &results(Phase::kRetrieval, k)},
         {"search", &results(Phase::kSearch, k)}};
-    size_t n = SIZE_MAX;
-    for (const auto& [mode, v] : by_mode) n = std::min(n, v->size());
     for (const Comparison& c : kComparisons) {
+      // Each pair of modes over the scenarios both ran (RL may run fewer than the test set).
+      const size_t n = std::min(by_mode.at(c.a)->size(), by_mode.at(c.b)->size());
       absl::StatusOr<TTest> t =
           PairedTTest(Outcomes(*by_mode.at(c.a), n), Outcomes(*by_mode.at(c.b), n));
       if (t.ok()) r.t_tests.push_back({c.name, absl::StrCat(k), *t});

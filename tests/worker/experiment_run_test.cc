@@ -112,10 +112,35 @@ TEST(ExperimentRunTest, ThreadsAndRoundsChangeNothingButWhatRoundsMean) {
   }
 }
 
-// The issue asks for retrieval to beat search here, as in Table 5.18 (0.364 vs 0.000 with
-// one opponent). Ours does not: our search, replanning each step on a fresh snapshot, carries
-// out UEFA_Fourwaypass about as often as retrieval does (docs/RESULTS.md). What holds and is
-// checked: retrieval succeeds near the dissertation's rate, on the cases it retrieved.
+// Retrieval beats search on UEFA_Fourwaypass (Tables 5.18 and 5.21: 0.364 against 0.000
+// with one opponent, every per-count test significant). Ours holds it with one opponent at
+// the dissertation's scale: 1000 training trials, then 1000 test scenarios in each mode,
+// paired trial by trial (t = 5.3 on this spec). Not with every count: with three
+// opponents search is ahead (docs/RESULTS.md). RL runs a short chain here only to keep the
+// test quick, and its fewer trials must not shrink the retrieval-search pairing.
+TEST(ExperimentRunTest, RetrievalBeatsSearchOnUefaFourwaypassWithOneOpponent) {
+  experiment::Experiment e = Load("plans/experiments/uefa_fourwaypass.textpb");
+  e.spec.clear_opponent_counts();
+  e.spec.add_opponent_counts(1);
+  e.spec.set_rl_trials(100);
+  const experiment::ExperimentRun run = RunPipeline(e, 1.0, 2);
+  const experiment::Report r = experiment::BuildReport(e, run);
+  ASSERT_EQ(r.trials.at("retrieval"), 1000);
+  ASSERT_EQ(r.trials.at("search"), 1000);
+  EXPECT_GT(r.success_rate.at("retrieval").at(1), r.success_rate.at("search").at(1));
+  bool found = false;
+  for (const experiment::Report::Test& t : r.t_tests) {
+    if (t.comparison != "Retrieval vs Search" || t.opponents != "1") continue;
+    found = true;
+    EXPECT_EQ(t.test.n, 1000);
+    EXPECT_GT(t.test.t, 0);
+    EXPECT_LT(t.test.p, 0.05);
+  }
+  EXPECT_TRUE(found);
+}
+
+// What also holds: retrieval succeeds near the dissertation's rate, on the cases it
+// retrieved.
 TEST(ExperimentRunTest, RetrievalOnUefaFourwaypassSucceedsWithItsCases) {
   const experiment::Experiment e = Load("plans/experiments/uefa_fourwaypass.textpb");
   const experiment::ExperimentRun run = RunPipeline(e, 0.05, 2);
