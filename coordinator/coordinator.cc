@@ -486,7 +486,8 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
     for (int k : run.e.spec.opponent_counts()) j.add_opponent_counts(k);
     if (!run.state.empty()) j.set_state(run.state);
     int64_t done = 0, total = 0;
-    for (const char* phase : {"train", "retrieval", "search", "rl"}) {
+    for (const experiment::Phase ph : experiment::kPhases) {
+      const char* phase = experiment::PhaseName(ph);
       auto p = run.progress.find(phase);
       if (p == run.progress.end()) continue;
       mural::v1::Job::PhaseProgress* pp = j.add_progress();
@@ -495,10 +496,12 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
       pp->set_total(p->second.second);
     }
     const experiment::TrialCounts per_count = experiment::ScaledCounts(run.e.spec, run.scale);
-    for (const char* phase : {"train", "retrieval", "search", "rl"}) {
-      const int n = std::string(phase) == "train" ? per_count.training
-                    : std::string(phase) == "rl"  ? per_count.rl
-                                                  : per_count.test;
+    using experiment::Phase;
+    for (const Phase p : experiment::kPhases) {
+      const char* phase = experiment::PhaseName(p);
+      const int n = p == Phase::kTraining ? per_count.training
+                    : p == Phase::kRL     ? per_count.rl
+                                          : per_count.test;
       for (int k : run.e.spec.opponent_counts()) {
         total += n;
         auto it = run.by_count.find({phase, k});
