@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -18,6 +19,15 @@ absl::StatusOr<std::string> ReadPem(const std::string& path) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": not a PEM file"));
   }
   return s.str();
+}
+
+// This side's certificate chain and private key.
+absl::StatusOr<std::pair<std::string, std::string>> ReadCertAndKey(const TlsFiles& f) {
+  absl::StatusOr<std::string> cert = ReadPem(f.cert);
+  if (!cert.ok()) return cert.status();
+  absl::StatusOr<std::string> key = ReadPem(f.key);
+  if (!key.ok()) return key.status();
+  return std::make_pair(*std::move(cert), *std::move(key));
 }
 
 absl::Status CheckPair(const TlsFiles& f) {
@@ -40,12 +50,10 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentialsFor(
     options.pem_root_certs = *std::move(ca);
   }
   if (!files.cert.empty()) {
-    absl::StatusOr<std::string> cert = ReadPem(files.cert);
-    if (!cert.ok()) return cert.status();
-    absl::StatusOr<std::string> key = ReadPem(files.key);
-    if (!key.ok()) return key.status();
-    options.pem_cert_chain = *std::move(cert);
-    options.pem_private_key = *std::move(key);
+    absl::StatusOr<std::pair<std::string, std::string>> pair = ReadCertAndKey(files);
+    if (!pair.ok()) return pair.status();
+    options.pem_cert_chain = std::move(pair->first);
+    options.pem_private_key = std::move(pair->second);
   }
   return grpc::SslCredentials(options);
 }
@@ -56,12 +64,10 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentialsFor(
   if (files.cert.empty() || files.key.empty()) {
     return absl::InvalidArgumentError("TLS needs both --tls-cert and --tls-key");
   }
-  absl::StatusOr<std::string> cert = ReadPem(files.cert);
-  if (!cert.ok()) return cert.status();
-  absl::StatusOr<std::string> key = ReadPem(files.key);
-  if (!key.ok()) return key.status();
+  absl::StatusOr<std::pair<std::string, std::string>> pair = ReadCertAndKey(files);
+  if (!pair.ok()) return pair.status();
   grpc::SslServerCredentialsOptions options(GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
-  options.pem_key_cert_pairs.push_back({*std::move(key), *std::move(cert)});
+  options.pem_key_cert_pairs.push_back({std::move(pair->second), std::move(pair->first)});
   if (!files.ca.empty()) {
     absl::StatusOr<std::string> ca = ReadPem(files.ca);
     if (!ca.ok()) return ca.status();

@@ -94,44 +94,42 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
     const int per_task = std::max(1, c_->options_.rl_task_trials);
     // Small rounds: several whole rounds per task. Large rounds: a round at a time, cut into
     // tasks of per_task trials that run at once (a round's trials share one plan state).
-    const int piece = round >= per_task ? round : (per_task / round) * round;
-    std::vector<plans::Plan> state;
-    for (const plans::Plan* p : segment.plans) state.push_back(*p);
-    std::vector<const plans::Plan*> now;
-    for (const plans::Plan& p : state) now.push_back(&p);
-    std::vector<std::vector<experiment::AgentResult>> delta;
-    std::vector<experiment::TrialResult> out;
-    for (int start = segment.first; start < segment.end; start += piece) {
-      const int len = std::min(piece, segment.end - start);
-      std::vector<TaskSpec> specs;
-      const auto* from = start > segment.first ? &delta : nullptr;
-      if (round >= per_task) {
-        for (int at = start; at < start + len; at += per_task) {
-          const int count = std::min(per_task, start + len - at);
-          specs.push_back(
-              {{experiment::Phase::kRL, segment.opponents, at, now}, count, count, from});
-        }
-      } else {
-        specs.push_back(
-            {{experiment::Phase::kRL, segment.opponents, start, now}, len, round, from});
-      }
-      const size_t offset = out.size();
-      absl::StatusOr<std::vector<experiment::TrialResult>> results = RunTasks(specs, [&](size_t i) {
-        if (done) done(offset + i);
-      });
-      if (!results.ok()) return results.status();
-      delta.assign(state.size(), {});
-      for (experiment::TrialResult& r : *results) {
-        for (size_t m = 0; m < r.agents.size() && m < state.size(); ++m) {
-          experiment::ApplyReinforcement(r.agents[m], &state[m]);
-          experiment::AgentResult applied = r.agents[m];
-          applied.cases.clear();  // RL results have none; the counts are what matter
-          delta[m].push_back(std::move(applied));
-        }
-        out.push_back(std::move(r));
-      }
-    }
-    return out;
+    // RunChainRounds advances the plans piece by piece, as the workers do round by round.
+    experiment::ChainSegment pieces = segment;
+    pieces.round_size = round >= per_task ? round : (per_task / round) * round;
+    std::vector<std::vector<experiment::AgentResult>> delta;  // the last piece's, per member
+    return experiment::RunChainRounds(
+        pieces,
+        [&](const std::vector<experiment::TrialRequest>& piece,
+            size_t offset) -> absl::StatusOr<std::vector<experiment::TrialResult>> {
+          const experiment::TrialRequest& q = piece.front();
+          const int len = static_cast<int>(piece.size());
+          const auto* from = offset > 0 ? &delta : nullptr;
+          std::vector<TaskSpec> specs;
+          if (round >= per_task) {
+            for (int at = q.index; at < q.index + len; at += per_task) {
+              const int count = std::min(per_task, q.index + len - at);
+              specs.push_back(
+                  {{experiment::Phase::kRL, q.opponents, at, q.plans}, count, count, from});
+            }
+          } else {
+            specs.push_back({q, len, round, from});
+          }
+          absl::StatusOr<std::vector<experiment::TrialResult>> results =
+              RunTasks(specs, [&](size_t i) {
+                if (done) done(offset + i);
+              });
+          if (!results.ok()) return results.status();
+          delta.assign(q.plans.size(), {});
+          for (const experiment::TrialResult& r : *results) {
+            for (size_t m = 0; m < r.agents.size() && m < q.plans.size(); ++m) {
+              experiment::AgentResult applied = r.agents[m];
+              applied.cases.clear();  // RL results have none; the counts are what matter
+              delta[m].push_back(std::move(applied));
+            }
+          }
+          return results;
+        });
   }
 
  private:

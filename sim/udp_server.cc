@@ -7,6 +7,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -497,18 +498,15 @@ absl::Status UdpServer::Run(const std::atomic<bool>* stop) {
     fds.clear();
     for (int fd : {s.player_fd, s.trainer_fd, s.coach_fd}) fds.push_back({fd, POLLIN, 0});
     for (const Impl::Client& c : s.clients) fds.push_back({c.fd, POLLIN, 0});
+    // Poll at most 20 ms, and not past the next thing the clock does.
+    auto until = [](Clock::time_point t) {
+      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(t - Clock::now());
+      return static_cast<int>(std::clamp<int64_t>(wait.count(), 0, 20));
+    };
     int timeout_ms = 20;
-    if (s.started && !s.options.synch) {
-      const auto wait =
-          std::chrono::duration_cast<std::chrono::milliseconds>(s.next_step - Clock::now());
-      timeout_ms = static_cast<int>(std::max<int64_t>(0, std::min<int64_t>(20, wait.count())));
-    }
+    if (s.started && !s.options.synch) timeout_ms = until(s.next_step);
     if (s.options.synch && s.cycle_open && s.AllDone()) timeout_ms = 0;
-    if (s.options.synch && !s.cycle_open && s.HasPlayers()) {
-      const auto wait =
-          std::chrono::duration_cast<std::chrono::milliseconds>(s.think_at - Clock::now());
-      timeout_ms = static_cast<int>(std::max<int64_t>(0, std::min<int64_t>(20, wait.count())));
-    }
+    if (s.options.synch && !s.cycle_open && s.HasPlayers()) timeout_ms = until(s.think_at);
     const int ready = ::poll(fds.data(), fds.size(), timeout_ms);
     if (ready < 0 && errno != EINTR) return Errno("poll");
     for (const pollfd& p : fds) {

@@ -166,13 +166,7 @@ Skill::Status ReceivePass::Execute(const Context& ctx) {
     *ctx.push = std::make_unique<InterceptBall>(60);
     return Status::kRunning;
   }
-  if (ball) {
-    const double want =
-        std::clamp(Normalize(AngleOf(ball->pos - me.pos) - me.body), Rad(-90), Rad(90));
-    const double turn = Deg(want - me.neck);
-    if (std::fabs(turn) >= 1)
-      ctx.commands->push_back(Cmd(protocol::PlayerCommand::Kind::kTurnNeck, turn));
-  }
+  if (ball) TurnNeckToward(ctx.wm, ball->pos, ctx.commands);
   return Status::kRunning;
 }
 

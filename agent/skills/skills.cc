@@ -37,15 +37,19 @@ void TrackBallWithNeck(const WorldModel& wm, const BodyParams& body,
   }
   const std::optional<Estimate>& ball = wm.ball();
   if (!ball || wm.last_see_time() < 0) return;
-  const SelfState& me = wm.self();
-  if ((ball->pos - me.pos).norm() <= body.visible_distance) return;
-  const double want =
-      std::clamp(Normalize(AngleOf(ball->pos - me.pos) - me.body), Rad(-90), Rad(90));
-  const double turn = Deg(want - me.neck);
-  if (std::fabs(turn) >= 1) out->push_back(Command(protocol::PlayerCommand::Kind::kTurnNeck, turn));
+  if ((ball->pos - wm.self().pos).norm() <= body.visible_distance) return;
+  TurnNeckToward(wm, ball->pos, out);
 }
 
 }  // namespace
+
+void TurnNeckToward(const WorldModel& wm, const Vec2& point,
+                    std::vector<protocol::PlayerCommand>* out) {
+  const SelfState& me = wm.self();
+  const double want = std::clamp(Normalize(AngleOf(point - me.pos) - me.body), Rad(-90), Rad(90));
+  const double turn = Deg(want - me.neck);
+  if (std::fabs(turn) >= 1) out->push_back(Command(protocol::PlayerCommand::Kind::kTurnNeck, turn));
+}
 
 // Obstacle avoidance in the spirit of the vector-field histogram: of the players the model
 // remembers, the nearest one standing in the corridor toward the goal (within kLookAhead
@@ -253,11 +257,7 @@ Skill::Status WatchBall::Execute(const Context& ctx) {
     return Status::kRunning;
   }
   const bool ball_needs_eyes = rel.norm() < 5 && rel.norm() > ctx.body.kickable_area();
-  const Vec2 point = look_at_ && !ball_needs_eyes ? *look_at_ : ball->pos;
-  const double want = std::clamp(Normalize(AngleOf(point - me.pos) - me.body), Rad(-90), Rad(90));
-  const double turn = Deg(want - me.neck);
-  if (std::fabs(turn) >= 1)
-    ctx.commands->push_back(Command(protocol::PlayerCommand::Kind::kTurnNeck, turn));
+  TurnNeckToward(ctx.wm, look_at_ && !ball_needs_eyes ? *look_at_ : ball->pos, ctx.commands);
   return Status::kRunning;
 }
 

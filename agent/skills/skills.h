@@ -20,6 +20,11 @@ namespace mural::agent {
 bool GoTowards(const WorldModel& wm, const BodyParams& body, const Vec2& target, double tolerance,
                std::vector<protocol::PlayerCommand>* out, double dash_power = 100);
 
+// Appends a turn_neck that points the neck at `point` (within the neck's +-90 degrees of
+// the body), unless it is already within a degree.
+void TurnNeckToward(const WorldModel& wm, const Vec2& point,
+                    std::vector<protocol::PlayerCommand>* out);
+
 // The kick (power, direction relative to body, degrees) that gives the ball `velocity`
 // next cycle, given its current state; nullopt when the ball is not kickable. The power
 // is capped at max_power: `*achieved` tells whether the full velocity is reachable.

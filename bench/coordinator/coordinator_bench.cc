@@ -92,6 +92,15 @@ int main(int argc, char** argv) {
         id = resp.worker_id();
       }
       std::vector<double> my_lease, my_report;
+      // One RPC, its latency (ms) appended to `into`.
+      auto timed = [](std::vector<double>& into, const auto& rpc) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const grpc::Status s = rpc();
+        into.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
+        return s;
+      };
       while (!done) {
         grpc::ClientContext ctx;
         call(ctx);
@@ -99,11 +108,7 @@ int main(int argc, char** argv) {
         req.set_worker_id(id);
         req.set_max_tasks(8);
         mural::v1::LeaseTasksResponse resp;
-        const auto t0 = std::chrono::steady_clock::now();
-        if (!stub->LeaseTasks(&ctx, req, &resp).ok()) break;
-        my_lease.push_back(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count());
+        if (!timed(my_lease, [&] { return stub->LeaseTasks(&ctx, req, &resp); }).ok()) break;
         if (resp.tasks_size() == 0) {
           std::this_thread::sleep_for(std::chrono::milliseconds(2));
           continue;
@@ -127,11 +132,8 @@ int main(int argc, char** argv) {
           grpc::ClientContext rctx;
           call(rctx);
           mural::v1::ReportResultsResponse rr;
-          const auto t1 = std::chrono::steady_clock::now();
-          const grpc::Status s = stub->ReportResults(&rctx, r, &rr);
-          my_report.push_back(
-              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1)
-                  .count());
+          const grpc::Status s =
+              timed(my_report, [&] { return stub->ReportResults(&rctx, r, &rr); });
           for (int o = 0; o < rr.outcomes_size(); ++o) {
             if (s.ok() && rr.outcomes(o).code() == 0 && rr.outcomes(o).accepted()) {
               accepted += std::max(1, resp.tasks(o).count());
@@ -148,11 +150,8 @@ int main(int argc, char** argv) {
           grpc::ClientContext rctx;
           call(rctx);
           mural::v1::ReportResultResponse rr;
-          const auto t1 = std::chrono::steady_clock::now();
-          const grpc::Status s = stub->ReportResult(&rctx, r, &rr);
-          my_report.push_back(
-              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1)
-                  .count());
+          const grpc::Status s =
+              timed(my_report, [&] { return stub->ReportResult(&rctx, r, &rr); });
           if (s.ok() && rr.accepted()) ++accepted;
         }
       }
