@@ -2,5 +2,13 @@
 # -> mural_grpc_tls: gRPC credentials from PEM files, and what counts as loopback.
 mural_cc_library(NAME grpc_tls
   SRCS grpc_tls.cc
-  PUBLIC_DEPS gRPC::grpc++ absl::statusor absl::strings
+  PUBLIC_DEPS gRPC::grpc++ absl::statusor absl::strings absl::time
+  DEPS OpenSSL::Crypto
+)
+
+# -> mural_base: error text that quotes caller input safely, retry backoff, the daemons' --help.
+mural_cc_library(NAME base
+  SRCS quote.cc backoff.cc flags_help.cc
+  PUBLIC_DEPS absl::strings absl::time absl::random_random absl::random_bit_gen_ref
+    absl::flags absl::flags_reflection absl::flags_usage
 )

@@ -4,6 +4,11 @@
 #include <sstream>
 #include <utility>
 
+#include <openssl/bio.h>
+#include <openssl/err.h>
+#include <openssl/pem.h>
+#include <openssl/x509.h>
+
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 
@@ -21,12 +26,44 @@ absl::StatusOr<std::string> ReadPem(const std::string& path) {
   return s.str();
 }
 
-// This side's certificate chain and private key.
+// The first certificate of a PEM chain (owned: X509_free).
+X509* FirstCertificate(const std::string& pem) {
+  BIO* bio = BIO_new_mem_buf(pem.data(), static_cast<int>(pem.size()));
+  if (!bio) return nullptr;
+  X509* cert = PEM_read_bio_X509(bio, nullptr, nullptr, nullptr);
+  BIO_free(bio);
+  return cert;
+}
+
+// gRPC reports a key that is not the certificate's only as "cannot listen" (server) or
+// "empty address list" (client): check here, naming both files.
+absl::Status CheckKeyMatches(const TlsFiles& f, const std::string& cert_pem,
+                             const std::string& key_pem) {
+  X509* cert = FirstCertificate(cert_pem);
+  if (!cert) return absl::InvalidArgumentError(absl::StrCat(f.cert, ": no certificate in it"));
+  BIO* bio = BIO_new_mem_buf(key_pem.data(), static_cast<int>(key_pem.size()));
+  EVP_PKEY* key = bio ? PEM_read_bio_PrivateKey(bio, nullptr, nullptr, nullptr) : nullptr;
+  if (bio) BIO_free(bio);
+  absl::Status status;
+  if (!key) {
+    status = absl::InvalidArgumentError(absl::StrCat(f.key, ": no private key in it"));
+  } else if (X509_check_private_key(cert, key) != 1) {
+    status = absl::InvalidArgumentError(absl::StrCat(
+        f.key, " is not the private key of the certificate in ", f.cert, ": they do not match"));
+  }
+  ERR_clear_error();
+  EVP_PKEY_free(key);
+  X509_free(cert);
+  return status;
+}
+
+// This side's certificate chain and private key, checked to belong together.
 absl::StatusOr<std::pair<std::string, std::string>> ReadCertAndKey(const TlsFiles& f) {
   absl::StatusOr<std::string> cert = ReadPem(f.cert);
   if (!cert.ok()) return cert.status();
   absl::StatusOr<std::string> key = ReadPem(f.key);
   if (!key.ok()) return key.status();
+  if (absl::Status s = CheckKeyMatches(f, *cert, *key); !s.ok()) return s;
   return std::make_pair(*std::move(cert), *std::move(key));
 }
 
@@ -75,6 +112,18 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentialsFor(
     options.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
   return grpc::SslServerCredentials(options);
+}
+
+absl::StatusOr<absl::Time> CertificateNotAfter(const std::string& path) {
+  absl::StatusOr<std::string> pem = ReadPem(path);
+  if (!pem.ok()) return pem.status();
+  X509* cert = FirstCertificate(*pem);
+  if (!cert) return absl::InvalidArgumentError(absl::StrCat(path, ": no certificate in it"));
+  struct tm when = {};
+  const bool ok = ASN1_TIME_to_tm(X509_get0_notAfter(cert), &when) == 1;
+  X509_free(cert);
+  if (!ok) return absl::InvalidArgumentError(absl::StrCat(path, ": unreadable expiry date"));
+  return absl::FromTM(when, absl::UTCTimeZone());
 }
 
 bool IsLoopbackAddress(const std::string& address) {

@@ -6,7 +6,8 @@
 //   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> s =
 //       ServerCredentialsFor({.cert = "server.pem", .key = "server.key", .ca = "clients-ca.pem"});
 //
-// A file that cannot be read, or a certificate without its key, is an error naming the file.
+// A file that cannot be read, a certificate without its key, or a key that is not the
+// certificate's, is an error naming the files.
 #ifndef MURAL_BASE_GRPC_TLS_H_
 #define MURAL_BASE_GRPC_TLS_H_
 
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/security/server_credentials.h"
 
@@ -35,6 +37,9 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentialsFor(
 // signed by it. No files: insecure.
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentialsFor(
     const TlsFiles& files);
+
+// When the first certificate of a PEM file expires (its notAfter).
+absl::StatusOr<absl::Time> CertificateNotAfter(const std::string& path);
 
 // Addresses that never leave the machine: 127.x, localhost, [::1], unix sockets.
 bool IsLoopbackAddress(const std::string& address);

@@ -4,7 +4,8 @@
 #     -> static library mural_plans, alias mural::plans, project warnings as errors.
 #   mural_cc_binary(NAME mural SRCS main.cc DEPS mural::plans)
 #   mural_cc_test(NAME plans_parser_test SRCS parser_test.cc DEPS mural::plans LABELS unit)
-#     -> gtest executable registered with ctest, one ctest entry per test case.
+#     -> gtest executable registered with ctest, one ctest entry per test case, with every
+#        label given (LABELS system concurrency: both).
 
 set(MURAL_WARNINGS -Wall -Wextra -Werror)
 # GCC 12 reports false positives at -O3 inside libstdc++: -Wrestrict in std::string (GCC bug
@@ -48,6 +49,13 @@ function(mural_cc_test)
   endif()
   gtest_discover_tests(${ARG_NAME}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES LABELS "${ARG_LABELS}"
     DISCOVERY_TIMEOUT 60)
+  # Labels set here, after discovery, from the list it makes: a list of labels does not
+  # survive gtest_discover_tests' PROPERTIES.
+  set(labels_file "${CMAKE_CURRENT_BINARY_DIR}/${ARG_NAME}_labels.cmake")
+  file(WRITE "${labels_file}"
+    "if(${ARG_NAME}_TESTS)\n"
+    "  set_tests_properties(\${${ARG_NAME}_TESTS} PROPERTIES LABELS \"${ARG_LABELS}\")\n"
+    "endif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
 endfunction()

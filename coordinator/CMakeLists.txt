@@ -2,7 +2,7 @@
 # -> mural_coordinator: the lease state machine, the SQLite store, jobs and their driver.
 mural_cc_library(NAME coordinator
   SRCS lease_table.cc store.cc coordinator.cc
-  PUBLIC_DEPS mural::experiment mural::proto SQLite::SQLite3 absl::status absl::statusor
+  PUBLIC_DEPS mural::base mural::experiment mural::proto SQLite::SQLite3 absl::status absl::statusor
     absl::strings absl::time absl::synchronization
 )
 

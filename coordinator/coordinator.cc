@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <deque>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
+#include "base/quote.h"
 #include "experiment/report.h"
 #include "experiment/trial_result.h"
 #include "google/protobuf/io/coded_stream.h"
@@ -24,7 +26,9 @@ struct Coordinator::JobRun {
   std::string spec_text, plan_text;
   experiment::Experiment e;
   double scale = 1;
-  std::map<ResultKey, std::string> stored;  // results committed before this run started
+  // Results were committed before this run started (a resumed job): look each task up in
+  // the store before leasing it.
+  bool has_stored = false;
   std::map<std::pair<int, int>, std::string> rl_versions;  // (k, member) -> its last plan version
   // (k, member) -> the deltas that made its last versions, oldest first
   std::map<std::pair<int, int>, std::deque<mural::v1::PlanDelta>> rl_deltas;
@@ -143,34 +147,22 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
     const std::vector<std::vector<experiment::AgentResult>>* delta = nullptr;
   };
 
-  absl::StatusOr<std::vector<experiment::TrialResult>> RunTasks(
-      const std::vector<TaskSpec>& specs, const std::function<void(size_t)>& done) {
-    size_t n = 0;
-    std::vector<size_t> first_slot;
-    std::vector<std::pair<std::string, int>> slot_key;  // (phase, count) of each slot
-    std::vector<bool> from_store;                       // filled from a stored result
-    for (const TaskSpec& t : specs) {
-      first_slot.push_back(n);
-      n += static_cast<size_t>(t.count);
-      slot_key.resize(n, {experiment::PhaseName(t.q.phase), t.q.opponents});
-    }
-    from_store.resize(n, false);
-    std::vector<experiment::TrialResult> results(n);
-    std::vector<size_t> arrivals;  // filled slots, in arrival order (guarded by mu_)
-    std::vector<int64_t> tasks;
-    // Each plan version of the batch named once. An RL plan that a delta makes from the
-    // version its chain's previous task used is named by that delta (a few counts, no
-    // printing: the workers apply it to the base they hold); any other plan is printed and
-    // named by its text's hash. Outside the lock, but for reading the chains' last versions.
-    struct Version {
-      std::string hash, text;      // text: empty for a delta version (printed on demand)
-      mural::v1::PlanDelta delta;  // base_hash empty: no delta
-      const plans::Plan* live = nullptr;
-      int k = 0, member = -1;  // an RL chain's member, or -1
-    };
-    std::map<const plans::Plan*, Version> versions;
-    std::map<std::pair<int, int>, std::string> bases;    // (k, member) -> last version's hash
-    std::map<std::pair<int, int>, std::string> touched;  // the chains this batch moves on
+  // Each plan version of a batch, named once. An RL plan that a delta makes from the version
+  // its chain's previous task used is named by that delta (a few counts, no printing: the
+  // workers apply it to the base they hold); any other plan is printed and named by its
+  // text's hash.
+  struct Version {
+    std::string hash, text;      // text: empty for a delta version (printed on demand)
+    mural::v1::PlanDelta delta;  // base_hash empty: no delta
+    const plans::Plan* live = nullptr;
+    int k = 0, member = -1;  // an RL chain's member, or -1
+  };
+  using Versions = std::map<const plans::Plan*, Version>;
+
+  // Step 1, outside the lock but for reading the chains' last versions: name the versions.
+  Versions NameVersions(const std::vector<TaskSpec>& specs) {
+    Versions versions;
+    std::map<std::pair<int, int>, std::string> bases;  // (k, member) -> last version's hash
     {
       absl::MutexLock lock(&c_->mu_);
       for (const auto& [key, hash] : run_->rl_versions) bases[key] = hash;
@@ -207,98 +199,144 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
           v.text = plans::PrintPlan(*v.live);
           v.hash = plans::TextHash(v.text);
         }
-        if (v.member >= 0) {
-          bases[{v.k, v.member}] = v.hash;
-          touched[{v.k, v.member}] = v.hash;
-        }
+        if (v.member >= 0) bases[{v.k, v.member}] = v.hash;
       }
     }
+    return versions;
+  }
+
+  // Step 2, outside the lock: the results a resumed job already holds, per task (all of a
+  // task's trials were committed together, so a task is stored whole or not at all).
+  std::vector<std::optional<std::vector<experiment::TrialResult>>> Restore(
+      const std::vector<TaskSpec>& specs) {
+    std::vector<std::optional<std::vector<experiment::TrialResult>>> out(specs.size());
+    if (!run_->has_stored) return out;
+    for (size_t t = 0; t < specs.size(); ++t) {
+      const experiment::TrialRequest& q = specs[t].q;
+      absl::StatusOr<std::vector<std::string>> rows = c_->store_->ResultRun(
+          run_->id, experiment::PhaseName(q.phase), q.opponents, q.index, specs[t].count);
+      if (!rows.ok() || static_cast<int>(rows->size()) != specs[t].count) continue;
+      std::vector<experiment::TrialResult> stored;
+      for (const std::string& row : *rows) {
+        mural::v1::TrialResult p;
+        if (!p.ParseFromString(row)) break;
+        absl::StatusOr<experiment::TrialResult> r = experiment::FromProto(p);
+        if (!r.ok()) break;
+        stored.push_back(*std::move(r));
+      }
+      if (static_cast<int>(stored.size()) == specs[t].count) out[t] = std::move(stored);
+    }
+    return out;
+  }
+
+  // Step 3, under the lock: the chains move on to this batch's versions, and every task not
+  // restored is queued for leasing.
+  std::vector<int64_t> Enqueue(
+      const std::vector<TaskSpec>& specs, const Versions& versions,
+      std::vector<std::optional<std::vector<experiment::TrialResult>>>& restored,
+      const std::vector<size_t>& first_slot, const std::shared_ptr<Batch>& batch)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(c_->mu_) {
+    for (const auto& [plan, v] : versions) {
+      if (v.member < 0) continue;
+      run_->rl_versions[{v.k, v.member}] = v.hash;
+      std::deque<mural::v1::PlanDelta>& history = run_->rl_deltas[{v.k, v.member}];
+      if (v.delta.base_hash().empty()) {
+        history.clear();  // a whole version: workers fetch it
+        continue;
+      }
+      history.push_back(v.delta);
+      int results = 0;
+      for (const mural::v1::PlanDelta& d : history) results += d.applied_size();
+      while (history.size() > kDeltaHistory ||
+             (history.size() > 1 && results > kDeltaHistoryResults)) {
+        results -= history.front().applied_size();
+        history.pop_front();
+      }
+    }
+    std::vector<int64_t> tasks;
+    for (size_t t = 0; t < specs.size(); ++t) {
+      const experiment::TrialRequest& q = specs[t].q;
+      if (restored[t]) {
+        for (int j = 0; j < specs[t].count; ++j) {
+          batch->results[first_slot[t] + j] = std::move((*restored[t])[j]);
+          batch->arrivals.push_back(first_slot[t] + j);
+        }
+        continue;
+      }
+      Pending pending;
+      pending.job = run_;
+      pending.key_phase = experiment::PhaseName(q.phase);
+      pending.opponents = q.opponents;
+      pending.index = q.index;
+      pending.count = specs[t].count;
+      pending.round = specs[t].round;
+      pending.batch = batch;
+      pending.slot_index = first_slot[t];
+      for (const plans::Plan* plan : q.plans) {
+        const Version& v = versions.at(plan);
+        if (!c_->plans_.count(v.hash)) c_->plans_[v.hash] = {v.text, v.live};
+        pending.plan_hashes.push_back(v.hash);
+        if (v.member < 0) continue;
+        for (const mural::v1::PlanDelta& d : run_->rl_deltas[{v.k, v.member}]) {
+          pending.plan_deltas.push_back(d);
+        }
+      }
+      const int64_t id = c_->next_task_++;
+      for (const std::string& h : pending.plan_hashes) ++c_->plan_refs_[h];
+      c_->pending_[id] = std::move(pending);
+      // RL chains wait on every task; retrieval and search only fill the time.
+      c_->leases_.Add(id, /*urgent=*/q.phase == experiment::Phase::kRL);
+      tasks.push_back(id);
+    }
+    return tasks;
+  }
+
+  absl::StatusOr<std::vector<experiment::TrialResult>> RunTasks(
+      const std::vector<TaskSpec>& specs, const std::function<void(size_t)>& done) {
+    size_t n = 0;
+    std::vector<size_t> first_slot;
+    std::vector<std::pair<std::string, int>> slot_key;  // (phase, count) of each slot
+    for (const TaskSpec& t : specs) {
+      first_slot.push_back(n);
+      n += static_cast<size_t>(t.count);
+      slot_key.resize(n, {experiment::PhaseName(t.q.phase), t.q.opponents});
+    }
+    auto batch = std::make_shared<Batch>();
+    batch->results.resize(n);
+    const Versions versions = NameVersions(specs);
+    std::vector<std::optional<std::vector<experiment::TrialResult>>> restored = Restore(specs);
+    std::vector<bool> from_store(n, false);
+    for (size_t t = 0; t < specs.size(); ++t) {
+      if (!restored[t]) continue;
+      for (int j = 0; j < specs[t].count; ++j) from_store[first_slot[t] + j] = true;
+    }
+    std::vector<int64_t> tasks;
+    // Every way out (done, failed, cancelled, stopping) forgets the batch's tasks: none stays
+    // leasable, and a late report finds no task rather than this batch.
+    absl::Cleanup forget = [&] {
+      absl::MutexLock lock(&c_->mu_);
+      for (int64_t id : tasks) {
+        c_->leases_.Drop(id);
+        c_->ErasePending(id);
+      }
+    };
     {
       absl::MutexLock lock(&c_->mu_);
-      for (const auto& [key, hash] : touched) run_->rl_versions[key] = hash;
-      for (const auto& [plan, v] : versions) {
-        if (v.member < 0) continue;
-        std::deque<mural::v1::PlanDelta>& history = run_->rl_deltas[{v.k, v.member}];
-        if (v.delta.base_hash().empty()) {
-          history.clear();  // a whole version: workers fetch it
-          continue;
-        }
-        history.push_back(v.delta);
-        int results = 0;
-        for (const mural::v1::PlanDelta& d : history) results += d.applied_size();
-        while (history.size() > kDeltaHistory ||
-               (history.size() > 1 && results > kDeltaHistoryResults)) {
-          results -= history.front().applied_size();
-          history.pop_front();
-        }
-      }
-      for (size_t t = 0; t < specs.size(); ++t) {
-        const experiment::TrialRequest& q = specs[t].q;
-        const std::string phase = experiment::PhaseName(q.phase);
-        // Stored (a restart): every trial of the task was committed together.
-        std::vector<experiment::TrialResult> stored;
-        for (int j = 0; j < specs[t].count; ++j) {
-          auto it = run_->stored.find(ResultKey{phase, q.opponents, q.index + j});
-          if (it == run_->stored.end()) break;
-          mural::v1::TrialResult p;
-          if (!p.ParseFromString(it->second)) break;
-          absl::StatusOr<experiment::TrialResult> r = experiment::FromProto(p);
-          if (!r.ok()) break;
-          stored.push_back(*std::move(r));
-        }
-        if (static_cast<int>(stored.size()) == specs[t].count) {
-          for (int j = 0; j < specs[t].count; ++j) {
-            results[first_slot[t] + j] = std::move(stored[j]);
-            arrivals.push_back(first_slot[t] + j);
-            from_store[first_slot[t] + j] = true;
-          }
-          continue;
-        }
-        Pending pending;
-        pending.job = run_;
-        pending.key_phase = phase;
-        pending.opponents = q.opponents;
-        pending.index = q.index;
-        pending.count = specs[t].count;
-        pending.round = specs[t].round;
-        pending.slot = &results[first_slot[t]];
-        pending.slot_index = first_slot[t];
-        pending.arrivals = &arrivals;
-        for (const plans::Plan* plan : q.plans) {
-          const Version& v = versions.at(plan);
-          if (!c_->plans_.count(v.hash)) c_->plans_[v.hash] = {v.text, v.live};
-          pending.plan_hashes.push_back(v.hash);
-          if (v.member < 0) continue;
-          for (const mural::v1::PlanDelta& d : run_->rl_deltas[{v.k, v.member}]) {
-            pending.plan_deltas.push_back(d);
-          }
-        }
-        const int64_t id = c_->next_task_++;
-        for (const std::string& h : pending.plan_hashes) ++c_->plan_refs_[h];
-        c_->pending_[id] = std::move(pending);
-        // RL chains wait on every task; retrieval and search only fill the time.
-        c_->leases_.Add(id, /*urgent=*/q.phase == experiment::Phase::kRL);
-        tasks.push_back(id);
-      }
+      tasks = Enqueue(specs, versions, restored, first_slot, batch);
     }
     size_t consumed = 0;
     while (true) {
       std::vector<size_t> fresh;
       {
         absl::MutexLock lock(&c_->mu_);
-        auto progress = [&] {
-          return c_->stopping_ || run_->failed || run_->cancelled || arrivals.size() > consumed;
+        auto progress = [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(c_->mu_) {
+          return c_->stopping_ || run_->failed || run_->cancelled ||
+                 batch->arrivals.size() > consumed;
         };
         c_->mu_.AwaitWithTimeout(absl::Condition(&progress), absl::Seconds(1));
         if (c_->stopping_) return absl::CancelledError("the coordinator is stopping");
-        if (run_->cancelled) {
-          for (int64_t id : tasks) {
-            c_->leases_.Drop(id);
-            c_->ErasePending(id);
-          }
-          return absl::CancelledError("the job was cancelled");
-        }
-        if (arrivals.size() == consumed) {
+        if (run_->cancelled) return absl::CancelledError("the job was cancelled");
+        if (batch->arrivals.size() == consumed) {
           // Quiet for a second: reclaim lapsed leases, and give up on tasks out of attempts.
           c_->leases_.ExpireLeases(absl::Now());
           for (int64_t id : tasks) {
@@ -309,19 +347,24 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
           }
         }
         if (run_->failed) return absl::AbortedError(run_->failure);
-        fresh.assign(arrivals.begin() + static_cast<std::ptrdiff_t>(consumed), arrivals.end());
-        consumed = arrivals.size();
+        fresh.assign(batch->arrivals.begin() + static_cast<std::ptrdiff_t>(consumed),
+                     batch->arrivals.end());
+        consumed = batch->arrivals.size();
         for (size_t i : fresh) {  // the running counts and rates GetJob reports
           std::pair<int, int>& c = run_->by_count[slot_key[i]];
           ++c.first;
-          c.second += results[i].success ? 1 : 0;
+          c.second += batch->results[i].success ? 1 : 0;
           if (!from_store[i]) ++run_->run_here;
         }
       }
       if (done) {
         for (size_t i : fresh) done(i);
       }
-      if (consumed == n) return results;
+      if (consumed == n) {
+        absl::MutexLock lock(&c_->mu_);
+        // Every slot is filled and no report writes to the batch any more.
+        return std::move(batch->results);
+      }
     }
   }
 
@@ -332,7 +375,8 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
 Coordinator::Coordinator(Store* store, Options options)
     : store_(store),
       options_(options),
-      leases_({options.lease, options.max_attempts, options.straggler_after}) {}
+      leases_({options.lease, options.max_attempts, options.straggler_after}),
+      next_task_(store->epoch() << 32) {}
 
 Coordinator::~Coordinator() {
   std::vector<std::thread> threads;
@@ -346,6 +390,21 @@ Coordinator::~Coordinator() {
   }
 }
 
+bool Coordinator::FailBeyondLimits(const JobRecord& r, const experiment::Experiment& e) {
+  absl::Status s = experiment::CheckLimits(e.spec, r.scale, options_.limits);
+  if (s.ok() && r.spec.size() > options_.limits.max_spec_bytes) {
+    s = absl::InvalidArgumentError(
+        absl::StrCat("the spec is over the limit of ", options_.limits.max_spec_bytes, " bytes"));
+  }
+  if (s.ok() && r.plan.size() > options_.limits.max_plan_bytes) {
+    s = absl::InvalidArgumentError(
+        absl::StrCat("the plan is over the limit of ", options_.limits.max_plan_bytes, " bytes"));
+  }
+  if (s.ok()) return false;
+  (void)store_->SetJobState(r.id, "failed", absl::StrCat("beyond the limits: ", s.message()));
+  return true;
+}
+
 absl::Status Coordinator::ResumeJobs() {
   absl::StatusOr<std::vector<JobRecord>> jobs = store_->ListJobs();
   if (!jobs.ok()) return jobs.status();
@@ -357,7 +416,8 @@ absl::Status Coordinator::ResumeJobs() {
       (void)store_->SetJobState(r.id, "failed", std::string(e.status().message()));
       continue;
     }
-    absl::StatusOr<std::map<ResultKey, std::string>> stored = store_->Results(r.id);
+    if (FailBeyondLimits(r, *e)) continue;
+    absl::StatusOr<int64_t> stored = store_->ResultCount(r.id);
     if (!stored.ok()) return stored.status();
     auto run = std::make_unique<JobRun>();
     run->id = r.id;
@@ -365,7 +425,7 @@ absl::Status Coordinator::ResumeJobs() {
     run->plan_text = r.plan;
     run->e = *std::move(e);
     run->scale = r.scale;
-    run->stored = *std::move(stored);
+    run->has_stored = *stored > 0;
     run->state = r.state;
     absl::MutexLock lock(&mu_);
     JobRun* raw = run.get();
@@ -377,20 +437,22 @@ absl::Status Coordinator::ResumeJobs() {
 
 absl::StatusOr<mural::v1::Job> Coordinator::Submit(const std::string& spec, const std::string& plan,
                                                    double scale) {
-  if (spec.size() > options_.max_spec_bytes) {
+  const experiment::Limits& limits = options_.limits;
+  if (spec.size() > limits.max_spec_bytes) {
     return absl::InvalidArgumentError(
-        absl::StrCat("the spec is over ", options_.max_spec_bytes, " bytes"));
+        absl::StrCat("the spec is over the limit of ", limits.max_spec_bytes, " bytes"));
   }
-  if (plan.size() > options_.max_plan_bytes) {
+  if (plan.size() > limits.max_plan_bytes) {
     return absl::InvalidArgumentError(
-        absl::StrCat("the plan is over ", options_.max_plan_bytes, " bytes"));
+        absl::StrCat("the plan is over the limit of ", limits.max_plan_bytes, " bytes"));
   }
-  if (scale == 0) scale = 1;
+  if (scale == 0) scale = 1;  // unset on the wire
   if (!(scale > 0) || scale > 100) {
     return absl::InvalidArgumentError(absl::StrCat("scale must be in (0, 100], not ", scale));
   }
   absl::StatusOr<experiment::Experiment> e = experiment::ExperimentFromText(spec, plan, "job");
   if (!e.ok()) return absl::InvalidArgumentError(e.status().message());
+  if (absl::Status s = experiment::CheckLimits(e->spec, scale, limits); !s.ok()) return s;
   JobRecord record;
   record.spec = spec;
   record.plan = plan;
@@ -550,24 +612,47 @@ absl::StatusOr<std::string> Coordinator::Output(int64_t job, const std::string& 
   return store_->GetOutput(job, name);
 }
 
-std::string Coordinator::Register(const std::string& name, int cores) {
+absl::StatusOr<std::string> Coordinator::Register(const std::string& name, int cores) {
   absl::MutexLock lock(&mu_);
-  const std::string id = absl::StrCat(name.empty() ? "worker" : name, "#", next_worker_++);
-  workers_[id] = WorkerRecord{name, cores, absl::Now(), 0, 0};
+  const absl::Time now = absl::Now();
+  ExpireWorkers(now, /*force=*/true);
+  if (static_cast<int>(workers_.size()) >= options_.max_workers) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "the registry holds ", workers_.size(), " workers, its limit; try again later"));
+  }
+  // The epoch keeps ids apart across restarts: a worker id from before one is unknown here.
+  const std::string id = absl::StrCat(name.empty() ? "worker" : name, "#", store_->epoch(), ".",
+                                      next_worker_++);
+  workers_[id] = WorkerRecord{name, cores, now};
   return id;
+}
+
+absl::Status Coordinator::Known(const std::string& worker) {
+  if (workers_.count(worker)) return absl::OkStatus();
+  return absl::NotFoundError(
+      absl::StrCat("unknown worker ", QuoteInput(worker), ": register again"));
 }
 
 void Coordinator::Seen(const std::string& worker, int leased, int accepted) {
   auto it = workers_.find(worker);
-  if (it == workers_.end()) return;  // registered before a restart: still welcome
+  if (it == workers_.end()) return;
   it->second.last_seen = absl::Now();
   it->second.leased += leased;
   it->second.accepted += accepted;
 }
 
+void Coordinator::ExpireWorkers(absl::Time now, bool force) {
+  if (!force && now - workers_expired_ < absl::Seconds(1)) return;
+  workers_expired_ = now;
+  std::erase_if(workers_, [&](const auto& w) {
+    return now - w.second.last_seen > options_.worker_expiry;
+  });
+}
+
 std::vector<mural::v1::WorkerInfo> Coordinator::Workers() {
   absl::MutexLock lock(&mu_);
   const absl::Time now = absl::Now();
+  ExpireWorkers(now, /*force=*/true);
   std::vector<mural::v1::WorkerInfo> out;
   for (const auto& [id, w] : workers_) {
     mural::v1::WorkerInfo& info = out.emplace_back();
@@ -609,6 +694,9 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
     return absl::InvalidArgumentError("max_tasks must be in 1..256");
   }
   absl::MutexLock lock(&mu_);
+  ExpireWorkers(absl::Now(), /*force=*/false);
+  if (absl::Status s = Known(worker); !s.ok()) return s;
+  workers_.at(worker).last_leased = absl::Now();
   std::vector<mural::v1::Task> out;
   // One RL task per lease: a worker runs its lease's tasks one after another, and a chain
   // waits on its task (the others of the lease are run after it).
@@ -617,8 +705,11 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
   if (got.empty()) {
     // Long poll: an RL round's next trials appear moments after its last result, and a
     // worker told "nothing" would otherwise sleep through them.
-    auto work = [&] { return stopping_ || leases_.queued() > 0; };
-    if (mu_.AwaitWithTimeout(absl::Condition(&work), options_.long_poll) && !stopping_) {
+    auto work = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+      return stopping_ || leases_.queued() > 0;
+    };
+    if (mu_.AwaitWithTimeout(absl::Condition(&work), options_.long_poll) && !stopping_ &&
+        Known(worker).ok()) {
       got = leases_.Acquire(worker, FairShare(max_tasks), absl::Now(), /*max_urgent=*/1);
     }
   }
@@ -627,7 +718,7 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
     auto it = pending_.find(l.task);
     if (it == pending_.end()) continue;
     Pending& p = it->second;
-    p.worker = worker;
+    if (p.job->cancelled || p.job->failed) continue;  // its batch is about to drop it
     mural::v1::Task& t = out.emplace_back();
     t.set_job(p.job->id);
     t.set_task(l.task);
@@ -648,12 +739,15 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
 }
 
 int Coordinator::FairShare(int max_tasks) {
-  // The queue split over the threads of the workers seen lately: a worker asking for a batch
-  // must not take all of a small round while others' threads idle.
+  // The queue split over the threads of the workers leasing lately: a worker asking for a
+  // batch must not take all of a small round while others' threads idle. A claimed core
+  // count weighs only while its worker leases, and at most max_counted_cores.
   const absl::Time now = absl::Now();
   int64_t threads = 0;
   for (const auto& [id, w] : workers_) {
-    if (now - w.last_seen < 2 * options_.lease) threads += std::max(1, w.cores);
+    if (now - w.last_leased < 2 * options_.lease) {
+      threads += std::clamp(w.cores, 1, std::max(1, options_.max_counted_cores));
+    }
   }
   const int64_t queued = static_cast<int64_t>(leases_.queued());
   const int64_t share =
@@ -661,14 +755,18 @@ int Coordinator::FairShare(int max_tasks) {
   return static_cast<int>(std::clamp<int64_t>(share, 1, max_tasks));
 }
 
-absl::Status Coordinator::Renew(int64_t task, uint64_t token) {
+absl::Status Coordinator::Renew(const LeaseClaim& claim) {
   absl::MutexLock lock(&mu_);
-  return leases_.Renew(task, token, absl::Now());
+  if (absl::Status s = Known(claim.worker); !s.ok()) return s;
+  Seen(claim.worker, 0, 0);
+  return leases_.Renew(claim, absl::Now());
 }
 
-absl::Status Coordinator::Release(int64_t task, uint64_t token) {
+absl::Status Coordinator::Release(const LeaseClaim& claim) {
   absl::MutexLock lock(&mu_);
-  return leases_.Release(task, token);
+  if (absl::Status s = Known(claim.worker); !s.ok()) return s;
+  Seen(claim.worker, 0, 0);
+  return leases_.Release(claim);
 }
 
 std::vector<absl::StatusOr<bool>> Coordinator::Commit(std::vector<Store::NewResult> rows) {
@@ -708,58 +806,82 @@ std::vector<absl::StatusOr<bool>> Coordinator::Commit(std::vector<Store::NewResu
   return outcomes;
 }
 
-absl::StatusOr<bool> Coordinator::Report(int64_t task, uint64_t token,
+absl::StatusOr<bool> Coordinator::Report(const LeaseClaim& claim,
                                          const mural::v1::TrialResult& result) {
-  return Report({{task, token, {&result}}}).front();
+  return Report({{claim, {&result}}}).front();
 }
 
 std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn>& reports) {
   std::vector<absl::StatusOr<bool>> out(reports.size(), false);
-  std::vector<std::optional<std::vector<experiment::TrialResult>>> parsed(reports.size());
-  for (size_t i = 0; i < reports.size(); ++i) {
+  // Parsed outside the lock. A result that does not parse is refused below, once its claim
+  // is known to be a live lease: a stale claim must not end anyone's lease.
+  std::vector<absl::StatusOr<std::vector<experiment::TrialResult>>> parsed;
+  for (const ReportIn& in : reports) {
     std::vector<experiment::TrialResult> trials;
-    for (const mural::v1::TrialResult* proto : reports[i].results) {
+    absl::Status bad;
+    for (const mural::v1::TrialResult* proto : in.results) {
       absl::StatusOr<experiment::TrialResult> r = experiment::FromProto(*proto);
       if (!r.ok()) {
-        out[i] = absl::InvalidArgumentError(r.status().message());
+        bad = absl::InvalidArgumentError(r.status().message());
         break;
       }
       trials.push_back(*std::move(r));
     }
-    if (trials.size() == reports[i].results.size()) parsed[i] = std::move(trials);
+    parsed.push_back(bad.ok() ? absl::StatusOr<std::vector<experiment::TrialResult>>(
+                                    std::move(trials))
+                              : bad);
   }
   std::vector<Store::NewResult> rows;
-  std::vector<size_t> rows_of;  // rows_of[i]: how many rows reports[i] added
+  std::vector<size_t> rows_of(reports.size(), 0);  // rows reports[i] added
   {
     absl::MutexLock lock(&mu_);
+    const absl::Time now = absl::Now();
     for (size_t i = 0; i < reports.size(); ++i) {
-      rows_of.push_back(0);
-      if (!parsed[i]) continue;
-      const int64_t task = reports[i].task;
-      auto it = pending_.find(task);
-      if (it != pending_.end() && parsed[i]->size() != static_cast<size_t>(it->second.count)) {
-        // Checked before the lease is spent: a worker that sent the wrong number may retry.
-        out[i] = absl::InvalidArgumentError(absl::StrCat("task ", task, " has ", it->second.count,
-                                                         " trials, not ", parsed[i]->size()));
+      const LeaseClaim& claim = reports[i].claim;
+      if (absl::Status s = Known(claim.worker); !s.ok()) {
+        out[i] = s;
         continue;
       }
-      absl::StatusOr<LeaseTable::Accepted> accepted =
-          leases_.Complete(task, reports[i].token, absl::Now());
-      if (!accepted.ok()) {
-        out[i] = accepted.status();
+      Seen(claim.worker, 0, 0);
+      if (absl::Status s = leases_.Check(claim, now); !s.ok()) {
+        out[i] = s;
         continue;
       }
-      if (*accepted == LeaseTable::Accepted::kRepeat || it == pending_.end()) continue;  // false
-      Pending& p = it->second;
-      bool fits = true;
-      for (const experiment::TrialResult& r : *parsed[i]) {
-        fits &= p.job->e.spec.team_size() == static_cast<int>(r.agents.size());
+      if (leases_.done(claim.task)) continue;  // the accepted claim again: a repeat (false)
+      auto it = pending_.find(claim.task);
+      if (it == pending_.end()) {  // a live lease always has its pending task
+        out[i] = absl::InternalError(absl::StrCat("task ", claim.task, " is not pending"));
+        continue;
       }
-      if (!fits) {
-        // Not the trials we asked for; the lease is spent, so fail the job rather than hang.
-        p.job->failed = true;
-        p.job->failure = absl::StrCat("task ", task, ": a result for another team size");
-        out[i] = absl::InvalidArgumentError(p.job->failure);
+      const Pending& p = it->second;
+      if (p.job->cancelled || p.job->failed) {  // its batch has not noticed yet
+        out[i] = absl::FailedPreconditionError(
+            absl::StrCat("job ", p.job->id, " has ended: ", p.job->cancelled ? "cancelled" : "failed"));
+        continue;
+      }
+      absl::Status misfit = parsed[i].status();
+      if (misfit.ok() && parsed[i]->size() != static_cast<size_t>(p.count)) {
+        misfit = absl::InvalidArgumentError(
+            absl::StrCat("task ", claim.task, " has ", p.count, " trials, not ", parsed[i]->size()));
+      }
+      for (size_t j = 0; misfit.ok() && j < parsed[i]->size(); ++j) {
+        const size_t agents = (*parsed[i])[j].agents.size();
+        if (static_cast<int>(agents) != p.job->e.spec.team_size()) {
+          misfit = absl::InvalidArgumentError(absl::StrCat("task ", claim.task, ": a result for ",
+                                                           agents, " team members, not ",
+                                                           p.job->e.spec.team_size()));
+        }
+      }
+      if (!misfit.ok()) {
+        // Not the trials asked for: this lease ends and another worker gets the task.
+        (void)leases_.Revoke(claim);
+        out[i] = absl::InvalidArgumentError(
+            absl::StrCat(misfit.message(), "; the task is leased again"));
+        continue;
+      }
+      absl::StatusOr<LeaseTable::Accepted> accepted = leases_.Complete(claim, now);
+      if (!accepted.ok() || *accepted != LeaseTable::Accepted::kFirst) {
+        out[i] = accepted.ok() ? absl::StatusOr<bool>(false) : accepted.status();
         continue;
       }
       for (size_t j = 0; j < parsed[i]->size(); ++j) {
@@ -781,8 +903,8 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
     const size_t first_row = row;
     row += rows_of[i];
     out[i] = true;
-    auto it = pending_.find(reports[i].task);
-    if (it == pending_.end()) continue;  // its job was cancelled meanwhile
+    auto it = pending_.find(reports[i].claim.task);
+    if (it == pending_.end()) continue;  // its batch ended meanwhile (cancelled, failed)
     Pending& p = it->second;
     absl::Status failed;
     for (size_t r = first_row; r < row; ++r) {
@@ -795,11 +917,11 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
       continue;
     }
     for (size_t j = 0; j < rows_of[i]; ++j) {
-      p.slot[j] = std::move((*parsed[i])[j]);
-      p.arrivals->push_back(p.slot_index + j);
+      p.batch->results[p.slot_index + j] = std::move((*parsed[i])[j]);
+      p.batch->arrivals.push_back(p.slot_index + j);
     }
-    Seen(p.worker, 0, static_cast<int>(rows_of[i]));
-    ErasePending(reports[i].task);
+    Seen(reports[i].claim.worker, 0, static_cast<int>(rows_of[i]));
+    ErasePending(reports[i].claim.task);
   }
   return out;
 }
@@ -820,7 +942,7 @@ void Coordinator::ErasePending(int64_t task) {
 absl::StatusOr<std::string> Coordinator::Plan(const std::string& hash) {
   absl::MutexLock lock(&mu_);
   auto it = plans_.find(hash);
-  if (it == plans_.end()) return absl::NotFoundError(absl::StrCat("no plan ", hash));
+  if (it == plans_.end()) return absl::NotFoundError(absl::StrCat("no plan ", QuoteInput(hash)));
   // A delta version is printed when a worker without its base asks; its chain does not move
   // on while a trial that uses it is pending.
   if (it->second.text.empty()) it->second.text = plans::PrintPlan(*it->second.live);

@@ -9,7 +9,12 @@
 //   Coordinator c(store, {.lease = absl::Seconds(20)});
 //   c.ResumeJobs();
 //   absl::StatusOr<mural::v1::Job> job = c.Submit(spec_text, plan_text, 0.1);
-//   ... workers: c.Lease(worker, 4), c.Renew(...), c.Report(...) ...
+//   ... workers: id = *c.Register("w"), c.Lease(id, 4), c.Renew(claim), c.Report(claim, r) ...
+//
+// Fencing: task ids carry the store's epoch (one more at every start), lease tokens are
+// random, and a lease is its worker's: renewing, releasing and reporting quote the whole
+// LeaseClaim (task, attempt, token, worker), so a result lands only on the lease it was run
+// for. Every job runs within Options::limits, checked at submit and again at resume.
 #ifndef MURAL_COORDINATOR_COORDINATOR_H_
 #define MURAL_COORDINATOR_COORDINATOR_H_
 
@@ -26,6 +31,7 @@
 #include "coordinator/lease_table.h"
 #include "coordinator/store.h"
 #include "experiment/driver.h"
+#include "experiment/limits.h"
 #include "mural/v1/cluster.pb.h"
 
 namespace mural::coordinator {
@@ -38,8 +44,14 @@ class Coordinator {
     absl::Duration straggler_after = absl::Seconds(60);
     // How long LeaseTasks waits for work before answering "none".
     absl::Duration long_poll = absl::Milliseconds(500);
-    size_t max_spec_bytes = 1 << 20;
-    size_t max_plan_bytes = 64 << 20;
+    // What one job may ask for (trials, cycles, spec and plan size): experiment/limits.h.
+    experiment::Limits limits;
+    // The worker registry: a worker not heard from for worker_expiry is forgotten (it
+    // registers again); at most max_workers at once; a worker's claimed cores weigh at most
+    // max_counted_cores in the fair split of the queue, and only while it leases.
+    absl::Duration worker_expiry = absl::Minutes(2);
+    int max_workers = 10000;
+    int max_counted_cores = 256;
     // Trials per task: training, retrieval and search (consecutive trials of a phase and
     // opponent count), and an RL chain's pieces (whole rounds, or parts of a large round).
     // Bigger tasks cost fewer round trips; smaller ones spread a small job over more workers.
@@ -50,10 +62,12 @@ class Coordinator {
   Coordinator(Store* store, Options options);
   ~Coordinator();  // stops the job threads (their jobs stay unfinished in the store)
 
-  // Starts a thread for every job the store holds unfinished.
+  // Starts a thread for every job the store holds unfinished. A stored job beyond today's
+  // limits fails with the reason instead.
   absl::Status ResumeJobs();
 
-  // INVALID_ARGUMENT with the reason for a bad spec, plan or scale; nothing is stored then.
+  // INVALID_ARGUMENT with the reason for a bad spec, plan or scale, or one beyond the limits
+  // (naming the field and the limit); nothing is stored then. Scale 0 means 1 (unset).
   absl::StatusOr<mural::v1::Job> Submit(const std::string& spec, const std::string& plan,
                                         double scale);
   absl::StatusOr<mural::v1::Job> GetJob(int64_t id);
@@ -66,54 +80,69 @@ class Coordinator {
   absl::StatusOr<mural::v1::Job> Cancel(int64_t id);
   std::vector<mural::v1::WorkerInfo> Workers();
 
-  // Workers.
-  std::string Register(const std::string& name, int cores = 0);
+  // Workers. Every call but Register names a registered worker: NOT_FOUND ("register
+  // again") for one this coordinator does not know (expired, or before a restart).
+  // RESOURCE_EXHAUSTED when the registry is full.
+  absl::StatusOr<std::string> Register(const std::string& name, int cores = 0);
   absl::StatusOr<std::vector<mural::v1::Task>> Lease(const std::string& worker, int max_tasks);
-  absl::Status Renew(int64_t task, uint64_t token);
+  absl::Status Renew(const LeaseClaim& claim);
   // true: accepted now; false: a repeat of the accepted report. FAILED_PRECONDITION for a
-  // stale lease, INVALID_ARGUMENT for a malformed result.
-  absl::StatusOr<bool> Report(int64_t task, uint64_t token, const mural::v1::TrialResult& result);
+  // claim that holds no live lease; INVALID_ARGUMENT for a result that does not fit its task
+  // (malformed, another number of trials or team size): that lease ends and the task is
+  // leased again, so a bad worker never fails a job.
+  absl::StatusOr<bool> Report(const LeaseClaim& claim, const mural::v1::TrialResult& result);
   // Several at once, sharing one commit; an outcome per report, in order.
   struct ReportIn {
-    int64_t task = 0;
-    uint64_t token = 0;
+    LeaseClaim claim;
     std::vector<const mural::v1::TrialResult*> results;  // one per trial of the task
   };
   std::vector<absl::StatusOr<bool>> Report(const std::vector<ReportIn>& reports);
-  absl::Status Release(int64_t task, uint64_t token);
+  absl::Status Release(const LeaseClaim& claim);
   absl::StatusOr<std::string> Plan(const std::string& hash);
   absl::Duration lease() const { return options_.lease; }
 
  private:
   struct JobRun;
   class RemoteExecutor;
+  // The trials of one RemoteExecutor::RunTasks call. Owned by the call and by each of its
+  // pending tasks together, and the call removes all of its tasks on every exit, so a
+  // result never lands in memory that is gone.
+  struct Batch {
+    std::vector<experiment::TrialResult> results;  // a slot per trial
+    std::vector<size_t> arrivals;                  // filled slots, in arrival order (mu_)
+  };
   struct Pending {  // a leased task awaiting its results
-    JobRun* job = nullptr;
+    JobRun* job = nullptr;  // outlives its pending tasks (its thread removes them)
     std::string key_phase;
     int opponents = 0, index = 0;
     int count = 1;  // trials from index (an RL chain's piece: more than one)
     int round = 1;  // RL: the rounds the piece runs in
     std::vector<std::string> plan_hashes;
     std::vector<mural::v1::PlanDelta> plan_deltas;  // RL: recent deltas of each member's chain
-    experiment::TrialResult* slot = nullptr;        // count slots from here
-    size_t slot_index = 0;                          // in the batch
-    std::vector<size_t>* arrivals = nullptr;        // the batch's filled slots, in arrival order
-    std::string worker;                             // who holds the current lease
+    std::shared_ptr<Batch> batch;
+    size_t slot_index = 0;  // the task's first slot in the batch
   };
 
   void RunJob(JobRun* run);
+  // Fails a job whose spec is beyond the limits (stored state and reason); true if it did.
+  bool FailBeyondLimits(const JobRecord& r, const experiment::Experiment& e);
   void ErasePending(int64_t task) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Group commit: reports' results go into the queue; whoever finds no commit running
   // commits everything queued in one transaction (one fsync) for all waiting reports.
   std::vector<absl::StatusOr<bool>> Commit(std::vector<Store::NewResult> rows)
       ABSL_LOCKS_EXCLUDED(mu_, commit_mu_);
+  // NOT_FOUND unless `worker` is registered.
+  absl::Status Known(const std::string& worker) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void Seen(const std::string& worker, int leased, int accepted) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Forgets workers not heard from for worker_expiry (at most once a second unless forced).
+  void ExpireWorkers(absl::Time now, bool force) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // How many of up to `max_tasks` queued tasks one lease may take.
   int FairShare(int max_tasks) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   struct WorkerRecord {
     std::string name;
     int cores = 0;
     absl::Time last_seen;
+    absl::Time last_leased = absl::InfinitePast();
     int64_t leased = 0, accepted = 0;
   };
   mural::v1::Job Describe(const JobRecord& r) ABSL_SHARED_LOCKS_REQUIRED(mu_);
@@ -131,8 +160,9 @@ class Coordinator {
   std::map<std::string, int> plan_refs_ ABSL_GUARDED_BY(mu_);     // pending trials using it
   std::map<int64_t, std::unique_ptr<JobRun>> runs_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, WorkerRecord> workers_ ABSL_GUARDED_BY(mu_);
-  int64_t next_task_ ABSL_GUARDED_BY(mu_) = 1;
-  int next_worker_ ABSL_GUARDED_BY(mu_) = 1;
+  int64_t next_task_ ABSL_GUARDED_BY(mu_);  // (the store's epoch << 32) + tasks made
+  int64_t next_worker_ ABSL_GUARDED_BY(mu_) = 1;
+  absl::Time workers_expired_ ABSL_GUARDED_BY(mu_) = absl::InfinitePast();
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
 
   absl::Mutex commit_mu_;

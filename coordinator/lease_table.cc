@@ -1,10 +1,29 @@
 #include "coordinator/lease_table.h"
 
+#include <sys/random.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 
 #include "absl/strings/str_cat.h"
 
 namespace mural::coordinator {
+
+uint64_t RandomToken() {
+  uint64_t token = 0;
+  while (token == 0) {
+    char* at = reinterpret_cast<char*>(&token);
+    size_t got = 0;
+    while (got < sizeof token) {
+      const ssize_t n = getrandom(at + got, sizeof token - got, 0);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) std::abort();  // no kernel randomness: no safe tokens either
+      got += static_cast<size_t>(n);
+    }
+  }
+  return token;
+}
 
 void LeaseTable::Add(int64_t task, bool urgent) {
   auto [it, fresh] = tasks_.try_emplace(task);
@@ -15,7 +34,14 @@ void LeaseTable::Add(int64_t task, bool urgent) {
 
 LeaseTable::Lease LeaseTable::Grant(int64_t id, Task& t, const std::string& worker,
                                     absl::Time now) {
-  Lease l{id, ++t.attempts, next_token_++, now + options_.lease, now, worker};
+  uint64_t token = options_.token_source();
+  // Distinct among the task's leases (and never the accepted one's), whatever the source.
+  auto taken = [&](uint64_t x) {
+    return x == 0 || x == t.accepted.token ||
+           std::any_of(t.live.begin(), t.live.end(), [&](const Lease& l) { return l.token == x; });
+  };
+  while (taken(token)) token = options_.token_source();
+  Lease l{id, ++t.attempts, token, now + options_.lease, now, worker};
   t.live.push_back(l);
   deadlines_.insert({l.deadline, id, l.token});
   held_.insert(id);
@@ -74,64 +100,79 @@ std::vector<LeaseTable::Lease> LeaseTable::Acquire(const std::string& worker, in
   return out;
 }
 
-absl::Status LeaseTable::Renew(int64_t task, uint64_t token, absl::Time now) {
-  ExpireLeases(now);
-  auto it = tasks_.find(task);
-  if (it == tasks_.end()) return absl::NotFoundError(absl::StrCat("no task ", task));
-  for (Lease& l : it->second.live) {
-    if (l.token == token) {
-      Forget(l);
-      l.deadline = now + options_.lease;
-      deadlines_.insert({l.deadline, task, token});
-      return absl::OkStatus();
-    }
+absl::StatusOr<std::vector<LeaseTable::Lease>::iterator> LeaseTable::Find(const LeaseClaim& c) {
+  auto it = tasks_.find(c.task);
+  if (it == tasks_.end()) return absl::NotFoundError(absl::StrCat("no task ", c.task));
+  std::vector<Lease>& live = it->second.live;
+  auto l = std::find_if(live.begin(), live.end(), [&](const Lease& l) {
+    return l.token == c.token && l.attempt == c.attempt && l.worker == c.worker;
+  });
+  if (l == live.end()) {
+    // The same words whatever did not match: a caller learns nothing about others' leases.
+    return absl::FailedPreconditionError(
+        absl::StrCat("task ", c.task, " attempt ", c.attempt, ": no live lease of this worker"));
   }
-  return absl::FailedPreconditionError(
-      absl::StrCat("task ", task, ": token ", token, " holds no live lease"));
+  return l;
 }
 
-absl::Status LeaseTable::Release(int64_t task, uint64_t token) {
-  auto it = tasks_.find(task);
-  if (it == tasks_.end()) return absl::NotFoundError(absl::StrCat("no task ", task));
-  Task& t = it->second;
-  const size_t before = t.live.size();
-  std::erase_if(t.live, [&](const Lease& l) {
-    if (l.token != token) return false;
-    Forget(l);
-    return true;
-  });
-  if (t.live.size() == before) {
-    return absl::FailedPreconditionError(
-        absl::StrCat("task ", task, ": token ", token, " holds no live lease"));
-  }
-  --t.attempts;  // given back, not failed
-  if (t.live.empty()) held_.erase(task);
-  if (t.live.empty() && !t.done) queues_[t.urgent].push_front(task);
+absl::Status LeaseTable::Renew(const LeaseClaim& claim, absl::Time now) {
+  ExpireLeases(now);
+  absl::StatusOr<std::vector<Lease>::iterator> l = Find(claim);
+  if (!l.ok()) return l.status();
+  Lease& lease = **l;
+  Forget(lease);
+  lease.deadline = now + options_.lease;
+  deadlines_.insert({lease.deadline, lease.task, lease.token});
   return absl::OkStatus();
 }
 
-absl::StatusOr<LeaseTable::Accepted> LeaseTable::Complete(int64_t task, uint64_t token,
-                                                          absl::Time now) {
+absl::Status LeaseTable::GiveBack(const LeaseClaim& claim, bool to_front) {
+  absl::StatusOr<std::vector<Lease>::iterator> l = Find(claim);
+  if (!l.ok()) return l.status();
+  Task& t = tasks_.at(claim.task);
+  Forget(**l);
+  t.live.erase(*l);
+  --t.attempts;  // given back, not failed
+  if (t.live.empty()) held_.erase(claim.task);
+  if (t.live.empty() && !t.done) {
+    if (to_front) {
+      queues_[t.urgent].push_front(claim.task);
+    } else {
+      queues_[t.urgent].push_back(claim.task);
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status LeaseTable::Release(const LeaseClaim& claim) { return GiveBack(claim, true); }
+
+absl::Status LeaseTable::Revoke(const LeaseClaim& claim) { return GiveBack(claim, false); }
+
+absl::Status LeaseTable::Check(const LeaseClaim& claim, absl::Time now) {
   ExpireLeases(now);
-  auto it = tasks_.find(task);
-  if (it == tasks_.end()) return absl::NotFoundError(absl::StrCat("no task ", task));
-  Task& t = it->second;
-  if (t.done) {
-    if (t.accepted_token == token) return Accepted::kRepeat;
+  auto it = tasks_.find(claim.task);
+  if (it != tasks_.end() && it->second.done) {
+    const LeaseClaim& a = it->second.accepted;
+    if (a.token == claim.token && a.attempt == claim.attempt && a.worker == claim.worker) {
+      return absl::OkStatus();
+    }
     return absl::FailedPreconditionError(
-        absl::StrCat("task ", task, ": already completed under another lease"));
+        absl::StrCat("task ", claim.task, ": already completed under another lease"));
   }
-  const bool live =
-      std::any_of(t.live.begin(), t.live.end(), [&](const Lease& l) { return l.token == token; });
-  if (!live) {
-    return absl::FailedPreconditionError(
-        absl::StrCat("task ", task, ": token ", token, " holds no live lease"));
-  }
+  absl::StatusOr<std::vector<Lease>::iterator> l = Find(claim);
+  return l.ok() ? absl::OkStatus() : l.status();
+}
+
+absl::StatusOr<LeaseTable::Accepted> LeaseTable::Complete(const LeaseClaim& claim,
+                                                          absl::Time now) {
+  if (absl::Status s = Check(claim, now); !s.ok()) return s;
+  Task& t = tasks_.at(claim.task);
+  if (t.done) return Accepted::kRepeat;  // Check: the accepted claim itself
   t.done = true;
-  t.accepted_token = token;
+  t.accepted = claim;
   for (const Lease& l : t.live) Forget(l);
   t.live.clear();  // a straggler's twin is now stale
-  held_.erase(task);
+  held_.erase(claim.task);
   ++done_count_;
   return Accepted::kFirst;
 }

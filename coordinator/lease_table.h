@@ -6,11 +6,15 @@
 // queue is empty, a task leased long enough ago may be leased a second time (a straggler);
 // the first accepted report wins.
 //
+// A lease belongs to the worker it was granted to: renewing, releasing or completing it
+// takes the task, attempt, token and worker together (a LeaseClaim), and tokens are random
+// 64-bit numbers, so a report cannot be guessed, nor land on another process's task.
+//
 //   LeaseTable t({.lease = absl::Seconds(30), .max_attempts = 5});
 //   t.Add(7);
 //   std::vector<LeaseTable::Lease> got = t.Acquire("w1", 4, now);
-//   t.Renew(got[0].task, got[0].token, now + absl::Seconds(10));
-//   absl::StatusOr<LeaseTable::Accepted> a = t.Complete(got[0].task, got[0].token, now);
+//   t.Renew(got[0].claim(), now + absl::Seconds(10));
+//   absl::StatusOr<LeaseTable::Accepted> a = t.Complete(got[0].claim(), now);
 //
 // Pure and single-threaded: the coordinator holds it under its lock and persists what it
 // accepts. Time comes from the caller, so tests need no clock.
@@ -20,6 +24,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
@@ -31,6 +36,17 @@
 
 namespace mural::coordinator {
 
+// What a worker quotes for a lease it holds: all four must be the lease's.
+struct LeaseClaim {
+  int64_t task = 0;
+  int attempt = 0;
+  uint64_t token = 0;
+  std::string worker;
+};
+
+// 64 bits from the kernel's CSPRNG (getrandom), never 0: a lease token no one can guess.
+uint64_t RandomToken();
+
 class LeaseTable {
  public:
   struct Options {
@@ -38,20 +54,23 @@ class LeaseTable {
     int max_attempts = 5;
     // With the queue empty, a task leased at least this long ago may be leased again.
     absl::Duration straggler_after = absl::Seconds(60);
+    // Where tokens come from (tests may count instead).
+    std::function<uint64_t()> token_source = RandomToken;
   };
 
   struct Lease {
     int64_t task = 0;
     int attempt = 0;     // 1 for the first lease of the task
-    uint64_t token = 0;  // unique over the table's life
+    uint64_t token = 0;  // random, distinct among the task's leases
     absl::Time deadline;
     absl::Time granted;
     std::string worker;
+    LeaseClaim claim() const { return {task, attempt, token, worker}; }
   };
 
   enum class Accepted { kFirst, kRepeat };  // kRepeat: already accepted, ignore the result
 
-  explicit LeaseTable(Options options) : options_(options) {}
+  explicit LeaseTable(Options options) : options_(std::move(options)) {}
 
   // Queues a task (ids unique; a known id is ignored). Urgent tasks are leased before all
   // others: a chain of RL rounds waits on each of its trials, while retrieval and search
@@ -66,18 +85,27 @@ class LeaseTable {
   std::vector<Lease> Acquire(const std::string& worker, int n, absl::Time now,
                              int max_urgent = 1 << 30);
 
-  // Extends a live lease to now + lease. FAILED_PRECONDITION when the token is not a live
-  // lease of the task (expired, released, superseded, or the task is done): the worker must
-  // abort it. NOT_FOUND for an unknown task.
-  absl::Status Renew(int64_t task, uint64_t token, absl::Time now);
+  // Extends a live lease to now + lease. FAILED_PRECONDITION when the claim is not a live
+  // lease of the task (expired, released, superseded, the task is done, or another worker,
+  // attempt or token): the worker must abort it. NOT_FOUND for an unknown task.
+  absl::Status Renew(const LeaseClaim& claim, absl::Time now);
 
-  // A worker gives a lease back (draining): the task is queued again, same attempt count.
-  absl::Status Release(int64_t task, uint64_t token);
+  // A worker gives a lease back (draining): the task is queued again at the front, same
+  // attempt count.
+  absl::Status Release(const LeaseClaim& claim);
 
-  // A result for a lease. kFirst: accept it (the caller stores it); kRepeat: the same token
-  // was accepted before. FAILED_PRECONDITION for a token that holds no live lease (a late
-  // report after expiry, or another lease's result was accepted first).
-  absl::StatusOr<Accepted> Complete(int64_t task, uint64_t token, absl::Time now);
+  // A lease whose result was refused (it does not fit its task): the lease ends and the task
+  // is queued again at the back, the attempt not counted, so one bad worker cannot use up a
+  // task's attempts and fail its job.
+  absl::Status Revoke(const LeaseClaim& claim);
+
+  // Whether the claim is a live lease of its task (OK), or why not, as Complete would say.
+  absl::Status Check(const LeaseClaim& claim, absl::Time now);
+
+  // A result for a lease. kFirst: accept it (the caller stores it); kRepeat: the same claim
+  // was accepted before. FAILED_PRECONDITION for a claim that holds no live lease (a late
+  // report after expiry, another lease's result was accepted first, another worker's).
+  absl::StatusOr<Accepted> Complete(const LeaseClaim& claim, absl::Time now);
 
   // Reclaims expired leases: the task is queued again with the next attempt, or fails once
   // max_attempts leases have expired.
@@ -98,10 +126,13 @@ class LeaseTable {
     int attempts = 0;  // leases handed out that counted as attempts
     bool urgent = false;
     bool done = false;
-    uint64_t accepted_token = 0;
+    LeaseClaim accepted;
     std::vector<Lease> live;  // usually one; two for a straggler
   };
   Lease Grant(int64_t id, Task& t, const std::string& worker, absl::Time now);
+  // The live lease the claim names, or why there is none.
+  absl::StatusOr<std::vector<Lease>::iterator> Find(const LeaseClaim& c);
+  absl::Status GiveBack(const LeaseClaim& claim, bool to_front);
 
   void Forget(const Lease& l);  // out of deadlines_ and held_
 
@@ -111,7 +142,6 @@ class LeaseTable {
   std::set<std::tuple<absl::Time, int64_t, uint64_t>> deadlines_;
   std::set<int64_t> held_;                     // tasks with a live lease: the straggler candidates
   std::array<std::deque<int64_t>, 2> queues_;  // [1]: urgent
-  uint64_t next_token_ = 1;
   size_t done_count_ = 0;
   std::map<int64_t, std::string> failed_;
 };

@@ -1,12 +1,25 @@
 #include "coordinator/service.h"
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "base/quote.h"
 
 namespace mural::coordinator {
 namespace {
 
 enum class Role { kUser, kWorker };
+
+// Whether two tokens are equal, in time that depends on their lengths only, not on where
+// they first differ: a caller timing refusals learns nothing about a token's bytes.
+bool SameToken(absl::string_view a, absl::string_view b) {
+  if (a.size() != b.size()) return false;
+  volatile unsigned char diff = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    diff = diff | static_cast<unsigned char>(a[i] ^ b[i]);
+  }
+  return diff == 0;
+}
 
 // The caller's role check, before the method does anything.
 grpc::Status Authorize(const grpc::ServerContext* ctx, const Tokens& tokens, Role want) {
@@ -15,14 +28,15 @@ grpc::Status Authorize(const grpc::ServerContext* ctx, const Tokens& tokens, Rol
   if (it == md.end()) {
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "no authorization metadata");
   }
-  const std::string value(it->second.data(), it->second.size());
-  constexpr std::string_view kBearer = "Bearer ";
-  if (value.rfind(kBearer, 0) != 0) {
+  const absl::string_view value(it->second.data(), it->second.size());
+  constexpr absl::string_view kBearer = "Bearer ";  // the scheme is case-insensitive (RFC 6750)
+  if (!absl::StartsWithIgnoreCase(value, kBearer)) {
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "authorization is not a bearer token");
   }
-  const std::string token = value.substr(kBearer.size());
-  const bool user = !tokens.user.empty() && token == tokens.user;
-  const bool worker = !tokens.worker.empty() && token == tokens.worker;
+  const absl::string_view token = value.substr(kBearer.size());
+  // Both compared, whichever matches: the time does not tell which role a token has.
+  const bool user = !tokens.user.empty() && SameToken(token, tokens.user);
+  const bool worker = !tokens.worker.empty() && SameToken(token, tokens.worker);
   if (!user && !worker) return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "unknown token");
   if ((want == Role::kUser && !user) || (want == Role::kWorker && !worker)) {
     return grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
@@ -41,7 +55,8 @@ grpc::Status Authorize(const grpc::ServerContext* ctx, const Tokens& tokens, Rol
 
 grpc::Status ToGrpc(const absl::Status& s) {
   if (s.ok()) return grpc::Status::OK;
-  return grpc::Status(static_cast<grpc::StatusCode>(s.code()), std::string(s.message()));
+  // Bounded: a message quoting what a caller sent must not outgrow what it may receive.
+  return grpc::Status(static_cast<grpc::StatusCode>(s.code()), BoundedMessage(s.message()));
 }
 
 grpc::Status UserServiceImpl::SubmitJob(grpc::ServerContext* ctx,
@@ -166,7 +181,9 @@ grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
   if (req->cores() < 0 || req->cores() > 4096) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "cores must be in 0..4096");
   }
-  resp->set_worker_id(c_->Register(req->name(), req->cores()));
+  absl::StatusOr<std::string> id = c_->Register(req->name(), req->cores());
+  if (!id.ok()) return ToGrpc(id.status());
+  resp->set_worker_id(*std::move(id));
   return grpc::Status::OK;
 }
 
@@ -189,14 +206,15 @@ grpc::Status WorkerServiceImpl::RenewLease(grpc::ServerContext* ctx,
                                            const mural::v1::RenewLeaseRequest* req,
                                            mural::v1::RenewLeaseResponse*) {
   MURAL_AUTHORIZE(Role::kWorker);
-  return ToGrpc(c_->Renew(req->task(), req->token()));
+  return ToGrpc(c_->Renew({req->task(), req->attempt(), req->token(), req->worker_id()}));
 }
 
 grpc::Status WorkerServiceImpl::ReportResult(grpc::ServerContext* ctx,
                                              const mural::v1::ReportResultRequest* req,
                                              mural::v1::ReportResultResponse* resp) {
   MURAL_AUTHORIZE(Role::kWorker);
-  absl::StatusOr<bool> accepted = c_->Report(req->task(), req->token(), req->result());
+  absl::StatusOr<bool> accepted =
+      c_->Report({req->task(), req->attempt(), req->token(), req->worker_id()}, req->result());
   if (!accepted.ok()) return ToGrpc(accepted.status());
   resp->set_accepted(*accepted);
   return grpc::Status::OK;
@@ -211,7 +229,7 @@ grpc::Status WorkerServiceImpl::ReportResults(grpc::ServerContext* ctx,
   }
   std::vector<Coordinator::ReportIn> in;
   for (const auto& r : req->reports()) {
-    Coordinator::ReportIn one{r.task(), r.token(), {}};
+    Coordinator::ReportIn one{{r.task(), r.attempt(), r.token(), req->worker_id()}, {}};
     if (r.results_size() > 0) {
       for (const mural::v1::TrialResult& t : r.results()) one.results.push_back(&t);
     } else {
@@ -222,12 +240,12 @@ grpc::Status WorkerServiceImpl::ReportResults(grpc::ServerContext* ctx,
   const std::vector<absl::StatusOr<bool>> outcomes = c_->Report(in);
   for (size_t i = 0; i < outcomes.size(); ++i) {
     mural::v1::ReportResultsResponse::Outcome* o = resp->add_outcomes();
-    o->set_task(in[i].task);
+    o->set_task(in[i].claim.task);
     o->set_code(static_cast<int>(outcomes[i].status().code()));
     if (outcomes[i].ok()) {
       o->set_accepted(*outcomes[i]);
     } else {
-      o->set_message(std::string(outcomes[i].status().message()));
+      o->set_message(BoundedMessage(outcomes[i].status().message(), 1024));
     }
   }
   return grpc::Status::OK;
@@ -237,7 +255,7 @@ grpc::Status WorkerServiceImpl::ReleaseTask(grpc::ServerContext* ctx,
                                             const mural::v1::ReleaseTaskRequest* req,
                                             mural::v1::ReleaseTaskResponse*) {
   MURAL_AUTHORIZE(Role::kWorker);
-  return ToGrpc(c_->Release(req->task(), req->token()));
+  return ToGrpc(c_->Release({req->task(), req->attempt(), req->token(), req->worker_id()}));
 }
 
 grpc::Status WorkerServiceImpl::GetPlan(grpc::ServerContext* ctx,

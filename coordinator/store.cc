@@ -73,6 +73,9 @@ CREATE TABLE IF NOT EXISTS results(
   idx INTEGER NOT NULL,
   result BLOB NOT NULL,
   PRIMARY KEY(job, phase, opponents, idx));
+CREATE TABLE IF NOT EXISTS meta(
+  key TEXT PRIMARY KEY,
+  value INTEGER NOT NULL);
 CREATE TABLE IF NOT EXISTS outputs(
   job INTEGER NOT NULL REFERENCES jobs(id),
   name TEXT NOT NULL,
@@ -101,6 +104,16 @@ absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path) {
     if (absl::Status s = store->Exec(pragma); !s.ok()) return s;
   }
   if (absl::Status s = store->Exec(kSchema); !s.ok()) return s;
+  // This opening's epoch: one more than any before, committed before anyone is told.
+  absl::StatusOr<int> bumped = store->Write(
+      "INSERT INTO meta(key, value) VALUES('epoch', 1) "
+      "ON CONFLICT(key) DO UPDATE SET value = value + 1",
+      [](Statement&) {});
+  if (!bumped.ok()) return bumped.status();
+  Statement st(db, "SELECT value FROM meta WHERE key = 'epoch'");
+  if (!st.status().ok()) return st.status();
+  if (st.Step() != SQLITE_ROW) return st.Error();
+  store->epoch_ = st.Int(0);
   return store;
 }
 
@@ -244,6 +257,37 @@ absl::StatusOr<std::map<ResultKey, std::string>> Store::Results(int64_t job) {
   }
   if (rc != SQLITE_DONE) return st.Error();
   return out;
+}
+
+absl::StatusOr<std::vector<std::string>> Store::ResultRun(int64_t job, const std::string& phase,
+                                                          int opponents, int first, int count) {
+  absl::MutexLock lock(&mu_);
+  Statement st(db_,
+               "SELECT idx, result FROM results WHERE job = ? AND phase = ? AND opponents = ? "
+               "AND idx >= ? AND idx < ? ORDER BY idx");
+  if (!st.status().ok()) return st.status();
+  st.Bind(1, job);
+  st.Bind(2, phase);
+  st.Bind(3, static_cast<int64_t>(opponents));
+  st.Bind(4, static_cast<int64_t>(first));
+  st.Bind(5, static_cast<int64_t>(first) + count);
+  std::vector<std::string> out;
+  int rc;
+  while ((rc = st.Step()) == SQLITE_ROW) {
+    if (st.Int(0) != first + static_cast<int64_t>(out.size())) break;  // a gap: the run ends
+    out.push_back(st.Text(1));
+  }
+  if (rc != SQLITE_DONE && rc != SQLITE_ROW) return st.Error();
+  return out;
+}
+
+absl::StatusOr<int64_t> Store::ResultCount(int64_t job) {
+  absl::MutexLock lock(&mu_);
+  Statement st(db_, "SELECT COUNT(*) FROM results WHERE job = ?");
+  if (!st.status().ok()) return st.status();
+  st.Bind(1, job);
+  if (st.Step() != SQLITE_ROW) return st.Error();
+  return st.Int(0);
 }
 
 absl::Status Store::PutOutput(int64_t job, const std::string& name, const std::string& text) {

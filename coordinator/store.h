@@ -69,6 +69,11 @@ class Store {
   // already there (the first result stays: repeated reports change nothing).
   absl::StatusOr<bool> PutResult(int64_t job, const ResultKey& key, const std::string& result);
   absl::StatusOr<std::map<ResultKey, std::string>> Results(int64_t job);
+  // The stored results of trials first, first + 1, ... of a phase and opponent count, up to
+  // `count` of them, stopping at the first missing one.
+  absl::StatusOr<std::vector<std::string>> ResultRun(int64_t job, const std::string& phase,
+                                                     int opponents, int first, int count);
+  absl::StatusOr<int64_t> ResultCount(int64_t job);
   // Several results in one transaction (one fsync): what group commit hands over.
   struct NewResult {
     int64_t job;
@@ -81,6 +86,10 @@ class Store {
   absl::Status PutOutput(int64_t job, const std::string& name, const std::string& text);
   absl::StatusOr<std::string> GetOutput(int64_t job, const std::string& name);
 
+  // Every Open of the file is a new epoch, greater than all before it (persisted): what the
+  // coordinator builds task ids from, so none repeats across restarts.
+  int64_t epoch() const { return epoch_; }
+
   // PRAGMA integrity_check: "ok" for a sound file.
   absl::StatusOr<std::string> IntegrityCheck();
 
@@ -92,6 +101,7 @@ class Store {
   absl::StatusOr<int> Write(const char* sql, const std::function<void(Statement&)>& bind);
   absl::Mutex mu_;
   sqlite3* db_;
+  int64_t epoch_ = 0;
 };
 
 }  // namespace mural::coordinator

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
+#include <memory>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -32,7 +34,10 @@ std::optional<Phase> ParsePhaseName(std::string_view name) {
 }
 
 TrialCounts ScaledCounts(const mural::v1::ExperimentSpec& spec, double scale) {
-  auto scaled = [&](int n) { return std::max(1, static_cast<int>(std::lround(n * scale))); };
+  // Clamped to int: CheckLimits refuses such a spec, but nothing here may overflow meanwhile.
+  auto scaled = [&](int n) {
+    return static_cast<int>(std::clamp(std::round(n * scale), 1.0, 2147483647.0));
+  };
   return {scaled(spec.training_trials()), scaled(spec.test_trials()), scaled(spec.rl_trials())};
 }
 
@@ -102,6 +107,49 @@ class Batch {
   std::map<Phase, int> done_ ABSL_GUARDED_BY(mu_);
 };
 
+// Trials asked of the executor at once: chunks of kChunk requests, at most kWindow chunks
+// in flight. However many trials a phase has, the driver and its executor hold requests
+// (and a coordinator tasks) for no more than kChunk * kWindow of them; overlapping chunks
+// keep the executor busy while the oldest chunk's last trials finish.
+constexpr size_t kChunk = 4096;
+constexpr size_t kWindow = 4;
+
+// Runs requests 0..n-1, made by `make(i)` when their chunk starts; `take(i, result)` gets
+// every result in request order. The first error in request order stops it (after the
+// chunks in flight have returned).
+absl::Status RunWindowed(Batch& batch, size_t n, const std::function<TrialRequest(size_t)>& make,
+                         const std::function<void(size_t, TrialResult&&)>& take) {
+  struct Chunk {
+    size_t first = 0;
+    std::vector<TrialRequest> requests;
+    absl::StatusOr<std::vector<TrialResult>> results;
+    std::thread thread;
+  };
+  std::deque<std::unique_ptr<Chunk>> running;
+  size_t next = 0;
+  auto start = [&] {
+    auto c = std::make_unique<Chunk>();
+    c->first = next;
+    for (; next < n && c->requests.size() < kChunk; ++next) c->requests.push_back(make(next));
+    Chunk* raw = c.get();
+    raw->thread = std::thread([&batch, raw] { raw->results = batch.Run(raw->requests); });
+    running.push_back(std::move(c));
+  };
+  absl::Status status;
+  while (next < n && running.size() < kWindow) start();
+  while (!running.empty()) {
+    Chunk& c = *running.front();
+    c.thread.join();
+    if (!c.results.ok() && status.ok()) status = c.results.status();
+    if (status.ok()) {
+      for (size_t j = 0; j < c.results->size(); ++j) take(c.first + j, std::move((*c.results)[j]));
+    }
+    running.pop_front();
+    while (status.ok() && next < n && running.size() < kWindow) start();
+  }
+  return status;
+}
+
 }  // namespace
 
 absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, Executor& executor,
@@ -122,20 +170,19 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
   const std::vector<const plans::Plan*> skeletal(members, &e.plan);
 
   // Training, then the merge of every fully successful trial in (count, index) order.
-  std::vector<TrialRequest> requests;
-  for (int k : ks) {
-    for (int i = 0; i < run.counts.training; ++i) {
-      requests.push_back({Phase::kTraining, k, i, skeletal});
-    }
-  }
-  absl::StatusOr<std::vector<TrialResult>> trained = batch.Run(requests);
-  if (!trained.ok()) return trained.status();
+  const size_t per_count = static_cast<size_t>(run.counts.training);
   std::vector<plans::Plan> contributions = {e.plan};
-  for (size_t r = 0; r < requests.size(); ++r) {
-    TrialResult& result = (*trained)[r];
-    if (result.success) contributions.push_back(PlanWithCases(e.plan, RetainedCases(result)));
-    run.results[Phase::kTraining][requests[r].opponents].push_back(std::move(result));
-  }
+  absl::Status trained = RunWindowed(
+      batch, per_count * ks.size(),
+      [&](size_t r) {
+        return TrialRequest{Phase::kTraining, ks[r / per_count], static_cast<int>(r % per_count),
+                            skeletal};
+      },
+      [&](size_t r, TrialResult&& result) {
+        if (result.success) contributions.push_back(PlanWithCases(e.plan, RetainedCases(result)));
+        run.results[Phase::kTraining][ks[r / per_count]].push_back(std::move(result));
+      });
+  if (!trained.ok()) return trained;
   absl::StatusOr<plans::Plan> merged = plans::MergeOwnedPlans(std::move(contributions));
   if (!merged.ok()) return merged.status();
   run.merged = *std::move(merged);
@@ -151,23 +198,22 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
   const std::vector<const plans::Plan*> merged_plan(members, &run.merged);
   absl::Status tests_status;
   std::thread tests([&] {
-    std::vector<TrialRequest> requests;
-    for (int k : ks) {
-      for (int i = 0; i < run.counts.test; ++i) {
-        requests.push_back({Phase::kRetrieval, k, i, merged_plan});
-        requests.push_back({Phase::kSearch, k, i, skeletal});
-      }
-    }
-    absl::StatusOr<std::vector<TrialResult>> results = batch.Run(requests);
-    if (!results.ok()) {
-      tests_status = results.status();
-      return;
-    }
-    for (size_t r = 0; r < requests.size(); ++r) {  // at(): lookups only, safe across threads
-      run.results.at(requests[r].phase)
-          .at(requests[r].opponents)
-          .push_back(std::move((*results)[r]));
-    }
+    // Per count and index: retrieval, then search.
+    const size_t per_count = 2 * static_cast<size_t>(run.counts.test);
+    auto request = [&](size_t r) {
+      const size_t i = r % per_count;
+      return i % 2 == 0 ? TrialRequest{Phase::kRetrieval, ks[r / per_count],
+                                       static_cast<int>(i / 2), merged_plan}
+                        : TrialRequest{Phase::kSearch, ks[r / per_count], static_cast<int>(i / 2),
+                                       skeletal};
+    };
+    tests_status = RunWindowed(batch, per_count * ks.size(), request,
+                               [&](size_t r, TrialResult&& result) {
+                                 // at(): lookups only, safe across threads
+                                 const TrialRequest q = request(r);
+                                 run.results.at(q.phase).at(q.opponents).push_back(
+                                     std::move(result));
+                               });
   });
   const int round = std::max(1, e.spec.rl_round_size());
   std::vector<absl::Status> chain_status(ks.size());

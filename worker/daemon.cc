@@ -16,16 +16,17 @@
 #include <iostream>
 #include <map>
 #include <optional>
-#include <random>
 #include <set>
 #include <thread>
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/random/random.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
 #include "absl/synchronization/mutex.h"
+#include "base/backoff.h"
 #include "base/dashed_flags.h"
 #include "base/grpc_tls.h"
 #include "grpcpp/grpcpp.h"
@@ -56,6 +57,16 @@ class Worker {
       : stub_(mural::v1::WorkerService::NewStub(channel)), token_(std::move(token)) {}
 
   bool Register(const std::string& name, int cores) {
+    name_ = name;
+    cores_ = cores;
+    return Register();
+  }
+
+  // Registers (again: after the coordinator restarted or forgot this worker, it answers
+  // NOT_FOUND for the old id). false when refused for good, or told to stop.
+  bool Register() {
+    const std::string& name = name_;
+    const int cores = cores_;
     for (int attempt = 0; !stopping; ++attempt) {
       grpc::ClientContext ctx;
       Prepare(ctx);
@@ -66,6 +77,7 @@ class Worker {
       mural::v1::RegisterWorkerResponse resp;
       const grpc::Status s = stub_->RegisterWorker(&ctx, req, &resp);
       if (s.ok()) {
+        absl::MutexLock lock(&mu_);
         id_ = resp.worker_id();
         return true;
       }
@@ -86,10 +98,16 @@ class Worker {
       grpc::ClientContext ctx;
       Prepare(ctx);
       mural::v1::LeaseTasksRequest req;
-      req.set_worker_id(id_);
+      req.set_worker_id(Id());
       req.set_max_tasks(kBatch);
       mural::v1::LeaseTasksResponse resp;
       const grpc::Status s = stub_->LeaseTasks(&ctx, req, &resp);
+      if (s.error_code() == grpc::StatusCode::NOT_FOUND) {
+        // A restarted coordinator (or one that forgot us): one thread registers again, the
+        // others wait for the new id.
+        ReRegister(req.worker_id());
+        continue;
+      }
       if (!s.ok()) {
         Backoff(idle++);  // the coordinator is away
         continue;
@@ -160,21 +178,23 @@ class Worker {
       for (int64_t slept = 0; slept < period && !(stopping && InFlight() == 0); slept += 50) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
       }
-      std::vector<std::pair<int64_t, uint64_t>> held;
+      std::vector<std::pair<int64_t, Held>> held;
       {
         absl::MutexLock lock(&mu_);
-        for (const auto& [task, token] : in_flight_) held.push_back({task, token});
+        for (const auto& [task, lease] : in_flight_) held.push_back({task, lease});
       }
-      for (const auto& [task, token] : held) {
+      for (const auto& [task, lease] : held) {
         grpc::ClientContext ctx;
         Prepare(ctx);
         mural::v1::RenewLeaseRequest req;
-        req.set_worker_id(id_);
+        req.set_worker_id(lease.worker);
         req.set_task(task);
-        req.set_token(token);
+        req.set_token(lease.token);
+        req.set_attempt(lease.attempt);
         mural::v1::RenewLeaseResponse resp;
-        if (stub_->RenewLease(&ctx, req, &resp).error_code() ==
-            grpc::StatusCode::FAILED_PRECONDITION) {
+        const grpc::StatusCode code = stub_->RenewLease(&ctx, req, &resp).error_code();
+        // Not ours any more: expired, given to another, or the coordinator forgot us.
+        if (code == grpc::StatusCode::FAILED_PRECONDITION || code == grpc::StatusCode::NOT_FOUND) {
           absl::MutexLock lock(&mu_);
           lost_.insert(task);
         }
@@ -189,12 +209,23 @@ class Worker {
   }
 
   void Backoff(int attempt) {
-    // 100 ms doubling to 5 s, with +-50% jitter so restarted workers do not march in step.
-    static thread_local std::minstd_rand rng(
-        static_cast<unsigned>(getpid()) ^ std::hash<std::thread::id>()(std::this_thread::get_id()));
-    const double base = std::min(5000.0, 100.0 * (1 << std::min(attempt, 6)));
-    const double ms = base * std::uniform_real_distribution<double>(0.5, 1.5)(rng);
-    std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<int64_t>(ms)));
+    // Jittered and capped (base/backoff.h): back within ~1.5 s of the coordinator's return.
+    // Retry timing is not part of any result, so this randomness needs no seed.
+    static thread_local absl::BitGen gen;
+    absl::SleepFor(mural::Backoff(attempt, gen));
+  }
+
+  std::string Id() {
+    absl::MutexLock lock(&mu_);
+    return id_;
+  }
+
+  // The id `stale` was refused: the first thread to notice registers again.
+  void ReRegister(const std::string& stale) {
+    absl::MutexLock lock(&register_mu_);
+    if (Id() != stale) return;  // another thread already did
+    std::cerr << "mural-worker: the coordinator does not know " << stale << ": registering again\n";
+    if (!Register()) stopping = true;  // refused for good: nothing more to do
   }
 
   size_t InFlight() {
@@ -280,7 +311,7 @@ class Worker {
   std::optional<Results> Run(const mural::v1::Task& t) {
     {
       absl::MutexLock lock(&mu_);
-      in_flight_[t.task()] = t.token();
+      in_flight_[t.task()] = {t.attempt(), t.token(), id_};
     }
     std::vector<std::shared_ptr<const mural::plans::Plan>> held;
     absl::Status problem;
@@ -355,11 +386,18 @@ class Worker {
   // Reports a batch's results, retrying (with the same tokens) while the coordinator is away;
   // a result whose lease was lost, or that the coordinator refused, is dropped.
   void Report(const std::vector<std::pair<mural::v1::Task, Results>>& batch) {
+    std::string worker;
+    {
+      absl::MutexLock lock(&mu_);
+      auto held = in_flight_.find(batch.front().first.task());
+      worker = held != in_flight_.end() ? held->second.worker : id_;
+    }
     std::map<int64_t, mural::v1::ReportResultsRequest::Report> unsent;
     for (const auto& [t, results] : batch) {
       mural::v1::ReportResultsRequest::Report& r = unsent[t.task()];
       r.set_task(t.task());
       r.set_token(t.token());
+      r.set_attempt(t.attempt());
       if (results.size() == 1) {
         *r.mutable_result() = mural::experiment::ToProto(results[0]);
       } else {
@@ -368,9 +406,10 @@ class Worker {
     }
     for (int attempt = 0; !unsent.empty(); ++attempt) {
       mural::v1::ReportResultsRequest req;
-      req.set_worker_id(id_);
       {
         absl::MutexLock lock(&mu_);
+        // The id the leases were granted to; after a re-registration they are lost anyway.
+        req.set_worker_id(worker);
         for (auto it = unsent.begin(); it != unsent.end();) {
           if (lost_.count(it->first)) {
             it = unsent.erase(it);  // another lease has it now
@@ -409,10 +448,18 @@ class Worker {
 
   std::unique_ptr<mural::v1::WorkerService::Stub> stub_;
   std::string token_;
-  std::string id_;
+  std::string name_;
+  int cores_ = 0;
   std::atomic<int64_t> lease_ms_{20000};
+  absl::Mutex register_mu_;  // one re-registration at a time
   absl::Mutex mu_;
-  std::map<int64_t, uint64_t> in_flight_ ABSL_GUARDED_BY(mu_);  // leased, not yet reported
+  std::string id_ ABSL_GUARDED_BY(mu_);
+  struct Held {  // a lease, as the coordinator wants it quoted
+    int attempt = 0;
+    uint64_t token = 0;
+    std::string worker;
+  };
+  std::map<int64_t, Held> in_flight_ ABSL_GUARDED_BY(mu_);  // leased, not yet reported
   std::deque<std::pair<mural::v1::Task, Results>> outbox_
       ABSL_GUARDED_BY(mu_);  // finished, to report
   int running_loops_ ABSL_GUARDED_BY(mu_) = 0;

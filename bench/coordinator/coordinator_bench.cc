@@ -44,7 +44,10 @@ int main(int argc, char** argv) {
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
   auto store = mural::coordinator::Store::Open(db);
   if (!store.ok()) return 1;
-  mural::coordinator::Coordinator c(store->get(), {.task_trials = 1, .rl_task_trials = 1});
+  mural::coordinator::Coordinator::Options options;
+  options.task_trials = 1;
+  options.rl_task_trials = 1;
+  mural::coordinator::Coordinator c(store->get(), options);
   const mural::coordinator::Tokens tokens{"bench-user-token-0123456789", "bench-worker-token-0123"};
   mural::coordinator::UserServiceImpl users(&c, tokens);
   mural::coordinator::WorkerServiceImpl worker_service(&c, tokens);
@@ -123,6 +126,7 @@ int main(int argc, char** argv) {
             mural::v1::ReportResultsRequest::Report* one = r.add_reports();
             one->set_task(t.task());
             one->set_token(t.token());
+            one->set_attempt(t.attempt());
             if (t.count() > 1) {  // a piece of an RL chain: a result per trial
               for (int j = 0; j < t.count(); ++j) synthetic(one->add_results());
             } else {
@@ -146,6 +150,7 @@ int main(int argc, char** argv) {
           r.set_worker_id(id);
           r.set_task(t.task());
           r.set_token(t.token());
+          r.set_attempt(t.attempt());
           synthetic(r.mutable_result());
           grpc::ClientContext rctx;
           call(rctx);

@@ -1,3 +1,5 @@
-mural_cc_test(NAME coordinator_lease_table_test SRCS lease_table_test.cc DEPS mural::coordinator LABELS unit)
-mural_cc_test(NAME coordinator_store_test SRCS store_test.cc DEPS mural::coordinator LABELS unit)
-mural_cc_test(NAME coordinator_test SRCS coordinator_test.cc DEPS mural::coordinator mural::worker LABELS system)
+mural_cc_test(NAME coordinator_lease_table_test SRCS lease_table_test.cc DEPS mural::coordinator LABELS unit concurrency)
+mural_cc_test(NAME coordinator_store_test SRCS store_test.cc DEPS mural::coordinator LABELS unit concurrency)
+mural_cc_test(NAME coordinator_test SRCS coordinator_test.cc DEPS mural::coordinator mural::worker LABELS system concurrency)
+mural_cc_test(NAME coordinator_hardening_test SRCS coordinator_hardening_test.cc
+  DEPS mural::coordinator LABELS system concurrency)

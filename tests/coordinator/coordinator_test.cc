@@ -51,7 +51,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   std::map<std::string, int> accepted;  // "phase/k/index" -> accepted reports
   std::map<std::string, int> outcomes;  // outcome -> count
   std::map<std::string, std::shared_ptr<plans::Plan>> plans;
-  const std::string worker = c.Register("test");
+  const std::string worker = *c.Register("test");
   int abandoned = 0;
   for (int round = 0; round < 20000; ++round) {
     absl::StatusOr<mural::v1::Job> now = c.GetJob(job->id());
@@ -130,14 +130,15 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
       // A stale token first, then the real report, then its repeat: one call each for odd
       // tasks of one trial, all three in one batch (ReportResults) for the others.
       std::vector<absl::StatusOr<bool>> got;
+      const LeaseClaim claim{t.task(), t.attempt(), t.token(), worker};
+      LeaseClaim stale = claim;
+      stale.token += 1000000;
       if (t.task() % 2 == 1 && r.size() == 1) {
-        got.push_back(c.Report(t.task(), t.token() + 1000000, *r[0]));
-        got.push_back(c.Report(t.task(), t.token(), *r[0]));
-        got.push_back(c.Report(t.task(), t.token(), *r[0]));
+        got.push_back(c.Report(stale, *r[0]));
+        got.push_back(c.Report(claim, *r[0]));
+        got.push_back(c.Report(claim, *r[0]));
       } else {
-        got = c.Report({{t.task(), t.token() + 1000000, r},
-                        {t.task(), t.token(), r},
-                        {t.task(), t.token(), r}});
+        got = c.Report({{stale, r}, {claim, r}, {claim, r}});
         ++outcomes["batched"];
       }
       ASSERT_EQ(got.size(), 3u);
@@ -216,7 +217,7 @@ TEST(CoordinatorSubmitTest, BadSubmissionsAreRefusedAndStoreNothing) {
   EXPECT_TRUE(c.ListJobs()->empty());
   EXPECT_EQ(c.GetJob(1).status().code(), absl::StatusCode::kNotFound);
   EXPECT_EQ(c.Lease("w", 0).status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(c.Renew(5, 5).code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(c.Renew({5, 1, 5, "w"}).code(), absl::StatusCode::kNotFound);
   EXPECT_EQ(c.Plan("sha256:nope").status().code(), absl::StatusCode::kNotFound);
 }
 

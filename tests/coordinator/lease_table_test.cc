@@ -49,15 +49,15 @@ TEST(LeaseTableTest, UrgentTasksAreLeasedFirstAndStayUrgentWhenRequeued) {
   EXPECT_EQ(a[1].task, 11);
   EXPECT_EQ(a[2].task, 1);
   // 10's lease lapses: it comes back ahead of the plain tasks still queued.
-  EXPECT_TRUE(t.Renew(11, a[1].token, At(20)).ok());
-  EXPECT_TRUE(t.Renew(1, a[2].token, At(20)).ok());
+  EXPECT_TRUE(t.Renew(a[1].claim(), At(20)).ok());
+  EXPECT_TRUE(t.Renew(a[2].claim(), At(20)).ok());
   std::vector<LeaseTable::Lease> b = t.Acquire("w2", 2, At(31));
   ASSERT_EQ(b.size(), 2u);
   EXPECT_EQ(b[0].task, 10);
   EXPECT_EQ(b[0].attempt, 2);
   EXPECT_EQ(b[1].task, 2);
   // Released urgent work goes back to the front of its queue, too.
-  EXPECT_TRUE(t.Release(10, b[0].token).ok());
+  EXPECT_TRUE(t.Release(b[0].claim()).ok());
   t.Add(12, /*urgent=*/true);
   // At most one urgent task in a lease when asked: the rest of it is plain work.
   std::vector<LeaseTable::Lease> c = t.Acquire("w3", 3, At(32), /*max_urgent=*/1);
@@ -73,26 +73,26 @@ TEST(LeaseTableTest, RenewalsKeepALeaseAliveAndExpiryRequeuesWithTheNextAttempt)
   LeaseTable t(Opts());
   t.Add(1);
   const LeaseTable::Lease first = t.Acquire("w1", 1, At(0))[0];
-  EXPECT_TRUE(t.Renew(1, first.token, At(25)).ok());  // deadline now 55
+  EXPECT_TRUE(t.Renew(first.claim(), At(25)).ok());  // deadline now 55
   EXPECT_TRUE(t.Acquire("w2", 1, At(50)).empty());
   // Past the deadline: the lease is gone, the task queued again as attempt 2.
-  EXPECT_EQ(t.Renew(1, first.token, At(56)).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(t.Renew(first.claim(), At(56)).code(), absl::StatusCode::kFailedPrecondition);
   const std::vector<LeaseTable::Lease> again = t.Acquire("w2", 1, At(57));
   ASSERT_EQ(again.size(), 1u);
   EXPECT_EQ(again[0].attempt, 2);
   EXPECT_NE(again[0].token, first.token);
   // The late report of the first lease is fenced off; the current one is accepted once.
-  EXPECT_EQ(t.Complete(1, first.token, At(58)).status().code(),
+  EXPECT_EQ(t.Complete(first.claim(), At(58)).status().code(),
             absl::StatusCode::kFailedPrecondition);
-  absl::StatusOr<LeaseTable::Accepted> ok = t.Complete(1, again[0].token, At(59));
+  absl::StatusOr<LeaseTable::Accepted> ok = t.Complete(again[0].claim(), At(59));
   ASSERT_TRUE(ok.ok());
   EXPECT_EQ(*ok, LeaseTable::Accepted::kFirst);
   // Repeated: acknowledged and ignored. The first lease stays rejected.
-  EXPECT_EQ(*t.Complete(1, again[0].token, At(60)), LeaseTable::Accepted::kRepeat);
-  EXPECT_FALSE(t.Complete(1, first.token, At(61)).ok());
+  EXPECT_EQ(*t.Complete(again[0].claim(), At(60)), LeaseTable::Accepted::kRepeat);
+  EXPECT_FALSE(t.Complete(first.claim(), At(61)).ok());
   EXPECT_TRUE(t.done(1));
   EXPECT_EQ(t.remaining(), 0u);
-  EXPECT_EQ(t.Renew(1, again[0].token, At(62)).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(t.Renew(again[0].claim(), At(62)).code(), absl::StatusCode::kFailedPrecondition);
 }
 
 TEST(LeaseTableTest, ATaskFailsWhenItsAttemptsRunOut) {
@@ -115,34 +115,96 @@ TEST(LeaseTableTest, ReleaseGivesTheTaskBackWithoutSpendingAnAttempt) {
   LeaseTable t(Opts(/*max_attempts=*/1));
   t.Add(8);
   const LeaseTable::Lease l = t.Acquire("w1", 1, At(0))[0];
-  EXPECT_TRUE(t.Release(8, l.token).ok());
-  EXPECT_FALSE(t.Release(8, l.token).ok());  // once
+  EXPECT_TRUE(t.Release(l.claim()).ok());
+  EXPECT_FALSE(t.Release(l.claim()).ok());  // once
   const std::vector<LeaseTable::Lease> again = t.Acquire("w2", 1, At(1));
   ASSERT_EQ(again.size(), 1u);
   EXPECT_EQ(again[0].attempt, 1);
-  EXPECT_TRUE(t.Complete(8, again[0].token, At(2)).ok());
+  EXPECT_TRUE(t.Complete(again[0].claim(), At(2)).ok());
 }
 
 TEST(LeaseTableTest, AStragglerIsLeasedTwiceAndTheFirstReportWins) {
   LeaseTable t(Opts());
   t.Add(2);
   const LeaseTable::Lease slow = t.Acquire("slow", 1, At(0))[0];
-  for (int s = 20; s <= 80; s += 20) ASSERT_TRUE(t.Renew(2, slow.token, At(s)).ok());
+  for (int s = 20; s <= 80; s += 20) ASSERT_TRUE(t.Renew(slow.claim(), At(s)).ok());
   EXPECT_TRUE(t.Acquire("slow", 1, At(70)).empty());  // not to the same worker
   const std::vector<LeaseTable::Lease> twin = t.Acquire("fast", 1, At(70));
   ASSERT_EQ(twin.size(), 1u);
   EXPECT_EQ(twin[0].attempt, 2);
-  EXPECT_TRUE(t.Complete(2, twin[0].token, At(75)).ok());
+  EXPECT_TRUE(t.Complete(twin[0].claim(), At(75)).ok());
   // The slow worker learns it lost the task at its next renewal, and its report is refused.
-  EXPECT_EQ(t.Renew(2, slow.token, At(80)).code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_FALSE(t.Complete(2, slow.token, At(81)).ok());
+  EXPECT_EQ(t.Renew(slow.claim(), At(80)).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_FALSE(t.Complete(slow.claim(), At(81)).ok());
 }
 
 TEST(LeaseTableTest, UnknownTasksAreNotFound) {
   LeaseTable t(Opts());
-  EXPECT_EQ(t.Renew(99, 1, At(0)).code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(t.Complete(99, 1, At(0)).status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(t.Release(99, 1).code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(t.Renew({99, 1, 1, "w1"}, At(0)).code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(t.Complete({99, 1, 1, "w1"}, At(0)).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(t.Release({99, 1, 1, "w1"}).code(), absl::StatusCode::kNotFound);
+}
+
+TEST(LeaseTableTest, ALeaseIsItsWorkersAndOnlyTheWholeClaimCounts) {
+  LeaseTable t(Opts());
+  t.Add(6);
+  const LeaseTable::Lease l = t.Acquire("w1", 1, At(0))[0];
+  LeaseClaim other_worker = l.claim();
+  other_worker.worker = "w2";
+  LeaseClaim other_attempt = l.claim();
+  other_attempt.attempt = 2;
+  LeaseClaim other_token = l.claim();
+  other_token.token ^= 1;
+  for (const LeaseClaim& c : {other_worker, other_attempt, other_token}) {
+    EXPECT_EQ(t.Renew(c, At(1)).code(), absl::StatusCode::kFailedPrecondition);
+    EXPECT_EQ(t.Release(c).code(), absl::StatusCode::kFailedPrecondition);
+    EXPECT_EQ(t.Complete(c, At(1)).status().code(), absl::StatusCode::kFailedPrecondition);
+  }
+  EXPECT_EQ(t.queued(), 0u);  // none of them touched the lease
+  EXPECT_EQ(*t.Complete(l.claim(), At(2)), LeaseTable::Accepted::kFirst);
+  // A repeat is the accepted claim itself, not any claim with its token.
+  EXPECT_EQ(*t.Complete(l.claim(), At(3)), LeaseTable::Accepted::kRepeat);
+  EXPECT_EQ(t.Complete(other_worker, At(3)).status().code(),
+            absl::StatusCode::kFailedPrecondition);
+}
+
+TEST(LeaseTableTest, ARevokedLeaseRequeuesTheTaskAtTheBackWithoutSpendingAnAttempt) {
+  LeaseTable t(Opts(/*max_attempts=*/1));
+  t.Add(1);
+  t.Add(2);
+  const LeaseTable::Lease bad = t.Acquire("bad", 1, At(0))[0];
+  ASSERT_EQ(bad.task, 1);
+  EXPECT_TRUE(t.Revoke(bad.claim()).ok());
+  EXPECT_FALSE(t.Revoke(bad.claim()).ok());  // once
+  // Behind the task that was waiting, and still on its first attempt: max_attempts = 1 and a
+  // bad worker's results do not fail the task.
+  const std::vector<LeaseTable::Lease> next = t.Acquire("good", 2, At(1));
+  ASSERT_EQ(next.size(), 2u);
+  EXPECT_EQ(next[0].task, 2);
+  EXPECT_EQ(next[1].task, 1);
+  EXPECT_EQ(next[1].attempt, 1);
+  EXPECT_TRUE(t.failed().empty());
+}
+
+TEST(LeaseTableTest, TokensAreRandomAndDistinctEvenFromABadSource) {
+  EXPECT_NE(RandomToken(), RandomToken());  // 2^-64 to fail
+  LeaseTable::Options o = Opts();
+  o.token_source = [] { return uint64_t{7}; };  // the same every time
+  LeaseTable t(o);
+  t.Add(1);
+  const LeaseTable::Lease first = t.Acquire("a", 1, At(0))[0];
+  ASSERT_TRUE(t.Renew(first.claim(), At(0)).ok());
+  EXPECT_EQ(first.token, 7u);
+  int calls = 0;
+  o.token_source = [&calls] { return uint64_t(++calls < 3 ? 7 : 8); };
+  LeaseTable u(o);
+  u.Add(1);
+  const LeaseTable::Lease a = u.Acquire("a", 1, At(0))[0];
+  ASSERT_TRUE(u.Renew(a.claim(), At(29)).ok());
+  ASSERT_TRUE(u.Renew(a.claim(), At(50)).ok());
+  const LeaseTable::Lease b = u.Acquire("b", 1, At(61))[0];  // a straggler twin
+  EXPECT_EQ(a.token, 7u);
+  EXPECT_EQ(b.token, 8u);  // 7 is taken by the live lease: drawn again
 }
 
 }  // namespace

@@ -1,0 +1,49 @@
+#include "experiment/limits.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace mural::experiment {
+
+absl::Status CheckLimits(const mural::v1::ExperimentSpec& spec, double scale,
+                         const Limits& limits) {
+  if (!(scale > 0) || !std::isfinite(scale)) {
+    return absl::InvalidArgumentError(absl::StrCat("scale must be a positive number, not ", scale));
+  }
+  const double counts = spec.opponent_counts_size();
+  // In doubles: n * scale * counts overflows no int here, whatever the spec says.
+  auto trials = [&](int n) { return std::max(1.0, std::round(n * scale)) * counts; };
+  struct Phase {
+    const char* field;
+    const char* name;
+    int n;
+  };
+  double total = 0;
+  for (const Phase& p : {Phase{"training_trials", "training", spec.training_trials()},
+                         Phase{"test_trials", "retrieval", spec.test_trials()},
+                         Phase{"test_trials", "search", spec.test_trials()},
+                         Phase{"rl_trials", "rl", spec.rl_trials()}}) {
+    const double t = trials(p.n);
+    total += t;
+    if (t > static_cast<double>(limits.max_trials_per_phase)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          p.field, " ", p.n, " x scale ", scale, " x ", counts, " opponent counts = ",
+          static_cast<int64_t>(std::min(t, 9e18)), " ", p.name, " trials, over the limit of ",
+          limits.max_trials_per_phase, " per phase"));
+    }
+  }
+  if (total > static_cast<double>(limits.max_trials)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the job has ", static_cast<int64_t>(total),
+                     " trials in all, over the limit of ", limits.max_trials));
+  }
+  if (spec.cycle_limit() > limits.max_cycle_limit) {
+    return absl::InvalidArgumentError(absl::StrCat("cycle_limit ", spec.cycle_limit(),
+                                                   " is over the limit of ",
+                                                   limits.max_cycle_limit, " cycles"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace mural::experiment
