@@ -8,6 +8,8 @@
 //       --tls-key server.key [--client-ca clients-ca.pem]
 //
 // Prints "mural-coordinator: listening on ADDR" once serving (with port 0: the port it got).
+// The health service is open to all (probes carry no token); server reflection is served
+// only with --reflection. Job limits and the worker registry's bounds are flags (--help).
 // TLS when --tls-cert/--tls-key are given; with --client-ca every client must also present
 // a certificate that CA signed. A non-loopback address without TLS is refused unless
 // --allow-insecure: tokens must not cross a network in clear. SIGINT/SIGTERM stop it;
@@ -27,11 +29,14 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
 #include "base/dashed_flags.h"
+#include "base/flags_help.h"
 #include "base/grpc_tls.h"
 #include "coordinator/service.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/grpcpp.h"
 #include "grpcpp/health_check_service_interface.h"
+#include "grpcpp/impl/server_builder_option.h"
+#include "grpcpp/impl/server_builder_plugin.h"
 
 ABSL_FLAG(std::string, listen, "127.0.0.1:7400",
           "HOST:PORT to serve on (beyond loopback only with TLS or --allow-insecure)");
@@ -46,6 +51,20 @@ ABSL_FLAG(std::string, tls_cert, "", "PEM certificate chain: serve TLS (with --t
 ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
 ABSL_FLAG(std::string, client_ca, "", "PEM CA: clients must present a certificate it signed");
 ABSL_FLAG(bool, allow_insecure, false, "serve plaintext on a non-loopback address");
+ABSL_FLAG(bool, reflection, false, "serve gRPC server reflection (to anyone who can connect)");
+ABSL_FLAG(int64_t, max_trials_per_phase, mural::experiment::Limits().max_trials_per_phase,
+          "a job's trials of one phase, all opponent counts, after --scale");
+ABSL_FLAG(int64_t, max_trials, mural::experiment::Limits().max_trials,
+          "a job's trials of all phases");
+ABSL_FLAG(int, max_cycle_limit, mural::experiment::Limits().max_cycle_limit,
+          "the largest cycle_limit a spec may set");
+ABSL_FLAG(int64_t, max_spec_bytes, mural::experiment::Limits().max_spec_bytes,
+          "the largest spec a job may send");
+ABSL_FLAG(int64_t, max_plan_bytes, mural::experiment::Limits().max_plan_bytes,
+          "the largest plan a job may send");
+ABSL_FLAG(int, worker_expiry_seconds, 120, "forget a worker not heard from for this long");
+ABSL_FLAG(int, max_workers, 10000, "workers registered at once");
+ABSL_FLAG(int, max_counted_cores, 256, "the most cores a worker's claim weighs in the lease split");
 
 namespace {
 
@@ -61,6 +80,18 @@ absl::StatusOr<std::string> ReadToken(const std::string& path) {
   return token;
 }
 
+// Linking gRPC's reflection library registers its plugin with every ServerBuilder (a static
+// initializer): without --reflection this option takes it out again.
+class WithoutReflection : public grpc::ServerBuilderOption {
+ public:
+  void UpdateArguments(grpc::ChannelArguments*) override {}
+  void UpdatePlugins(std::vector<std::unique_ptr<grpc::ServerBuilderPlugin>>* plugins) override {
+    std::erase_if(*plugins, [](const std::unique_ptr<grpc::ServerBuilderPlugin>& p) {
+      return p->name() == "proto_server_reflection";
+    });
+  }
+};
+
 std::atomic<bool> stop_requested{false};
 void OnSignal(int) { stop_requested = true; }
 
@@ -69,6 +100,7 @@ void OnSignal(int) { stop_requested = true; }
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("the MuRAL Cluster coordinator (see docs/coordinator.md)");
   mural::DashesToUnderscores(argc, argv);
+  mural::ExitOnHelp(argc, argv);
   absl::ParseCommandLine(argc, argv);
   const std::string listen = absl::GetFlag(FLAGS_listen);
   const mural::TlsFiles tls{.ca = absl::GetFlag(FLAGS_client_ca),
@@ -77,8 +109,17 @@ int main(int argc, char** argv) {
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
       mural::ServerCredentialsFor(tls);
   if (!credentials.ok()) {
-    std::cerr << "mural-coordinator: " << credentials.status().message() << "\n";
+    std::cerr << "mural-coordinator: cannot serve TLS: " << credentials.status().message()
+              << "\n";
     return 2;
+  }
+  if (!tls.cert.empty()) {
+    if (absl::StatusOr<absl::Time> expiry = mural::CertificateNotAfter(tls.cert);
+        expiry.ok() && *expiry < absl::Now()) {
+      std::cerr << "mural-coordinator: warning: " << tls.cert << " expired on "
+                << absl::FormatTime("%Y-%m-%d %H:%M:%S UTC", *expiry, absl::UTCTimeZone())
+                << ": clients will refuse it\n";
+    }
   }
   if (!tls.any() && !mural::IsLoopbackAddress(listen) && !absl::GetFlag(FLAGS_allow_insecure)) {
     std::cerr << "mural-coordinator: " << listen
@@ -117,10 +158,29 @@ int main(int argc, char** argv) {
   options.max_attempts = absl::GetFlag(FLAGS_max_attempts);
   options.rl_task_trials = absl::GetFlag(FLAGS_rl_task_trials);
   options.task_trials = absl::GetFlag(FLAGS_task_trials);
+  options.limits.max_trials_per_phase = absl::GetFlag(FLAGS_max_trials_per_phase);
+  options.limits.max_trials = absl::GetFlag(FLAGS_max_trials);
+  options.limits.max_cycle_limit = absl::GetFlag(FLAGS_max_cycle_limit);
+  options.limits.max_spec_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_spec_bytes));
+  options.limits.max_plan_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_plan_bytes));
+  options.worker_expiry = absl::Seconds(absl::GetFlag(FLAGS_worker_expiry_seconds));
+  options.max_workers = absl::GetFlag(FLAGS_max_workers);
+  options.max_counted_cores = absl::GetFlag(FLAGS_max_counted_cores);
   if (options.rl_task_trials < 1 || options.task_trials < 1 || options.max_attempts < 1 ||
-      absl::GetFlag(FLAGS_lease_seconds) < 1) {
-    std::cerr << "mural-coordinator: --task-trials, --rl-task-trials, --max-attempts and "
-                 "--lease-seconds must be at least 1\n";
+      absl::GetFlag(FLAGS_lease_seconds) < 1 || options.limits.max_trials_per_phase < 1 ||
+      options.limits.max_trials < 1 || options.limits.max_cycle_limit < 1 ||
+      absl::GetFlag(FLAGS_max_spec_bytes) < 1 || absl::GetFlag(FLAGS_max_plan_bytes) < 1 ||
+      absl::GetFlag(FLAGS_worker_expiry_seconds) < 1 || options.max_workers < 1 ||
+      options.max_counted_cores < 1) {
+    std::cerr << "mural-coordinator: --task-trials, --rl-task-trials, --max-attempts, "
+                 "--lease-seconds and every --max-* and --worker-expiry-seconds must be at "
+                 "least 1\n";
+    return 2;
+  }
+  // The lease split counts a worker as leasing for two leases: it must not be forgotten first.
+  if (options.worker_expiry < 2 * options.lease) {
+    std::cerr << "mural-coordinator: --worker-expiry-seconds must be at least twice "
+                 "--lease-seconds\n";
     return 2;
   }
   auto coordinator = std::make_unique<mural::coordinator::Coordinator>(store->get(), options);
@@ -134,6 +194,7 @@ int main(int argc, char** argv) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
+  if (!absl::GetFlag(FLAGS_reflection)) builder.SetOption(std::make_unique<WithoutReflection>());
   int port = 0;
   builder.AddListeningPort(listen, *credentials, &port);
   builder.RegisterService(&users);
@@ -147,7 +208,8 @@ int main(int argc, char** argv) {
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
-    std::cerr << "mural-coordinator: cannot listen on " << listen << "\n";
+    std::cerr << "mural-coordinator: cannot listen on " << listen
+              << " (the port is taken, or the address is not this machine's)\n";
     return 1;
   }
   const std::string host = listen.substr(0, listen.rfind(':'));

@@ -28,6 +28,7 @@
 #include "absl/synchronization/mutex.h"
 #include "base/backoff.h"
 #include "base/dashed_flags.h"
+#include "base/flags_help.h"
 #include "base/grpc_tls.h"
 #include "grpcpp/grpcpp.h"
 #include "mural/v1/cluster.grpc.pb.h"
@@ -476,6 +477,7 @@ class Worker {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("a MuRAL Cluster worker (see docs/coordinator.md)");
   mural::DashesToUnderscores(argc, argv);
+  mural::ExitOnHelp(argc, argv);
   absl::ParseCommandLine(argc, argv);
   std::ifstream in(absl::GetFlag(FLAGS_token_file));
   std::string token;

@@ -1,5 +1,6 @@
 # The coordinator, workers and `mural job` as real processes on loopback.
-mural_cc_test(NAME cluster_test SRCS cluster_test.cc DEPS mural::coordinator LABELS system concurrency)
+mural_cc_test(NAME cluster_test SRCS cluster_test.cc DEPS mural::coordinator mural::proto_grpc
+  LABELS system concurrency)
 target_compile_definitions(cluster_test PRIVATE
   MURAL_BIN="$<TARGET_FILE:mural>"
   COORDINATOR_BIN="$<TARGET_FILE:mural-coordinator>"

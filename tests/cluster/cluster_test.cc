@@ -11,7 +11,10 @@
 #include <thread>
 
 #include "coordinator/store.h"
+#include "grpcpp/generic/generic_stub.h"
+#include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
+#include "mural/v1/cluster.grpc.pb.h"
 #include "tests/common/files.h"
 #include "tests/common/mural_process.h"
 
@@ -403,6 +406,110 @@ TEST(ClusterTest, PlaintextBeyondLoopbackIsRefusedAtStart) {
                   "--worker-token-file", d + "/worker.token", "--tls-cert", d + "/server.pem"});
   EXPECT_EQ(q.Wait(), 2);
   EXPECT_FALSE(std::filesystem::exists(c.db()));  // nothing was created
+}
+
+// A command's exit status and its stderr (short-lived commands only: it waits for the exit).
+std::pair<int, std::string> RunForStderr(const std::string& dir, const std::string& command) {
+  const std::string err = dir + "/stderr.txt";
+  const int status = std::system((command + " >/dev/null 2>" + err).c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ReadFile(err)};
+}
+
+TEST(ClusterTest, DaemonsPrintTheirFlagsAndNameWhatIsWrongWithACertificate) {
+  Cluster c("operator");
+  const std::string d = c.dir();
+  for (const char* bin : {COORDINATOR_BIN, WORKER_BIN}) {
+    MuralProcess help(bin, {"--help"});
+    std::string text, line;
+    while (!(line = help.Line()).empty()) text += line;
+    EXPECT_EQ(help.Wait(), 0) << bin;
+    EXPECT_NE(text.find("Flags:"), std::string::npos) << bin;
+    EXPECT_EQ(text.find("No flags matched"), std::string::npos) << bin;
+  }
+  {
+    MuralProcess help(COORDINATOR_BIN, {"--help"});
+    std::string text, line;
+    while (!(line = help.Line()).empty()) text += line;
+    help.Wait();
+    for (const char* flag : {"--max-trials-per-phase", "--max-trials ", "--max-cycle-limit",
+                             "--max-spec-bytes", "--max-plan-bytes", "--max-workers",
+                             "--worker-expiry-seconds", "--max-counted-cores", "--reflection"}) {
+      EXPECT_NE(text.find(flag), std::string::npos) << flag;
+    }
+  }
+  ASSERT_TRUE(MakeCertificates(d));
+  const std::string base = std::string(COORDINATOR_BIN) + " --listen 127.0.0.1:0 --db " + c.db() +
+                           " --user-token-file " + d + "/user.token --worker-token-file " + d +
+                           "/worker.token";
+  // The server's certificate with the client's key: named, before anything listens.
+  auto [code, err] =
+      RunForStderr(d, base + " --tls-cert " + d + "/server.pem --tls-key " + d + "/client.key");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(err.find("client.key is not the private key of the certificate in"),
+            std::string::npos)
+      << err;
+  EXPECT_NE(err.find("do not match"), std::string::npos) << err;
+  // A client whose certificate and key differ, likewise (it was "empty address list").
+  auto [jcode, jerr] = RunForStderr(
+      d, std::string(MURAL_BIN) + " job list --coordinator 127.0.0.1:1 --token-file " + d +
+             "/user.token --tls-ca " + d + "/ca.pem --tls-cert " + d + "/client.pem --tls-key " +
+             d + "/server.key");
+  EXPECT_EQ(jcode, 2);
+  EXPECT_NE(jerr.find("do not match"), std::string::npos) << jerr;
+  // An expired server certificate: a warning at start (it still starts: the operator decides).
+  ASSERT_EQ(std::system(("openssl x509 -in " + d + "/server.pem -signkey " + d +
+                         "/server.key -days -1 -out " + d + "/expired.pem >/dev/null 2>&1")
+                            .c_str()),
+            0);
+  {
+    // exec: the shell becomes the coordinator, so its PID is the one stopped here.
+    MuralProcess expired("/bin/sh", {"-c", "exec " + base + " --tls-cert " + d +
+                                               "/expired.pem --tls-key " + d + "/server.key 2>" +
+                                               d + "/expired.err"});
+    EXPECT_NE(expired.Line().find("listening on"), std::string::npos);
+    expired.Stop();
+  }
+  EXPECT_NE(ReadFile(d + "/expired.err").find("expired on"), std::string::npos)
+      << ReadFile(d + "/expired.err");
+}
+
+TEST(ClusterTest, BearerIsCaseInsensitiveAndReflectionIsOffUnlessAsked) {
+  for (const bool reflection : {false, true}) {
+    Cluster c(reflection ? "reflection_on" : "reflection_off");
+    if (reflection) c.coordinator_args = {"--reflection"};
+    ASSERT_TRUE(c.StartCoordinator());
+    auto channel = grpc::CreateChannel(c.address(), grpc::InsecureChannelCredentials());
+    auto users = mural::v1::UserService::NewStub(channel);
+    for (const char* scheme : {"Bearer ", "bearer ", "BEARER "}) {
+      grpc::ClientContext ctx;
+      ctx.AddMetadata("authorization", std::string(scheme) + "user-token-for-tests-0123456789");
+      ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+      mural::v1::ListJobsResponse resp;
+      const grpc::Status s = users->ListJobs(&ctx, mural::v1::ListJobsRequest(), &resp);
+      EXPECT_TRUE(s.ok()) << scheme << s.error_message();
+    }
+    // Reflection, asked with one empty request: UNIMPLEMENTED unless served.
+    grpc::GenericStub generic(channel);
+    grpc::CompletionQueue cq;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    grpc::ByteBuffer request, response;
+    grpc::Slice empty("");
+    request = grpc::ByteBuffer(&empty, 1);
+    std::unique_ptr<grpc::GenericClientAsyncResponseReader> call = generic.PrepareUnaryCall(
+        &ctx, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo", request, &cq);
+    call->StartCall();
+    grpc::Status status;
+    call->Finish(&response, &status, reinterpret_cast<void*>(1));
+    void* tag = nullptr;
+    bool ok = false;
+    ASSERT_TRUE(cq.Next(&tag, &ok));
+    EXPECT_EQ(status.error_code() == grpc::StatusCode::UNIMPLEMENTED, !reflection)
+        << status.error_code() << " " << status.error_message();
+    cq.Shutdown();
+    while (cq.Next(&tag, &ok)) {
+    }
+  }
 }
 
 }  // namespace
