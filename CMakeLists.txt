@@ -10,6 +10,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MURAL_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(MURAL_BENCH "Build the Google Benchmark targets" ON)
+option(MURAL_TSAN "Link base/tsan's Abseil mutex annotations into every executable (preset tsan)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(MuralHelpers)

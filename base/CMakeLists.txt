@@ -12,3 +12,10 @@ mural_cc_library(NAME base
   PUBLIC_DEPS absl::strings absl::time absl::random_random absl::random_bit_gen_ref
     absl::flags absl::flags_reflection absl::flags_usage
 )
+
+# ThreadSanitizer builds only: Debian's Abseil mutexes made visible to TSan (see the file).
+if(MURAL_TSAN)
+  add_library(mural_tsan_mutex OBJECT tsan/absl_mutex_annotations.cc)
+  target_include_directories(mural_tsan_mutex PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(mural_tsan_mutex PUBLIC absl::synchronization ${CMAKE_DL_LIBS})
+endif()

@@ -203,7 +203,9 @@ TEST(CoordinatorHardeningTest, ALeaseBelongsToItsWorkerAndABadResultNeverFailsTh
     // The task is leased again, still on its first attempt.
     bool found = false;
     for (int tries = 0; tries < 200 && !found; ++tries) {
-      for (const mural::v1::Task& again : *c.Lease(bad, 8)) {
+      const absl::StatusOr<std::vector<mural::v1::Task>> leased = c.Lease(bad, 8);
+      ASSERT_TRUE(leased.ok());
+      for (const mural::v1::Task& again : *leased) {
         if (again.task() == t.task()) {
           EXPECT_EQ(again.attempt(), 1);
           holder = ClaimOf(again, bad);
