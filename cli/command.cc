@@ -117,6 +117,10 @@ bool ParseServerAddress(const std::string& text, std::string* host, int* port) {
   return true;
 }
 
+int ExitCodeFor(const absl::Status& s) {
+  return s.code() == absl::StatusCode::kInvalidArgument ? kExitFailure : kExitUsage;
+}
+
 absl::Status WriteFileAtomically(const std::string& path, const std::string& text) {
   if (path == "-") {
     std::cout << text;

@@ -52,6 +52,12 @@ int Dispatch(const Command& command, const std::string& path, int argc, char** a
 // "HOST:PORT" with PORT in 1..65534 (a Soccer Server's player port; the trainer is PORT+1).
 bool ParseServerAddress(const std::string& text, std::string* host, int* port);
 
+// The exit code for an input that was refused: a file that cannot be read (missing,
+// unreadable, a directory, a FIFO or device, too large: base/read_file.h's errors) is a usage
+// error, kExitUsage; an input that reads but does not parse or validate (kInvalidArgument) is
+// the command's finding, kExitFailure.
+int ExitCodeFor(const absl::Status& s);
+
 // Writes `text` to `path` ("-": stdout) through a temporary file in the same directory and
 // a rename, so a reader never sees half a file.
 absl::Status WriteFileAtomically(const std::string& path, const std::string& text);

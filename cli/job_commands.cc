@@ -5,16 +5,14 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <sstream>
 #include <thread>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/strings/strip.h"
 #include "base/grpc_tls.h"
+#include "base/read_file.h"
 #include "cli/cluster_command.h"
 #include "experiment/spec.h"
 #include "grpcpp/grpcpp.h"
@@ -62,8 +60,13 @@ class Client {
     const std::string state = StateDir(args.Get("--state-dir"));
     std::string address = FlagOrEnv(args, "--coordinator", "MURAL_COORDINATOR");
     if (address.empty()) {
-      std::ifstream recorded(state + "/cluster");
-      std::getline(recorded, address);
+      // No recorded cluster is no error (the default address follows); an unreadable one is.
+      absl::StatusOr<std::string> recorded = ReadFirstLine(state + "/cluster");
+      if (recorded.ok()) {
+        address = *std::move(recorded);
+      } else if (recorded.status().code() != absl::StatusCode::kNotFound) {
+        return recorded.status();
+      }
     }
     if (address.empty()) address = "127.0.0.1:7400";
     std::string token_file = FlagOrEnv(args, "--token-file", "MURAL_TOKEN_FILE");
@@ -75,11 +78,12 @@ class Client {
           "--token-file (or MURAL_TOKEN_FILE, or a cluster started by `mural cluster up`) is "
           "required");
     }
-    std::ifstream in(token_file);
-    std::string token;
-    if (!in || !std::getline(in, token)) {
-      return absl::NotFoundError(absl::StrCat(token_file, ": cannot read the token"));
+    absl::StatusOr<std::string> token = ReadFirstLine(token_file);
+    if (!token.ok()) {
+      return absl::Status(token.status().code(),
+                          absl::StrCat(token.status().message(), " (cannot read the token)"));
     }
+    if (token->empty()) return absl::NotFoundError(absl::StrCat(token_file, ": no token in it"));
     absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
         ChannelCredentialsFor({.ca = FlagOrEnv(args, "--tls-ca", "MURAL_TLS_CA"),
                                .cert = FlagOrEnv(args, "--tls-cert", "MURAL_TLS_CERT"),
@@ -91,7 +95,7 @@ class Client {
     ch.SetMaxReceiveMessageSize(128 << 20);
     return Client(
         mural::v1::UserService::NewStub(grpc::CreateCustomChannel(address, *credentials, ch)),
-        std::string(absl::StripAsciiWhitespace(token)));
+        *std::move(token));
   }
 
   void Prepare(grpc::ClientContext& ctx, int seconds = 30) const {
@@ -176,22 +180,22 @@ int Submit(const Args& args, Client* c, int64_t) {
   absl::StatusOr<experiment::Experiment> e = experiment::LoadExperiment(path);
   if (!e.ok()) {
     std::cerr << e.status().message() << "\n";
-    return e.status().code() == absl::StatusCode::kNotFound ? kExitUsage : kExitFailure;
+    return ExitCodeFor(e.status());
   }
-  auto slurp = [](const std::string& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  };
-  mural::v1::SubmitJobRequest req;
-  req.set_spec(slurp(path));
-  req.set_plan(slurp(e->spec.plan_file()));
   double scale = 1;
-  if (args.Has("--scale") && !absl::SimpleAtod(args.Get("--scale"), &scale)) {
-    std::cerr << "mural job submit: --scale is a number\n";
-    return kExitUsage;
+  if (args.Has("--scale")) {
+    absl::StatusOr<double> parsed = experiment::ParseScale(args.Get("--scale"));
+    if (!parsed.ok()) {
+      std::cerr << "mural job submit: " << parsed.status().message() << "\n";
+      return kExitUsage;
+    }
+    scale = *parsed;
   }
+  // The very texts LoadExperiment checked (its plan_file resolved against the spec's
+  // directory): the coordinator never opens a path of ours.
+  mural::v1::SubmitJobRequest req;
+  req.set_spec(e->spec_text);
+  req.set_plan(e->plan_text);
   req.set_scale(scale);
   grpc::ClientContext ctx;
   c->Prepare(ctx);

@@ -21,12 +21,6 @@ namespace {
 
 using plans::Plan;
 
-// A file that cannot be read is a usage error (exit 2); a file that reads but does not
-// parse is the command's finding (exit 1).
-int ExitFor(const absl::Status& s) {
-  return s.code() == absl::StatusCode::kInvalidArgument ? kExitFailure : kExitUsage;
-}
-
 void Report(const absl::Status& s) { std::cerr << s.message() << "\n"; }
 
 int Check(const Args& args) {
@@ -35,7 +29,7 @@ int Check(const Args& args) {
     absl::StatusOr<Plan> plan = plans::ParsePlanFile(path);
     if (!plan.ok()) {
       Report(plan.status());
-      code = std::max(code, ExitFor(plan.status()));
+      code = std::max(code, ExitCodeFor(plan.status()));
       continue;
     }
     if (!args.Has("--quiet")) {
@@ -51,7 +45,7 @@ int Fmt(const Args& args) {
   absl::StatusOr<Plan> plan = plans::ParsePlanFile(path);
   if (!plan.ok()) {
     Report(plan.status());
-    return ExitFor(plan.status());
+    return ExitCodeFor(plan.status());
   }
   const std::string text = plans::PrintPlan(*plan);
   absl::Status s = WriteFileAtomically(args.Has("--in-place") ? path : "-", text);
@@ -69,7 +63,7 @@ int Merge(const Args& args) {
     absl::StatusOr<Plan> plan = plans::ParsePlanFile(path);
     if (!plan.ok()) {
       Report(plan.status());
-      return ExitFor(plan.status());
+      return ExitCodeFor(plan.status());
     }
     inputs.push_back(*std::move(plan));
   }
@@ -97,7 +91,7 @@ int Stats(const Args& args) {
   absl::StatusOr<Plan> plan = plans::ParsePlanFile(path);
   if (!plan.ok()) {
     Report(plan.status());
-    return ExitFor(plan.status());
+    return ExitCodeFor(plan.status());
   }
   const plans::PlanStats stats = plans::ComputeStats(*plan);
   if (!args.Has("--json")) {
@@ -125,7 +119,7 @@ int Hash(const Args& args) {
     absl::StatusOr<Plan> plan = plans::ParsePlanFile(path);
     if (!plan.ok()) {
       Report(plan.status());
-      code = std::max(code, ExitFor(plan.status()));
+      code = std::max(code, ExitCodeFor(plan.status()));
       continue;
     }
     std::cout << plans::PlanHash(*plan) << "  " << path << "\n";

@@ -13,6 +13,7 @@
 #include "absl/strings/str_format.h"
 #include "experiment/driver.h"
 #include "experiment/report.h"
+#include "experiment/spec.h"
 #include "plans/printer.h"
 #include "worker/pool_executor.h"
 
@@ -62,7 +63,7 @@ int Run(const Args& args) {
   absl::StatusOr<experiment::Experiment> e = experiment::LoadExperiment(args.positional[0]);
   if (!e.ok()) {
     std::cerr << e.status().message() << "\n";
-    return e.status().code() == absl::StatusCode::kNotFound ? kExitUsage : kExitFailure;
+    return ExitCodeFor(e.status());
   }
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (args.Has("--threads")) {
@@ -76,12 +77,12 @@ int Run(const Args& args) {
   }
   double scale = 1.0;
   if (args.Has("--scale")) {
-    char* end = nullptr;
-    scale = std::strtod(args.Get("--scale").c_str(), &end);
-    if (!end || *end != '\0' || !(scale > 0) || scale > 100) {
-      std::cerr << "mural run: --scale is a number in (0, 100]\n";
+    absl::StatusOr<double> parsed = experiment::ParseScale(args.Get("--scale"));
+    if (!parsed.ok()) {
+      std::cerr << "mural run: " << parsed.status().message() << "\n";
       return kExitUsage;
     }
+    scale = *parsed;
   }
   const std::string out = args.Has("--out") ? args.Get("--out") : "mural-run-" + e->spec.name();
   std::error_code ec;

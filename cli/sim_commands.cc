@@ -15,7 +15,7 @@ int Trace(const Args& args) {
   absl::StatusOr<sim::TraceReport> report = sim::ReplayTraceFile(args.positional[0]);
   if (!report.ok()) {
     std::cerr << report.status().message() << "\n";
-    return report.status().code() == absl::StatusCode::kNotFound ? kExitUsage : kExitFailure;
+    return ExitCodeFor(report.status());
   }
   if (args.Has("--json")) {
     Json scenarios = Json::Array();

@@ -1,5 +1,6 @@
 #include "cli/trial_command.h"
 
+#include <charconv>
 #include <cstdlib>
 #include <iostream>
 
@@ -19,7 +20,7 @@ int Trial(const Args& args) {
   absl::StatusOr<experiment::Experiment> e = experiment::LoadExperiment(args.Get("--spec"));
   if (!e.ok()) {
     std::cerr << e.status().message() << "\n";
-    return e.status().code() == absl::StatusCode::kNotFound ? kExitUsage : kExitFailure;
+    return ExitCodeFor(e.status());
   }
   const std::string mode_name = args.Has("--mode") ? args.Get("--mode") : "train";
   const std::optional<agent::Mode> parsed = worker::ParseModeName(mode_name);
@@ -33,9 +34,10 @@ int Trial(const Args& args) {
       *out = fallback;
       return true;
     }
-    char* end = nullptr;
-    *out = std::strtol(args.Get(flag).c_str(), &end, 10);
-    return end && *end == '\0' && *out >= lo && *out <= hi;
+    // from_chars: the whole value, digits only ("" and "3x" are refused, as strtol did not).
+    const std::string text = args.Get(flag);
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), *out);
+    return ec == std::errc() && end == text.data() + text.size() && *out >= lo && *out <= hi;
   };
   long opponents = 0, index = 0;
   if (!number("--opponents", 0, 5, 1, &opponents) || !number("--index", 0, 1 << 30, 0, &index)) {

@@ -28,6 +28,7 @@
 #include "absl/strings/strip.h"
 #include "base/dashed_flags.h"
 #include "base/grpc_tls.h"
+#include "base/read_file.h"
 #include "coordinator/service.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/grpcpp.h"
@@ -50,11 +51,9 @@ ABSL_FLAG(bool, allow_insecure, false, "serve plaintext on a non-loopback addres
 namespace {
 
 absl::StatusOr<std::string> ReadToken(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
-  std::string line;
-  std::getline(in, line);
-  const std::string token(absl::StripAsciiWhitespace(line));
+  absl::StatusOr<std::string> line = mural::ReadFirstLine(path);
+  if (!line.ok()) return line.status();
+  const std::string token = *std::move(line);
   if (token.size() < 16) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": a token needs at least 16 characters"));
   }

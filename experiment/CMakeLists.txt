@@ -3,4 +3,5 @@
 mural_cc_library(NAME experiment
   SRCS spec.cc trial_result.cc driver.cc statistics.cc report.cc dissertation.cc
   PUBLIC_DEPS mural::plans mural::proto absl::status absl::statusor absl::strings
+  DEPS mural::base
 )

@@ -1,13 +1,19 @@
 #include "experiment/spec.h"
 
+#include <charconv>
 #include <cmath>
-#include <fstream>
+#include <filesystem>
+#include <functional>
 #include <set>
-#include <sstream>
+#include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "base/read_file.h"
+#include "google/protobuf/descriptor.h"
 #include "google/protobuf/io/tokenizer.h"
+#include "google/protobuf/message.h"
 #include "google/protobuf/text_format.h"
 #include "plans/parser.h"
 
@@ -50,6 +56,51 @@ class Random {
   uint64_t state_;
 };
 
+// Every double (or float) of `m` and of the messages in it, by reflection so that a field
+// added to experiment.proto is checked too: "team[0] (role A) pose.x is not a finite number".
+void CheckFinite(const google::protobuf::Message& m, const std::string& prefix,
+                 const std::function<void(std::string)>& error) {
+  using google::protobuf::FieldDescriptor;
+  const google::protobuf::Reflection& r = *m.GetReflection();
+  std::vector<const FieldDescriptor*> fields;
+  r.ListFields(m, &fields);  // the fields that are set: a NaN or an infinity is never default
+  const std::string sep = prefix.empty() ? "" : (prefix.back() == ')' ? " " : ".");
+  for (const FieldDescriptor* f : fields) {
+    const std::string name = absl::StrCat(prefix, sep, f->name());
+    const int n = f->is_repeated() ? r.FieldSize(m, f) : 1;
+    for (int i = 0; i < n; ++i) {
+      const std::string at = f->is_repeated() ? absl::StrCat(name, "[", i, "]") : name;
+      double v = 0;
+      switch (f->cpp_type()) {
+        case FieldDescriptor::CPPTYPE_DOUBLE:
+          v = f->is_repeated() ? r.GetRepeatedDouble(m, f, i) : r.GetDouble(m, f);
+          break;
+        case FieldDescriptor::CPPTYPE_FLOAT:
+          v = f->is_repeated() ? r.GetRepeatedFloat(m, f, i) : r.GetFloat(m, f);
+          break;
+        case FieldDescriptor::CPPTYPE_MESSAGE: {
+          const google::protobuf::Message& sub =
+              f->is_repeated() ? r.GetRepeatedMessage(m, f, i) : r.GetMessage(m, f);
+          // A team entry is known by its role.
+          const FieldDescriptor* role = sub.GetDescriptor()->FindFieldByName("role");
+          const bool named = f->is_repeated() && role != nullptr &&
+                             role->cpp_type() == FieldDescriptor::CPPTYPE_STRING &&
+                             !role->is_repeated();
+          CheckFinite(
+              sub,
+              named ? absl::StrCat(at, " (role ", sub.GetReflection()->GetString(sub, role), ")")
+                    : at,
+              error);
+          continue;
+        }
+        default:
+          continue;
+      }
+      if (!std::isfinite(v)) error(absl::StrCat(at, " is not a finite number (", v, ")"));
+    }
+  }
+}
+
 }  // namespace
 
 absl::StatusOr<mural::v1::ExperimentSpec> ParseSpec(const std::string& text,
@@ -73,6 +124,7 @@ absl::Status ValidateSpec(const mural::v1::ExperimentSpec& spec, const plans::Pl
     error("the plan has no first step to start from");
     return absl::InvalidArgumentError(absl::StrJoin(errors, "\n"));
   }
+  CheckFinite(spec, "", error);
   const std::vector<std::string> roles = plan.steps[0].Roles();
   std::set<std::string> placed;
   for (const mural::v1::RoleStart& r : spec.team()) {
@@ -119,23 +171,48 @@ absl::StatusOr<Experiment> ExperimentFromText(const std::string& spec_text,
   absl::StatusOr<plans::Plan> plan = plans::ParsePlan(plan_text, source + " (plan)");
   if (!plan.ok()) return plan.status();
   if (absl::Status s = ValidateSpec(*spec, *plan, source + " (spec)"); !s.ok()) return s;
-  return Experiment{*std::move(spec), *std::move(plan)};
+  return Experiment{*std::move(spec), *std::move(plan), spec_text, plan_text};
 }
 
-absl::StatusOr<Experiment> LoadExperiment(const std::string& path, const std::string& root) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  absl::StatusOr<mural::v1::ExperimentSpec> spec = ParseSpec(ss.str(), path);
+std::string ResolvePlanFile(const std::string& spec_path, const std::string& plan_file) {
+  // operator/ keeps an absolute right-hand side as it is; a spec path without a directory
+  // has an empty parent, and the plan file stays relative to the working directory.
+  return (std::filesystem::path(spec_path).parent_path() / plan_file).string();
+}
+
+absl::StatusOr<Experiment> LoadExperiment(const std::string& path) {
+  absl::StatusOr<std::string> spec_text = ReadSmallFile(path);
+  if (!spec_text.ok()) return spec_text.status();
+  absl::StatusOr<mural::v1::ExperimentSpec> spec = ParseSpec(*spec_text, path);
   if (!spec.ok()) return spec.status();
-  absl::StatusOr<plans::Plan> plan =
-      plans::ParsePlanFile(absl::StrCat(root, "/", spec->plan_file()));
-  if (!plan.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": plan_file: ", plan.status().message()));
+  if (spec->plan_file().empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": error: plan_file is not set"));
   }
+  const std::string plan_path = ResolvePlanFile(path, spec->plan_file());
+  // The plan's own code stays: a missing plan file is a missing file, a bad one a bad plan.
+  auto plan_error = [&](const absl::Status& s) {
+    return absl::Status(s.code(), absl::StrCat(path, ": plan_file: ", s.message()));
+  };
+  absl::StatusOr<std::string> plan_text = ReadSmallFile(plan_path);
+  if (!plan_text.ok()) return plan_error(plan_text.status());
+  absl::StatusOr<plans::Plan> plan = plans::ParsePlan(*plan_text, plan_path);
+  if (!plan.ok()) return plan_error(plan.status());
   if (absl::Status s = ValidateSpec(*spec, *plan, path); !s.ok()) return s;
-  return Experiment{*std::move(spec), *std::move(plan)};
+  return Experiment{*std::move(spec), *std::move(plan), *std::move(spec_text),
+                    *std::move(plan_text)};
+}
+
+absl::StatusOr<double> ParseScale(std::string_view text) {
+  double scale = 0;
+  const char* first = text.data();
+  const char* last = first + text.size();
+  // from_chars: no leading space or '+', no hex; "nan" and "inf" parse and fail the range.
+  const auto [end, ec] = std::from_chars(first, last, scale);
+  if (text.empty() || ec != std::errc() || end != last || !std::isfinite(scale) || !(scale > 0) ||
+      scale > 100) {
+    return absl::InvalidArgumentError("--scale is a number in (0, 100]");
+  }
+  return scale;
 }
 
 Scenario MakeScenario(const mural::v1::ExperimentSpec& spec, ScenarioSet set, int opponents,

@@ -11,6 +11,7 @@
 #define MURAL_EXPERIMENT_SPEC_H_
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -22,10 +23,23 @@ namespace mural::experiment {
 struct Experiment {
   mural::v1::ExperimentSpec spec;
   plans::Plan plan;
+  // The texts `spec` and `plan` were made from, byte for byte: what `mural job submit` sends,
+  // so the coordinator gets the checked bytes and never opens a path a user named.
+  std::string spec_text;
+  std::string plan_text;
 };
 
-// Parses and validates a spec; `root` is where plan_file is relative to.
-absl::StatusOr<Experiment> LoadExperiment(const std::string& path, const std::string& root = ".");
+// Reads (base/read_file.h), parses and validates the spec file at `path` and the plan its
+// plan_file names (see ResolvePlanFile), so a spec works from any working directory.
+// Errors: a spec file that cannot be read has ReadSmallFile's code and message ("PATH: is a
+// directory", kNotFound, ...); a plan file that cannot be read or parsed keeps its code,
+// with "PATH: plan_file: " before its message; a spec that does not parse or validate is
+// kInvalidArgument.
+absl::StatusOr<Experiment> LoadExperiment(const std::string& path);
+// Where a spec file at `spec_path` finds its plan_file: relative to the spec file's own
+// directory, or as it is when absolute. "plans/experiments/x.textpb" with "../library/x.mpl"
+// -> "plans/experiments/../library/x.mpl".
+std::string ResolvePlanFile(const std::string& spec_path, const std::string& plan_file);
 // The same from texts (a job submitted over the wire): the spec's plan_file is ignored, the
 // plan is `plan_text`. Errors name `source`.
 absl::StatusOr<Experiment> ExperimentFromText(const std::string& spec_text,
@@ -33,8 +47,15 @@ absl::StatusOr<Experiment> ExperimentFromText(const std::string& spec_text,
                                               const std::string& source);
 absl::StatusOr<mural::v1::ExperimentSpec> ParseSpec(const std::string& text,
                                                     const std::string& filename);
+// Every problem of a parsed spec against its plan, one line each: roles the plan lacks,
+// counts out of range, positions off the pitch, any number (double) that is NaN or infinite.
 absl::Status ValidateSpec(const mural::v1::ExperimentSpec& spec, const plans::Plan& plan,
                           const std::string& filename);
+
+// The --scale of `mural run` and `mural job submit` (trial counts are multiplied by it): a
+// finite decimal number in (0, 100], nothing before or after it. Anything else (0,
+// negative, nan, inf, "1x", " 1", "") is kInvalidArgument "--scale is a number in (0, 100]".
+absl::StatusOr<double> ParseScale(std::string_view text);
 
 enum class ScenarioSet { kTraining, kTest };
 

@@ -10,6 +10,7 @@ mural_cc_library(NAME plans
     stats.cc
     proto_convert.cc
   PUBLIC_DEPS
+    mural::base
     mural::proto
     absl::status
     absl::statusor

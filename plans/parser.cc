@@ -1,10 +1,6 @@
 #include "plans/parser.h"
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <utility>
@@ -13,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/string_view.h"
+#include "base/read_file.h"
 #include "base/status_macros.h"
 #include "plans/internal/lexer.h"
 #include "plans/validate.h"
@@ -436,28 +433,7 @@ absl::StatusOr<Plan> ParsePlan(absl::string_view text, absl::string_view filenam
 }
 
 absl::StatusOr<Plan> ParsePlanFile(const std::string& path, const ParseOptions& options) {
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": not a regular file"));
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    std::string reason = absl::StrCat(path, ": ", std::strerror(err));
-    if (err == EACCES) return absl::PermissionDeniedError(reason);
-    return absl::NotFoundError(reason);
-  }
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) return absl::InvalidArgumentError(absl::StrCat(path, ": not a regular file"));
-  if (static_cast<size_t>(size) > options.max_bytes) {
-    return absl::ResourceExhaustedError(absl::StrFormat(
-        "%s: error: file is %d bytes, more than the limit of %d", path, size, options.max_bytes));
-  }
-  in.seekg(0, std::ios::beg);
-  std::string text(static_cast<size_t>(size), '\0');
-  in.read(text.data(), size);
-  if (!in) return absl::DataLossError(absl::StrCat(path, ": read failed"));
+  MURAL_ASSIGN_OR_RETURN(const std::string text, ReadSmallFile(path, options.max_bytes));
   return ParsePlan(text, path, options);
 }
 

@@ -39,8 +39,9 @@ absl::StatusOr<Plan> ReadPlanSyntax(absl::string_view text, absl::string_view fi
 absl::StatusOr<Plan> ParsePlan(absl::string_view text, absl::string_view filename = "<input>",
                                const ParseOptions& options = {});
 
-// Reads and parses a file. A missing or unreadable file is kNotFound / kPermissionDenied
-// with the path in the message.
+// Reads (base/read_file.h: a regular file of at most options.max_bytes, else its error
+// naming the path: kNotFound, kPermissionDenied, kFailedPrecondition for a directory or a
+// FIFO, kResourceExhausted) and parses a file.
 absl::StatusOr<Plan> ParsePlanFile(const std::string& path, const ParseOptions& options = {});
 
 }  // namespace mural::plans

@@ -97,7 +97,7 @@ struct ServerParams {
 
   // Reads "server::name = value" lines ("name = value" and "name value" too); '#' starts
   // a comment. An unknown name or bad value is an error naming FILE:LINE; nothing is
-  // changed then.
+  // changed then. The file is read with ReadSmallFile (base/read_file.h) and its errors.
   absl::Status LoadConfig(const std::string& path);
   absl::Status LoadConfigText(absl::string_view text, absl::string_view filename);
 

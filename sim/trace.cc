@@ -1,14 +1,13 @@
 #include "sim/trace.h"
 
-#include <fstream>
 #include <optional>
-#include <sstream>
 #include <variant>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "base/read_file.h"
 #include "sim/protocol/codec.h"
 #include "sim/world.h"
 
@@ -310,11 +309,9 @@ absl::StatusOr<TraceReport> ReplayTrace(absl::string_view text) {
 }
 
 absl::StatusOr<TraceReport> ReplayTraceFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ReplayTrace(ss.str());
+  absl::StatusOr<std::string> text = ReadSmallFile(path);
+  if (!text.ok()) return text.status();
+  return ReplayTrace(*text);
 }
 
 }  // namespace mural::sim

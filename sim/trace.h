@@ -54,6 +54,7 @@ struct TraceReport {
 };
 
 absl::StatusOr<TraceReport> ReplayTrace(absl::string_view text);
+// The file is read with ReadSmallFile (base/read_file.h) and its errors.
 absl::StatusOr<TraceReport> ReplayTraceFile(const std::string& path);
 
 // Compares two see messages under the rules above; empty when they match, else the first

@@ -1,4 +1,5 @@
 # GoogleTest suites mirroring the source tree, plus fuzz targets (MURAL_FUZZ).
+add_subdirectory(base)
 add_subdirectory(plans)
 add_subdirectory(agent)
 add_subdirectory(experiment)

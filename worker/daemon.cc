@@ -28,6 +28,7 @@
 #include "absl/synchronization/mutex.h"
 #include "base/dashed_flags.h"
 #include "base/grpc_tls.h"
+#include "base/read_file.h"
 #include "grpcpp/grpcpp.h"
 #include "mural/v1/cluster.grpc.pb.h"
 #include "plans/parser.h"
@@ -430,13 +431,12 @@ int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("a MuRAL Cluster worker (see docs/coordinator.md)");
   mural::DashesToUnderscores(argc, argv);
   absl::ParseCommandLine(argc, argv);
-  std::ifstream in(absl::GetFlag(FLAGS_token_file));
-  std::string token;
-  if (!in || !std::getline(in, token) || absl::StripAsciiWhitespace(token).empty()) {
+  absl::StatusOr<std::string> token_line = mural::ReadFirstLine(absl::GetFlag(FLAGS_token_file));
+  if (!token_line.ok() || token_line->empty()) {
     std::cerr << "mural-worker: --token-file FILE with the worker token is required\n";
     return 2;
   }
-  token = std::string(absl::StripAsciiWhitespace(token));
+  std::string token = *std::move(token_line);
   int threads = absl::GetFlag(FLAGS_threads);
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string name = absl::GetFlag(FLAGS_name);

@@ -11,22 +11,14 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <thread>
 
 #include "absl/synchronization/mutex.h"
 #include "coordinator/service.h"
+#include "experiment/spec.h"
 #include "grpcpp/grpcpp.h"
 
 namespace {
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -58,9 +50,16 @@ int main(int argc, char** argv) {
 
   // Singlepass with RL in one round, so no phase waits on another's stragglers; the chains
   // in pieces of one trial, so every trial is a report.
-  std::string spec = Slurp("plans/experiments/singlepass.textpb");
+  // The texts as `mural job submit` sends them: read (base/read_file.h) and checked first.
+  absl::StatusOr<mural::experiment::Experiment> e =
+      mural::experiment::LoadExperiment("plans/experiments/singlepass.textpb");
+  if (!e.ok()) {
+    std::fprintf(stderr, "%s\n", std::string(e.status().message()).c_str());
+    return 1;
+  }
+  std::string spec = e->spec_text;
   spec.replace(spec.find("rl_round_size: 1"), 16, "rl_round_size: 100000");
-  absl::StatusOr<mural::v1::Job> job = c.Submit(spec, Slurp("plans/library/singlepass.mpl"), scale);
+  absl::StatusOr<mural::v1::Job> job = c.Submit(spec, e->plan_text, scale);
   if (!job.ok()) {
     std::fprintf(stderr, "%s\n", std::string(job.status().message()).c_str());
     return 1;

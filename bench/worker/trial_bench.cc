@@ -1,5 +1,5 @@
 // Trials per second on one core, per plan and mode, with the cycles a trial simulated.
-// Run from the repository root (the specs name their plan files relative to it):
+// Run from the repository root (the specs are named by their paths in it):
 //   build/release/bench/worker/trial_bench
 // Retrieval and RL use a casebase trained first from the plan's own training scenarios.
 #include <string>

@@ -116,6 +116,17 @@ TEST_F(PlanCommandsTest, MissingFileAndUnknownFlagExitTwo) {
   EXPECT_EQ(no_output.exit_code, 2);
 }
 
+// A directory or a device is an input that cannot be read: exit 2, like a missing file (it
+// used to be exit 1, as if it were a plan that did not parse).
+TEST_F(PlanCommandsTest, DirectoriesAndDevicesExitTwo) {
+  Result dir = Run({"plan", "check", dir_});
+  EXPECT_EQ(dir.exit_code, 2);
+  EXPECT_EQ(dir.err, dir_ + ": is a directory\n");
+  Result zero = Run({"plan", "fmt", "/dev/zero"});
+  EXPECT_EQ(zero.exit_code, 2);
+  EXPECT_EQ(zero.err, "/dev/zero: not a regular file\n");
+}
+
 TEST_F(PlanCommandsTest, HelpOnEveryLevel) {
   for (std::vector<std::string> args : {std::vector<std::string>{"--help"},
                                         {"plan", "--help"},
@@ -218,6 +229,14 @@ TEST_F(PlanCommandsTest, TrialTwiceGivesTheSameBytes) {
   EXPECT_THAT(a.out, HasSubstr("\"cases\":["));
   Result bad = Run({"trial", "--spec", "plans/experiments/singlepass.textpb", "--mode", "fly"});
   EXPECT_EQ(bad.exit_code, 2);
+  // An empty or partly numeric value is no number (an empty one used to count as 0).
+  for (const char* flag : {"--opponents", "--index"}) {
+    for (const char* value : {"", "1x", " 1", "+1"}) {
+      Result r = Run({"trial", "--spec", "plans/experiments/singlepass.textpb", flag, value});
+      EXPECT_EQ(r.exit_code, 2) << flag << " '" << value << "'";
+      EXPECT_EQ(r.err, "mural trial: --opponents is 0..5 and --index a non-negative integer\n");
+    }
+  }
   Result skills1 = Run({"bench", "skills", "--trials", "3", "--json"});
   Result skills2 = Run({"bench", "skills", "--trials", "3", "--json"});
   ASSERT_EQ(skills1.exit_code, 0);

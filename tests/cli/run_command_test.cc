@@ -1,18 +1,102 @@
 // `mural run` as a user runs it: the files it promises, the same bytes twice and on one or
 // two threads, and clear errors for bad flags.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/common/files.h"
 #include "tests/common/mural_process.h"
 
+extern char** environ;
+
 namespace mural {
 namespace {
 
+using ::testing::HasSubstr;
 using testing::MuralProcess;
 using testing::ReadFile;
+
+struct Exited {
+  int code = -1;  // -1: killed after the wait (or did not start)
+  std::string err;
+};
+
+// `mural ARGS...` in `cwd` (empty: this test's), stderr to a file. Waits at most `limit` for
+// it to exit; a command still running then is killed by its PID and the test fails, so a
+// command that blocks (on a FIFO, reading /dev/zero) cannot hang the test.
+Exited RunBounded(std::vector<std::string> args, const std::string& scratch,
+                  const std::string& cwd = "",
+                  std::chrono::milliseconds limit = std::chrono::seconds(10)) {
+  const std::string err_path = scratch + "/stderr";
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  if (!cwd.empty()) posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
+  args.insert(args.begin(), MURAL_BIN);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int spawned = posix_spawn(&pid, MURAL_BIN, &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  Exited r;
+  if (spawned != 0) {
+    ADD_FAILURE() << "cannot start " << MURAL_BIN;
+    return r;
+  }
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  int status = 0;
+  pid_t done = 0;
+  while ((done = ::waitpid(pid, &status, WNOHANG)) == 0 &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (done == 0) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+    ADD_FAILURE() << "mural " << args[1] << " " << args[2] << " still running after "
+                  << limit.count() << " ms; killed";
+  } else if (done == pid && WIFEXITED(status)) {
+    r.code = WEXITSTATUS(status);
+  }
+  r.err = ReadFile(err_path);
+  return r;
+}
+
+// A scratch directory, removed afterwards.
+class RunCommandInputsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/mural_run_inputs_test.XXXXXX";
+    ASSERT_NE(::mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+    testing::WriteFile(dir_ + "/user.token", "user-token-for-tests-0123456789\n");
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // `mural job submit ARGS...` against a coordinator that is not there: it must stop before
+  // it would connect.
+  std::vector<std::string> Submit(std::vector<std::string> args) {
+    args.insert(args.begin(), {"job", "submit"});
+    args.insert(args.end(), {"--coordinator", "127.0.0.1:1", "--token-file", dir_ + "/user.token"});
+    return args;
+  }
+
+  std::string dir_;
+};
 
 int RunInto(const std::string& dir, const std::string& threads) {
   MuralProcess p({"run", "plans/experiments/singlepass.textpb", "--scale", "0.01", "--threads",
@@ -51,6 +135,88 @@ TEST(RunCommandTest, BadFlagsAreUsageErrors) {
             2);
   EXPECT_EQ(MuralProcess({"run", "no/such/spec.textpb"}).Wait(), 2);
   EXPECT_EQ(MuralProcess({"run"}).Wait(), 2);
+}
+
+// A FIFO (which blocked every command before), /dev/zero (which they read until memory ran
+// out) and a directory: each of the three commands that take a spec exits 2 at once and
+// says why.
+TEST_F(RunCommandInputsTest, SpecsThatAreNotRegularFilesExitTwoAtOnce) {
+  const std::string fifo = dir_ + "/spec.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string directory = dir_ + "/specs";
+  std::filesystem::create_directories(directory);
+  for (const auto& [spec, reason] :
+       std::vector<std::pair<std::string, std::string>>{{fifo, ": not a regular file"},
+                                                        {"/dev/zero", ": not a regular file"},
+                                                        {directory, ": is a directory"}}) {
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"run", spec, "--out", dir_ + "/out"},
+          std::vector<std::string>{"trial", "--spec", spec}, Submit({spec})}) {
+      const auto start = std::chrono::steady_clock::now();
+      const Exited r = RunBounded(args, dir_);
+      EXPECT_EQ(r.code, 2) << args[0] << " " << spec << ": " << r.err;
+      EXPECT_EQ(r.err, spec + reason + "\n") << args[0];
+      EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5)) << args[0];
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/out"));
+}
+
+// The client's token file and the cluster file `mural cluster up` records are read the same
+// way: a FIFO or a directory is refused at once (a FIFO token used to block `mural job`).
+TEST_F(RunCommandInputsTest, JobTokenAndClusterFilesThatAreNotFilesExitTwo) {
+  const std::string fifo = dir_ + "/token.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& token : {fifo, dir_}) {
+    const Exited r =
+        RunBounded({"job", "list", "--coordinator", "127.0.0.1:1", "--token-file", token}, dir_);
+    EXPECT_EQ(r.code, 2) << token;
+    EXPECT_THAT(r.err,
+                HasSubstr(token + (token == fifo ? ": not a regular file" : ": is a directory")));
+  }
+  // A state directory whose "cluster" file is a FIFO.
+  std::filesystem::create_directories(dir_ + "/state");
+  ASSERT_EQ(::mkfifo((dir_ + "/state/cluster").c_str(), 0600), 0);
+  const Exited r = RunBounded(
+      {"job", "list", "--state-dir", dir_ + "/state", "--token-file", dir_ + "/user.token"}, dir_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr(dir_ + "/state/cluster: not a regular file"));
+}
+
+// `mural run --scale` and `mural job submit --scale` share one parser: the same values are
+// refused with the same message (submit used to send 0 and "nan" on to the coordinator).
+TEST_F(RunCommandInputsTest, ScaleHasOneRuleForRunAndSubmit) {
+  const std::string spec = "plans/experiments/singlepass.textpb";
+  for (const char* scale : {"0", "-1", "nan", "inf", "1x", "", "101"}) {
+    const Exited run = RunBounded({"run", spec, "--scale", scale, "--out", dir_ + "/out"}, dir_);
+    EXPECT_EQ(run.code, 2) << "'" << scale << "'";
+    EXPECT_EQ(run.err, "mural run: --scale is a number in (0, 100]\n") << scale;
+    const Exited submit = RunBounded(Submit({spec, "--scale", scale}), dir_);
+    EXPECT_EQ(submit.code, 2) << "'" << scale << "'";
+    EXPECT_EQ(submit.err, "mural job submit: --scale is a number in (0, 100]\n") << scale;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/out"));
+}
+
+// A repository spec names its plan relative to itself, so `mural run` works from any
+// working directory, with the bytes it writes from the repository root.
+TEST_F(RunCommandInputsTest, RunWorksFromAnotherWorkingDirectory) {
+  const std::string root = std::filesystem::current_path();
+  const std::string spec = root + "/plans/experiments/singlepass.textpb";
+  const Exited elsewhere =
+      RunBounded({"run", spec, "--scale", "0.01", "--threads", "2", "--out", "out"}, dir_, dir_,
+                 std::chrono::seconds(120));
+  ASSERT_EQ(elsewhere.code, 0) << elsewhere.err;
+  ASSERT_EQ(RunInto(dir_ + "/from-root", "2"), 0);
+  for (const char* f : {"merged.mpl", "report.json", "rl-A-1opp.mpl"}) {
+    const std::string got = ReadFile(dir_ + "/out/" + f);
+    EXPECT_FALSE(got.empty()) << f;
+    EXPECT_EQ(got, ReadFile(dir_ + "/from-root/" + f)) << f;
+  }
+  // The spec's plan_file is "../library/singlepass.mpl": not a path from the working directory.
+  const Exited trial =
+      RunBounded({"trial", "--spec", spec, "--index", "1"}, dir_, dir_, std::chrono::seconds(60));
+  EXPECT_EQ(trial.code, 0) << trial.err;
 }
 
 }  // namespace

@@ -3,9 +3,13 @@
 // workers, their crashes and stalls, or a coordinator killed and restarted, a job's plans
 // and report are the bytes `mural run` writes for the same spec and scale. Every wait is
 // bounded.
+#include <sys/stat.h>
+
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -190,9 +194,52 @@ TEST(ClusterTest, TokensAndRolesAreChecked) {
   MuralProcess list = c.Job({"list"});
   EXPECT_EQ(list.Line(), "");
   EXPECT_EQ(list.Wait(), 0);
-  // A scale out of range reaches the coordinator and is refused as INVALID_ARGUMENT.
+  // A scale out of range is refused by `mural job submit` itself (experiment::ParseScale),
+  // before any RPC: a usage error.
   MuralProcess bad = c.Job({"submit", kSpec, "--scale", "1000"});
   EXPECT_EQ(bad.Wait(), 2);
+}
+
+// Token files that are not files (a FIFO, which blocked both daemons before; a directory)
+// stop the daemons at once with exit 2.
+TEST(ClusterTest, DaemonsRefuseTokenFilesThatAreNotFilesAtOnce) {
+  Cluster c("token_fifo");
+  const std::string fifo = c.dir() + "/token.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& token : {fifo, c.dir()}) {
+    MuralProcess coordinator(COORDINATOR_BIN,
+                             {"--listen", "127.0.0.1:0", "--db", c.db(), "--user-token-file", token,
+                              "--worker-token-file", c.dir() + "/worker.token"});
+    MuralProcess worker(WORKER_BIN, {"--coordinator", "127.0.0.1:1", "--token-file", token});
+    for (MuralProcess* p : {&coordinator, &worker}) {
+      const std::optional<int> code = p->WaitFor(std::chrono::seconds(10));
+      if (!code) p->Kill();
+      EXPECT_EQ(code, std::optional<int>(2)) << token;
+    }
+  }
+}
+
+// `mural job submit` sends the plan its spec's plan_file names, resolved against the spec
+// file's directory (not the working directory): the coordinator gets that plan's text and
+// never a path.
+TEST(ClusterTest, SubmitSendsThePlanBesideTheSpec) {
+  Cluster c("beside");
+  ASSERT_TRUE(c.StartCoordinator());
+  std::filesystem::create_directories(c.dir() + "/specs");
+  std::string plan = ReadFile("plans/library/singlepass.mpl");
+  ASSERT_NE(plan.find("(plan Singlepass"), std::string::npos);
+  plan.replace(plan.find("(plan Singlepass"), 16, "(plan Besidepass");
+  WriteFile(c.dir() + "/beside.mpl", plan);
+  std::string spec = ReadFile(kSpec);
+  const std::string from = "plan_file: \"../library/singlepass.mpl\"";
+  ASSERT_NE(spec.find(from), std::string::npos);
+  spec.replace(spec.find(from), from.size(), "plan_file: \"../beside.mpl\"");
+  WriteFile(c.dir() + "/specs/beside.textpb", spec);
+  const std::string id = c.Submit(c.dir() + "/specs/beside.textpb", "0.01");
+  ASSERT_FALSE(id.empty());
+  MuralProcess status = c.Job({"status", id});
+  EXPECT_NE(status.Line().find("(Besidepass, scale 0.01)"), std::string::npos);
+  EXPECT_EQ(status.Wait(), 0);
 }
 
 TEST(ClusterTest, ACoordinatorKilledMidJobResumesWithTheSameBytes) {

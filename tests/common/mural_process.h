@@ -9,9 +9,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
+#include <optional>
 #include <regex>
 #include <string>
+#include <thread>
 #include <vector>
 
 extern char** environ;
@@ -61,6 +64,30 @@ class MuralProcess {
     int status = 0;
     if (pid_ > 0 && ::waitpid(pid_, &status, 0) == pid_) pid_ = -1;
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  // Waits at most `limit` for the exit: its status, or -1 when it did not exit normally;
+  // std::nullopt while it still runs after `limit` (then it is left running: Kill or Stop).
+  std::optional<int> WaitFor(std::chrono::milliseconds limit) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    int status = 0;
+    while (pid_ > 0) {
+      const pid_t done = ::waitpid(pid_, &status, WNOHANG);
+      if (done == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      if (done < 0 || std::chrono::steady_clock::now() >= deadline) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return pid_ > 0 ? std::nullopt : std::optional<int>(-1);
+  }
+  // SIGKILL and wait: for a process that may be stuck where SIGTERM is not handled.
+  void Kill() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    int status;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
   }
   void Stop() {
     if (pid_ <= 0) return;

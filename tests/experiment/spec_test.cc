@@ -1,8 +1,18 @@
 #include "experiment/spec.h"
 
-#include <cmath>
+#include <stdlib.h>
 
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "base/read_file.h"
 #include "gmock/gmock.h"
+#include "google/protobuf/descriptor.h"
+#include "google/protobuf/message.h"
 #include "gtest/gtest.h"
 #include "plans/parser.h"
 
@@ -76,6 +86,204 @@ TEST(SpecTest, MeaningErrorsAreAllListed) {
 
 TEST(SpecTest, MissingFilesAndPlans) {
   EXPECT_EQ(LoadExperiment("nope.textpb").status().code(), absl::StatusCode::kNotFound);
+}
+
+// Every double of the spec, found by reflection (so a field added later is covered), set in
+// turn to NaN, +inf and -inf in an otherwise valid spec: each is refused by name.
+TEST(SpecTest, NonFiniteNumbersAreRefusedNamingTheField) {
+  absl::StatusOr<Experiment> e = LoadExperiment("plans/experiments/givengo.textpb");
+  ASSERT_TRUE(e.ok()) << e.status();
+  ASSERT_TRUE(ValidateSpec(e->spec, e->plan, "g.textpb").ok());
+  using google::protobuf::FieldDescriptor;
+  using google::protobuf::Message;
+  // (path of a message in the spec, the message) for the spec and every message in it.
+  std::vector<std::pair<std::string, Message*>> messages = {{"", &e->spec}};
+  int checked = 0;
+  for (size_t next = 0; next < messages.size(); ++next) {
+    auto [prefix, m] = messages[next];
+    const google::protobuf::Descriptor* d = m->GetDescriptor();
+    const google::protobuf::Reflection* r = m->GetReflection();
+    for (int i = 0; i < d->field_count(); ++i) {
+      const FieldDescriptor* f = d->field(i);
+      if (f->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
+        const int n = f->is_repeated() ? r->FieldSize(*m, f) : 1;
+        for (int k = 0; k < n; ++k) {
+          Message* sub =
+              f->is_repeated() ? r->MutableRepeatedMessage(m, f, k) : r->MutableMessage(m, f);
+          std::string at = prefix + f->name();
+          if (f->is_repeated()) at += "[" + std::to_string(k) + "]";
+          messages.push_back(
+              {at + (f->name() == "team" ? " (role " + e->spec.team(k).role() + ") " : "."), sub});
+        }
+        continue;
+      }
+      if (f->cpp_type() != FieldDescriptor::CPPTYPE_DOUBLE) continue;
+      ASSERT_FALSE(f->is_repeated()) << f->full_name() << ": extend this test";
+      const double kept = r->GetDouble(*m, f);
+      for (double bad : {std::nan(""), HUGE_VAL, -HUGE_VAL}) {
+        r->SetDouble(m, f, bad);
+        absl::Status v = ValidateSpec(e->spec, e->plan, "g.textpb");
+        EXPECT_FALSE(v.ok()) << f->full_name() << " = " << bad;
+        EXPECT_THAT(std::string(v.message()),
+                    HasSubstr("g.textpb: error: " + prefix + f->name() + " is not a finite number"))
+            << bad;
+        ++checked;
+      }
+      r->SetDouble(m, f, kept);
+    }
+  }
+  // Two team poses (x, y, body), one region (x, y, width, height), gridunit; three values each.
+  EXPECT_EQ(checked, 3 * (2 * 3 + 4 + 1));
+  EXPECT_TRUE(ValidateSpec(e->spec, e->plan, "g.textpb").ok());
+}
+
+TEST(SpecTest, NonFiniteNumbersInSpecTextAreRefused) {
+  absl::StatusOr<Experiment> e = LoadExperiment("plans/experiments/givengo.textpb");
+  ASSERT_TRUE(e.ok()) << e.status();
+  std::string text = e->spec_text;
+  for (auto [from, to] :
+       std::vector<std::pair<std::string, std::string>>{{"x: -20 y: -5", "x: nan y: -5"},
+                                                        {"width: 14", "width: inf"},
+                                                        {"gridunit: 1.5", "gridunit: -infinity"}}) {
+    ASSERT_NE(text.find(from), std::string::npos) << from;
+    text.replace(text.find(from), from.size(), to);
+  }
+  absl::StatusOr<Experiment> bad = ExperimentFromText(text, e->plan_text, "job");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  const std::string m(bad.status().message());
+  EXPECT_THAT(m, HasSubstr("job (spec): error: team[0] (role A) pose.x is not a finite number"));
+  EXPECT_THAT(m, HasSubstr("job (spec): error: opponent_regions[0].width is not a finite number"));
+  EXPECT_THAT(m, HasSubstr("job (spec): error: gridunit is not a finite number"));
+}
+
+// A scratch directory for spec files, removed afterwards.
+class SpecFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/mural_spec_test.XXXXXX";
+    ASSERT_NE(::mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+    std::filesystem::create_directories(dir_ + "/specs");
+    absl::StatusOr<std::string> spec = ReadSmallFile("plans/experiments/singlepass.textpb");
+    ASSERT_TRUE(spec.ok()) << spec.status();
+    spec_ = *spec;
+    absl::StatusOr<std::string> plan = ReadSmallFile("plans/library/singlepass.mpl");
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    plan_ = *plan;
+  }
+  void TearDown() override {
+    if (!cwd_.empty()) std::filesystem::current_path(cwd_);
+    std::filesystem::remove_all(dir_);
+  }
+  // The Singlepass spec with `plan_file` in place of its own.
+  std::string WriteSpec(const std::string& name, const std::string& plan_file) {
+    std::string text = spec_;
+    const std::string from = "plan_file: \"../library/singlepass.mpl\"";
+    EXPECT_NE(text.find(from), std::string::npos);
+    text.replace(text.find(from), from.size(), "plan_file: \"" + plan_file + "\"");
+    std::ofstream(dir_ + "/" + name) << text;
+    return dir_ + "/" + name;
+  }
+  void WritePlan(const std::string& name) { std::ofstream(dir_ + "/" + name) << plan_; }
+  // Runs the rest of the test from `dir`; TearDown goes back.
+  void ChangeDirectory(const std::string& dir) {
+    cwd_ = std::filesystem::current_path();
+    std::filesystem::current_path(dir);
+  }
+
+  std::string dir_, spec_, plan_;
+  std::filesystem::path cwd_;
+};
+
+TEST_F(SpecFileTest, PlanFileIsRelativeToTheSpecFilesDirectory) {
+  WritePlan("p.mpl");
+  const std::string spec = WriteSpec("specs/s.textpb", "../p.mpl");
+  absl::StatusOr<Experiment> e = LoadExperiment(spec);  // from the repository root
+  ASSERT_TRUE(e.ok()) << e.status();
+  EXPECT_EQ(e->plan.name, "Singlepass");
+  EXPECT_EQ(ResolvePlanFile(spec, "../p.mpl"), dir_ + "/specs/../p.mpl");
+  // The texts as they were read: what `mural job submit` sends.
+  EXPECT_EQ(e->plan_text, plan_);
+  EXPECT_EQ(e->spec_text, ReadSmallFile(spec).value());
+  // A spec path without a directory: its plan is beside it, in the working directory.
+  WritePlan("specs/p.mpl");
+  WriteSpec("specs/here.textpb", "p.mpl");
+  ChangeDirectory(dir_ + "/specs");
+  EXPECT_EQ(ResolvePlanFile("here.textpb", "p.mpl"), "p.mpl");
+  e = LoadExperiment("here.textpb");
+  ASSERT_TRUE(e.ok()) << e.status();
+}
+
+TEST_F(SpecFileTest, AbsolutePlanFileIsTakenAsItIs) {
+  WritePlan("p.mpl");
+  EXPECT_EQ(ResolvePlanFile(dir_ + "/specs/s.textpb", dir_ + "/p.mpl"), dir_ + "/p.mpl");
+  absl::StatusOr<Experiment> e = LoadExperiment(WriteSpec("specs/s.textpb", dir_ + "/p.mpl"));
+  ASSERT_TRUE(e.ok()) << e.status();
+  EXPECT_EQ(e->plan_text, plan_);
+}
+
+TEST_F(SpecFileTest, RepositorySpecsLoadFromAnyWorkingDirectory) {
+  const std::string root = std::filesystem::current_path();
+  ChangeDirectory(dir_);
+  for (const char* spec : {"centerpass", "givengo", "singlepass", "uefa_fourwaypass"}) {
+    absl::StatusOr<Experiment> e = LoadExperiment(root + "/plans/experiments/" + spec + ".textpb");
+    EXPECT_TRUE(e.ok()) << spec << ": " << e.status();
+  }
+  // And by a relative path from elsewhere in the tree.
+  ChangeDirectory(root + "/plans/library");
+  EXPECT_TRUE(LoadExperiment("../experiments/givengo.textpb").ok());
+}
+
+TEST_F(SpecFileTest, PlanFileErrorsKeepTheirCodeAndNameBothFiles) {
+  const std::string missing = WriteSpec("missing.textpb", "nope.mpl");
+  absl::StatusOr<Experiment> e = LoadExperiment(missing);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(std::string(e.status().message()),
+            missing + ": plan_file: " + dir_ + "/nope.mpl: No such file or directory");
+  const std::string dir = WriteSpec("dir.textpb", "specs");
+  e = LoadExperiment(dir);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(std::string(e.status().message()),
+            dir + ": plan_file: " + dir_ + "/specs: is a directory");
+  std::ofstream(dir_ + "/bad.mpl") << "(plam P)";
+  e = LoadExperiment(WriteSpec("bad.textpb", "bad.mpl"));
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(e.status().message()), HasSubstr("/bad.mpl:1:2: error: expected 'plan'"));
+  e = LoadExperiment(WriteSpec("unset.textpb", ""));
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(e.status().message()), HasSubstr("plan_file is not set"));
+}
+
+TEST_F(SpecFileTest, SpecsThatAreNotRegularFilesAreRefused) {
+  absl::StatusOr<Experiment> e = LoadExperiment(dir_);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(std::string(e.status().message()), dir_ + ": is a directory");
+  e = LoadExperiment("/dev/zero");
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(std::string(e.status().message()), "/dev/zero: not a regular file");
+}
+
+TEST(ParseScaleTest, OneRuleForEveryCommand) {
+  for (auto [text, want] : std::vector<std::pair<const char*, double>>{
+           {"1", 1}, {"0.01", 0.01}, {"100", 100}, {"2.5e1", 25}, {".5", 0.5}}) {
+    absl::StatusOr<double> s = ParseScale(text);
+    ASSERT_TRUE(s.ok()) << text << ": " << s.status();
+    EXPECT_EQ(*s, want) << text;
+  }
+  for (const char* text : {"0", "-0", "-1", "100.0001", "1e999", "1e-999", "nan", "-nan", "inf",
+                           "-inf", "infinity", "1x", " 1", "1 ", "+1", "0x10", "", "."}) {
+    absl::StatusOr<double> s = ParseScale(text);
+    EXPECT_FALSE(s.ok()) << "'" << text << "' gave " << *s;
+    if (s.ok()) continue;
+    EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_EQ(std::string(s.status().message()), "--scale is a number in (0, 100]");
+  }
 }
 
 TEST(ScenarioTest, APureFunctionOfItsCoordinates) {

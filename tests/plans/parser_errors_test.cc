@@ -4,9 +4,16 @@
 // and columns are 1-based and columns count bytes. Most inputs are a small valid plan
 // (kPlanLines) with one line replaced, so the location is always on a line whose full
 // text appears in the test case.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <future>
 #include <iterator>
 #include <ostream>
 #include <string>
@@ -146,6 +153,22 @@ std::vector<ErrorCase> SyntaxCases() {
       // from_chars does parse "-inf"; the lexer's finiteness check refuses it.
       {"NegativeInfinity", "(plan P (rotation-limit -inf 15))", 1, 25,
        "malformed number '-inf'"},
+      // Non-finite numbers are never numbers: "nan" and "inf" lex as symbols, which no
+      // numeric field takes; with a sign they are malformed numbers or a bad character.
+      {"NanIsNotANumber", "(plan P (rotation-limit nan 15))", 1, 25,
+       "expected a max-rotation in degrees, found 'nan'"},
+      {"InfinityIsNotANumber", "(plan P (rotation-limit 90 inf))", 1, 28,
+       "expected a rotation-increment in degrees, found 'inf'"},
+      {"NegativeNan", "(plan P (rotation-limit -nan 15))", 1, 25, "malformed number '-nan'"},
+      {"NegativeInfinitySpelledOut", "(plan P (rotation-limit -infinity 15))", 1, 25,
+       "malformed number '-infinity'"},
+      {"PlusInfinity", "(plan P (rotation-limit +inf 15))", 1, 25, "unexpected character '+'"},
+      {"NanGridUnit",
+       PlanWithLine(6, "      (case P A 1 (grid-unit nan) (action-sequence (pass-ball A B))))))"),
+       6, 30, "expected a grid unit, found 'nan'"},
+      {"InfiniteRotation",
+       PlanWithLine(6, "      (case P A 1 (rotation inf) (action-sequence (pass-ball A B))))))"),
+       6, 29, "expected a rotation in degrees, found 'inf'"},
       {"TokenTooLong", "(plan " + std::string(129, 'A') + ")", 1, 7,
        "token longer than 128 bytes"},
       // A tab is one byte, hence one column.
@@ -393,6 +416,15 @@ std::vector<ErrorCase> ValidationCases() {
       {"SymbolWhereNumberExpected",
        PlanWithLine(6, "      (case P A 1 (action-sequence (goto-position-rel A x 2))))))"),
        6, 57, "(goto-position-rel ...) expects numbers, found 'x'"},
+      {"NanWhereNumberExpected",
+       PlanWithLine(6, "      (case P A 1 (action-sequence (goto-position-rel A nan 2))))))"),
+       6, 57, "(goto-position-rel ...) expects numbers, found 'nan'"},
+      // (in-rectangle-rel A x y width height): x at 49.
+      {"InfiniteRectangle",
+       PlanWithLine(3,
+                    "    (precondition (role A 1 (in-rectangle-rel A inf 2 3 4)) "
+                    "(role B 1 (has-ball A)))"),
+       3, 49, "(in-rectangle-rel ...) expects numbers, found 'inf'"},
 
       // --- Plan level. RotationLimit and the plan's counts carry no location of their
       // own, so these are reported at the plan's '(' (1:1).
@@ -591,6 +623,38 @@ TEST(ParserErrorsTest, MissingFileIsNotFound) {
   ASSERT_FALSE(plan.ok());
   EXPECT_EQ(plan.status().code(), absl::StatusCode::kNotFound);
   EXPECT_THAT(std::string(plan.status().message()), HasSubstr(path));
+}
+
+// What cannot be read whole is refused before any parsing, without blocking on a FIFO: the
+// errors of base/read_file.h, none of them kInvalidArgument (that code is for a bad plan).
+TEST(ParserErrorsTest, DirectoriesFifosAndDevicesAreRefused) {
+  const std::string dir = ::testing::TempDir() + "/parser_errors_test_dir";
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(std::filesystem::create_directories(dir));
+  absl::StatusOr<Plan> plan = ParsePlanFile(dir);
+  ASSERT_FALSE(plan.ok());
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(std::string(plan.status().message()), dir + ": is a directory");
+
+  const std::string fifo = dir + "/fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  // The read runs on a thread: were it to block, a writer opened after 5 s releases it.
+  std::future<absl::StatusOr<Plan>> read =
+      std::async(std::launch::async, [&] { return ParsePlanFile(fifo); });
+  if (read.wait_for(std::chrono::seconds(5)) != std::future_status::ready) {
+    ADD_FAILURE() << "ParsePlanFile blocked on a FIFO";
+    ::close(::open(fifo.c_str(), O_WRONLY | O_NONBLOCK));
+  }
+  plan = read.get();
+  ASSERT_FALSE(plan.ok());
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(std::string(plan.status().message()), fifo + ": not a regular file");
+
+  plan = ParsePlanFile("/dev/zero");
+  ASSERT_FALSE(plan.ok());
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(std::string(plan.status().message()), "/dev/zero: not a regular file");
+  std::filesystem::remove_all(dir);
 }
 
 TEST(ParserErrorsTest, FileErrorsNameThePathAndRespectMaxBytes) {

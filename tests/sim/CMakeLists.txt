@@ -4,6 +4,7 @@ mural_cc_test(NAME sim_world_test SRCS world_test.cc DEPS mural::sim LABELS sim)
 mural_cc_test(NAME sim_sensor_test SRCS sensor_test.cc DEPS mural::sim LABELS sim)
 mural_cc_test(NAME sim_codec_test SRCS codec_test.cc DEPS mural::protocol LABELS unit)
 mural_cc_test(NAME sim_trace_test SRCS trace_test.cc DEPS mural::sim LABELS sim)
+mural_cc_test(NAME sim_params_test SRCS params_test.cc DEPS mural::sim LABELS unit)
 mural_cc_test(NAME sim_game_log_test SRCS game_log_test.cc DEPS mural::sim LABELS sim)
 # Real `mural sim serve` processes over real UDP on loopback (free ports, stopped by PID).
 mural_cc_test(NAME sim_udp_server_test SRCS udp_server_test.cc DEPS mural::sim LABELS system)

@@ -134,6 +134,19 @@ TEST(TraceReplayTest, MissingFileIsNotFound) {
   EXPECT_EQ(report.status().code(), absl::StatusCode::kNotFound);
 }
 
+// A directory used to read as an empty trace ("no scenarios"); now it is named for what
+// it is, like a device.
+TEST(TraceReplayTest, DirectoriesAndDevicesAreRefused) {
+  const std::string dir = ::testing::TempDir();
+  absl::StatusOr<TraceReport> report = ReplayTraceFile(dir);
+  ASSERT_FALSE(report.ok());
+  EXPECT_EQ(report.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(std::string(report.status().message()), dir + ": is a directory");
+  report = ReplayTraceFile("/dev/zero");
+  ASSERT_FALSE(report.ok());
+  EXPECT_EQ(std::string(report.status().message()), "/dev/zero: not a regular file");
+}
+
 TEST(TraceReplayTest, MalformedTraceIsAnError) {
   EXPECT_FALSE(ReplayTrace("").ok());
   EXPECT_FALSE(ReplayTrace("look (ok look 1)\n").ok());  // before any scenario

@@ -1,0 +1,2 @@
+mural_cc_test(NAME base_read_file_test SRCS read_file_test.cc DEPS mural::base LABELS unit)
+mural_cc_test(NAME base_grpc_tls_test SRCS grpc_tls_test.cc DEPS mural::grpc_tls LABELS unit)
