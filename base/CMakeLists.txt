@@ -1,16 +1,18 @@
-# Small shared pieces with no MuRAL dependencies.
+# The bottom layer every folder may use (DESIGN §2).
+# -> mural_base: reading input files safely (read_file.h), error text that quotes caller
+#    input safely (quote.h), retry backoff (backoff.h), the daemons' --help (flags_help.h);
+#    status_macros.h and dashed_flags.h are header-only.
+mural_cc_library(NAME base
+  SRCS read_file.cc quote.cc backoff.cc flags_help.cc
+  PUBLIC_DEPS absl::status absl::statusor absl::strings absl::time absl::random_random
+    absl::random_bit_gen_ref absl::flags absl::flags_reflection absl::flags_usage
+)
+
 # -> mural_grpc_tls: gRPC credentials from PEM files, and what counts as loopback.
 mural_cc_library(NAME grpc_tls
   SRCS grpc_tls.cc
-  PUBLIC_DEPS gRPC::grpc++ absl::statusor absl::strings absl::time
+  PUBLIC_DEPS mural::base gRPC::grpc++ absl::statusor absl::strings absl::time
   DEPS OpenSSL::Crypto
-)
-
-# -> mural_base: error text that quotes caller input safely, retry backoff, the daemons' --help.
-mural_cc_library(NAME base
-  SRCS quote.cc backoff.cc flags_help.cc
-  PUBLIC_DEPS absl::strings absl::time absl::random_random absl::random_bit_gen_ref
-    absl::flags absl::flags_reflection absl::flags_usage
 )
 
 # ThreadSanitizer builds only: Debian's Abseil mutexes made visible to TSan (see the file).

@@ -1,2 +1,5 @@
 mural_cc_test(NAME base_test SRCS base_test.cc DEPS mural::base LABELS unit)
-mural_cc_test(NAME base_tsan_mutex_test SRCS tsan_mutex_test.cc DEPS absl::synchronization LABELS unit concurrency)
+mural_cc_test(NAME base_tsan_mutex_test SRCS tsan_mutex_test.cc DEPS absl::synchronization
+  LABELS unit concurrency)
+mural_cc_test(NAME base_read_file_test SRCS read_file_test.cc DEPS mural::base LABELS unit)
+mural_cc_test(NAME base_grpc_tls_test SRCS grpc_tls_test.cc DEPS mural::grpc_tls LABELS unit)
