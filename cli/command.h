@@ -29,9 +29,13 @@ struct Args {
   std::map<std::string, std::string> values;  // flag name -> value ("" for booleans)
   std::vector<std::string> positional;
   bool Has(const std::string& flag) const { return values.count(flag) > 0; }
-  std::string Get(const std::string& flag) const {
+  // A reference into `values` (empty for an absent flag): `strtol(Get(f).c_str(), &end)`
+  // keeps `end` valid, where a returned copy died at the end of the expression (ASan:
+  // stack-use-after-scope in `mural run --threads`).
+  const std::string& Get(const std::string& flag) const {
+    static const std::string* const kNone = new std::string();
     auto it = values.find(flag);
-    return it == values.end() ? "" : it->second;
+    return it == values.end() ? *kNone : it->second;
   }
 };
 

@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "experiment/driver.h"
+#include "experiment/limits.h"
 #include "experiment/report.h"
 #include "experiment/spec.h"
 #include "plans/printer.h"
@@ -83,6 +84,12 @@ int Run(const Args& args) {
       return kExitUsage;
     }
     scale = *parsed;
+  }
+  // The coordinator's default limits: a spec asking for billions of trials is refused here
+  // as there, instead of growing without bound.
+  if (absl::Status s = experiment::CheckLimits(e->spec, scale, experiment::Limits()); !s.ok()) {
+    std::cerr << "mural run: " << args.positional[0] << ": " << s.message() << "\n";
+    return kExitFailure;
   }
   const std::string out = args.Has("--out") ? args.Get("--out") : "mural-run-" + e->spec.name();
   std::error_code ec;

@@ -779,7 +779,9 @@ std::vector<absl::StatusOr<bool>> Coordinator::Commit(std::vector<Store::NewResu
   const uint64_t last_ticket = enqueued_;
   while (committed_ < last_ticket) {
     if (committing_) {
-      auto moved = [&] { return !committing_ || committed_ >= last_ticket; };
+      auto moved = [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(commit_mu_) {
+        return !committing_ || committed_ >= last_ticket;
+      };
       commit_mu_.Await(absl::Condition(&moved));
       continue;
     }

@@ -170,3 +170,12 @@ void RmlRelease(absl::ReleasableMutexLock* lock) {
   Releasing(*reinterpret_cast<absl::Mutex**>(lock));
   real(lock);
 }
+
+// Abseil's deadlock detection keeps a graph of locks in the (uninstrumented) library, shared
+// by every thread without locks TSan can see: off in this build, whose job is races.
+namespace {
+[[maybe_unused]] const bool kNoDeadlockGraph = [] {
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
+  return true;
+}();
+}  // namespace

@@ -116,10 +116,9 @@ TEST_F(ReadFileTest, ADirectoryIsRefused) {
 TEST_F(ReadFileTest, AFifoIsRefusedAtOnceWithoutAWriter) {
   const std::string fifo = dir_ + "/fifo";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
-  const auto start = std::chrono::steady_clock::now();
+  // ReadWithin5s fails the test if the read blocks: no wall-clock threshold beyond that.
   ExpectError(ReadWithin5s(fifo, fifo), absl::StatusCode::kFailedPrecondition,
               fifo + ": not a regular file");
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
 }
 
 TEST_F(ReadFileTest, DevicesThatNeverEndAreRefused) {

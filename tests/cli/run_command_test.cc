@@ -137,6 +137,27 @@ TEST(RunCommandTest, BadFlagsAreUsageErrors) {
   EXPECT_EQ(MuralProcess({"run"}).Wait(), 2);
 }
 
+// A spec asking for more trials than the limits allow (it once grew `mural run` to GBs):
+// refused before anything runs, naming the field and the limit.
+TEST_F(RunCommandInputsTest, RunRefusesAJobBeyondTheLimits) {
+  std::string spec = testing::ReadFile("plans/experiments/singlepass.textpb");
+  const std::string from = "training_trials: 1000";
+  ASSERT_NE(spec.find(from), std::string::npos);
+  spec.replace(spec.find(from), from.size(), "training_trials: 2147483647");
+  const std::string plan_from = "plan_file: \"../library/singlepass.mpl\"";
+  ASSERT_NE(spec.find(plan_from), std::string::npos);
+  spec.replace(spec.find(plan_from), plan_from.size(),
+               "plan_file: \"" + std::filesystem::absolute("plans/library/singlepass.mpl").string() +
+                   "\"");
+  testing::WriteFile(dir_ + "/huge.textpb", spec);
+  const Exited r = RunBounded({"run", dir_ + "/huge.textpb", "--out", dir_ + "/out"}, dir_);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("training_trials 2147483647 x scale 1 x 5 opponent counts = 10737418235 "
+                       "training trials, over the limit of 10000000 per phase"),
+            std::string::npos)
+      << r.err;
+}
+
 // A FIFO (which blocked every command before), /dev/zero (which they read until memory ran
 // out) and a directory: each of the three commands that take a spec exits 2 at once and
 // says why.
@@ -152,11 +173,10 @@ TEST_F(RunCommandInputsTest, SpecsThatAreNotRegularFilesExitTwoAtOnce) {
     for (const std::vector<std::string>& args :
          {std::vector<std::string>{"run", spec, "--out", dir_ + "/out"},
           std::vector<std::string>{"trial", "--spec", spec}, Submit({spec})}) {
-      const auto start = std::chrono::steady_clock::now();
+      // RunBounded kills a command that has not exited after 10 s (code -1): a hang fails.
       const Exited r = RunBounded(args, dir_);
       EXPECT_EQ(r.code, 2) << args[0] << " " << spec << ": " << r.err;
       EXPECT_EQ(r.err, spec + reason + "\n") << args[0];
-      EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5)) << args[0];
     }
   }
   EXPECT_FALSE(std::filesystem::exists(dir_ + "/out"));

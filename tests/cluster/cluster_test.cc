@@ -274,6 +274,68 @@ TEST(ClusterTest, ACoordinatorKilledMidJobResumesWithTheSameBytes) {
   EXPECT_EQ(*(*store)->IntegrityCheck(), "ok");
 }
 
+// Issue 13: one job through many failures at once. The coordinator is SIGKILLed 3 times and
+// workers 12 times (each replaced by a fresh process) while the job trains and applies;
+// then every trial's result is stored exactly once, the SQLite file is sound, and the
+// outputs are the bytes of `mural run`. Leases of 1 s, so killed workers' tasks come back
+// quickly; every wait is bounded.
+TEST(ClusterTest, ManyKillsOfTheCoordinatorAndWorkersInOneJobChangeNothing) {
+  Cluster c("chaos");
+  ASSERT_TRUE(c.StartCoordinator(/*lease_seconds=*/1));
+  std::vector<MuralProcess*> workers;
+  for (int i = 0; i < 3; ++i) workers.push_back(&c.AddWorker());
+  const std::string scale = "0.3";
+  const std::string id = c.Submit(kSpec, scale);
+  ASSERT_FALSE(id.empty());
+  auto running = [&] {
+    MuralProcess p = c.Job({"status", id});
+    const std::string line = p.Line();
+    p.Wait();
+    return line.find(": done") == std::string::npos && line.find(": failed") == std::string::npos;
+  };
+  int worker_kills = 0, coordinator_kills = 0, mid_job = 0;
+  for (int round = 0; round < 12; ++round) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    MuralProcess* doomed = workers[static_cast<size_t>(round) % workers.size()];
+    doomed->Signal(SIGKILL);
+    doomed->Wait();
+    ++worker_kills;
+    workers[static_cast<size_t>(round) % workers.size()] = &c.AddWorker();
+    if (round % 4 == 1) {
+      c.coordinator().Signal(SIGKILL);
+      c.coordinator().Wait();
+      ++coordinator_kills;
+      ASSERT_TRUE(c.StartCoordinator(/*lease_seconds=*/1));  // same port
+    }
+    mid_job += running() ? 1 : 0;
+  }
+  EXPECT_EQ(worker_kills, 12);
+  EXPECT_EQ(coordinator_kills, 3);
+  EXPECT_EQ(mid_job, 12) << "the job ended before the last kill: make it longer";
+  EXPECT_NE(c.WaitForEnd(id, /*seconds=*/300).find(": done"), std::string::npos);
+  ExpectSameFiles(Reference(c.dir(), kSpec, scale), c.Fetch(id));
+  c.StopCoordinator();
+  absl::StatusOr<std::unique_ptr<coordinator::Store>> store = coordinator::Store::Open(c.db());
+  ASSERT_TRUE(store.ok());
+  EXPECT_EQ(*(*store)->IntegrityCheck(), "ok");
+  // Exactly once: one row per trial of every phase, opponent count and index, none missing.
+  // Singlepass at 0.3: 300 training, 300 test (retrieval and search) and 600 RL per count.
+  absl::StatusOr<std::map<coordinator::ResultKey, std::string>> rows =
+      (*store)->Results(std::stoll(id));
+  ASSERT_TRUE(rows.ok());
+  std::map<std::string, int> per_phase;
+  for (const auto& [key, row] : *rows) ++per_phase[key.phase];
+  EXPECT_EQ(per_phase["train"], 5 * 300);
+  EXPECT_EQ(per_phase["retrieval"], 5 * 300);
+  EXPECT_EQ(per_phase["search"], 5 * 300);
+  EXPECT_EQ(per_phase["rl"], 5 * 600);
+  for (const auto& [key, row] : *rows) {
+    const int n = key.phase == "rl" ? 600 : 300;
+    EXPECT_TRUE(key.index >= 0 && key.index < n && key.opponents >= 1 && key.opponents <= 5)
+        << key.phase << " " << key.opponents << " " << key.index;
+  }
+}
+
 TEST(ClusterTest, AWorkerKilledOrStalledPastItsLeaseChangesNothing) {
   Cluster c("workers_fail");
   ASSERT_TRUE(c.StartCoordinator(/*lease_seconds=*/1));

@@ -1,4 +1,4 @@
-# libFuzzer targets (preset `fuzz`, clang). scripts/run-fuzzers runs each for a bounded time.
+# libFuzzer targets (preset `asan`, clang). scripts/run-fuzzers runs each for a bounded time.
 function(mural_fuzzer name)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE ${ARGN})
