@@ -19,5 +19,5 @@ add_custom_target(sanitized DEPENDS
   coordinator_lease_table_test coordinator_store_test coordinator_test coordinator_hardening_test
   cluster_test
   worker_trial_test worker_plan_trials_test worker_experiment_run_test
-  experiment_spec_test experiment_statistics_test experiment_trial_result_test
+  experiment_spec_test experiment_statistics_test experiment_trial_result_test experiment_driver_test
   mural mural-coordinator mural-worker)
