@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "base/json_string.h"
 #include "plans/printer.h"
 
 namespace mural::experiment {
@@ -33,14 +34,8 @@ std::string Num(double v) {
   return absl::StrFormat("%.6f", v);
 }
 
-std::string Quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
+// Control characters escaped too: a spec name with a newline made report.json invalid.
+std::string Quote(const std::string& s) { return JsonString(s); }
 
 std::string Rate(const std::map<std::string, std::map<int, double>>& m, const std::string& mode,
                  int k) {

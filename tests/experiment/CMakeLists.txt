@@ -1,4 +1,5 @@
 mural_cc_test(NAME experiment_spec_test SRCS spec_test.cc DEPS mural::experiment LABELS unit concurrency)
 mural_cc_test(NAME experiment_statistics_test SRCS statistics_test.cc DEPS mural::experiment LABELS unit concurrency)
 mural_cc_test(NAME experiment_driver_test SRCS driver_test.cc DEPS mural::experiment LABELS unit concurrency)
+mural_cc_test(NAME experiment_report_test SRCS report_test.cc DEPS mural::experiment LABELS unit)
 mural_cc_test(NAME experiment_trial_result_test SRCS trial_result_test.cc DEPS mural::experiment LABELS unit concurrency)
