@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "base/random.h"
 #include "base/read_file.h"
 #include "google/protobuf/descriptor.h"
 #include "google/protobuf/io/tokenizer.h"
@@ -35,20 +36,15 @@ class FirstError : public google::protobuf::io::ErrorCollector {
   std::string message_;
 };
 
-// splitmix64 over the scenario's coordinates: the same on every platform.
-uint64_t Mix(uint64_t z) {
-  z += 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
+// splitmix64 (base/random.h) over the scenario's coordinates: the same on every platform.
+uint64_t Mix(uint64_t z) { return SplitMix64(z); }
 
 class Random {
  public:
   explicit Random(uint64_t seed) : state_(seed) {}
   double Uniform(double lo, double hi) {
     state_ = Mix(state_);
-    return lo + (hi - lo) * static_cast<double>(state_ >> 11) * (1.0 / 9007199254740992.0);
+    return lo + (hi - lo) * UnitInterval(state_);
   }
   uint64_t Next() { return state_ = Mix(state_); }
 

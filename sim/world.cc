@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "absl/strings/str_cat.h"
+#include "base/random.h"
 #include "sim/protocol/field.h"
 
 namespace mural::sim {
@@ -87,13 +88,11 @@ double NormalizeAngle(double rad) {
 World::World(const ServerParams& params, uint64_t seed, Options options)
     : params_(params), options_(options), rng_state_(seed ^ 0x6a09e667f3bcc909ULL) {}
 
-// splitmix64: tiny, fast and the same on every platform (std:: distributions are not).
+// splitmix64 (base/random.h): the same on every platform (std:: distributions are not).
 double World::Uniform() {
-  uint64_t z = (rng_state_ += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  z ^= z >> 31;
-  return static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
+  const uint64_t z = SplitMix64(rng_state_);
+  rng_state_ += kSplitMixGamma;
+  return UnitInterval(z);
 }
 
 void World::Recover(PlayerState& s) const {

@@ -7,16 +7,13 @@
 #include "agent/skills/more_skills.h"
 #include "agent/skills/skills.h"
 #include "agent/world/angles.h"
+#include "base/random.h"
 
 namespace mural::agent {
 namespace {
 
-uint64_t Mix(uint64_t z) {
-  z += 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
+using ::mural::SplitMix64;
+using ::mural::UnitInterval;
 
 const plans::RolePerspective* Perspective(const plans::ConditionSet& set, const std::string& role) {
   for (const plans::RolePerspective& r : set.roles) {
@@ -31,7 +28,7 @@ PlanAgent::PlanAgent(const plans::Plan& plan, Options options)
     : plan_(plan),
       options_(options),
       agenda_(std::make_unique<WatchBall>()),
-      draws_(Mix(options.seed)) {}
+      draws_(SplitMix64(options.seed)) {}
 
 void PlanAgent::StartStep(size_t index, int time) {
   step_ = index;
@@ -269,8 +266,8 @@ bool PlanAgent::Plan(const Situation& s, double rotation) {
       agenda_.Clear();
       return true;
     }
-    draws_ = Mix(draws_);
-    const double u = static_cast<double>(draws_ >> 11) * (1.0 / 9007199254740992.0);
+    draws_ = SplitMix64(draws_);
+    const double u = UnitInterval(draws_);
     const size_t chosen = similar[SelectIndex(SelectionProbabilities(counts), u)];
     actions = step.cases[chosen].action_sequence;
     outcomes_.push_back({step.number, false, chosen});  // completed when the step ends
