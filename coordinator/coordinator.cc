@@ -696,6 +696,7 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
   absl::MutexLock lock(&mu_);
   ExpireWorkers(absl::Now(), /*force=*/false);
   if (absl::Status s = Known(worker); !s.ok()) return s;
+  Seen(worker, 0, 0);  // before the long poll: no expiry may forget a worker that is asking
   workers_.at(worker).last_leased = absl::Now();
   std::vector<mural::v1::Task> out;
   // One RL task per lease: a worker runs its lease's tasks one after another, and a chain
