@@ -26,8 +26,8 @@ void ExitOnHelp(int argc, char** argv) {
   std::vector<Row> rows;
   for (const auto& [name, flag] : absl::GetAllFlags()) {
     if (absl::StrContains(flag->Filename(), "absl/")) continue;  // Abseil's own
-    rows.push_back({absl::StrReplaceAll(std::string(name), {{"_", "-"}}), flag->Help(),
-                    flag->DefaultValue()});
+    rows.push_back(
+        {absl::StrReplaceAll(std::string(name), {{"_", "-"}}), flag->Help(), flag->DefaultValue()});
   }
   std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.name < b.name; });
   std::cout << argv[0] << ": " << absl::ProgramUsageMessage() << "\n\nFlags:\n";

@@ -25,8 +25,8 @@ std::string QuoteInput(absl::string_view input, size_t max) {
 
 std::string BoundedMessage(absl::string_view message, size_t max) {
   if (message.size() <= max) return std::string(message);
-  return absl::StrCat(std::string(message.substr(0, Utf8Prefix(message, max))), "... (cut at ", max, " of ",
-                      message.size(), " bytes)");
+  return absl::StrCat(std::string(message.substr(0, Utf8Prefix(message, max))), "... (cut at ", max,
+                      " of ", message.size(), " bytes)");
 }
 
 }  // namespace mural

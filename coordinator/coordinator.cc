@@ -617,12 +617,12 @@ absl::StatusOr<std::string> Coordinator::Register(const std::string& name, int c
   const absl::Time now = absl::Now();
   ExpireWorkers(now, /*force=*/true);
   if (static_cast<int>(workers_.size()) >= options_.max_workers) {
-    return absl::ResourceExhaustedError(absl::StrCat(
-        "the registry holds ", workers_.size(), " workers, its limit; try again later"));
+    return absl::ResourceExhaustedError(absl::StrCat("the registry holds ", workers_.size(),
+                                                     " workers, its limit; try again later"));
   }
   // The epoch keeps ids apart across restarts: a worker id from before one is unknown here.
-  const std::string id = absl::StrCat(name.empty() ? "worker" : name, "#", store_->epoch(), ".",
-                                      next_worker_++);
+  const std::string id =
+      absl::StrCat(name.empty() ? "worker" : name, "#", store_->epoch(), ".", next_worker_++);
   workers_[id] = WorkerRecord{name, cores, now};
   return id;
 }
@@ -644,9 +644,8 @@ void Coordinator::Seen(const std::string& worker, int leased, int accepted) {
 void Coordinator::ExpireWorkers(absl::Time now, bool force) {
   if (!force && now - workers_expired_ < absl::Seconds(1)) return;
   workers_expired_ = now;
-  std::erase_if(workers_, [&](const auto& w) {
-    return now - w.second.last_seen > options_.worker_expiry;
-  });
+  std::erase_if(workers_,
+                [&](const auto& w) { return now - w.second.last_seen > options_.worker_expiry; });
 }
 
 std::vector<mural::v1::WorkerInfo> Coordinator::Workers() {
@@ -830,9 +829,8 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
       }
       trials.push_back(*std::move(r));
     }
-    parsed.push_back(bad.ok() ? absl::StatusOr<std::vector<experiment::TrialResult>>(
-                                    std::move(trials))
-                              : bad);
+    parsed.push_back(
+        bad.ok() ? absl::StatusOr<std::vector<experiment::TrialResult>>(std::move(trials)) : bad);
   }
   std::vector<Store::NewResult> rows;
   std::vector<size_t> rows_of(reports.size(), 0);  // rows reports[i] added
@@ -858,14 +856,14 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
       }
       const Pending& p = it->second;
       if (p.job->cancelled || p.job->failed) {  // its batch has not noticed yet
-        out[i] = absl::FailedPreconditionError(
-            absl::StrCat("job ", p.job->id, " has ended: ", p.job->cancelled ? "cancelled" : "failed"));
+        out[i] = absl::FailedPreconditionError(absl::StrCat(
+            "job ", p.job->id, " has ended: ", p.job->cancelled ? "cancelled" : "failed"));
         continue;
       }
       absl::Status misfit = parsed[i].status();
       if (misfit.ok() && parsed[i]->size() != static_cast<size_t>(p.count)) {
-        misfit = absl::InvalidArgumentError(
-            absl::StrCat("task ", claim.task, " has ", p.count, " trials, not ", parsed[i]->size()));
+        misfit = absl::InvalidArgumentError(absl::StrCat("task ", claim.task, " has ", p.count,
+                                                         " trials, not ", parsed[i]->size()));
       }
       for (size_t j = 0; misfit.ok() && j < parsed[i]->size(); ++j) {
         const size_t agents = (*parsed[i])[j].agents.size();

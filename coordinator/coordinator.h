@@ -111,7 +111,7 @@ class Coordinator {
     std::vector<experiment::TrialResult> results;  // a slot per trial
     std::vector<size_t> arrivals;                  // filled slots, in arrival order (mu_)
   };
-  struct Pending {  // a leased task awaiting its results
+  struct Pending {          // a leased task awaiting its results
     JobRun* job = nullptr;  // outlives its pending tasks (its thread removes them)
     std::string key_phase;
     int opponents = 0, index = 0;

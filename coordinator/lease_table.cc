@@ -163,8 +163,7 @@ absl::Status LeaseTable::Check(const LeaseClaim& claim, absl::Time now) {
   return l.ok() ? absl::OkStatus() : l.status();
 }
 
-absl::StatusOr<LeaseTable::Accepted> LeaseTable::Complete(const LeaseClaim& claim,
-                                                          absl::Time now) {
+absl::StatusOr<LeaseTable::Accepted> LeaseTable::Complete(const LeaseClaim& claim, absl::Time now) {
   if (absl::Status s = Check(claim, now); !s.ok()) return s;
   Task& t = tasks_.at(claim.task);
   if (t.done) return Accepted::kRepeat;  // Check: the accepted claim itself

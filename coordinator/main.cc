@@ -108,8 +108,7 @@ int main(int argc, char** argv) {
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
       mural::ServerCredentialsFor(tls);
   if (!credentials.ok()) {
-    std::cerr << "mural-coordinator: cannot serve TLS: " << credentials.status().message()
-              << "\n";
+    std::cerr << "mural-coordinator: cannot serve TLS: " << credentials.status().message() << "\n";
     return 2;
   }
   if (!tls.cert.empty()) {

@@ -207,13 +207,12 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
                         : TrialRequest{Phase::kSearch, ks[r / per_count], static_cast<int>(i / 2),
                                        skeletal};
     };
-    tests_status = RunWindowed(batch, per_count * ks.size(), request,
-                               [&](size_t r, TrialResult&& result) {
-                                 // at(): lookups only, safe across threads
-                                 const TrialRequest q = request(r);
-                                 run.results.at(q.phase).at(q.opponents).push_back(
-                                     std::move(result));
-                               });
+    tests_status =
+        RunWindowed(batch, per_count * ks.size(), request, [&](size_t r, TrialResult&& result) {
+          // at(): lookups only, safe across threads
+          const TrialRequest q = request(r);
+          run.results.at(q.phase).at(q.opponents).push_back(std::move(result));
+        });
   });
   const int round = std::max(1, e.spec.rl_round_size());
   std::vector<absl::Status> chain_status(ks.size());

@@ -27,21 +27,21 @@ absl::Status CheckLimits(const mural::v1::ExperimentSpec& spec, double scale,
     const double t = trials(p.n);
     total += t;
     if (t > static_cast<double>(limits.max_trials_per_phase)) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          p.field, " ", p.n, " x scale ", scale, " x ", counts, " opponent counts = ",
-          static_cast<int64_t>(std::min(t, 9e18)), " ", p.name, " trials, over the limit of ",
-          limits.max_trials_per_phase, " per phase"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(p.field, " ", p.n, " x scale ", scale, " x ", counts,
+                       " opponent counts = ", static_cast<int64_t>(std::min(t, 9e18)), " ", p.name,
+                       " trials, over the limit of ", limits.max_trials_per_phase, " per phase"));
     }
   }
   if (total > static_cast<double>(limits.max_trials)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("the job has ", static_cast<int64_t>(total),
-                     " trials in all, over the limit of ", limits.max_trials));
+    return absl::InvalidArgumentError(absl::StrCat("the job has ", static_cast<int64_t>(total),
+                                                   " trials in all, over the limit of ",
+                                                   limits.max_trials));
   }
   if (spec.cycle_limit() > limits.max_cycle_limit) {
     return absl::InvalidArgumentError(absl::StrCat("cycle_limit ", spec.cycle_limit(),
-                                                   " is over the limit of ",
-                                                   limits.max_cycle_limit, " cycles"));
+                                                   " is over the limit of ", limits.max_cycle_limit,
+                                                   " cycles"));
   }
   return absl::OkStatus();
 }

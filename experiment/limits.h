@@ -30,8 +30,7 @@ struct Limits {
 };
 
 // OK, or INVALID_ARGUMENT naming the field, what it comes to, and the limit.
-absl::Status CheckLimits(const mural::v1::ExperimentSpec& spec, double scale,
-                         const Limits& limits);
+absl::Status CheckLimits(const mural::v1::ExperimentSpec& spec, double scale, const Limits& limits);
 
 }  // namespace mural::experiment
 

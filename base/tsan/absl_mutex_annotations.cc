@@ -57,13 +57,13 @@ bool EvalHeld(Guarded* g) {
 
 // Each wrapper: declared with the library's mangled name (so calls from our code bind here),
 // defined in terms of the real one.
-#define WRAP_VOID(fn, symbol, before, after)                               \
-  void fn(absl::Mutex* mu) __asm__(symbol);                                \
-  void fn(absl::Mutex* mu) {                                               \
-    static auto real = Real<void (*)(absl::Mutex*)>(symbol);               \
-    before;                                                                \
-    real(mu);                                                              \
-    after;                                                                 \
+#define WRAP_VOID(fn, symbol, before, after)                 \
+  void fn(absl::Mutex* mu) __asm__(symbol);                  \
+  void fn(absl::Mutex* mu) {                                 \
+    static auto real = Real<void (*)(absl::Mutex*)>(symbol); \
+    before;                                                  \
+    real(mu);                                                \
+    after;                                                   \
   }
 
 WRAP_VOID(MuLock, ABSL_MUTEX("4LockEv"), (void)0, Acquired(mu))
@@ -71,19 +71,20 @@ WRAP_VOID(MuReaderLock, ABSL_MUTEX("10ReaderLockEv"), (void)0, Acquired(mu))
 WRAP_VOID(MuUnlock, ABSL_MUTEX("6UnlockEv"), Releasing(mu), (void)0)
 WRAP_VOID(MuReaderUnlock, ABSL_MUTEX("12ReaderUnlockEv"), Releasing(mu), (void)0)
 
-#define WRAP_TRY(fn, symbol)                                               \
-  bool fn(absl::Mutex* mu) __asm__(symbol);                                \
-  bool fn(absl::Mutex* mu) {                                               \
-    static auto real = Real<bool (*)(absl::Mutex*)>(symbol);               \
-    const bool got = real(mu);                                             \
-    if (got) Acquired(mu);                                                 \
-    return got;                                                            \
+#define WRAP_TRY(fn, symbol)                                 \
+  bool fn(absl::Mutex* mu) __asm__(symbol);                  \
+  bool fn(absl::Mutex* mu) {                                 \
+    static auto real = Real<bool (*)(absl::Mutex*)>(symbol); \
+    const bool got = real(mu);                               \
+    if (got) Acquired(mu);                                   \
+    return got;                                              \
   }
 WRAP_TRY(MuTryLock, ABSL_MUTEX("7TryLockEv"))
 WRAP_TRY(MuReaderTryLock, ABSL_MUTEX("13ReaderTryLockEv"))
 
 // Lock when a condition holds: acquired on return.
-void MuLockWhen(absl::Mutex* mu, const absl::Condition& c) __asm__(ABSL_MUTEX("8LockWhenERKNS0_9ConditionE"));
+void MuLockWhen(absl::Mutex* mu,
+                const absl::Condition& c) __asm__(ABSL_MUTEX("8LockWhenERKNS0_9ConditionE"));
 void MuLockWhen(absl::Mutex* mu, const absl::Condition& c) {
   static auto real = Real<void (*)(absl::Mutex*, const absl::Condition&)>(
       ABSL_MUTEX("8LockWhenERKNS0_9ConditionE"));
@@ -101,19 +102,20 @@ void MuReaderLockWhen(absl::Mutex* mu, const absl::Condition& c) {
   Acquired(mu);
 }
 
-#define WRAP_TIMED(fn, symbol, T, before)                                              \
-  bool fn(absl::Mutex* mu, const absl::Condition& c, T t) __asm__(symbol);           \
-  bool fn(absl::Mutex* mu, const absl::Condition& c, T t) {                          \
-    static auto real = Real<bool (*)(absl::Mutex*, const absl::Condition&, T)>(symbol);   \
-    Guarded g{mu, &c};                                                               \
-    const absl::Condition visible(&EvalHeld, &g); /* written before the release */   \
-    before;                                                                          \
-    const bool r = real(mu, visible, t);                                             \
-    Acquired(mu);                                                                    \
-    return r;                                                                        \
+#define WRAP_TIMED(fn, symbol, T, before)                                               \
+  bool fn(absl::Mutex* mu, const absl::Condition& c, T t) __asm__(symbol);              \
+  bool fn(absl::Mutex* mu, const absl::Condition& c, T t) {                             \
+    static auto real = Real<bool (*)(absl::Mutex*, const absl::Condition&, T)>(symbol); \
+    Guarded g{mu, &c};                                                                  \
+    const absl::Condition visible(&EvalHeld, &g); /* written before the release */      \
+    before;                                                                             \
+    const bool r = real(mu, visible, t);                                                \
+    Acquired(mu);                                                                       \
+    return r;                                                                           \
   }
-WRAP_TIMED(MuLockWhenWithTimeout, ABSL_MUTEX("19LockWhenWithTimeoutERKNS0_9ConditionENS0_8DurationE"),
-           absl::Duration, (void)0)
+WRAP_TIMED(MuLockWhenWithTimeout,
+           ABSL_MUTEX("19LockWhenWithTimeoutERKNS0_9ConditionENS0_8DurationE"), absl::Duration,
+           (void)0)
 WRAP_TIMED(MuLockWhenWithDeadline, ABSL_MUTEX("20LockWhenWithDeadlineERKNS0_9ConditionENS0_4TimeE"),
            absl::Time, (void)0)
 WRAP_TIMED(MuReaderLockWhenWithTimeout,
@@ -128,10 +130,11 @@ WRAP_TIMED(MuAwaitWithTimeout, ABSL_MUTEX("16AwaitWithTimeoutERKNS0_9ConditionEN
 WRAP_TIMED(MuAwaitWithDeadline, ABSL_MUTEX("17AwaitWithDeadlineERKNS0_9ConditionENS0_4TimeE"),
            absl::Time, Releasing(mu))
 
-void MuAwait(absl::Mutex* mu, const absl::Condition& c) __asm__(ABSL_MUTEX("5AwaitERKNS0_9ConditionE"));
+void MuAwait(absl::Mutex* mu,
+             const absl::Condition& c) __asm__(ABSL_MUTEX("5AwaitERKNS0_9ConditionE"));
 void MuAwait(absl::Mutex* mu, const absl::Condition& c) {
-  static auto real = Real<void (*)(absl::Mutex*, const absl::Condition&)>(
-      ABSL_MUTEX("5AwaitERKNS0_9ConditionE"));
+  static auto real =
+      Real<void (*)(absl::Mutex*, const absl::Condition&)>(ABSL_MUTEX("5AwaitERKNS0_9ConditionE"));
   Guarded g{mu, &c};
   const absl::Condition visible(&EvalHeld, &g);  // written before the release
   Releasing(mu);
@@ -147,14 +150,14 @@ void CvWait(absl::CondVar* cv, absl::Mutex* mu) {
   real(cv, mu);
   Acquired(mu);
 }
-#define WRAP_CV_TIMED(fn, symbol, T)                                                   \
-  bool fn(absl::CondVar* cv, absl::Mutex* mu, T t) __asm__(symbol);                  \
-  bool fn(absl::CondVar* cv, absl::Mutex* mu, T t) {                                 \
-    static auto real = Real<bool (*)(absl::CondVar*, absl::Mutex*, T)>(symbol);       \
-    Releasing(mu);                                                                   \
-    const bool r = real(cv, mu, t);                                                  \
-    Acquired(mu);                                                                    \
-    return r;                                                                        \
+#define WRAP_CV_TIMED(fn, symbol, T)                                            \
+  bool fn(absl::CondVar* cv, absl::Mutex* mu, T t) __asm__(symbol);             \
+  bool fn(absl::CondVar* cv, absl::Mutex* mu, T t) {                            \
+    static auto real = Real<bool (*)(absl::CondVar*, absl::Mutex*, T)>(symbol); \
+    Releasing(mu);                                                              \
+    const bool r = real(cv, mu, t);                                             \
+    Acquired(mu);                                                               \
+    return r;                                                                   \
   }
 WRAP_CV_TIMED(CvWaitWithTimeout, ABSL_CONDVAR("15WaitWithTimeoutEPNS0_5MutexENS0_8DurationE"),
               absl::Duration)
@@ -165,8 +168,8 @@ WRAP_CV_TIMED(CvWaitWithDeadline, ABSL_CONDVAR("16WaitWithDeadlineEPNS0_5MutexEN
 void RmlRelease(absl::ReleasableMutexLock* lock) __asm__(
     "_ZN4absl7debian319ReleasableMutexLock7ReleaseEv");
 void RmlRelease(absl::ReleasableMutexLock* lock) {
-  static auto real = Real<void (*)(absl::ReleasableMutexLock*)>(
-      "_ZN4absl7debian319ReleasableMutexLock7ReleaseEv");
+  static auto real =
+      Real<void (*)(absl::ReleasableMutexLock*)>("_ZN4absl7debian319ReleasableMutexLock7ReleaseEv");
   Releasing(*reinterpret_cast<absl::Mutex**>(lock));
   real(lock);
 }

@@ -146,9 +146,9 @@ TEST_F(RunCommandInputsTest, RunRefusesAJobBeyondTheLimits) {
   spec.replace(spec.find(from), from.size(), "training_trials: 2147483647");
   const std::string plan_from = "plan_file: \"../library/singlepass.mpl\"";
   ASSERT_NE(spec.find(plan_from), std::string::npos);
-  spec.replace(spec.find(plan_from), plan_from.size(),
-               "plan_file: \"" + std::filesystem::absolute("plans/library/singlepass.mpl").string() +
-                   "\"");
+  spec.replace(
+      spec.find(plan_from), plan_from.size(),
+      "plan_file: \"" + std::filesystem::absolute("plans/library/singlepass.mpl").string() + "\"");
   testing::WriteFile(dir_ + "/huge.textpb", spec);
   const Exited r = RunBounded({"run", dir_ + "/huge.textpb", "--out", dir_ + "/out"}, dir_);
   EXPECT_EQ(r.code, 1) << r.err;

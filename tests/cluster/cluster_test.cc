@@ -554,15 +554,14 @@ TEST(ClusterTest, DaemonsPrintTheirFlagsAndNameWhatIsWrongWithACertificate) {
   auto [code, err] =
       RunForStderr(d, base + " --tls-cert " + d + "/server.pem --tls-key " + d + "/client.key");
   EXPECT_EQ(code, 2);
-  EXPECT_NE(err.find("client.key is not the private key of the certificate in"),
-            std::string::npos)
+  EXPECT_NE(err.find("client.key is not the private key of the certificate in"), std::string::npos)
       << err;
   EXPECT_NE(err.find("do not match"), std::string::npos) << err;
   // A client whose certificate and key differ, likewise (it was "empty address list").
-  auto [jcode, jerr] = RunForStderr(
-      d, std::string(MURAL_BIN) + " job list --coordinator 127.0.0.1:1 --token-file " + d +
-             "/user.token --tls-ca " + d + "/ca.pem --tls-cert " + d + "/client.pem --tls-key " +
-             d + "/server.key");
+  auto [jcode, jerr] =
+      RunForStderr(d, std::string(MURAL_BIN) + " job list --coordinator 127.0.0.1:1 --token-file " +
+                          d + "/user.token --tls-ca " + d + "/ca.pem --tls-cert " + d +
+                          "/client.pem --tls-key " + d + "/server.key");
   EXPECT_EQ(jcode, 2);
   EXPECT_NE(jerr.find("do not match"), std::string::npos) << jerr;
   // An expired server certificate: a warning at start (it still starts: the operator decides).
@@ -572,9 +571,9 @@ TEST(ClusterTest, DaemonsPrintTheirFlagsAndNameWhatIsWrongWithACertificate) {
             0);
   {
     // exec: the shell becomes the coordinator, so its PID is the one stopped here.
-    MuralProcess expired("/bin/sh", {"-c", "exec " + base + " --tls-cert " + d +
-                                               "/expired.pem --tls-key " + d + "/server.key 2>" +
-                                               d + "/expired.err"});
+    MuralProcess expired(
+        "/bin/sh", {"-c", "exec " + base + " --tls-cert " + d + "/expired.pem --tls-key " + d +
+                              "/server.key 2>" + d + "/expired.err"});
     EXPECT_NE(expired.Line().find("listening on"), std::string::npos);
     expired.Stop();
   }

@@ -159,7 +159,8 @@ TEST(CoordinatorHardeningTest, AReportForALeaseOfThePreviousProcessIsRefused) {
                                         TwoAgentResult());
   std::vector<const mural::v1::TrialResult*> fresh_results;
   for (const auto& r : n) fresh_results.push_back(&r);
-  const std::vector<absl::StatusOr<bool>> ok = second.Report({{ClaimOf(fresh[0], w2), fresh_results}});
+  const std::vector<absl::StatusOr<bool>> ok =
+      second.Report({{ClaimOf(fresh[0], w2), fresh_results}});
   ASSERT_TRUE(ok[0].ok()) << ok[0].status();
   EXPECT_TRUE(*ok[0]);
   EXPECT_EQ(store->Results(job_id)->size(), n.size());
@@ -197,8 +198,7 @@ TEST(CoordinatorHardeningTest, ALeaseBelongsToItsWorkerAndABadResultNeverFailsTh
   for (int i = 0; i < 3; ++i) {
     const absl::StatusOr<bool> r = c.Report(holder, three);
     EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
-    EXPECT_NE(r.status().message().find("3 team members, not 2"), std::string::npos)
-        << r.status();
+    EXPECT_NE(r.status().message().find("3 team members, not 2"), std::string::npos) << r.status();
     EXPECT_EQ(c.Renew(holder).code(), absl::StatusCode::kFailedPrecondition);  // it ended
     // The task is leased again, still on its first attempt.
     bool found = false;

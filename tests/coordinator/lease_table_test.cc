@@ -164,8 +164,7 @@ TEST(LeaseTableTest, ALeaseIsItsWorkersAndOnlyTheWholeClaimCounts) {
   EXPECT_EQ(*t.Complete(l.claim(), At(2)), LeaseTable::Accepted::kFirst);
   // A repeat is the accepted claim itself, not any claim with its token.
   EXPECT_EQ(*t.Complete(l.claim(), At(3)), LeaseTable::Accepted::kRepeat);
-  EXPECT_EQ(t.Complete(other_worker, At(3)).status().code(),
-            absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(t.Complete(other_worker, At(3)).status().code(), absl::StatusCode::kFailedPrecondition);
 }
 
 TEST(LeaseTableTest, ARevokedLeaseRequeuesTheTaskAtTheBackWithoutSpendingAnAttempt) {

@@ -3,11 +3,12 @@
 // order, so a 10-million-trial job costs the coordinator no more tasks at a time than a small
 // one (issue 13: it once made them all up front and grew to 3 GB). The executor here answers
 // at once, without a simulator: each result carries its request's index in `cycles`.
+#include "experiment/driver.h"
+
 #include <algorithm>
 #include <atomic>
 
 #include "absl/synchronization/mutex.h"
-#include "experiment/driver.h"
 #include "experiment/spec.h"
 #include "gtest/gtest.h"
 #include "tests/common/files.h"
@@ -52,9 +53,9 @@ class CountingExecutor : public Executor {
 };
 
 TEST(DriverWindowTest, ManyTrialsAreAskedForInBoundedWindowsAndComeBackInOrder) {
-  absl::StatusOr<Experiment> e = ExperimentFromText(
-      testing::ReadFile("plans/experiments/singlepass.textpb"),
-      testing::ReadFile("plans/library/singlepass.mpl"), "singlepass");
+  absl::StatusOr<Experiment> e =
+      ExperimentFromText(testing::ReadFile("plans/experiments/singlepass.textpb"),
+                         testing::ReadFile("plans/library/singlepass.mpl"), "singlepass");
   ASSERT_TRUE(e.ok()) << e.status();
   e->spec.set_training_trials(30000);  // x 5 opponent counts: 150,000 training trials
   e->spec.set_test_trials(9000);       // 90,000 retrieval and search trials

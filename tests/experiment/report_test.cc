@@ -22,8 +22,7 @@ TEST(ReportJsonTest, ASpecNameWithControlCharactersStillMakesValidJson) {
   const auto status = google::protobuf::util::JsonStringToMessage(json, &parsed);
   ASSERT_TRUE(status.ok()) << status.ToString() << "\n" << json;
   EXPECT_EQ(parsed.fields().at("spec").string_value(), r.spec);
-  EXPECT_NE(json.find(R"("two\nlines\u0009and \"quotes\" \\ \u0001")"), std::string::npos)
-      << json;
+  EXPECT_NE(json.find(R"("two\nlines\u0009and \"quotes\" \\ \u0001")"), std::string::npos) << json;
 }
 
 }  // namespace
