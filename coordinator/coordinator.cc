@@ -391,15 +391,8 @@ Coordinator::~Coordinator() {
 }
 
 bool Coordinator::FailBeyondLimits(const JobRecord& r, const experiment::Experiment& e) {
-  absl::Status s = experiment::CheckLimits(e.spec, r.scale, options_.limits);
-  if (s.ok() && r.spec.size() > options_.limits.max_spec_bytes) {
-    s = absl::InvalidArgumentError(
-        absl::StrCat("the spec is over the limit of ", options_.limits.max_spec_bytes, " bytes"));
-  }
-  if (s.ok() && r.plan.size() > options_.limits.max_plan_bytes) {
-    s = absl::InvalidArgumentError(
-        absl::StrCat("the plan is over the limit of ", options_.limits.max_plan_bytes, " bytes"));
-  }
+  absl::Status s = experiment::CheckTextLimits(r.spec, r.plan, options_.limits);
+  if (s.ok()) s = experiment::CheckLimits(e.spec, r.scale, options_.limits);
   if (s.ok()) return false;
   (void)store_->SetJobState(r.id, "failed", absl::StrCat("beyond the limits: ", s.message()));
   return true;
@@ -438,14 +431,7 @@ absl::Status Coordinator::ResumeJobs() {
 absl::StatusOr<mural::v1::Job> Coordinator::Submit(const std::string& spec, const std::string& plan,
                                                    double scale) {
   const experiment::Limits& limits = options_.limits;
-  if (spec.size() > limits.max_spec_bytes) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("the spec is over the limit of ", limits.max_spec_bytes, " bytes"));
-  }
-  if (plan.size() > limits.max_plan_bytes) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("the plan is over the limit of ", limits.max_plan_bytes, " bytes"));
-  }
+  if (absl::Status s = experiment::CheckTextLimits(spec, plan, limits); !s.ok()) return s;
   if (scale == 0) scale = 1;  // unset on the wire
   if (!(scale > 0) || scale > 100) {
     return absl::InvalidArgumentError(absl::StrCat("scale must be in (0, 100], not ", scale));

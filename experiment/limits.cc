@@ -6,6 +6,19 @@
 
 namespace mural::experiment {
 
+absl::Status CheckTextLimits(const std::string& spec, const std::string& plan,
+                             const Limits& limits) {
+  if (spec.size() > limits.max_spec_bytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the spec is over the limit of ", limits.max_spec_bytes, " bytes"));
+  }
+  if (plan.size() > limits.max_plan_bytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the plan is over the limit of ", limits.max_plan_bytes, " bytes"));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status CheckLimits(const mural::v1::ExperimentSpec& spec, double scale,
                          const Limits& limits) {
   if (!(scale > 0) || !std::isfinite(scale)) {

@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include "absl/status/status.h"
 #include "mural/v1/experiment.pb.h"
@@ -28,6 +29,11 @@ struct Limits {
   size_t max_spec_bytes = 1 << 20;
   size_t max_plan_bytes = 64 << 20;
 };
+
+// OK, or INVALID_ARGUMENT when the spec or plan text is over its byte limit (checked before
+// either is parsed).
+absl::Status CheckTextLimits(const std::string& spec, const std::string& plan,
+                             const Limits& limits);
 
 // OK, or INVALID_ARGUMENT naming the field, what it comes to, and the limit.
 absl::Status CheckLimits(const mural::v1::ExperimentSpec& spec, double scale, const Limits& limits);
