@@ -1,5 +1,6 @@
 #include "sim/protocol/codec.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -180,104 +181,135 @@ std::optional<int> Int(const SExpr& e) {
   return CheckedInt(*v);
 }
 
-absl::StatusOr<SenseBody> ParseSenseBody(const SExpr& e) {
-  SenseBody sb;
-  bool bad = false;  // an integer field that is not a valid int
-  auto ival = [&](double v) {
+// One field of a sense_body, e.g. (stamina 8000 1 130600) or (arm (movable 0) (count 2)).
+// A value that is there but is not a number (or an integer field that is not an int)
+// makes the message malformed; a value that is not there reads as 0, since older protocol
+// versions send fewer of them (stamina without capacity before v13).
+class BodyField {
+ public:
+  explicit BodyField(const SExpr& f) : f_(f) {}
+  double Num(size_t k) { return k < f_.list.size() ? Checked(f_.list[k]) : 0; }
+  int Int(size_t k) { return AsInt(Num(k)); }
+  const SExpr* Sub(absl::string_view name) const {
+    for (size_t k = 1; k < f_.list.size(); ++k) {
+      if (f_.list[k].Head() == name) return &f_.list[k];
+    }
+    return nullptr;
+  }
+  double SubNum(absl::string_view name, size_t k = 1) {
+    const SExpr* s = Sub(name);
+    return s && k < s->list.size() ? Checked(s->list[k]) : 0;
+  }
+  int SubInt(absl::string_view name) { return AsInt(SubNum(name)); }
+  int AsInt(double v) {
     std::optional<int> i = CheckedInt(v);
     if (!i) bad = true;
     return i.value_or(0);
-  };
+  }
+  const SExpr& expr() const { return f_; }
+  bool bad = false;
+
+ private:
+  double Checked(const SExpr& e) {
+    std::optional<double> v = e.AsNumber();
+    if (!v) bad = true;
+    return v.value_or(0);
+  }
+  const SExpr& f_;
+};
+
+// The counters of commands executed so far: (kick 3), (dash 120), ...
+constexpr std::pair<absl::string_view, int SenseBody::*> kBodyCounts[] = {
+    {"kick", &SenseBody::kick},
+    {"dash", &SenseBody::dash},
+    {"turn", &SenseBody::turn},
+    {"say", &SenseBody::say},
+    {"turn_neck", &SenseBody::turn_neck},
+    {"catch", &SenseBody::catch_count},
+    {"move", &SenseBody::move},
+    {"change_view", &SenseBody::change_view},
+    {"change_focus", &SenseBody::change_focus},
+};
+
+// Every field but view_mode and the counters; false for a field it does not know (ignored,
+// as the real server's clients ignore what they do not know).
+bool ReadBodyField(absl::string_view key, BodyField& f, SenseBody& sb) {
+  if (key == "stamina") {
+    sb.stamina = f.Num(1);
+    sb.effort = f.Num(2);
+    sb.capacity = f.Num(3);
+  } else if (key == "speed") {
+    sb.speed = f.Num(1);
+    sb.speed_dir = f.Num(2);
+  } else if (key == "head_angle") {
+    sb.head_angle = f.Num(1);
+  } else if (key == "arm") {
+    sb.arm.movable = f.SubInt("movable");
+    sb.arm.expires = f.SubInt("expires");
+    sb.arm.target_dist = f.SubNum("target", 1);
+    sb.arm.target_dir = f.SubNum("target", 2);
+    sb.arm.count = f.SubInt("count");
+  } else if (key == "focus") {
+    if (const SExpr* target = f.Sub("target"); target && target->list.size() >= 3) {
+      if (!target->list[1].IsSymbol("l") && !target->list[1].IsSymbol("r")) f.bad = true;
+      sb.focus.side = target->list[1].atom;
+      std::optional<int> unum = Int(target->list[2]);
+      if (!unum) f.bad = true;
+      sb.focus.unum = unum.value_or(0);
+    }
+    sb.focus.count = f.SubInt("count");
+  } else if (key == "tackle") {
+    sb.tackle.expires = f.SubInt("expires");
+    sb.tackle.count = f.SubInt("count");
+  } else if (key == "collision") {
+    for (size_t k = 1; k < f.expr().list.size(); ++k) {
+      const absl::string_view c = f.expr().list[k].Head();
+      sb.collision_ball |= c == "ball";
+      sb.collision_player |= c == "player";
+      sb.collision_post |= c == "post";
+    }
+  } else if (key == "foul") {
+    sb.foul.charged = f.SubInt("charged");
+    if (const SExpr* card = f.Sub("card"); card && card->list.size() > 1) {
+      if (!card->list[1].is_atom()) f.bad = true;
+      sb.foul.card = card->list[1].atom;
+    }
+  } else if (key == "focus_point") {
+    sb.focus_point_dist = f.Num(1);
+    sb.focus_point_dir = f.Num(2);
+  } else {
+    return false;
+  }
+  return true;
+}
+
+absl::StatusOr<SenseBody> ParseSenseBody(const SExpr& e) {
+  SenseBody sb;
   if (e.list.size() < 2) return IllegalForm("sense_body");
   std::optional<int> t = Int(e.list[1]);
   if (!t) return IllegalForm("sense_body time");
   sb.time = *t;
   for (size_t i = 2; i < e.list.size(); ++i) {
-    const SExpr& f = e.list[i];
-    const absl::string_view key = f.Head();
-    auto num = [&](size_t k) -> double {
-      return k < f.list.size() ? f.list[k].AsNumber().value_or(0) : 0;
-    };
-    auto sub = [&](absl::string_view name) -> const SExpr* {
-      for (size_t k = 1; k < f.list.size(); ++k) {
-        if (f.list[k].Head() == name) return &f.list[k];
-      }
-      return nullptr;
-    };
-    auto sub_num = [&](absl::string_view name, size_t k = 1) -> double {
-      const SExpr* s = sub(name);
-      return s && k < s->list.size() ? s->list[k].AsNumber().value_or(0) : 0;
-    };
+    BodyField f(e.list[i]);
+    const absl::string_view key = e.list[i].Head();
     if (key == "view_mode") {
-      if (f.list.size() != 3) return IllegalForm("view_mode");
-      sb.view_quality = f.list[1].IsSymbol("low") ? ViewQuality::kLow : ViewQuality::kHigh;
-      sb.view_width = f.list[2].IsSymbol("narrow") ? ViewWidth::kNarrow
-                      : f.list[2].IsSymbol("wide") ? ViewWidth::kWide
+      const SExpr& v = e.list[i];
+      if (v.list.size() != 3) return IllegalForm("view_mode");
+      sb.view_quality = v.list[1].IsSymbol("low") ? ViewQuality::kLow : ViewQuality::kHigh;
+      sb.view_width = v.list[2].IsSymbol("narrow") ? ViewWidth::kNarrow
+                      : v.list[2].IsSymbol("wide") ? ViewWidth::kWide
                                                    : ViewWidth::kNormal;
-    } else if (key == "stamina") {
-      sb.stamina = num(1);
-      sb.effort = num(2);
-      sb.capacity = num(3);
-    } else if (key == "speed") {
-      sb.speed = num(1);
-      sb.speed_dir = num(2);
-    } else if (key == "head_angle") {
-      sb.head_angle = num(1);
-    } else if (key == "kick") {
-      sb.kick = ival(num(1));
-    } else if (key == "dash") {
-      sb.dash = ival(num(1));
-    } else if (key == "turn") {
-      sb.turn = ival(num(1));
-    } else if (key == "say") {
-      sb.say = ival(num(1));
-    } else if (key == "turn_neck") {
-      sb.turn_neck = ival(num(1));
-    } else if (key == "catch") {
-      sb.catch_count = ival(num(1));
-    } else if (key == "move") {
-      sb.move = ival(num(1));
-    } else if (key == "change_view") {
-      sb.change_view = ival(num(1));
-    } else if (key == "change_focus") {
-      sb.change_focus = ival(num(1));
-    } else if (key == "arm") {
-      sb.arm.movable = ival(sub_num("movable"));
-      sb.arm.expires = ival(sub_num("expires"));
-      sb.arm.target_dist = sub_num("target", 1);
-      sb.arm.target_dir = sub_num("target", 2);
-      sb.arm.count = ival(sub_num("count"));
-    } else if (key == "focus") {
-      if (const SExpr* target = sub("target"); target && target->list.size() >= 3) {
-        if (!target->list[1].IsSymbol("l") && !target->list[1].IsSymbol("r")) bad = true;
-        sb.focus.side = target->list[1].atom;
-        std::optional<int> unum = Int(target->list[2]);
-        if (!unum) bad = true;
-        sb.focus.unum = unum.value_or(0);
-      }
-      sb.focus.count = ival(sub_num("count"));
-    } else if (key == "tackle") {
-      sb.tackle.expires = ival(sub_num("expires"));
-      sb.tackle.count = ival(sub_num("count"));
-    } else if (key == "collision") {
-      for (size_t k = 1; k < f.list.size(); ++k) {
-        const absl::string_view c = f.list[k].Head();
-        sb.collision_ball |= c == "ball";
-        sb.collision_player |= c == "player";
-        sb.collision_post |= c == "post";
-      }
-    } else if (key == "foul") {
-      sb.foul.charged = ival(sub_num("charged"));
-      if (const SExpr* card = sub("card"); card && card->list.size() > 1) {
-        if (!card->list[1].is_atom()) bad = true;
-        sb.foul.card = card->list[1].atom;
-      }
-    } else if (key == "focus_point") {
-      sb.focus_point_dist = num(1);
-      sb.focus_point_dir = num(2);
+      continue;
     }
+    const auto* count = std::find_if(std::begin(kBodyCounts), std::end(kBodyCounts),
+                                     [&](const auto& c) { return c.first == key; });
+    if (count != std::end(kBodyCounts)) {
+      sb.*(count->second) = f.Int(1);
+    } else {
+      ReadBodyField(key, f, sb);
+    }
+    if (f.bad) return IllegalForm(absl::StrCat("sense_body field ", key));
   }
-  if (bad) return IllegalForm("sense_body field");
   return sb;
 }
 
@@ -322,7 +354,9 @@ absl::StatusOr<GlobalView> ParseGlobalView(const SExpr& e, bool look) {
       g.kind = GlobalObject::Kind::kPlayer;
       if (name.list.size() < 3) return IllegalForm("look player");
       g.team = name.list[1].atom;
-      g.unum = Int(name.list[2]).value_or(0);
+      std::optional<int> unum = Int(name.list[2]);
+      if (!unum) return IllegalForm("look player number");
+      g.unum = *unum;
       g.goalie = name.list.size() > 3 && name.list[3].IsSymbol("goalie");
       g.x = at(0), g.y = at(1), g.vx = at(2), g.vy = at(3), g.body = at(4), g.neck = at(5);
       if (nums.size() > 6) g.point_dir = nums[6];

@@ -279,6 +279,33 @@ TEST(SenseBodyFormatTest, NonDefaultFieldsRoundTrip) {
   EXPECT_EQ(FormatSenseBody(sb, 19), expected);
 }
 
+// A number that is there but is not one is a malformed message, not a 0 (the real server
+// never sends one; a client that reads it as 0 would believe its stamina is gone). Values
+// that are not there stay 0: older versions send fewer of them.
+TEST(SenseBodyParseTest, AMalformedNumberIsAnErrorNotAZero) {
+  const std::string head = "(sense_body 3 (view_mode high normal) ";
+  for (const char* field :
+       {"(stamina abc 1 130555))", "(stamina 7945 1e400))", "(speed 0.24 north))", "(kick 1.5))",
+        "(dash x))", "(arm (movable 0) (expires 0) (target 0 west) (count 0)))",
+        "(focus (target l 3) (count lots)))", "(tackle (expires -) (count 0)))",
+        "(foul (charged yes) (card none)))", "(focus_point 10 far))"}) {
+    absl::StatusOr<ServerMessage> m = ParseServerMessage(head + field);
+    EXPECT_FALSE(m.ok()) << field;
+    EXPECT_NE(m.status().message().find("sense_body field"), std::string::npos) << m.status();
+  }
+  absl::StatusOr<ServerMessage> v7 = ParseServerMessage(head + "(stamina 7945 1))");
+  ASSERT_TRUE(v7.ok()) << v7.status();
+  EXPECT_EQ(std::get<SenseBody>(*v7).capacity, 0);
+}
+
+TEST(GlobalViewParseTest, APlayerWhoseNumberIsNotANumberIsAnError) {
+  EXPECT_TRUE(ParseServerMessage("(ok look 5 ((p \"MuRAL\" 2) 1 2 0 0 0 0))").ok());
+  absl::StatusOr<ServerMessage> m =
+      ParseServerMessage("(ok look 5 ((p \"MuRAL\" two) 1 2 0 0 0 0))");
+  EXPECT_FALSE(m.ok());
+  EXPECT_NE(m.status().message().find("look player number"), std::string::npos) << m.status();
+}
+
 // --- Player commands ---------------------------------------------------------------------------
 
 TEST(ParsePlayerCommandsTest, TwoCommandsInOneMessage) {
