@@ -7,6 +7,7 @@ add_subdirectory(worker)
 add_subdirectory(coordinator)
 add_subdirectory(cluster)
 add_subdirectory(cli)
+add_subdirectory(layering)
 add_subdirectory(sim)
 if(MURAL_FUZZ)
   add_subdirectory(fuzz)
@@ -14,10 +15,6 @@ endif()
 
 # What the sanitizer builds (presets asan and tsan) build and run: the tests labelled
 # `concurrency` (threads, processes, gRPC) and the binaries the system tests start.
-add_custom_target(sanitized DEPENDS
-  base_tsan_mutex_test
-  coordinator_lease_table_test coordinator_store_test coordinator_test coordinator_hardening_test
-  cluster_test
-  worker_trial_test worker_plan_trials_test worker_experiment_run_test
-  experiment_spec_test experiment_statistics_test experiment_trial_result_test experiment_driver_test
-  mural mural-coordinator mural-worker)
+# (Every mural_cc_test with LABELS ... concurrency adds itself to MURAL_CONCURRENCY_TESTS.)
+get_property(concurrency_tests GLOBAL PROPERTY MURAL_CONCURRENCY_TESTS)
+add_custom_target(sanitized DEPENDS ${concurrency_tests} mural mural-coordinator mural-worker)
