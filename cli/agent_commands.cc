@@ -80,8 +80,9 @@ int Agent(const Args& args) {
                 << " in its first step\n";
       return kExitUsage;
     }
-    const std::optional<agent::Mode> mode =
-        worker::ParseModeName(args.Has("--mode") ? args.Get("--mode") : "train");
+    const std::optional<experiment::Phase> phase =
+        experiment::ParsePhaseName(args.Has("--mode") ? args.Get("--mode") : "train");
+    const std::optional<agent::Mode> mode = phase ? worker::ModeFor(*phase) : std::nullopt;
     if (!mode) {
       std::cerr << "mural agent: --mode is train, retrieval, rl or search\n";
       return kExitUsage;

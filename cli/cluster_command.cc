@@ -19,14 +19,14 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "base/stop_signal.h"
 
 extern char** environ;
 
 namespace mural::cli {
 namespace {
 
-std::atomic<bool> stop{false};
-void OnSignal(int) { stop = true; }
+std::atomic<bool>& stop = StopFlag();
 
 // A daemon binary: next to `mural` when installed, else in the build tree beside cli/.
 std::string Sibling(const std::string& name, const std::string& build_subdir) {
@@ -117,8 +117,7 @@ int Up(const Args& args) {
       return kExitFailure;
     }
   }
-  signal(SIGINT, OnSignal);
-  signal(SIGTERM, OnSignal);
+  InstallStopSignals();
   Child coordinator =
       Spawn(Sibling("mural-coordinator", "coordinator"),
             {"--listen", "127.0.0.1:0", "--db", dir + "/coordinator.db", "--user-token-file",

@@ -15,6 +15,7 @@
 #include "base/read_file.h"
 #include "cli/cluster_command.h"
 #include "experiment/spec.h"
+#include "experiment/states.h"
 #include "grpcpp/grpcpp.h"
 #include "mural/v1/cluster.grpc.pb.h"
 
@@ -119,10 +120,10 @@ int Fail(const std::string& what, const grpc::Status& s) {
 
 std::string Line(const mural::v1::Job& j) {
   std::string out = absl::StrCat("job ", j.id(), " ", j.name(), " (", j.plan(), ", scale ",
-                                 j.scale(), "): ", j.state());
+                                 j.scale(), "): ", experiment::JobStateName(j.state()));
   if (!j.reason().empty()) absl::StrAppend(&out, " — ", j.reason());
   for (const auto& p : j.progress()) {
-    absl::StrAppend(&out, "; ", p.phase(), " ", p.done(), "/", p.total());
+    absl::StrAppend(&out, "; ", experiment::PhaseName(p.phase()), " ", p.done(), "/", p.total());
   }
   return out;
 }
@@ -130,16 +131,24 @@ std::string Line(const mural::v1::Job& j) {
 // Live success rates: "rl 1:0.61 2:0.43 ..." per application phase with trials done.
 std::string Rates(const mural::v1::Job& j) {
   std::string out;
-  for (const char* phase : {"retrieval", "search", "rl"}) {
+  using experiment::Phase;
+  for (const Phase phase : {Phase::PHASE_RETRIEVAL, Phase::PHASE_SEARCH, Phase::PHASE_RL}) {
     std::string line;
     for (const auto& c : j.counts()) {
       if (c.phase() != phase || c.done() == 0) continue;
       absl::StrAppend(&line, " ", c.opponents(), ":",
                       absl::StrFormat("%.2f", static_cast<double>(c.successes()) / c.done()));
     }
-    if (!line.empty()) absl::StrAppend(&out, out.empty() ? "" : "; ", phase, line);
+    if (!line.empty()) {
+      absl::StrAppend(&out, out.empty() ? "" : "; ", experiment::PhaseName(phase), line);
+    }
   }
   return out;
+}
+
+// A job's end as the command's exit status: 0 only for done.
+int ExitFor(experiment::JobState state) {
+  return state == experiment::JobState::JOB_STATE_DONE ? kExitOk : kExitFailure;
 }
 
 // Workers, trials/s and ETA.
@@ -150,10 +159,6 @@ std::string Pace(const mural::v1::Job& j) {
   }
   if (j.eta_seconds() > 0) absl::StrAppend(&out, absl::StrFormat(", ETA %.0fs", j.eta_seconds()));
   return out;
-}
-
-bool Terminal(const std::string& state) {
-  return state == "done" || state == "failed" || state == "cancelled";
 }
 
 // The command's body with a connected client and, for commands on a job, its id: usage
@@ -214,7 +219,7 @@ int Submit(const Args& args, Client* c, int64_t) {
     const std::string line = Line(job);
     if (line != last) std::cerr << line << "\n";
     last = line;
-    if (Terminal(job.state())) return job.state() == "done" ? kExitOk : kExitFailure;
+    if (experiment::IsTerminal(job.state())) return ExitFor(job.state());
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
 }
@@ -357,12 +362,14 @@ int Watch(const Args&, Client* c, int64_t id) {
     }
     std::string out;
     for (int i = 0; i < drawn; ++i) out += "\033[A\033[K";  // back over the last drawing
-    out += absl::StrCat("job ", job.id(), " ", job.name(), ": ", job.state(), "\n");
+    out += absl::StrCat("job ", job.id(), " ", job.name(), ": ",
+                        experiment::JobStateName(job.state()), "\n");
     for (const auto& p : job.progress()) {
       constexpr int kWidth = 30;
       const int filled = p.total() > 0 ? kWidth * p.done() / p.total() : kWidth;
-      out += absl::StrFormat("  %-9s [%s%s] %d/%d\n", p.phase(), std::string(filled, '#'),
-                             std::string(kWidth - filled, '.'), p.done(), p.total());
+      out += absl::StrFormat("  %-9s [%s%s] %d/%d\n", experiment::PhaseName(p.phase()),
+                             std::string(filled, '#'), std::string(kWidth - filled, '.'), p.done(),
+                             p.total());
     }
     out += absl::StrCat("  ", Pace(job), "\n");
     const std::string rates = Rates(job);
@@ -372,7 +379,7 @@ int Watch(const Args&, Client* c, int64_t id) {
   }
   if (grpc::Status s = reader->Finish(); !s.ok()) return Fail("watch", s);
   if (!job.reason().empty()) std::cout << job.reason() << "\n";
-  return job.state() == "done" ? kExitOk : kExitFailure;
+  return ExitFor(job.state());
 }
 
 int Workers(const Args&, Client* c, int64_t) {

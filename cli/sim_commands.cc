@@ -1,9 +1,9 @@
 #include "cli/sim_commands.h"
 
-#include <csignal>
 #include <cstdlib>
 #include <iostream>
 
+#include "base/stop_signal.h"
 #include "cli/json.h"
 #include "sim/trace.h"
 #include "sim/udp_server.h"
@@ -50,9 +50,6 @@ int Trace(const Args& args) {
   return report->ok() ? kExitOk : kExitFailure;
 }
 
-std::atomic<bool> g_stop{false};
-void OnSignal(int) { g_stop.store(true); }
-
 bool ParseInt(const std::string& text, int64_t* out) {
   char* end = nullptr;
   *out = std::strtoll(text.c_str(), &end, 10);
@@ -90,12 +87,11 @@ int Serve(const Args& args) {
     std::cerr << "mural sim serve: " << server.status().message() << "\n";
     return kExitFailure;
   }
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
+  InstallStopSignals();
   std::cout << "mural sim serve: players " << options.bind << ":" << (*server)->player_port()
             << " trainer " << (*server)->trainer_port() << " coach " << (*server)->coach_port()
             << (options.synch ? " (synch mode)" : " (real time)") << std::endl;
-  absl::Status s = (*server)->Run(&g_stop);
+  absl::Status s = (*server)->Run(&StopFlag());
   std::cout << "mural sim serve: stopped after " << (*server)->cycles() << " cycles" << std::endl;
   if (!s.ok()) {
     std::cerr << "mural sim serve: " << s.message() << "\n";

@@ -23,12 +23,12 @@ int Trial(const Args& args) {
     return ExitCodeFor(e.status());
   }
   const std::string mode_name = args.Has("--mode") ? args.Get("--mode") : "train";
-  const std::optional<agent::Mode> parsed = worker::ParseModeName(mode_name);
-  if (!parsed) {
+  const std::optional<experiment::Phase> phase = experiment::ParsePhaseName(mode_name);
+  if (!phase) {
     std::cerr << "mural trial: --mode is train, retrieval, rl or search\n";
     return kExitUsage;
   }
-  const agent::Mode mode = *parsed;
+  const agent::Mode mode = *worker::ModeFor(*phase);
   auto number = [&](const char* flag, long lo, long hi, long fallback, long* out) {
     if (!args.Has(flag)) {
       *out = fallback;
@@ -127,14 +127,14 @@ int Trial(const Args& args) {
     }
     Json root = Json::Object();
     root.Add("success", Json::Bool(r.success))
-        .Add("mode", Json::String(worker::ModeName(mode)))
+        .Add("mode", Json::String(experiment::PhaseName(*phase)))
         .Add("cycles", Json::Number(r.cycles))
         .Add("agents", std::move(agents));
     std::cout << root.Dump() << "\n";
   } else {
-    std::cout << "trial " << e->spec.name() << " " << worker::ModeName(mode) << ", " << opponents
-              << " opponents, index " << index << ": " << (r.success ? "success" : "failure")
-              << " in " << r.cycles << " cycles\n";
+    std::cout << "trial " << e->spec.name() << " " << experiment::PhaseName(*phase) << ", "
+              << opponents << " opponents, index " << index << ": "
+              << (r.success ? "success" : "failure") << " in " << r.cycles << " cycles\n";
     for (const worker::AgentResult& a : r.agents) {
       std::cout << "  role " << (a.role.empty() ? "-" : a.role) << ": "
                 << (a.success ? "succeeded" : "failed") << ", " << a.cases.size()

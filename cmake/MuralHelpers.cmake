@@ -62,9 +62,17 @@ function(mural_cc_test)
   # Labels set here, after discovery, from the list it makes: a list of labels does not
   # survive gtest_discover_tests' PROPERTIES.
   set(labels_file "${CMAKE_CURRENT_BINARY_DIR}/${ARG_NAME}_labels.cmake")
+  # TEST_TMPDIR (gtest's TempDir()): one directory per build tree, so the release, asan and
+  # tsan builds, or two clones, never share a test's files.
+  file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/test-tmp")
   file(WRITE "${labels_file}"
     "if(${ARG_NAME}_TESTS)\n"
-    "  set_tests_properties(\${${ARG_NAME}_TESTS} PROPERTIES LABELS \"${ARG_LABELS}\")\n"
+    "  set_tests_properties(\${${ARG_NAME}_TESTS} PROPERTIES LABELS \"${ARG_LABELS}\"\n"
+    "    ENVIRONMENT \"TEST_TMPDIR=${CMAKE_BINARY_DIR}/test-tmp\")\n"
     "endif()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
+  # The sanitizer builds build what the concurrency tests need (tests/CMakeLists.txt).
+  if("concurrency" IN_LIST ARG_LABELS)
+    set_property(GLOBAL APPEND PROPERTY MURAL_CONCURRENCY_TESTS ${ARG_NAME})
+  endif()
 endfunction()

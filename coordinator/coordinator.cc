@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <deque>
+#include <iostream>
 
 #include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
@@ -32,13 +33,13 @@ struct Coordinator::JobRun {
   std::map<std::pair<int, int>, std::string> rl_versions;  // (k, member) -> its last plan version
   // (k, member) -> the deltas that made its last versions, oldest first
   std::map<std::pair<int, int>, std::deque<mural::v1::PlanDelta>> rl_deltas;
-  std::map<std::string, std::pair<int, int>> progress;  // phase -> (done, total)
+  std::map<experiment::Phase, std::pair<int, int>> progress;  // phase -> (done, total)
   // (phase, opponent count) -> trials done, of them successes
-  std::map<std::pair<std::string, int>, std::pair<int, int>> by_count;
+  std::map<std::pair<experiment::Phase, int>, std::pair<int, int>> by_count;
   std::vector<mural::v1::Job::CaseCount> cases;  // of the merged plan
   absl::Time started = absl::Now();
   int64_t run_here = 0;  // trials whose results workers sent since `started`
-  std::string state;
+  JobState state = JobState::JOB_STATE_SUBMITTED;
   bool failed = false;
   bool cancelled = false;
   std::string failure;
@@ -114,7 +115,7 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
             for (int at = q.index; at < q.index + len; at += per_task) {
               const int count = std::min(per_task, q.index + len - at);
               specs.push_back(
-                  {{experiment::Phase::kRL, q.opponents, at, q.plans}, count, count, from});
+                  {{experiment::Phase::PHASE_RL, q.opponents, at, q.plans}, count, count, from});
             }
           } else {
             specs.push_back({q, len, round, from});
@@ -174,7 +175,7 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
         if (!fresh) continue;
         Version& v = it->second;
         v.live = q.plans[m];
-        if (q.phase == experiment::Phase::kRL) {
+        if (q.phase == experiment::Phase::PHASE_RL) {
           v.k = q.opponents;
           v.member = static_cast<int>(m);
         }
@@ -213,8 +214,8 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
     if (!run_->has_stored) return out;
     for (size_t t = 0; t < specs.size(); ++t) {
       const experiment::TrialRequest& q = specs[t].q;
-      absl::StatusOr<std::vector<std::string>> rows = c_->store_->ResultRun(
-          run_->id, experiment::PhaseName(q.phase), q.opponents, q.index, specs[t].count);
+      absl::StatusOr<std::vector<std::string>> rows =
+          c_->store_->ResultRun(run_->id, q.phase, q.opponents, q.index, specs[t].count);
       if (!rows.ok() || static_cast<int>(rows->size()) != specs[t].count) continue;
       std::vector<experiment::TrialResult> stored;
       for (const std::string& row : *rows) {
@@ -265,7 +266,7 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
       }
       Pending pending;
       pending.job = run_;
-      pending.key_phase = experiment::PhaseName(q.phase);
+      pending.phase = q.phase;
       pending.opponents = q.opponents;
       pending.index = q.index;
       pending.count = specs[t].count;
@@ -285,7 +286,7 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
       for (const std::string& h : pending.plan_hashes) ++c_->plan_refs_[h];
       c_->pending_[id] = std::move(pending);
       // RL chains wait on every task; retrieval and search only fill the time.
-      c_->leases_.Add(id, /*urgent=*/q.phase == experiment::Phase::kRL);
+      c_->leases_.Add(id, /*urgent=*/q.phase == experiment::Phase::PHASE_RL);
       tasks.push_back(id);
     }
     return tasks;
@@ -295,11 +296,11 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
       const std::vector<TaskSpec>& specs, const std::function<void(size_t)>& done) {
     size_t n = 0;
     std::vector<size_t> first_slot;
-    std::vector<std::pair<std::string, int>> slot_key;  // (phase, count) of each slot
+    std::vector<std::pair<experiment::Phase, int>> slot_key;  // (phase, count) of each slot
     for (const TaskSpec& t : specs) {
       first_slot.push_back(n);
       n += static_cast<size_t>(t.count);
-      slot_key.resize(n, {experiment::PhaseName(t.q.phase), t.q.opponents});
+      slot_key.resize(n, {t.q.phase, t.q.opponents});
     }
     auto batch = std::make_shared<Batch>();
     batch->results.resize(n);
@@ -394,7 +395,7 @@ bool Coordinator::FailBeyondLimits(const JobRecord& r, const experiment::Experim
   absl::Status s = experiment::CheckTextLimits(r.spec, r.plan, options_.limits);
   if (s.ok()) s = experiment::CheckLimits(e.spec, r.scale, options_.limits);
   if (s.ok()) return false;
-  (void)store_->SetJobState(r.id, "failed", absl::StrCat("beyond the limits: ", s.message()));
+  RecordState(r.id, JobState::JOB_STATE_FAILED, absl::StrCat("beyond the limits: ", s.message()));
   return true;
 }
 
@@ -402,11 +403,11 @@ absl::Status Coordinator::ResumeJobs() {
   absl::StatusOr<std::vector<JobRecord>> jobs = store_->ListJobs();
   if (!jobs.ok()) return jobs.status();
   for (const JobRecord& r : *jobs) {
-    if (r.state == "done" || r.state == "failed" || r.state == "cancelled") continue;
+    if (experiment::IsTerminal(r.state)) continue;
     absl::StatusOr<experiment::Experiment> e =
         experiment::ExperimentFromText(r.spec, r.plan, absl::StrCat("job ", r.id));
     if (!e.ok()) {
-      (void)store_->SetJobState(r.id, "failed", std::string(e.status().message()));
+      RecordState(r.id, JobState::JOB_STATE_FAILED, e.status().message());
       continue;
     }
     if (FailBeyondLimits(r, *e)) continue;
@@ -454,7 +455,7 @@ absl::StatusOr<mural::v1::Job> Coordinator::Submit(const std::string& spec, cons
   run->plan_text = plan;
   run->e = *std::move(e);
   run->scale = scale;
-  run->state = "submitted";
+  run->state = JobState::JOB_STATE_SUBMITTED;
   absl::MutexLock lock(&mu_);
   JobRun* raw = run.get();
   runs_[*id] = std::move(run);
@@ -465,24 +466,24 @@ absl::StatusOr<mural::v1::Job> Coordinator::Submit(const std::string& spec, cons
 
 void Coordinator::RunJob(JobRun* run) {
   RemoteExecutor executor(this, run);
-  auto set_state = [&](const std::string& state) {
+  auto set_state = [&](JobState state, absl::string_view reason = "") {
     if (run->state == state) return;
     run->state = state;
-    (void)store_->SetJobState(run->id, state);
+    RecordState(run->id, state, reason);
   };
   {
     absl::MutexLock lock(&mu_);
-    set_state("training");
+    set_state(JobState::JOB_STATE_TRAINING);
   }
   absl::StatusOr<experiment::ExperimentRun> result = experiment::RunExperiment(
       run->e, run->scale, executor,
       [&](experiment::Phase phase, int done, int total) {
         absl::MutexLock lock(&mu_);
-        run->progress[experiment::PhaseName(phase)] = {done, total};
-        if (phase == experiment::Phase::kTraining) {
-          set_state(done == total ? "merging" : "training");
+        run->progress[phase] = {done, total};
+        if (phase == experiment::Phase::PHASE_TRAIN) {
+          set_state(done == total ? JobState::JOB_STATE_MERGING : JobState::JOB_STATE_TRAINING);
         } else {
-          set_state("application");
+          set_state(JobState::JOB_STATE_APPLICATION);
         }
       },
       [&](const plans::Plan& merged) {
@@ -500,21 +501,27 @@ void Coordinator::RunJob(JobRun* run) {
   if (!result.ok()) {
     if (stopping_) return;       // resumed on the next start
     if (run->cancelled) return;  // Cancel stored the state
-    run->state = "failed";
-    (void)store_->SetJobState(run->id, "failed", std::string(result.status().message()));
+    set_state(JobState::JOB_STATE_FAILED, result.status().message());
     return;
   }
   const std::vector<std::pair<std::string, std::string>> files =
       experiment::RunFiles(run->e, *result);
   for (const auto& [name, text] : files) {
     if (absl::Status s = store_->PutOutput(run->id, name, text); !s.ok()) {
-      run->state = "failed";
-      (void)store_->SetJobState(run->id, "failed", std::string(s.message()));
+      set_state(JobState::JOB_STATE_FAILED, s.message());
       return;
     }
   }
-  run->state = "done";
-  (void)store_->SetJobState(run->id, "done");
+  set_state(JobState::JOB_STATE_DONE);
+}
+
+void Coordinator::RecordState(int64_t job, JobState state, absl::string_view reason) {
+  // Not fatal: the job's state in memory is right, and a state the store missed is made
+  // again when the job resumes (its results are stored; only the state row lags).
+  if (absl::Status s = store_->SetJobState(job, state, std::string(reason)); !s.ok()) {
+    std::cerr << "mural-coordinator: job " << job << ": the store did not record the state "
+              << experiment::JobStateName(state) << ": " << s.message() << std::endl;
+  }
 }
 
 mural::v1::Job Coordinator::Describe(const JobRecord& r) {
@@ -530,10 +537,9 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
     j.set_plan(run.e.plan.name);
     for (const auto& t : run.e.spec.team()) j.add_roles(t.role());
     for (int k : run.e.spec.opponent_counts()) j.add_opponent_counts(k);
-    if (!run.state.empty()) j.set_state(run.state);
+    j.set_state(run.state);
     int64_t done = 0, total = 0;
-    for (const experiment::Phase ph : experiment::kPhases) {
-      const char* phase = experiment::PhaseName(ph);
+    for (const experiment::Phase phase : experiment::kPhases) {
       auto p = run.progress.find(phase);
       if (p == run.progress.end()) continue;
       mural::v1::Job::PhaseProgress* pp = j.add_progress();
@@ -543,11 +549,10 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
     }
     const experiment::TrialCounts per_count = experiment::ScaledCounts(run.e.spec, run.scale);
     using experiment::Phase;
-    for (const Phase p : experiment::kPhases) {
-      const char* phase = experiment::PhaseName(p);
-      const int n = p == Phase::kTraining ? per_count.training
-                    : p == Phase::kRL     ? per_count.rl
-                                          : per_count.test;
+    for (const Phase phase : experiment::kPhases) {
+      const int n = phase == Phase::PHASE_TRAIN ? per_count.training
+                    : phase == Phase::PHASE_RL  ? per_count.rl
+                                                : per_count.test;
       for (int k : run.e.spec.opponent_counts()) {
         total += n;
         auto it = run.by_count.find({phase, k});
@@ -567,7 +572,7 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
     for (const auto& [id, w] : workers_) active += now - w.last_seen < 2 * options_.lease ? 1 : 0;
     j.set_active_workers(active);
     const double secs = absl::ToDoubleSeconds(now - run.started);
-    const bool ended = run.state == "done" || run.state == "failed" || run.state == "cancelled";
+    const bool ended = experiment::IsTerminal(run.state);
     if (secs > 0 && run.run_here > 0) {
       j.set_trials_per_second(static_cast<double>(run.run_here) / secs);
       if (!ended) j.set_eta_seconds(static_cast<double>(total - done) / j.trials_per_second());
@@ -657,18 +662,20 @@ absl::StatusOr<mural::v1::Job> Coordinator::Cancel(int64_t id) {
   absl::StatusOr<JobRecord> r = store_->GetJob(id);
   if (!r.ok()) return r.status();
   auto it = runs_.find(id);
-  const std::string state = it != runs_.end() ? it->second->state : r->state;
-  if (state == "done" || state == "failed" || state == "cancelled") {
-    return absl::FailedPreconditionError(absl::StrCat("job ", id, " has already ended: ", state));
+  const JobState state = it != runs_.end() ? it->second->state : r->state;
+  if (experiment::IsTerminal(state)) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("job ", id, " has already ended: ", experiment::JobStateName(state)));
   }
-  if (absl::Status s = store_->SetJobState(id, "cancelled", "cancelled by a user"); !s.ok()) {
+  const JobState cancelled = JobState::JOB_STATE_CANCELLED;
+  if (absl::Status s = store_->SetJobState(id, cancelled, "cancelled by a user"); !s.ok()) {
     return s;
   }
-  r->state = "cancelled";
+  r->state = cancelled;
   r->reason = "cancelled by a user";
   if (it != runs_.end()) {
     it->second->cancelled = true;
-    it->second->state = "cancelled";
+    it->second->state = cancelled;
   }
   return Describe(*r);
 }
@@ -710,7 +717,7 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
     t.set_task(l.task);
     t.set_attempt(l.attempt);
     t.set_token(l.token);
-    t.set_phase(p.key_phase);
+    t.set_phase(p.phase);
     t.set_opponents(p.opponents);
     t.set_index(p.index);
     for (const std::string& h : p.plan_hashes) t.add_plan_hashes(h);
@@ -873,7 +880,7 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
       }
       for (size_t j = 0; j < parsed[i]->size(); ++j) {
         rows.push_back({p.job->id,
-                        {p.key_phase, p.opponents, p.index + static_cast<int>(j)},
+                        {p.phase, p.opponents, p.index + static_cast<int>(j)},
                         // checked by FromProto above; stored as it came
                         reports[i].results[j]->SerializeAsString()});
       }

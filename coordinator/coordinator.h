@@ -113,7 +113,7 @@ class Coordinator {
   };
   struct Pending {          // a leased task awaiting its results
     JobRun* job = nullptr;  // outlives its pending tasks (its thread removes them)
-    std::string key_phase;
+    experiment::Phase phase = experiment::Phase::PHASE_TRAIN;
     int opponents = 0, index = 0;
     int count = 1;  // trials from index (an RL chain's piece: more than one)
     int round = 1;  // RL: the rounds the piece runs in
@@ -123,7 +123,10 @@ class Coordinator {
     size_t slot_index = 0;  // the task's first slot in the batch
   };
 
+  using JobState = experiment::JobState;
   void RunJob(JobRun* run);
+  // The store's copy of a job's state; a store that fails is logged, not fatal (see there).
+  void RecordState(int64_t job, JobState state, absl::string_view reason = "");
   // Fails a job whose spec is beyond the limits (stored state and reason); true if it did.
   bool FailBeyondLimits(const JobRecord& r, const experiment::Experiment& e);
   void ErasePending(int64_t task) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);

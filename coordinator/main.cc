@@ -14,7 +14,6 @@
 // a certificate that CA signed. A non-loopback address without TLS is refused unless
 // --allow-insecure: tokens must not cross a network in clear. SIGINT/SIGTERM stop it;
 // unfinished jobs resume on the next start.
-#include <signal.h>
 
 #include <atomic>
 #include <cstring>
@@ -32,6 +31,7 @@
 #include "base/flags_help.h"
 #include "base/grpc_tls.h"
 #include "base/read_file.h"
+#include "base/stop_signal.h"
 #include "coordinator/service.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/grpcpp.h"
@@ -90,9 +90,6 @@ class WithoutReflection : public grpc::ServerBuilderOption {
     });
   }
 };
-
-std::atomic<bool> stop_requested{false};
-void OnSignal(int) { stop_requested = true; }
 
 }  // namespace
 
@@ -210,13 +207,12 @@ int main(int argc, char** argv) {
               << " (the port is taken, or the address is not this machine's)\n";
     return 1;
   }
+  mural::InstallStopSignals();
   const std::string host = listen.substr(0, listen.rfind(':'));
   std::cout << "mural-coordinator: listening on " << host << ":" << port
             << (tls.any() ? " (TLS)" : "") << std::endl;
 
-  signal(SIGINT, OnSignal);
-  signal(SIGTERM, OnSignal);
-  while (!stop_requested) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  while (!mural::StopRequested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   coordinator.reset();  // joins the job threads; their jobs resume on the next start
   std::cout << "mural-coordinator: stopped" << std::endl;

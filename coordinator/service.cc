@@ -4,6 +4,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "base/quote.h"
+#include "experiment/states.h"
 
 namespace mural::coordinator {
 namespace {
@@ -146,8 +147,7 @@ grpc::Status UserServiceImpl::WatchJob(grpc::ServerContext* ctx,
       if (!writer->Write(*job)) return grpc::Status::OK;
       last = now;
     }
-    const std::string& state = job->state();
-    if (state == "done" || state == "failed" || state == "cancelled") return grpc::Status::OK;
+    if (experiment::IsTerminal(job->state())) return grpc::Status::OK;
     absl::SleepFor(absl::Milliseconds(200));
   }
   return grpc::Status(grpc::StatusCode::CANCELLED, "the caller went away");

@@ -4,6 +4,7 @@
 
 #include <ctime>
 #include <functional>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 
@@ -83,8 +84,14 @@ CREATE TABLE IF NOT EXISTS outputs(
   PRIMARY KEY(job, name));
 )sql";
 
-JobRecord JobFrom(Statement& s) {
-  return JobRecord{s.Int(0), s.Text(1), s.Text(2), s.Double(3), s.Text(4), s.Text(5), s.Int(6)};
+absl::StatusOr<JobRecord> JobFrom(Statement& s) {
+  const std::string state = s.Text(4);
+  std::optional<experiment::JobState> parsed = experiment::ParseJobStateName(state);
+  if (!parsed) {
+    return absl::DataLossError(
+        absl::StrCat("job ", s.Int(0), " has the unknown state \"", state, "\" in the store"));
+  }
+  return JobRecord{s.Int(0), s.Text(1), s.Text(2), s.Double(3), *parsed, s.Text(5), s.Int(6)};
 }
 
 }  // namespace
@@ -160,7 +167,7 @@ absl::StatusOr<int64_t> Store::CreateJob(const JobRecord& job) {
         st.Bind(1, job.spec);
         st.Bind(2, job.plan);
         st.Bind(3, job.scale);
-        st.Bind(4, job.state);
+        st.Bind(4, experiment::JobStateName(job.state));
         st.Bind(5, job.reason);
         st.Bind(6, created);
       });
@@ -168,11 +175,12 @@ absl::StatusOr<int64_t> Store::CreateJob(const JobRecord& job) {
   return sqlite3_last_insert_rowid(db_);
 }
 
-absl::Status Store::SetJobState(int64_t job, const std::string& state, const std::string& reason) {
+absl::Status Store::SetJobState(int64_t job, experiment::JobState state,
+                                const std::string& reason) {
   absl::MutexLock lock(&mu_);
   absl::StatusOr<int> changed =
       Write("UPDATE jobs SET state = ?, reason = ? WHERE id = ?", [&](Statement& st) {
-        st.Bind(1, state);
+        st.Bind(1, experiment::JobStateName(state));
         st.Bind(2, reason);
         st.Bind(3, job);
       });
@@ -200,7 +208,11 @@ absl::StatusOr<std::vector<JobRecord>> Store::ListJobs() {
   if (!st.status().ok()) return st.status();
   std::vector<JobRecord> out;
   int rc;
-  while ((rc = st.Step()) == SQLITE_ROW) out.push_back(JobFrom(st));
+  while ((rc = st.Step()) == SQLITE_ROW) {
+    absl::StatusOr<JobRecord> job = JobFrom(st);
+    if (!job.ok()) return job.status();
+    out.push_back(*std::move(job));
+  }
   if (rc != SQLITE_DONE) return st.Error();
   return out;
 }
@@ -226,7 +238,7 @@ absl::StatusOr<std::vector<bool>> Store::PutResults(const std::vector<NewResult>
       const NewResult& r = results[i];
       st.Reset();
       st.Bind(1, r.job);
-      st.Bind(2, r.key.phase);
+      st.Bind(2, experiment::PhaseName(r.key.phase));
       st.Bind(3, static_cast<int64_t>(r.key.opponents));
       st.Bind(4, static_cast<int64_t>(r.key.index));
       st.BindBlob(5, r.result);
@@ -253,13 +265,19 @@ absl::StatusOr<std::map<ResultKey, std::string>> Store::Results(int64_t job) {
   std::map<ResultKey, std::string> out;
   int rc;
   while ((rc = st.Step()) == SQLITE_ROW) {
-    out[{st.Text(0), static_cast<int>(st.Int(1)), static_cast<int>(st.Int(2))}] = st.Text(3);
+    const std::string name = st.Text(0);
+    std::optional<experiment::Phase> phase = experiment::ParsePhaseName(name);
+    if (!phase) {
+      return absl::DataLossError(
+          absl::StrCat("job ", job, " has a result of the unknown phase \"", name, "\""));
+    }
+    out[{*phase, static_cast<int>(st.Int(1)), static_cast<int>(st.Int(2))}] = st.Text(3);
   }
   if (rc != SQLITE_DONE) return st.Error();
   return out;
 }
 
-absl::StatusOr<std::vector<std::string>> Store::ResultRun(int64_t job, const std::string& phase,
+absl::StatusOr<std::vector<std::string>> Store::ResultRun(int64_t job, experiment::Phase phase,
                                                           int opponents, int first, int count) {
   absl::MutexLock lock(&mu_);
   Statement st(db_,
@@ -267,7 +285,7 @@ absl::StatusOr<std::vector<std::string>> Store::ResultRun(int64_t job, const std
                "AND idx >= ? AND idx < ? ORDER BY idx");
   if (!st.status().ok()) return st.status();
   st.Bind(1, job);
-  st.Bind(2, phase);
+  st.Bind(2, experiment::PhaseName(phase));
   st.Bind(3, static_cast<int64_t>(opponents));
   st.Bind(4, static_cast<int64_t>(first));
   st.Bind(5, static_cast<int64_t>(first) + count);

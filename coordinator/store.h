@@ -4,11 +4,13 @@
 //
 //   absl::StatusOr<std::unique_ptr<Store>> s = Store::Open("/var/lib/mural/coordinator.db");
 //   int64_t job = *(*s)->CreateJob(record);   // a JobRecord: spec text, plan text, scale
-//   bool fresh = *(*s)->PutResult(job, {Phase::kTraining, 3, 17}, bytes);  // false: had it
+//   bool fresh = *(*s)->PutResult(job, {Phase::PHASE_TRAIN, 3, 17}, bytes);  // false: had it
 //
 // Results are stored per trial, keyed by (job, phase, opponent count, index): a trial's
 // result never changes (the driver asks for each once, with its plan state fixed), so a
 // restarted coordinator replays its driver and finds every acknowledged result again.
+// Phases and job states are stored by their names (experiment/states.h), so the file reads
+// well in the sqlite3 shell; a name this build does not know is DATA_LOSS on reading.
 // Thread-safe: one connection, its calls serialized by the store's own lock.
 #ifndef MURAL_COORDINATOR_STORE_H_
 #define MURAL_COORDINATOR_STORE_H_
@@ -23,6 +25,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
+#include "experiment/states.h"
 
 struct sqlite3;
 
@@ -37,14 +40,13 @@ struct JobRecord {
   std::string spec;  // text-format ExperimentSpec
   std::string plan;  // MuRAL-PL text of the skeletal plan
   double scale = 1;
-  std::string state =
-      "submitted";     // submitted, training, merging, application, done, failed, cancelled
+  experiment::JobState state = experiment::JobState::JOB_STATE_SUBMITTED;
   std::string reason;  // why it failed or was cancelled
   int64_t created_unix = 0;
 };
 
 struct ResultKey {
-  std::string phase;  // experiment::PhaseName
+  experiment::Phase phase = experiment::Phase::PHASE_TRAIN;
   int opponents = 0;
   int index = 0;
   friend bool operator<(const ResultKey& a, const ResultKey& b) {
@@ -61,7 +63,7 @@ class Store {
 
   absl::StatusOr<int64_t> CreateJob(const JobRecord& job);
   // NOT_FOUND for an unknown job.
-  absl::Status SetJobState(int64_t job, const std::string& state, const std::string& reason = "");
+  absl::Status SetJobState(int64_t job, experiment::JobState state, const std::string& reason = "");
   absl::StatusOr<JobRecord> GetJob(int64_t job);
   absl::StatusOr<std::vector<JobRecord>> ListJobs();
 
@@ -71,7 +73,7 @@ class Store {
   absl::StatusOr<std::map<ResultKey, std::string>> Results(int64_t job);
   // The stored results of trials first, first + 1, ... of a phase and opponent count, up to
   // `count` of them, stopping at the first missing one.
-  absl::StatusOr<std::vector<std::string>> ResultRun(int64_t job, const std::string& phase,
+  absl::StatusOr<std::vector<std::string>> ResultRun(int64_t job, experiment::Phase phase,
                                                      int opponents, int first, int count);
   absl::StatusOr<int64_t> ResultCount(int64_t job);
   // Several results in one transaction (one fsync): what group commit hands over.

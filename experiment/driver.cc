@@ -12,27 +12,6 @@
 
 namespace mural::experiment {
 
-const char* PhaseName(Phase p) {
-  switch (p) {
-    case Phase::kTraining:
-      return "train";
-    case Phase::kRetrieval:
-      return "retrieval";
-    case Phase::kSearch:
-      return "search";
-    case Phase::kRL:
-      return "rl";
-  }
-  return "?";
-}
-
-std::optional<Phase> ParsePhaseName(std::string_view name) {
-  for (Phase p : kPhases) {
-    if (name == PhaseName(p)) return p;
-  }
-  return std::nullopt;
-}
-
 TrialCounts ScaledCounts(const mural::v1::ExperimentSpec& spec, double scale) {
   // Clamped to int: CheckLimits refuses such a spec, but nothing here may overflow meanwhile.
   auto scaled = [&](int n) {
@@ -52,7 +31,7 @@ absl::StatusOr<std::vector<TrialResult>> RunChainRounds(const ChainSegment& segm
   for (int start = segment.first; start < segment.end; start += round) {
     std::vector<TrialRequest> requests;
     for (int i = start; i < std::min(segment.end, start + round); ++i) {
-      requests.push_back({Phase::kRL, segment.opponents, i, now});
+      requests.push_back({Phase::PHASE_RL, segment.opponents, i, now});
     }
     absl::StatusOr<std::vector<TrialResult>> results =
         run_round(requests, static_cast<size_t>(start - segment.first));
@@ -90,7 +69,7 @@ class Batch {
     return executor_.Run(requests, [&](size_t i) { Done(requests[i].phase); });
   }
   absl::StatusOr<std::vector<TrialResult>> RunChain(const ChainSegment& segment) {
-    return executor_.RunChain(segment, [&](size_t) { Done(Phase::kRL); });
+    return executor_.RunChain(segment, [&](size_t) { Done(Phase::PHASE_RL); });
   }
 
  private:
@@ -162,10 +141,10 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
   const std::vector<int> ks(e.spec.opponent_counts().begin(), e.spec.opponent_counts().end());
   const size_t members = e.spec.team_size();
   const int nk = static_cast<int>(ks.size());
-  const std::map<Phase, int> total = {{Phase::kTraining, run.counts.training * nk},
-                                      {Phase::kRetrieval, run.counts.test * nk},
-                                      {Phase::kSearch, run.counts.test * nk},
-                                      {Phase::kRL, run.counts.rl * nk}};
+  const std::map<Phase, int> total = {{Phase::PHASE_TRAIN, run.counts.training * nk},
+                                      {Phase::PHASE_RETRIEVAL, run.counts.test * nk},
+                                      {Phase::PHASE_SEARCH, run.counts.test * nk},
+                                      {Phase::PHASE_RL, run.counts.rl * nk}};
   Batch batch(executor, progress, total);
   const std::vector<const plans::Plan*> skeletal(members, &e.plan);
 
@@ -175,12 +154,12 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
   absl::Status trained = RunWindowed(
       batch, per_count * ks.size(),
       [&](size_t r) {
-        return TrialRequest{Phase::kTraining, ks[r / per_count], static_cast<int>(r % per_count),
+        return TrialRequest{Phase::PHASE_TRAIN, ks[r / per_count], static_cast<int>(r % per_count),
                             skeletal};
       },
       [&](size_t r, TrialResult&& result) {
         if (result.success) contributions.push_back(PlanWithCases(e.plan, RetainedCases(result)));
-        run.results[Phase::kTraining][ks[r / per_count]].push_back(std::move(result));
+        run.results[Phase::PHASE_TRAIN][ks[r / per_count]].push_back(std::move(result));
       });
   if (!trained.ok()) return trained;
   absl::StatusOr<plans::Plan> merged = plans::MergeOwnedPlans(std::move(contributions));
@@ -193,7 +172,8 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
   // its own slots of `run`, made before the threads start.
   for (int k : ks) {
     run.rl_plans[k] = std::vector<plans::Plan>(members, run.merged);
-    for (Phase p : {Phase::kRetrieval, Phase::kSearch, Phase::kRL}) run.results[p][k];
+    for (Phase p : {Phase::PHASE_RETRIEVAL, Phase::PHASE_SEARCH, Phase::PHASE_RL})
+      run.results[p][k];
   }
   const std::vector<const plans::Plan*> merged_plan(members, &run.merged);
   absl::Status tests_status;
@@ -202,10 +182,10 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
     const size_t per_count = 2 * static_cast<size_t>(run.counts.test);
     auto request = [&](size_t r) {
       const size_t i = r % per_count;
-      return i % 2 == 0 ? TrialRequest{Phase::kRetrieval, ks[r / per_count],
+      return i % 2 == 0 ? TrialRequest{Phase::PHASE_RETRIEVAL, ks[r / per_count],
                                        static_cast<int>(i / 2), merged_plan}
-                        : TrialRequest{Phase::kSearch, ks[r / per_count], static_cast<int>(i / 2),
-                                       skeletal};
+                        : TrialRequest{Phase::PHASE_SEARCH, ks[r / per_count],
+                                       static_cast<int>(i / 2), skeletal};
     };
     tests_status =
         RunWindowed(batch, per_count * ks.size(), request, [&](size_t r, TrialResult&& result) {
@@ -221,7 +201,7 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
     chains.emplace_back([&, c] {
       const int k = ks[c];
       std::vector<plans::Plan>& plans = run.rl_plans.at(k);
-      std::vector<TrialResult>& chain_results = run.results.at(Phase::kRL).at(k);
+      std::vector<TrialResult>& chain_results = run.results.at(Phase::PHASE_RL).at(k);
       std::vector<const plans::Plan*> start;
       for (const plans::Plan& p : plans) start.push_back(&p);
       absl::StatusOr<std::vector<TrialResult>> results =

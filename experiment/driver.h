@@ -24,21 +24,14 @@
 
 #include "absl/status/statusor.h"
 #include "experiment/spec.h"
+#include "experiment/states.h"
 #include "experiment/trial_result.h"
 #include "plans/model.h"
 
 namespace mural::experiment {
 
-enum class Phase { kTraining, kRetrieval, kSearch, kRL };
-inline constexpr Phase kPhases[] = {Phase::kTraining, Phase::kRetrieval, Phase::kSearch,
-                                    Phase::kRL};
-// "train", "retrieval", "search", "rl".
-const char* PhaseName(Phase p);
-// The phase of such a name (from the wire); nullopt for any other text.
-std::optional<Phase> ParsePhaseName(std::string_view name);
-
 struct TrialRequest {
-  Phase phase = Phase::kTraining;
+  Phase phase = Phase::PHASE_TRAIN;
   int opponents = 1;
   int index = 0;  // in the phase's scenario set: training for kTraining, test otherwise
   // One plan per team member, in the spec's team order (the same plan for all but RL).

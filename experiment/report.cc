@@ -68,13 +68,13 @@ Report BuildReport(const Experiment& e, const ExperimentRun& run) {
     return jt == it->second.end() ? kNone : jt->second;
   };
   for (int k : r.opponents) {
-    for (Phase p : {Phase::kRetrieval, Phase::kSearch}) {
+    for (Phase p : {Phase::PHASE_RETRIEVAL, Phase::PHASE_SEARCH}) {
       const std::vector<double> x = Outcomes(results(p, k), results(p, k).size());
       r.success_rate[PhaseName(p)][k] = Mean(x);
     }
     std::vector<double>& curve = r.rl_curves[k];
     int successes = 0;
-    for (const TrialResult& t : results(Phase::kRL, k)) {
+    for (const TrialResult& t : results(Phase::PHASE_RL, k)) {
       successes += t.success;
       curve.push_back(static_cast<double>(successes) / static_cast<double>(curve.size() + 1));
     }
@@ -110,9 +110,9 @@ Report BuildReport(const Experiment& e, const ExperimentRun& run) {
   // test scenarios as retrieval and search).
   for (int k : r.opponents) {
     const std::map<std::string, const std::vector<TrialResult>*> by_mode = {
-        {"rl", &results(Phase::kRL, k)},
-        {"retrieval", &results(Phase::kRetrieval, k)},
-        {"search", &results(Phase::kSearch, k)}};
+        {"rl", &results(Phase::PHASE_RL, k)},
+        {"retrieval", &results(Phase::PHASE_RETRIEVAL, k)},
+        {"search", &results(Phase::PHASE_SEARCH, k)}};
     for (const Comparison& c : kComparisons) {
       // Each pair of modes over the scenarios both ran (RL may run fewer than the test set).
       const size_t n = std::min(by_mode.at(c.a)->size(), by_mode.at(c.b)->size());

@@ -7,7 +7,6 @@
 //
 //   mural-worker --coordinator 127.0.0.1:7400 --token-file worker.token --threads 2
 //   mural-worker --coordinator coord.example:7400 --token-file worker.token --tls-ca ca.pem
-#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -31,11 +30,13 @@
 #include "base/flags_help.h"
 #include "base/grpc_tls.h"
 #include "base/read_file.h"
+#include "base/stop_signal.h"
 #include "grpcpp/grpcpp.h"
 #include "mural/v1/cluster.grpc.pb.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
 #include "worker/pool_executor.h"
+#include "worker/trial.h"
 
 ABSL_FLAG(std::string, coordinator, "127.0.0.1:7400", "the coordinator's HOST:PORT");
 ABSL_FLAG(std::string, token_file, "", "file whose first line is the worker token (required)");
@@ -47,8 +48,7 @@ ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
 
 namespace {
 
-std::atomic<bool> stopping{false};
-void OnSignal(int) { stopping = true; }
+std::atomic<bool>& stopping = mural::StopFlag();
 
 class Worker {
  public:
@@ -123,7 +123,7 @@ class Worker {
       std::vector<std::pair<mural::v1::Task, Results>> done;
       for (const mural::v1::Task& t : resp.tasks()) {
         std::optional<Results> result = Run(t);
-        if (result && t.phase() == "rl") {
+        if (result && t.phase() == mural::experiment::Phase::PHASE_RL) {
           absl::MutexLock lock(&mu_);
           outbox_.push_back({t, *std::move(result)});  // its chain waits on it: send it now
         } else if (result) {
@@ -325,11 +325,10 @@ class Worker {
       }
       held.push_back(*p);
     }
-    const std::optional<mural::experiment::Phase> phase =
-        mural::experiment::ParsePhaseName(t.phase());
+    const mural::experiment::Phase phase = t.phase();
     if (problem.ok() && held.empty()) problem = absl::InvalidArgumentError("a task without plans");
-    if (problem.ok() && !phase) {
-      problem = absl::InvalidArgumentError(absl::StrCat("unknown phase \"", t.phase(), "\""));
+    if (problem.ok() && !mural::worker::ModeFor(phase)) {
+      problem = absl::InvalidArgumentError(absl::StrCat("a task of no known phase (", phase, ")"));
     }
     absl::StatusOr<std::shared_ptr<const mural::experiment::Experiment>> e =
         problem.ok() ? ExperimentFor(t, *held[0]) : problem;
@@ -339,7 +338,7 @@ class Worker {
     }
     std::vector<const mural::plans::Plan*> plans;
     for (const auto& p : held) plans.push_back(p.get());
-    if (t.count() > 1 && *phase == mural::experiment::Phase::kRL) {
+    if (t.count() > 1 && phase == mural::experiment::Phase::PHASE_RL) {
       // A piece of an RL chain: its rounds one after the other, reinforcing as the driver.
       absl::StatusOr<Results> results = mural::experiment::RunChainRounds(
           {t.opponents(), static_cast<int>(t.index()), static_cast<int>(t.index() + t.count()),
@@ -357,7 +356,7 @@ class Worker {
     Results out;  // the task's trials, one after the other, on the same plans
     for (int j = 0; j < std::max(1, t.count()); ++j) {
       mural::experiment::TrialRequest q;
-      q.phase = *phase;
+      q.phase = phase;
       q.opponents = t.opponents();
       q.index = static_cast<int>(t.index()) + j;
       q.plans = plans;
@@ -510,8 +509,7 @@ int main(int argc, char** argv) {
   }
   Worker worker(grpc::CreateCustomChannel(absl::GetFlag(FLAGS_coordinator), *credentials, args),
                 token);
-  signal(SIGINT, OnSignal);
-  signal(SIGTERM, OnSignal);
+  mural::InstallStopSignals();
   if (!worker.Register(name, threads)) return stopping ? 0 : 1;
   std::cout << "mural-worker: registered with " << absl::GetFlag(FLAGS_coordinator) << ", "
             << threads << " threads" << std::endl;

@@ -12,22 +12,9 @@ namespace mural::worker {
 experiment::TrialResult RunRequest(const experiment::Experiment& e,
                                    const experiment::TrialRequest& request) {
   using experiment::Phase;
-  agent::Mode mode = agent::Mode::kTraining;
-  switch (request.phase) {
-    case Phase::kTraining:
-      mode = agent::Mode::kTraining;
-      break;
-    case Phase::kRetrieval:
-      mode = agent::Mode::kRetrieval;
-      break;
-    case Phase::kSearch:
-      mode = agent::Mode::kSearch;
-      break;
-    case Phase::kRL:
-      mode = agent::Mode::kRL;
-      break;
-  }
-  const experiment::ScenarioSet set = request.phase == Phase::kTraining
+  // The driver asks only for the four phases (a task from the wire is checked on arrival).
+  const agent::Mode mode = ModeFor(request.phase).value_or(agent::Mode::kTraining);
+  const experiment::ScenarioSet set = request.phase == Phase::PHASE_TRAIN
                                           ? experiment::ScenarioSet::kTraining
                                           : experiment::ScenarioSet::kTest;
   return RunTrial(e, request.plans, mode,

@@ -9,26 +9,20 @@
 
 namespace mural::worker {
 
-const char* ModeName(agent::Mode m) {
-  switch (m) {
-    case agent::Mode::kTraining:
-      return "train";
-    case agent::Mode::kRetrieval:
-      return "retrieval";
-    case agent::Mode::kRL:
-      return "rl";
-    case agent::Mode::kSearch:
-      return "search";
+std::optional<agent::Mode> ModeFor(experiment::Phase phase) {
+  using experiment::Phase;
+  switch (phase) {
+    case Phase::PHASE_TRAIN:
+      return agent::Mode::kTraining;
+    case Phase::PHASE_RETRIEVAL:
+      return agent::Mode::kRetrieval;
+    case Phase::PHASE_SEARCH:
+      return agent::Mode::kSearch;
+    case Phase::PHASE_RL:
+      return agent::Mode::kRL;
+    default:
+      return std::nullopt;
   }
-  return "?";
-}
-
-std::optional<agent::Mode> ParseModeName(std::string_view name) {
-  for (agent::Mode m :
-       {agent::Mode::kTraining, agent::Mode::kRetrieval, agent::Mode::kRL, agent::Mode::kSearch}) {
-    if (name == ModeName(m)) return m;
-  }
-  return std::nullopt;
 }
 
 TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, agent::Mode mode,

@@ -14,6 +14,7 @@
 
 #include "agent/learning/plan_agent.h"
 #include "experiment/spec.h"
+#include "experiment/states.h"
 #include "experiment/trial_result.h"
 #include "plans/model.h"
 #include "worker/field.h"
@@ -49,9 +50,9 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
                                        agent::Mode mode, const experiment::Scenario& scenario,
                                        const std::string& log_path = "");
 
-const char* ModeName(agent::Mode m);
-// The inverse of ModeName ("train", "retrieval", "rl", "search"); nullopt otherwise.
-std::optional<agent::Mode> ParseModeName(std::string_view name);
+// The agents' mode in a phase of an experiment; nullopt for PHASE_UNSPECIFIED and for
+// numbers no phase has (a task from another version). Names: experiment::PhaseName.
+std::optional<agent::Mode> ModeFor(experiment::Phase phase);
 
 }  // namespace mural::worker
 

@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
   }
   while (true) {
     absl::StatusOr<mural::v1::Job> now = c.GetJob(job->id());
-    if (!now.ok() || now->state() == "done" || now->state() == "failed") break;
+    if (!now.ok() || mural::experiment::IsTerminal(now->state())) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   const double secs =

@@ -16,8 +16,9 @@ namespace {
 constexpr const char* kSpecs[] = {
     "plans/experiments/singlepass.textpb", "plans/experiments/givengo.textpb",
     "plans/experiments/centerpass.textpb", "plans/experiments/uefa_fourwaypass.textpb"};
-constexpr agent::Mode kModes[] = {agent::Mode::kTraining, agent::Mode::kRetrieval, agent::Mode::kRL,
-                                  agent::Mode::kSearch};
+constexpr experiment::Phase kPhases[] = {
+    experiment::Phase::PHASE_TRAIN, experiment::Phase::PHASE_RETRIEVAL, experiment::Phase::PHASE_RL,
+    experiment::Phase::PHASE_SEARCH};
 
 // The merged plan of the fully successful trials among the first 50 training scenarios
 // with one opponent (the skeleton if none succeeded).
@@ -36,7 +37,8 @@ plans::Plan Trained(const experiment::Experiment& e) {
 
 void BM_Trial(benchmark::State& state) {
   const char* spec = kSpecs[state.range(0)];
-  const agent::Mode mode = kModes[state.range(1)];
+  const experiment::Phase phase = kPhases[state.range(1)];
+  const agent::Mode mode = *worker::ModeFor(phase);
   absl::StatusOr<experiment::Experiment> e = experiment::LoadExperiment(spec);
   if (!e.ok()) {
     state.SkipWithError(std::string(e.status().message()).c_str());
@@ -56,7 +58,7 @@ void BM_Trial(benchmark::State& state) {
     successes += r.success;
     ++index;
   }
-  state.SetLabel(e->spec.name() + " " + worker::ModeName(mode));
+  state.SetLabel(e->spec.name() + " " + experiment::PhaseName(phase));
   state.counters["trials_per_s"] = benchmark::Counter(index, benchmark::Counter::kIsRate);
   state.counters["cycles_per_trial"] = static_cast<double>(cycles) / index;
   state.counters["success_rate"] = static_cast<double>(successes) / index;

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "coordinator/store.h"
+#include "gmock/gmock.h"
 #include "grpcpp/generic/generic_stub.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
@@ -58,6 +59,10 @@ class Cluster {
                                      dir_ + "/worker.token",
                                      "--lease-seconds",
                                      std::to_string(lease_seconds)};
+    // A lease of a second or two lapses now and then even for a healthy worker on a slow
+    // (sanitized, shared) machine; the tests with such leases are about what a lapse
+    // changes, so the number of attempts must not end their job.
+    if (lease_seconds <= 2) args.insert(args.end(), {"--max-attempts", "1000"});
     args.insert(args.end(), coordinator_args.begin(), coordinator_args.end());
     coordinator_ = std::make_unique<MuralProcess>(COORDINATOR_BIN, std::move(args));
     std::smatch m;
@@ -169,7 +174,7 @@ TEST(ClusterTest, OneWorkerAndThreeWorkersGiveTheBytesOfMuralRun) {
     for (int i = 0; i < n; ++i) c.AddWorker();
     const std::string id = c.Submit(kSpec, "0.01");
     ASSERT_FALSE(id.empty());
-    EXPECT_NE(c.WaitForEnd(id).find(": done"), std::string::npos) << n;
+    EXPECT_THAT(c.WaitForEnd(id), ::testing::HasSubstr(": done")) << n;
     ExpectSameFiles(Reference(c.dir(), kSpec, "0.01"), c.Fetch(id));
   }
 }
@@ -266,7 +271,7 @@ TEST(ClusterTest, ACoordinatorKilledMidJobResumesWithTheSameBytes) {
   c.coordinator().Signal(SIGKILL);
   c.coordinator().Wait();
   ASSERT_TRUE(c.StartCoordinator());  // same port: the workers reconnect by themselves
-  EXPECT_NE(c.WaitForEnd(id).find(": done"), std::string::npos);
+  EXPECT_THAT(c.WaitForEnd(id), ::testing::HasSubstr(": done"));
   ExpectSameFiles(Reference(c.dir(), "plans/experiments/givengo.textpb", "0.05"), c.Fetch(id));
   c.StopCoordinator();
   absl::StatusOr<std::unique_ptr<coordinator::Store>> store = coordinator::Store::Open(c.db());
@@ -312,7 +317,7 @@ TEST(ClusterTest, ManyKillsOfTheCoordinatorAndWorkersInOneJobChangeNothing) {
   EXPECT_EQ(worker_kills, 12);
   EXPECT_EQ(coordinator_kills, 3);
   EXPECT_EQ(mid_job, 12) << "the job ended before the last kill: make it longer";
-  EXPECT_NE(c.WaitForEnd(id, /*seconds=*/300).find(": done"), std::string::npos);
+  EXPECT_THAT(c.WaitForEnd(id, /*seconds=*/300), ::testing::HasSubstr(": done"));
   ExpectSameFiles(Reference(c.dir(), kSpec, scale), c.Fetch(id));
   c.StopCoordinator();
   absl::StatusOr<std::unique_ptr<coordinator::Store>> store = coordinator::Store::Open(c.db());
@@ -324,15 +329,15 @@ TEST(ClusterTest, ManyKillsOfTheCoordinatorAndWorkersInOneJobChangeNothing) {
       (*store)->Results(std::stoll(id));
   ASSERT_TRUE(rows.ok());
   std::map<std::string, int> per_phase;
-  for (const auto& [key, row] : *rows) ++per_phase[key.phase];
+  for (const auto& [key, row] : *rows) ++per_phase[experiment::PhaseName(key.phase)];
   EXPECT_EQ(per_phase["train"], 5 * 300);
   EXPECT_EQ(per_phase["retrieval"], 5 * 300);
   EXPECT_EQ(per_phase["search"], 5 * 300);
   EXPECT_EQ(per_phase["rl"], 5 * 600);
   for (const auto& [key, row] : *rows) {
-    const int n = key.phase == "rl" ? 600 : 300;
+    const int n = key.phase == experiment::Phase::PHASE_RL ? 600 : 300;
     EXPECT_TRUE(key.index >= 0 && key.index < n && key.opponents >= 1 && key.opponents <= 5)
-        << key.phase << " " << key.opponents << " " << key.index;
+        << experiment::PhaseName(key.phase) << " " << key.opponents << " " << key.index;
   }
 }
 
@@ -349,7 +354,7 @@ TEST(ClusterTest, AWorkerKilledOrStalledPastItsLeaseChangesNothing) {
   stalled.Signal(SIGSTOP);
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // past the 1 s lease
   stalled.Signal(SIGCONT);  // its late report must be refused, not counted
-  EXPECT_NE(c.WaitForEnd(id).find(": done"), std::string::npos);
+  EXPECT_THAT(c.WaitForEnd(id), ::testing::HasSubstr(": done"));
   ExpectSameFiles(Reference(c.dir(), kSpec, "0.02"), c.Fetch(id));
 }
 
@@ -390,7 +395,7 @@ TEST(ClusterTest, WatchCancelAndWorkers) {
     EXPECT_EQ(cancel.Wait(), 0);
   }
   EXPECT_EQ(c.Job({"cancel", big}).Wait(), 1);
-  EXPECT_NE(c.WaitForEnd(big, 10).find(": cancelled"), std::string::npos);
+  EXPECT_THAT(c.WaitForEnd(big, 10), ::testing::HasSubstr(": cancelled"));
   EXPECT_EQ(c.Job({"watch", big}).Wait(), 1);
   EXPECT_EQ(c.Job({"status", "999"}).Wait(), 1);  // NOT_FOUND
   EXPECT_EQ(c.Job({"status", "x"}).Wait(), 2);
@@ -461,7 +466,7 @@ TEST(ClusterTest, OverTlsAJobRunsAndPlaintextClientsAreTurnedAway) {
   c.AddWorker();
   const std::string id = c.Submit(kSpec, "0.01");
   ASSERT_FALSE(id.empty());
-  EXPECT_NE(c.WaitForEnd(id).find(": done"), std::string::npos);
+  EXPECT_THAT(c.WaitForEnd(id), ::testing::HasSubstr(": done"));
   ExpectSameFiles(Reference(c.dir(), kSpec, "0.01"), c.Fetch(id));
   // A plaintext client cannot talk to a TLS server: UNAVAILABLE, exit 1.
   c.job_args.clear();
@@ -497,7 +502,7 @@ TEST(ClusterTest, WithAClientCaEveryClientNeedsACertificate) {
   c.AddWorker();
   const std::string id = c.Submit(kSpec, "0.01");
   ASSERT_FALSE(id.empty());
-  EXPECT_NE(c.WaitForEnd(id).find(": done"), std::string::npos);
+  EXPECT_THAT(c.WaitForEnd(id), ::testing::HasSubstr(": done"));
 }
 
 TEST(ClusterTest, PlaintextBeyondLoopbackIsRefusedAtStart) {
@@ -520,7 +525,8 @@ TEST(ClusterTest, PlaintextBeyondLoopbackIsRefusedAtStart) {
 // A command's exit status and its stderr (short-lived commands only: it waits for the exit).
 std::pair<int, std::string> RunForStderr(const std::string& dir, const std::string& command) {
   const std::string err = dir + "/stderr.txt";
-  const int status = std::system((command + " >/dev/null 2>" + err).c_str());
+  // A hung daemon fails the test in two minutes (exit 124) instead of at ctest's timeout.
+  const int status = std::system(("timeout -k 5 120 " + command + " >/dev/null 2>" + err).c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ReadFile(err)};
 }
 

@@ -1,6 +1,7 @@
 // A binary as a child process of a test: started with arguments, its stdout read line by
-// line, signalled and stopped by its PID (SIGTERM, then waited for) when the object goes
-// away. MuralProcess runs `mural`; MURAL_BIN (its path) is defined by the test's target.
+// line, signalled and stopped by its PID (SIGTERM, then waited for; SIGKILL and a test
+// failure if it hangs) when the object goes away. MuralProcess runs `mural`; MURAL_BIN (its path)
+// is defined by the test's target.
 #ifndef MURAL_TESTS_COMMON_MURAL_PROCESS_H_
 #define MURAL_TESTS_COMMON_MURAL_PROCESS_H_
 
@@ -16,6 +17,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "gtest/gtest.h"
 
 extern char** environ;
 
@@ -89,12 +92,16 @@ class MuralProcess {
     ::waitpid(pid_, &status, 0);
     pid_ = -1;
   }
+  // SIGTERM and wait. A process still running a minute later is hung, not slow: it is
+  // killed and the test fails saying so, instead of waiting for ctest's timeout.
   void Stop() {
     if (pid_ <= 0) return;
+    const pid_t pid = pid_;
     ::kill(pid_, SIGTERM);
-    int status;
-    ::waitpid(pid_, &status, 0);
-    pid_ = -1;
+    if (!WaitFor(std::chrono::seconds(60)).has_value()) {
+      Kill();
+      ADD_FAILURE() << "process " << pid << " did not stop within 60 s of SIGTERM; killed";
+    }
   }
 
  private:

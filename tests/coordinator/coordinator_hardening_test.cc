@@ -76,13 +76,14 @@ TEST(CoordinatorHardeningTest, AReportAfterItsBatchFailedFindsNoTask) {
   ASSERT_EQ(got.size(), 2u);
   const mural::v1::Task& kept = got[1];  // got[0] is left to lapse
   // Keep the second lease alive until the job has failed on the first.
-  std::string state;
-  for (int i = 0; i < 200 && state != "failed"; ++i) {
-    ASSERT_TRUE(c.Renew(ClaimOf(kept, w)).ok() || state == "failed");
+  const experiment::JobState failed = experiment::JobState::JOB_STATE_FAILED;
+  experiment::JobState state = experiment::JobState::JOB_STATE_UNSPECIFIED;
+  for (int i = 0; i < 200 && state != failed; ++i) {
+    ASSERT_TRUE(c.Renew(ClaimOf(kept, w)).ok() || state == failed);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     state = c.GetJob(job->id())->state();
   }
-  ASSERT_EQ(state, "failed");
+  ASSERT_EQ(state, failed);
   EXPECT_NE(c.GetJob(job->id())->reason().find("leases expired"), std::string::npos);
   const absl::StatusOr<bool> late = c.Report(ClaimOf(kept, w), TwoAgentResult());
   EXPECT_EQ(late.status().code(), absl::StatusCode::kNotFound) << late.status();
@@ -215,7 +216,7 @@ TEST(CoordinatorHardeningTest, ALeaseBelongsToItsWorkerAndABadResultNeverFailsTh
     }
     ASSERT_TRUE(found);
   }
-  EXPECT_EQ(c.GetJob(job->id())->state(), "training");
+  EXPECT_EQ(c.GetJob(job->id())->state(), experiment::JobState::JOB_STATE_TRAINING);
   ASSERT_TRUE(c.Report(holder, TwoAgentResult()).ok());
   EXPECT_EQ(store->Results(job->id())->size(), 1u);
 }
@@ -267,12 +268,12 @@ TEST(CoordinatorHardeningTest, JobsBeyondTheLimitsAreRefusedAtSubmitAndFailAtRes
   stored.spec = with("training_trials", "2147483647");
   stored.plan = PlanText();
   stored.scale = 1;
-  stored.state = "training";
+  stored.state = experiment::JobState::JOB_STATE_TRAINING;
   const int64_t id = *store->CreateJob(stored);
   ASSERT_TRUE(c.ResumeJobs().ok());
   absl::StatusOr<mural::v1::Job> j = c.GetJob(id);
   ASSERT_TRUE(j.ok());
-  EXPECT_EQ(j->state(), "failed");
+  EXPECT_EQ(j->state(), experiment::JobState::JOB_STATE_FAILED);
   EXPECT_NE(j->reason().find("beyond the limits: training_trials 2147483647"), std::string::npos)
       << j->reason();
 }

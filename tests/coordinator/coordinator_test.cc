@@ -14,6 +14,7 @@
 #include "plans/printer.h"
 #include "tests/common/files.h"
 #include "worker/pool_executor.h"
+#include "worker/trial.h"
 
 namespace mural::coordinator {
 namespace {
@@ -56,7 +57,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   for (int round = 0; round < 20000; ++round) {
     absl::StatusOr<mural::v1::Job> now = c.GetJob(job->id());
     ASSERT_TRUE(now.ok());
-    if (now->state() == "done" || now->state() == "failed") break;
+    if (experiment::IsTerminal(now->state())) break;
     absl::StatusOr<std::vector<mural::v1::Task>> tasks = c.Lease(worker, 4);
     ASSERT_TRUE(tasks.ok());
     if (tasks->empty()) {
@@ -95,10 +96,10 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
       absl::StatusOr<experiment::Experiment> e =
           experiment::ExperimentFromText(t.spec(), plan_text, "task");
       ASSERT_TRUE(e.ok());
-      ASSERT_TRUE(experiment::ParsePhaseName(t.phase()).has_value()) << t.phase();
-      const experiment::Phase phase = *experiment::ParsePhaseName(t.phase());
+      const experiment::Phase phase = t.phase();
+      ASSERT_TRUE(worker::ModeFor(phase).has_value()) << phase;
       std::vector<experiment::TrialResult> results;
-      if (t.count() > 1 && phase != experiment::Phase::kRL) {  // consecutive trials
+      if (t.count() > 1 && phase != experiment::Phase::PHASE_RL) {  // consecutive trials
         ++outcomes["multi-trial tasks"];
         for (int j = 0; j < t.count(); ++j) {
           experiment::TrialRequest q{phase, t.opponents(), static_cast<int>(t.index()) + j,
@@ -145,7 +146,8 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
       ++outcomes[got[0].ok() ? "stale accepted" : "stale refused"];
       if (got[1].ok() && *got[1]) {
         for (int j = 0; j < std::max(1, t.count()); ++j) {
-          ++accepted[absl::StrCat(t.phase(), "/", t.opponents(), "/", t.index() + j)];
+          ++accepted[absl::StrCat(experiment::PhaseName(t.phase()), "/", t.opponents(), "/",
+                                  t.index() + j)];
         }
       }
       ++outcomes[got[1].ok() ? (*got[1] ? "accepted" : "repeat") : "refused"];
@@ -154,7 +156,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   }
   absl::StatusOr<mural::v1::Job> end = c.GetJob(job->id());
   ASSERT_TRUE(end.ok());
-  ASSERT_EQ(end->state(), "done") << end->reason();
+  ASSERT_EQ(end->state(), experiment::JobState::JOB_STATE_DONE) << end->reason();
   EXPECT_GT(abandoned, 0);
   EXPECT_EQ(outcomes["stale accepted"], 0);
   EXPECT_EQ(outcomes["accepted twice"], 0);
@@ -177,11 +179,12 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   const experiment::Report report = experiment::BuildReport(*e, *local);
   ASSERT_EQ(end->counts_size(), 4 * e->spec.opponent_counts_size());
   for (const mural::v1::Job::CountProgress& count : end->counts()) {
-    EXPECT_EQ(count.done(), count.total()) << count.phase() << " " << count.opponents();
-    if (count.phase() == "retrieval" || count.phase() == "search") {
+    const std::string phase = experiment::PhaseName(count.phase());
+    EXPECT_EQ(count.done(), count.total()) << phase << " " << count.opponents();
+    if (phase == "retrieval" || phase == "search") {
       EXPECT_DOUBLE_EQ(static_cast<double>(count.successes()) / count.done(),
-                       report.success_rate.at(count.phase()).at(count.opponents()))
-          << count.phase() << " " << count.opponents();
+                       report.success_rate.at(phase).at(count.opponents()))
+          << phase << " " << count.opponents();
     }
   }
   EXPECT_GT(end->cases_size(), 0);

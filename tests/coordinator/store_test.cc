@@ -2,12 +2,16 @@
 // reopen, a repeated result changes nothing, and the file passes integrity_check.
 #include "coordinator/store.h"
 
+#include <sqlite3.h>
+
 #include <filesystem>
 
 #include "gtest/gtest.h"
 
 namespace mural::coordinator {
 namespace {
+
+constexpr experiment::Phase kTrain = experiment::Phase::PHASE_TRAIN;
 
 std::string FreshPath(const std::string& name) {
   const std::string path = ::testing::TempDir() + "/" + name;
@@ -28,24 +32,24 @@ TEST(StoreTest, JobsAndResultsSurviveAReopen) {
     absl::StatusOr<int64_t> id = (*s)->CreateJob(record);
     ASSERT_TRUE(id.ok()) << id.status();
     job = *id;
-    ASSERT_TRUE((*s)->SetJobState(job, "training").ok());
-    EXPECT_TRUE(*(*s)->PutResult(job, {"train", 1, 0}, std::string("a\0b", 3)));
-    EXPECT_TRUE(*(*s)->PutResult(job, {"train", 1, 1}, "second"));
+    ASSERT_TRUE((*s)->SetJobState(job, experiment::JobState::JOB_STATE_TRAINING).ok());
+    EXPECT_TRUE(*(*s)->PutResult(job, {kTrain, 1, 0}, std::string("a\0b", 3)));
+    EXPECT_TRUE(*(*s)->PutResult(job, {kTrain, 1, 1}, "second"));
     // A repeated report: acknowledged, the first result stays.
-    EXPECT_FALSE(*(*s)->PutResult(job, {"train", 1, 0}, "other"));
+    EXPECT_FALSE(*(*s)->PutResult(job, {kTrain, 1, 0}, "other"));
   }
   absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
   ASSERT_TRUE(s.ok());
   absl::StatusOr<JobRecord> j = (*s)->GetJob(job);
   ASSERT_TRUE(j.ok());
-  EXPECT_EQ(j->state, "training");
+  EXPECT_EQ(j->state, experiment::JobState::JOB_STATE_TRAINING);
   EXPECT_EQ(j->spec, "name: \"x\"");
   EXPECT_EQ(j->scale, 0.5);
   EXPECT_GT(j->created_unix, 0);
   absl::StatusOr<std::map<ResultKey, std::string>> r = (*s)->Results(job);
   ASSERT_TRUE(r.ok());
   ASSERT_EQ(r->size(), 2u);
-  EXPECT_EQ(r->at({"train", 1, 0}), std::string("a\0b", 3));  // bytes, not text
+  EXPECT_EQ(r->at({kTrain, 1, 0}), std::string("a\0b", 3));  // bytes, not text
   EXPECT_EQ(*(*s)->IntegrityCheck(), "ok");
   EXPECT_EQ((*s)->ListJobs()->size(), 1u);
 }
@@ -54,10 +58,36 @@ TEST(StoreTest, UnknownJobsAndBadPaths) {
   absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(FreshPath("store_test_unknown.db"));
   ASSERT_TRUE(s.ok());
   EXPECT_EQ((*s)->GetJob(42).status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ((*s)->SetJobState(42, "done").code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ((*s)->SetJobState(42, experiment::JobState::JOB_STATE_DONE).code(),
+            absl::StatusCode::kNotFound);
   // A result for a job that does not exist breaks the foreign key and is refused.
-  EXPECT_FALSE((*s)->PutResult(42, {"train", 1, 0}, "x").ok());
+  EXPECT_FALSE((*s)->PutResult(42, {kTrain, 1, 0}, "x").ok());
   EXPECT_FALSE(Store::Open("/nonexistent-dir/x/store.db").ok());
+}
+
+// States and phases are stored by name (readable in the sqlite3 shell): a name this build
+// does not know (a newer coordinator's, or a hand edit) is DATA_LOSS, not a guess.
+TEST(StoreTest, AStateOrPhaseNameItDoesNotKnowIsDataLoss) {
+  const std::string path = FreshPath("store_test_names.db");
+  int64_t job = 0;
+  {
+    absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
+    ASSERT_TRUE(s.ok());
+    job = *(*s)->CreateJob(JobRecord{});
+    ASSERT_TRUE(*(*s)->PutResult(job, {kTrain, 1, 0}, "x"));
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE jobs SET state = 'paused'; UPDATE results SET phase = 'x'",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ((*s)->GetJob(job).status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_NE((*s)->GetJob(job).status().message().find("\"paused\""), std::string::npos);
+  EXPECT_EQ((*s)->ListJobs().status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_EQ((*s)->Results(job).status().code(), absl::StatusCode::kDataLoss);
 }
 
 }  // namespace

@@ -3,3 +3,4 @@ mural_cc_test(NAME experiment_statistics_test SRCS statistics_test.cc DEPS mural
 mural_cc_test(NAME experiment_driver_test SRCS driver_test.cc DEPS mural::experiment LABELS unit concurrency)
 mural_cc_test(NAME experiment_report_test SRCS report_test.cc DEPS mural::experiment LABELS unit)
 mural_cc_test(NAME experiment_trial_result_test SRCS trial_result_test.cc DEPS mural::experiment LABELS unit concurrency)
+mural_cc_test(NAME experiment_states_test SRCS states_test.cc DEPS mural::experiment LABELS unit)

@@ -68,9 +68,9 @@ TEST(DriverWindowTest, ManyTrialsAreAskedForInBoundedWindowsAndComeBackInOrder) 
   EXPECT_LE(executor.peak(), 4u * 4096u + 5u);
   EXPECT_GT(executor.peak(), 4096u);  // the windows overlap
   for (int k = 1; k <= 5; ++k) {
-    for (const Phase p : {Phase::kTraining, Phase::kRetrieval, Phase::kSearch}) {
+    for (const Phase p : {Phase::PHASE_TRAIN, Phase::PHASE_RETRIEVAL, Phase::PHASE_SEARCH}) {
       const std::vector<TrialResult>& got = run->results.at(p).at(k);
-      ASSERT_EQ(got.size(), p == Phase::kTraining ? 30000u : 9000u) << PhaseName(p) << " " << k;
+      ASSERT_EQ(got.size(), p == Phase::PHASE_TRAIN ? 30000u : 9000u) << PhaseName(p) << " " << k;
       for (size_t i = 0; i < got.size(); ++i) {
         ASSERT_EQ(got[i].cycles, static_cast<int>(i)) << PhaseName(p) << " " << k;
       }

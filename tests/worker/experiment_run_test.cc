@@ -36,7 +36,7 @@ TEST(ExperimentRunTest, MergeKeepsOnlyFullySuccessfulTrials) {
   const experiment::ExperimentRun run = RunPipeline(e, 0.02, 2);  // 20 training trials per count
   std::vector<plans::Plan> successful = {e.plan}, everything = {e.plan};
   int failed_with_cases = 0;
-  for (const auto& [k, results] : run.results.at(experiment::Phase::kTraining)) {
+  for (const auto& [k, results] : run.results.at(experiment::Phase::PHASE_TRAIN)) {
     ASSERT_EQ(results.size(), 20u);
     for (const experiment::TrialResult& r : results) {
       const plans::Plan p = PlanWithCases(e.plan, RetainedCases(r));
@@ -88,7 +88,7 @@ TEST(ExperimentRunTest, RlInRoundsOfOneIsTheSequentialLoop) {
       const TrialResult r =
           RunTrial(e, state, agent::Mode::kRL,
                    experiment::MakeScenario(e.spec, experiment::ScenarioSet::kTest, k, i));
-      EXPECT_EQ(r, run.results.at(experiment::Phase::kRL).at(k)[i]) << k << "/" << i;
+      EXPECT_EQ(r, run.results.at(experiment::Phase::PHASE_RL).at(k)[i]) << k << "/" << i;
       for (size_t m = 0; m < plans.size(); ++m) ApplyReinforcement(r.agents[m], &plans[m]);
     }
     for (size_t m = 0; m < plans.size(); ++m) {
@@ -146,7 +146,8 @@ TEST(ExperimentRunTest, RetrievalOnUefaFourwaypassSucceedsWithItsCases) {
   const experiment::ExperimentRun run = RunPipeline(e, 0.05, 2);
   const experiment::Report r = experiment::BuildReport(e, run);
   EXPECT_GE(r.success_rate.at("retrieval").at(1), 0.2);
-  for (const experiment::TrialResult& t : run.results.at(experiment::Phase::kRetrieval).at(1)) {
+  for (const experiment::TrialResult& t :
+       run.results.at(experiment::Phase::PHASE_RETRIEVAL).at(1)) {
     if (!t.success) continue;
     int used = 0;
     for (const AgentResult& a : t.agents) {

@@ -135,12 +135,12 @@ TEST(TrialTest, SearchWithoutASolutionFailsTheStepAtOnce) {
     EXPECT_TRUE(shallow.agents[0].cases.empty());
     // Matched in the first cycles of play and failed in the same cycle: far below the
     // 80-cycle postcondition timeout it would otherwise have waited for.
-    EXPECT_LE(shallow.cycles, 5) << ModeName(mode);
+    EXPECT_LE(shallow.cycles, 5) << static_cast<int>(mode);
 
     e.spec.set_search_depth(8);
     const TrialResult deep = RunTrial(e, *plan, mode, DribbleAheadScenario());
     ASSERT_EQ(deep.agents.size(), 1u);
-    EXPECT_TRUE(deep.success) << ModeName(mode);
+    EXPECT_TRUE(deep.success) << static_cast<int>(mode);
     EXPECT_GT(deep.cycles, 5);
   }
 }
