@@ -41,7 +41,12 @@ int Skills(const Args& args) {
     remote = *std::move(field);
     where = "over UDP against " + server;
   }
-  const worker::SkillFigures f = worker::RunSkillBench(trials, seed, remote.get());
+  absl::StatusOr<worker::SkillFigures> figures = worker::RunSkillBench(trials, seed, remote.get());
+  if (!figures.ok()) {
+    std::cerr << "mural bench skills: " << figures.status().message() << "\n";
+    return kExitFailure;
+  }
+  const worker::SkillFigures& f = *figures;
   const std::pair<const char*, double> rows[] = {
       {"localization_error_mean_m", f.localization_error_mean_m},
       {"localization_error_p95_m", f.localization_error_p95_m},

@@ -79,7 +79,13 @@ int Trial(const Args& args) {
     }
     r = *std::move(remote);
   } else {
-    r = worker::RunTrial(*e, plan, mode, scenario, args.Get("--log"));
+    absl::StatusOr<worker::TrialResult> local =
+        worker::RunTrial(*e, plan, mode, scenario, args.Get("--log"));
+    if (!local.ok()) {
+      std::cerr << "mural trial: " << local.status().message() << "\n";
+      return kExitFailure;
+    }
+    r = *std::move(local);
   }
   // Only a fully successful training trial contributes its cases (§3.4.2); otherwise no
   // file is written, so a shell loop can merge whatever files exist.

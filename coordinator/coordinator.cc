@@ -868,7 +868,10 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
       }
       if (!misfit.ok()) {
         // Not the trials asked for: this lease ends and another worker gets the task.
-        (void)leases_.Revoke(claim);
+        if (absl::Status s = leases_.Revoke(claim); !s.ok()) {  // Check passed: not expected
+          out[i] = s;
+          continue;
+        }
         out[i] = absl::InvalidArgumentError(
             absl::StrCat(misfit.message(), "; the task is leased again"));
         continue;

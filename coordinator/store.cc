@@ -150,6 +150,8 @@ absl::StatusOr<int> Store::Write(const char* sql, const std::function<void(State
     }
   }
   if (!status.ok()) {
+    // The first error is the one to report; should the rollback fail too, SQLite rolls the
+    // transaction back itself when the next BEGIN finds it open (Exec reports that one).
     (void)Exec("ROLLBACK");
     return status;
   }
@@ -250,6 +252,8 @@ absl::StatusOr<std::vector<bool>> Store::PutResults(const std::vector<NewResult>
     }
   }
   if (!status.ok()) {
+    // The first error is the one to report; should the rollback fail too, SQLite rolls the
+    // transaction back itself when the next BEGIN finds it open (Exec reports that one).
     (void)Exec("ROLLBACK");
     return status;
   }

@@ -106,12 +106,7 @@ void AppendPlayer(const PlayerState& p, double visible_angle, std::string* out) 
 
 std::string FormatServerParamLine(const ServerParams& params) {
   std::string line = "(server_param ";
-  for (const std::string& name : ServerParams::Names()) {
-    double v = 0;
-    // Names() lists only registered names, so Get cannot fail.
-    (void)params.Get(name, &v);
-    Param(&line, name.c_str(), v);
-  }
+  for (const auto& [name, v] : params.Values()) Param(&line, name.c_str(), v);
   line.push_back(')');
   return line;
 }
@@ -193,6 +188,8 @@ absl::StatusOr<std::unique_ptr<GameLogWriter>> GameLogWriter::Open(const std::st
   return w;
 }
 
+// A writer dropped without Close (an error path) still flushes what it has; a failure here
+// has no one to tell, and the caller that wanted to know calls Close itself.
 GameLogWriter::~GameLogWriter() { (void)Close(); }
 
 absl::Status GameLogWriter::Write(const std::string& text) {

@@ -72,6 +72,12 @@ const std::vector<Entry>& Table() {
 
 #undef MURAL_PARAM
 
+double ValueOf(const ServerParams& p, const Entry& e) {
+  if (auto* d = std::get_if<double ServerParams::*>(&e.field)) return p.*(*d);
+  if (auto* b = std::get_if<bool ServerParams::*>(&e.field)) return (p.*(*b)) ? 1 : 0;
+  return p.*(*std::get_if<int ServerParams::*>(&e.field));
+}
+
 const Entry* Find(absl::string_view name) {
   for (const Entry& e : Table()) {
     if (e.name == name) return &e;
@@ -107,14 +113,14 @@ absl::Status ServerParams::Set(absl::string_view name, double value) {
 absl::Status ServerParams::Get(absl::string_view name, double* value) const {
   const Entry* e = Find(name);
   if (!e) return absl::NotFoundError(absl::StrCat("unknown parameter '", name, "'"));
-  if (auto* d = std::get_if<double ServerParams::*>(&e->field)) {
-    *value = this->*(*d);
-  } else if (auto* b = std::get_if<bool ServerParams::*>(&e->field)) {
-    *value = (this->*(*b)) ? 1 : 0;
-  } else {
-    *value = this->*(*std::get_if<int ServerParams::*>(&e->field));
-  }
+  *value = ValueOf(*this, *e);
   return absl::OkStatus();
+}
+
+std::vector<std::pair<std::string, double>> ServerParams::Values() const {
+  std::vector<std::pair<std::string, double>> out;
+  for (const Entry& e : Table()) out.emplace_back(e.name, ValueOf(*this, e));
+  return out;
 }
 
 ServerParams ServerParams::NoiseOff() {

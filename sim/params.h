@@ -9,6 +9,7 @@
 #define MURAL_SIM_PARAMS_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -103,6 +104,8 @@ struct ServerParams {
 
   // Every registered name, in alphabetical order (for server_param messages and --help).
   static std::vector<std::string> Names();
+  // Every parameter with its value (booleans as 0 and 1), in the order of Names().
+  std::vector<std::pair<std::string, double>> Values() const;
 };
 
 }  // namespace mural::sim

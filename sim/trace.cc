@@ -106,9 +106,15 @@ class Replayer {
     options.referee = false;
     options.window_phase = window_phase;
     world_.emplace(params, /*seed=*/1, options);
-    p0_ = *world_->Connect("Ref", false, 15);
-    (void)*world_->Connect("Ref", false, 15);
-    (void)*world_->Connect("Opp", false, 15);
+    // The recording's three players: ours is the first, the other two are only seen.
+    absl::StatusOr<int> p0 = world_->Connect("Ref", false, 15);
+    absl::StatusOr<int> p1 = world_->Connect("Ref", false, 15);
+    absl::StatusOr<int> p2 = world_->Connect("Opp", false, 15);
+    if (!p0.ok() || !p1.ok() || !p2.ok()) {
+      setup_error_ = "the replay's three players could not connect";
+      return;
+    }
+    p0_ = *p0;
     world_->SetVisualCount(p0_, visual_count);
     world_->Trainer(ChangeMode("play_on"));
   }
@@ -122,6 +128,10 @@ class Replayer {
         r.first_difference = std::move(what);
       }
     };
+    if (!setup_error_.empty()) {
+      fail(setup_error_);
+      return r;
+    }
     Trainer("(recover)");
     for (const std::string& cmd : s.setup) {
       if (std::string err = Trainer(cmd); !err.empty())
@@ -146,7 +156,13 @@ class Replayer {
           fail(absl::StrCat("cycle ", k, ": cannot parse commands: ", cmds.status().message()));
           break;
         }
-        for (const protocol::PlayerCommand& cmd : *cmds) (void)world_->Command(p0_, cmd);
+        for (const protocol::PlayerCommand& cmd : *cmds) {
+          // The real server took every recorded command; ours refusing one is a difference.
+          if (absl::Status refused = world_->Command(p0_, cmd); !refused.ok()) {
+            fail(absl::StrCat("cycle ", k, ": our server refused ", c.commands, ": ",
+                              refused.message()));
+          }
+        }
       }
       world_->Step();
       ++r.cycles;
@@ -230,6 +246,7 @@ class Replayer {
 
   std::optional<World> world_;
   int p0_ = 0;
+  std::string setup_error_;  // why the replay cannot run (empty: it can)
 };
 
 }  // namespace

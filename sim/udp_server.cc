@@ -91,6 +91,7 @@ struct UdpServer::Impl {
   Clock::time_point think_at{};
   int64_t cycles = 0;
   std::unique_ptr<GameLogWriter> log;
+  absl::Status log_error;  // the first failed Append
 
   explicit Impl(const ServerOptions& o) : options(o), world(o.params, o.seed, World::Options()) {}
 
@@ -118,9 +119,7 @@ struct UdpServer::Impl {
 
   std::string ServerParamText() const {
     std::string out = "(server_param ";
-    for (const std::string& name : ServerParams::Names()) {
-      double v = 0;
-      (void)options.params.Get(name, &v);
+    for (const auto& [name, v] : options.params.Values()) {
       absl::StrAppend(&out, "(", name, " ", protocol::FormatNumber(v), ")");
     }
     return out + ")";
@@ -374,7 +373,7 @@ struct UdpServer::Impl {
   void StepAndSend() {
     world.Step();
     ++cycles;
-    if (log) (void)log->Append(world);
+    if (log && log_error.ok()) log_error = log->Append(world);
     for (Client& c : clients) {
       if (c.gone) continue;
       if (c.kind == Client::Kind::kPlayer) {
@@ -495,6 +494,8 @@ absl::Status UdpServer::Run(const std::atomic<bool>* stop) {
       std::chrono::microseconds(static_cast<int64_t>(s.options.params.simulator_step * 1000));
   std::vector<pollfd> fds;
   while (!stop->load(std::memory_order_relaxed)) {
+    // A game log the user asked for that cannot be written ends the server, saying why.
+    if (!s.log_error.ok()) return s.log_error;
     fds.clear();
     for (int fd : {s.player_fd, s.trainer_fd, s.coach_fd}) fds.push_back({fd, POLLIN, 0});
     for (const Impl::Client& c : s.clients) fds.push_back({c.fd, POLLIN, 0});

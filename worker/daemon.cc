@@ -30,6 +30,7 @@
 #include "base/flags_help.h"
 #include "base/grpc_tls.h"
 #include "base/read_file.h"
+#include "base/status_macros.h"
 #include "base/stop_signal.h"
 #include "grpcpp/grpcpp.h"
 #include "mural/v1/cluster.grpc.pb.h"
@@ -343,14 +344,21 @@ class Worker {
       absl::StatusOr<Results> results = mural::experiment::RunChainRounds(
           {t.opponents(), static_cast<int>(t.index()), static_cast<int>(t.index() + t.count()),
            std::max(1, t.round_size()), plans},
-          [&](const std::vector<mural::experiment::TrialRequest>& round, size_t) {
+          [&](const std::vector<mural::experiment::TrialRequest>& round,
+              size_t) -> absl::StatusOr<Results> {
             Results out;
             for (const mural::experiment::TrialRequest& q : round) {
-              out.push_back(mural::worker::RunRequest(**e, q));
+              MURAL_ASSIGN_OR_RETURN(mural::experiment::TrialResult r,
+                                     mural::worker::RunRequest(**e, q));
+              out.push_back(std::move(r));
             }
             return absl::StatusOr<Results>(std::move(out));
           });
-      if (!results.ok()) return std::nullopt;
+      if (!results.ok()) {
+        std::cerr << "mural-worker: task " << t.task() << ": " << results.status().message()
+                  << "\n";
+        return std::nullopt;
+      }
       return *std::move(results);
     }
     Results out;  // the task's trials, one after the other, on the same plans
@@ -360,7 +368,12 @@ class Worker {
       q.opponents = t.opponents();
       q.index = static_cast<int>(t.index()) + j;
       q.plans = plans;
-      out.push_back(mural::worker::RunRequest(**e, q));
+      absl::StatusOr<mural::experiment::TrialResult> r = mural::worker::RunRequest(**e, q);
+      if (!r.ok()) {
+        std::cerr << "mural-worker: task " << t.task() << ": " << r.status().message() << "\n";
+        return std::nullopt;
+      }
+      out.push_back(*std::move(r));
     }
     return out;
   }

@@ -3,7 +3,9 @@
 #include <cmath>
 #include <variant>
 
+#include "absl/strings/str_cat.h"
 #include "agent/trainer.h"
+#include "base/status_macros.h"
 #include "worker/in_process_connection.h"
 
 namespace mural::worker {
@@ -26,6 +28,16 @@ Vec2 ParkingSpot(const std::string& team, int unum, const std::string& first_tea
   return Vec2(-50 + 4.0 * unum, y);
 }
 
+// The in-process world answers a trainer command as the server would: (ok ...) or
+// (error ...).
+absl::Status StatusOfReply(const protocol::ServerMessage& reply) {
+  const auto* r = std::get_if<protocol::Reply>(&reply);
+  if (r && r->kind == protocol::Reply::Kind::kError) {
+    return absl::InvalidArgumentError(absl::StrCat("server: ", r->text));
+  }
+  return absl::OkStatus();
+}
+
 class InProcess : public Field {
  public:
   InProcess(uint64_t seed, const sim::ServerParams& params) : world_(params, seed) {}
@@ -42,22 +54,27 @@ class InProcess : public Field {
     return Player{e.connection.get(), team, world_.player(e.id).unum};
   }
 
-  void MovePlayer(const std::string& team, int unum, const Vec2& pos, double body_deg) override {
-    world_.Trainer(sim::MovePlayer(team, unum, pos.x(), pos.y(), NormalizedDeg(body_deg)));
+  absl::Status MovePlayer(const std::string& team, int unum, const Vec2& pos,
+                          double body_deg) override {
+    return StatusOfReply(
+        world_.Trainer(sim::MovePlayer(team, unum, pos.x(), pos.y(), NormalizedDeg(body_deg))));
   }
-  void MoveBall(const Vec2& pos, const Vec2& vel) override {
-    world_.Trainer(sim::MoveBall(pos.x(), pos.y(), vel.x(), vel.y()));
+  absl::Status MoveBall(const Vec2& pos, const Vec2& vel) override {
+    return StatusOfReply(world_.Trainer(sim::MoveBall(pos.x(), pos.y(), vel.x(), vel.y())));
   }
-  void PlayOn() override { world_.Trainer(sim::ChangeMode("play_on")); }
-  void ParkAll() override {
+  absl::Status PlayOn() override {
+    return StatusOfReply(world_.Trainer(sim::ChangeMode("play_on")));
+  }
+  absl::Status ParkAll() override {
     for (auto& [team, pool] : pools_) {
       for (const Entry& e : pool) {
-        const Vec2 spot = ParkingSpot(team, world_.player(e.id).unum, first_team_);
-        MovePlayer(team, world_.player(e.id).unum, spot, 0);
+        const int unum = world_.player(e.id).unum;
+        MURAL_RETURN_IF_ERROR(MovePlayer(team, unum, ParkingSpot(team, unum, first_team_), 0));
       }
     }
+    return absl::OkStatus();
   }
-  void FinishCycle(const std::vector<agent::ServerConnection*>& active) override {
+  absl::Status FinishCycle(const std::vector<agent::ServerConnection*>& active) override {
     // Idle players' queues are drained so that they do not grow.
     for (auto& [team, pool] : pools_) {
       for (const Entry& e : pool) {
@@ -67,8 +84,9 @@ class InProcess : public Field {
       }
     }
     world_.Step();
+    return absl::OkStatus();
   }
-  Truth Look() override {
+  absl::StatusOr<Truth> Look() override {
     Truth t;
     t.time = world_.time();
     t.ball_pos = world_.ball().pos;
@@ -110,38 +128,43 @@ class Udp : public Field {
     return Player{e.connection.get(), team, e.unum};
   }
 
-  void MovePlayer(const std::string& team, int unum, const Vec2& pos, double body_deg) override {
-    (void)trainer_->MovePlayer(team, unum, pos.x(), pos.y(), NormalizedDeg(body_deg));
+  absl::Status MovePlayer(const std::string& team, int unum, const Vec2& pos,
+                          double body_deg) override {
+    return trainer_->MovePlayer(team, unum, pos.x(), pos.y(), NormalizedDeg(body_deg));
   }
-  void MoveBall(const Vec2& pos, const Vec2& vel) override {
-    (void)trainer_->MoveBall(pos.x(), pos.y(), vel.x(), vel.y());
+  absl::Status MoveBall(const Vec2& pos, const Vec2& vel) override {
+    return trainer_->MoveBall(pos.x(), pos.y(), vel.x(), vel.y());
   }
-  void PlayOn() override {
-    (void)trainer_->Recover();
-    (void)trainer_->ChangeMode("play_on");
+  absl::Status PlayOn() override {
+    MURAL_RETURN_IF_ERROR(trainer_->Recover());
+    return trainer_->ChangeMode("play_on");
   }
-  void ParkAll() override {
+  absl::Status ParkAll() override {
     for (auto& [team, pool] : pools_) {
-      for (const Entry& e : pool)
-        MovePlayer(team, e.unum, ParkingSpot(team, e.unum, first_team_), 0);
+      for (const Entry& e : pool) {
+        MURAL_RETURN_IF_ERROR(MovePlayer(team, e.unum, ParkingSpot(team, e.unum, first_team_), 0));
+      }
     }
+    return absl::OkStatus();
   }
-  void FinishCycle(const std::vector<agent::ServerConnection*>& active) override {
+  absl::Status FinishCycle(const std::vector<agent::ServerConnection*>& active) override {
     // Synch mode waits for every connected player: idle ones read their cycle and answer.
     for (auto& [team, pool] : pools_) {
       for (const Entry& e : pool) {
         bool used = false;
         for (agent::ServerConnection* c : active) used |= c == e.connection.get();
         if (used) continue;
-        (void)e.connection->Receive();
-        (void)e.connection->Send({});
+        // What an idle player hears does not matter; that it answers does.
+        MURAL_RETURN_IF_ERROR(e.connection->Receive().status());
+        MURAL_RETURN_IF_ERROR(e.connection->Send({}));
       }
     }
+    return absl::OkStatus();
   }
-  Truth Look() override {
+  absl::StatusOr<Truth> Look() override {
     Truth t;
     absl::StatusOr<protocol::GlobalView> v = trainer_->Look();
-    if (!v.ok()) return t;
+    if (!v.ok()) return v.status();
     t.time = v->time;
     for (const protocol::GlobalObject& o : v->objects) {
       if (o.kind == protocol::GlobalObject::Kind::kBall) {

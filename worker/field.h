@@ -45,16 +45,18 @@ class Field {
   };
   virtual absl::StatusOr<Player> GetPlayer(const std::string& team, int index) = 0;
 
-  virtual void MovePlayer(const std::string& team, int unum, const Vec2& pos, double body_deg) = 0;
-  virtual void MoveBall(const Vec2& pos, const Vec2& vel) = 0;
-  virtual void PlayOn() = 0;
+  // The trainer's commands. An error is the server's (error ...) reply, or a lost server.
+  virtual absl::Status MovePlayer(const std::string& team, int unum, const Vec2& pos,
+                                  double body_deg) = 0;
+  virtual absl::Status MoveBall(const Vec2& pos, const Vec2& vel) = 0;
+  virtual absl::Status PlayOn() = 0;
   // Moves every pooled player off the pitch (start of a trial).
-  virtual void ParkAll() = 0;
+  virtual absl::Status ParkAll() = 0;
   // After the trial's agents have sent this cycle's commands: pooled players not in the
   // trial send nothing (over UDP they still answer (done), or synch mode would wait) and
   // the world advances one cycle.
-  virtual void FinishCycle(const std::vector<agent::ServerConnection*>& active) = 0;
-  virtual Truth Look() = 0;
+  virtual absl::Status FinishCycle(const std::vector<agent::ServerConnection*>& active) = 0;
+  virtual absl::StatusOr<Truth> Look() = 0;
 
   // The in-process world, or nullptr for a remote server.
   virtual sim::World* world() { return nullptr; }

@@ -4,20 +4,24 @@
 #include <atomic>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
 #include "worker/trial.h"
 
 namespace mural::worker {
 
-experiment::TrialResult RunRequest(const experiment::Experiment& e,
-                                   const experiment::TrialRequest& request) {
+absl::StatusOr<experiment::TrialResult> RunRequest(const experiment::Experiment& e,
+                                                   const experiment::TrialRequest& request) {
   using experiment::Phase;
-  // The driver asks only for the four phases (a task from the wire is checked on arrival).
-  const agent::Mode mode = ModeFor(request.phase).value_or(agent::Mode::kTraining);
+  const std::optional<agent::Mode> mode = ModeFor(request.phase);
+  if (!mode) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("a trial of no known phase (", request.phase, ")"));
+  }
   const experiment::ScenarioSet set = request.phase == Phase::PHASE_TRAIN
                                           ? experiment::ScenarioSet::kTraining
                                           : experiment::ScenarioSet::kTest;
-  return RunTrial(e, request.plans, mode,
+  return RunTrial(e, request.plans, *mode,
                   experiment::MakeScenario(e.spec, set, request.opponents, request.index));
 }
 
@@ -26,24 +30,32 @@ absl::StatusOr<std::vector<experiment::TrialResult>> PoolExecutor::Run(
     const std::function<void(size_t)>& done) {
   std::vector<experiment::TrialResult> results(requests.size());
   std::atomic<size_t> next{0};
-  absl::Mutex mu;  // serializes `done`
+  absl::Mutex mu;        // serializes `done`, guards `failure`
+  absl::Status failure;  // the first trial that failed; the others stop taking more
   auto work = [&] {
     for (size_t i = next++; i < requests.size(); i = next++) {
+      {
+        absl::MutexLock lock(&mu);
+        if (!failure.ok()) return;
+      }
       {
         absl::MutexLock lock(&mu_);
         mu_.Await(absl::Condition(
             +[](int* free) { return *free > 0; }, &free_));
         --free_;
       }
-      results[i] = RunRequest(e_, requests[i]);
+      absl::StatusOr<experiment::TrialResult> r = RunRequest(e_, requests[i]);
       {
         absl::MutexLock lock(&mu_);
         ++free_;
       }
-      if (done) {
-        absl::MutexLock lock(&mu);
-        done(i);
+      absl::MutexLock lock(&mu);
+      if (!r.ok()) {
+        if (failure.ok()) failure = r.status();
+        return;
       }
+      results[i] = *std::move(r);
+      if (done) done(i);
     }
   };
   const int n = std::clamp(threads_, 1, static_cast<int>(std::max<size_t>(1, requests.size())));
@@ -51,6 +63,7 @@ absl::StatusOr<std::vector<experiment::TrialResult>> PoolExecutor::Run(
   for (int t = 1; t < n; ++t) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
+  if (!failure.ok()) return failure;
   return results;
 }
 

@@ -34,8 +34,9 @@ class PoolExecutor : public experiment::Executor {
 
 // One request as a trial: its scenario (training set for training, test set otherwise) and
 // the mode of its phase.
-experiment::TrialResult RunRequest(const experiment::Experiment& e,
-                                   const experiment::TrialRequest& request);
+// Errors: RunTrial's, and a request of no known phase.
+absl::StatusOr<experiment::TrialResult> RunRequest(const experiment::Experiment& e,
+                                                   const experiment::TrialRequest& request);
 
 }  // namespace mural::worker
 

@@ -6,6 +6,7 @@
 #include <random>
 #include <variant>
 
+#include "base/status_macros.h"
 #include "worker/in_process_connection.h"
 
 namespace mural::worker {
@@ -37,14 +38,24 @@ bool OnPitch(const Vec2& p, double margin) {
 SkillArena::SkillArena(uint64_t seed, const sim::ServerParams& params)
     : owned_(InProcessField(seed, params)), field_(owned_.get()) {}
 
-SkillArena::SkillArena(Field* field) : field_(field) { field_->ParkAll(); }
+SkillArena::SkillArena(Field* field) : field_(field) { Note(field_->ParkAll()); }
+
+bool SkillArena::Note(const absl::Status& s) {
+  if (status_.ok() && !s.ok()) status_ = s;
+  return status_.ok();
+}
+
+Truth SkillArena::Look() {
+  absl::StatusOr<Truth> t = field_->Look();
+  return Note(t.status()) ? *std::move(t) : Truth();
+}
 
 int SkillArena::AddAgent(const std::string& team, const Vec2& pos, double body_deg) {
   int index = 0;
   for (const Agent& a : agents_) index += a.team == team ? 1 : 0;
   absl::StatusOr<Field::Player> p = field_->GetPlayer(team, index);
-  if (!p.ok()) return -1;
-  field_->MovePlayer(team, p->unum, pos, body_deg);
+  if (!Note(p.status())) return -1;
+  Note(field_->MovePlayer(team, p->unum, pos, body_deg));
   agent::WorldModel::Options options;
   options.team = team;
   agents_.push_back(Agent{p->connection,
@@ -58,19 +69,18 @@ int SkillArena::AddAgent(const std::string& team, const Vec2& pos, double body_d
   return static_cast<int>(agents_.size() - 1);
 }
 
-void SkillArena::PlaceBall(const Vec2& pos, const Vec2& vel) { field_->MoveBall(pos, vel); }
+void SkillArena::PlaceBall(const Vec2& pos, const Vec2& vel) { Note(field_->MoveBall(pos, vel)); }
 
 void SkillArena::Start() {
-  field_->PlayOn();
+  if (!Note(field_->PlayOn())) return;
   // Messages already on their way describe the field before this trial's placement (over
   // UDP the previous cycle's): one idle cycle, its messages dropped, starts clean.
   std::vector<agent::ServerConnection*> active;
   for (Agent& a : agents_) {
     active.push_back(a.connection);
-    (void)a.connection->Receive();
-    (void)a.connection->Send({});
+    if (!Note(a.connection->Receive().status()) || !Note(a.connection->Send({}))) return;
   }
-  field_->FinishCycle(active);
+  Note(field_->FinishCycle(active));
 }
 
 const sim::PlayerState& SkillArena::truth(int agent) {
@@ -83,29 +93,29 @@ const sim::PlayerState& SkillArena::truth(int agent) {
 }
 
 bool SkillArena::Kickable(int agent) {
-  const Truth t = field_->Look();
+  const Truth t = Look();
   auto it = t.players.find({agents_[agent].team, agents_[agent].unum});
   if (it == t.players.end()) return false;
   return (t.ball_pos - it->second.pos).norm() <= 0.3 + 0.085 + 0.7;
 }
 
 void SkillArena::Step() {
+  if (!status_.ok()) return;
   std::optional<Truth> truth;  // looked up once, when some agent has seen
   std::vector<agent::ServerConnection*> active;
   for (Agent& a : agents_) {
     active.push_back(a.connection);
     absl::StatusOr<std::vector<protocol::ServerMessage>> messages = a.connection->Receive();
+    if (!Note(messages.status())) return;
     bool saw = false;
-    if (messages.ok()) {
-      for (const protocol::ServerMessage& m : *messages) {
-        a.wm.Update(m);
-        saw |= std::holds_alternative<protocol::See>(m);
-      }
+    for (const protocol::ServerMessage& m : *messages) {
+      a.wm.Update(m);
+      saw |= std::holds_alternative<protocol::See>(m);
     }
     // Ground-truth errors right after a see, while the world is still in the state the
     // see described.
     if (saw && a.wm.self().localized) {
-      if (!truth) truth = field_->Look();
+      if (!truth) truth = Look();
       auto it = truth->players.find({a.team, a.unum});
       if (it != truth->players.end()) {
         a.localization_errors.push_back((a.wm.self().pos - it->second.pos).norm());
@@ -117,17 +127,28 @@ void SkillArena::Step() {
     }
     std::vector<protocol::PlayerCommand> commands = a.agenda.Step(a.wm, &a.finished);
     a.wm.NoteSent(commands);
-    (void)a.connection->Send(commands);
+    if (!Note(a.connection->Send(commands))) return;
   }
-  field_->FinishCycle(active);
+  Note(field_->FinishCycle(active));
 }
+
+namespace {
+
+// A trial's outcome, unless its arena met an error on the way.
+absl::StatusOr<bool> Outcome(const SkillArena& arena, bool success) {
+  if (!arena.status().ok()) return arena.status();
+  return success;
+}
+
+}  // namespace
 
 // An arena on `field`, or on a fresh in-process world with `seed`.
 std::unique_ptr<SkillArena> MakeArena(uint64_t seed, Field* field) {
   return field ? std::make_unique<SkillArena>(field) : std::make_unique<SkillArena>(seed);
 }
 
-bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane, Field* field) {
+absl::StatusOr<bool> PassTrial(uint64_t seed, double distance, bool opponent_near_lane,
+                               Field* field) {
   Random r(seed);
   Vec2 from, to;
   double lane = 0;
@@ -163,17 +184,17 @@ bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane, Field* f
       }
     }
   }
-  if (!mate) return false;  // the passer must see its receiver
+  if (!mate) return Outcome(arena, false);  // the passer must see its receiver
   arena.agenda(passer).Push(std::make_unique<agent::PassBall>(mate->pos));
   for (int cycle = 0; cycle < 80; ++cycle) {
     arena.Step();
-    if (opponent >= 0 && arena.Kickable(opponent)) return false;
-    if (arena.Kickable(receiver)) return true;
+    if (opponent >= 0 && arena.Kickable(opponent)) return Outcome(arena, false);
+    if (arena.Kickable(receiver)) return Outcome(arena, true);
   }
-  return false;
+  return Outcome(arena, false);
 }
 
-bool InterceptTrial(uint64_t seed, Field* field) {
+absl::StatusOr<bool> InterceptTrial(uint64_t seed, Field* field) {
   Random r(seed);
   const Vec2 me(r.Uniform(-30, 30), r.Uniform(-20, 20));
   const double from_angle = r.Uniform(-kPi, kPi);
@@ -188,13 +209,13 @@ bool InterceptTrial(uint64_t seed, Field* field) {
   arena.Run(2);
   arena.agenda(a).Push(std::make_unique<agent::InterceptBall>(60));
   for (int cycle = 0; cycle < 60; ++cycle) {
-    if (arena.Kickable(a)) return true;
+    if (arena.Kickable(a)) return Outcome(arena, true);
     arena.Step();
   }
-  return arena.Kickable(a);
+  return Outcome(arena, arena.Kickable(a));
 }
 
-bool DribbleTrial(uint64_t seed, int* cycles, Field* field) {
+absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field) {
   Random r(seed);
   Vec2 me, goal;
   double heading = 0;
@@ -215,15 +236,15 @@ bool DribbleTrial(uint64_t seed, int* cycles, Field* field) {
     for (const std::string& f : arena.finished(a)) {
       if (f == "dribble-ball:ok") {
         *cycles = cycle;
-        return (arena.Look().ball_pos - goal).norm() < 2.0;
+        return Outcome(arena, (arena.Look().ball_pos - goal).norm() < 2.0);
       }
-      if (f == "dribble-ball:failed") return false;
+      if (f == "dribble-ball:failed") return Outcome(arena, false);
     }
   }
   return false;
 }
 
-SkillFigures RunSkillBench(int trials, uint64_t seed, Field* field) {
+absl::StatusOr<SkillFigures> RunSkillBench(int trials, uint64_t seed, Field* field) {
   SkillFigures f;
   // Localization and ball velocity: a standing agent watching a rolling ball; errors are
   // taken right after each see, against the world's state that see described.
@@ -240,6 +261,7 @@ SkillFigures RunSkillBench(int trials, uint64_t seed, Field* field) {
     arena.Start();
     arena.agenda(a).Push(std::make_unique<agent::GotoPosition>(me, 100.0));  // stand still
     arena.Run(12);
+    if (!arena.status().ok()) return arena.status();
     loc.insert(loc.end(), arena.localization_errors(a).begin(), arena.localization_errors(a).end());
     vel.insert(vel.end(), arena.ball_velocity_errors(a).begin(),
                arena.ball_velocity_errors(a).end());
@@ -259,13 +281,19 @@ SkillFigures RunSkillBench(int trials, uint64_t seed, Field* field) {
   int ok10 = 0, ok20 = 0, ok30 = 0, ok20o = 0, intercepts = 0, dribbles = 0;
   int64_t dribble_cycles = 0;
   for (int t = 0; t < trials; ++t) {
-    ok10 += PassTrial(seed + 1000 + t, 10, false, field);
-    ok20 += PassTrial(seed + 2000 + t, 20, false, field);
-    ok30 += PassTrial(seed + 3000 + t, 30, false, field);
-    ok20o += PassTrial(seed + 4000 + t, 20, true, field);
-    intercepts += InterceptTrial(seed + 5000 + t, field);
+    MURAL_ASSIGN_OR_RETURN(const bool pass10, PassTrial(seed + 1000 + t, 10, false, field));
+    MURAL_ASSIGN_OR_RETURN(const bool pass20, PassTrial(seed + 2000 + t, 20, false, field));
+    MURAL_ASSIGN_OR_RETURN(const bool pass30, PassTrial(seed + 3000 + t, 30, false, field));
+    MURAL_ASSIGN_OR_RETURN(const bool pass20o, PassTrial(seed + 4000 + t, 20, true, field));
+    MURAL_ASSIGN_OR_RETURN(const bool intercepted, InterceptTrial(seed + 5000 + t, field));
+    ok10 += pass10;
+    ok20 += pass20;
+    ok30 += pass30;
+    ok20o += pass20o;
+    intercepts += intercepted;
     int cycles = 0;
-    if (DribbleTrial(seed + 6000 + t, &cycles, field)) {
+    MURAL_ASSIGN_OR_RETURN(const bool dribbled, DribbleTrial(seed + 6000 + t, &cycles, field));
+    if (dribbled) {
       ++dribbles;
       dribble_cycles += cycles;
     }

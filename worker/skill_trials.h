@@ -43,6 +43,10 @@ class SkillArena {
     for (int i = 0; i < cycles; ++i) Step();
   }
 
+  // The first error of the field or a connection (a trainer command refused, a lost
+  // server); once there is one, Start and Step do nothing more.
+  const absl::Status& status() const { return status_; }
+
   // The in-process world (only for arenas on an in-process field).
   sim::World& world() { return *field_->world(); }
   agent::Agenda& agenda(int agent) { return agents_[agent].agenda; }
@@ -54,8 +58,8 @@ class SkillArena {
   int unum(int agent) const { return agents_[agent].unum; }
   // The agent's true state (in-process fields only).
   const sim::PlayerState& truth(int agent);
-  // Ground truth from the field (a look over UDP).
-  Truth Look() { return field_->Look(); }
+  // Ground truth from the field (a look over UDP); empty after an error (see status()).
+  Truth Look();
   // Outcomes of finished agenda actions since the agent started ("pass-ball:ok", ...).
   const std::vector<std::string>& finished(int agent) const { return agents_[agent].finished; }
   // Self-localization and ball-velocity errors measured right after each see.
@@ -79,9 +83,12 @@ class SkillArena {
     std::vector<double> localization_errors;
     std::vector<double> ball_velocity_errors;
   };
+  // Keeps the first error; true while there is none.
+  bool Note(const absl::Status& s);
   std::unique_ptr<Field> owned_;
   Field* field_;
   std::vector<Agent> agents_;
+  absl::Status status_;
 };
 
 // Figures of `mural bench skills`, each over `trials` seeded trials.
@@ -95,12 +102,14 @@ struct SkillFigures {
 };
 
 // Single trials (true = success), for tests. `field` null: a fresh in-process world with
-// the trial's seed; otherwise the trial borrows players from that field.
-bool PassTrial(uint64_t seed, double distance, bool opponent_near_lane, Field* field = nullptr);
-bool InterceptTrial(uint64_t seed, Field* field = nullptr);
-bool DribbleTrial(uint64_t seed, int* cycles, Field* field = nullptr);
+// the trial's seed; otherwise the trial borrows players from that field. Errors: the
+// arena's (SkillArena::status()).
+absl::StatusOr<bool> PassTrial(uint64_t seed, double distance, bool opponent_near_lane,
+                               Field* field = nullptr);
+absl::StatusOr<bool> InterceptTrial(uint64_t seed, Field* field = nullptr);
+absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field = nullptr);
 
-SkillFigures RunSkillBench(int trials, uint64_t seed, Field* field = nullptr);
+absl::StatusOr<SkillFigures> RunSkillBench(int trials, uint64_t seed, Field* field = nullptr);
 
 }  // namespace mural::worker
 

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "agent/skills/more_skills.h"
+#include "base/status_macros.h"
 #include "sim/game_log.h"
 #include "worker/in_process_connection.h"
 
@@ -25,18 +26,18 @@ std::optional<agent::Mode> ModeFor(experiment::Phase phase) {
   }
 }
 
-TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, agent::Mode mode,
-                     const experiment::Scenario& scenario, const std::string& log_path) {
+absl::StatusOr<TrialResult> RunTrial(const experiment::Experiment& e, const plans::Plan& plan,
+                                     agent::Mode mode, const experiment::Scenario& scenario,
+                                     const std::string& log_path) {
   std::unique_ptr<Field> field = InProcessField(scenario.seed);
-  absl::StatusOr<TrialResult> r = RunTrialOn(*field, e, plan, mode, scenario, log_path);
-  return r.ok() ? *std::move(r) : TrialResult{};  // in-process connects cannot fail
+  return RunTrialOn(*field, e, plan, mode, scenario, log_path);
 }
 
-TrialResult RunTrial(const experiment::Experiment& e, const std::vector<const plans::Plan*>& plans,
-                     agent::Mode mode, const experiment::Scenario& scenario) {
+absl::StatusOr<TrialResult> RunTrial(const experiment::Experiment& e,
+                                     const std::vector<const plans::Plan*>& plans, agent::Mode mode,
+                                     const experiment::Scenario& scenario) {
   std::unique_ptr<Field> field = InProcessField(scenario.seed);
-  absl::StatusOr<TrialResult> r = RunTrialOn(*field, e, plans, mode, scenario);
-  return r.ok() ? *std::move(r) : TrialResult{};
+  return RunTrialOn(*field, e, plans, mode, scenario);
 }
 
 absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experiment& e,
@@ -66,7 +67,7 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
                  const experiment::Scenario::Placed& at) -> absl::StatusOr<Member*> {
     absl::StatusOr<Field::Player> p = field.GetPlayer(team, used[team]++);
     if (!p.ok()) return p.status();
-    field.MovePlayer(team, p->unum, Vec2(at.x, at.y), at.body);
+    MURAL_RETURN_IF_ERROR(field.MovePlayer(team, p->unum, Vec2(at.x, at.y), at.body));
     agent::WorldModel::Options o;
     o.team = team;
     members.push_back(Member{p->connection, agent::WorldModel(o), nullptr, nullptr});
@@ -74,7 +75,7 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
     return &members.back();
   };
   members.reserve(scenario.team.size() + scenario.opponents.size());
-  field.ParkAll();
+  MURAL_RETURN_IF_ERROR(field.ParkAll());
   agent::PlanAgent::Options options;
   options.mode = mode;
   options.gridunit = e.spec.gridunit();
@@ -91,44 +92,42 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
     (*m)->agenda =
         std::make_unique<agent::Agenda>(agent::OpponentBehaviour(mode != agent::Mode::kTraining));
   }
-  field.MoveBall(Vec2(scenario.ball_x, scenario.ball_y), Vec2(0, 0));
+  MURAL_RETURN_IF_ERROR(field.MoveBall(Vec2(scenario.ball_x, scenario.ball_y), Vec2(0, 0)));
   std::unique_ptr<sim::GameLogWriter> log;
-  if (!log_path.empty() && field.world()) {
-    absl::StatusOr<std::unique_ptr<sim::GameLogWriter>> w =
-        sim::GameLogWriter::Open(log_path, field.world()->params());
-    if (w.ok()) log = *std::move(w);
+  if (!log_path.empty()) {
+    if (!field.world()) return absl::InvalidArgumentError("a game log needs the in-process world");
+    MURAL_ASSIGN_OR_RETURN(log, sim::GameLogWriter::Open(log_path, field.world()->params()));
   }
   std::vector<agent::ServerConnection*> active;
   for (const Member& m : members) active.push_back(m.connection);
   // One cycle for everyone; true when every team agent has finished its plan.
-  auto cycle = [&]() {
+  auto cycle = [&]() -> absl::StatusOr<bool> {
     bool all_done = true;
     for (Member& m : members) {
-      absl::StatusOr<std::vector<protocol::ServerMessage>> messages = m.connection->Receive();
-      if (messages.ok()) {
-        for (const protocol::ServerMessage& msg : *messages) m.wm.Update(msg);
-      }
+      MURAL_ASSIGN_OR_RETURN(std::vector<protocol::ServerMessage> messages,
+                             m.connection->Receive());
+      for (const protocol::ServerMessage& msg : messages) m.wm.Update(msg);
       std::vector<protocol::PlayerCommand> commands =
           m.plan_agent ? m.plan_agent->Step(m.wm) : m.agenda->Step(m.wm);
       m.wm.NoteSent(commands);
-      (void)m.connection->Send(commands);
+      MURAL_RETURN_IF_ERROR(m.connection->Send(commands));
       if (m.plan_agent && !m.plan_agent->finished()) all_done = false;
     }
-    field.FinishCycle(active);
-    if (log) (void)log->Append(*field.world());
+    MURAL_RETURN_IF_ERROR(field.FinishCycle(active));
+    if (log) MURAL_RETURN_IF_ERROR(log->Append(*field.world()));
     return all_done;
   };
 
   // Before kick-off the clock stands and the players look around.
-  for (int i = 0; i < e.spec.look_cycles(); ++i) cycle();
-  field.PlayOn();
+  for (int i = 0; i < e.spec.look_cycles(); ++i) MURAL_RETURN_IF_ERROR(cycle().status());
+  MURAL_RETURN_IF_ERROR(field.PlayOn());
   TrialResult result;
   for (int c = 0; c < e.spec.cycle_limit(); ++c) {
-    const bool all_done = cycle();
+    MURAL_ASSIGN_OR_RETURN(const bool all_done, cycle());
     result.cycles = c + 1;
     if (all_done) break;
   }
-  if (log) (void)log->Close();
+  if (log) MURAL_RETURN_IF_ERROR(log->Close());
   result.success = true;
   for (const Member& m : members) {
     if (!m.plan_agent) continue;

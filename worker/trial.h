@@ -31,16 +31,20 @@ using experiment::TrialResult;
 
 // `plan` carries the casebase for retrieval and RL (the experiment's skeletal plan for
 // training and search).
-TrialResult RunTrial(const experiment::Experiment& e, const plans::Plan& plan, agent::Mode mode,
-                     const experiment::Scenario& scenario, const std::string& log_path = "");
+// Errors: a game log that cannot be written; nothing else fails in-process.
+absl::StatusOr<TrialResult> RunTrial(const experiment::Experiment& e, const plans::Plan& plan,
+                                     agent::Mode mode, const experiment::Scenario& scenario,
+                                     const std::string& log_path = "");
 // Each team member (in the spec's team order) with its own plan: RL's per-role copies.
-TrialResult RunTrial(const experiment::Experiment& e, const std::vector<const plans::Plan*>& plans,
-                     agent::Mode mode, const experiment::Scenario& scenario);
+absl::StatusOr<TrialResult> RunTrial(const experiment::Experiment& e,
+                                     const std::vector<const plans::Plan*>& plans, agent::Mode mode,
+                                     const experiment::Scenario& scenario);
 
 // The same trial on a field: a fresh in-process world (what RunTrial uses) or a remote
 // Soccer Server over UDP in synch mode. The field's pooled players are parked, the team
 // ("MuRAL") and opponents ("Opp") taken from the pools and placed. A game log needs the
-// in-process world. Errors: a player that cannot connect.
+// in-process world. Errors: a player that cannot connect, a trainer command the server
+// refuses, a lost server (a player's receive timed out), a game log that cannot be written.
 absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experiment& e,
                                        const plans::Plan& plan, agent::Mode mode,
                                        const experiment::Scenario& scenario,

@@ -25,9 +25,10 @@ constexpr experiment::Phase kPhases[] = {
 plans::Plan Trained(const experiment::Experiment& e) {
   std::vector<plans::Plan> won;
   for (int i = 0; i < 50; ++i) {
-    const worker::TrialResult r = worker::RunTrial(
-        e, e.plan, agent::Mode::kTraining,
-        experiment::MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 1, i));
+    const worker::TrialResult r =
+        worker::RunTrial(e, e.plan, agent::Mode::kTraining,
+                         experiment::MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 1, i))
+            .value();
     if (r.success) won.push_back(worker::PlanWithCases(e.plan, worker::RetainedCases(r)));
   }
   if (won.empty()) return e.plan;
@@ -52,8 +53,10 @@ void BM_Trial(benchmark::State& state) {
   int index = 0;
   long cycles = 0, successes = 0;
   for (auto _ : state) {
-    const worker::TrialResult r = worker::RunTrial(
-        *e, plan, mode, experiment::MakeScenario(e->spec, set, 1 + index % 5, index));
+    const worker::TrialResult r =
+        worker::RunTrial(*e, plan, mode,
+                         experiment::MakeScenario(e->spec, set, 1 + index % 5, index))
+            .value();
     cycles += r.cycles;
     successes += r.success;
     ++index;

@@ -23,9 +23,13 @@
 namespace mural::worker {
 namespace {
 
-int Successes(const std::function<bool(uint64_t)>& trial) {
+int Successes(const std::function<absl::StatusOr<bool>(uint64_t)>& trial) {
   int n = 0;
-  for (uint64_t seed = 1; seed <= 10; ++seed) n += trial(seed) ? 1 : 0;
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    const absl::StatusOr<bool> ok = trial(seed);
+    EXPECT_TRUE(ok.ok()) << ok.status();
+    n += ok.value_or(false) ? 1 : 0;
+  }
   return n;
 }
 
@@ -40,7 +44,8 @@ TEST(SkillsTest, InterceptingAMovingBall) {
 TEST(SkillsTest, ADribbleEndsWithinItsTolerance) {
   EXPECT_GE(Successes([](uint64_t s) {
               int cycles = 0;
-              return DribbleTrial(s, &cycles) && cycles > 0;
+              absl::StatusOr<bool> ok = DribbleTrial(s, &cycles);
+              return ok.ok() ? absl::StatusOr<bool>(*ok && cycles > 0) : ok;
             }),
             8);
 }

@@ -104,7 +104,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
         for (int j = 0; j < t.count(); ++j) {
           experiment::TrialRequest q{phase, t.opponents(), static_cast<int>(t.index()) + j,
                                      member_plans};
-          results.push_back(worker::RunRequest(*e, q));
+          results.push_back(worker::RunRequest(*e, q).value());
         }
       } else if (t.count() > 1) {  // a piece of an RL chain, round after round
         ++outcomes["chain pieces"];
@@ -114,7 +114,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
             [&](const std::vector<experiment::TrialRequest>& round, size_t) {
               std::vector<experiment::TrialResult> out;
               for (const experiment::TrialRequest& q : round) {
-                out.push_back(worker::RunRequest(*e, q));
+                out.push_back(worker::RunRequest(*e, q).value());
               }
               return absl::StatusOr<std::vector<experiment::TrialResult>>(std::move(out));
             });
@@ -122,7 +122,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
         results = *std::move(piece);
       } else {
         experiment::TrialRequest q{phase, t.opponents(), static_cast<int>(t.index()), member_plans};
-        results.push_back(worker::RunRequest(*e, q));
+        results.push_back(worker::RunRequest(*e, q).value());
       }
       std::vector<mural::v1::TrialResult> protos;
       for (const experiment::TrialResult& r : results) protos.push_back(experiment::ToProto(r));

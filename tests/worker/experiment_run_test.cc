@@ -87,7 +87,8 @@ TEST(ExperimentRunTest, RlInRoundsOfOneIsTheSequentialLoop) {
       for (const plans::Plan& p : plans) state.push_back(&p);
       const TrialResult r =
           RunTrial(e, state, agent::Mode::kRL,
-                   experiment::MakeScenario(e.spec, experiment::ScenarioSet::kTest, k, i));
+                   experiment::MakeScenario(e.spec, experiment::ScenarioSet::kTest, k, i))
+              .value();
       EXPECT_EQ(r, run.results.at(experiment::Phase::PHASE_RL).at(k)[i]) << k << "/" << i;
       for (size_t m = 0; m < plans.size(); ++m) ApplyReinforcement(r.agents[m], &plans[m]);
     }

@@ -47,7 +47,8 @@ class PlanTrialsTest : public testing::TestWithParam<PlanCase> {
     for (int i = 0; i < kTrials; ++i) {
       const TrialResult r =
           RunTrial(e_, e_.plan, agent::Mode::kTraining,
-                   MakeScenario(e_.spec, experiment::ScenarioSet::kTraining, 1, i));
+                   MakeScenario(e_.spec, experiment::ScenarioSet::kTraining, 1, i))
+              .value();
       if (r.success) kept.push_back(PlanWithCases(e_.plan, RetainedCases(r)));
     }
     if (successes) *successes = static_cast<int>(kept.size());
@@ -64,7 +65,8 @@ TEST_P(PlanTrialsTest, TrainingSucceedsAndKeepsCasesForTheCriticalRoles) {
   int successes = 0;
   for (int i = 0; i < kTrials; ++i) {
     const TrialResult r = RunTrial(e_, e_.plan, agent::Mode::kTraining,
-                                   MakeScenario(e_.spec, experiment::ScenarioSet::kTraining, 1, i));
+                                   MakeScenario(e_.spec, experiment::ScenarioSet::kTraining, 1, i))
+                              .value();
     if (!r.success) continue;
     ++successes;
     std::set<std::string> roles;
@@ -90,7 +92,8 @@ TEST_P(PlanTrialsTest, RetrievalWithTheMergedCasesSucceedsAndUsesThem) {
   int used = 0, successes = 0;
   for (int i = 0; i < kTrials; ++i) {
     const TrialResult r = RunTrial(e_, trained, agent::Mode::kRetrieval,
-                                   MakeScenario(e_.spec, experiment::ScenarioSet::kTest, 1, i));
+                                   MakeScenario(e_.spec, experiment::ScenarioSet::kTest, 1, i))
+                              .value();
     successes += r.success;
     for (const AgentResult& a : r.agents) {
       for (const experiment::StepOutcome& o : a.steps) used += o.used_case.has_value();
@@ -104,7 +107,8 @@ TEST_P(PlanTrialsTest, RetrievalWithTheMergedCasesSucceedsAndUsesThem) {
 TEST_P(PlanTrialsTest, ReinforcementChangesOnlyTheCasesUsed) {
   const plans::Plan trained = Trained();
   const TrialResult r = RunTrial(e_, trained, agent::Mode::kRL,
-                                 MakeScenario(e_.spec, experiment::ScenarioSet::kTest, 1, 0));
+                                 MakeScenario(e_.spec, experiment::ScenarioSet::kTest, 1, 0))
+                            .value();
   int total_used = 0;
   for (const AgentResult& a : r.agents) {
     plans::Plan updated = trained;
@@ -131,7 +135,8 @@ TEST_P(PlanTrialsTest, SearchRunsWithoutCases) {
   int successes = 0;
   for (int i = 0; i < 4; ++i) {
     const TrialResult r = RunTrial(e_, e_.plan, agent::Mode::kSearch,
-                                   MakeScenario(e_.spec, experiment::ScenarioSet::kTest, 1, i));
+                                   MakeScenario(e_.spec, experiment::ScenarioSet::kTest, 1, i))
+                              .value();
     successes += r.success;
     EXPECT_GT(r.cycles, 0);
     for (const AgentResult& a : r.agents) {
@@ -144,8 +149,8 @@ TEST_P(PlanTrialsTest, SearchRunsWithoutCases) {
 
 TEST_P(PlanTrialsTest, SameInputsSameResult) {
   const experiment::Scenario s = MakeScenario(e_.spec, experiment::ScenarioSet::kTraining, 3, 4);
-  const TrialResult a = RunTrial(e_, e_.plan, agent::Mode::kTraining, s);
-  const TrialResult b = RunTrial(e_, e_.plan, agent::Mode::kTraining, s);
+  const TrialResult a = RunTrial(e_, e_.plan, agent::Mode::kTraining, s).value();
+  const TrialResult b = RunTrial(e_, e_.plan, agent::Mode::kTraining, s).value();
   EXPECT_EQ(a.success, b.success);
   EXPECT_EQ(a.cycles, b.cycles);
   ASSERT_EQ(a.agents.size(), b.agents.size());

@@ -7,6 +7,7 @@
 #include "gtest/gtest.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
+#include "worker/pool_executor.h"
 
 namespace mural::worker {
 namespace {
@@ -17,12 +18,38 @@ experiment::Experiment Load(const std::string& path) {
   return e.ok() ? *e : experiment::Experiment{};
 }
 
+// Errors are errors: a game log the caller asked for that cannot be written fails the
+// trial (it used to run without a log and say nothing).
+TEST(TrialTest, AGameLogThatCannotBeWrittenFailsTheTrial) {
+  const experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
+  const experiment::Scenario s = MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 1, 0);
+  const absl::StatusOr<TrialResult> r =
+      RunTrial(e, e.plan, agent::Mode::kTraining, s, "/nonexistent-dir/trial.rcg");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("/nonexistent-dir/trial.rcg"), std::string::npos)
+      << r.status();
+}
+
+// A request of no phase (a task from a newer version, say) is refused, not run as training.
+TEST(TrialTest, APoolRequestOfNoKnownPhaseIsAnError) {
+  const experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
+  PoolExecutor pool(e, 2);
+  std::vector<experiment::TrialRequest> requests(3);
+  for (int i = 0; i < 3; ++i)
+    requests[i] = {experiment::Phase::PHASE_TRAIN, 1, i, {&e.plan, &e.plan}};
+  requests[1].phase = experiment::Phase::PHASE_UNSPECIFIED;
+  const absl::StatusOr<std::vector<TrialResult>> r = pool.Run(requests, nullptr);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("no known phase"), std::string::npos) << r.status();
+}
+
 TEST(TrialTest, SinglepassTrainingSucceedsAndRetainsCasesForBothRoles) {
   const experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
   int successes = 0;
   for (int i = 0; i < 10; ++i) {
     const experiment::Scenario s = MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 1, i);
-    const TrialResult r = RunTrial(e, e.plan, agent::Mode::kTraining, s);
+    const TrialResult r = RunTrial(e, e.plan, agent::Mode::kTraining, s).value();
     if (!r.success) continue;
     ++successes;
     ASSERT_EQ(r.agents.size(), 2u);
@@ -49,7 +76,8 @@ TEST(TrialTest, RetainedCasesMakeAValidPlan) {
   plans::Plan trained = e.plan;
   for (int i = 0; i < 5; ++i) {
     const TrialResult r = RunTrial(e, e.plan, agent::Mode::kTraining,
-                                   MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 2, i));
+                                   MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 2, i))
+                              .value();
     if (!r.success) continue;
     for (const AgentResult& a : r.agents) {
       for (const plans::Case& c : a.cases) trained.steps[0].cases.push_back(c);
@@ -73,7 +101,8 @@ TEST(TrialTest, GivengoTrainingCompletesItsThreeSteps) {
   int successes = 0;
   for (int i = 0; i < 10; ++i) {
     const TrialResult r = RunTrial(*e, e->plan, agent::Mode::kTraining,
-                                   MakeScenario(e->spec, experiment::ScenarioSet::kTraining, 1, i));
+                                   MakeScenario(e->spec, experiment::ScenarioSet::kTraining, 1, i))
+                              .value();
     if (!r.success) continue;
     ++successes;
     for (const AgentResult& a : r.agents) {
@@ -127,7 +156,7 @@ TEST(TrialTest, SearchWithoutASolutionFailsTheStepAtOnce) {
   ASSERT_TRUE(plan.ok()) << plan.status();
   for (agent::Mode mode : {agent::Mode::kSearch, agent::Mode::kTraining}) {
     e.spec.set_search_depth(1);
-    const TrialResult shallow = RunTrial(e, *plan, mode, DribbleAheadScenario());
+    const TrialResult shallow = RunTrial(e, *plan, mode, DribbleAheadScenario()).value();
     ASSERT_EQ(shallow.agents.size(), 1u);
     EXPECT_FALSE(shallow.success);
     ASSERT_EQ(shallow.agents[0].steps.size(), 1u);
@@ -138,7 +167,7 @@ TEST(TrialTest, SearchWithoutASolutionFailsTheStepAtOnce) {
     EXPECT_LE(shallow.cycles, 5) << static_cast<int>(mode);
 
     e.spec.set_search_depth(8);
-    const TrialResult deep = RunTrial(e, *plan, mode, DribbleAheadScenario());
+    const TrialResult deep = RunTrial(e, *plan, mode, DribbleAheadScenario()).value();
     ASSERT_EQ(deep.agents.size(), 1u);
     EXPECT_TRUE(deep.success) << static_cast<int>(mode);
     EXPECT_GT(deep.cycles, 5);
