@@ -93,8 +93,8 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
   // An RL chain in pieces of rl_task_trials (whole rounds): each piece is one task, run by
   // one worker round after round, so the chain waits on a round trip per piece, not per
   // trial. The next piece's plans are this one's with its results applied, here as there.
-  absl::StatusOr<std::vector<experiment::TrialResult>> RunChain(
-      const experiment::ChainSegment& segment, const std::function<void(size_t)>& done) override {
+  absl::StatusOr<experiment::ChainRun> RunChain(const experiment::ChainSegment& segment,
+                                                const std::function<void(size_t)>& done) override {
     const int round = std::max(1, segment.round_size);
     const int per_task = std::max(1, c_->options_.rl_task_trials);
     // Small rounds: several whole rounds per task. Large rounds: a round at a time, cut into

@@ -20,14 +20,13 @@ TrialCounts ScaledCounts(const mural::v1::ExperimentSpec& spec, double scale) {
   return {scaled(spec.training_trials()), scaled(spec.test_trials()), scaled(spec.rl_trials())};
 }
 
-absl::StatusOr<std::vector<TrialResult>> RunChainRounds(const ChainSegment& segment,
-                                                        const RoundRunner& run_round) {
-  std::vector<plans::Plan> state;
+absl::StatusOr<ChainRun> RunChainRounds(const ChainSegment& segment, const RoundRunner& run_round) {
+  ChainRun out;
+  std::vector<plans::Plan>& state = out.plans;
   for (const plans::Plan* p : segment.plans) state.push_back(*p);
   std::vector<const plans::Plan*> now;
   for (const plans::Plan& p : state) now.push_back(&p);
   const int round = std::max(1, segment.round_size);
-  std::vector<TrialResult> out;
   for (int start = segment.first; start < segment.end; start += round) {
     std::vector<TrialRequest> requests;
     for (int i = start; i < std::min(segment.end, start + round); ++i) {
@@ -40,14 +39,14 @@ absl::StatusOr<std::vector<TrialResult>> RunChainRounds(const ChainSegment& segm
       for (size_t m = 0; m < result.agents.size() && m < state.size(); ++m) {
         ApplyReinforcement(result.agents[m], &state[m]);
       }
-      out.push_back(std::move(result));
+      out.results.push_back(std::move(result));
     }
   }
   return out;
 }
 
-absl::StatusOr<std::vector<TrialResult>> Executor::RunChain(
-    const ChainSegment& segment, const std::function<void(size_t)>& done) {
+absl::StatusOr<ChainRun> Executor::RunChain(const ChainSegment& segment,
+                                            const std::function<void(size_t)>& done) {
   return RunChainRounds(segment, [&](const std::vector<TrialRequest>& round, size_t offset) {
     return Run(round, [&](size_t i) {
       if (done) done(offset + i);
@@ -68,7 +67,7 @@ class Batch {
   absl::StatusOr<std::vector<TrialResult>> Run(const std::vector<TrialRequest>& requests) {
     return executor_.Run(requests, [&](size_t i) { Done(requests[i].phase); });
   }
-  absl::StatusOr<std::vector<TrialResult>> RunChain(const ChainSegment& segment) {
+  absl::StatusOr<ChainRun> RunChain(const ChainSegment& segment) {
     return executor_.RunChain(segment, [&](size_t) { Done(Phase::PHASE_RL); });
   }
 
@@ -171,7 +170,7 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
   // they run at once, so the chains' round trips leave no executor idle. Each writes only
   // its own slots of `run`, made before the threads start.
   for (int k : ks) {
-    run.rl_plans[k] = std::vector<plans::Plan>(members, run.merged);
+    run.rl_plans[k];  // filled by the count's chain
     for (Phase p : {Phase::PHASE_RETRIEVAL, Phase::PHASE_SEARCH, Phase::PHASE_RL})
       run.results[p][k];
   }
@@ -200,23 +199,14 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
   for (size_t c = 0; c < ks.size(); ++c) {
     chains.emplace_back([&, c] {
       const int k = ks[c];
-      std::vector<plans::Plan>& plans = run.rl_plans.at(k);
-      std::vector<TrialResult>& chain_results = run.results.at(Phase::PHASE_RL).at(k);
-      std::vector<const plans::Plan*> start;
-      for (const plans::Plan& p : plans) start.push_back(&p);
-      absl::StatusOr<std::vector<TrialResult>> results =
-          batch.RunChain({k, 0, run.counts.rl, round, start});
-      if (!results.ok()) {
-        chain_status[c] = results.status();
+      const std::vector<const plans::Plan*> start(members, &run.merged);
+      absl::StatusOr<ChainRun> chain = batch.RunChain({k, 0, run.counts.rl, round, start});
+      if (!chain.ok()) {
+        chain_status[c] = chain.status();
         return;
       }
-      // The chain's reinforcements, in trial order: the plans it ends with.
-      for (TrialResult& result : *results) {
-        for (size_t m = 0; m < result.agents.size() && m < plans.size(); ++m) {
-          ApplyReinforcement(result.agents[m], &plans[m]);
-        }
-        chain_results.push_back(std::move(result));
-      }
+      run.rl_plans.at(k) = std::move(chain->plans);
+      run.results.at(Phase::PHASE_RL).at(k) = std::move(chain->results);
     });
   }
   tests.join();

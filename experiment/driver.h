@@ -48,6 +48,14 @@ struct ChainSegment {
   std::vector<const plans::Plan*> plans;  // each team member's plan at `first`
 };
 
+// What a chain segment gives: its trials' results, and the plans the segment ends with
+// (each member's plan at `first` with every result's reinforcement applied in trial order,
+// §3.6.3), so no caller applies the same results again.
+struct ChainRun {
+  std::vector<TrialResult> results;  // trial first + i at i
+  std::vector<plans::Plan> plans;    // one per team member
+};
+
 class Executor {
  public:
   virtual ~Executor() = default;
@@ -57,20 +65,20 @@ class Executor {
   // opponent count and the retrieval/search batch run side by side.
   virtual absl::StatusOr<std::vector<TrialResult>> Run(const std::vector<TrialRequest>& requests,
                                                        const std::function<void(size_t)>& done) = 0;
-  // Runs a chain segment; result i is trial first + i, `done(i)` as for Run. The plans given
-  // are not changed. By default each round is a Run on a copy of the plans; an executor may
-  // instead hand longer stretches to one place (the coordinator gives a worker a piece of
-  // the chain as one task, so the chain does not wait on a round trip per trial).
-  virtual absl::StatusOr<std::vector<TrialResult>> RunChain(
-      const ChainSegment& segment, const std::function<void(size_t)>& done);
+  // Runs a chain segment; `done(i)` as for Run. The plans given are not changed. By default
+  // each round is a Run on a copy of the plans; an executor may instead hand longer
+  // stretches to one place (the coordinator gives a worker a piece of the chain as one
+  // task, so the chain does not wait on a round trip per trial).
+  virtual absl::StatusOr<ChainRun> RunChain(const ChainSegment& segment,
+                                            const std::function<void(size_t)>& done);
 };
 
 // Runs a segment's rounds with `run_round` (a round's requests, and the index of its first
-// trial within the segment), applying each round's results to a copy of the plans.
+// trial within the segment), applying each round's results to a copy of the plans: the
+// round after sees them, and the copy is ChainRun::plans at the end.
 using RoundRunner = std::function<absl::StatusOr<std::vector<TrialResult>>(
     const std::vector<TrialRequest>& round, size_t offset)>;
-absl::StatusOr<std::vector<TrialResult>> RunChainRounds(const ChainSegment& segment,
-                                                        const RoundRunner& run_round);
+absl::StatusOr<ChainRun> RunChainRounds(const ChainSegment& segment, const RoundRunner& run_round);
 
 // Trials per opponent count after --scale (each at least 1).
 struct TrialCounts {

@@ -341,7 +341,7 @@ class Worker {
     for (const auto& p : held) plans.push_back(p.get());
     if (t.count() > 1 && phase == mural::experiment::Phase::PHASE_RL) {
       // A piece of an RL chain: its rounds one after the other, reinforcing as the driver.
-      absl::StatusOr<Results> results = mural::experiment::RunChainRounds(
+      absl::StatusOr<mural::experiment::ChainRun> chain = mural::experiment::RunChainRounds(
           {t.opponents(), static_cast<int>(t.index()), static_cast<int>(t.index() + t.count()),
            std::max(1, t.round_size()), plans},
           [&](const std::vector<mural::experiment::TrialRequest>& round,
@@ -354,12 +354,11 @@ class Worker {
             }
             return absl::StatusOr<Results>(std::move(out));
           });
-      if (!results.ok()) {
-        std::cerr << "mural-worker: task " << t.task() << ": " << results.status().message()
-                  << "\n";
+      if (!chain.ok()) {
+        std::cerr << "mural-worker: task " << t.task() << ": " << chain.status().message() << "\n";
         return std::nullopt;
       }
-      return *std::move(results);
+      return std::move(chain->results);
     }
     Results out;  // the task's trials, one after the other, on the same plans
     for (int j = 0; j < std::max(1, t.count()); ++j) {

@@ -108,7 +108,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
         }
       } else if (t.count() > 1) {  // a piece of an RL chain, round after round
         ++outcomes["chain pieces"];
-        absl::StatusOr<std::vector<experiment::TrialResult>> piece = experiment::RunChainRounds(
+        absl::StatusOr<experiment::ChainRun> piece = experiment::RunChainRounds(
             {t.opponents(), static_cast<int>(t.index()), static_cast<int>(t.index() + t.count()),
              t.round_size(), member_plans},
             [&](const std::vector<experiment::TrialRequest>& round, size_t) {
@@ -119,7 +119,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
               return absl::StatusOr<std::vector<experiment::TrialResult>>(std::move(out));
             });
         ASSERT_TRUE(piece.ok());
-        results = *std::move(piece);
+        results = std::move(piece->results);
       } else {
         experiment::TrialRequest q{phase, t.opponents(), static_cast<int>(t.index()), member_plans};
         results.push_back(worker::RunRequest(*e, q).value());

@@ -78,5 +78,47 @@ TEST(DriverWindowTest, ManyTrialsAreAskedForInBoundedWindowsAndComeBackInOrder) 
   }
 }
 
+// §3.6.3: a chain's trials reinforce its plans in trial order, round after round. The
+// segment returns the plans it ends with, so the driver does not apply the same results a
+// second time (it once did, and the coordinator a third).
+TEST(ChainRoundsTest, EachRoundSeesTheRoundsBeforeAndTheChainReturnsThePlansItEndsWith) {
+  absl::StatusOr<Experiment> e =
+      ExperimentFromText(testing::ReadFile("plans/experiments/singlepass.textpb"),
+                         testing::ReadFile("plans/library/singlepass.mpl"), "singlepass");
+  ASSERT_TRUE(e.ok()) << e.status();
+  const int success0 = e->plan.success, failure0 = e->plan.failure;
+  // Trials 0..9 in rounds of 3: member 0 succeeds unless index % 3 == 0, member 1 always.
+  int seen_rounds = 0;
+  absl::StatusOr<ChainRun> chain = RunChainRounds(
+      {2, 0, 10, 3, {&e->plan, &e->plan}},
+      [&](const std::vector<TrialRequest>& round, size_t offset) {
+        EXPECT_EQ(offset, static_cast<size_t>(3 * seen_rounds));
+        // The plans of this round carry every earlier trial's reinforcement.
+        const int before = static_cast<int>(offset);
+        const int failed_before = (before + 2) / 3;  // indices 0, 3, 6 ... below `before`
+        EXPECT_EQ(round.front().plans[0]->success, success0 + before - failed_before);
+        EXPECT_EQ(round.front().plans[0]->failure, failure0 + failed_before);
+        EXPECT_EQ(round.front().plans[1]->success, success0 + before);
+        ++seen_rounds;
+        std::vector<TrialResult> out(round.size());
+        for (size_t i = 0; i < round.size(); ++i) {
+          out[i].cycles = round[i].index;
+          out[i].agents.resize(2);
+          out[i].agents[0].success = round[i].index % 3 != 0;
+          out[i].agents[1].success = true;
+        }
+        return absl::StatusOr<std::vector<TrialResult>>(std::move(out));
+      });
+  ASSERT_TRUE(chain.ok()) << chain.status();
+  EXPECT_EQ(seen_rounds, 4);  // 3 + 3 + 3 + 1
+  ASSERT_EQ(chain->results.size(), 10u);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(chain->results[i].cycles, i);
+  ASSERT_EQ(chain->plans.size(), 2u);
+  EXPECT_EQ(chain->plans[0].success, success0 + 6);  // 1, 2, 4, 5, 7, 8
+  EXPECT_EQ(chain->plans[0].failure, failure0 + 4);  // 0, 3, 6, 9
+  EXPECT_EQ(chain->plans[1].success, success0 + 10);
+  EXPECT_EQ(e->plan.success, success0);  // the segment's own plans are not changed
+}
+
 }  // namespace
 }  // namespace mural::experiment
