@@ -37,7 +37,7 @@ struct Coordinator::JobRun {
   // (phase, opponent count) -> trials done, of them successes
   std::map<std::pair<experiment::Phase, int>, std::pair<int, int>> by_count;
   std::vector<mural::v1::Job::CaseCount> cases;  // of the merged plan
-  absl::Time started = absl::Now();
+  absl::Time started;                            // when this process began running it
   int64_t run_here = 0;  // trials whose results workers sent since `started`
   JobState state = JobState::JOB_STATE_SUBMITTED;
   bool failed = false;
@@ -339,7 +339,7 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
         if (run_->cancelled) return absl::CancelledError("the job was cancelled");
         if (batch->arrivals.size() == consumed) {
           // Quiet for a second: reclaim lapsed leases, and give up on tasks out of attempts.
-          c_->leases_.ExpireLeases(absl::Now());
+          c_->leases_.ExpireLeases(c_->options_.clock->Now());
           for (int64_t id : tasks) {
             if (auto f = c_->leases_.failed().find(id); f != c_->leases_.failed().end()) {
               run_->failed = true;
@@ -419,6 +419,7 @@ absl::Status Coordinator::ResumeJobs() {
     run->plan_text = r.plan;
     run->e = *std::move(e);
     run->scale = r.scale;
+    run->started = options_.clock->Now();
     run->has_stored = *stored > 0;
     run->state = r.state;
     absl::MutexLock lock(&mu_);
@@ -455,6 +456,7 @@ absl::StatusOr<mural::v1::Job> Coordinator::Submit(const std::string& spec, cons
   run->plan_text = plan;
   run->e = *std::move(e);
   run->scale = scale;
+  run->started = options_.clock->Now();
   run->state = JobState::JOB_STATE_SUBMITTED;
   absl::MutexLock lock(&mu_);
   JobRun* raw = run.get();
@@ -567,7 +569,7 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
       }
     }
     for (const mural::v1::Job::CaseCount& c : run.cases) *j.add_cases() = c;
-    const absl::Time now = absl::Now();
+    const absl::Time now = options_.clock->Now();
     int active = 0;
     for (const auto& [id, w] : workers_) active += now - w.last_seen < 2 * options_.lease ? 1 : 0;
     j.set_active_workers(active);
@@ -605,7 +607,7 @@ absl::StatusOr<std::string> Coordinator::Output(int64_t job, const std::string& 
 
 absl::StatusOr<std::string> Coordinator::Register(const std::string& name, int cores) {
   absl::MutexLock lock(&mu_);
-  const absl::Time now = absl::Now();
+  const absl::Time now = options_.clock->Now();
   ExpireWorkers(now, /*force=*/true);
   if (static_cast<int>(workers_.size()) >= options_.max_workers) {
     return absl::ResourceExhaustedError(absl::StrCat("the registry holds ", workers_.size(),
@@ -627,7 +629,7 @@ absl::Status Coordinator::Known(const std::string& worker) {
 void Coordinator::Seen(const std::string& worker, int leased, int accepted) {
   auto it = workers_.find(worker);
   if (it == workers_.end()) return;
-  it->second.last_seen = absl::Now();
+  it->second.last_seen = options_.clock->Now();
   it->second.leased += leased;
   it->second.accepted += accepted;
 }
@@ -641,7 +643,7 @@ void Coordinator::ExpireWorkers(absl::Time now, bool force) {
 
 std::vector<mural::v1::WorkerInfo> Coordinator::Workers() {
   absl::MutexLock lock(&mu_);
-  const absl::Time now = absl::Now();
+  const absl::Time now = options_.clock->Now();
   ExpireWorkers(now, /*force=*/true);
   std::vector<mural::v1::WorkerInfo> out;
   for (const auto& [id, w] : workers_) {
@@ -686,15 +688,15 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
     return absl::InvalidArgumentError("max_tasks must be in 1..256");
   }
   absl::MutexLock lock(&mu_);
-  ExpireWorkers(absl::Now(), /*force=*/false);
+  ExpireWorkers(options_.clock->Now(), /*force=*/false);
   if (absl::Status s = Known(worker); !s.ok()) return s;
   Seen(worker, 0, 0);  // before the long poll: no expiry may forget a worker that is asking
-  workers_.at(worker).last_leased = absl::Now();
+  workers_.at(worker).last_leased = options_.clock->Now();
   std::vector<mural::v1::Task> out;
   // One RL task per lease: a worker runs its lease's tasks one after another, and a chain
   // waits on its task (the others of the lease are run after it).
   std::vector<LeaseTable::Lease> got =
-      leases_.Acquire(worker, FairShare(max_tasks), absl::Now(), /*max_urgent=*/1);
+      leases_.Acquire(worker, FairShare(max_tasks), options_.clock->Now(), /*max_urgent=*/1);
   if (got.empty()) {
     // Long poll: an RL round's next trials appear moments after its last result, and a
     // worker told "nothing" would otherwise sleep through them.
@@ -703,7 +705,7 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
     };
     if (mu_.AwaitWithTimeout(absl::Condition(&work), options_.long_poll) && !stopping_ &&
         Known(worker).ok()) {
-      got = leases_.Acquire(worker, FairShare(max_tasks), absl::Now(), /*max_urgent=*/1);
+      got = leases_.Acquire(worker, FairShare(max_tasks), options_.clock->Now(), /*max_urgent=*/1);
     }
   }
   Seen(worker, static_cast<int>(got.size()), 0);
@@ -735,7 +737,7 @@ int Coordinator::FairShare(int max_tasks) {
   // The queue split over the threads of the workers leasing lately: a worker asking for a
   // batch must not take all of a small round while others' threads idle. A claimed core
   // count weighs only while its worker leases, and at most max_counted_cores.
-  const absl::Time now = absl::Now();
+  const absl::Time now = options_.clock->Now();
   int64_t threads = 0;
   for (const auto& [id, w] : workers_) {
     if (now - w.last_leased < 2 * options_.lease) {
@@ -752,7 +754,7 @@ absl::Status Coordinator::Renew(const LeaseClaim& claim) {
   absl::MutexLock lock(&mu_);
   if (absl::Status s = Known(claim.worker); !s.ok()) return s;
   Seen(claim.worker, 0, 0);
-  return leases_.Renew(claim, absl::Now());
+  return leases_.Renew(claim, options_.clock->Now());
 }
 
 absl::Status Coordinator::Release(const LeaseClaim& claim) {
@@ -829,7 +831,7 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
   std::vector<size_t> rows_of(reports.size(), 0);  // rows reports[i] added
   {
     absl::MutexLock lock(&mu_);
-    const absl::Time now = absl::Now();
+    const absl::Time now = options_.clock->Now();
     for (size_t i = 0; i < reports.size(); ++i) {
       const LeaseClaim& claim = reports[i].claim;
       if (absl::Status s = Known(claim.worker); !s.ok()) {

@@ -28,6 +28,7 @@
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "base/clock.h"
 #include "coordinator/lease_table.h"
 #include "coordinator/store.h"
 #include "experiment/driver.h"
@@ -57,6 +58,9 @@ class Coordinator {
     // Bigger tasks cost fewer round trips; smaller ones spread a small job over more workers.
     int task_trials = 8;
     int rl_task_trials = 200;
+    // Where leases, worker expiry and rates read the time (base/clock.h): a ManualClock in
+    // tests makes a lapse a step of the test.
+    Clock* clock = Clock::Real();
   };
 
   Coordinator(Store* store, Options options);

@@ -68,6 +68,8 @@ TEST(CoordinatorHardeningTest, AReportAfterItsBatchFailedFindsNoTask) {
   o.lease = absl::Milliseconds(300);
   o.max_attempts = 1;
   o.task_trials = 1;
+  ManualClock clock;
+  o.clock = &clock;
   Coordinator c(store.get(), o);
   absl::StatusOr<mural::v1::Job> job = c.Submit(Spec(), PlanText(), 0.01);
   ASSERT_TRUE(job.ok()) << job.status();
@@ -75,11 +77,14 @@ TEST(CoordinatorHardeningTest, AReportAfterItsBatchFailedFindsNoTask) {
   const std::vector<mural::v1::Task> got = LeaseSome(c, w, 2);
   ASSERT_EQ(got.size(), 2u);
   const mural::v1::Task& kept = got[1];  // got[0] is left to lapse
-  // Keep the second lease alive until the job has failed on the first.
+  // The second lease is renewed at 200 ms (to 500 ms); at 350 ms only the first has lapsed.
+  clock.Advance(absl::Milliseconds(200));
+  ASSERT_TRUE(c.Renew(ClaimOf(kept, w)).ok());
+  clock.Advance(absl::Milliseconds(150));
+  // The batch notices within its one-second wait, and the job fails on the first lease.
   const experiment::JobState failed = experiment::JobState::JOB_STATE_FAILED;
   experiment::JobState state = experiment::JobState::JOB_STATE_UNSPECIFIED;
   for (int i = 0; i < 200 && state != failed; ++i) {
-    ASSERT_TRUE(c.Renew(ClaimOf(kept, w)).ok() || state == failed);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     state = c.GetJob(job->id())->state();
   }
@@ -285,11 +290,13 @@ TEST(CoordinatorHardeningTest, TheRegistryIsBoundedAndForgetsSilentWorkers) {
   Coordinator::Options o;
   o.max_workers = 3;
   o.worker_expiry = absl::Milliseconds(300);
+  ManualClock clock;
+  o.clock = &clock;
   Coordinator c(store.get(), o);
   std::vector<std::string> ids;
   for (int i = 0; i < 3; ++i) ids.push_back(*c.Register("w"));
   EXPECT_EQ(c.Register("w").status().code(), absl::StatusCode::kResourceExhausted);
-  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  clock.Advance(absl::Milliseconds(400));
   const absl::StatusOr<std::string> later = c.Register("w");
   ASSERT_TRUE(later.ok()) << later.status();
   EXPECT_EQ(c.Workers().size(), 1u);

@@ -38,6 +38,10 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
   ASSERT_TRUE(store.ok());
   Coordinator::Options options;
   options.lease = absl::Milliseconds(300);
+  // Leases lapse when the test says so (below), however slowly a sanitized build runs the
+  // trials of a task.
+  ManualClock clock;
+  options.clock = &clock;
   options.rl_task_trials = GetParam().rl_task_trials;  // deltas between a chain's tasks
   options.task_trials = GetParam().task_trials;
   Coordinator c(store->get(), options);
@@ -60,7 +64,8 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
     if (experiment::IsTerminal(now->state())) break;
     absl::StatusOr<std::vector<mural::v1::Task>> tasks = c.Lease(worker, 4);
     ASSERT_TRUE(tasks.ok());
-    if (tasks->empty()) {
+    if (tasks->empty()) {  // only abandoned leases are out: let them lapse
+      clock.Advance(options.lease + absl::Milliseconds(1));
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
       continue;
     }
