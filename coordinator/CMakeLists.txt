@@ -1,7 +1,7 @@
 # The coordinator (DESIGN §4.6). Never links the simulator or the agents.
 # -> mural_coordinator: the lease state machine, the SQLite store, jobs and their driver.
 mural_cc_library(NAME coordinator
-  SRCS lease_table.cc store.cc coordinator.cc
+  SRCS lease_table.cc store.cc coordinator.cc remote_executor.cc
   PUBLIC_DEPS mural::base mural::experiment mural::proto SQLite::SQLite3 absl::status absl::statusor
     absl::strings absl::time absl::synchronization
 )

@@ -4,374 +4,16 @@
 #include <deque>
 #include <iostream>
 
-#include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
 #include "base/quote.h"
+#include "coordinator/job_run.h"
+#include "coordinator/remote_executor.h"
 #include "experiment/report.h"
 #include "experiment/trial_result.h"
-#include "google/protobuf/io/coded_stream.h"
-#include "google/protobuf/io/zero_copy_stream_impl_lite.h"
 #include "plans/printer.h"
 #include "plans/stats.h"
 
 namespace mural::coordinator {
-
-// RL deltas a task carries per member: a worker that missed up to this many of its chain's
-// tasks still makes the plan from a base it holds. Bounded in agent results too, so tasks
-// of long chain pieces stay small (the newest delta is always kept).
-constexpr size_t kDeltaHistory = 16;
-constexpr int kDeltaHistoryResults = 512;
-
-struct Coordinator::JobRun {
-  int64_t id = 0;
-  std::string spec_text, plan_text;
-  experiment::Experiment e;
-  double scale = 1;
-  // Results were committed before this run started (a resumed job): look each task up in
-  // the store before leasing it.
-  bool has_stored = false;
-  std::map<std::pair<int, int>, std::string> rl_versions;  // (k, member) -> its last plan version
-  // (k, member) -> the deltas that made its last versions, oldest first
-  std::map<std::pair<int, int>, std::deque<mural::v1::PlanDelta>> rl_deltas;
-  std::map<experiment::Phase, std::pair<int, int>> progress;  // phase -> (done, total)
-  // (phase, opponent count) -> trials done, of them successes
-  std::map<std::pair<experiment::Phase, int>, std::pair<int, int>> by_count;
-  std::vector<mural::v1::Job::CaseCount> cases;  // of the merged plan
-  absl::Time started;                            // when this process began running it
-  int64_t run_here = 0;  // trials whose results workers sent since `started`
-  JobState state = JobState::JOB_STATE_SUBMITTED;
-  bool failed = false;
-  bool cancelled = false;
-  std::string failure;
-  std::thread thread;
-};
-
-// The driver's executor: stored results first, the rest leased to workers.
-class Coordinator::RemoteExecutor : public experiment::Executor {
- public:
-  RemoteExecutor(Coordinator* c, JobRun* run) : c_(c), run_(run) {}
-
-  // Consecutive trials of a phase and count (same plans) go into tasks of up to task_trials.
-  absl::StatusOr<std::vector<experiment::TrialResult>> Run(
-      const std::vector<experiment::TrialRequest>& requests,
-      const std::function<void(size_t)>& done) override {
-    const int per_task = std::max(1, c_->options_.task_trials);
-    std::vector<TaskSpec> specs;
-    std::vector<std::vector<size_t>> members;  // the requests of each spec, in trial order
-    std::map<std::pair<experiment::Phase, int>, size_t> open;  // (phase, k) -> growing spec
-    for (size_t i = 0; i < requests.size(); ++i) {
-      const experiment::TrialRequest& q = requests[i];
-      auto it = open.find({q.phase, q.opponents});
-      if (it != open.end()) {
-        TaskSpec& t = specs[it->second];
-        if (t.count < per_task && t.q.index + t.count == q.index && t.q.plans == q.plans) {
-          ++t.count;
-          t.round = t.count;  // outside RL a round means nothing: one "round" of all
-          members[it->second].push_back(i);
-          continue;
-        }
-      }
-      open[{q.phase, q.opponents}] = specs.size();
-      specs.push_back({q});
-      members.push_back({i});
-    }
-    std::vector<size_t> request_of;  // slot -> request
-    for (const std::vector<size_t>& m : members)
-      request_of.insert(request_of.end(), m.begin(), m.end());
-    absl::StatusOr<std::vector<experiment::TrialResult>> by_slot =
-        RunTasks(specs, [&](size_t slot) {
-          if (done) done(request_of[slot]);
-        });
-    if (!by_slot.ok()) return by_slot.status();
-    std::vector<experiment::TrialResult> out(requests.size());
-    for (size_t slot = 0; slot < request_of.size(); ++slot) {
-      out[request_of[slot]] = std::move((*by_slot)[slot]);
-    }
-    return out;
-  }
-
-  // An RL chain in pieces of rl_task_trials (whole rounds): each piece is one task, run by
-  // one worker round after round, so the chain waits on a round trip per piece, not per
-  // trial. The next piece's plans are this one's with its results applied, here as there.
-  absl::StatusOr<experiment::ChainRun> RunChain(const experiment::ChainSegment& segment,
-                                                const std::function<void(size_t)>& done) override {
-    const int round = std::max(1, segment.round_size);
-    const int per_task = std::max(1, c_->options_.rl_task_trials);
-    // Small rounds: several whole rounds per task. Large rounds: a round at a time, cut into
-    // tasks of per_task trials that run at once (a round's trials share one plan state).
-    // RunChainRounds advances the plans piece by piece, as the workers do round by round.
-    experiment::ChainSegment pieces = segment;
-    pieces.round_size = round >= per_task ? round : (per_task / round) * round;
-    std::vector<std::vector<experiment::AgentResult>> delta;  // the last piece's, per member
-    return experiment::RunChainRounds(
-        pieces,
-        [&](const std::vector<experiment::TrialRequest>& piece,
-            size_t offset) -> absl::StatusOr<std::vector<experiment::TrialResult>> {
-          const experiment::TrialRequest& q = piece.front();
-          const int len = static_cast<int>(piece.size());
-          const auto* from = offset > 0 ? &delta : nullptr;
-          std::vector<TaskSpec> specs;
-          if (round >= per_task) {
-            for (int at = q.index; at < q.index + len; at += per_task) {
-              const int count = std::min(per_task, q.index + len - at);
-              specs.push_back(
-                  {{experiment::Phase::PHASE_RL, q.opponents, at, q.plans}, count, count, from});
-            }
-          } else {
-            specs.push_back({q, len, round, from});
-          }
-          absl::StatusOr<std::vector<experiment::TrialResult>> results =
-              RunTasks(specs, [&](size_t i) {
-                if (done) done(offset + i);
-              });
-          if (!results.ok()) return results.status();
-          delta.assign(q.plans.size(), {});
-          for (const experiment::TrialResult& r : *results) {
-            for (size_t m = 0; m < r.agents.size() && m < q.plans.size(); ++m) {
-              experiment::AgentResult applied = r.agents[m];
-              applied.cases.clear();  // RL results have none; the counts are what matter
-              delta[m].push_back(std::move(applied));
-            }
-          }
-          return results;
-        });
-  }
-
- private:
-  // A task: `count` trials from q.index of q's phase and count (more than one only for an
-  // RL chain piece, in rounds of `round`). RL: `delta` is how q.plans follow from the
-  // plans of the chain's previous task (null for the chain's first).
-  struct TaskSpec {
-    experiment::TrialRequest q;
-    int count = 1;
-    int round = 1;
-    const std::vector<std::vector<experiment::AgentResult>>* delta = nullptr;
-  };
-
-  // Each plan version of a batch, named once. An RL plan that a delta makes from the version
-  // its chain's previous task used is named by that delta (a few counts, no printing: the
-  // workers apply it to the base they hold); any other plan is printed and named by its
-  // text's hash.
-  struct Version {
-    std::string hash, text;      // text: empty for a delta version (printed on demand)
-    mural::v1::PlanDelta delta;  // base_hash empty: no delta
-    const plans::Plan* live = nullptr;
-    int k = 0, member = -1;  // an RL chain's member, or -1
-  };
-  using Versions = std::map<const plans::Plan*, Version>;
-
-  // Step 1, outside the lock but for reading the chains' last versions: name the versions.
-  Versions NameVersions(const std::vector<TaskSpec>& specs) {
-    Versions versions;
-    std::map<std::pair<int, int>, std::string> bases;  // (k, member) -> last version's hash
-    {
-      absl::MutexLock lock(&c_->mu_);
-      for (const auto& [key, hash] : run_->rl_versions) bases[key] = hash;
-    }
-    for (const TaskSpec& spec : specs) {
-      const experiment::TrialRequest& q = spec.q;
-      for (size_t m = 0; m < q.plans.size(); ++m) {
-        auto [it, fresh] = versions.try_emplace(q.plans[m]);
-        if (!fresh) continue;
-        Version& v = it->second;
-        v.live = q.plans[m];
-        if (q.phase == experiment::Phase::PHASE_RL) {
-          v.k = q.opponents;
-          v.member = static_cast<int>(m);
-        }
-        auto base = bases.find({v.k, v.member});
-        if (v.member >= 0 && spec.delta && m < spec.delta->size() && base != bases.end()) {
-          v.delta.set_member(static_cast<int>(m));
-          v.delta.set_base_hash(base->second);
-          for (const experiment::AgentResult& a : (*spec.delta)[m]) {
-            *v.delta.add_applied() = experiment::ToProto(a);
-          }
-          std::string bytes;
-          {
-            google::protobuf::io::StringOutputStream stream(&bytes);
-            google::protobuf::io::CodedOutputStream coded(&stream);
-            coded.SetSerializationDeterministic(true);
-            v.delta.SerializeToCodedStream(&coded);
-          }
-          v.hash = plans::TextHash(
-              absl::StrCat("delta job ", run_->id, " k ", v.k, " member ", m, "\n", bytes));
-          v.delta.set_result_hash(v.hash);
-        } else {
-          v.text = plans::PrintPlan(*v.live);
-          v.hash = plans::TextHash(v.text);
-        }
-        if (v.member >= 0) bases[{v.k, v.member}] = v.hash;
-      }
-    }
-    return versions;
-  }
-
-  // Step 2, outside the lock: the results a resumed job already holds, per task (all of a
-  // task's trials were committed together, so a task is stored whole or not at all).
-  std::vector<std::optional<std::vector<experiment::TrialResult>>> Restore(
-      const std::vector<TaskSpec>& specs) {
-    std::vector<std::optional<std::vector<experiment::TrialResult>>> out(specs.size());
-    if (!run_->has_stored) return out;
-    for (size_t t = 0; t < specs.size(); ++t) {
-      const experiment::TrialRequest& q = specs[t].q;
-      absl::StatusOr<std::vector<std::string>> rows =
-          c_->store_->ResultRun(run_->id, q.phase, q.opponents, q.index, specs[t].count);
-      if (!rows.ok() || static_cast<int>(rows->size()) != specs[t].count) continue;
-      std::vector<experiment::TrialResult> stored;
-      for (const std::string& row : *rows) {
-        mural::v1::TrialResult p;
-        if (!p.ParseFromString(row)) break;
-        absl::StatusOr<experiment::TrialResult> r = experiment::FromProto(p);
-        if (!r.ok()) break;
-        stored.push_back(*std::move(r));
-      }
-      if (static_cast<int>(stored.size()) == specs[t].count) out[t] = std::move(stored);
-    }
-    return out;
-  }
-
-  // Step 3, under the lock: the chains move on to this batch's versions, and every task not
-  // restored is queued for leasing.
-  std::vector<int64_t> Enqueue(
-      const std::vector<TaskSpec>& specs, const Versions& versions,
-      std::vector<std::optional<std::vector<experiment::TrialResult>>>& restored,
-      const std::vector<size_t>& first_slot, const std::shared_ptr<Batch>& batch)
-      ABSL_EXCLUSIVE_LOCKS_REQUIRED(c_->mu_) {
-    for (const auto& [plan, v] : versions) {
-      if (v.member < 0) continue;
-      run_->rl_versions[{v.k, v.member}] = v.hash;
-      std::deque<mural::v1::PlanDelta>& history = run_->rl_deltas[{v.k, v.member}];
-      if (v.delta.base_hash().empty()) {
-        history.clear();  // a whole version: workers fetch it
-        continue;
-      }
-      history.push_back(v.delta);
-      int results = 0;
-      for (const mural::v1::PlanDelta& d : history) results += d.applied_size();
-      while (history.size() > kDeltaHistory ||
-             (history.size() > 1 && results > kDeltaHistoryResults)) {
-        results -= history.front().applied_size();
-        history.pop_front();
-      }
-    }
-    std::vector<int64_t> tasks;
-    for (size_t t = 0; t < specs.size(); ++t) {
-      const experiment::TrialRequest& q = specs[t].q;
-      if (restored[t]) {
-        for (int j = 0; j < specs[t].count; ++j) {
-          batch->results[first_slot[t] + j] = std::move((*restored[t])[j]);
-          batch->arrivals.push_back(first_slot[t] + j);
-        }
-        continue;
-      }
-      Pending pending;
-      pending.job = run_;
-      pending.phase = q.phase;
-      pending.opponents = q.opponents;
-      pending.index = q.index;
-      pending.count = specs[t].count;
-      pending.round = specs[t].round;
-      pending.batch = batch;
-      pending.slot_index = first_slot[t];
-      for (const plans::Plan* plan : q.plans) {
-        const Version& v = versions.at(plan);
-        if (!c_->plans_.count(v.hash)) c_->plans_[v.hash] = {v.text, v.live};
-        pending.plan_hashes.push_back(v.hash);
-        if (v.member < 0) continue;
-        for (const mural::v1::PlanDelta& d : run_->rl_deltas[{v.k, v.member}]) {
-          pending.plan_deltas.push_back(d);
-        }
-      }
-      const int64_t id = c_->next_task_++;
-      for (const std::string& h : pending.plan_hashes) ++c_->plan_refs_[h];
-      c_->pending_[id] = std::move(pending);
-      // RL chains wait on every task; retrieval and search only fill the time.
-      c_->leases_.Add(id, /*urgent=*/q.phase == experiment::Phase::PHASE_RL);
-      tasks.push_back(id);
-    }
-    return tasks;
-  }
-
-  absl::StatusOr<std::vector<experiment::TrialResult>> RunTasks(
-      const std::vector<TaskSpec>& specs, const std::function<void(size_t)>& done) {
-    size_t n = 0;
-    std::vector<size_t> first_slot;
-    std::vector<std::pair<experiment::Phase, int>> slot_key;  // (phase, count) of each slot
-    for (const TaskSpec& t : specs) {
-      first_slot.push_back(n);
-      n += static_cast<size_t>(t.count);
-      slot_key.resize(n, {t.q.phase, t.q.opponents});
-    }
-    auto batch = std::make_shared<Batch>();
-    batch->results.resize(n);
-    const Versions versions = NameVersions(specs);
-    std::vector<std::optional<std::vector<experiment::TrialResult>>> restored = Restore(specs);
-    std::vector<bool> from_store(n, false);
-    for (size_t t = 0; t < specs.size(); ++t) {
-      if (!restored[t]) continue;
-      for (int j = 0; j < specs[t].count; ++j) from_store[first_slot[t] + j] = true;
-    }
-    std::vector<int64_t> tasks;
-    // Every way out (done, failed, cancelled, stopping) forgets the batch's tasks: none stays
-    // leasable, and a late report finds no task rather than this batch.
-    absl::Cleanup forget = [&] {
-      absl::MutexLock lock(&c_->mu_);
-      for (int64_t id : tasks) {
-        c_->leases_.Drop(id);
-        c_->ErasePending(id);
-      }
-    };
-    {
-      absl::MutexLock lock(&c_->mu_);
-      tasks = Enqueue(specs, versions, restored, first_slot, batch);
-    }
-    size_t consumed = 0;
-    while (true) {
-      std::vector<size_t> fresh;
-      {
-        absl::MutexLock lock(&c_->mu_);
-        auto progress = [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(c_->mu_) {
-          return c_->stopping_ || run_->failed || run_->cancelled ||
-                 batch->arrivals.size() > consumed;
-        };
-        c_->mu_.AwaitWithTimeout(absl::Condition(&progress), absl::Seconds(1));
-        if (c_->stopping_) return absl::CancelledError("the coordinator is stopping");
-        if (run_->cancelled) return absl::CancelledError("the job was cancelled");
-        if (batch->arrivals.size() == consumed) {
-          // Quiet for a second: reclaim lapsed leases, and give up on tasks out of attempts.
-          c_->leases_.ExpireLeases(c_->options_.clock->Now());
-          for (int64_t id : tasks) {
-            if (auto f = c_->leases_.failed().find(id); f != c_->leases_.failed().end()) {
-              run_->failed = true;
-              run_->failure = f->second;
-            }
-          }
-        }
-        if (run_->failed) return absl::AbortedError(run_->failure);
-        fresh.assign(batch->arrivals.begin() + static_cast<std::ptrdiff_t>(consumed),
-                     batch->arrivals.end());
-        consumed = batch->arrivals.size();
-        for (size_t i : fresh) {  // the running counts and rates GetJob reports
-          std::pair<int, int>& c = run_->by_count[slot_key[i]];
-          ++c.first;
-          c.second += batch->results[i].success ? 1 : 0;
-          if (!from_store[i]) ++run_->run_here;
-        }
-      }
-      if (done) {
-        for (size_t i : fresh) done(i);
-      }
-      if (consumed == n) {
-        absl::MutexLock lock(&c_->mu_);
-        // Every slot is filled and no report writes to the batch any more.
-        return std::move(batch->results);
-      }
-    }
-  }
-
-  Coordinator* c_;
-  JobRun* run_;
-};
 
 Coordinator::Coordinator(Store* store, Options options)
     : store_(store),
@@ -413,21 +55,22 @@ absl::Status Coordinator::ResumeJobs() {
     if (FailBeyondLimits(r, *e)) continue;
     absl::StatusOr<int64_t> stored = store_->ResultCount(r.id);
     if (!stored.ok()) return stored.status();
-    auto run = std::make_unique<JobRun>();
-    run->id = r.id;
-    run->spec_text = r.spec;
-    run->plan_text = r.plan;
-    run->e = *std::move(e);
-    run->scale = r.scale;
-    run->started = options_.clock->Now();
-    run->has_stored = *stored > 0;
-    run->state = r.state;
-    absl::MutexLock lock(&mu_);
-    JobRun* raw = run.get();
-    runs_[r.id] = std::move(run);
-    raw->thread = std::thread([this, raw] { RunJob(raw); });
+    StartRun(std::make_unique<JobRun>(r.id, r.spec, *std::move(e), r.scale, *stored > 0,
+                                      options_.clock->Now()),
+             r.state);
   }
   return absl::OkStatus();
+}
+
+Coordinator::JobLive& Coordinator::LiveOf(JobRun* run) { return run->live_; }
+const Coordinator::JobLive& Coordinator::LiveOf(const JobRun* run) const { return run->live_; }
+
+void Coordinator::StartRun(std::unique_ptr<JobRun> run, JobState state) {
+  absl::MutexLock lock(&mu_);
+  LiveOf(run.get()).state = state;
+  JobRun* raw = run.get();
+  runs_[run->id] = std::move(run);
+  raw->thread = std::thread([this, raw] { RunJob(raw); });
 }
 
 absl::StatusOr<mural::v1::Job> Coordinator::Submit(const std::string& spec, const std::string& plan,
@@ -450,29 +93,23 @@ absl::StatusOr<mural::v1::Job> Coordinator::Submit(const std::string& spec, cons
   if (absl::Status s = store_->PutOutput(*id, "skeletal.mpl", plans::PrintPlan(e->plan)); !s.ok()) {
     return s;
   }
-  auto run = std::make_unique<JobRun>();
-  run->id = *id;
-  run->spec_text = spec;
-  run->plan_text = plan;
-  run->e = *std::move(e);
-  run->scale = scale;
-  run->started = options_.clock->Now();
-  run->state = JobState::JOB_STATE_SUBMITTED;
-  absl::MutexLock lock(&mu_);
-  JobRun* raw = run.get();
-  runs_[*id] = std::move(run);
-  raw->thread = std::thread([this, raw] { RunJob(raw); });
+  StartRun(std::make_unique<JobRun>(*id, spec, *std::move(e), scale, /*has_stored=*/false,
+                                    options_.clock->Now()),
+           JobState::JOB_STATE_SUBMITTED);
   record.id = *id;
+  absl::MutexLock lock(&mu_);
   return Describe(record);
 }
 
 void Coordinator::RunJob(JobRun* run) {
   RemoteExecutor executor(this, run);
-  auto set_state = [&](JobState state, absl::string_view reason = "") {
-    if (run->state == state) return;
-    run->state = state;
-    RecordState(run->id, state, reason);
-  };
+  auto set_state = [&](JobState state, absl::string_view reason = "")
+                       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+                         JobLive& live = LiveOf(run);
+                         if (live.state == state) return;
+                         live.state = state;
+                         RecordState(run->id, state, reason);
+                       };
   {
     absl::MutexLock lock(&mu_);
     set_state(JobState::JOB_STATE_TRAINING);
@@ -481,7 +118,7 @@ void Coordinator::RunJob(JobRun* run) {
       run->e, run->scale, executor,
       [&](experiment::Phase phase, int done, int total) {
         absl::MutexLock lock(&mu_);
-        run->progress[phase] = {done, total};
+        LiveOf(run).progress[phase] = {done, total};
         if (phase == experiment::Phase::PHASE_TRAIN) {
           set_state(done == total ? JobState::JOB_STATE_MERGING : JobState::JOB_STATE_TRAINING);
         } else {
@@ -491,9 +128,10 @@ void Coordinator::RunJob(JobRun* run) {
       [&](const plans::Plan& merged) {
         const plans::PlanStats stats = plans::ComputeStats(merged);
         absl::MutexLock lock(&mu_);
-        run->cases.clear();
+        std::vector<mural::v1::Job::CaseCount>& cases = LiveOf(run).cases;
+        cases.clear();
         for (const plans::RoleStats& r : stats.rows) {
-          mural::v1::Job::CaseCount& c = run->cases.emplace_back();
+          mural::v1::Job::CaseCount& c = cases.emplace_back();
           c.set_step(r.step);
           c.set_role(r.role);
           c.set_count(r.cases);
@@ -501,8 +139,8 @@ void Coordinator::RunJob(JobRun* run) {
       });
   absl::MutexLock lock(&mu_);
   if (!result.ok()) {
-    if (stopping_) return;       // resumed on the next start
-    if (run->cancelled) return;  // Cancel stored the state
+    if (stopping_) return;              // resumed on the next start
+    if (LiveOf(run).cancelled) return;  // Cancel stored the state
     set_state(JobState::JOB_STATE_FAILED, result.status().message());
     return;
   }
@@ -535,15 +173,16 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
   auto it = runs_.find(r.id);
   if (it != runs_.end()) {
     const JobRun& run = *it->second;
+    const JobLive& live = LiveOf(&run);
     j.set_name(run.e.spec.name());
     j.set_plan(run.e.plan.name);
     for (const auto& t : run.e.spec.team()) j.add_roles(t.role());
     for (int k : run.e.spec.opponent_counts()) j.add_opponent_counts(k);
-    j.set_state(run.state);
+    j.set_state(live.state);
     int64_t done = 0, total = 0;
     for (const experiment::Phase phase : experiment::kPhases) {
-      auto p = run.progress.find(phase);
-      if (p == run.progress.end()) continue;
+      auto p = live.progress.find(phase);
+      if (p == live.progress.end()) continue;
       mural::v1::Job::PhaseProgress* pp = j.add_progress();
       pp->set_phase(phase);
       pp->set_done(p->second.first);
@@ -557,8 +196,8 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
                                                 : per_count.test;
       for (int k : run.e.spec.opponent_counts()) {
         total += n;
-        auto it = run.by_count.find({phase, k});
-        if (it == run.by_count.end()) continue;
+        auto it = live.by_count.find({phase, k});
+        if (it == live.by_count.end()) continue;
         mural::v1::Job::CountProgress* c = j.add_counts();
         c->set_phase(phase);
         c->set_opponents(k);
@@ -568,15 +207,15 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
         done += it->second.first;
       }
     }
-    for (const mural::v1::Job::CaseCount& c : run.cases) *j.add_cases() = c;
+    for (const mural::v1::Job::CaseCount& c : live.cases) *j.add_cases() = c;
     const absl::Time now = options_.clock->Now();
     int active = 0;
     for (const auto& [id, w] : workers_) active += now - w.last_seen < 2 * options_.lease ? 1 : 0;
     j.set_active_workers(active);
     const double secs = absl::ToDoubleSeconds(now - run.started);
-    const bool ended = experiment::IsTerminal(run.state);
-    if (secs > 0 && run.run_here > 0) {
-      j.set_trials_per_second(static_cast<double>(run.run_here) / secs);
+    const bool ended = experiment::IsTerminal(live.state);
+    if (secs > 0 && live.run_here > 0) {
+      j.set_trials_per_second(static_cast<double>(live.run_here) / secs);
       if (!ended) j.set_eta_seconds(static_cast<double>(total - done) / j.trials_per_second());
     }
   }
@@ -664,7 +303,7 @@ absl::StatusOr<mural::v1::Job> Coordinator::Cancel(int64_t id) {
   absl::StatusOr<JobRecord> r = store_->GetJob(id);
   if (!r.ok()) return r.status();
   auto it = runs_.find(id);
-  const JobState state = it != runs_.end() ? it->second->state : r->state;
+  const JobState state = it != runs_.end() ? LiveOf(it->second.get()).state : r->state;
   if (experiment::IsTerminal(state)) {
     return absl::FailedPreconditionError(
         absl::StrCat("job ", id, " has already ended: ", experiment::JobStateName(state)));
@@ -676,8 +315,8 @@ absl::StatusOr<mural::v1::Job> Coordinator::Cancel(int64_t id) {
   r->state = cancelled;
   r->reason = "cancelled by a user";
   if (it != runs_.end()) {
-    it->second->cancelled = true;
-    it->second->state = cancelled;
+    LiveOf(it->second.get()).cancelled = true;
+    LiveOf(it->second.get()).state = cancelled;
   }
   return Describe(*r);
 }
@@ -713,7 +352,7 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
     auto it = pending_.find(l.task);
     if (it == pending_.end()) continue;
     Pending& p = it->second;
-    if (p.job->cancelled || p.job->failed) continue;  // its batch is about to drop it
+    if (LiveOf(p.job).cancelled || LiveOf(p.job).failed) continue;  // its batch drops it soon
     mural::v1::Task& t = out.emplace_back();
     t.set_job(p.job->id);
     t.set_task(l.task);
@@ -808,12 +447,14 @@ absl::StatusOr<bool> Coordinator::Report(const LeaseClaim& claim,
   return Report({{claim, {&result}}}).front();
 }
 
-std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn>& reports) {
-  std::vector<absl::StatusOr<bool>> out(reports.size(), false);
-  // Parsed outside the lock. A result that does not parse is refused below, once its claim
-  // is known to be a live lease: a stale claim must not end anyone's lease.
-  std::vector<absl::StatusOr<std::vector<experiment::TrialResult>>> parsed;
-  for (const ReportIn& in : reports) {
+namespace {
+
+// Outside the lock. A result that does not parse is refused later, once its claim is known
+// to be a live lease: a stale claim must not end anyone's lease.
+std::vector<Coordinator::ParsedTrials> ParseReports(
+    const std::vector<Coordinator::ReportIn>& reports) {
+  std::vector<Coordinator::ParsedTrials> parsed;
+  for (const Coordinator::ReportIn& in : reports) {
     std::vector<experiment::TrialResult> trials;
     absl::Status bad;
     for (const mural::v1::TrialResult* proto : in.results) {
@@ -824,65 +465,27 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
       }
       trials.push_back(*std::move(r));
     }
-    parsed.push_back(
-        bad.ok() ? absl::StatusOr<std::vector<experiment::TrialResult>>(std::move(trials)) : bad);
+    parsed.push_back(bad.ok() ? Coordinator::ParsedTrials(std::move(trials)) : bad);
   }
+  return parsed;
+}
+
+}  // namespace
+
+std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn>& reports) {
+  std::vector<ParsedTrials> parsed = ParseReports(reports);
+  std::vector<absl::StatusOr<bool>> out(reports.size(), false);
   std::vector<Store::NewResult> rows;
   std::vector<size_t> rows_of(reports.size(), 0);  // rows reports[i] added
   {
     absl::MutexLock lock(&mu_);
     const absl::Time now = options_.clock->Now();
     for (size_t i = 0; i < reports.size(); ++i) {
-      const LeaseClaim& claim = reports[i].claim;
-      if (absl::Status s = Known(claim.worker); !s.ok()) {
-        out[i] = s;
+      if (std::optional<absl::StatusOr<bool>> ends = Admit(reports[i].claim, parsed[i], now)) {
+        out[i] = *std::move(ends);
         continue;
       }
-      Seen(claim.worker, 0, 0);
-      if (absl::Status s = leases_.Check(claim, now); !s.ok()) {
-        out[i] = s;
-        continue;
-      }
-      if (leases_.done(claim.task)) continue;  // the accepted claim again: a repeat (false)
-      auto it = pending_.find(claim.task);
-      if (it == pending_.end()) {  // a live lease always has its pending task
-        out[i] = absl::InternalError(absl::StrCat("task ", claim.task, " is not pending"));
-        continue;
-      }
-      const Pending& p = it->second;
-      if (p.job->cancelled || p.job->failed) {  // its batch has not noticed yet
-        out[i] = absl::FailedPreconditionError(absl::StrCat(
-            "job ", p.job->id, " has ended: ", p.job->cancelled ? "cancelled" : "failed"));
-        continue;
-      }
-      absl::Status misfit = parsed[i].status();
-      if (misfit.ok() && parsed[i]->size() != static_cast<size_t>(p.count)) {
-        misfit = absl::InvalidArgumentError(absl::StrCat("task ", claim.task, " has ", p.count,
-                                                         " trials, not ", parsed[i]->size()));
-      }
-      for (size_t j = 0; misfit.ok() && j < parsed[i]->size(); ++j) {
-        const size_t agents = (*parsed[i])[j].agents.size();
-        if (static_cast<int>(agents) != p.job->e.spec.team_size()) {
-          misfit = absl::InvalidArgumentError(absl::StrCat("task ", claim.task, ": a result for ",
-                                                           agents, " team members, not ",
-                                                           p.job->e.spec.team_size()));
-        }
-      }
-      if (!misfit.ok()) {
-        // Not the trials asked for: this lease ends and another worker gets the task.
-        if (absl::Status s = leases_.Revoke(claim); !s.ok()) {  // Check passed: not expected
-          out[i] = s;
-          continue;
-        }
-        out[i] = absl::InvalidArgumentError(
-            absl::StrCat(misfit.message(), "; the task is leased again"));
-        continue;
-      }
-      absl::StatusOr<LeaseTable::Accepted> accepted = leases_.Complete(claim, now);
-      if (!accepted.ok() || *accepted != LeaseTable::Accepted::kFirst) {
-        out[i] = accepted.ok() ? absl::StatusOr<bool>(false) : accepted.status();
-        continue;
-      }
+      const Pending& p = pending_.at(reports[i].claim.task);
       for (size_t j = 0; j < parsed[i]->size(); ++j) {
         rows.push_back({p.job->id,
                         {p.phase, p.opponents, p.index + static_cast<int>(j)},
@@ -894,8 +497,60 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
   }
   if (rows.empty()) return out;
   // Durable before acknowledged; reports arriving meanwhile share the transaction.
-  std::vector<absl::StatusOr<bool>> stored = Commit(std::move(rows));
+  const std::vector<absl::StatusOr<bool>> stored = Commit(std::move(rows));
   absl::MutexLock lock(&mu_);
+  Deliver(reports, parsed, rows_of, stored, out);
+  return out;
+}
+
+std::optional<absl::StatusOr<bool>> Coordinator::Admit(const LeaseClaim& claim,
+                                                       const ParsedTrials& parsed, absl::Time now) {
+  if (absl::Status s = Known(claim.worker); !s.ok()) return s;
+  Seen(claim.worker, 0, 0);
+  if (absl::Status s = leases_.Check(claim, now); !s.ok()) return s;
+  if (leases_.done(claim.task)) return false;  // the accepted claim again: a repeat
+  auto it = pending_.find(claim.task);
+  if (it == pending_.end()) {  // a live lease always has its pending task
+    return absl::InternalError(absl::StrCat("task ", claim.task, " is not pending"));
+  }
+  const Pending& p = it->second;
+  if (const JobLive& live = LiveOf(p.job); live.cancelled || live.failed) {
+    // its batch has not noticed yet
+    return absl::FailedPreconditionError(
+        absl::StrCat("job ", p.job->id, " has ended: ", live.cancelled ? "cancelled" : "failed"));
+  }
+  if (absl::Status misfit = Misfit(claim, p, parsed); !misfit.ok()) {
+    // Not the trials asked for: this lease ends and another worker gets the task.
+    if (absl::Status s = leases_.Revoke(claim); !s.ok()) return s;  // Check passed: unexpected
+    return absl::InvalidArgumentError(absl::StrCat(misfit.message(), "; the task is leased again"));
+  }
+  absl::StatusOr<LeaseTable::Accepted> accepted = leases_.Complete(claim, now);
+  if (!accepted.ok()) return accepted.status();
+  if (*accepted != LeaseTable::Accepted::kFirst) return false;
+  return std::nullopt;
+}
+
+absl::Status Coordinator::Misfit(const LeaseClaim& claim, const Pending& p,
+                                 const ParsedTrials& parsed) {
+  if (!parsed.ok()) return parsed.status();
+  if (parsed->size() != static_cast<size_t>(p.count)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("task ", claim.task, " has ", p.count, " trials, not ", parsed->size()));
+  }
+  for (const experiment::TrialResult& r : *parsed) {
+    if (static_cast<int>(r.agents.size()) != p.job->e.spec.team_size()) {
+      return absl::InvalidArgumentError(absl::StrCat("task ", claim.task, ": a result for ",
+                                                     r.agents.size(), " team members, not ",
+                                                     p.job->e.spec.team_size()));
+    }
+  }
+  return absl::OkStatus();
+}
+
+void Coordinator::Deliver(const std::vector<ReportIn>& reports, std::vector<ParsedTrials>& parsed,
+                          const std::vector<size_t>& rows_of,
+                          const std::vector<absl::StatusOr<bool>>& stored,
+                          std::vector<absl::StatusOr<bool>>& out) {
   size_t row = 0;
   for (size_t i = 0; i < reports.size(); ++i) {
     if (rows_of[i] == 0) continue;
@@ -910,8 +565,8 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
       if (!stored[r].ok()) failed = stored[r].status();
     }
     if (!failed.ok()) {
-      p.job->failed = true;
-      p.job->failure = std::string(failed.message());
+      LiveOf(p.job).failed = true;
+      LiveOf(p.job).failure = std::string(failed.message());
       out[i] = failed;
       continue;
     }
@@ -922,7 +577,6 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
     Seen(reports[i].claim.worker, 0, static_cast<int>(rows_of[i]));
     ErasePending(reports[i].claim.task);
   }
-  return out;
 }
 
 void Coordinator::ErasePending(int64_t task) {

@@ -101,13 +101,16 @@ class Coordinator {
     std::vector<const mural::v1::TrialResult*> results;  // one per trial of the task
   };
   std::vector<absl::StatusOr<bool>> Report(const std::vector<ReportIn>& reports);
+  // A report's trials as parsed from the wire, or why they do not parse.
+  using ParsedTrials = absl::StatusOr<std::vector<experiment::TrialResult>>;
   absl::Status Release(const LeaseClaim& claim);
   absl::StatusOr<std::string> Plan(const std::string& hash);
   absl::Duration lease() const { return options_.lease; }
 
  private:
-  struct JobRun;
-  class RemoteExecutor;
+  struct JobRun;         // coordinator/job_run.h
+  struct JobLive;        // a JobRun's state under mu_
+  class RemoteExecutor;  // coordinator/remote_executor.h
   // The trials of one RemoteExecutor::RunTasks call. Owned by the call and by each of its
   // pending tasks together, and the call removes all of its tasks on every exit, so a
   // result never lands in memory that is gone.
@@ -128,12 +131,27 @@ class Coordinator {
   };
 
   using JobState = experiment::JobState;
+  // Makes `run` known (its live state starting at `state`) and starts its thread.
+  void StartRun(std::unique_ptr<JobRun> run, JobState state) ABSL_LOCKS_EXCLUDED(mu_);
   void RunJob(JobRun* run);
+  // A run's live state (coordinator/job_run.h): only with mu_ held.
+  JobLive& LiveOf(JobRun* run) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  const JobLive& LiveOf(const JobRun* run) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
   // The store's copy of a job's state; a store that fails is logged, not fatal (see there).
   void RecordState(int64_t job, JobState state, absl::string_view reason = "");
   // Fails a job whose spec is beyond the limits (stored state and reason); true if it did.
   bool FailBeyondLimits(const JobRecord& r, const experiment::Experiment& e);
   void ErasePending(int64_t task) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Reporting, in steps: ParseReports (outside the lock), Admit each report (its outcome if
+  // it ends there: refused, a repeat; nullopt for results to commit), Commit, Deliver the
+  // committed results to their batches.
+  std::optional<absl::StatusOr<bool>> Admit(const LeaseClaim& claim, const ParsedTrials& parsed,
+                                            absl::Time now) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Why a live lease's results are not the trials its task asked for (OK when they are).
+  static absl::Status Misfit(const LeaseClaim& claim, const Pending& p, const ParsedTrials& parsed);
+  void Deliver(const std::vector<ReportIn>& reports, std::vector<ParsedTrials>& parsed,
+               const std::vector<size_t>& rows_of, const std::vector<absl::StatusOr<bool>>& stored,
+               std::vector<absl::StatusOr<bool>>& out) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Group commit: reports' results go into the queue; whoever finds no commit running
   // commits everything queued in one transaction (one fsync) for all waiting reports.
   std::vector<absl::StatusOr<bool>> Commit(std::vector<Store::NewResult> rows)
