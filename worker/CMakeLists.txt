@@ -4,7 +4,11 @@ mural_cc_library(NAME worker
   PUBLIC_DEPS mural::agent mural::sim mural::experiment
 )
 
-# The worker daemon.
+# The worker's side of the cluster protocol (register, lease, run, renew, report)
+# -> mural_worker_client, and the daemon around it.
+mural_cc_library(NAME worker_client
+  SRCS client.cc
+  PUBLIC_DEPS mural::worker mural::base mural::proto_grpc absl::synchronization absl::time
+)
 mural_cc_binary(NAME mural-worker SRCS daemon.cc
-  DEPS mural::worker mural::base mural::proto_grpc mural::grpc_tls absl::flags absl::flags_parse absl::flags_usage
-    absl::synchronization)
+  DEPS mural::worker_client mural::base mural::grpc_tls absl::flags absl::flags_parse absl::flags_usage)

@@ -1,3 +1,4 @@
 mural_cc_test(NAME worker_trial_test SRCS trial_test.cc DEPS mural::worker LABELS sim concurrency)
 mural_cc_test(NAME worker_plan_trials_test SRCS plan_trials_test.cc DEPS mural::worker mural::plans LABELS sim concurrency)
 mural_cc_test(NAME worker_experiment_run_test SRCS experiment_run_test.cc DEPS mural::worker mural::plans LABELS sim concurrency)
+mural_cc_test(NAME worker_client_test SRCS client_test.cc DEPS mural::worker_client mural::coordinator_service LABELS system concurrency)
