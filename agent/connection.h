@@ -1,6 +1,6 @@
 // The agent's one door to a soccer server. Two implementations share this interface: UDP
 // (here: the Soccer Server text protocol, so the same agent plays on `mural sim serve` or on
-// the real rcssserver unchanged) and in-process (worker/in_process_connection.h, which joins
+// the real rcssserver unchanged) and in-process (arena/in_process_connection.h, which joins
 // an agent to our simulator's World for trials without text or sockets). The agent sees
 // only sim/protocol messages either way.
 #ifndef MURAL_AGENT_CONNECTION_H_

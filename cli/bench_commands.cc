@@ -4,8 +4,8 @@
 #include <iostream>
 
 #include "absl/strings/str_format.h"
+#include "arena/skill_arena.h"
 #include "cli/json.h"
-#include "worker/skill_trials.h"
 
 namespace mural::cli {
 namespace {
@@ -23,7 +23,7 @@ int Skills(const Args& args) {
   }
   uint64_t seed = 1;
   if (args.Has("--seed")) seed = std::strtoull(args.Get("--seed").c_str(), nullptr, 10);
-  std::unique_ptr<worker::Field> remote;
+  std::unique_ptr<arena::Field> remote;
   std::string where = "in-process";
   if (args.Has("--server")) {
     const std::string server = args.Get("--server");
@@ -33,7 +33,7 @@ int Skills(const Args& args) {
       std::cerr << "mural bench skills: --server wants HOST:PORT (the player port)\n";
       return kExitUsage;
     }
-    absl::StatusOr<std::unique_ptr<worker::Field>> field = worker::UdpField(host, port);
+    absl::StatusOr<std::unique_ptr<arena::Field>> field = arena::UdpField(host, port);
     if (!field.ok()) {
       std::cerr << "mural bench skills: " << field.status().message() << "\n";
       return kExitFailure;
@@ -41,12 +41,12 @@ int Skills(const Args& args) {
     remote = *std::move(field);
     where = "over UDP against " + server;
   }
-  absl::StatusOr<worker::SkillFigures> figures = worker::RunSkillBench(trials, seed, remote.get());
+  absl::StatusOr<arena::SkillFigures> figures = arena::RunSkillBench(trials, seed, remote.get());
   if (!figures.ok()) {
     std::cerr << "mural bench skills: " << figures.status().message() << "\n";
     return kExitFailure;
   }
-  const worker::SkillFigures& f = *figures;
+  const arena::SkillFigures& f = *figures;
   const std::pair<const char*, double> rows[] = {
       {"localization_error_mean_m", f.localization_error_mean_m},
       {"localization_error_p95_m", f.localization_error_p95_m},

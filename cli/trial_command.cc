@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "arena/field.h"
 #include "cli/json.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
@@ -70,7 +71,7 @@ int Trial(const Args& args) {
       std::cerr << "mural trial: --log needs the in-process simulator (the server keeps its own)\n";
       return kExitUsage;
     }
-    absl::StatusOr<std::unique_ptr<worker::Field>> field = worker::UdpField(host, port);
+    absl::StatusOr<std::unique_ptr<arena::Field>> field = arena::UdpField(host, port);
     absl::StatusOr<worker::TrialResult> remote =
         field.ok() ? worker::RunTrialOn(**field, *e, plan, mode, scenario) : field.status();
     if (!remote.ok()) {

@@ -2,6 +2,7 @@
 add_subdirectory(base)
 add_subdirectory(plans)
 add_subdirectory(agent)
+add_subdirectory(arena)
 add_subdirectory(experiment)
 add_subdirectory(worker)
 add_subdirectory(coordinator)

@@ -1,7 +1,7 @@
-# Trials: the simulator and agents joined in one thread -> mural_worker.
+# Plan trials on an arena's field, and the local pool that runs them -> mural_worker.
 mural_cc_library(NAME worker
-  SRCS in_process_connection.cc field.cc skill_trials.cc trial.cc pool_executor.cc
-  PUBLIC_DEPS mural::agent mural::sim mural::experiment
+  SRCS trial.cc pool_executor.cc
+  PUBLIC_DEPS mural::arena mural::agent mural::sim mural::experiment
 )
 
 # The worker daemon.

@@ -6,7 +6,6 @@
 #include "agent/skills/more_skills.h"
 #include "base/status_macros.h"
 #include "sim/game_log.h"
-#include "worker/in_process_connection.h"
 
 namespace mural::worker {
 
@@ -29,18 +28,18 @@ std::optional<agent::Mode> ModeFor(experiment::Phase phase) {
 absl::StatusOr<TrialResult> RunTrial(const experiment::Experiment& e, const plans::Plan& plan,
                                      agent::Mode mode, const experiment::Scenario& scenario,
                                      const std::string& log_path) {
-  std::unique_ptr<Field> field = InProcessField(scenario.seed);
+  std::unique_ptr<arena::Field> field = arena::InProcessField(scenario.seed);
   return RunTrialOn(*field, e, plan, mode, scenario, log_path);
 }
 
 absl::StatusOr<TrialResult> RunTrial(const experiment::Experiment& e,
                                      const std::vector<const plans::Plan*>& plans, agent::Mode mode,
                                      const experiment::Scenario& scenario) {
-  std::unique_ptr<Field> field = InProcessField(scenario.seed);
+  std::unique_ptr<arena::Field> field = arena::InProcessField(scenario.seed);
   return RunTrialOn(*field, e, plans, mode, scenario);
 }
 
-absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experiment& e,
+absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Experiment& e,
                                        const plans::Plan& plan, agent::Mode mode,
                                        const experiment::Scenario& scenario,
                                        const std::string& log_path) {
@@ -48,7 +47,7 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
   return RunTrialOn(field, e, plans, mode, scenario, log_path);
 }
 
-absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experiment& e,
+absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Experiment& e,
                                        const std::vector<const plans::Plan*>& plans,
                                        agent::Mode mode, const experiment::Scenario& scenario,
                                        const std::string& log_path) {
@@ -65,9 +64,9 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
   std::map<std::string, int> used;  // pooled players taken per team
   auto add = [&](const std::string& team,
                  const experiment::Scenario::Placed& at) -> absl::StatusOr<Member*> {
-    absl::StatusOr<Field::Player> p = field.GetPlayer(team, used[team]++);
+    absl::StatusOr<arena::Field::Player> p = field.GetPlayer(team, used[team]++);
     if (!p.ok()) return p.status();
-    MURAL_RETURN_IF_ERROR(field.MovePlayer(team, p->unum, Vec2(at.x, at.y), at.body));
+    MURAL_RETURN_IF_ERROR(field.MovePlayer(team, p->unum, arena::Vec2(at.x, at.y), at.body));
     agent::WorldModel::Options o;
     o.team = team;
     members.push_back(Member{p->connection, agent::WorldModel(o), nullptr, nullptr});
@@ -92,7 +91,8 @@ absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experimen
     (*m)->agenda =
         std::make_unique<agent::Agenda>(agent::OpponentBehaviour(mode != agent::Mode::kTraining));
   }
-  MURAL_RETURN_IF_ERROR(field.MoveBall(Vec2(scenario.ball_x, scenario.ball_y), Vec2(0, 0)));
+  MURAL_RETURN_IF_ERROR(
+      field.MoveBall(arena::Vec2(scenario.ball_x, scenario.ball_y), arena::Vec2(0, 0)));
   std::unique_ptr<sim::GameLogWriter> log;
   if (!log_path.empty()) {
     if (!field.world()) return absl::InvalidArgumentError("a game log needs the in-process world");

@@ -13,11 +13,11 @@
 #include <vector>
 
 #include "agent/learning/plan_agent.h"
+#include "arena/field.h"
 #include "experiment/spec.h"
 #include "experiment/states.h"
 #include "experiment/trial_result.h"
 #include "plans/model.h"
-#include "worker/field.h"
 
 namespace mural::worker {
 
@@ -40,16 +40,16 @@ absl::StatusOr<TrialResult> RunTrial(const experiment::Experiment& e,
                                      const std::vector<const plans::Plan*>& plans, agent::Mode mode,
                                      const experiment::Scenario& scenario);
 
-// The same trial on a field: a fresh in-process world (what RunTrial uses) or a remote
+// The same trial on an arena field: a fresh in-process world (what RunTrial uses) or a remote
 // Soccer Server over UDP in synch mode. The field's pooled players are parked, the team
 // ("MuRAL") and opponents ("Opp") taken from the pools and placed. A game log needs the
 // in-process world. Errors: a player that cannot connect, a trainer command the server
 // refuses, a lost server (a player's receive timed out), a game log that cannot be written.
-absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experiment& e,
+absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Experiment& e,
                                        const plans::Plan& plan, agent::Mode mode,
                                        const experiment::Scenario& scenario,
                                        const std::string& log_path = "");
-absl::StatusOr<TrialResult> RunTrialOn(Field& field, const experiment::Experiment& e,
+absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Experiment& e,
                                        const std::vector<const plans::Plan*>& plans,
                                        agent::Mode mode, const experiment::Scenario& scenario,
                                        const std::string& log_path = "");

@@ -3,10 +3,10 @@
 
 #include <cmath>
 
+#include "arena/skill_arena.h"
 #include "gtest/gtest.h"
-#include "worker/skill_trials.h"
 
-namespace mural::worker {
+namespace mural::arena {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -150,4 +150,4 @@ TEST(MoreSkillsTest, OpponentsStandInTrainingAndInterceptInApplication) {
 }
 
 }  // namespace
-}  // namespace mural::worker
+}  // namespace mural::arena

@@ -1,6 +1,6 @@
-#include "worker/in_process_connection.h"
+#include "arena/in_process_connection.h"
 
-namespace mural::worker {
+namespace mural::arena {
 namespace {
 
 class InProcessConnection : public agent::ServerConnection {
@@ -37,4 +37,4 @@ std::unique_ptr<agent::ServerConnection> ConnectInProcess(sim::World* world, int
   return std::make_unique<InProcessConnection>(world, player_id);
 }
 
-}  // namespace mural::worker
+}  // namespace mural::arena

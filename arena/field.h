@@ -5,8 +5,8 @@
 // A field keeps a pool of connected players per team and hands them to trials; between
 // trials they are parked off the pitch (a real server cannot disconnect players, and a
 // team has at most 11).
-#ifndef MURAL_WORKER_FIELD_H_
-#define MURAL_WORKER_FIELD_H_
+#ifndef MURAL_ARENA_FIELD_H_
+#define MURAL_ARENA_FIELD_H_
 
 #include <map>
 #include <memory>
@@ -19,7 +19,7 @@
 #include "agent/connection.h"
 #include "sim/world.h"
 
-namespace mural::worker {
+namespace mural::arena {
 
 using Vec2 = Eigen::Vector2d;
 
@@ -69,6 +69,6 @@ std::unique_ptr<Field> InProcessField(uint64_t seed,
 // A remote server: players at host:port, trainer at host:port+1, synch mode expected.
 absl::StatusOr<std::unique_ptr<Field>> UdpField(const std::string& host, int port);
 
-}  // namespace mural::worker
+}  // namespace mural::arena
 
-#endif  // MURAL_WORKER_FIELD_H_
+#endif  // MURAL_ARENA_FIELD_H_

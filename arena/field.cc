@@ -1,4 +1,4 @@
-#include "worker/field.h"
+#include "arena/field.h"
 
 #include <cmath>
 #include <variant>
@@ -6,9 +6,9 @@
 #include "absl/strings/str_cat.h"
 #include "agent/trainer.h"
 #include "base/status_macros.h"
-#include "worker/in_process_connection.h"
+#include "arena/in_process_connection.h"
 
-namespace mural::worker {
+namespace mural::arena {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -202,4 +202,4 @@ absl::StatusOr<std::unique_ptr<Field>> UdpField(const std::string& host, int por
   return std::unique_ptr<Field>(new Udp(host, port, *std::move(trainer)));
 }
 
-}  // namespace mural::worker
+}  // namespace mural::arena

@@ -8,8 +8,8 @@
 //   arena.Run(50);
 //
 // Every trial is a pure function of its seed.
-#ifndef MURAL_WORKER_SKILL_TRIALS_H_
-#define MURAL_WORKER_SKILL_TRIALS_H_
+#ifndef MURAL_ARENA_SKILL_ARENA_H_
+#define MURAL_ARENA_SKILL_ARENA_H_
 
 #include <memory>
 #include <string>
@@ -19,9 +19,9 @@
 #include "agent/skills/skills.h"
 #include "agent/world/world_model.h"
 #include "sim/world.h"
-#include "worker/field.h"
+#include "arena/field.h"
 
-namespace mural::worker {
+namespace mural::arena {
 
 class SkillArena {
  public:
@@ -111,6 +111,6 @@ absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field = nul
 
 absl::StatusOr<SkillFigures> RunSkillBench(int trials, uint64_t seed, Field* field = nullptr);
 
-}  // namespace mural::worker
+}  // namespace mural::arena
 
-#endif  // MURAL_WORKER_SKILL_TRIALS_H_
+#endif  // MURAL_ARENA_SKILL_ARENA_H_

@@ -1,4 +1,4 @@
-#include "worker/skill_trials.h"
+#include "arena/skill_arena.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,9 @@
 #include <variant>
 
 #include "base/status_macros.h"
-#include "worker/in_process_connection.h"
+#include "arena/in_process_connection.h"
 
-namespace mural::worker {
+namespace mural::arena {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -309,4 +309,4 @@ absl::StatusOr<SkillFigures> RunSkillBench(int trials, uint64_t seed, Field* fie
   return f;
 }
 
-}  // namespace mural::worker
+}  // namespace mural::arena
