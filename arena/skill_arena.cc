@@ -6,8 +6,8 @@
 #include <random>
 #include <variant>
 
-#include "base/status_macros.h"
 #include "arena/in_process_connection.h"
+#include "base/status_macros.h"
 
 namespace mural::arena {
 namespace {
@@ -46,11 +46,13 @@ bool SkillArena::Note(const absl::Status& s) {
 }
 
 Truth SkillArena::Look() {
+  if (!status_.ok()) return Truth();  // a lost server would make every look wait it out
   absl::StatusOr<Truth> t = field_->Look();
   return Note(t.status()) ? *std::move(t) : Truth();
 }
 
 int SkillArena::AddAgent(const std::string& team, const Vec2& pos, double body_deg) {
+  if (!status_.ok()) return -1;
   int index = 0;
   for (const Agent& a : agents_) index += a.team == team ? 1 : 0;
   absl::StatusOr<Field::Player> p = field_->GetPlayer(team, index);
@@ -69,10 +71,12 @@ int SkillArena::AddAgent(const std::string& team, const Vec2& pos, double body_d
   return static_cast<int>(agents_.size() - 1);
 }
 
-void SkillArena::PlaceBall(const Vec2& pos, const Vec2& vel) { Note(field_->MoveBall(pos, vel)); }
+void SkillArena::PlaceBall(const Vec2& pos, const Vec2& vel) {
+  if (status_.ok()) Note(field_->MoveBall(pos, vel));
+}
 
 void SkillArena::Start() {
-  if (!Note(field_->PlayOn())) return;
+  if (!status_.ok() || !Note(field_->PlayOn())) return;
   // Messages already on their way describe the field before this trial's placement (over
   // UDP the previous cycle's): one idle cycle, its messages dropped, starts clean.
   std::vector<agent::ServerConnection*> active;
@@ -140,12 +144,12 @@ absl::StatusOr<bool> Outcome(const SkillArena& arena, bool success) {
   return success;
 }
 
-}  // namespace
-
 // An arena on `field`, or on a fresh in-process world with `seed`.
 std::unique_ptr<SkillArena> MakeArena(uint64_t seed, Field* field) {
   return field ? std::make_unique<SkillArena>(field) : std::make_unique<SkillArena>(seed);
 }
+
+}  // namespace
 
 absl::StatusOr<bool> PassTrial(uint64_t seed, double distance, bool opponent_near_lane,
                                Field* field) {
@@ -168,6 +172,7 @@ absl::StatusOr<bool> PassTrial(uint64_t seed, double distance, bool opponent_nea
     const Vec2 mid = (from + to) / 2 + Polar(3.0, lane + side * kPi / 2);
     opponent = arena.AddAgent("Opp", mid, Deg(lane - side * kPi / 2));
   }
+  if (!arena.status().ok()) return arena.status();  // an agent may be missing (-1)
   arena.PlaceBall(from + Polar(0.5, facing * kPi / 180));
   arena.Start();
   arena.Run(3);  // first sightings
@@ -204,6 +209,7 @@ absl::StatusOr<bool> InterceptTrial(uint64_t seed, Field* field) {
   std::unique_ptr<SkillArena> owned = MakeArena(seed, field);
   SkillArena& arena = *owned;
   const int a = arena.AddAgent("Ref", me, Deg(from_angle) + r.Uniform(-40, 40));
+  if (a < 0) return arena.status();
   arena.PlaceBall(start, vel);
   arena.Start();
   arena.Run(2);
@@ -227,6 +233,7 @@ absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field) {
   std::unique_ptr<SkillArena> owned = MakeArena(seed, field);
   SkillArena& arena = *owned;
   const int a = arena.AddAgent("Ref", me, Deg(heading) + r.Uniform(-30, 30));
+  if (a < 0) return arena.status();
   arena.PlaceBall(me + Polar(0.5, heading));
   arena.Start();
   arena.Run(3);
@@ -241,7 +248,7 @@ absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field) {
       if (f == "dribble-ball:failed") return Outcome(arena, false);
     }
   }
-  return false;
+  return Outcome(arena, false);
 }
 
 absl::StatusOr<SkillFigures> RunSkillBench(int trials, uint64_t seed, Field* field) {
@@ -256,6 +263,7 @@ absl::StatusOr<SkillFigures> RunSkillBench(int trials, uint64_t seed, Field* fie
     std::unique_ptr<SkillArena> owned = MakeArena(seed + t, field);
     SkillArena& arena = *owned;
     const int a = arena.AddAgent("Ref", me, body);
+    if (a < 0) return arena.status();
     const Vec2 ball = me + Polar(r.Uniform(3, 15), body * kPi / 180 + r.Uniform(-0.5, 0.5));
     arena.PlaceBall(ball, Polar(r.Uniform(0.3, 1.5), r.Uniform(-kPi, kPi)));
     arena.Start();

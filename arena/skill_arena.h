@@ -18,8 +18,8 @@
 #include "agent/connection.h"
 #include "agent/skills/skills.h"
 #include "agent/world/world_model.h"
-#include "sim/world.h"
 #include "arena/field.h"
+#include "sim/world.h"
 
 namespace mural::arena {
 
@@ -31,7 +31,8 @@ class SkillArena {
   explicit SkillArena(Field* field);
 
   // Places a pooled player of `team` (body in degrees) and gives it a fresh world model
-  // and an agenda whose default action is WatchBall. Returns its handle.
+  // and an agenda whose default action is WatchBall. Returns its handle, or -1 when the
+  // arena has an error (status()).
   int AddAgent(const std::string& team, const Vec2& pos, double body_deg);
   void PlaceBall(const Vec2& pos, const Vec2& vel = Vec2::Zero());
   void Start();  // play_on
@@ -44,7 +45,8 @@ class SkillArena {
   }
 
   // The first error of the field or a connection (a trainer command refused, a lost
-  // server); once there is one, Start and Step do nothing more.
+  // server); once there is one, AddAgent, PlaceBall, Start, Step and Look do nothing more
+  // (nothing waits on a lost server again).
   const absl::Status& status() const { return status_; }
 
   // The in-process world (only for arenas on an in-process field).

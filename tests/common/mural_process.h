@@ -122,6 +122,8 @@ class SimServer {
     }
   }
   bool ok() const { return process_.running() && player_port > 0; }
+  // SIGTERM and wait: the server lost under its clients.
+  void Stop() { process_.Stop(); }
   int player_port = 0, trainer_port = 0, coach_port = 0;
 
  private:
