@@ -5,8 +5,23 @@ mural_cc_library(NAME agent
     world/localization.cc
     world/velocity.cc
     world/world_model.cc
-    skills/skills.cc
-    skills/more_skills.cc
+    skills/general_modules.cc
+    skills/agenda.cc
+    skills/goto_position.cc
+    skills/goto_area.cc
+    skills/goto_ball.cc
+    skills/intercept_ball.cc
+    skills/receive_pass.cc
+    skills/pass_ball.cc
+    skills/dribble_ball.cc
+    skills/turn_ball.cc
+    skills/follow_ball.cc
+    skills/guard_goal.cc
+    skills/locate_ball.cc
+    skills/scan_field.cc
+    skills/look_around.cc
+    skills/watch_ball.cc
+    skills/opponent_behaviour.cc
     learning/geometry.cc
     learning/similarity.cc
     learning/selection.cc

@@ -6,6 +6,11 @@
 #include <random>
 #include <variant>
 
+#include "agent/skills/dribble_ball.h"
+#include "agent/skills/goto_position.h"
+#include "agent/skills/intercept_ball.h"
+#include "agent/skills/pass_ball.h"
+#include "agent/skills/watch_ball.h"
 #include "arena/in_process_connection.h"
 #include "base/status_macros.h"
 

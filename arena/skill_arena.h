@@ -16,7 +16,8 @@
 #include <vector>
 
 #include "agent/connection.h"
-#include "agent/skills/skills.h"
+#include "agent/skills/agenda.h"
+#include "agent/skills/skill.h"
 #include "agent/world/world_model.h"
 #include "arena/field.h"
 #include "sim/world.h"

@@ -3,7 +3,8 @@
 #include <map>
 #include <memory>
 
-#include "agent/skills/more_skills.h"
+#include "agent/skills/agenda.h"
+#include "agent/skills/opponent_behaviour.h"
 #include "base/status_macros.h"
 #include "sim/game_log.h"
 

@@ -4,8 +4,15 @@
 
 #include "agent/learning/selection.h"
 #include "agent/learning/similarity.h"
-#include "agent/skills/more_skills.h"
-#include "agent/skills/skills.h"
+#include "agent/skills/dribble_ball.h"
+#include "agent/skills/goto_area.h"
+#include "agent/skills/goto_ball.h"
+#include "agent/skills/goto_position.h"
+#include "agent/skills/look_around.h"
+#include "agent/skills/pass_ball.h"
+#include "agent/skills/receive_pass.h"
+#include "agent/skills/scan_field.h"
+#include "agent/skills/watch_ball.h"
 #include "agent/world/angles.h"
 #include "base/random.h"
 

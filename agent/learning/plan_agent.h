@@ -19,6 +19,7 @@
 
 #include "agent/learning/matching.h"
 #include "agent/learning/search.h"
+#include "agent/skills/agenda.h"
 #include "agent/skills/skill.h"
 #include "plans/model.h"
 

@@ -1,11 +1,14 @@
-// Reactive action modules (RAMs, dissertation §4.1): each turns one high-level action into
-// a stream of primitive commands, one cycle at a time, and says when it has succeeded or
-// failed. The agenda (Fig. 4.2, Algorithm 3.2 lines 6-8) runs them in order, lets a module
-// push a helper for a contingency, and falls back to a default action when empty.
+// The interface of the reactive action modules (RAMs, dissertation §4.1): each turns one
+// high-level action into a stream of primitive commands, one cycle at a time, and says when
+// it has succeeded or failed. The agenda (agent/skills/agenda.h) runs them. One RAM per file
+// beside this one, named for what it does (pass_ball.h holds PassBall); the general-purpose
+// modules they share are in general_modules.h.
 //
-//   Agenda agenda(std::make_unique<WatchBall>());
-//   agenda.Push(std::make_unique<PassBall>(receiver_pos));
-//   std::vector<PlayerCommand> cmds = agenda.Step(world_model);
+//   class Stand : public Skill {  // the smallest RAM (stand.h)
+//    public:
+//     std::string name() const override { return "stand"; }
+//     Status Execute(const Context&) override { return Status::kRunning; }
+//   };
 #ifndef MURAL_AGENT_SKILLS_SKILL_H_
 #define MURAL_AGENT_SKILLS_SKILL_H_
 
@@ -46,34 +49,6 @@ class Skill {
     std::unique_ptr<Skill>* push;
   };
   virtual Status Execute(const Context& ctx) = 0;
-};
-
-class Agenda {
- public:
-  explicit Agenda(std::unique_ptr<Skill> default_action, BodyParams body = {})
-      : default_(std::move(default_action)), body_(body) {}
-
-  // Actions run last-pushed first (a stack).
-  Agenda(Agenda&&) = default;
-  Agenda& operator=(Agenda&&) = default;
-
-  void Push(std::unique_ptr<Skill> skill) { stack_.push_back(std::move(skill)); }
-  bool empty() const { return stack_.empty(); }
-  void Clear() { stack_.clear(); }
-
-  // One cycle: runs the top action (popping finished ones, running pushed helpers at
-  // once); the default action when the stack is empty. `finished` (optional) receives the
-  // outcome of each action that ended this cycle, as "name:ok" / "name:failed".
-  // When the actions leave the neck alone, the neck keeps the ball in view (turn_neck goes
-  // with any body command in a cycle): a player running into space still sees the pass
-  // it waits for, instead of an estimate that drifted since it last looked.
-  std::vector<protocol::PlayerCommand> Step(const WorldModel& wm,
-                                            std::vector<std::string>* finished = nullptr);
-
- private:
-  std::unique_ptr<Skill> default_;
-  BodyParams body_;
-  std::vector<std::unique_ptr<Skill>> stack_;
 };
 
 }  // namespace mural::agent

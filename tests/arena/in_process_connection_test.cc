@@ -16,7 +16,9 @@
 #include <variant>
 #include <vector>
 
-#include "agent/skills/skills.h"
+#include "agent/skills/agenda.h"
+#include "agent/skills/goto_position.h"
+#include "agent/skills/watch_ball.h"
 #include "gtest/gtest.h"
 #include "tests/common/mural_process.h"
 
