@@ -1,17 +1,18 @@
 #include "arena/field.h"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <variant>
 
 #include "absl/strings/str_cat.h"
 #include "agent/trainer.h"
-#include "base/status_macros.h"
+#include "agent/world/angles.h"
 #include "arena/in_process_connection.h"
+#include "base/status_macros.h"
 
 namespace mural::arena {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The trainer's move clamps its angle to [-180, 180] (as the server bounds it), so a body of
 // 270 must be sent as -90.
@@ -38,21 +39,60 @@ absl::Status StatusOfReply(const protocol::ServerMessage& reply) {
   return absl::OkStatus();
 }
 
-class InProcess : public Field {
+// The player pools of both fields: per team, in the order they connected. The first team
+// to connect parks on one side of the pitch, the other on the other.
+class PooledField : public Field {
  public:
-  InProcess(uint64_t seed, const sim::ServerParams& params) : world_(params, seed) {}
-
-  absl::StatusOr<Player> GetPlayer(const std::string& team, int index) override {
+  absl::StatusOr<Player> GetPlayer(const std::string& team, int index) final {
     std::vector<Entry>& pool = pools_[team];
     while (static_cast<int>(pool.size()) <= index) {
-      absl::StatusOr<int> id = world_.Connect(team, false, 15);
-      if (!id.ok()) return id.status();
+      absl::StatusOr<Entry> e = Connect(team);
+      if (!e.ok()) return e.status();
       if (first_team_.empty()) first_team_ = team;
-      pool.push_back({*id, ConnectInProcess(&world_, *id)});
+      pool.push_back(*std::move(e));
     }
     const Entry& e = pool[index];
-    return Player{e.connection.get(), team, world_.player(e.id).unum};
+    return Player{e.connection.get(), team, e.unum};
   }
+
+  absl::Status ParkAll() final {
+    for (auto& [team, pool] : pools_) {
+      for (const Entry& e : pool) {
+        MURAL_RETURN_IF_ERROR(MovePlayer(team, e.unum, ParkingSpot(team, e.unum, first_team_), 0));
+      }
+    }
+    return absl::OkStatus();
+  }
+
+ protected:
+  struct Entry {
+    int id;  // the world's player id (in-process; -1 over UDP)
+    int unum;
+    std::unique_ptr<agent::ServerConnection> connection;
+  };
+  // A new player of `team`.
+  virtual absl::StatusOr<Entry> Connect(const std::string& team) = 0;
+
+  // `idle` for each pooled player not in `active`, in pool order; its first error ends it.
+  absl::Status ForEachIdle(const std::vector<agent::ServerConnection*>& active,
+                           const std::function<absl::Status(const Entry&)>& idle) {
+    for (auto& [team, pool] : pools_) {
+      for (const Entry& e : pool) {
+        if (std::find(active.begin(), active.end(), e.connection.get()) != active.end()) continue;
+        MURAL_RETURN_IF_ERROR(idle(e));
+      }
+    }
+    return absl::OkStatus();
+  }
+
+ private:
+  std::map<std::string, std::vector<Entry>> pools_;
+  std::string first_team_;
+};
+
+class InProcess : public PooledField {
+ public:
+  InProcess(uint64_t seed, const sim::ServerParams& params) : world_(params, seed) {}
 
   absl::Status MovePlayer(const std::string& team, int unum, const Vec2& pos,
                           double body_deg) override {
@@ -65,24 +105,12 @@ class InProcess : public Field {
   absl::Status PlayOn() override {
     return StatusOfReply(world_.Trainer(sim::ChangeMode("play_on")));
   }
-  absl::Status ParkAll() override {
-    for (auto& [team, pool] : pools_) {
-      for (const Entry& e : pool) {
-        const int unum = world_.player(e.id).unum;
-        MURAL_RETURN_IF_ERROR(MovePlayer(team, unum, ParkingSpot(team, unum, first_team_), 0));
-      }
-    }
-    return absl::OkStatus();
-  }
   absl::Status FinishCycle(const std::vector<agent::ServerConnection*>& active) override {
     // Idle players' queues are drained so that they do not grow.
-    for (auto& [team, pool] : pools_) {
-      for (const Entry& e : pool) {
-        bool used = false;
-        for (agent::ServerConnection* c : active) used |= c == e.connection.get();
-        if (!used) world_.TakeMessages(e.id);
-      }
-    }
+    MURAL_RETURN_IF_ERROR(ForEachIdle(active, [&](const Entry& e) {
+      world_.TakeMessages(e.id);
+      return absl::OkStatus();
+    }));
     world_.Step();
     return absl::OkStatus();
   }
@@ -100,33 +128,19 @@ class InProcess : public Field {
   sim::World* world() override { return &world_; }
 
  private:
-  struct Entry {
-    int id;
-    std::unique_ptr<agent::ServerConnection> connection;
-  };
+  absl::StatusOr<Entry> Connect(const std::string& team) override {
+    absl::StatusOr<int> id = world_.Connect(team, false, 15);
+    if (!id.ok()) return id.status();
+    return Entry{*id, world_.player(*id).unum, ConnectInProcess(&world_, *id)};
+  }
+
   sim::World world_;
-  std::map<std::string, std::vector<Entry>> pools_;
-  std::string first_team_;
 };
 
-class Udp : public Field {
+class Udp : public PooledField {
  public:
   Udp(std::string host, int port, std::unique_ptr<agent::TrainerClient> trainer)
       : host_(std::move(host)), port_(port), trainer_(std::move(trainer)) {}
-
-  absl::StatusOr<Player> GetPlayer(const std::string& team, int index) override {
-    std::vector<Entry>& pool = pools_[team];
-    while (static_cast<int>(pool.size()) <= index) {
-      absl::StatusOr<std::unique_ptr<agent::ServerConnection>> c =
-          agent::ConnectUdp(host_, port_, team, false, 15);
-      if (!c.ok()) return c.status();
-      if (first_team_.empty()) first_team_ = team;
-      const int unum = (*c)->init().unum;
-      pool.push_back({unum, *std::move(c)});
-    }
-    const Entry& e = pool[index];
-    return Player{e.connection.get(), team, e.unum};
-  }
 
   absl::Status MovePlayer(const std::string& team, int unum, const Vec2& pos,
                           double body_deg) override {
@@ -139,27 +153,13 @@ class Udp : public Field {
     MURAL_RETURN_IF_ERROR(trainer_->Recover());
     return trainer_->ChangeMode("play_on");
   }
-  absl::Status ParkAll() override {
-    for (auto& [team, pool] : pools_) {
-      for (const Entry& e : pool) {
-        MURAL_RETURN_IF_ERROR(MovePlayer(team, e.unum, ParkingSpot(team, e.unum, first_team_), 0));
-      }
-    }
-    return absl::OkStatus();
-  }
   absl::Status FinishCycle(const std::vector<agent::ServerConnection*>& active) override {
     // Synch mode waits for every connected player: idle ones read their cycle and answer.
-    for (auto& [team, pool] : pools_) {
-      for (const Entry& e : pool) {
-        bool used = false;
-        for (agent::ServerConnection* c : active) used |= c == e.connection.get();
-        if (used) continue;
-        // What an idle player hears does not matter; that it answers does.
-        MURAL_RETURN_IF_ERROR(e.connection->Receive().status());
-        MURAL_RETURN_IF_ERROR(e.connection->Send({}));
-      }
-    }
-    return absl::OkStatus();
+    // What an idle player hears does not matter; that it answers does.
+    return ForEachIdle(active, [](const Entry& e) {
+      MURAL_RETURN_IF_ERROR(e.connection->Receive().status());
+      return e.connection->Send({});
+    });
   }
   absl::StatusOr<Truth> Look() override {
     Truth t;
@@ -171,22 +171,24 @@ class Udp : public Field {
         t.ball_pos = Vec2(o.x, o.y);
         t.ball_vel = Vec2(o.vx, o.vy);
       } else if (o.kind == protocol::GlobalObject::Kind::kPlayer) {
-        t.players[{o.team, o.unum}] = {Vec2(o.x, o.y), o.body * kPi / 180};
+        t.players[{o.team, o.unum}] = {Vec2(o.x, o.y), agent::Rad(o.body)};
       }
     }
     return t;
   }
 
  private:
-  struct Entry {
-    int unum;
-    std::unique_ptr<agent::ServerConnection> connection;
-  };
+  absl::StatusOr<Entry> Connect(const std::string& team) override {
+    absl::StatusOr<std::unique_ptr<agent::ServerConnection>> c =
+        agent::ConnectUdp(host_, port_, team, false, 15);
+    if (!c.ok()) return c.status();
+    const int unum = (*c)->init().unum;
+    return Entry{-1, unum, *std::move(c)};
+  }
+
   std::string host_;
   int port_;
   std::unique_ptr<agent::TrainerClient> trainer_;
-  std::map<std::string, std::vector<Entry>> pools_;
-  std::string first_team_;
 };
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <random>
 #include <variant>
@@ -11,31 +12,46 @@
 #include "agent/skills/intercept_ball.h"
 #include "agent/skills/pass_ball.h"
 #include "agent/skills/watch_ball.h"
+#include "agent/world/angles.h"
 #include "arena/in_process_connection.h"
+#include "base/random.h"
 #include "base/status_macros.h"
 
 namespace mural::arena {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using agent::Deg;
+using agent::kPi;
+using agent::Polar;
 
 // Uniform doubles from a seeded generator, identical on every platform.
 class Random {
  public:
   explicit Random(uint64_t seed) : rng_(seed) {}
-  double Uniform(double lo, double hi) {
-    return lo + (hi - lo) * static_cast<double>(rng_() >> 11) * (1.0 / 9007199254740992.0);
-  }
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * UnitInterval(rng_()); }
 
  private:
   std::mt19937_64 rng_;
 };
 
-Vec2 Polar(double r, double theta) { return Vec2(r * std::cos(theta), r * std::sin(theta)); }
-double Deg(double rad) { return rad * 180 / kPi; }
-
 bool OnPitch(const Vec2& p, double margin) {
   return std::fabs(p.x()) < 52.5 - margin && std::fabs(p.y()) < 34 - margin;
+}
+
+// A trial's run: a start on the pitch and a heading whose end, `length()` metres on, is 3 m
+// inside the pitch (all drawn again until it is).
+struct Leg {
+  Vec2 from, to;
+  double heading = 0;
+};
+Leg OnPitchLeg(Random& r, const std::function<double()>& length) {
+  Leg leg;
+  do {
+    leg.from = Vec2(r.Uniform(-40, 40), r.Uniform(-25, 25));
+    leg.heading = r.Uniform(-kPi, kPi);
+    leg.to = leg.from + Polar(length(), leg.heading);
+  } while (!OnPitch(leg.to, 3));
+  return leg;
 }
 
 }  // namespace
@@ -159,13 +175,9 @@ std::unique_ptr<SkillArena> MakeArena(uint64_t seed, Field* field) {
 absl::StatusOr<bool> PassTrial(uint64_t seed, double distance, bool opponent_near_lane,
                                Field* field) {
   Random r(seed);
-  Vec2 from, to;
-  double lane = 0;
-  do {
-    from = Vec2(r.Uniform(-40, 40), r.Uniform(-25, 25));
-    lane = r.Uniform(-kPi, kPi);
-    to = from + Polar(distance, lane);
-  } while (!OnPitch(to, 3));
+  const Leg leg = OnPitchLeg(r, [&] { return distance; });
+  const Vec2 from = leg.from, to = leg.to;
+  const double lane = leg.heading;
   std::unique_ptr<SkillArena> owned = MakeArena(seed, field);
   SkillArena& arena = *owned;
   const double facing = Deg(lane) + r.Uniform(-20, 20);
@@ -228,13 +240,9 @@ absl::StatusOr<bool> InterceptTrial(uint64_t seed, Field* field) {
 
 absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field) {
   Random r(seed);
-  Vec2 me, goal;
-  double heading = 0;
-  do {
-    me = Vec2(r.Uniform(-40, 40), r.Uniform(-25, 25));
-    heading = r.Uniform(-kPi, kPi);
-    goal = me + Polar(r.Uniform(10, 15), heading);
-  } while (!OnPitch(goal, 3));
+  const Leg leg = OnPitchLeg(r, [&] { return r.Uniform(10, 15); });
+  const Vec2 me = leg.from, goal = leg.to;
+  const double heading = leg.heading;
   std::unique_ptr<SkillArena> owned = MakeArena(seed, field);
   SkillArena& arena = *owned;
   const int a = arena.AddAgent("Ref", me, Deg(heading) + r.Uniform(-30, 30));

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "agent/skills/goto_area.h"
 
 namespace mural::agent {
 
@@ -44,18 +45,8 @@ absl::StatusOr<Quad> RegionFromArgs(const std::vector<plans::Arg>& args, size_t 
 
 Vec2 Centre(const Quad& q) { return (q[0] + q[1] + q[2] + q[3]) / 4; }
 
-bool Inside(const Quad& q, const Vec2& p) {
-  int sign = 0;
-  for (int i = 0; i < 4; ++i) {
-    const Vec2 e = q[(i + 1) % 4] - q[i], d = p - q[i];
-    const double cross = e.x() * d.y() - e.y() * d.x();
-    const int s = cross > 1e-12 ? 1 : (cross < -1e-12 ? -1 : 0);
-    if (s == 0) continue;
-    if (sign == 0) sign = s;
-    if (s != sign) return false;
-  }
-  return true;
-}
+// One inside test for the plans' regions and the skill that goes to them.
+bool Inside(const Quad& q, const Vec2& p) { return GotoArea::Inside(q, p); }
 
 Quad Transform(const Quad& rel, const Vec2& origin, double frame_angle) {
   Quad out;
