@@ -1,36 +1,57 @@
-#include "worker/skill_trials.h"
+#include "arena/skill_arena.h"
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <random>
 #include <variant>
 
+#include "agent/skills/dribble_ball.h"
+#include "agent/skills/goto_position.h"
+#include "agent/skills/intercept_ball.h"
+#include "agent/skills/pass_ball.h"
+#include "agent/skills/watch_ball.h"
+#include "agent/world/angles.h"
+#include "arena/in_process_connection.h"
+#include "base/random.h"
 #include "base/status_macros.h"
-#include "worker/in_process_connection.h"
 
-namespace mural::worker {
+namespace mural::arena {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using agent::Deg;
+using agent::kPi;
+using agent::Polar;
 
 // Uniform doubles from a seeded generator, identical on every platform.
 class Random {
  public:
   explicit Random(uint64_t seed) : rng_(seed) {}
-  double Uniform(double lo, double hi) {
-    return lo + (hi - lo) * static_cast<double>(rng_() >> 11) * (1.0 / 9007199254740992.0);
-  }
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * UnitInterval(rng_()); }
 
  private:
   std::mt19937_64 rng_;
 };
 
-Vec2 Polar(double r, double theta) { return Vec2(r * std::cos(theta), r * std::sin(theta)); }
-double Deg(double rad) { return rad * 180 / kPi; }
-
 bool OnPitch(const Vec2& p, double margin) {
   return std::fabs(p.x()) < 52.5 - margin && std::fabs(p.y()) < 34 - margin;
+}
+
+// A trial's run: a start on the pitch and a heading whose end, `length()` metres on, is 3 m
+// inside the pitch (all drawn again until it is).
+struct Leg {
+  Vec2 from, to;
+  double heading = 0;
+};
+Leg OnPitchLeg(Random& r, const std::function<double()>& length) {
+  Leg leg;
+  do {
+    leg.from = Vec2(r.Uniform(-40, 40), r.Uniform(-25, 25));
+    leg.heading = r.Uniform(-kPi, kPi);
+    leg.to = leg.from + Polar(length(), leg.heading);
+  } while (!OnPitch(leg.to, 3));
+  return leg;
 }
 
 }  // namespace
@@ -46,11 +67,13 @@ bool SkillArena::Note(const absl::Status& s) {
 }
 
 Truth SkillArena::Look() {
+  if (!status_.ok()) return Truth();  // a lost server would make every look wait it out
   absl::StatusOr<Truth> t = field_->Look();
   return Note(t.status()) ? *std::move(t) : Truth();
 }
 
 int SkillArena::AddAgent(const std::string& team, const Vec2& pos, double body_deg) {
+  if (!status_.ok()) return -1;
   int index = 0;
   for (const Agent& a : agents_) index += a.team == team ? 1 : 0;
   absl::StatusOr<Field::Player> p = field_->GetPlayer(team, index);
@@ -69,10 +92,12 @@ int SkillArena::AddAgent(const std::string& team, const Vec2& pos, double body_d
   return static_cast<int>(agents_.size() - 1);
 }
 
-void SkillArena::PlaceBall(const Vec2& pos, const Vec2& vel) { Note(field_->MoveBall(pos, vel)); }
+void SkillArena::PlaceBall(const Vec2& pos, const Vec2& vel) {
+  if (status_.ok()) Note(field_->MoveBall(pos, vel));
+}
 
 void SkillArena::Start() {
-  if (!Note(field_->PlayOn())) return;
+  if (!status_.ok() || !Note(field_->PlayOn())) return;
   // Messages already on their way describe the field before this trial's placement (over
   // UDP the previous cycle's): one idle cycle, its messages dropped, starts clean.
   std::vector<agent::ServerConnection*> active;
@@ -140,23 +165,19 @@ absl::StatusOr<bool> Outcome(const SkillArena& arena, bool success) {
   return success;
 }
 
-}  // namespace
-
 // An arena on `field`, or on a fresh in-process world with `seed`.
 std::unique_ptr<SkillArena> MakeArena(uint64_t seed, Field* field) {
   return field ? std::make_unique<SkillArena>(field) : std::make_unique<SkillArena>(seed);
 }
 
+}  // namespace
+
 absl::StatusOr<bool> PassTrial(uint64_t seed, double distance, bool opponent_near_lane,
                                Field* field) {
   Random r(seed);
-  Vec2 from, to;
-  double lane = 0;
-  do {
-    from = Vec2(r.Uniform(-40, 40), r.Uniform(-25, 25));
-    lane = r.Uniform(-kPi, kPi);
-    to = from + Polar(distance, lane);
-  } while (!OnPitch(to, 3));
+  const Leg leg = OnPitchLeg(r, [&] { return distance; });
+  const Vec2 from = leg.from, to = leg.to;
+  const double lane = leg.heading;
   std::unique_ptr<SkillArena> owned = MakeArena(seed, field);
   SkillArena& arena = *owned;
   const double facing = Deg(lane) + r.Uniform(-20, 20);
@@ -168,6 +189,7 @@ absl::StatusOr<bool> PassTrial(uint64_t seed, double distance, bool opponent_nea
     const Vec2 mid = (from + to) / 2 + Polar(3.0, lane + side * kPi / 2);
     opponent = arena.AddAgent("Opp", mid, Deg(lane - side * kPi / 2));
   }
+  if (!arena.status().ok()) return arena.status();  // an agent may be missing (-1)
   arena.PlaceBall(from + Polar(0.5, facing * kPi / 180));
   arena.Start();
   arena.Run(3);  // first sightings
@@ -204,6 +226,7 @@ absl::StatusOr<bool> InterceptTrial(uint64_t seed, Field* field) {
   std::unique_ptr<SkillArena> owned = MakeArena(seed, field);
   SkillArena& arena = *owned;
   const int a = arena.AddAgent("Ref", me, Deg(from_angle) + r.Uniform(-40, 40));
+  if (a < 0) return arena.status();
   arena.PlaceBall(start, vel);
   arena.Start();
   arena.Run(2);
@@ -217,16 +240,13 @@ absl::StatusOr<bool> InterceptTrial(uint64_t seed, Field* field) {
 
 absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field) {
   Random r(seed);
-  Vec2 me, goal;
-  double heading = 0;
-  do {
-    me = Vec2(r.Uniform(-40, 40), r.Uniform(-25, 25));
-    heading = r.Uniform(-kPi, kPi);
-    goal = me + Polar(r.Uniform(10, 15), heading);
-  } while (!OnPitch(goal, 3));
+  const Leg leg = OnPitchLeg(r, [&] { return r.Uniform(10, 15); });
+  const Vec2 me = leg.from, goal = leg.to;
+  const double heading = leg.heading;
   std::unique_ptr<SkillArena> owned = MakeArena(seed, field);
   SkillArena& arena = *owned;
   const int a = arena.AddAgent("Ref", me, Deg(heading) + r.Uniform(-30, 30));
+  if (a < 0) return arena.status();
   arena.PlaceBall(me + Polar(0.5, heading));
   arena.Start();
   arena.Run(3);
@@ -241,7 +261,7 @@ absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field) {
       if (f == "dribble-ball:failed") return Outcome(arena, false);
     }
   }
-  return false;
+  return Outcome(arena, false);
 }
 
 absl::StatusOr<SkillFigures> RunSkillBench(int trials, uint64_t seed, Field* field) {
@@ -256,6 +276,7 @@ absl::StatusOr<SkillFigures> RunSkillBench(int trials, uint64_t seed, Field* fie
     std::unique_ptr<SkillArena> owned = MakeArena(seed + t, field);
     SkillArena& arena = *owned;
     const int a = arena.AddAgent("Ref", me, body);
+    if (a < 0) return arena.status();
     const Vec2 ball = me + Polar(r.Uniform(3, 15), body * kPi / 180 + r.Uniform(-0.5, 0.5));
     arena.PlaceBall(ball, Polar(r.Uniform(0.3, 1.5), r.Uniform(-kPi, kPi)));
     arena.Start();
@@ -309,4 +330,4 @@ absl::StatusOr<SkillFigures> RunSkillBench(int trials, uint64_t seed, Field* fie
   return f;
 }
 
-}  // namespace mural::worker
+}  // namespace mural::arena

@@ -8,20 +8,21 @@
 //   arena.Run(50);
 //
 // Every trial is a pure function of its seed.
-#ifndef MURAL_WORKER_SKILL_TRIALS_H_
-#define MURAL_WORKER_SKILL_TRIALS_H_
+#ifndef MURAL_ARENA_SKILL_ARENA_H_
+#define MURAL_ARENA_SKILL_ARENA_H_
 
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "agent/connection.h"
-#include "agent/skills/skills.h"
+#include "agent/skills/agenda.h"
+#include "agent/skills/skill.h"
 #include "agent/world/world_model.h"
+#include "arena/field.h"
 #include "sim/world.h"
-#include "worker/field.h"
 
-namespace mural::worker {
+namespace mural::arena {
 
 class SkillArena {
  public:
@@ -31,7 +32,8 @@ class SkillArena {
   explicit SkillArena(Field* field);
 
   // Places a pooled player of `team` (body in degrees) and gives it a fresh world model
-  // and an agenda whose default action is WatchBall. Returns its handle.
+  // and an agenda whose default action is WatchBall. Returns its handle, or -1 when the
+  // arena has an error (status()).
   int AddAgent(const std::string& team, const Vec2& pos, double body_deg);
   void PlaceBall(const Vec2& pos, const Vec2& vel = Vec2::Zero());
   void Start();  // play_on
@@ -44,7 +46,8 @@ class SkillArena {
   }
 
   // The first error of the field or a connection (a trainer command refused, a lost
-  // server); once there is one, Start and Step do nothing more.
+  // server); once there is one, AddAgent, PlaceBall, Start, Step and Look do nothing more
+  // (nothing waits on a lost server again).
   const absl::Status& status() const { return status_; }
 
   // The in-process world (only for arenas on an in-process field).
@@ -111,6 +114,6 @@ absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field = nul
 
 absl::StatusOr<SkillFigures> RunSkillBench(int trials, uint64_t seed, Field* field = nullptr);
 
-}  // namespace mural::worker
+}  // namespace mural::arena
 
-#endif  // MURAL_WORKER_SKILL_TRIALS_H_
+#endif  // MURAL_ARENA_SKILL_ARENA_H_
