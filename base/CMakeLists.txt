@@ -10,6 +10,13 @@ mural_cc_library(NAME base
     absl::random_bit_gen_ref absl::flags absl::flags_reflection absl::flags_usage
 )
 
+# -> mural_flags: the command line of every binary (flags.h), on CLI11 (header-only).
+mural_cc_library(NAME flags
+  SRCS flags.cc
+  PUBLIC_DEPS CLI11::CLI11
+  DEPS mural::base absl::strings absl::str_format
+)
+
 # -> mural_grpc_tls: gRPC credentials from PEM files, and what counts as loopback.
 mural_cc_library(NAME grpc_tls
   SRCS grpc_tls.cc
