@@ -1,9 +1,11 @@
 #include "cli/agent_commands.h"
 
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
+#include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "absl/strings/str_format.h"
 #include "agent/connection.h"
@@ -19,86 +21,67 @@
 namespace mural::cli {
 namespace {
 
-bool ParsePort(const std::string& text, int* port) {
-  char* end = nullptr;
-  const long v = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || !end || *end != '\0' || v < 1 || v > 65535) return false;
-  *port = static_cast<int>(v);
-  return true;
+struct AgentFlags {
+  std::string host = "127.0.0.1";
+  int port = 6000;
+  std::string team;
+  bool goalie = false;
+  std::optional<int64_t> cycles;  // of play; unbounded when not given
+  std::string behaviour = "watch";
+  std::optional<std::string> plan;
+  std::string role;
+  experiment::Phase mode = experiment::Phase::PHASE_TRAIN;
+  uint64_t seed = 1;
+  std::optional<std::string> cases_out;
+};
+
+std::unique_ptr<agent::Skill> DefaultAction(const std::string& behaviour) {
+  if (behaviour == "stand") return std::make_unique<agent::Stand>();
+  if (behaviour == "guard")
+    return std::make_unique<agent::GuardGoal>(agent::Vec2(-52.5, 0), 1 << 30);
+  return std::make_unique<agent::WatchBall>();
 }
 
-int Agent(const Args& args) {
-  int port = 6000;
-  if (args.Has("--port") && !ParsePort(args.Get("--port"), &port)) {
-    std::cerr << "mural agent: --port must be 1..65535\n";
+// With --plan: the plan and the PlanAgent's options for --role, --mode and --seed.
+// kExitOk, or the exit code for a plan that does not parse or has no such role.
+int LoadPlan(const AgentFlags& f, std::optional<plans::Plan>& plan,
+             agent::PlanAgent::Options& options) {
+  absl::StatusOr<plans::Plan> p = plans::ParsePlanFile(*f.plan);
+  if (!p.ok()) {
+    std::cerr << p.status().message() << "\n";
+    return kExitFailure;
+  }
+  plan = *std::move(p);
+  options.role = f.role;
+  bool known = false;
+  if (!plan->steps.empty()) {
+    for (const plans::RolePerspective& r : plan->steps.front().precondition.roles) {
+      known |= r.role == options.role;
+    }
+  }
+  if (!known) {
+    std::cerr << "mural agent: plan " << plan->name << " has no role " << options.role
+              << " in its first step\n";
     return kExitUsage;
   }
-  const std::string host = args.Has("--host") ? args.Get("--host") : "127.0.0.1";
-  const std::string team = args.Get("--team");
-  if (team.empty()) {
-    std::cerr << "mural agent: --team is required (see 'mural agent --help')\n";
-    return kExitUsage;
-  }
-  const long cycles =
-      args.Has("--cycles") ? std::strtol(args.Get("--cycles").c_str(), nullptr, 10) : -1;
-  const std::string behaviour = args.Has("--behaviour") ? args.Get("--behaviour") : "watch";
-  std::unique_ptr<agent::Skill> default_action;
-  if (behaviour == "watch") {
-    default_action = std::make_unique<agent::WatchBall>();
-  } else if (behaviour == "stand") {
-    default_action = std::make_unique<agent::Stand>();
-  } else if (behaviour == "guard") {
-    default_action = std::make_unique<agent::GuardGoal>(agent::Vec2(-52.5, 0), 1 << 30);
-  } else {
-    std::cerr << "mural agent: --behaviour is watch, stand or guard\n";
-    return kExitUsage;
-  }
+  options.mode = *worker::ModeFor(f.mode);
+  options.seed = f.seed;
+  return kExitOk;
+}
+
+int Agent(const AgentFlags& f) {
+  const std::string& team = f.team;
+  const int64_t cycles = f.cycles.value_or(-1);
+  std::unique_ptr<agent::Skill> default_action = DefaultAction(f.behaviour);
   // With a plan the player carries out its role in it (PlanAgent); without one it runs the
   // default action forever.
   std::optional<plans::Plan> plan;
   agent::PlanAgent::Options plan_options;
-  if (args.Has("--plan") != args.Has("--role")) {
-    std::cerr << "mural agent: --plan and --role go together\n";
-    return kExitUsage;
-  }
-  if (args.Has("--plan")) {
-    absl::StatusOr<plans::Plan> p = plans::ParsePlanFile(args.Get("--plan"));
-    if (!p.ok()) {
-      std::cerr << p.status().message() << "\n";
-      return kExitFailure;
-    }
-    plan = *std::move(p);
-    plan_options.role = args.Get("--role");
-    bool known = false;
-    if (!plan->steps.empty()) {
-      for (const plans::RolePerspective& r : plan->steps.front().precondition.roles) {
-        known |= r.role == plan_options.role;
-      }
-    }
-    if (!known) {
-      std::cerr << "mural agent: plan " << plan->name << " has no role " << plan_options.role
-                << " in its first step\n";
-      return kExitUsage;
-    }
-    const std::optional<experiment::Phase> phase =
-        experiment::ParsePhaseName(args.Has("--mode") ? args.Get("--mode") : "train");
-    const std::optional<agent::Mode> mode = phase ? worker::ModeFor(*phase) : std::nullopt;
-    if (!mode) {
-      std::cerr << "mural agent: --mode is train, retrieval, rl or search\n";
-      return kExitUsage;
-    }
-    plan_options.mode = *mode;
-    if (args.Has("--seed")) {
-      char* end = nullptr;
-      plan_options.seed = std::strtoull(args.Get("--seed").c_str(), &end, 10);
-      if (!end || *end != '\0') {
-        std::cerr << "mural agent: --seed must be a non-negative integer\n";
-        return kExitUsage;
-      }
-    }
+  if (f.plan) {
+    if (const int code = LoadPlan(f, plan, plan_options); code != kExitOk) return code;
   }
   absl::StatusOr<std::unique_ptr<agent::ServerConnection>> conn =
-      agent::ConnectUdp(host, port, team, args.Has("--goalie"), 15);
+      agent::ConnectUdp(f.host, f.port, team, f.goalie, 15);
   if (!conn.ok()) {
     std::cerr << "mural agent: " << conn.status().message() << "\n";
     return kExitFailure;
@@ -113,7 +96,7 @@ int Agent(const Args& args) {
   agent::Agenda agenda(std::move(default_action));
   std::unique_ptr<agent::PlanAgent> plan_agent;
   if (plan) plan_agent = std::make_unique<agent::PlanAgent>(*plan, plan_options);
-  long played = 0;  // cycles of play: before kick-off the clock stands
+  int64_t played = 0;  // cycles of play: before kick-off the clock stands
   while ((cycles < 0 || played < cycles) && !(plan_agent && plan_agent->finished())) {
     absl::StatusOr<std::vector<protocol::ServerMessage>> messages = (*conn)->Receive();
     if (!messages.ok()) {
@@ -148,10 +131,9 @@ int Agent(const Args& args) {
     if (!plan_agent->succeeded()) return kExitFailure;
     // Only a fully successful trial keeps its cases (§3.4.2): the plan with this role's
     // retained cases, ready for `mural plan merge` with the other roles' files.
-    if (args.Has("--cases-out")) {
+    if (f.cases_out) {
       const plans::Plan learned = worker::PlanWithCases(*plan, plan_agent->retained());
-      if (absl::Status s = WriteFileAtomically(args.Get("--cases-out"), plans::PrintPlan(learned));
-          !s.ok()) {
+      if (absl::Status s = WriteFileAtomically(*f.cases_out, plans::PrintPlan(learned)); !s.ok()) {
         std::cerr << "mural agent: " << s.message() << "\n";
         return kExitFailure;
       }
@@ -160,20 +142,22 @@ int Agent(const Args& args) {
   return kExitOk;
 }
 
-int Trainer(const Args& args) {
+struct TrainerFlags {
+  std::string host = "127.0.0.1";
   int port = 6001;
-  if (args.Has("--port") && !ParsePort(args.Get("--port"), &port)) {
-    std::cerr << "mural trainer: --port must be 1..65535\n";
-    return kExitUsage;
-  }
-  const std::string host = args.Has("--host") ? args.Get("--host") : "127.0.0.1";
+  std::vector<std::string> commands;
+};
+
+int Trainer(const TrainerFlags& f) {
+  const std::string& host = f.host;
+  const int port = f.port;
   absl::StatusOr<std::unique_ptr<agent::TrainerClient>> t =
       agent::TrainerClient::Connect(host, port);
   if (!t.ok()) {
     std::cerr << "mural trainer: " << t.status().message() << "\n";
     return kExitFailure;
   }
-  for (const std::string& command : args.positional) {
+  for (const std::string& command : f.commands) {
     absl::StatusOr<protocol::ServerMessage> reply = (*t)->Send(command);
     if (!reply.ok()) {
       std::cerr << "mural trainer: " << command << ": " << reply.status().message() << "\n";
@@ -186,46 +170,47 @@ int Trainer(const Args& args) {
 
 }  // namespace
 
-Command AgentCommand() {
-  return Command{
-      .name = "agent",
-      .summary = "Run one player over UDP against a Soccer Server (ours or the real one).",
-      .flags = {{.name = "--host", .takes_value = true, .help = "server address (127.0.0.1)"},
-                {.name = "--port", .takes_value = true, .help = "player port (6000)"},
-                {.name = "--team", .takes_value = true, .help = "team name (required)"},
-                {.name = "--goalie", .help = "connect as the goalie"},
-                {.name = "--cycles",
-                 .takes_value = true,
-                 .help = "stop after N cycles of play (not counting those before kick-off)"},
-                {.name = "--behaviour",
-                 .takes_value = true,
-                 .help = "default action: watch (intercept an approaching ball), stand, guard"},
-                {.name = "--plan",
-                 .takes_value = true,
-                 .help = "carry out this plan (with --role)"},
-                {.name = "--role", .takes_value = true, .help = "the plan role to play"},
-                {.name = "--mode",
-                 .takes_value = true,
-                 .help = "with --plan: train (default) | retrieval | rl | search"},
-                {.name = "--seed", .takes_value = true, .help = "with --plan: case selection seed"},
-                {.name = "--cases-out",
-                 .takes_value = true,
-                 .help = "with --plan: on success write the plan with the retained cases here"}},
-      .max_positional = 0,
-      .run = Agent};
+void AddAgentCommand(CLI::App& root) {
+  auto f = std::make_shared<AgentFlags>();
+  CLI::App& agent = *root.add_subcommand(
+      "agent", "Run one player over UDP against a Soccer Server (ours or the real one).");
+  agent.add_option("--host", f->host, "server address")->capture_default_str();
+  flags::AddInteger(agent, "--port", f->port, "player port", true)->check(flags::InRange(1, 65535));
+  agent.add_option("--team", f->team, "team name")->required();
+  agent.add_flag("--goalie", f->goalie, "connect as the goalie");
+  flags::AddInteger(agent, "--cycles", f->cycles,
+                    "stop after N cycles of play (not counting those before kick-off)")
+      ->check(flags::AtLeast<int64_t>(1));
+  agent
+      .add_option("--behaviour", f->behaviour,
+                  "default action: watch (intercept an approaching ball), stand, guard")
+      ->check(CLI::IsMember({"watch", "stand", "guard"}))
+      ->capture_default_str();
+  CLI::Option* plan =
+      agent.add_option("--plan", f->plan, "carry out this plan (with --role)")->type_name("FILE");
+  CLI::Option* role = agent.add_option("--role", f->role, "the plan role to play (with --plan)");
+  plan->needs(role);
+  role->needs(plan);
+  AddModeFlag(agent, f->mode, "with --plan: how cases are learnt or used");
+  flags::AddInteger(agent, "--seed", f->seed, "with --plan: case selection seed", true);
+  agent
+      .add_option("--cases-out", f->cases_out,
+                  "with --plan: on success write the plan with the retained cases here")
+      ->type_name("FILE");
+  flags::OnRun(agent, [f] { return Agent(*f); });
 }
 
-Command TrainerCommand() {
-  return Command{
-      .name = "trainer",
-      .summary =
-          "Send trainer (offline coach) commands, e.g. \"(move (ball) 0 0)\" \"(look)\", "
-          "and print the replies.",
-      .usage = "COMMAND...",
-      .flags = {{.name = "--host", .takes_value = true, .help = "server address (127.0.0.1)"},
-                {.name = "--port", .takes_value = true, .help = "trainer port (6001)"}},
-      .min_positional = 1,
-      .run = Trainer};
+void AddTrainerCommand(CLI::App& root) {
+  auto f = std::make_shared<TrainerFlags>();
+  CLI::App& trainer = *root.add_subcommand(
+      "trainer",
+      "Send trainer (offline coach) commands, e.g. \"(move (ball) 0 0)\" \"(look)\", and print "
+      "the replies.");
+  trainer.add_option("--host", f->host, "server address")->capture_default_str();
+  flags::AddInteger(trainer, "--port", f->port, "trainer port", true)
+      ->check(flags::InRange(1, 65535));
+  trainer.add_option("COMMAND", f->commands, "trainer commands, one per argument")->required();
+  flags::OnRun(trainer, [f] { return Trainer(*f); });
 }
 
 }  // namespace mural::cli

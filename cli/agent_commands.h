@@ -6,8 +6,8 @@
 
 namespace mural::cli {
 
-Command AgentCommand();
-Command TrainerCommand();
+void AddAgentCommand(CLI::App& root);
+void AddTrainerCommand(CLI::App& root);
 
 }  // namespace mural::cli
 

@@ -1,7 +1,8 @@
 #include "cli/bench_commands.h"
 
-#include <cstdlib>
 #include <iostream>
+#include <memory>
+#include <optional>
 
 #include "absl/strings/str_format.h"
 #include "cli/json.h"
@@ -10,36 +11,27 @@
 namespace mural::cli {
 namespace {
 
-int Skills(const Args& args) {
+struct SkillsFlags {
+  bool json = false;
   int trials = 100;
-  if (args.Has("--trials")) {
-    char* end = nullptr;
-    const long n = std::strtol(args.Get("--trials").c_str(), &end, 10);
-    if (!end || *end != '\0' || n < 1 || n > 100000) {
-      std::cerr << "mural bench skills: --trials must be 1..100000\n";
-      return kExitUsage;
-    }
-    trials = static_cast<int>(n);
-  }
   uint64_t seed = 1;
-  if (args.Has("--seed")) seed = std::strtoull(args.Get("--seed").c_str(), nullptr, 10);
+  std::optional<ServerAddress> server;
+};
+
+int Skills(const SkillsFlags& options) {
+  const int trials = options.trials;
+  const uint64_t seed = options.seed;
   std::unique_ptr<worker::Field> remote;
   std::string where = "in-process";
-  if (args.Has("--server")) {
-    const std::string server = args.Get("--server");
-    std::string host;
-    int port = 0;
-    if (!ParseServerAddress(server, &host, &port)) {
-      std::cerr << "mural bench skills: --server wants HOST:PORT (the player port)\n";
-      return kExitUsage;
-    }
-    absl::StatusOr<std::unique_ptr<worker::Field>> field = worker::UdpField(host, port);
+  if (options.server) {
+    absl::StatusOr<std::unique_ptr<worker::Field>> field =
+        worker::UdpField(options.server->host, options.server->port);
     if (!field.ok()) {
       std::cerr << "mural bench skills: " << field.status().message() << "\n";
       return kExitFailure;
     }
     remote = *std::move(field);
-    where = "over UDP against " + server;
+    where = "over UDP against " + options.server->text;
   }
   absl::StatusOr<worker::SkillFigures> figures = worker::RunSkillBench(trials, seed, remote.get());
   if (!figures.ok()) {
@@ -59,7 +51,7 @@ int Skills(const Args& args) {
       {"dribble_success", f.dribble_success},
       {"dribble_mean_cycles", f.dribble_mean_cycles},
   };
-  if (args.Has("--json")) {
+  if (options.json) {
     Json root = Json::Object();
     for (const auto& [key, value] : rows) root.Add(key, Json::Number(value));
     std::cout << root.Dump() << "\n";
@@ -73,23 +65,20 @@ int Skills(const Args& args) {
 
 }  // namespace
 
-Command BenchCommand() {
-  Command bench{.name = "bench", .summary = "End-to-end measurements."};
-  bench.subcommands.push_back(Command{
-      .name = "skills",
-      .summary = "Randomized skill trials judged by the simulator's ground truth.",
-      .flags = {{.name = "--json", .help = "print one JSON object"},
-                {.name = "--trials",
-                 .takes_value = true,
-                 .help = "trials per figure (default 100)"},
-                {.name = "--seed", .takes_value = true, .help = "first seed (default 1)"},
-                {.name = "--server",
-                 .takes_value = true,
-                 .help = "HOST:PORT of a Soccer Server in synch mode (players on PORT, trainer "
-                         "on PORT+1) instead of the in-process simulator"}},
-      .max_positional = 0,
-      .run = Skills});
-  return bench;
+void AddBenchCommand(CLI::App& root) {
+  CLI::App& bench = *root.add_subcommand("bench", "End-to-end measurements.");
+  auto f = std::make_shared<SkillsFlags>();
+  CLI::App& skills = *bench.add_subcommand(
+      "skills", "Randomized skill trials judged by the simulator's ground truth.");
+  skills.add_flag("--json", f->json, "print one JSON object");
+  flags::AddInteger(skills, "--trials", f->trials, "trials per figure", true)
+      ->check(flags::InRange(1, 100000));
+  flags::AddInteger(skills, "--seed", f->seed, "first seed", true);
+  AddServerFlag(skills, f->server,
+                "a Soccer Server in synch mode (players on PORT, trainer on PORT+1) instead of "
+                "the in-process simulator");
+  flags::OnRun(skills, [f] { return Skills(*f); });
+  flags::Group(bench);
 }
 
 }  // namespace mural::cli

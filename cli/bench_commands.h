@@ -6,7 +6,7 @@
 
 namespace mural::cli {
 
-Command BenchCommand();
+void AddBenchCommand(CLI::App& root);
 
 }  // namespace mural::cli
 

@@ -13,11 +13,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <regex>
 #include <thread>
 #include <vector>
 
-#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "base/stop_signal.h"
 
@@ -97,14 +97,14 @@ absl::Status EnsureToken(const std::string& path) {
   return ok ? absl::OkStatus() : absl::InternalError(absl::StrCat(path, ": cannot write"));
 }
 
-int Up(const Args& args) {
+struct UpFlags {
   int workers = 2;
-  if (args.Has("--workers") &&
-      (!absl::SimpleAtoi(args.Get("--workers"), &workers) || workers < 0 || workers > 64)) {
-    std::cerr << "mural cluster up: --workers is 0..64\n";
-    return kExitUsage;
-  }
-  const std::string dir = StateDir(args.Get("--state-dir"));
+  std::string state_dir;
+};
+
+int Up(const UpFlags& f) {
+  const int workers = f.workers;
+  const std::string dir = StateDir(f.state_dir);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) {
@@ -164,18 +164,18 @@ std::string StateDir(const std::string& flag) {
   return ".mural-state";
 }
 
-Command ClusterCommand() {
-  Command cluster{.name = "cluster", .summary = "A cluster on this machine."};
-  cluster.subcommands.push_back(Command{
-      .name = "up",
-      .summary = "Start a coordinator and workers on loopback until Ctrl-C or SIGTERM.",
-      .flags = {{.name = "--workers", .takes_value = true, .help = "worker processes (default 2)"},
-                {.name = "--state-dir",
-                 .takes_value = true,
-                 .help = "tokens, database, address (default $XDG_STATE_HOME/mural)"}},
-      .max_positional = 0,
-      .run = Up});
-  return cluster;
+void AddClusterCommand(CLI::App& root) {
+  CLI::App& cluster = *root.add_subcommand("cluster", "A cluster on this machine.");
+  auto f = std::make_shared<UpFlags>();
+  CLI::App& up = *cluster.add_subcommand(
+      "up", "Start a coordinator and workers on loopback until Ctrl-C or SIGTERM.");
+  flags::AddInteger(up, "--workers", f->workers, "worker processes", true)
+      ->check(flags::InRange(0, 64));
+  up.add_option("--state-dir", f->state_dir,
+                "tokens, database, address (default $XDG_STATE_HOME/mural)")
+      ->type_name("DIR");
+  flags::OnRun(up, [f] { return Up(*f); });
+  flags::Group(cluster);
 }
 
 }  // namespace mural::cli

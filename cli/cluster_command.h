@@ -8,7 +8,7 @@
 
 namespace mural::cli {
 
-Command ClusterCommand();
+void AddClusterCommand(CLI::App& root);
 
 // The state directory: --state-dir, else $XDG_STATE_HOME/mural, else ~/.local/state/mural.
 std::string StateDir(const std::string& flag);

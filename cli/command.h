@@ -1,60 +1,47 @@
-// The small argument layer of the `mural` command: each (sub)command declares its flags and
-// positional arguments, and gets --help, one-line errors for unknown flags and exit code 2
-// for usage errors, the same everywhere.
+// What the commands of `mural` share: the exit codes and the flag layer of base/flags.h
+// (CLI11), the flags several commands take (--scale, --server, --mode), and how an input
+// that was refused becomes an exit code.
+//
+//   CLI::App* run = root.add_subcommand("run", "Run a whole experiment ...");
+//   auto flags = std::make_shared<RunFlags>();
+//   AddScaleFlag(*run, flags->scale);
+//   flags::OnRun(*run, [flags] { return Run(*flags); });
 #ifndef MURAL_CLI_COMMAND_H_
 #define MURAL_CLI_COMMAND_H_
 
-#include <functional>
-#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "base/flags.h"
+#include "experiment/states.h"
 
 namespace mural::cli {
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;  // the command ran and found a problem
-inline constexpr int kExitUsage = 2;    // bad flags, missing files
+using flags::kExitFailure;
+using flags::kExitOk;
+using flags::kExitUsage;
 
-struct Flag {
-  std::string name{};   // "--in-place"
-  std::string alias{};  // "-o", or empty
-  bool takes_value = false;
-  std::string help{};
+// --scale F: multiplies a spec's trial counts, by experiment::ParseScale's rule (a number
+// in (0, 100]) that `mural run` and `mural job submit` share; `scale` keeps its value when
+// the flag is not given.
+CLI::Option* AddScaleFlag(CLI::App& command, double& scale, const std::string& help);
+
+// A Soccer Server's address: HOST and its player port (the trainer is PORT+1).
+struct ServerAddress {
+  std::string text;  // as given: "127.0.0.1:6000"
+  std::string host;
+  int port = 0;
 };
 
-// Flags and positionals after parsing.
-struct Args {
-  std::map<std::string, std::string> values;  // flag name -> value ("" for booleans)
-  std::vector<std::string> positional;
-  bool Has(const std::string& flag) const { return values.count(flag) > 0; }
-  // A reference into `values` (empty for an absent flag): `strtol(Get(f).c_str(), &end)`
-  // keeps `end` valid, where a returned copy died at the end of the expression (ASan:
-  // stack-use-after-scope in `mural run --threads`).
-  const std::string& Get(const std::string& flag) const {
-    static const std::string* const kNone = new std::string();
-    auto it = values.find(flag);
-    return it == values.end() ? *kNone : it->second;
-  }
-};
+// --server HOST:PORT with PORT in 1..65534; `server` stays empty when not given.
+CLI::Option* AddServerFlag(CLI::App& command, std::optional<ServerAddress>& server,
+                           const std::string& help);
 
-struct Command {
-  std::string name{};     // "check"
-  std::string summary{};  // one line for the parent's --help
-  std::string usage{};    // "FILE..."
-  std::vector<Flag> flags{};
-  int min_positional = 0;
-  int max_positional = -1;                // -1: unbounded
-  std::function<int(const Args&)> run{};  // leaf commands
-  std::vector<Command> subcommands{};     // groups
-};
-
-// Runs `command` on argv[first..]. `path` is the command's full name for messages.
-int Dispatch(const Command& command, const std::string& path, int argc, char** argv, int first);
-
-// "HOST:PORT" with PORT in 1..65534 (a Soccer Server's player port; the trainer is PORT+1).
-bool ParseServerAddress(const std::string& text, std::string* host, int* port);
+// --mode: train | retrieval | rl | search (experiment/states.h's names); `phase` keeps its
+// value when the flag is not given.
+CLI::Option* AddModeFlag(CLI::App& command, experiment::Phase& phase, const std::string& help);
 
 // The exit code for an input that was refused: a file that cannot be read (missing,
 // unreadable, a directory, a FIFO or device, too large: base/read_file.h's errors) is a usage

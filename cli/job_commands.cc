@@ -6,9 +6,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
 #include <thread>
+#include <utility>
 
-#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "base/grpc_tls.h"
@@ -22,44 +25,53 @@
 namespace mural::cli {
 namespace {
 
-const std::vector<Flag> kConnection = {
-    {.name = "--coordinator",
-     .takes_value = true,
-     .help = "HOST:PORT (default $MURAL_COORDINATOR, else 127.0.0.1:7400)"},
-    {.name = "--token-file",
-     .takes_value = true,
-     .help = "the user token's file (default $MURAL_TOKEN_FILE)"},
-    {.name = "--state-dir",
-     .takes_value = true,
-     .help = "where `mural cluster up` keeps its address and tokens"},
-    {.name = "--tls-ca",
-     .takes_value = true,
-     .help = "PEM CA of the coordinator's certificate: connect with TLS (default $MURAL_TLS_CA)"},
-    {.name = "--tls-cert",
-     .takes_value = true,
-     .help = "PEM client certificate, for a coordinator that asks (default $MURAL_TLS_CERT)"},
-    {.name = "--tls-key",
-     .takes_value = true,
-     .help = "PEM private key of --tls-cert (default $MURAL_TLS_KEY)"}};
+// Where the coordinator is and how to reach it: every `mural job` command and `mural
+// workers` take these flags.
+struct Connection {
+  std::string coordinator;
+  std::string token_file;
+  std::string state_dir;
+  std::string tls_ca;
+  std::string tls_cert;
+  std::string tls_key;
+};
+
+void AddConnectionFlags(CLI::App& command, Connection& c) {
+  const struct {
+    const char* name;
+    std::string Connection::*value;
+    const char* type;
+    const char* help;
+  } kFlags[] = {
+      {"--coordinator", &Connection::coordinator, "HOST:PORT",
+       "the coordinator (default $MURAL_COORDINATOR, else 127.0.0.1:7400)"},
+      {"--token-file", &Connection::token_file, "FILE",
+       "the user token's file (default $MURAL_TOKEN_FILE)"},
+      {"--state-dir", &Connection::state_dir, "DIR",
+       "where `mural cluster up` keeps its address and tokens"},
+      {"--tls-ca", &Connection::tls_ca, "FILE",
+       "PEM CA of the coordinator's certificate: connect with TLS (default $MURAL_TLS_CA)"},
+      {"--tls-cert", &Connection::tls_cert, "FILE",
+       "PEM client certificate, for a coordinator that asks (default $MURAL_TLS_CERT)"},
+      {"--tls-key", &Connection::tls_key, "FILE",
+       "PEM private key of --tls-cert (default $MURAL_TLS_KEY)"},
+  };
+  for (const auto& f : kFlags) command.add_option(f.name, c.*f.value, f.help)->type_name(f.type);
+}
 
 // A flag's value, else the environment variable's.
-std::string FlagOrEnv(const Args& args, const char* flag, const char* env) {
-  std::string v = args.Get(flag);
+std::string FlagOrEnv(const std::string& flag, const char* env) {
+  std::string v = flag;
   if (v.empty() && std::getenv(env)) v = std::getenv(env);
   return v;
 }
 
-std::vector<Flag> With(std::vector<Flag> flags) {
-  flags.insert(flags.end(), kConnection.begin(), kConnection.end());
-  return flags;
-}
-
 class Client {
  public:
-  static absl::StatusOr<Client> Connect(const Args& args) {
+  static absl::StatusOr<Client> Connect(const Connection& c) {
     // Flags, then the environment, then the cluster `mural cluster up` recorded.
-    const std::string state = StateDir(args.Get("--state-dir"));
-    std::string address = FlagOrEnv(args, "--coordinator", "MURAL_COORDINATOR");
+    const std::string state = StateDir(c.state_dir);
+    std::string address = FlagOrEnv(c.coordinator, "MURAL_COORDINATOR");
     if (address.empty()) {
       // No recorded cluster is no error (the default address follows); an unreadable one is.
       absl::StatusOr<std::string> recorded = ReadFirstLine(state + "/cluster");
@@ -70,7 +82,7 @@ class Client {
       }
     }
     if (address.empty()) address = "127.0.0.1:7400";
-    std::string token_file = FlagOrEnv(args, "--token-file", "MURAL_TOKEN_FILE");
+    std::string token_file = FlagOrEnv(c.token_file, "MURAL_TOKEN_FILE");
     if (token_file.empty() && std::filesystem::exists(state + "/user.token")) {
       token_file = state + "/user.token";
     }
@@ -86,9 +98,9 @@ class Client {
     }
     if (token->empty()) return absl::NotFoundError(absl::StrCat(token_file, ": no token in it"));
     absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
-        ChannelCredentialsFor({.ca = FlagOrEnv(args, "--tls-ca", "MURAL_TLS_CA"),
-                               .cert = FlagOrEnv(args, "--tls-cert", "MURAL_TLS_CERT"),
-                               .key = FlagOrEnv(args, "--tls-key", "MURAL_TLS_KEY")});
+        ChannelCredentialsFor({.ca = FlagOrEnv(c.tls_ca, "MURAL_TLS_CA"),
+                               .cert = FlagOrEnv(c.tls_cert, "MURAL_TLS_CERT"),
+                               .key = FlagOrEnv(c.tls_key, "MURAL_TLS_KEY")});
     if (!credentials.ok()) return credentials.status();
     grpc::ChannelArguments ch;
     ch.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 30000);
@@ -161,41 +173,37 @@ std::string Pace(const mural::v1::Job& j) {
   return out;
 }
 
-// The command's body with a connected client and, for commands on a job, its id: usage
-// errors (no token, a JOB that is not an id) are said once here.
-using Body = int (*)(const Args&, Client*, int64_t);
-std::function<int(const Args&)> WithClient(std::string what, bool takes_job, Body body) {
-  return [what, takes_job, body](const Args& args) {
-    int64_t id = 0;
-    if (takes_job && (!absl::SimpleAtoi(args.positional[0], &id) || id <= 0)) {
-      std::cerr << "mural job " << what << ": JOB is a job id\n";
-      return kExitUsage;
-    }
-    absl::StatusOr<Client> c = Client::Connect(args);
-    if (!c.ok()) {
-      std::cerr << "mural job " << what << ": " << c.status().message() << "\n";
-      return kExitUsage;
-    }
-    return body(args, &*c, id);
-  };
+// The flags of the job commands; each command reads the ones it declares.
+struct JobFlags {
+  Connection connection;
+  int64_t job = 0;  // JOB, for the commands on one job
+  std::string spec;
+  double scale = 1;
+  bool wait = false;
+  std::string what = "merged";
+  std::optional<std::string> out;  // -o DIR
+};
+
+// The command's body with a connected client: a client that cannot be made (no token, bad
+// TLS files) is a usage error, said once here.
+using Body = int (*)(const JobFlags&, Client*);
+int WithClient(const std::string& what, const JobFlags& f, Body body) {
+  absl::StatusOr<Client> c = Client::Connect(f.connection);
+  if (!c.ok()) {
+    std::cerr << "mural job " << what << ": " << c.status().message() << "\n";
+    return kExitUsage;
+  }
+  return body(f, &*c);
 }
 
-int Submit(const Args& args, Client* c, int64_t) {
-  const std::string path = args.positional[0];
+int Submit(const JobFlags& f, Client* c) {
+  const std::string& path = f.spec;
   absl::StatusOr<experiment::Experiment> e = experiment::LoadExperiment(path);
   if (!e.ok()) {
     std::cerr << e.status().message() << "\n";
     return ExitCodeFor(e.status());
   }
-  double scale = 1;
-  if (args.Has("--scale")) {
-    absl::StatusOr<double> parsed = experiment::ParseScale(args.Get("--scale"));
-    if (!parsed.ok()) {
-      std::cerr << "mural job submit: " << parsed.status().message() << "\n";
-      return kExitUsage;
-    }
-    scale = *parsed;
-  }
+  const double scale = f.scale;
   // The very texts LoadExperiment checked (its plan_file resolved against the spec's
   // directory): the coordinator never opens a path of ours.
   mural::v1::SubmitJobRequest req;
@@ -207,7 +215,7 @@ int Submit(const Args& args, Client* c, int64_t) {
   mural::v1::SubmitJobResponse resp;
   if (grpc::Status s = c->stub().SubmitJob(&ctx, req, &resp); !s.ok()) return Fail("submit", s);
   std::cout << resp.job().id() << std::endl;
-  if (!args.Has("--wait")) return kExitOk;
+  if (!f.wait) return kExitOk;
   std::string last;
   while (true) {
     grpc::ClientContext poll;
@@ -224,7 +232,7 @@ int Submit(const Args& args, Client* c, int64_t) {
   }
 }
 
-int List(const Args&, Client* c, int64_t) {
+int List(const JobFlags&, Client* c) {
   grpc::ClientContext ctx;
   c->Prepare(ctx);
   mural::v1::ListJobsResponse resp;
@@ -233,11 +241,11 @@ int List(const Args&, Client* c, int64_t) {
   return kExitOk;
 }
 
-int Status(const Args&, Client* c, int64_t id) {
+int Status(const JobFlags& f, Client* c) {
   grpc::ClientContext ctx;
   c->Prepare(ctx);
   mural::v1::GetJobRequest req;
-  req.set_id(id);
+  req.set_id(f.job);
   mural::v1::Job job;
   if (grpc::Status s = c->stub().GetJob(&ctx, req, &job); !s.ok()) return Fail("status", s);
   std::cout << Line(job) << "\n";
@@ -256,13 +264,10 @@ int Save(const std::string& dir, const std::string& name, const std::string& tex
   return kExitOk;
 }
 
-int Download(const Args& args, Client* c, int64_t id) {
-  const std::string what = args.Has("--what") ? args.Get("--what") : "merged";
-  if (what != "merged" && what != "skeletal" && what != "rl") {
-    std::cerr << "mural job download: --what is merged, rl or skeletal\n";
-    return kExitUsage;
-  }
-  const std::string dir = args.Has("-o") ? args.Get("-o") : absl::StrCat("job-", id);
+int Download(const JobFlags& f, Client* c) {
+  const int64_t id = f.job;
+  const std::string& what = f.what;
+  const std::string dir = f.out.value_or(absl::StrCat("job-", id));
   std::vector<mural::v1::DownloadPlanRequest> wanted;
   if (what == "rl") {
     // Every role and opponent count of the job.
@@ -311,18 +316,18 @@ int Download(const Args& args, Client* c, int64_t id) {
   return kExitOk;
 }
 
-int Report(const Args& args, Client* c, int64_t id) {
+int Report(const JobFlags& f, Client* c) {
   grpc::ClientContext ctx;
   c->Prepare(ctx);
   mural::v1::GetReportRequest req;
-  req.set_job(id);
+  req.set_job(f.job);
   mural::v1::Report report;
   if (grpc::Status s = c->stub().GetReport(&ctx, req, &report); !s.ok()) return Fail("report", s);
-  if (!args.Has("-o")) {
+  if (!f.out) {
     std::cout << report.markdown();
     return kExitOk;
   }
-  const std::string dir = args.Get("-o");
+  const std::string& dir = *f.out;
   for (const auto& [name, text] :
        std::vector<std::pair<std::string, std::string>>{{"report.json", report.json()},
                                                         {"report.md", report.markdown()},
@@ -332,11 +337,11 @@ int Report(const Args& args, Client* c, int64_t id) {
   return kExitOk;
 }
 
-int Cancel(const Args&, Client* c, int64_t id) {
+int Cancel(const JobFlags& f, Client* c) {
   grpc::ClientContext ctx;
   c->Prepare(ctx);
   mural::v1::CancelJobRequest req;
-  req.set_id(id);
+  req.set_id(f.job);
   mural::v1::Job job;
   if (grpc::Status s = c->stub().CancelJob(&ctx, req, &job); !s.ok()) return Fail("cancel", s);
   std::cout << Line(job) << "\n";
@@ -344,11 +349,11 @@ int Cancel(const Args&, Client* c, int64_t id) {
 }
 
 // Progress as the coordinator streams it: redrawn bars on a terminal, lines otherwise.
-int Watch(const Args&, Client* c, int64_t id) {
+int Watch(const JobFlags& f, Client* c) {
   grpc::ClientContext ctx;
   c->Prepare(ctx, 24 * 3600);
   mural::v1::WatchJobRequest req;
-  req.set_id(id);
+  req.set_id(f.job);
   std::unique_ptr<grpc::ClientReader<mural::v1::Job>> reader = c->stub().WatchJob(&ctx, req);
   const bool tty = isatty(STDOUT_FILENO) == 1;
   mural::v1::Job job;
@@ -382,7 +387,7 @@ int Watch(const Args&, Client* c, int64_t id) {
   return ExitFor(job.state());
 }
 
-int Workers(const Args&, Client* c, int64_t) {
+int Workers(const JobFlags&, Client* c) {
   grpc::ClientContext ctx;
   c->Prepare(ctx);
   mural::v1::ListWorkersResponse resp;
@@ -395,73 +400,50 @@ int Workers(const Args&, Client* c, int64_t) {
   return kExitOk;
 }
 
-}  // namespace
-
-Command WorkersCommand() {
-  return Command{.name = "workers",
-                 .summary = "List the coordinator's workers.",
-                 .flags = With({}),
-                 .max_positional = 0,
-                 .run = WithClient("workers", false, Workers)};
+// A command that runs `body` with a client, on the flags it reads into a JobFlags of its
+// own (kept by the action); `job`: it takes the JOB argument.
+std::pair<CLI::App*, JobFlags*> Add(CLI::App& parent, const std::string& name,
+                                    const std::string& summary, bool job, Body body) {
+  auto f = std::make_shared<JobFlags>();
+  CLI::App* c = parent.add_subcommand(name, summary);
+  if (job) {
+    flags::AddInteger(*c, "JOB", f->job, "the job id")
+        ->required()
+        ->check(flags::AtLeast<int64_t>(1));
+  }
+  AddConnectionFlags(*c, f->connection);
+  flags::OnRun(*c, [f, name, body] { return WithClient(name, *f, body); });
+  return {c, f.get()};
 }
 
-Command JobCommand() {
-  Command job{.name = "job", .summary = "Submit experiments to a coordinator and fetch results."};
-  job.subcommands.push_back(Command{
-      .name = "submit",
-      .summary = "Submit an experiment spec; prints the job id.",
-      .usage = "SPEC",
-      .flags = With({{.name = "--scale", .takes_value = true, .help = "multiply trial counts"},
-                     {.name = "--wait", .help = "wait for the job to end, printing progress"}}),
-      .min_positional = 1,
-      .max_positional = 1,
-      .run = WithClient("submit", false, Submit)});
-  job.subcommands.push_back(Command{.name = "list",
-                                    .summary = "List the coordinator's jobs.",
-                                    .flags = With({}),
-                                    .max_positional = 0,
-                                    .run = WithClient("list", false, List)});
-  job.subcommands.push_back(Command{.name = "status",
-                                    .summary = "One job's state and progress.",
-                                    .usage = "JOB",
-                                    .flags = With({}),
-                                    .min_positional = 1,
-                                    .max_positional = 1,
-                                    .run = WithClient("status", true, Status)});
-  job.subcommands.push_back(Command{.name = "watch",
-                                    .summary = "Follow a job's progress until it ends.",
-                                    .usage = "JOB",
-                                    .flags = With({}),
-                                    .min_positional = 1,
-                                    .max_positional = 1,
-                                    .run = WithClient("watch", true, Watch)});
-  job.subcommands.push_back(Command{.name = "cancel",
-                                    .summary = "Stop a job that has not ended.",
-                                    .usage = "JOB",
-                                    .flags = With({}),
-                                    .min_positional = 1,
-                                    .max_positional = 1,
-                                    .run = WithClient("cancel", true, Cancel)});
-  job.subcommands.push_back(Command{
-      .name = "download",
-      .summary = "Download a job's plans as MuRAL-PL.",
-      .usage = "JOB",
-      .flags =
-          With({{.name = "--what", .takes_value = true, .help = "merged (default) | rl | skeletal"},
-                {.name = "-o", .takes_value = true, .help = "directory (default job-ID)"}}),
-      .min_positional = 1,
-      .max_positional = 1,
-      .run = WithClient("download", true, Download)});
-  job.subcommands.push_back(Command{
-      .name = "report",
-      .summary = "A finished job's report (report.md on stdout, or the three files to -o DIR).",
-      .usage = "JOB",
-      .flags = With(
-          {{.name = "-o", .takes_value = true, .help = "write report.json/md, curves.svg here"}}),
-      .min_positional = 1,
-      .max_positional = 1,
-      .run = WithClient("report", true, Report)});
-  return job;
+}  // namespace
+
+void AddWorkersCommand(CLI::App& root) {
+  Add(root, "workers", "List the coordinator's workers.", false, Workers);
+}
+
+void AddJobCommand(CLI::App& root) {
+  CLI::App& job =
+      *root.add_subcommand("job", "Submit experiments to a coordinator and fetch results.");
+  auto [submit, s] =
+      Add(job, "submit", "Submit an experiment spec; prints the job id.", false, Submit);
+  submit->add_option("SPEC", s->spec, "the experiment spec")->required();
+  AddScaleFlag(*submit, s->scale, "multiply trial counts");
+  submit->add_flag("--wait", s->wait, "wait for the job to end, printing progress");
+  Add(job, "list", "List the coordinator's jobs.", false, List);
+  Add(job, "status", "One job's state and progress.", true, Status);
+  Add(job, "watch", "Follow a job's progress until it ends.", true, Watch);
+  Add(job, "cancel", "Stop a job that has not ended.", true, Cancel);
+  auto [download, d] = Add(job, "download", "Download a job's plans as MuRAL-PL.", true, Download);
+  download->add_option("--what", d->what, "which plans")
+      ->check(CLI::IsMember({"merged", "rl", "skeletal"}))
+      ->capture_default_str();
+  download->add_option("-o", d->out, "directory (default job-ID)")->type_name("DIR");
+  auto [report, r] = Add(
+      job, "report", "A finished job's report (report.md on stdout, or the three files to -o DIR).",
+      true, Report);
+  report->add_option("-o", r->out, "write report.json/md, curves.svg here")->type_name("DIR");
+  flags::Group(job);
 }
 
 }  // namespace mural::cli

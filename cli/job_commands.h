@@ -7,8 +7,8 @@
 
 namespace mural::cli {
 
-Command JobCommand();
-Command WorkersCommand();  // `mural workers`
+void AddJobCommand(CLI::App& root);
+void AddWorkersCommand(CLI::App& root);  // `mural workers`
 
 }  // namespace mural::cli
 

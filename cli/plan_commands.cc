@@ -6,6 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <utility>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -21,18 +24,27 @@ namespace {
 
 using plans::Plan;
 
+struct PlanFlags {
+  std::vector<std::string> files;  // check, merge, hash
+  std::string file;                // fmt, stats
+  bool quiet = false;
+  bool in_place = false;
+  bool json = false;
+  std::string output;
+};
+
 void Report(const absl::Status& s) { std::cerr << s.message() << "\n"; }
 
-int Check(const Args& args) {
+int Check(const PlanFlags& f) {
   int code = kExitOk;
-  for (const std::string& path : args.positional) {
+  for (const std::string& path : f.files) {
     absl::StatusOr<Plan> plan = plans::ParsePlanFile(path);
     if (!plan.ok()) {
       Report(plan.status());
       code = std::max(code, ExitCodeFor(plan.status()));
       continue;
     }
-    if (!args.Has("--quiet")) {
+    if (!f.quiet) {
       std::cout << path << ": ok (plan " << plan->name << ", " << plan->steps.size() << " steps, "
                 << plan->CaseCount() << " cases)\n";
     }
@@ -40,15 +52,15 @@ int Check(const Args& args) {
   return code;
 }
 
-int Fmt(const Args& args) {
-  const std::string& path = args.positional[0];
+int Fmt(const PlanFlags& f) {
+  const std::string& path = f.file;
   absl::StatusOr<Plan> plan = plans::ParsePlanFile(path);
   if (!plan.ok()) {
     Report(plan.status());
     return ExitCodeFor(plan.status());
   }
   const std::string text = plans::PrintPlan(*plan);
-  absl::Status s = WriteFileAtomically(args.Has("--in-place") ? path : "-", text);
+  absl::Status s = WriteFileAtomically(f.in_place ? path : "-", text);
   if (!s.ok()) {
     Report(s);
     return kExitFailure;
@@ -56,10 +68,10 @@ int Fmt(const Args& args) {
   return kExitOk;
 }
 
-int Merge(const Args& args) {
+int Merge(const PlanFlags& f) {
   std::vector<Plan> inputs;
-  inputs.reserve(args.positional.size());
-  for (const std::string& path : args.positional) {
+  inputs.reserve(f.files.size());
+  for (const std::string& path : f.files) {
     absl::StatusOr<Plan> plan = plans::ParsePlanFile(path);
     if (!plan.ok()) {
       Report(plan.status());
@@ -69,12 +81,12 @@ int Merge(const Args& args) {
   }
   std::vector<const Plan*> ptrs;
   for (const Plan& p : inputs) ptrs.push_back(&p);
-  absl::StatusOr<Plan> merged = plans::MergePlans(ptrs, args.positional);
+  absl::StatusOr<Plan> merged = plans::MergePlans(ptrs, f.files);
   if (!merged.ok()) {
     Report(merged.status());
     return kExitFailure;
   }
-  absl::Status s = WriteFileAtomically(args.Get("--output"), plans::PrintPlan(*merged));
+  absl::Status s = WriteFileAtomically(f.output, plans::PrintPlan(*merged));
   if (!s.ok()) {
     Report(s);
     return kExitFailure;
@@ -86,15 +98,15 @@ int Merge(const Args& args) {
   return kExitOk;
 }
 
-int Stats(const Args& args) {
-  const std::string& path = args.positional[0];
+int Stats(const PlanFlags& f) {
+  const std::string& path = f.file;
   absl::StatusOr<Plan> plan = plans::ParsePlanFile(path);
   if (!plan.ok()) {
     Report(plan.status());
     return ExitCodeFor(plan.status());
   }
   const plans::PlanStats stats = plans::ComputeStats(*plan);
-  if (!args.Has("--json")) {
+  if (!f.json) {
     std::cout << plans::FormatStatsTable(stats);
     return kExitOk;
   }
@@ -113,9 +125,9 @@ int Stats(const Args& args) {
   return kExitOk;
 }
 
-int Hash(const Args& args) {
+int Hash(const PlanFlags& f) {
   int code = kExitOk;
-  for (const std::string& path : args.positional) {
+  for (const std::string& path : f.files) {
     absl::StatusOr<Plan> plan = plans::ParsePlanFile(path);
     if (!plan.ok()) {
       Report(plan.status());
@@ -127,56 +139,49 @@ int Hash(const Args& args) {
   return code;
 }
 
+// A subcommand of `mural plan` that runs `body` on the flags it reads into a PlanFlags of
+// its own (kept by the action).
+std::pair<CLI::App*, PlanFlags*> Add(CLI::App& plan, const char* name, const char* summary,
+                                     int (*body)(const PlanFlags&)) {
+  auto f = std::make_shared<PlanFlags>();
+  CLI::App* c = plan.add_subcommand(name, summary);
+  flags::OnRun(*c, [f, body] { return body(*f); });
+  return {c, f.get()};
+}
+
 }  // namespace
 
-Command PlanCommand() {
-  Command plan{.name = "plan", .summary = "Check, format, merge and summarize MuRAL-PL plans."};
-  plan.subcommands.push_back(Command{
-      .name = "check",
-      .summary = "Validate plan files; exit 0 when all are valid, 1 with errors on stderr.",
-      .usage = "FILE...",
-      .flags = {{.name = "--quiet", .alias = "-q", .help = "print nothing for valid files"}},
-      .min_positional = 1,
-      .run = Check});
-  plan.subcommands.push_back(Command{
-      .name = "fmt",
-      .summary = "Print a plan in canonical form (to stdout, or back into the file).",
-      .usage = "FILE",
-      .flags = {{.name = "--in-place", .alias = "-i", .help = "rewrite FILE instead of printing"}},
-      .min_positional = 1,
-      .max_positional = 1,
-      .run = Fmt});
-  plan.subcommands.push_back(
-      Command{.name = "merge",
-              .summary = "Merge the casebases of plans, dropping duplicate cases (counts add).",
-              .usage = "-o OUT IN...",
-              .flags = {{.name = "--output",
-                         .alias = "-o",
-                         .takes_value = true,
-                         .help = "where to write the merged plan ('-' for stdout); required"}},
-              .min_positional = 1,
-              .run = [](const Args& args) {
-                if (!args.Has("--output")) {
-                  std::cerr << "mural plan merge: missing -o OUT (see 'mural plan merge --help')\n";
-                  return kExitUsage;
-                }
-                return Merge(args);
-              }});
-  plan.subcommands.push_back(
-      Command{.name = "stats",
-              .summary = "Cases per step and role with success/failure totals (Tables 5.2-5.5).",
-              .usage = "FILE",
-              .flags = {{.name = "--json", .help = "print JSON instead of a table"}},
-              .min_positional = 1,
-              .max_positional = 1,
-              .run = Stats});
-  plan.subcommands.push_back(
-      Command{.name = "hash",
-              .summary = "Print the content hash (sha256 of the canonical form) of each plan.",
-              .usage = "FILE...",
-              .min_positional = 1,
-              .run = Hash});
-  return plan;
+void AddPlanCommand(CLI::App& root) {
+  CLI::App& plan =
+      *root.add_subcommand("plan", "Check, format, merge and summarize MuRAL-PL plans.");
+  auto [check, c] =
+      Add(plan, "check", "Validate plan files; exit 0 when all are valid, 1 with errors on stderr.",
+          Check);
+  check->add_flag("-q,--quiet", c->quiet, "print nothing for valid files");
+  check->add_option("FILE", c->files, "the plan files")->required();
+
+  auto [fmt, f] =
+      Add(plan, "fmt", "Print a plan in canonical form (to stdout, or back into the file).", Fmt);
+  fmt->add_flag("-i,--in-place", f->in_place, "rewrite FILE instead of printing");
+  fmt->add_option("FILE", f->file, "the plan file")->required();
+
+  auto [merge, m] = Add(
+      plan, "merge", "Merge the casebases of plans, dropping duplicate cases (counts add).", Merge);
+  merge->add_option("-o,--output", m->output, "where to write the merged plan ('-' for stdout)")
+      ->required()
+      ->type_name("OUT");
+  merge->add_option("IN", m->files, "the plans to merge")->required();
+
+  auto [stats, s] =
+      Add(plan, "stats", "Cases per step and role with success/failure totals (Tables 5.2-5.5).",
+          Stats);
+  stats->add_flag("--json", s->json, "print JSON instead of a table");
+  stats->add_option("FILE", s->file, "the plan file")->required();
+
+  auto [hash, h] = Add(plan, "hash",
+                       "Print the content hash (sha256 of the canonical form) of each plan.", Hash);
+  hash->add_option("FILE", h->files, "the plan files")->required();
+  flags::Group(plan);
 }
 
 }  // namespace mural::cli

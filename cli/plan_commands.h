@@ -6,7 +6,7 @@
 
 namespace mural::cli {
 
-Command PlanCommand();
+void AddPlanCommand(CLI::App& root);
 
 }  // namespace mural::cli
 

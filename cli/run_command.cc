@@ -2,11 +2,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
+#include <optional>
+#include <string>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -60,38 +63,28 @@ class ProgressPrinter {
   std::map<experiment::Phase, State> phases_;
 };
 
-int Run(const Args& args) {
-  absl::StatusOr<experiment::Experiment> e = experiment::LoadExperiment(args.positional[0]);
+struct RunFlags {
+  std::string spec;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  double scale = 1.0;
+  std::optional<std::string> out;
+};
+
+int Run(const RunFlags& f) {
+  absl::StatusOr<experiment::Experiment> e = experiment::LoadExperiment(f.spec);
   if (!e.ok()) {
     std::cerr << e.status().message() << "\n";
     return ExitCodeFor(e.status());
   }
-  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (args.Has("--threads")) {
-    char* end = nullptr;
-    const long n = std::strtol(args.Get("--threads").c_str(), &end, 10);
-    if (!end || *end != '\0' || n < 1 || n > 256) {
-      std::cerr << "mural run: --threads is 1..256\n";
-      return kExitUsage;
-    }
-    threads = static_cast<int>(n);
-  }
-  double scale = 1.0;
-  if (args.Has("--scale")) {
-    absl::StatusOr<double> parsed = experiment::ParseScale(args.Get("--scale"));
-    if (!parsed.ok()) {
-      std::cerr << "mural run: " << parsed.status().message() << "\n";
-      return kExitUsage;
-    }
-    scale = *parsed;
-  }
+  const int threads = f.threads;
+  const double scale = f.scale;
   // The coordinator's default limits: a spec asking for billions of trials is refused here
   // as there, instead of growing without bound.
   if (absl::Status s = experiment::CheckLimits(e->spec, scale, experiment::Limits()); !s.ok()) {
-    std::cerr << "mural run: " << args.positional[0] << ": " << s.message() << "\n";
+    std::cerr << "mural run: " << f.spec << ": " << s.message() << "\n";
     return kExitFailure;
   }
-  const std::string out = args.Has("--out") ? args.Get("--out") : "mural-run-" + e->spec.name();
+  const std::string out = f.out.value_or("mural-run-" + e->spec.name());
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) {
@@ -132,23 +125,17 @@ int Run(const Args& args) {
 
 }  // namespace
 
-Command RunCommand() {
-  return Command{
-      .name = "run",
-      .summary = "Run a whole experiment (training, merge, retrieval, search, RL) and report it.",
-      .usage = "SPEC",
-      .flags = {{.name = "--threads",
-                 .takes_value = true,
-                 .help = "trial threads (default: the machine's cores); never changes results"},
-                {.name = "--scale",
-                 .takes_value = true,
-                 .help = "multiply the spec's trial counts (e.g. 0.1 for a quick run)"},
-                {.name = "--out",
-                 .takes_value = true,
-                 .help = "output directory (default mural-run-NAME)"}},
-      .min_positional = 1,
-      .max_positional = 1,
-      .run = Run};
+void AddRunCommand(CLI::App& root) {
+  auto f = std::make_shared<RunFlags>();
+  CLI::App& run = *root.add_subcommand(
+      "run", "Run a whole experiment (training, merge, retrieval, search, RL) and report it.");
+  run.add_option("SPEC", f->spec, "the experiment spec")->required();
+  flags::AddInteger(run, "--threads", f->threads,
+                    "trial threads (default: the machine's cores); never changes results")
+      ->check(flags::InRange(1, 256));
+  AddScaleFlag(run, f->scale, "multiply the spec's trial counts (e.g. 0.1 for a quick run)");
+  run.add_option("--out", f->out, "output directory (default mural-run-NAME)")->type_name("DIR");
+  flags::OnRun(run, [f] { return Run(*f); });
 }
 
 }  // namespace mural::cli

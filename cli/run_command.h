@@ -6,7 +6,7 @@
 
 namespace mural::cli {
 
-Command RunCommand();
+void AddRunCommand(CLI::App& root);
 
 }  // namespace mural::cli
 

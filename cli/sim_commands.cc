@@ -1,7 +1,9 @@
 #include "cli/sim_commands.h"
 
-#include <cstdlib>
 #include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
 
 #include "base/stop_signal.h"
 #include "cli/json.h"
@@ -11,13 +13,18 @@
 namespace mural::cli {
 namespace {
 
-int Trace(const Args& args) {
-  absl::StatusOr<sim::TraceReport> report = sim::ReplayTraceFile(args.positional[0]);
+struct TraceFlags {
+  std::string file;
+  bool json = false;
+};
+
+int Trace(const TraceFlags& f) {
+  absl::StatusOr<sim::TraceReport> report = sim::ReplayTraceFile(f.file);
   if (!report.ok()) {
     std::cerr << report.status().message() << "\n";
     return ExitCodeFor(report.status());
   }
-  if (args.Has("--json")) {
+  if (f.json) {
     Json scenarios = Json::Array();
     for (const sim::ScenarioResult& s : report->scenarios) {
       Json one = Json::Object();
@@ -50,34 +57,16 @@ int Trace(const Args& args) {
   return report->ok() ? kExitOk : kExitFailure;
 }
 
-bool ParseInt(const std::string& text, int64_t* out) {
-  char* end = nullptr;
-  *out = std::strtoll(text.c_str(), &end, 10);
-  return !text.empty() && end && *end == '\0';
-}
-
-int Serve(const Args& args) {
+// sim::ServerOptions as the flags fill it; config is loaded once they are read.
+struct ServeFlags {
   sim::ServerOptions options;
-  if (args.Has("--bind")) options.bind = args.Get("--bind");
-  int64_t n = 0;
-  if (args.Has("--port")) {
-    if (!ParseInt(args.Get("--port"), &n) || n < 0 || n > 65533) {
-      std::cerr << "mural sim serve: --port must be 0..65533\n";
-      return kExitUsage;
-    }
-    options.port = static_cast<int>(n);
-  }
-  if (args.Has("--seed")) {
-    if (!ParseInt(args.Get("--seed"), &n) || n < 0) {
-      std::cerr << "mural sim serve: --seed must be a non-negative integer\n";
-      return kExitUsage;
-    }
-    options.seed = static_cast<uint64_t>(n);
-  }
-  options.synch = args.Has("--synch");
-  options.log_path = args.Get("--log");
-  if (args.Has("--config")) {
-    if (absl::Status s = options.params.LoadConfig(args.Get("--config")); !s.ok()) {
+  std::optional<std::string> config;
+};
+
+int Serve(ServeFlags& f) {
+  sim::ServerOptions& options = f.options;
+  if (f.config) {
+    if (absl::Status s = options.params.LoadConfig(*f.config); !s.ok()) {
       std::cerr << s.message() << "\n";
       return kExitUsage;
     }
@@ -102,36 +91,36 @@ int Serve(const Args& args) {
 
 }  // namespace
 
-Command SimCommand() {
-  Command sim{.name = "sim", .summary = "The soccer simulator: trace replay and UDP server."};
-  sim.subcommands.push_back(
-      Command{.name = "trace",
-              .summary = "Replay a trace recorded from the real Soccer Server and compare every "
-                         "look, sense_body and see; exit 0 only when all match.",
-              .usage = "FILE",
-              .flags = {{.name = "--json", .help = "print the report as JSON"}},
-              .min_positional = 1,
-              .max_positional = 1,
-              .run = Trace});
-  sim.subcommands.push_back(Command{
-      .name = "serve",
-      .summary = "Run the simulator as a UDP server speaking the Soccer Server protocol "
-                 "(players on PORT, trainer PORT+1, online coach PORT+2).",
-      .flags = {{.name = "--bind",
-                 .takes_value = true,
-                 .help = "IPv4 address to listen on (default 127.0.0.1)"},
-                {.name = "--port",
-                 .takes_value = true,
-                 .help = "player port (default 6000); 0 picks three consecutive free ports"},
-                {.name = "--synch", .help = "synch mode: step when every client said (done)"},
-                {.name = "--log", .takes_value = true, .help = "write an rcg game log here"},
-                {.name = "--seed", .takes_value = true, .help = "random seed (default 1)"},
-                {.name = "--config",
-                 .takes_value = true,
-                 .help = "server.conf-style parameter overrides"}},
-      .max_positional = 0,
-      .run = Serve});
-  return sim;
+void AddSimCommand(CLI::App& root) {
+  CLI::App& sim = *root.add_subcommand("sim", "The soccer simulator: trace replay and UDP server.");
+  auto t = std::make_shared<TraceFlags>();
+  CLI::App& trace = *sim.add_subcommand(
+      "trace",
+      "Replay a trace recorded from the real Soccer Server and compare every look, sense_body "
+      "and see; exit 0 only when all match.");
+  trace.add_flag("--json", t->json, "print the report as JSON");
+  trace.add_option("FILE", t->file, "the trace file")->required();
+  flags::OnRun(trace, [t] { return Trace(*t); });
+
+  auto s = std::make_shared<ServeFlags>();
+  sim::ServerOptions& o = s->options;
+  CLI::App& serve = *sim.add_subcommand(
+      "serve",
+      "Run the simulator as a UDP server speaking the Soccer Server protocol (players on PORT, "
+      "trainer PORT+1, online coach PORT+2).");
+  serve.add_option("--bind", o.bind, "IPv4 address to listen on")
+      ->capture_default_str()
+      ->type_name("ADDR");
+  flags::AddInteger(serve, "--port", o.port, "player port; 0 picks three consecutive free ports",
+                    true)
+      ->check(flags::InRange(0, 65533));
+  serve.add_flag("--synch", o.synch, "synch mode: step when every client said (done)");
+  serve.add_option("--log", o.log_path, "write an rcg game log here")->type_name("FILE");
+  flags::AddInteger(serve, "--seed", o.seed, "random seed", true);
+  serve.add_option("--config", s->config, "server.conf-style parameter overrides")
+      ->type_name("FILE");
+  flags::OnRun(serve, [s] { return Serve(*s); });
+  flags::Group(sim);
 }
 
 }  // namespace mural::cli

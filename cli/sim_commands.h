@@ -6,7 +6,7 @@
 
 namespace mural::cli {
 
-Command SimCommand();
+void AddSimCommand(CLI::App& root);
 
 }  // namespace mural::cli
 

@@ -6,7 +6,7 @@
 
 namespace mural::cli {
 
-Command TrialCommand();
+void AddTrialCommand(CLI::App& root);
 
 }  // namespace mural::cli
 

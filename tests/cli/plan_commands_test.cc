@@ -1,9 +1,7 @@
 // `mural plan ...` end to end: the real binary, real files, exit codes and output.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,8 +12,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "plans/parser.h"
-
-extern char** environ;
+#include "tests/common/run_bounded.h"
 
 namespace mural {
 namespace {
@@ -45,29 +42,11 @@ class PlanCommandsTest : public ::testing::Test {
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
+  // `mural ARGS...` to its end (killed, and the test failed, after a minute).
   Result Run(std::vector<std::string> args) {
-    const std::string out_path = dir_ + "/stdout", err_path = dir_ + "/stderr";
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    std::vector<std::string> full = {MURAL_BIN};
-    full.insert(full.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : full) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_t pid;
-    Result r;
-    if (posix_spawn(&pid, MURAL_BIN, &actions, nullptr, argv.data(), environ) != 0) return r;
-    posix_spawn_file_actions_destroy(&actions);
-    int status = 0;
-    waitpid(pid, &status, 0);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.out = ReadAll(out_path);
-    r.err = ReadAll(err_path);
-    return r;
+    const testing::Exited e =
+        testing::RunBounded(std::move(args), dir_, "", std::chrono::seconds(60));
+    return Result{e.code, e.out, e.err};
   }
 
   std::string Write(const std::string& name, const std::string& text) {
@@ -229,12 +208,14 @@ TEST_F(PlanCommandsTest, TrialTwiceGivesTheSameBytes) {
   EXPECT_THAT(a.out, HasSubstr("\"cases\":["));
   Result bad = Run({"trial", "--spec", "plans/experiments/singlepass.textpb", "--mode", "fly"});
   EXPECT_EQ(bad.exit_code, 2);
-  // An empty or partly numeric value is no number (an empty one used to count as 0).
-  for (const char* flag : {"--opponents", "--index"}) {
-    for (const char* value : {"", "1x", " 1", "+1"}) {
+  // An empty or partly numeric value is no number (an empty one used to count as 0); the
+  // error names the flag.
+  for (const std::string flag : {"--opponents", "--index"}) {
+    for (const std::string value : {"", "1x", " 1", "+1"}) {
       Result r = Run({"trial", "--spec", "plans/experiments/singlepass.textpb", flag, value});
       EXPECT_EQ(r.exit_code, 2) << flag << " '" << value << "'";
-      EXPECT_EQ(r.err, "mural trial: --opponents is 0..5 and --index a non-negative integer\n");
+      EXPECT_EQ(r.err, "mural trial: " + flag + ": \"" + value +
+                           "\" is not an integer (see 'mural trial --help')\n");
     }
   }
   Result skills1 = Run({"bench", "skills", "--trials", "3", "--json"});

@@ -1,80 +1,25 @@
 // `mural run` as a user runs it: the files it promises, the same bytes twice and on one or
 // two threads, and clear errors for bad flags.
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
-#include <thread>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/common/files.h"
 #include "tests/common/mural_process.h"
-
-extern char** environ;
+#include "tests/common/run_bounded.h"
 
 namespace mural {
 namespace {
 
+using testing::Exited;
 using ::testing::HasSubstr;
 using testing::MuralProcess;
 using testing::ReadFile;
-
-struct Exited {
-  int code = -1;  // -1: killed after the wait (or did not start)
-  std::string err;
-};
-
-// `mural ARGS...` in `cwd` (empty: this test's), stderr to a file. Waits at most `limit` for
-// it to exit; a command still running then is killed by its PID and the test fails, so a
-// command that blocks (on a FIFO, reading /dev/zero) cannot hang the test.
-Exited RunBounded(std::vector<std::string> args, const std::string& scratch,
-                  const std::string& cwd = "",
-                  std::chrono::milliseconds limit = std::chrono::seconds(10)) {
-  const std::string err_path = scratch + "/stderr";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                   0644);
-  if (!cwd.empty()) posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
-  args.insert(args.begin(), MURAL_BIN);
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int spawned = posix_spawn(&pid, MURAL_BIN, &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  Exited r;
-  if (spawned != 0) {
-    ADD_FAILURE() << "cannot start " << MURAL_BIN;
-    return r;
-  }
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  int status = 0;
-  pid_t done = 0;
-  while ((done = ::waitpid(pid, &status, WNOHANG)) == 0 &&
-         std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  if (done == 0) {
-    ::kill(pid, SIGKILL);
-    ::waitpid(pid, &status, 0);
-    ADD_FAILURE() << "mural " << args[1] << " " << args[2] << " still running after "
-                  << limit.count() << " ms; killed";
-  } else if (done == pid && WIFEXITED(status)) {
-    r.code = WEXITSTATUS(status);
-  }
-  r.err = ReadFile(err_path);
-  return r;
-}
+using testing::RunBounded;
 
 // A scratch directory, removed afterwards.
 class RunCommandInputsTest : public ::testing::Test {
@@ -207,13 +152,14 @@ TEST_F(RunCommandInputsTest, JobTokenAndClusterFilesThatAreNotFilesExitTwo) {
 // refused with the same message (submit used to send 0 and "nan" on to the coordinator).
 TEST_F(RunCommandInputsTest, ScaleHasOneRuleForRunAndSubmit) {
   const std::string spec = "plans/experiments/singlepass.textpb";
-  for (const char* scale : {"0", "-1", "nan", "inf", "1x", "", "101"}) {
+  for (const std::string scale : {"0", "-1", "nan", "inf", "1x", "", "101"}) {
+    const std::string why = ": --scale: \"" + scale + "\" is not a number in (0, 100]";
     const Exited run = RunBounded({"run", spec, "--scale", scale, "--out", dir_ + "/out"}, dir_);
     EXPECT_EQ(run.code, 2) << "'" << scale << "'";
-    EXPECT_EQ(run.err, "mural run: --scale is a number in (0, 100]\n") << scale;
+    EXPECT_EQ(run.err, "mural run" + why + " (see 'mural run --help')\n") << scale;
     const Exited submit = RunBounded(Submit({spec, "--scale", scale}), dir_);
     EXPECT_EQ(submit.code, 2) << "'" << scale << "'";
-    EXPECT_EQ(submit.err, "mural job submit: --scale is a number in (0, 100]\n") << scale;
+    EXPECT_EQ(submit.err, "mural job submit" + why + " (see 'mural job submit --help')\n") << scale;
   }
   EXPECT_FALSE(std::filesystem::exists(dir_ + "/out"));
 }
