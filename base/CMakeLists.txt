@@ -1,13 +1,12 @@
 # The bottom layer every folder may use (DESIGN §2).
 # -> mural_base: reading input files safely (read_file.h), error text that quotes caller
 #    input safely (quote.h), JSON string literals (json_string.h), retry backoff
-#    (backoff.h), the daemons' --help (flags_help.h), SIGINT/SIGTERM as a stop flag
-#    (stop_signal.h);
-#    status_macros.h and dashed_flags.h are header-only.
+#    (backoff.h), SIGINT/SIGTERM as a stop flag (stop_signal.h);
+#    status_macros.h is header-only.
 mural_cc_library(NAME base
-  SRCS read_file.cc quote.cc backoff.cc flags_help.cc json_string.cc stop_signal.cc
+  SRCS read_file.cc quote.cc backoff.cc json_string.cc stop_signal.cc
   PUBLIC_DEPS absl::status absl::statusor absl::strings absl::time absl::random_random
-    absl::random_bit_gen_ref absl::flags absl::flags_reflection absl::flags_usage
+    absl::random_bit_gen_ref
 )
 
 # -> mural_flags: the command line of every binary (flags.h), on CLI11 (header-only).

@@ -13,5 +13,4 @@ mural_cc_library(NAME coordinator_service
 
 # The daemon.
 mural_cc_binary(NAME mural-coordinator SRCS main.cc
-  DEPS mural::coordinator_service mural::base mural::grpc_tls gRPC::grpc++_reflection absl::flags absl::flags_parse
-    absl::flags_usage)
+  DEPS mural::coordinator_service mural::base mural::flags mural::grpc_tls gRPC::grpc++_reflection)

@@ -19,16 +19,12 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <string>
 #include <thread>
 
-#include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
-#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "absl/strings/strip.h"
-#include "base/dashed_flags.h"
-#include "base/flags_help.h"
+#include "base/flags.h"
 #include "base/grpc_tls.h"
 #include "base/read_file.h"
 #include "base/stop_signal.h"
@@ -38,34 +34,6 @@
 #include "grpcpp/health_check_service_interface.h"
 #include "grpcpp/impl/server_builder_option.h"
 #include "grpcpp/impl/server_builder_plugin.h"
-
-ABSL_FLAG(std::string, listen, "127.0.0.1:7400",
-          "HOST:PORT to serve on (beyond loopback only with TLS or --allow-insecure)");
-ABSL_FLAG(std::string, db, "", "SQLite file holding jobs and results (required)");
-ABSL_FLAG(std::string, user_token_file, "", "file whose first line is the user token");
-ABSL_FLAG(std::string, worker_token_file, "", "file whose first line is the worker token");
-ABSL_FLAG(int, lease_seconds, 20, "task lease length");
-ABSL_FLAG(int, max_attempts, 5, "leases a task may lose before its job fails");
-ABSL_FLAG(int, task_trials, 8, "training, retrieval or search trials in one task");
-ABSL_FLAG(int, rl_task_trials, 200, "trials of an RL chain in one task (whole rounds)");
-ABSL_FLAG(std::string, tls_cert, "", "PEM certificate chain: serve TLS (with --tls-key)");
-ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
-ABSL_FLAG(std::string, client_ca, "", "PEM CA: clients must present a certificate it signed");
-ABSL_FLAG(bool, allow_insecure, false, "serve plaintext on a non-loopback address");
-ABSL_FLAG(bool, reflection, false, "serve gRPC server reflection (to anyone who can connect)");
-ABSL_FLAG(int64_t, max_trials_per_phase, mural::experiment::Limits().max_trials_per_phase,
-          "a job's trials of one phase, all opponent counts, after --scale");
-ABSL_FLAG(int64_t, max_trials, mural::experiment::Limits().max_trials,
-          "a job's trials of all phases");
-ABSL_FLAG(int, max_cycle_limit, mural::experiment::Limits().max_cycle_limit,
-          "the largest cycle_limit a spec may set");
-ABSL_FLAG(int64_t, max_spec_bytes, mural::experiment::Limits().max_spec_bytes,
-          "the largest spec a job may send");
-ABSL_FLAG(int64_t, max_plan_bytes, mural::experiment::Limits().max_plan_bytes,
-          "the largest plan a job may send");
-ABSL_FLAG(int, worker_expiry_seconds, 120, "forget a worker not heard from for this long");
-ABSL_FLAG(int, max_workers, 10000, "workers registered at once");
-ABSL_FLAG(int, max_counted_cores, 256, "the most cores a worker's claim weighs in the lease split");
 
 namespace {
 
@@ -91,17 +59,96 @@ class WithoutReflection : public grpc::ServerBuilderOption {
   }
 };
 
+// The daemon's flags. Job limits and the worker registry's bounds go straight into the
+// coordinator's options, whose defaults are the flags' defaults.
+struct Flags {
+  std::string listen = "127.0.0.1:7400";
+  std::string db, user_token_file, worker_token_file;
+  std::string tls_cert, tls_key, client_ca;
+  bool allow_insecure = false;
+  bool reflection = false;
+  int lease_seconds = 20;
+  int worker_expiry_seconds = 120;
+  mural::coordinator::Coordinator::Options options;
+};
+
+void DefineFlags(CLI::App& app, Flags& f) {
+  using mural::flags::AddInteger;
+  using mural::flags::AtLeast;
+  mural::coordinator::Coordinator::Options& o = f.options;
+  mural::experiment::Limits& l = o.limits;
+  app.add_option("--listen", f.listen,
+                 "where to serve (beyond loopback only with TLS or --allow-insecure)")
+      ->type_name("HOST:PORT")
+      ->capture_default_str();
+  app.add_option("--db", f.db, "SQLite file holding jobs and results")
+      ->required()
+      ->type_name("FILE");
+  app.add_option("--user-token-file", f.user_token_file, "file whose first line is the user token")
+      ->required()
+      ->type_name("FILE");
+  app.add_option("--worker-token-file", f.worker_token_file,
+                 "file whose first line is the worker token")
+      ->required()
+      ->type_name("FILE");
+  AddInteger(app, "--lease-seconds", f.lease_seconds, "task lease length", true)->check(AtLeast(1));
+  AddInteger(app, "--max-attempts", o.max_attempts, "leases a task may lose before its job fails",
+             true)
+      ->check(AtLeast(1));
+  AddInteger(app, "--task-trials", o.task_trials,
+             "training, retrieval or search trials in one task", true)
+      ->check(AtLeast(1));
+  AddInteger(app, "--rl-task-trials", o.rl_task_trials,
+             "trials of an RL chain in one task (whole rounds)", true)
+      ->check(AtLeast(1));
+  app.add_option("--tls-cert", f.tls_cert, "PEM certificate chain: serve TLS (with --tls-key)")
+      ->type_name("FILE");
+  app.add_option("--tls-key", f.tls_key, "PEM private key of --tls-cert")->type_name("FILE");
+  app.add_option("--client-ca", f.client_ca, "PEM CA: clients must present a certificate it signed")
+      ->type_name("FILE");
+  app.add_flag("--allow-insecure", f.allow_insecure, "serve plaintext on a non-loopback address");
+  app.add_flag("--reflection", f.reflection,
+               "serve gRPC server reflection (to anyone who can connect)");
+  AddInteger(app, "--max-trials-per-phase", l.max_trials_per_phase,
+             "a job's trials of one phase, all opponent counts, after --scale", true)
+      ->check(AtLeast<int64_t>(1));
+  AddInteger(app, "--max-trials", l.max_trials, "a job's trials of all phases", true)
+      ->check(AtLeast<int64_t>(1));
+  AddInteger(app, "--max-cycle-limit", l.max_cycle_limit, "the largest cycle_limit a spec may set",
+             true)
+      ->check(AtLeast(1));
+  AddInteger(app, "--max-spec-bytes", l.max_spec_bytes, "the largest spec a job may send", true)
+      ->check(AtLeast<size_t>(1));
+  AddInteger(app, "--max-plan-bytes", l.max_plan_bytes, "the largest plan a job may send", true)
+      ->check(AtLeast<size_t>(1));
+  AddInteger(app, "--worker-expiry-seconds", f.worker_expiry_seconds,
+             "forget a worker not heard from for this long (at least twice --lease-seconds)", true)
+      ->check(AtLeast(1));
+  AddInteger(app, "--max-workers", o.max_workers, "workers registered at once", true)
+      ->check(AtLeast(1));
+  AddInteger(app, "--max-counted-cores", o.max_counted_cores,
+             "the most cores a worker's claim weighs in the lease split", true)
+      ->check(AtLeast(1));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage("the MuRAL Cluster coordinator (see docs/coordinator.md)");
-  mural::DashesToUnderscores(argc, argv);
-  mural::ExitOnHelp(argc, argv);
-  absl::ParseCommandLine(argc, argv);
-  const std::string listen = absl::GetFlag(FLAGS_listen);
-  const mural::TlsFiles tls{.ca = absl::GetFlag(FLAGS_client_ca),
-                            .cert = absl::GetFlag(FLAGS_tls_cert),
-                            .key = absl::GetFlag(FLAGS_tls_key)};
+  CLI::App app("The MuRAL Cluster coordinator (see docs/coordinator.md).", "mural-coordinator");
+  mural::flags::Configure(app);
+  Flags f;
+  DefineFlags(app, f);
+  if (std::optional<int> code = mural::flags::Parse(app, argc, argv)) return *code;
+  mural::coordinator::Coordinator::Options& options = f.options;
+  options.lease = absl::Seconds(f.lease_seconds);
+  options.worker_expiry = absl::Seconds(f.worker_expiry_seconds);
+  // The lease split counts a worker as leasing for two leases: it must not be forgotten first.
+  if (options.worker_expiry < 2 * options.lease) {
+    return mural::flags::UsageError(
+        app, "--worker-expiry-seconds must be at least twice --lease-seconds");
+  }
+  const std::string& listen = f.listen;
+  const mural::TlsFiles tls{.ca = f.client_ca, .cert = f.tls_cert, .key = f.tls_key};
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
       mural::ServerCredentialsFor(tls);
   if (!credentials.ok()) {
@@ -116,21 +163,15 @@ int main(int argc, char** argv) {
                 << ": clients will refuse it\n";
     }
   }
-  if (!tls.any() && !mural::IsLoopbackAddress(listen) && !absl::GetFlag(FLAGS_allow_insecure)) {
+  if (!tls.any() && !mural::IsLoopbackAddress(listen) && !f.allow_insecure) {
     std::cerr << "mural-coordinator: " << listen
               << " is not a loopback address: give --tls-cert and --tls-key (tokens must not "
                  "cross a network in clear), or --allow-insecure\n";
     return 2;
   }
-  if (absl::GetFlag(FLAGS_db).empty() || absl::GetFlag(FLAGS_user_token_file).empty() ||
-      absl::GetFlag(FLAGS_worker_token_file).empty()) {
-    std::cerr
-        << "mural-coordinator: --db, --user-token-file and --worker-token-file are required\n";
-    return 2;
-  }
   mural::coordinator::Tokens tokens;
-  for (auto [path, out] : {std::pair{absl::GetFlag(FLAGS_user_token_file), &tokens.user},
-                           std::pair{absl::GetFlag(FLAGS_worker_token_file), &tokens.worker}}) {
+  for (auto [path, out] : {std::pair{f.user_token_file, &tokens.user},
+                           std::pair{f.worker_token_file, &tokens.worker}}) {
     absl::StatusOr<std::string> t = ReadToken(path);
     if (!t.ok()) {
       std::cerr << "mural-coordinator: " << t.status().message() << "\n";
@@ -143,40 +184,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   absl::StatusOr<std::unique_ptr<mural::coordinator::Store>> store =
-      mural::coordinator::Store::Open(absl::GetFlag(FLAGS_db));
+      mural::coordinator::Store::Open(f.db);
   if (!store.ok()) {
     std::cerr << "mural-coordinator: " << store.status().message() << "\n";
     return 1;
-  }
-  mural::coordinator::Coordinator::Options options;
-  options.lease = absl::Seconds(absl::GetFlag(FLAGS_lease_seconds));
-  options.max_attempts = absl::GetFlag(FLAGS_max_attempts);
-  options.rl_task_trials = absl::GetFlag(FLAGS_rl_task_trials);
-  options.task_trials = absl::GetFlag(FLAGS_task_trials);
-  options.limits.max_trials_per_phase = absl::GetFlag(FLAGS_max_trials_per_phase);
-  options.limits.max_trials = absl::GetFlag(FLAGS_max_trials);
-  options.limits.max_cycle_limit = absl::GetFlag(FLAGS_max_cycle_limit);
-  options.limits.max_spec_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_spec_bytes));
-  options.limits.max_plan_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_plan_bytes));
-  options.worker_expiry = absl::Seconds(absl::GetFlag(FLAGS_worker_expiry_seconds));
-  options.max_workers = absl::GetFlag(FLAGS_max_workers);
-  options.max_counted_cores = absl::GetFlag(FLAGS_max_counted_cores);
-  if (options.rl_task_trials < 1 || options.task_trials < 1 || options.max_attempts < 1 ||
-      absl::GetFlag(FLAGS_lease_seconds) < 1 || options.limits.max_trials_per_phase < 1 ||
-      options.limits.max_trials < 1 || options.limits.max_cycle_limit < 1 ||
-      absl::GetFlag(FLAGS_max_spec_bytes) < 1 || absl::GetFlag(FLAGS_max_plan_bytes) < 1 ||
-      absl::GetFlag(FLAGS_worker_expiry_seconds) < 1 || options.max_workers < 1 ||
-      options.max_counted_cores < 1) {
-    std::cerr << "mural-coordinator: --task-trials, --rl-task-trials, --max-attempts, "
-                 "--lease-seconds and every --max-* and --worker-expiry-seconds must be at "
-                 "least 1\n";
-    return 2;
-  }
-  // The lease split counts a worker as leasing for two leases: it must not be forgotten first.
-  if (options.worker_expiry < 2 * options.lease) {
-    std::cerr << "mural-coordinator: --worker-expiry-seconds must be at least twice "
-                 "--lease-seconds\n";
-    return 2;
   }
   auto coordinator = std::make_unique<mural::coordinator::Coordinator>(store->get(), options);
   if (absl::Status s = coordinator->ResumeJobs(); !s.ok()) {
@@ -189,7 +200,7 @@ int main(int argc, char** argv) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  if (!absl::GetFlag(FLAGS_reflection)) builder.SetOption(std::make_unique<WithoutReflection>());
+  if (!f.reflection) builder.SetOption(std::make_unique<WithoutReflection>());
   int port = 0;
   builder.AddListeningPort(listen, *credentials, &port);
   builder.RegisterService(&users);

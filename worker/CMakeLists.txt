@@ -6,5 +6,4 @@ mural_cc_library(NAME worker
 
 # The worker daemon.
 mural_cc_binary(NAME mural-worker SRCS daemon.cc
-  DEPS mural::worker mural::base mural::proto_grpc mural::grpc_tls absl::flags absl::flags_parse absl::flags_usage
-    absl::synchronization)
+  DEPS mural::worker mural::base mural::flags mural::proto_grpc mural::grpc_tls absl::synchronization)

@@ -18,16 +18,12 @@
 #include <set>
 #include <thread>
 
-#include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
 #include "absl/random/random.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
 #include "absl/synchronization/mutex.h"
 #include "base/backoff.h"
-#include "base/dashed_flags.h"
-#include "base/flags_help.h"
+#include "base/flags.h"
 #include "base/grpc_tls.h"
 #include "base/read_file.h"
 #include "base/status_macros.h"
@@ -38,14 +34,6 @@
 #include "plans/printer.h"
 #include "worker/pool_executor.h"
 #include "worker/trial.h"
-
-ABSL_FLAG(std::string, coordinator, "127.0.0.1:7400", "the coordinator's HOST:PORT");
-ABSL_FLAG(std::string, token_file, "", "file whose first line is the worker token (required)");
-ABSL_FLAG(int, threads, 0, "trial threads (default: the machine's cores)");
-ABSL_FLAG(std::string, name, "", "this worker's name (default: the host name)");
-ABSL_FLAG(std::string, tls_ca, "", "PEM CA of the coordinator's certificate: connect with TLS");
-ABSL_FLAG(std::string, tls_cert, "", "PEM client certificate (a coordinator with --client-ca)");
-ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls-cert");
 
 namespace {
 
@@ -485,22 +473,52 @@ class Worker {
       experiments_ ABSL_GUARDED_BY(mu_);
 };
 
+// The daemon's flags, with their defaults.
+struct Flags {
+  std::string coordinator = "127.0.0.1:7400";
+  std::string token_file;
+  std::optional<int> threads;  // not given: the machine's cores
+  std::string name;
+  std::string tls_ca, tls_cert, tls_key;
+};
+
+void DefineFlags(CLI::App& app, Flags& f) {
+  app.add_option("--coordinator", f.coordinator, "the coordinator's address")
+      ->type_name("HOST:PORT")
+      ->capture_default_str();
+  app.add_option("--token-file", f.token_file, "file whose first line is the worker token")
+      ->required()
+      ->type_name("FILE");
+  // The coordinator takes claims of up to 4096 cores.
+  mural::flags::AddInteger(app, "--threads", f.threads,
+                           "trial threads (default: the machine's cores)")
+      ->check(mural::flags::InRange(1, 4096));
+  app.add_option("--name", f.name, "this worker's name (default: the host name)");
+  app.add_option("--tls-ca", f.tls_ca, "PEM CA of the coordinator's certificate: connect with TLS")
+      ->type_name("FILE");
+  app.add_option("--tls-cert", f.tls_cert,
+                 "PEM client certificate (a coordinator with --client-ca)")
+      ->type_name("FILE");
+  app.add_option("--tls-key", f.tls_key, "PEM private key of --tls-cert")->type_name("FILE");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage("a MuRAL Cluster worker (see docs/coordinator.md)");
-  mural::DashesToUnderscores(argc, argv);
-  mural::ExitOnHelp(argc, argv);
-  absl::ParseCommandLine(argc, argv);
-  absl::StatusOr<std::string> token_line = mural::ReadFirstLine(absl::GetFlag(FLAGS_token_file));
+  CLI::App app("A MuRAL Cluster worker (see docs/coordinator.md).", "mural-worker");
+  mural::flags::Configure(app);
+  Flags f;
+  DefineFlags(app, f);
+  if (std::optional<int> code = mural::flags::Parse(app, argc, argv)) return *code;
+  absl::StatusOr<std::string> token_line = mural::ReadFirstLine(f.token_file);
   if (!token_line.ok() || token_line->empty()) {
     std::cerr << "mural-worker: --token-file FILE with the worker token is required\n";
     return 2;
   }
   std::string token = *std::move(token_line);
-  int threads = absl::GetFlag(FLAGS_threads);
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::string name = absl::GetFlag(FLAGS_name);
+  const int threads =
+      f.threads.value_or(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  std::string name = f.name;
   if (name.empty()) {
     char host[256] = {};
     gethostname(host, sizeof host - 1);
@@ -513,19 +531,16 @@ int main(int argc, char** argv) {
   args.SetMaxReceiveMessageSize(128 << 20);
   args.SetMaxSendMessageSize(128 << 20);
   absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
-      mural::ChannelCredentialsFor({.ca = absl::GetFlag(FLAGS_tls_ca),
-                                    .cert = absl::GetFlag(FLAGS_tls_cert),
-                                    .key = absl::GetFlag(FLAGS_tls_key)});
+      mural::ChannelCredentialsFor({.ca = f.tls_ca, .cert = f.tls_cert, .key = f.tls_key});
   if (!credentials.ok()) {
     std::cerr << "mural-worker: " << credentials.status().message() << "\n";
     return 2;
   }
-  Worker worker(grpc::CreateCustomChannel(absl::GetFlag(FLAGS_coordinator), *credentials, args),
-                token);
+  Worker worker(grpc::CreateCustomChannel(f.coordinator, *credentials, args), token);
   mural::InstallStopSignals();
   if (!worker.Register(name, threads)) return stopping ? 0 : 1;
-  std::cout << "mural-worker: registered with " << absl::GetFlag(FLAGS_coordinator) << ", "
-            << threads << " threads" << std::endl;
+  std::cout << "mural-worker: registered with " << f.coordinator << ", " << threads << " threads"
+            << std::endl;
   std::vector<std::thread> pool;
   worker.SetLoops(threads);
   for (int i = 0; i < threads; ++i) pool.emplace_back([&] { worker.Loop(); });

@@ -6,3 +6,10 @@ target_compile_definitions(cluster_test PRIVATE
   COORDINATOR_BIN="$<TARGET_FILE:mural-coordinator>"
   WORKER_BIN="$<TARGET_FILE:mural-worker>")
 add_dependencies(cluster_test mural mural-coordinator mural-worker)
+# The daemons' flags: help, ranges and usage errors, as real processes.
+mural_cc_test(NAME daemon_flags_test SRCS daemon_flags_test.cc DEPS absl::strings
+  LABELS system concurrency)
+target_compile_definitions(daemon_flags_test PRIVATE
+  COORDINATOR_BIN="$<TARGET_FILE:mural-coordinator>"
+  WORKER_BIN="$<TARGET_FILE:mural-worker>")
+add_dependencies(daemon_flags_test mural-coordinator mural-worker)
