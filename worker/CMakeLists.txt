@@ -11,4 +11,4 @@ mural_cc_library(NAME worker_client
   PUBLIC_DEPS mural::worker mural::base mural::proto_grpc absl::synchronization absl::time
 )
 mural_cc_binary(NAME mural-worker SRCS daemon.cc
-  DEPS mural::worker_client mural::base mural::grpc_tls absl::flags absl::flags_parse absl::flags_usage)
+  DEPS mural::worker_client mural::base mural::flags mural::grpc_tls)
