@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "agent/udp_socket.h"
+#include "base/status_macros.h"
 #include "sim/protocol/codec.h"
 
 namespace mural::agent {
@@ -18,7 +19,7 @@ class UdpConnection : public ServerConnection {
   }
 
   absl::Status Handshake(const std::string& init_text) {
-    if (absl::Status s = SendText(init_text); !s.ok()) return s;
+    MURAL_RETURN_IF_ERROR(SendText(init_text));
     absl::StatusOr<std::string> reply = ReceiveText(timeout_ms_);
     if (!reply.ok()) return reply.status();
     absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(*reply);
@@ -83,7 +84,7 @@ absl::StatusOr<std::unique_ptr<ServerConnection>> ConnectUdp(const std::string& 
   auto conn = std::make_unique<UdpConnection>(*std::move(socket), timeout_ms);
   const std::string init =
       absl::StrCat("(init ", team, " (version ", version, ")", goalie ? " (goalie)" : "", ")");
-  if (absl::Status s = conn->Handshake(init); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(conn->Handshake(init));
   return std::unique_ptr<ServerConnection>(std::move(conn));
 }
 

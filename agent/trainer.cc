@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "agent/udp_socket.h"
+#include "base/status_macros.h"
 #include "sim/protocol/codec.h"
 
 namespace mural::agent {
@@ -16,9 +17,7 @@ absl::StatusOr<std::unique_ptr<TrainerClient>> TrainerClient::Connect(const std:
   absl::StatusOr<std::unique_ptr<UdpSocket>> socket = UdpSocket::Open(host, port);
   if (!socket.ok()) return socket.status();
   std::unique_ptr<TrainerClient> t(new TrainerClient(*std::move(socket), timeout_ms));
-  if (absl::Status s = t->SendText(absl::StrCat("(init (version ", version, "))")); !s.ok()) {
-    return s;
-  }
+  MURAL_RETURN_IF_ERROR(t->SendText(absl::StrCat("(init (version ", version, "))")));
   while (true) {
     absl::StatusOr<std::string> text = t->ReceiveText();
     if (!text.ok()) return text.status();
@@ -36,7 +35,7 @@ absl::StatusOr<protocol::ServerMessage> TrainerClient::Send(const std::string& c
   absl::StatusOr<std::vector<protocol::TrainerCommand>> parsed =
       protocol::ParseTrainerCommands(command);
   if (!parsed.ok()) return parsed.status();
-  if (absl::Status s = SendText(command); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(SendText(command));
   while (true) {
     absl::StatusOr<std::string> text = ReceiveText();
     if (!text.ok()) return text.status();

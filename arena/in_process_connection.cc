@@ -1,5 +1,6 @@
 #include "arena/in_process_connection.h"
 
+#include "base/status_macros.h"
 namespace mural::arena {
 namespace {
 
@@ -18,7 +19,7 @@ class InProcessConnection : public agent::ServerConnection {
 
   absl::Status Send(const std::vector<protocol::PlayerCommand>& commands) override {
     for (const protocol::PlayerCommand& c : commands) {
-      if (absl::Status s = world_->Command(id_, c); !s.ok()) return s;
+      MURAL_RETURN_IF_ERROR(world_->Command(id_, c));
     }
     return absl::OkStatus();
   }

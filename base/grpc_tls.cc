@@ -10,6 +10,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "base/read_file.h"
+#include "base/status_macros.h"
 
 namespace mural {
 namespace {
@@ -60,7 +61,7 @@ absl::StatusOr<std::pair<std::string, std::string>> ReadCertAndKey(const TlsFile
   if (!cert.ok()) return cert.status();
   absl::StatusOr<std::string> key = ReadPem(f.key);
   if (!key.ok()) return key.status();
-  if (absl::Status s = CheckKeyMatches(f, *cert, *key); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(CheckKeyMatches(f, *cert, *key));
   return std::make_pair(*std::move(cert), *std::move(key));
 }
 
@@ -76,7 +77,7 @@ absl::Status CheckPair(const TlsFiles& f) {
 absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentialsFor(
     const TlsFiles& files) {
   if (!files.any()) return grpc::InsecureChannelCredentials();
-  if (absl::Status s = CheckPair(files); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(CheckPair(files));
   grpc::SslCredentialsOptions options;
   if (!files.ca.empty()) {
     absl::StatusOr<std::string> ca = ReadPem(files.ca);

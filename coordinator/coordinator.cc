@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "base/quote.h"
+#include "base/status_macros.h"
 #include "coordinator/job_run.h"
 #include "coordinator/remote_executor.h"
 #include "experiment/report.h"
@@ -76,23 +77,21 @@ void Coordinator::StartRun(std::unique_ptr<JobRun> run, JobState state) {
 absl::StatusOr<mural::v1::Job> Coordinator::Submit(const std::string& spec, const std::string& plan,
                                                    double scale) {
   const experiment::Limits& limits = options_.limits;
-  if (absl::Status s = experiment::CheckTextLimits(spec, plan, limits); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(experiment::CheckTextLimits(spec, plan, limits));
   if (scale == 0) scale = 1;  // unset on the wire
   if (!(scale > 0) || scale > 100) {
     return absl::InvalidArgumentError(absl::StrCat("scale must be in (0, 100], not ", scale));
   }
   absl::StatusOr<experiment::Experiment> e = experiment::ExperimentFromText(spec, plan, "job");
   if (!e.ok()) return absl::InvalidArgumentError(e.status().message());
-  if (absl::Status s = experiment::CheckLimits(e->spec, scale, limits); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(experiment::CheckLimits(e->spec, scale, limits));
   JobRecord record;
   record.spec = spec;
   record.plan = plan;
   record.scale = scale;
   absl::StatusOr<int64_t> id = store_->CreateJob(record);
   if (!id.ok()) return id.status();
-  if (absl::Status s = store_->PutOutput(*id, "skeletal.mpl", plans::PrintPlan(e->plan)); !s.ok()) {
-    return s;
-  }
+  MURAL_RETURN_IF_ERROR(store_->PutOutput(*id, "skeletal.mpl", plans::PrintPlan(e->plan)));
   StartRun(std::make_unique<JobRun>(*id, spec, *std::move(e), scale, /*has_stored=*/false,
                                     options_.clock->Now()),
            JobState::JOB_STATE_SUBMITTED);
@@ -309,9 +308,7 @@ absl::StatusOr<mural::v1::Job> Coordinator::Cancel(int64_t id) {
         absl::StrCat("job ", id, " has already ended: ", experiment::JobStateName(state)));
   }
   const JobState cancelled = JobState::JOB_STATE_CANCELLED;
-  if (absl::Status s = store_->SetJobState(id, cancelled, "cancelled by a user"); !s.ok()) {
-    return s;
-  }
+  MURAL_RETURN_IF_ERROR(store_->SetJobState(id, cancelled, "cancelled by a user"));
   r->state = cancelled;
   r->reason = "cancelled by a user";
   if (it != runs_.end()) {
@@ -328,7 +325,7 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
   }
   absl::MutexLock lock(&mu_);
   ExpireWorkers(options_.clock->Now(), /*force=*/false);
-  if (absl::Status s = Known(worker); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(Known(worker));
   Seen(worker, 0, 0);  // before the long poll: no expiry may forget a worker that is asking
   workers_.at(worker).last_leased = options_.clock->Now();
   std::vector<mural::v1::Task> out;
@@ -391,14 +388,14 @@ int Coordinator::FairShare(int max_tasks) {
 
 absl::Status Coordinator::Renew(const LeaseClaim& claim) {
   absl::MutexLock lock(&mu_);
-  if (absl::Status s = Known(claim.worker); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(Known(claim.worker));
   Seen(claim.worker, 0, 0);
   return leases_.Renew(claim, options_.clock->Now());
 }
 
 absl::Status Coordinator::Release(const LeaseClaim& claim) {
   absl::MutexLock lock(&mu_);
-  if (absl::Status s = Known(claim.worker); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(Known(claim.worker));
   Seen(claim.worker, 0, 0);
   return leases_.Release(claim);
 }
@@ -505,9 +502,9 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
 
 std::optional<absl::StatusOr<bool>> Coordinator::Admit(const LeaseClaim& claim,
                                                        const ParsedTrials& parsed, absl::Time now) {
-  if (absl::Status s = Known(claim.worker); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(Known(claim.worker));
   Seen(claim.worker, 0, 0);
-  if (absl::Status s = leases_.Check(claim, now); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(leases_.Check(claim, now));
   if (leases_.done(claim.task)) return false;  // the accepted claim again: a repeat
   auto it = pending_.find(claim.task);
   if (it == pending_.end()) {  // a live lease always has its pending task
@@ -521,7 +518,7 @@ std::optional<absl::StatusOr<bool>> Coordinator::Admit(const LeaseClaim& claim,
   }
   if (absl::Status misfit = Misfit(claim, p, parsed); !misfit.ok()) {
     // Not the trials asked for: this lease ends and another worker gets the task.
-    if (absl::Status s = leases_.Revoke(claim); !s.ok()) return s;  // Check passed: unexpected
+    MURAL_RETURN_IF_ERROR(leases_.Revoke(claim));  // Check passed: unexpected
     return absl::InvalidArgumentError(absl::StrCat(misfit.message(), "; the task is leased again"));
   }
   absl::StatusOr<LeaseTable::Accepted> accepted = leases_.Complete(claim, now);

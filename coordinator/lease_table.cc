@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "absl/strings/str_cat.h"
+#include "base/status_macros.h"
 
 namespace mural::coordinator {
 
@@ -164,7 +165,7 @@ absl::Status LeaseTable::Check(const LeaseClaim& claim, absl::Time now) {
 }
 
 absl::StatusOr<LeaseTable::Accepted> LeaseTable::Complete(const LeaseClaim& claim, absl::Time now) {
-  if (absl::Status s = Check(claim, now); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(Check(claim, now));
   Task& t = tasks_.at(claim.task);
   if (t.done) return Accepted::kRepeat;  // Check: the accepted claim itself
   t.done = true;

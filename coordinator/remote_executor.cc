@@ -5,6 +5,7 @@
 
 #include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
+#include "base/status_macros.h"
 #include "experiment/trial_result.h"
 #include "google/protobuf/io/coded_stream.h"
 #include "google/protobuf/io/zero_copy_stream_impl_lite.h"
@@ -268,7 +269,7 @@ absl::StatusOr<std::vector<experiment::TrialResult>> Coordinator::RemoteExecutor
     absl::MutexLock lock(&c_->mu_);
     tasks = Enqueue(specs, versions, restored, layout, batch);
   }
-  if (absl::Status s = Await(batch, layout, tasks, from_store, done); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(Await(batch, layout, tasks, from_store, done));
   absl::MutexLock lock(&c_->mu_);
   // Every slot is filled and no report writes to the batch any more.
   return std::move(batch->results);

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "absl/strings/str_cat.h"
+#include "base/status_macros.h"
 
 namespace mural::coordinator {
 
@@ -108,9 +109,9 @@ absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   sqlite3_busy_timeout(db, 5000);
   for (const char* pragma :
        {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL", "PRAGMA foreign_keys=ON"}) {
-    if (absl::Status s = store->Exec(pragma); !s.ok()) return s;
+    MURAL_RETURN_IF_ERROR(store->Exec(pragma));
   }
-  if (absl::Status s = store->Exec(kSchema); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(store->Exec(kSchema));
   // This opening's epoch: one more than any before, committed before anyone is told.
   absl::StatusOr<int> bumped = store->Write(
       "INSERT INTO meta(key, value) VALUES('epoch', 1) "
@@ -137,7 +138,7 @@ absl::Status Store::Exec(const char* sql) {
 }
 
 absl::StatusOr<int> Store::Write(const char* sql, const std::function<void(Statement&)>& bind) {
-  if (absl::Status s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
   int changes = 0;
   absl::Status status;
   {
@@ -155,7 +156,7 @@ absl::StatusOr<int> Store::Write(const char* sql, const std::function<void(State
     (void)Exec("ROLLBACK");
     return status;
   }
-  if (absl::Status s = Exec("COMMIT"); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(Exec("COMMIT"));
   return changes;
 }
 
@@ -228,7 +229,7 @@ absl::StatusOr<bool> Store::PutResult(int64_t job, const ResultKey& key,
 
 absl::StatusOr<std::vector<bool>> Store::PutResults(const std::vector<NewResult>& results) {
   absl::MutexLock lock(&mu_);
-  if (absl::Status s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
   std::vector<bool> stored;
   absl::Status status;
   {
@@ -257,7 +258,7 @@ absl::StatusOr<std::vector<bool>> Store::PutResults(const std::vector<NewResult>
     (void)Exec("ROLLBACK");
     return status;
   }
-  if (absl::Status s = Exec("COMMIT"); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(Exec("COMMIT"));
   return stored;
 }
 

@@ -12,6 +12,7 @@
 #include "absl/strings/str_join.h"
 #include "base/random.h"
 #include "base/read_file.h"
+#include "base/status_macros.h"
 #include "google/protobuf/descriptor.h"
 #include "google/protobuf/io/tokenizer.h"
 #include "google/protobuf/message.h"
@@ -166,7 +167,7 @@ absl::StatusOr<Experiment> ExperimentFromText(const std::string& spec_text,
   if (!spec.ok()) return spec.status();
   absl::StatusOr<plans::Plan> plan = plans::ParsePlan(plan_text, source + " (plan)");
   if (!plan.ok()) return plan.status();
-  if (absl::Status s = ValidateSpec(*spec, *plan, source + " (spec)"); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(ValidateSpec(*spec, *plan, source + " (spec)"));
   return Experiment{*std::move(spec), *std::move(plan), spec_text, plan_text};
 }
 
@@ -193,7 +194,7 @@ absl::StatusOr<Experiment> LoadExperiment(const std::string& path) {
   if (!plan_text.ok()) return plan_error(plan_text.status());
   absl::StatusOr<plans::Plan> plan = plans::ParsePlan(*plan_text, plan_path);
   if (!plan.ok()) return plan_error(plan.status());
-  if (absl::Status s = ValidateSpec(*spec, *plan, path); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(ValidateSpec(*spec, *plan, path));
   return Experiment{*std::move(spec), *std::move(plan), *std::move(spec_text),
                     *std::move(plan_text)};
 }

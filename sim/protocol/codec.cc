@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "base/status_macros.h"
 #include "sim/protocol/sexpr.h"
 
 namespace mural::protocol {
@@ -394,7 +395,7 @@ absl::StatusOr<PlayerCommand> ParseOneCommand(const SExpr& e) {
     return absl::OkStatus();
   };
   auto one = [&](K kind) -> absl::StatusOr<PlayerCommand> {
-    if (absl::Status s = args(1, 1); !s.ok()) return s;
+    MURAL_RETURN_IF_ERROR(args(1, 1));
     c.kind = kind;
     absl::StatusOr<double> a = NumberArg(e, 1);
     if (!a.ok()) return a.status();
@@ -402,7 +403,7 @@ absl::StatusOr<PlayerCommand> ParseOneCommand(const SExpr& e) {
     return c;
   };
   auto two = [&](K kind, bool second_optional) -> absl::StatusOr<PlayerCommand> {
-    if (absl::Status s = args(second_optional ? 1 : 2, 2); !s.ok()) return s;
+    MURAL_RETURN_IF_ERROR(args(second_optional ? 1 : 2, 2));
     c.kind = kind;
     absl::StatusOr<double> a = NumberArg(e, 1);
     if (!a.ok()) return a.status();
@@ -416,7 +417,7 @@ absl::StatusOr<PlayerCommand> ParseOneCommand(const SExpr& e) {
     return c;
   };
   auto none = [&](K kind) -> absl::StatusOr<PlayerCommand> {
-    if (absl::Status s = args(0, 0); !s.ok()) return s;
+    MURAL_RETURN_IF_ERROR(args(0, 0));
     c.kind = kind;
     return c;
   };
@@ -427,7 +428,7 @@ absl::StatusOr<PlayerCommand> ParseOneCommand(const SExpr& e) {
   if (head == "move") return two(K::kMove, false);
   if (head == "catch") return one(K::kCatch);
   if (head == "tackle") {
-    if (absl::Status s = args(1, 2); !s.ok()) return s;
+    MURAL_RETURN_IF_ERROR(args(1, 2));
     c.kind = K::kTackle;
     absl::StatusOr<double> a = NumberArg(e, 1);
     if (!a.ok()) return a.status();
@@ -436,7 +437,7 @@ absl::StatusOr<PlayerCommand> ParseOneCommand(const SExpr& e) {
     return c;
   }
   if (head == "change_view") {
-    if (absl::Status s = args(1, 2); !s.ok()) return s;
+    MURAL_RETURN_IF_ERROR(args(1, 2));
     c.kind = K::kChangeView;
     const std::string& w = e.list[1].atom;
     if (w == "narrow") {
@@ -461,7 +462,7 @@ absl::StatusOr<PlayerCommand> ParseOneCommand(const SExpr& e) {
     return c;
   }
   if (head == "say") {
-    if (absl::Status s = args(1, 1); !s.ok()) return s;
+    MURAL_RETURN_IF_ERROR(args(1, 1));
     c.kind = K::kSay;
     c.text = e.list[1].atom;
     return c;

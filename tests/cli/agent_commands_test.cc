@@ -26,11 +26,13 @@ TEST(AgentCommandsTest, AnAgentProcessInterceptsABallTheTrainerRolls) {
   Child agent({"agent", "--port", player_port, "--team", "Ref", "--cycles", "40"});
   EXPECT_EQ(agent.Line(), "mural agent: connected as Ref l 1\n");
 
+  // The ball's velocity and play_on in one datagram: the server runs free in synch mode while
+  // the agent answers, and a cycle between them (before kick-off the ball is held still)
+  // would stop the ball before it rolled. A loaded machine once did that.
   Child setup({"trainer", "--port", trainer_port, "(move (player Ref 1) -10 0 0)",
-               "(move (ball) 0 0 0 -1.2 0)", "(change_mode play_on)"});
+               "(move (ball) 0 0 0 -1.2 0)(change_mode play_on)"});
   EXPECT_EQ(setup.Line(), "(ok move)\n");
-  EXPECT_EQ(setup.Line(), "(ok move)\n");
-  EXPECT_EQ(setup.Line(), "(ok change_mode)\n");
+  EXPECT_EQ(setup.Line(), "(ok move)\n");  // the datagram's first reply; its second is unread
   EXPECT_EQ(setup.Wait(), 0);
 
   EXPECT_THAT(agent.Line(), HasSubstr("mural agent: 40 cycles; believes it is at ("));
