@@ -2,10 +2,15 @@
 
 #include <cmath>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::agent {
 namespace {
+
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
 
 constexpr double kPi = 3.14159265358979323846;
 double Rad(double d) { return d * kPi / 180; }
@@ -20,7 +25,7 @@ TEST(TriangulateTest, GeneralCasePicksTheRightIntersection) {
   const Eigen::Vector2d me(-10, 5), a(0, -34), b(52.5, 7.01);
   const double gaze = Rad(30);
   absl::StatusOr<Triangulation> t = Triangulate(Sight(me, gaze, a), Sight(me, gaze, b));
-  ASSERT_TRUE(t.ok()) << t.status();
+  ASSERT_THAT(t, IsOk());
   EXPECT_EQ(t->which, Triangulation::Case::kTwoPoints);
   EXPECT_NEAR(t->position.x(), -10, 1e-9);
   EXPECT_NEAR(t->position.y(), 5, 1e-9);
@@ -39,7 +44,7 @@ TEST(TriangulateTest, AppendixDCollinearNoisyCase) {
   const LandmarkSighting a{{10, 2}, std::sqrt(100.0), 0};
   const LandmarkSighting b{{15, 3}, std::sqrt(234.0), 0};
   absl::StatusOr<Triangulation> t = Triangulate(a, b);
-  ASSERT_TRUE(t.ok()) << t.status();
+  ASSERT_THAT(t, IsOk());
   EXPECT_EQ(t->which, Triangulation::Case::kTangent);
   const double d = std::sqrt(26.0);
   const double aa = (100.0 - 234.0 + 26.0) / (2 * d);
@@ -63,8 +68,10 @@ TEST(TriangulateTest, TangentCaseWithoutNoise) {
 
 TEST(TriangulateTest, CirclesThatCannotMeetAreAnError) {
   const LandmarkSighting a{{0, 0}, 2, 0}, b{{10, 0}, 3, 0};  // d = 10 > 2 + 3
-  EXPECT_EQ(Triangulate(a, b).status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_FALSE(Triangulate(a, a).ok());  // coincident landmarks
+  EXPECT_THAT(Triangulate(a, b), StatusIs(absl::StatusCode::kInvalidArgument,
+                                          "the circles around the two landmarks do not meet"));
+  EXPECT_THAT(Triangulate(a, a),
+              StatusIs(absl::StatusCode::kInvalidArgument, "the two landmarks coincide"));
 }
 
 TEST(TriangulateTest, QuantisedDistancesStayClose) {

@@ -13,11 +13,17 @@
 #include <string>
 #include <vector>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/common/mural_process.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::arena {
 namespace {
+
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
+using ::testing::HasSubstr;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -37,7 +43,7 @@ class FieldTest : public ::testing::TestWithParam<Kind> {
         std::vector<std::string>{"--synch", "--seed", "5"});
     ASSERT_TRUE(server_->ok());
     absl::StatusOr<std::unique_ptr<Field>> field = UdpField("127.0.0.1", server_->player_port);
-    ASSERT_TRUE(field.ok()) << field.status();
+    ASSERT_THAT(field, IsOk());
     field_ = *std::move(field);
   }
 
@@ -54,18 +60,18 @@ class FieldTest : public ::testing::TestWithParam<Kind> {
 
 TEST_P(FieldTest, PlayersArePooledPerTeamAndConnectedOnFirstUse) {
   absl::StatusOr<Field::Player> first = field_->GetPlayer("Ref", 0);
-  ASSERT_TRUE(first.ok()) << first.status();
+  ASSERT_THAT(first, IsOk());
   absl::StatusOr<Field::Player> again = field_->GetPlayer("Ref", 0);
-  ASSERT_TRUE(again.ok()) << again.status();
+  ASSERT_THAT(again, IsOk());
   EXPECT_EQ(again->connection, first->connection);
   EXPECT_EQ(first->team, "Ref");
   EXPECT_EQ(first->unum, 1);
   // Index 2 connects the players before it too.
   absl::StatusOr<Field::Player> third = field_->GetPlayer("Ref", 2);
-  ASSERT_TRUE(third.ok()) << third.status();
+  ASSERT_THAT(third, IsOk());
   EXPECT_EQ(third->unum, 3);
   absl::StatusOr<Field::Player> opponent = field_->GetPlayer("Opp", 0);
-  ASSERT_TRUE(opponent.ok()) << opponent.status();
+  ASSERT_THAT(opponent, IsOk());
   EXPECT_EQ(opponent->team, "Opp");
   EXPECT_EQ(opponent->unum, 1);
   EXPECT_NE(opponent->connection, first->connection);
@@ -77,7 +83,7 @@ TEST_P(FieldTest, TheTrainerPlacesAndTheLookTellsTheTruth) {
   ASSERT_TRUE(field_->MovePlayer("Ref", 1, Vec2(-10, 5), 270).ok());
   ASSERT_TRUE(field_->MoveBall(Vec2(3, 4), Vec2(0.5, 0)).ok());
   absl::StatusOr<Truth> t = field_->Look();
-  ASSERT_TRUE(t.ok()) << t.status();
+  ASSERT_THAT(t, IsOk());
   const Truth::Player me = Seen(*t, "Ref", 1);
   EXPECT_NEAR(me.pos.x(), -10, 0.01);
   EXPECT_NEAR(me.pos.y(), 5, 0.01);
@@ -94,7 +100,7 @@ TEST_P(FieldTest, ParkAllPutsEveryPooledPlayerOffThePitchApart) {
   ASSERT_TRUE(field_->MovePlayer("Ref", 2, Vec2(0, 0), 0).ok());
   ASSERT_TRUE(field_->ParkAll().ok());
   absl::StatusOr<Truth> t = field_->Look();
-  ASSERT_TRUE(t.ok()) << t.status();
+  ASSERT_THAT(t, IsOk());
   const Truth::Player r1 = Seen(*t, "Ref", 1), r2 = Seen(*t, "Ref", 2), o1 = Seen(*t, "Opp", 1);
   // The first team to connect parks above the pitch (y < -34), the other below it.
   EXPECT_LT(r1.pos.y(), -34);
@@ -105,25 +111,24 @@ TEST_P(FieldTest, ParkAllPutsEveryPooledPlayerOffThePitchApart) {
 
 TEST_P(FieldTest, ACommandTheServerRefusesIsItsError) {
   ASSERT_TRUE(field_->GetPlayer("Ref", 0).ok());
-  const absl::Status s = field_->MovePlayer("Ref", 7, Vec2(0, 0), 0);  // no player 7
-  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
-  EXPECT_EQ(s.message(), "server: illegal_object_form");
+  EXPECT_THAT(field_->MovePlayer("Ref", 7, Vec2(0, 0), 0),  // no player 7
+              StatusIs(absl::StatusCode::kInvalidArgument, "server: illegal_object_form"));
   // The field goes on working.
-  EXPECT_TRUE(field_->MovePlayer("Ref", 1, Vec2(1, 1), 0).ok());
+  EXPECT_THAT(field_->MovePlayer("Ref", 1, Vec2(1, 1), 0), IsOk());
 }
 
 // An active player reads and answers each cycle itself; an idle pooled one is answered for
 // (over UDP synch mode would otherwise wait for it). Each finished cycle is one clock tick.
 TEST_P(FieldTest, EachFinishedCycleIsOneTickWhileIdlePlayersWait) {
   absl::StatusOr<Field::Player> active = field_->GetPlayer("Ref", 0);
-  ASSERT_TRUE(active.ok()) << active.status();
+  ASSERT_THAT(active, IsOk());
   ASSERT_TRUE(field_->GetPlayer("Ref", 1).ok());  // idle all along
   ASSERT_TRUE(field_->PlayOn().ok());
   std::vector<int> times;
   for (int cycle = 0; cycle < 4; ++cycle) {
     ASSERT_TRUE(active->connection->Receive().ok());
     absl::StatusOr<Truth> t = field_->Look();
-    ASSERT_TRUE(t.ok()) << t.status();
+    ASSERT_THAT(t, IsOk());
     times.push_back(t->time);
     ASSERT_TRUE(active->connection->Send({}).ok());
     ASSERT_TRUE(field_->FinishCycle({active->connection}).ok());
@@ -153,7 +158,8 @@ TEST(UdpFieldTest, ATrainerPortThatNeverAnswersIsAnError) {
   const int trainer_port = ntohs(addr.sin_port);
   absl::StatusOr<std::unique_ptr<Field>> field = UdpField("127.0.0.1", trainer_port - 1);
   ::close(fd);
-  EXPECT_EQ(field.status().code(), absl::StatusCode::kDeadlineExceeded) << field.status();
+  EXPECT_THAT(field, StatusIs(absl::StatusCode::kDeadlineExceeded,
+                              HasSubstr("no message from the server")));
 }
 
 }  // namespace

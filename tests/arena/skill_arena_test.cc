@@ -7,11 +7,17 @@
 #include <string>
 #include <vector>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/common/mural_process.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::arena {
 namespace {
+
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
+using ::testing::HasSubstr;
 
 std::vector<double> Figures(const SkillFigures& f) {
   return {f.localization_error_mean_m,
@@ -30,9 +36,9 @@ TEST(SkillArenaTest, TheBenchIsAPureFunctionOfItsSeed) {
   absl::StatusOr<SkillFigures> a = RunSkillBench(4, 11);
   absl::StatusOr<SkillFigures> b = RunSkillBench(4, 11);
   absl::StatusOr<SkillFigures> other = RunSkillBench(4, 12);
-  ASSERT_TRUE(a.ok()) << a.status();
-  ASSERT_TRUE(b.ok()) << b.status();
-  ASSERT_TRUE(other.ok()) << other.status();
+  ASSERT_THAT(a, IsOk());
+  ASSERT_THAT(b, IsOk());
+  ASSERT_THAT(other, IsOk());
   EXPECT_EQ(Figures(*a), Figures(*b));  // to the bit
   EXPECT_NE(Figures(*a), Figures(*other));
   // Rates are fractions of the 4 trials; a dribble takes cycles; errors are distances.
@@ -65,9 +71,9 @@ TEST(SkillArenaTest, TheBenchRunsOverUdpOnOneServersPooledPlayers) {
   mural::testing::SimServer server({"--synch", "--seed", "3"});
   ASSERT_TRUE(server.ok());
   absl::StatusOr<std::unique_ptr<Field>> field = UdpField("127.0.0.1", server.player_port);
-  ASSERT_TRUE(field.ok()) << field.status();
+  ASSERT_THAT(field, IsOk());
   absl::StatusOr<SkillFigures> f = RunSkillBench(2, 1, field->get());
-  ASSERT_TRUE(f.ok()) << f.status();
+  ASSERT_THAT(f, IsOk());
   EXPECT_GT(f->localization_error_mean_m, 0);
   EXPECT_LT(f->localization_error_mean_m, 2.0);
   // Two passes of 10 m between teammates standing still: neither is missed.
@@ -80,17 +86,15 @@ TEST(SkillArenaTest, ALostServerIsTheTrialsErrorNotAFailedTrial) {
   mural::testing::SimServer server({"--synch"});
   ASSERT_TRUE(server.ok());
   absl::StatusOr<std::unique_ptr<Field>> field = UdpField("127.0.0.1", server.player_port);
-  ASSERT_TRUE(field.ok()) << field.status();
+  ASSERT_THAT(field, IsOk());
   server.Stop();
-  const absl::StatusOr<bool> pass = PassTrial(1, 10, false, field->get());
-  EXPECT_EQ(pass.status().code(), absl::StatusCode::kDeadlineExceeded) << pass.status();
-  const absl::StatusOr<bool> intercept = InterceptTrial(1, field->get());
-  EXPECT_EQ(intercept.status().code(), absl::StatusCode::kDeadlineExceeded) << intercept.status();
+  const auto lost_server =
+      StatusIs(absl::StatusCode::kDeadlineExceeded, HasSubstr("no message from the server"));
+  EXPECT_THAT(PassTrial(1, 10, false, field->get()), lost_server);
+  EXPECT_THAT(InterceptTrial(1, field->get()), lost_server);
   int cycles = 0;
-  const absl::StatusOr<bool> dribble = DribbleTrial(1, &cycles, field->get());
-  EXPECT_EQ(dribble.status().code(), absl::StatusCode::kDeadlineExceeded) << dribble.status();
-  const absl::StatusOr<SkillFigures> bench = RunSkillBench(1, 1, field->get());
-  EXPECT_EQ(bench.status().code(), absl::StatusCode::kDeadlineExceeded) << bench.status();
+  EXPECT_THAT(DribbleTrial(1, &cycles, field->get()), lost_server);
+  EXPECT_THAT(RunSkillBench(1, 1, field->get()), lost_server);
 }
 
 }  // namespace

@@ -8,10 +8,14 @@
 #include <string>
 #include <utility>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural {
 namespace {
+
+using ::mural::testing::StatusIs;
 
 class GrpcTlsFilesTest : public ::testing::Test {
  protected:
@@ -35,9 +39,7 @@ TlsFiles Files(std::string ca, std::string cert = "", std::string key = "") {
 
 template <typename T>
 void ExpectError(const absl::StatusOr<T>& r, absl::StatusCode code, const std::string& message) {
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), code) << r.status();
-  EXPECT_EQ(std::string(r.status().message()), message);
+  EXPECT_THAT(r, StatusIs(code, message));
 }
 
 TEST_F(GrpcTlsFilesTest, UnreadableFilesAreRefusedByName) {

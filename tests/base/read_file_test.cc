@@ -14,12 +14,16 @@
 #include <future>
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural {
 namespace {
 
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
 using ::testing::HasSubstr;
 
 class ReadFileTest : public ::testing::Test {
@@ -54,25 +58,24 @@ class ReadFileTest : public ::testing::Test {
 
 void ExpectError(const absl::StatusOr<std::string>& r, absl::StatusCode code,
                  const std::string& message) {
-  ASSERT_FALSE(r.ok()) << "read " << r->size() << " bytes";
-  EXPECT_EQ(r.status().code(), code) << r.status();
-  EXPECT_EQ(std::string(r.status().message()), message);
+  EXPECT_THAT(r, StatusIs(code, message))
+      << (r.ok() ? absl::StrCat("read ", r->size(), " bytes") : "");
 }
 
 TEST_F(ReadFileTest, ReadsARegularFileByteForByte) {
   const std::string text = std::string("a\0b\r\n", 5) + std::string(200000, 'x');
   absl::StatusOr<std::string> r = ReadSmallFile(Write("f", text));
-  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_THAT(r, IsOk());
   EXPECT_EQ(*r, text);
   r = ReadSmallFile(Write("empty", ""));
-  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_THAT(r, IsOk());
   EXPECT_EQ(*r, "");
 }
 
 TEST_F(ReadFileTest, TheLimitIsInclusive) {
   const std::string path = Write("f", "0123456789");
   absl::StatusOr<std::string> r = ReadSmallFile(path, 10);
-  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_THAT(r, IsOk());
   EXPECT_EQ(*r, "0123456789");
   ExpectError(ReadSmallFile(path, 9), absl::StatusCode::kResourceExhausted,
               path + ": over 9 bytes");
@@ -84,7 +87,7 @@ TEST_F(ReadFileTest, TheLimitIsInclusive) {
 // size fstat reported.
 TEST_F(ReadFileTest, ALimitHoldsForFilesWhoseSizeIsUnknown) {
   absl::StatusOr<std::string> r = ReadSmallFile("/proc/self/status");
-  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_THAT(r, IsOk());
   EXPECT_THAT(*r, HasSubstr("Pid:"));
   ExpectError(ReadSmallFile("/proc/self/status", 16), absl::StatusCode::kResourceExhausted,
               "/proc/self/status: over 16 bytes");
@@ -147,7 +150,7 @@ TEST_F(ReadFileTest, ASymlinkIsFollowedToWhatItNames) {
   const std::string target = Write("target", "through the link");
   std::filesystem::create_symlink(target, dir_ + "/link");
   absl::StatusOr<std::string> r = ReadSmallFile(dir_ + "/link");
-  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_THAT(r, IsOk());
   EXPECT_EQ(*r, "through the link");
   std::filesystem::create_symlink("/dev/zero", dir_ + "/zero");
   ExpectError(ReadWithin5s(dir_ + "/zero"), absl::StatusCode::kFailedPrecondition,
@@ -156,13 +159,13 @@ TEST_F(ReadFileTest, ASymlinkIsFollowedToWhatItNames) {
 
 TEST_F(ReadFileTest, FirstLineIsStrippedAndBounded) {
   absl::StatusOr<std::string> r = ReadFirstLine(Write("token", "  secret-token \r\nsecond\n"));
-  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_THAT(r, IsOk());
   EXPECT_EQ(*r, "secret-token");
   r = ReadFirstLine(Write("bare", "no newline"));
-  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_THAT(r, IsOk());
   EXPECT_EQ(*r, "no newline");
   r = ReadFirstLine(Write("empty", ""));
-  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_THAT(r, IsOk());
   EXPECT_EQ(*r, "");
   const std::string big = Write("big", std::string(kMaxLineFileBytes + 1, 'x'));
   ExpectError(ReadFirstLine(big), absl::StatusCode::kResourceExhausted, big + ": over 65536 bytes");

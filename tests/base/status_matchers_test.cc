@@ -85,6 +85,14 @@ TEST(StatusIsTest, RejectsTheRightCodeForTheWrongReason) {
             "whose status is INVALID_ARGUMENT: \"t.mpl:1:2: error: expected 'plan'\"");
 }
 
+TEST(StatusIsTest, ExplanationsCutLongMessages) {
+  const std::string huge(10 << 20, 'h');
+  EXPECT_EQ(Explain(StatusIs(absl::StatusCode::kInternal), absl::NotFoundError(huge)),
+            "whose status is NOT_FOUND: \"" + std::string(1000, 'h') + "\"... (10485760 bytes)");
+  EXPECT_EQ(Explain(IsOk(), absl::NotFoundError(std::string(1000, 'h'))),
+            "whose status is NOT_FOUND: \"" + std::string(1000, 'h') + "\"");
+}
+
 TEST(StatusIsTest, Describes) {
   EXPECT_EQ(DescribeMatcher<absl::Status>(StatusIs(absl::StatusCode::kNotFound)),
             "has status code NOT_FOUND");

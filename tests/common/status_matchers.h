@@ -15,15 +15,19 @@
 // be copyable or printable). On a mismatch they explain with the actual code and message,
 // which gtest cannot print for a StatusOr by itself. StatusIs(code, m) takes anything that
 // converts to a Matcher<const std::string&>: a string (equality), HasSubstr, StartsWith...
+// Explanations show at most kMaxShownMessageBytes of a message.
 #ifndef MURAL_TESTS_COMMON_STATUS_MATCHERS_H_
 #define MURAL_TESTS_COMMON_STATUS_MATCHERS_H_
 
+#include <cstddef>
 #include <ostream>
 #include <string>
 #include <utility>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 #include "gmock/gmock.h"
 
 namespace mural::testing {
@@ -36,10 +40,20 @@ const absl::Status& StatusOf(const absl::StatusOr<T>& status_or) {
   return status_or.status();
 }
 
-// "NOT_FOUND: no job 42", or "OK".
+// Messages longer than this are cut in explanations: a test of a huge input's error must not
+// print megabytes when it fails.
+inline constexpr size_t kMaxShownMessageBytes = 1000;
+
+// NOT_FOUND: "no job 42", or OK.
 inline std::string Show(const absl::Status& status) {
   if (status.ok()) return "OK";
-  return absl::StatusCodeToString(status.code()) + ": \"" + std::string(status.message()) + "\"";
+  const absl::string_view message = status.message();
+  std::string out = absl::StrCat(absl::StatusCodeToString(status.code()), ": \"",
+                                 message.substr(0, kMaxShownMessageBytes), "\"");
+  if (message.size() > kMaxShownMessageBytes) {
+    absl::StrAppend(&out, "... (", message.size(), " bytes)");
+  }
+  return out;
 }
 
 class StatusIsMatcher {

@@ -8,13 +8,23 @@
 #include "coordinator/coordinator.h"
 #include "experiment/limits.h"
 #include "experiment/spec.h"
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/common/files.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::coordinator {
 namespace {
 
+using ::mural::testing::IsOk;
 using ::mural::testing::ReadFile;
+using ::mural::testing::StatusIs;
+using ::testing::AllOf;
+using ::testing::AnyOf;
+using ::testing::HasSubstr;
+using ::testing::Lt;
+using ::testing::SizeIs;
+using ::testing::StartsWith;
 
 std::string FreshDb(const std::string& name) {
   const std::string db = ::testing::TempDir() + "/hardening_" + name + ".db";
@@ -24,7 +34,7 @@ std::string FreshDb(const std::string& name) {
 
 std::unique_ptr<Store> OpenStore(const std::string& db) {
   absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(db);
-  EXPECT_TRUE(s.ok()) << s.status();
+  EXPECT_THAT(s, IsOk());
   return s.ok() ? *std::move(s) : nullptr;
 }
 
@@ -49,7 +59,7 @@ mural::v1::TrialResult TwoAgentResult() {
 std::vector<mural::v1::Task> LeaseSome(Coordinator& c, const std::string& worker, int n) {
   for (int i = 0; i < 20; ++i) {
     absl::StatusOr<std::vector<mural::v1::Task>> got = c.Lease(worker, n);
-    EXPECT_TRUE(got.ok()) << got.status();
+    EXPECT_THAT(got, IsOk());
     if (got.ok() && !got->empty()) return *got;
   }
   return {};
@@ -72,7 +82,7 @@ TEST(CoordinatorHardeningTest, AReportAfterItsBatchFailedFindsNoTask) {
   o.clock = &clock;
   Coordinator c(store.get(), o);
   absl::StatusOr<mural::v1::Job> job = c.Submit(Spec(), PlanText(), 0.01);
-  ASSERT_TRUE(job.ok()) << job.status();
+  ASSERT_THAT(job, IsOk());
   const std::string w = *c.Register("w");
   const std::vector<mural::v1::Task> got = LeaseSome(c, w, 2);
   ASSERT_EQ(got.size(), 2u);
@@ -90,10 +100,12 @@ TEST(CoordinatorHardeningTest, AReportAfterItsBatchFailedFindsNoTask) {
   }
   ASSERT_EQ(state, failed);
   EXPECT_NE(c.GetJob(job->id())->reason().find("leases expired"), std::string::npos);
-  const absl::StatusOr<bool> late = c.Report(ClaimOf(kept, w), TwoAgentResult());
-  EXPECT_EQ(late.status().code(), absl::StatusCode::kNotFound) << late.status();
+  // The failed job's tasks are gone from the lease table: the claim names no task.
+  EXPECT_THAT(c.Report(ClaimOf(kept, w), TwoAgentResult()),
+              StatusIs(absl::StatusCode::kNotFound, StartsWith("no task ")));
   EXPECT_TRUE(store->Results(job->id())->empty());
-  EXPECT_EQ(c.Renew(ClaimOf(kept, w)).code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(c.Renew(ClaimOf(kept, w)),
+              StatusIs(absl::StatusCode::kNotFound, StartsWith("no task ")));
 }
 
 // Cancelling a job in flight ends its batches the same way: nothing of it stays leasable.
@@ -114,9 +126,13 @@ TEST(CoordinatorHardeningTest, ACancelledJobLeavesNoLeasableTaskAndTakesNoReport
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     late = c.Report(ClaimOf(got[0], w), TwoAgentResult());
   }
-  EXPECT_FALSE(late.ok());
+  // Refused while the batch has not noticed (the job has ended), or once it has dropped the
+  // job's tasks (the claim names no task).
+  EXPECT_THAT(late, AnyOf(StatusIs(absl::StatusCode::kFailedPrecondition,
+                                   HasSubstr(" has ended: cancelled")),
+                          StatusIs(absl::StatusCode::kNotFound, StartsWith("no task "))));
   const absl::StatusOr<std::vector<mural::v1::Task>> after = c.Lease(w, 8);
-  ASSERT_TRUE(after.ok()) << after.status();
+  ASSERT_THAT(after, IsOk());
   EXPECT_TRUE(after->empty()) << after->front().DebugString();
   EXPECT_TRUE(store->Results(job->id())->empty());
 }
@@ -155,10 +171,10 @@ TEST(CoordinatorHardeningTest, AReportForALeaseOfThePreviousProcessIsRefused) {
   std::vector<mural::v1::TrialResult> eight(old.count() > 0 ? old.count() : 1, TwoAgentResult());
   std::vector<const mural::v1::TrialResult*> results;
   for (const auto& r : eight) results.push_back(&r);
-  for (const std::string& who : {w1, std::string("w#1.1")}) {
-    const std::vector<absl::StatusOr<bool>> out = second.Report({{ClaimOf(old, who), results}});
-    EXPECT_FALSE(out[0].ok()) << who;
-  }
+  EXPECT_THAT(second.Report({{ClaimOf(old, w1), results}})[0],
+              StatusIs(absl::StatusCode::kNotFound, StartsWith("no task ")));
+  EXPECT_THAT(second.Report({{ClaimOf(old, "w#1.1"), results}})[0],
+              StatusIs(absl::StatusCode::kNotFound, HasSubstr(": register again")));
   EXPECT_TRUE(store->Results(job_id)->empty());
   // The live lease of this process is untouched and takes its report.
   std::vector<mural::v1::TrialResult> n(fresh[0].count() > 0 ? fresh[0].count() : 1,
@@ -167,7 +183,7 @@ TEST(CoordinatorHardeningTest, AReportForALeaseOfThePreviousProcessIsRefused) {
   for (const auto& r : n) fresh_results.push_back(&r);
   const std::vector<absl::StatusOr<bool>> ok =
       second.Report({{ClaimOf(fresh[0], w2), fresh_results}});
-  ASSERT_TRUE(ok[0].ok()) << ok[0].status();
+  ASSERT_THAT(ok[0], IsOk());
   EXPECT_TRUE(*ok[0]);
   EXPECT_EQ(store->Results(job_id)->size(), n.size());
 }
@@ -183,18 +199,20 @@ TEST(CoordinatorHardeningTest, ALeaseBelongsToItsWorkerAndABadResultNeverFailsTh
   Coordinator c(store.get(), o);
   absl::StatusOr<mural::v1::Job> job = c.Submit(Spec(), PlanText(), 0.01);
   ASSERT_TRUE(job.ok());
-  EXPECT_EQ(c.Lease("nobody#1.1", 1).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(c.Lease("nobody#1.1", 1),
+              StatusIs(absl::StatusCode::kNotFound, HasSubstr(": register again")));
   const std::string good = *c.Register("good");
   const std::string bad = *c.Register("bad");
   const mural::v1::Task t = LeaseSome(c, good, 1).at(0);
   LeaseClaim stolen = ClaimOf(t, bad);
-  EXPECT_EQ(c.Renew(stolen).code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_EQ(c.Release(stolen).code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_EQ(c.Report(stolen, TwoAgentResult()).status().code(),
-            absl::StatusCode::kFailedPrecondition);
+  const auto no_live_lease =
+      StatusIs(absl::StatusCode::kFailedPrecondition, HasSubstr(": no live lease of this worker"));
+  EXPECT_THAT(c.Renew(stolen), no_live_lease);
+  EXPECT_THAT(c.Release(stolen), no_live_lease);
+  EXPECT_THAT(c.Report(stolen, TwoAgentResult()), no_live_lease);
   LeaseClaim wrong_attempt = ClaimOf(t, good);
   wrong_attempt.attempt = 2;
-  EXPECT_EQ(c.Renew(wrong_attempt).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(c.Renew(wrong_attempt), no_live_lease);
   EXPECT_TRUE(c.Renew(ClaimOf(t, good)).ok());
 
   // Three wrong results in a row, each from a fresh lease of the same task.
@@ -202,10 +220,10 @@ TEST(CoordinatorHardeningTest, ALeaseBelongsToItsWorkerAndABadResultNeverFailsTh
   three.add_agents()->set_role("C");
   LeaseClaim holder = ClaimOf(t, good);
   for (int i = 0; i < 3; ++i) {
-    const absl::StatusOr<bool> r = c.Report(holder, three);
-    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
-    EXPECT_NE(r.status().message().find("3 team members, not 2"), std::string::npos) << r.status();
-    EXPECT_EQ(c.Renew(holder).code(), absl::StatusCode::kFailedPrecondition);  // it ended
+    EXPECT_THAT(c.Report(holder, three),
+                StatusIs(absl::StatusCode::kInvalidArgument,
+                         HasSubstr("3 team members, not 2; the task is leased again")));
+    EXPECT_THAT(c.Renew(holder), no_live_lease);  // it ended
     // The task is leased again, still on its first attempt.
     bool found = false;
     for (int tries = 0; tries < 200 && !found; ++tries) {
@@ -263,9 +281,8 @@ TEST(CoordinatorHardeningTest, JobsBeyondTheLimitsAreRefusedAtSubmitAndFailAtRes
       {with("cycle_limit", "100000"), 1, "cycle_limit 100000 is over the limit of 6000"},
   };
   for (const Case& k : cases) {
-    absl::StatusOr<mural::v1::Job> j = c.Submit(k.spec, PlanText(), k.scale);
-    EXPECT_EQ(j.status().code(), absl::StatusCode::kInvalidArgument) << k.says;
-    EXPECT_NE(j.status().message().find(k.says), std::string::npos) << j.status();
+    EXPECT_THAT(c.Submit(k.spec, PlanText(), k.scale),
+                StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr(k.says)));
   }
   EXPECT_TRUE(c.ListJobs()->empty());
   // A job stored under laxer limits (an older coordinator) fails at resume, with the reason.
@@ -295,12 +312,15 @@ TEST(CoordinatorHardeningTest, TheRegistryIsBoundedAndForgetsSilentWorkers) {
   Coordinator c(store.get(), o);
   std::vector<std::string> ids;
   for (int i = 0; i < 3; ++i) ids.push_back(*c.Register("w"));
-  EXPECT_EQ(c.Register("w").status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(c.Register("w"),
+              StatusIs(absl::StatusCode::kResourceExhausted,
+                       "the registry holds 3 workers, its limit; try again later"));
   clock.Advance(absl::Milliseconds(400));
   const absl::StatusOr<std::string> later = c.Register("w");
-  ASSERT_TRUE(later.ok()) << later.status();
+  ASSERT_THAT(later, IsOk());
   EXPECT_EQ(c.Workers().size(), 1u);
-  EXPECT_EQ(c.Lease(ids[0], 1).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(c.Lease(ids[0], 1),
+              StatusIs(absl::StatusCode::kNotFound, HasSubstr(": register again")));
 }
 
 TEST(CoordinatorHardeningTest, ClaimedCoresOfWorkersThatDoNotLeaseDoNotShrinkTheFairShare) {
@@ -320,12 +340,12 @@ TEST(CoordinatorHardeningTest, ErrorsQuoteAtMostAHundredBytesOfTheCallersInput) 
   Coordinator c(store.get(), Coordinator::Options());
   const std::string huge(10 << 20, 'h');
   const absl::StatusOr<std::string> plan = c.Plan(huge);
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kNotFound);
-  EXPECT_LT(plan.status().message().size(), 200u) << plan.status().message().substr(0, 300);
-  EXPECT_NE(plan.status().message().find("(10485760 bytes)"), std::string::npos);
-  const absl::StatusOr<std::vector<mural::v1::Task>> lease = c.Lease(huge, 1);
-  EXPECT_EQ(lease.status().code(), absl::StatusCode::kNotFound);
-  EXPECT_LT(lease.status().message().size(), 200u);
+  EXPECT_THAT(plan, StatusIs(absl::StatusCode::kNotFound,
+                             AllOf(StartsWith("no plan "), HasSubstr("(10485760 bytes)"),
+                                   SizeIs(Lt(200u)))));
+  EXPECT_THAT(c.Lease(huge, 1), StatusIs(absl::StatusCode::kNotFound,
+                                         AllOf(StartsWith("unknown worker "),
+                                               HasSubstr("(10485760 bytes)"), SizeIs(Lt(200u)))));
 }
 
 }  // namespace

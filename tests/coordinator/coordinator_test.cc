@@ -9,17 +9,23 @@
 #include <thread>
 
 #include "experiment/report.h"
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
 #include "tests/common/files.h"
+#include "tests/common/status_matchers.h"
 #include "worker/pool_executor.h"
 #include "worker/trial.h"
 
 namespace mural::coordinator {
 namespace {
 
+using ::mural::testing::IsOk;
 using ::mural::testing::ReadFile;
+using ::mural::testing::StatusIs;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
 
 // RL rounds and the trials of an RL task: several whole rounds per task (rounds of 1, tasks
 // of 4), or rounds cut into tasks run at once (rounds of 5, tasks of 2); other trials one
@@ -51,7 +57,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
                     absl::StrCat("rl_round_size: ", GetParam().rl_round_size, "\n"));
   const std::string plan_text = ReadFile("plans/library/singlepass.mpl");
   absl::StatusOr<mural::v1::Job> job = c.Submit(spec_text, plan_text, 0.01);
-  ASSERT_TRUE(job.ok()) << job.status();
+  ASSERT_THAT(job, IsOk());
 
   std::map<std::string, int> accepted;  // "phase/k/index" -> accepted reports
   std::map<std::string, int> outcomes;  // outcome -> count
@@ -217,16 +223,22 @@ TEST(CoordinatorSubmitTest, BadSubmissionsAreRefusedAndStoreNothing) {
   Coordinator c(store->get(), Coordinator::Options());
   const std::string spec = ReadFile("plans/experiments/singlepass.textpb");
   const std::string plan = ReadFile("plans/library/singlepass.mpl");
-  EXPECT_EQ(c.Submit("name: 3 3", plan, 1).status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(c.Submit(spec, "(plan", 1).status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(c.Submit(spec, plan, -1).status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(c.Submit(std::string(2 << 20, ' '), plan, 1).status().code(),
-            absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(c.Submit("name: 3 3", plan, 1),
+              StatusIs(absl::StatusCode::kInvalidArgument, StartsWith("job (spec):1:")));
+  EXPECT_THAT(c.Submit(spec, "(plan", 1),
+              StatusIs(absl::StatusCode::kInvalidArgument, StartsWith("job (plan):1:")));
+  EXPECT_THAT(c.Submit(spec, plan, -1),
+              StatusIs(absl::StatusCode::kInvalidArgument, "scale must be in (0, 100], not -1"));
+  EXPECT_THAT(
+      c.Submit(std::string(2 << 20, ' '), plan, 1),
+      StatusIs(absl::StatusCode::kInvalidArgument, StartsWith("the spec is over the limit of ")));
   EXPECT_TRUE(c.ListJobs()->empty());
-  EXPECT_EQ(c.GetJob(1).status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(c.Lease("w", 0).status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(c.Renew({5, 1, 5, "w"}).code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(c.Plan("sha256:nope").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(c.GetJob(1), StatusIs(absl::StatusCode::kNotFound, "no job 1"));
+  EXPECT_THAT(c.Lease("w", 0),
+              StatusIs(absl::StatusCode::kInvalidArgument, "max_tasks must be in 1..256"));
+  EXPECT_THAT(c.Renew({5, 1, 5, "w"}),
+              StatusIs(absl::StatusCode::kNotFound, HasSubstr(": register again")));
+  EXPECT_THAT(c.Plan("sha256:nope"), StatusIs(absl::StatusCode::kNotFound, StartsWith("no plan ")));
 }
 
 }  // namespace

@@ -4,10 +4,25 @@
 
 #include <set>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::coordinator {
 namespace {
+
+using ::mural::testing::StatusIs;
+using ::testing::HasSubstr;
+
+// The two ways a claim is refused (FAILED_PRECONDITION), told apart by their words.
+auto NoLiveLease() {
+  return StatusIs(absl::StatusCode::kFailedPrecondition,
+                  HasSubstr(": no live lease of this worker"));
+}
+auto CompletedUnderAnotherLease() {
+  return StatusIs(absl::StatusCode::kFailedPrecondition,
+                  HasSubstr(": already completed under another lease"));
+}
 
 const absl::Time t0 = absl::FromUnixSeconds(1000);
 absl::Time At(int seconds) { return t0 + absl::Seconds(seconds); }
@@ -76,23 +91,22 @@ TEST(LeaseTableTest, RenewalsKeepALeaseAliveAndExpiryRequeuesWithTheNextAttempt)
   EXPECT_TRUE(t.Renew(first.claim(), At(25)).ok());  // deadline now 55
   EXPECT_TRUE(t.Acquire("w2", 1, At(50)).empty());
   // Past the deadline: the lease is gone, the task queued again as attempt 2.
-  EXPECT_EQ(t.Renew(first.claim(), At(56)).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(t.Renew(first.claim(), At(56)), NoLiveLease());
   const std::vector<LeaseTable::Lease> again = t.Acquire("w2", 1, At(57));
   ASSERT_EQ(again.size(), 1u);
   EXPECT_EQ(again[0].attempt, 2);
   EXPECT_NE(again[0].token, first.token);
   // The late report of the first lease is fenced off; the current one is accepted once.
-  EXPECT_EQ(t.Complete(first.claim(), At(58)).status().code(),
-            absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(t.Complete(first.claim(), At(58)), NoLiveLease());
   absl::StatusOr<LeaseTable::Accepted> ok = t.Complete(again[0].claim(), At(59));
   ASSERT_TRUE(ok.ok());
   EXPECT_EQ(*ok, LeaseTable::Accepted::kFirst);
   // Repeated: acknowledged and ignored. The first lease stays rejected.
   EXPECT_EQ(*t.Complete(again[0].claim(), At(60)), LeaseTable::Accepted::kRepeat);
-  EXPECT_FALSE(t.Complete(first.claim(), At(61)).ok());
+  EXPECT_THAT(t.Complete(first.claim(), At(61)), CompletedUnderAnotherLease());
   EXPECT_TRUE(t.done(1));
   EXPECT_EQ(t.remaining(), 0u);
-  EXPECT_EQ(t.Renew(again[0].claim(), At(62)).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(t.Renew(again[0].claim(), At(62)), NoLiveLease());
 }
 
 TEST(LeaseTableTest, ATaskFailsWhenItsAttemptsRunOut) {
@@ -116,7 +130,7 @@ TEST(LeaseTableTest, ReleaseGivesTheTaskBackWithoutSpendingAnAttempt) {
   t.Add(8);
   const LeaseTable::Lease l = t.Acquire("w1", 1, At(0))[0];
   EXPECT_TRUE(t.Release(l.claim()).ok());
-  EXPECT_FALSE(t.Release(l.claim()).ok());  // once
+  EXPECT_THAT(t.Release(l.claim()), NoLiveLease());  // once
   const std::vector<LeaseTable::Lease> again = t.Acquire("w2", 1, At(1));
   ASSERT_EQ(again.size(), 1u);
   EXPECT_EQ(again[0].attempt, 1);
@@ -134,15 +148,17 @@ TEST(LeaseTableTest, AStragglerIsLeasedTwiceAndTheFirstReportWins) {
   EXPECT_EQ(twin[0].attempt, 2);
   EXPECT_TRUE(t.Complete(twin[0].claim(), At(75)).ok());
   // The slow worker learns it lost the task at its next renewal, and its report is refused.
-  EXPECT_EQ(t.Renew(slow.claim(), At(80)).code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_FALSE(t.Complete(slow.claim(), At(81)).ok());
+  EXPECT_THAT(t.Renew(slow.claim(), At(80)), NoLiveLease());
+  EXPECT_THAT(t.Complete(slow.claim(), At(81)), CompletedUnderAnotherLease());
 }
 
 TEST(LeaseTableTest, UnknownTasksAreNotFound) {
   LeaseTable t(Opts());
-  EXPECT_EQ(t.Renew({99, 1, 1, "w1"}, At(0)).code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(t.Complete({99, 1, 1, "w1"}, At(0)).status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(t.Release({99, 1, 1, "w1"}).code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(t.Renew({99, 1, 1, "w1"}, At(0)),
+              StatusIs(absl::StatusCode::kNotFound, "no task 99"));
+  EXPECT_THAT(t.Complete({99, 1, 1, "w1"}, At(0)),
+              StatusIs(absl::StatusCode::kNotFound, "no task 99"));
+  EXPECT_THAT(t.Release({99, 1, 1, "w1"}), StatusIs(absl::StatusCode::kNotFound, "no task 99"));
 }
 
 TEST(LeaseTableTest, ALeaseIsItsWorkersAndOnlyTheWholeClaimCounts) {
@@ -156,15 +172,15 @@ TEST(LeaseTableTest, ALeaseIsItsWorkersAndOnlyTheWholeClaimCounts) {
   LeaseClaim other_token = l.claim();
   other_token.token ^= 1;
   for (const LeaseClaim& c : {other_worker, other_attempt, other_token}) {
-    EXPECT_EQ(t.Renew(c, At(1)).code(), absl::StatusCode::kFailedPrecondition);
-    EXPECT_EQ(t.Release(c).code(), absl::StatusCode::kFailedPrecondition);
-    EXPECT_EQ(t.Complete(c, At(1)).status().code(), absl::StatusCode::kFailedPrecondition);
+    EXPECT_THAT(t.Renew(c, At(1)), NoLiveLease());
+    EXPECT_THAT(t.Release(c), NoLiveLease());
+    EXPECT_THAT(t.Complete(c, At(1)), NoLiveLease());
   }
   EXPECT_EQ(t.queued(), 0u);  // none of them touched the lease
   EXPECT_EQ(*t.Complete(l.claim(), At(2)), LeaseTable::Accepted::kFirst);
   // A repeat is the accepted claim itself, not any claim with its token.
   EXPECT_EQ(*t.Complete(l.claim(), At(3)), LeaseTable::Accepted::kRepeat);
-  EXPECT_EQ(t.Complete(other_worker, At(3)).status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(t.Complete(other_worker, At(3)), CompletedUnderAnotherLease());
 }
 
 TEST(LeaseTableTest, ARevokedLeaseRequeuesTheTaskAtTheBackWithoutSpendingAnAttempt) {
@@ -174,7 +190,8 @@ TEST(LeaseTableTest, ARevokedLeaseRequeuesTheTaskAtTheBackWithoutSpendingAnAttem
   const LeaseTable::Lease bad = t.Acquire("bad", 1, At(0))[0];
   ASSERT_EQ(bad.task, 1);
   EXPECT_TRUE(t.Revoke(bad.claim()).ok());
-  EXPECT_FALSE(t.Revoke(bad.claim()).ok());  // once
+  EXPECT_THAT(t.Revoke(bad.claim()), NoLiveLease());  // once
+
   // Behind the task that was waiting, and still on its first attempt: max_attempts = 1 and a
   // bad worker's results do not fail the task.
   const std::vector<LeaseTable::Lease> next = t.Acquire("good", 2, At(1));

@@ -6,10 +6,18 @@
 
 #include <filesystem>
 
+#include "absl/strings/str_cat.h"
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::coordinator {
 namespace {
+
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
 
 constexpr experiment::Phase kTrain = experiment::Phase::PHASE_TRAIN;
 
@@ -24,13 +32,13 @@ TEST(StoreTest, JobsAndResultsSurviveAReopen) {
   int64_t job = 0;
   {
     absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
-    ASSERT_TRUE(s.ok()) << s.status();
+    ASSERT_THAT(s, IsOk());
     JobRecord record;
     record.spec = "name: \"x\"";
     record.plan = "(plan X)";
     record.scale = 0.5;
     absl::StatusOr<int64_t> id = (*s)->CreateJob(record);
-    ASSERT_TRUE(id.ok()) << id.status();
+    ASSERT_THAT(id, IsOk());
     job = *id;
     ASSERT_TRUE((*s)->SetJobState(job, experiment::JobState::JOB_STATE_TRAINING).ok());
     EXPECT_TRUE(*(*s)->PutResult(job, {kTrain, 1, 0}, std::string("a\0b", 3)));
@@ -57,12 +65,17 @@ TEST(StoreTest, JobsAndResultsSurviveAReopen) {
 TEST(StoreTest, UnknownJobsAndBadPaths) {
   absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(FreshPath("store_test_unknown.db"));
   ASSERT_TRUE(s.ok());
-  EXPECT_EQ((*s)->GetJob(42).status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ((*s)->SetJobState(42, experiment::JobState::JOB_STATE_DONE).code(),
-            absl::StatusCode::kNotFound);
-  // A result for a job that does not exist breaks the foreign key and is refused.
-  EXPECT_FALSE((*s)->PutResult(42, {kTrain, 1, 0}, "x").ok());
-  EXPECT_FALSE(Store::Open("/nonexistent-dir/x/store.db").ok());
+  EXPECT_THAT((*s)->GetJob(42), StatusIs(absl::StatusCode::kNotFound, "no job 42"));
+  EXPECT_THAT((*s)->SetJobState(42, experiment::JobState::JOB_STATE_DONE),
+              StatusIs(absl::StatusCode::kNotFound, "no job 42"));
+  // A result for a job that does not exist breaks the foreign key and is refused. The code
+  // is SQLite's error passed on as INTERNAL (store.h gives PutResult no contract for an
+  // unknown job; SetJobState says NOT_FOUND).
+  EXPECT_THAT((*s)->PutResult(42, {kTrain, 1, 0}, "x"),
+              StatusIs(absl::StatusCode::kInternal, HasSubstr("FOREIGN KEY constraint failed")));
+  EXPECT_THAT(
+      Store::Open("/nonexistent-dir/x/store.db"),
+      StatusIs(absl::StatusCode::kUnavailable, StartsWith("/nonexistent-dir/x/store.db: ")));
 }
 
 // States and phases are stored by name (readable in the sqlite3 shell): a name this build
@@ -84,10 +97,13 @@ TEST(StoreTest, AStateOrPhaseNameItDoesNotKnowIsDataLoss) {
   sqlite3_close(db);
   absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
   ASSERT_TRUE(s.ok());
-  EXPECT_EQ((*s)->GetJob(job).status().code(), absl::StatusCode::kDataLoss);
-  EXPECT_NE((*s)->GetJob(job).status().message().find("\"paused\""), std::string::npos);
-  EXPECT_EQ((*s)->ListJobs().status().code(), absl::StatusCode::kDataLoss);
-  EXPECT_EQ((*s)->Results(job).status().code(), absl::StatusCode::kDataLoss);
+  const std::string unknown_state =
+      absl::StrCat("job ", job, " has the unknown state \"paused\" in the store");
+  EXPECT_THAT((*s)->GetJob(job), StatusIs(absl::StatusCode::kDataLoss, unknown_state));
+  EXPECT_THAT((*s)->ListJobs(), StatusIs(absl::StatusCode::kDataLoss, unknown_state));
+  EXPECT_THAT((*s)->Results(job),
+              StatusIs(absl::StatusCode::kDataLoss,
+                       absl::StrCat("job ", job, " has a result of the unknown phase \"x\"")));
 }
 
 }  // namespace

@@ -15,10 +15,14 @@
 #include "google/protobuf/message.h"
 #include "gtest/gtest.h"
 #include "plans/parser.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::experiment {
 namespace {
 
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
@@ -26,7 +30,7 @@ class SpecFilesTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SpecFilesTest, EveryPlanHasAValidSpec) {
   absl::StatusOr<Experiment> e = LoadExperiment(GetParam());
-  ASSERT_TRUE(e.ok()) << e.status();
+  ASSERT_THAT(e, IsOk());
   EXPECT_EQ(e->spec.training_trials(), 1000);  // Table 5.1
   EXPECT_EQ(e->spec.rl_trials(), 2000);        // §5.3
   EXPECT_EQ(e->spec.gridunit(), 1.5);          // Appendix B
@@ -39,16 +43,13 @@ INSTANTIATE_TEST_SUITE_P(Library, SpecFilesTest,
                                            "plans/experiments/uefa_fourwaypass.textpb"));
 
 TEST(SpecTest, SyntaxErrorsNameTheirPlace) {
-  absl::StatusOr<mural::v1::ExperimentSpec> s =
-      ParseSpec("name: \"x\"\nteam { role: \"A\" pose { x: oops } }\n", "bad.textpb");
-  ASSERT_FALSE(s.ok());
-  EXPECT_THAT(std::string(s.status().message()), StartsWith("bad.textpb:2:"));
-  s = ParseSpec("nmae: \"x\"\n", "bad.textpb");
-  ASSERT_FALSE(s.ok());
+  EXPECT_THAT(ParseSpec("name: \"x\"\nteam { role: \"A\" pose { x: oops } }\n", "bad.textpb"),
+              StatusIs(absl::StatusCode::kInvalidArgument, StartsWith("bad.textpb:2:")));
   // Protobuf's text parser places an unknown field just after its name.
-  EXPECT_EQ(std::string(s.status().message()),
-            "bad.textpb:1:5: error: Message type \"mural.v1.ExperimentSpec\" has no field named "
-            "\"nmae\".");
+  EXPECT_THAT(ParseSpec("nmae: \"x\"\n", "bad.textpb"),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       "bad.textpb:1:5: error: Message type \"mural.v1.ExperimentSpec\" has no "
+                       "field named \"nmae\"."));
 }
 
 TEST(SpecTest, MeaningErrorsAreAllListed) {
@@ -69,30 +70,30 @@ TEST(SpecTest, MeaningErrorsAreAllListed) {
                                                             gridunit: 0
                                                           )pb",
                                                           "s.textpb");
-  ASSERT_TRUE(s.ok()) << s.status();
-  absl::Status v = ValidateSpec(*s, *plan, "s.textpb");
-  ASSERT_FALSE(v.ok());
-  const std::string m(v.message());
-  EXPECT_THAT(m, HasSubstr("team role Z is not a role of plan Singlepass"));
-  EXPECT_THAT(m, HasSubstr("role Z starts off the pitch"));
-  EXPECT_THAT(m, HasSubstr("role B of plan Singlepass has no start"));
-  EXPECT_THAT(m, HasSubstr("ball_holder 'B' is not a placed role"));
-  EXPECT_THAT(m, HasSubstr("opponent count 0 is outside 1..5"));
-  EXPECT_THAT(m, HasSubstr("opponent count 6 is outside 1..5"));
-  EXPECT_THAT(m, HasSubstr("no opponent_regions"));
-  EXPECT_THAT(m, HasSubstr("rl_round_size must be at least 1"));
-  EXPECT_THAT(m, HasSubstr("gridunit must be positive"));
+  ASSERT_THAT(s, IsOk());
+  EXPECT_THAT(ValidateSpec(*s, *plan, "s.textpb"),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       AllOf(HasSubstr("team role Z is not a role of plan Singlepass"),
+                             HasSubstr("role Z starts off the pitch"),
+                             HasSubstr("role B of plan Singlepass has no start"),
+                             HasSubstr("ball_holder 'B' is not a placed role"),
+                             HasSubstr("opponent count 0 is outside 1..5"),
+                             HasSubstr("opponent count 6 is outside 1..5"),
+                             HasSubstr("no opponent_regions"),
+                             HasSubstr("rl_round_size must be at least 1"),
+                             HasSubstr("gridunit must be positive"))));
 }
 
 TEST(SpecTest, MissingFilesAndPlans) {
-  EXPECT_EQ(LoadExperiment("nope.textpb").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(LoadExperiment("nope.textpb"),
+              StatusIs(absl::StatusCode::kNotFound, "nope.textpb: No such file or directory"));
 }
 
 // Every double of the spec, found by reflection (so a field added later is covered), set in
 // turn to NaN, +inf and -inf in an otherwise valid spec: each is refused by name.
 TEST(SpecTest, NonFiniteNumbersAreRefusedNamingTheField) {
   absl::StatusOr<Experiment> e = LoadExperiment("plans/experiments/givengo.textpb");
-  ASSERT_TRUE(e.ok()) << e.status();
+  ASSERT_THAT(e, IsOk());
   ASSERT_TRUE(ValidateSpec(e->spec, e->plan, "g.textpb").ok());
   using google::protobuf::FieldDescriptor;
   using google::protobuf::Message;
@@ -122,11 +123,11 @@ TEST(SpecTest, NonFiniteNumbersAreRefusedNamingTheField) {
       const double kept = r->GetDouble(*m, f);
       for (double bad : {std::nan(""), HUGE_VAL, -HUGE_VAL}) {
         r->SetDouble(m, f, bad);
-        absl::Status v = ValidateSpec(e->spec, e->plan, "g.textpb");
-        EXPECT_FALSE(v.ok()) << f->full_name() << " = " << bad;
-        EXPECT_THAT(std::string(v.message()),
-                    HasSubstr("g.textpb: error: " + prefix + f->name() + " is not a finite number"))
-            << bad;
+        EXPECT_THAT(ValidateSpec(e->spec, e->plan, "g.textpb"),
+                    StatusIs(absl::StatusCode::kInvalidArgument,
+                             HasSubstr("g.textpb: error: " + prefix + f->name() +
+                                       " is not a finite number")))
+            << f->full_name() << " = " << bad;
         ++checked;
       }
       r->SetDouble(m, f, kept);
@@ -139,7 +140,7 @@ TEST(SpecTest, NonFiniteNumbersAreRefusedNamingTheField) {
 
 TEST(SpecTest, NonFiniteNumbersInSpecTextAreRefused) {
   absl::StatusOr<Experiment> e = LoadExperiment("plans/experiments/givengo.textpb");
-  ASSERT_TRUE(e.ok()) << e.status();
+  ASSERT_THAT(e, IsOk());
   std::string text = e->spec_text;
   for (auto [from, to] :
        std::vector<std::pair<std::string, std::string>>{{"x: -20 y: -5", "x: nan y: -5"},
@@ -148,13 +149,13 @@ TEST(SpecTest, NonFiniteNumbersInSpecTextAreRefused) {
     ASSERT_NE(text.find(from), std::string::npos) << from;
     text.replace(text.find(from), from.size(), to);
   }
-  absl::StatusOr<Experiment> bad = ExperimentFromText(text, e->plan_text, "job");
-  ASSERT_FALSE(bad.ok());
-  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
-  const std::string m(bad.status().message());
-  EXPECT_THAT(m, HasSubstr("job (spec): error: team[0] (role A) pose.x is not a finite number"));
-  EXPECT_THAT(m, HasSubstr("job (spec): error: opponent_regions[0].width is not a finite number"));
-  EXPECT_THAT(m, HasSubstr("job (spec): error: gridunit is not a finite number"));
+  EXPECT_THAT(
+      ExperimentFromText(text, e->plan_text, "job"),
+      StatusIs(absl::StatusCode::kInvalidArgument,
+               AllOf(HasSubstr("job (spec): error: team[0] (role A) pose.x is not a finite number"),
+                     HasSubstr("job (spec): error: opponent_regions[0].width is not a finite "
+                               "number"),
+                     HasSubstr("job (spec): error: gridunit is not a finite number"))));
 }
 
 // A scratch directory for spec files, removed afterwards.
@@ -166,10 +167,10 @@ class SpecFileTest : public ::testing::Test {
     dir_ = tmpl;
     std::filesystem::create_directories(dir_ + "/specs");
     absl::StatusOr<std::string> spec = ReadSmallFile("plans/experiments/singlepass.textpb");
-    ASSERT_TRUE(spec.ok()) << spec.status();
+    ASSERT_THAT(spec, IsOk());
     spec_ = *spec;
     absl::StatusOr<std::string> plan = ReadSmallFile("plans/library/singlepass.mpl");
-    ASSERT_TRUE(plan.ok()) << plan.status();
+    ASSERT_THAT(plan, IsOk());
     plan_ = *plan;
   }
   void TearDown() override {
@@ -200,7 +201,7 @@ TEST_F(SpecFileTest, PlanFileIsRelativeToTheSpecFilesDirectory) {
   WritePlan("p.mpl");
   const std::string spec = WriteSpec("specs/s.textpb", "../p.mpl");
   absl::StatusOr<Experiment> e = LoadExperiment(spec);  // from the repository root
-  ASSERT_TRUE(e.ok()) << e.status();
+  ASSERT_THAT(e, IsOk());
   EXPECT_EQ(e->plan.name, "Singlepass");
   EXPECT_EQ(ResolvePlanFile(spec, "../p.mpl"), dir_ + "/specs/../p.mpl");
   // The texts as they were read: what `mural job submit` sends.
@@ -212,14 +213,14 @@ TEST_F(SpecFileTest, PlanFileIsRelativeToTheSpecFilesDirectory) {
   ChangeDirectory(dir_ + "/specs");
   EXPECT_EQ(ResolvePlanFile("here.textpb", "p.mpl"), "p.mpl");
   e = LoadExperiment("here.textpb");
-  ASSERT_TRUE(e.ok()) << e.status();
+  ASSERT_THAT(e, IsOk());
 }
 
 TEST_F(SpecFileTest, AbsolutePlanFileIsTakenAsItIs) {
   WritePlan("p.mpl");
   EXPECT_EQ(ResolvePlanFile(dir_ + "/specs/s.textpb", dir_ + "/p.mpl"), dir_ + "/p.mpl");
   absl::StatusOr<Experiment> e = LoadExperiment(WriteSpec("specs/s.textpb", dir_ + "/p.mpl"));
-  ASSERT_TRUE(e.ok()) << e.status();
+  ASSERT_THAT(e, IsOk());
   EXPECT_EQ(e->plan_text, plan_);
 }
 
@@ -237,36 +238,26 @@ TEST_F(SpecFileTest, RepositorySpecsLoadFromAnyWorkingDirectory) {
 
 TEST_F(SpecFileTest, PlanFileErrorsKeepTheirCodeAndNameBothFiles) {
   const std::string missing = WriteSpec("missing.textpb", "nope.mpl");
-  absl::StatusOr<Experiment> e = LoadExperiment(missing);
-  ASSERT_FALSE(e.ok());
-  EXPECT_EQ(e.status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(std::string(e.status().message()),
-            missing + ": plan_file: " + dir_ + "/nope.mpl: No such file or directory");
+  EXPECT_THAT(LoadExperiment(missing),
+              StatusIs(absl::StatusCode::kNotFound,
+                       missing + ": plan_file: " + dir_ + "/nope.mpl: No such file or directory"));
   const std::string dir = WriteSpec("dir.textpb", "specs");
-  e = LoadExperiment(dir);
-  ASSERT_FALSE(e.ok());
-  EXPECT_EQ(e.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_EQ(std::string(e.status().message()),
-            dir + ": plan_file: " + dir_ + "/specs: is a directory");
+  EXPECT_THAT(LoadExperiment(dir),
+              StatusIs(absl::StatusCode::kFailedPrecondition,
+                       dir + ": plan_file: " + dir_ + "/specs: is a directory"));
   std::ofstream(dir_ + "/bad.mpl") << "(plam P)";
-  e = LoadExperiment(WriteSpec("bad.textpb", "bad.mpl"));
-  ASSERT_FALSE(e.ok());
-  EXPECT_EQ(e.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(std::string(e.status().message()), HasSubstr("/bad.mpl:1:2: error: expected 'plan'"));
-  e = LoadExperiment(WriteSpec("unset.textpb", ""));
-  ASSERT_FALSE(e.ok());
-  EXPECT_EQ(e.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(std::string(e.status().message()), HasSubstr("plan_file is not set"));
+  EXPECT_THAT(LoadExperiment(WriteSpec("bad.textpb", "bad.mpl")),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       HasSubstr("/bad.mpl:1:2: error: expected 'plan'")));
+  EXPECT_THAT(LoadExperiment(WriteSpec("unset.textpb", "")),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("plan_file is not set")));
 }
 
 TEST_F(SpecFileTest, SpecsThatAreNotRegularFilesAreRefused) {
-  absl::StatusOr<Experiment> e = LoadExperiment(dir_);
-  ASSERT_FALSE(e.ok());
-  EXPECT_EQ(e.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_EQ(std::string(e.status().message()), dir_ + ": is a directory");
-  e = LoadExperiment("/dev/zero");
-  ASSERT_FALSE(e.ok());
-  EXPECT_EQ(std::string(e.status().message()), "/dev/zero: not a regular file");
+  EXPECT_THAT(LoadExperiment(dir_),
+              StatusIs(absl::StatusCode::kFailedPrecondition, dir_ + ": is a directory"));
+  EXPECT_THAT(LoadExperiment("/dev/zero"),
+              StatusIs(absl::StatusCode::kFailedPrecondition, "/dev/zero: not a regular file"));
 }
 
 TEST(ParseScaleTest, OneRuleForEveryCommand) {
@@ -279,10 +270,8 @@ TEST(ParseScaleTest, OneRuleForEveryCommand) {
   for (const char* text : {"0", "-0", "-1", "100.0001", "1e999", "1e-999", "nan", "-nan", "inf",
                            "-inf", "infinity", "1x", " 1", "1 ", "+1", "0x10", "", "."}) {
     absl::StatusOr<double> s = ParseScale(text);
-    EXPECT_FALSE(s.ok()) << "'" << text << "' gave " << *s;
-    if (s.ok()) continue;
-    EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
-    EXPECT_EQ(std::string(s.status().message()), "--scale is a number in (0, 100]");
+    EXPECT_THAT(s, StatusIs(absl::StatusCode::kInvalidArgument, "--scale is a number in (0, 100]"))
+        << "'" << text << "'" << (s.ok() ? " gave " + std::to_string(*s) : "");
   }
 }
 

@@ -4,10 +4,14 @@
 
 #include <cmath>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::experiment {
 namespace {
+
+using ::mural::testing::StatusIs;
 
 TEST(StatisticsTest, MeanAndSampleStdDev) {
   EXPECT_DOUBLE_EQ(Mean({2, 4, 4, 4, 5, 5, 7, 9}), 5.0);
@@ -58,8 +62,10 @@ TEST(StatisticsTest, DegenerateAndBadInput) {
   ASSERT_TRUE(shift.ok());
   EXPECT_TRUE(std::isinf(shift->t) && shift->t > 0);
   EXPECT_EQ(shift->p, 0);
-  EXPECT_FALSE(PairedTTest({1, 2}, {1}).ok());
-  EXPECT_FALSE(PairedTTest({1}, {1}).ok());
+  EXPECT_THAT(PairedTTest({1, 2}, {1}), StatusIs(absl::StatusCode::kInvalidArgument,
+                                                 "paired samples differ in length: 2 and 1"));
+  EXPECT_THAT(PairedTTest({1}, {1}), StatusIs(absl::StatusCode::kInvalidArgument,
+                                              "a paired t-test needs at least two pairs"));
 }
 
 }  // namespace

@@ -1,10 +1,15 @@
 // A trial's result crosses the wire losslessly, and a malformed one is refused.
 #include "experiment/trial_result.h"
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::experiment {
 namespace {
+
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
 
 TrialResult Example() {
   plans::Case c;
@@ -32,7 +37,7 @@ TEST(TrialResultProtoTest, RoundTripsLosslessly) {
   EXPECT_EQ(p.agents(1).steps(0).used_case(), 3);
   EXPECT_FALSE(p.agents(0).steps(0).has_used_case());
   absl::StatusOr<TrialResult> back = FromProto(p);
-  ASSERT_TRUE(back.ok()) << back.status();
+  ASSERT_THAT(back, IsOk());
   EXPECT_EQ(*back, r);
   // And through bytes, as the store keeps it.
   mural::v1::TrialResult parsed;
@@ -43,13 +48,16 @@ TEST(TrialResultProtoTest, RoundTripsLosslessly) {
 TEST(TrialResultProtoTest, MalformedResultsAreRefused) {
   mural::v1::TrialResult p = ToProto(Example());
   p.mutable_agents(1)->mutable_steps(0)->set_used_case(-1);
-  EXPECT_FALSE(FromProto(p).ok());
+  EXPECT_THAT(FromProto(p),
+              StatusIs(absl::StatusCode::kInvalidArgument, "a used case index is negative"));
   p = ToProto(Example());
   p.set_cycles(-5);
-  EXPECT_FALSE(FromProto(p).ok());
+  EXPECT_THAT(FromProto(p),
+              StatusIs(absl::StatusCode::kInvalidArgument, "a trial's cycles are negative"));
   p = ToProto(Example());
   p.mutable_agents(0)->mutable_cases(0)->set_gridunit(std::numeric_limits<double>::infinity());
-  EXPECT_FALSE(FromProto(p).ok());
+  EXPECT_THAT(FromProto(p), StatusIs(absl::StatusCode::kInvalidArgument,
+                                     "role A: a case's gridunit or rotation is not finite"));
 }
 
 }  // namespace

@@ -4,12 +4,17 @@
 #include <string>
 #include <vector>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::plans {
 namespace {
+
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
 
 // A one-step plan for role A (and B) holding `cases` as MuRAL-PL case text.
 Plan WithCases(const std::string& cases, int success = 0, int failure = 0) {
@@ -20,7 +25,7 @@ Plan WithCases(const std::string& cases, int success = 0, int failure = 0) {
                            "(role B -1 (has-ball B))) (application-knowledge " +
                            cases + ")))";
   absl::StatusOr<Plan> p = ParsePlan(text, "t.mpl");
-  EXPECT_TRUE(p.ok()) << p.status();
+  EXPECT_THAT(p, IsOk());
   return p.ok() ? *p : Plan{};
 }
 
@@ -41,7 +46,7 @@ TEST(MergeTest, DuplicatesAtTwoDecimalsCollapseAndCountsAdd) {
                      "(pass-ball A B))",
                      5, 2));
   absl::StatusOr<Plan> m = Merge({&a, &b});
-  ASSERT_TRUE(m.ok()) << m.status();
+  ASSERT_THAT(m, IsOk());
   ASSERT_EQ(m->steps[0].cases.size(), 1u);
   const plans::Case& c = m->steps[0].cases[0];
   EXPECT_EQ(c.success, 8);
@@ -92,7 +97,7 @@ TEST(MergeTest, EveryIdentityFieldSeparatesCases) {
          "(action-sequence (intercept-ball B)))";
   Plan p = WithCases(all);
   absl::StatusOr<Plan> m = MergePlans({&p});
-  ASSERT_TRUE(m.ok()) << m.status();
+  ASSERT_THAT(m, IsOk());
   EXPECT_EQ(m->steps[0].cases.size(), variants.size() + 1);
 }
 
@@ -128,7 +133,7 @@ TEST(MergeTest, ResultIsIndependentOfOrderAndGrouping) {
   std::vector<const Plan*> order;
   for (const Plan& p : plans) order.push_back(&p);
   absl::StatusOr<Plan> reference = MergePlans(order);
-  ASSERT_TRUE(reference.ok()) << reference.status();
+  ASSERT_THAT(reference, IsOk());
   const std::string expected = PrintPlan(*reference);
   EXPECT_EQ(reference->steps[0].cases.size(), 4u);
 
@@ -161,7 +166,7 @@ TEST(MergeTest, MergingAPlanWithItselfDoublesCounts) {
   absl::StatusOr<Plan> b = ParsePlanFile("tests/plans/testdata/givengo_trained_appendix_b.mpl");
   ASSERT_TRUE(b.ok());
   absl::StatusOr<Plan> m = MergePlans({&*b, &*b});
-  ASSERT_TRUE(m.ok()) << m.status();
+  ASSERT_THAT(m, IsOk());
   EXPECT_EQ(m->CaseCount(), b->CaseCount());
   EXPECT_EQ(m->success, 2 * 685);
   int64_t total = 0, merged_total = 0;
@@ -178,18 +183,17 @@ TEST(MergeTest, SkeletonsMustAgree) {
   Plan a = WithCases("");
   absl::StatusOr<Plan> other = ParsePlanFile("plans/library/givengo.mpl");
   ASSERT_TRUE(other.ok());
-  absl::StatusOr<Plan> m = MergePlans({&a, &*other}, {"a.mpl", "givengo.mpl"});
-  ASSERT_FALSE(m.ok());
-  EXPECT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(m.status().message(), "givengo.mpl is plan Givengo, but a.mpl is plan P");
+  EXPECT_THAT(MergePlans({&a, &*other}, {"a.mpl", "givengo.mpl"}),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       "givengo.mpl is plan Givengo, but a.mpl is plan P"));
 
   Plan b = a;
   b.steps[0].precondition.timeout = 9;
-  m = MergePlans({&a, &b});
-  ASSERT_FALSE(m.ok());
-  EXPECT_EQ(m.status().message(),
-            "input 2 differs from input 1 in step 1 (its number, goto or conditions)");
-  EXPECT_FALSE(MergePlans({}).ok());
+  EXPECT_THAT(MergePlans({&a, &b}),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       "input 2 differs from input 1 in step 1 (its number, goto or conditions)"));
+  EXPECT_THAT(MergePlans({}),
+              StatusIs(absl::StatusCode::kInvalidArgument, "merge needs at least one plan"));
 }
 
 }  // namespace

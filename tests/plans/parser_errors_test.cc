@@ -31,12 +31,17 @@
 #include "gtest/gtest.h"
 #include "plans/parser.h"
 #include "plans/validate.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::plans {
 namespace {
 
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
+using ::testing::ResultOf;
 using ::testing::SizeIs;
 using ::testing::StartsWith;
 
@@ -285,16 +290,13 @@ class SyntaxErrorTest : public ::testing::TestWithParam<ErrorCase> {};
 TEST_P(SyntaxErrorTest, ReportsFirstErrorLocation) {
   const ErrorCase& c = GetParam();
   absl::StatusOr<Plan> plan = ParsePlan(c.text, "t.mpl");
-  ASSERT_FALSE(plan.ok()) << "a bad input yielded a plan";
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kInvalidArgument);
-  const std::string first = FirstLine(plan.status().message());
-  EXPECT_THAT(first, StartsWith(Prefix(c.line, c.column)));
-  EXPECT_THAT(first, HasSubstr(c.message));
   // The syntax pass stops at its first error: one line, and the same from
   // ReadPlanSyntax alone.
-  EXPECT_THAT(std::string(plan.status().message()), Not(HasSubstr("\n")));
+  ASSERT_THAT(plan, StatusIs(absl::StatusCode::kInvalidArgument,
+                             AllOf(StartsWith(Prefix(c.line, c.column)), HasSubstr(c.message),
+                                   Not(HasSubstr("\n")))));
   absl::StatusOr<Plan> syntax = ReadPlanSyntax(c.text, "t.mpl");
-  ASSERT_FALSE(syntax.ok());
+  ASSERT_THAT(syntax, Not(IsOk()));
   EXPECT_EQ(syntax.status(), plan.status());
 }
 
@@ -493,13 +495,11 @@ TEST_P(ValidationErrorTest, ReportsFirstErrorLocation) {
   const ErrorCase& c = GetParam();
   // The shape is fine: the error must come from the meaning pass.
   absl::StatusOr<Plan> syntax = ReadPlanSyntax(c.text, "t.mpl");
-  ASSERT_TRUE(syntax.ok()) << syntax.status();
+  ASSERT_THAT(syntax, IsOk());
   absl::StatusOr<Plan> plan = ParsePlan(c.text, "t.mpl");
-  ASSERT_FALSE(plan.ok()) << "a bad input yielded a plan";
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kInvalidArgument);
-  const std::string first = FirstLine(plan.status().message());
-  EXPECT_THAT(first, StartsWith(Prefix(c.line, c.column))) << plan.status().message();
-  EXPECT_THAT(first, HasSubstr(c.message));
+  ASSERT_THAT(plan, StatusIs(absl::StatusCode::kInvalidArgument,
+                             ResultOf(FirstLine, AllOf(StartsWith(Prefix(c.line, c.column)),
+                                                       HasSubstr(c.message)))));
   // ValidatePlan on the read model says the same.
   EXPECT_EQ(ValidatePlan(*syntax, "t.mpl"), plan.status());
 }
@@ -513,14 +513,14 @@ INSTANTIATE_TEST_SUITE_P(Validation, ValidationErrorTest, ::testing::ValuesIn(Va
 TEST(ParserErrorsTest, BaseInputsAreValid) {
   // Each case above differs from these in one place, so its error is the one intended.
   absl::StatusOr<Plan> plan = ParsePlan(ValidPlan(), "t.mpl");
-  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_THAT(plan, IsOk());
   EXPECT_EQ(plan->CaseCount(), 1u);
   absl::StatusOr<Plan> one_role = ParsePlan(std::string(kOneRoleStep1) + ")", "t.mpl");
-  EXPECT_TRUE(one_role.ok()) << one_role.status();
+  EXPECT_THAT(one_role, IsOk());
   // A token of exactly the maximum length is fine (only 129 bytes is too long).
   const std::string name(128, 'A');
   absl::StatusOr<Plan> long_name = ReadPlanSyntax(absl::StrCat("(plan ", name, ")"), "t.mpl");
-  ASSERT_TRUE(long_name.ok()) << long_name.status();
+  ASSERT_THAT(long_name, IsOk());
   EXPECT_EQ(long_name->name, name);
 }
 
@@ -552,8 +552,7 @@ TEST(ParserErrorsTest, ReportsEverySemanticErrorOnePerLineInFileOrder) {
   // plan-level and step-number errors before the errors inside earlier steps.
   ASSERT_TRUE(ReadPlanSyntax(text, "t.mpl").ok());
   absl::StatusOr<Plan> plan = ParsePlan(text, "t.mpl");
-  ASSERT_FALSE(plan.ok());
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kInvalidArgument);
+  ASSERT_THAT(plan, StatusIs(absl::StatusCode::kInvalidArgument));
   const std::vector<std::string> lines = absl::StrSplit(plan.status().message(), '\n');
   ASSERT_THAT(lines, SizeIs(4)) << plan.status().message();
   EXPECT_EQ(lines[0], Prefix(3, 39) + "role C is not a role of this step (roles: A B)");
@@ -576,7 +575,7 @@ TEST(ParserErrorsTest, CapsTheNumberOfReportedErrors) {
   const std::string text = PlanWithLine(
       3, absl::StrCat("    (precondition (role A 1", conditions, ") (role B 1 (has-ball A)))"));
   absl::StatusOr<Plan> plan = ParsePlan(text, "t.mpl");
-  ASSERT_FALSE(plan.ok());
+  ASSERT_THAT(plan, StatusIs(absl::StatusCode::kInvalidArgument));
   const std::vector<std::string> lines = absl::StrSplit(plan.status().message(), '\n');
   ASSERT_THAT(lines, SizeIs(kMaxReportedErrors + 1));
   // " (nope A)" is 9 bytes; the first starts at column 29.
@@ -589,40 +588,35 @@ TEST(ParserErrorsTest, CapsTheNumberOfReportedErrors) {
 // without recursing into the rest (the fuzzer's -timeout guards the time).
 TEST(ParserErrorsTest, DeepNestingFailsAtTheFirstUnexpectedParen) {
   absl::StatusOr<Plan> plan = ParsePlan(std::string(100000, '('), "t.mpl");
-  ASSERT_FALSE(plan.ok());
-  EXPECT_THAT(std::string(plan.status().message()), StartsWith(Prefix(1, 2)));
+  EXPECT_THAT(plan, StatusIs(absl::StatusCode::kInvalidArgument, StartsWith(Prefix(1, 2))));
   // Inside a condition, arguments are atoms: the nested '(' at column 43 is refused.
   plan = ParsePlan(
       "(plan P (step 1 (precondition (role A -1 (" + std::string(100000, '(') + "has-ball A))))",
       "t.mpl");
-  ASSERT_FALSE(plan.ok());
-  EXPECT_THAT(std::string(plan.status().message()),
-              StartsWith(Prefix(1, 43) + "expected a condition name, found '('"));
+  EXPECT_THAT(plan, StatusIs(absl::StatusCode::kInvalidArgument,
+                             StartsWith(Prefix(1, 43) + "expected a condition name, found '('")));
 }
 
 TEST(ParserErrorsTest, InputOverMaxBytesIsResourceExhausted) {
   const std::string text = ValidPlan();
   ParseOptions options;
   options.max_bytes = 16;
-  absl::StatusOr<Plan> plan = ParsePlan(text, "t.mpl", options);
-  ASSERT_FALSE(plan.ok());
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kResourceExhausted);
-  EXPECT_THAT(std::string(plan.status().message()), StartsWith("t.mpl: error: "));
-  EXPECT_THAT(std::string(plan.status().message()), HasSubstr("more than the limit of 16"));
-  EXPECT_EQ(ReadPlanSyntax(text, "t.mpl", options).status().code(),
-            absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(
+      ParsePlan(text, "t.mpl", options),
+      StatusIs(absl::StatusCode::kResourceExhausted,
+               AllOf(StartsWith("t.mpl: error: "), HasSubstr("more than the limit of 16"))));
+  EXPECT_THAT(
+      ReadPlanSyntax(text, "t.mpl", options),
+      StatusIs(absl::StatusCode::kResourceExhausted, HasSubstr("more than the limit of 16")));
   // Exactly at the limit is fine.
   options.max_bytes = text.size();
-  EXPECT_TRUE(ParsePlan(text, "t.mpl", options).ok());
+  EXPECT_THAT(ParsePlan(text, "t.mpl", options), IsOk());
 }
 
 TEST(ParserErrorsTest, MissingFileIsNotFound) {
   const std::string path = ::testing::TempDir() + "/parser_errors_test_no_such_plan.mpl";
   std::remove(path.c_str());
-  absl::StatusOr<Plan> plan = ParsePlanFile(path);
-  ASSERT_FALSE(plan.ok());
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kNotFound);
-  EXPECT_THAT(std::string(plan.status().message()), HasSubstr(path));
+  EXPECT_THAT(ParsePlanFile(path), StatusIs(absl::StatusCode::kNotFound, HasSubstr(path)));
 }
 
 // What cannot be read whole is refused before any parsing, without blocking on a FIFO: the
@@ -632,9 +626,7 @@ TEST(ParserErrorsTest, DirectoriesFifosAndDevicesAreRefused) {
   std::filesystem::remove_all(dir);
   ASSERT_TRUE(std::filesystem::create_directories(dir));
   absl::StatusOr<Plan> plan = ParsePlanFile(dir);
-  ASSERT_FALSE(plan.ok());
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_EQ(std::string(plan.status().message()), dir + ": is a directory");
+  EXPECT_THAT(plan, StatusIs(absl::StatusCode::kFailedPrecondition, dir + ": is a directory"));
 
   const std::string fifo = dir + "/fifo";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
@@ -646,14 +638,11 @@ TEST(ParserErrorsTest, DirectoriesFifosAndDevicesAreRefused) {
     ::close(::open(fifo.c_str(), O_WRONLY | O_NONBLOCK));
   }
   plan = read.get();
-  ASSERT_FALSE(plan.ok());
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_EQ(std::string(plan.status().message()), fifo + ": not a regular file");
+  EXPECT_THAT(plan, StatusIs(absl::StatusCode::kFailedPrecondition, fifo + ": not a regular file"));
 
   plan = ParsePlanFile("/dev/zero");
-  ASSERT_FALSE(plan.ok());
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_EQ(std::string(plan.status().message()), "/dev/zero: not a regular file");
+  EXPECT_THAT(plan,
+              StatusIs(absl::StatusCode::kFailedPrecondition, "/dev/zero: not a regular file"));
   std::filesystem::remove_all(dir);
 }
 
@@ -663,18 +652,16 @@ TEST(ParserErrorsTest, FileErrorsNameThePathAndRespectMaxBytes) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out << "; a plan with a typo\n(plam P)\n";
   }
-  absl::StatusOr<Plan> plan = ParsePlanFile(path);
-  ASSERT_FALSE(plan.ok());
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(std::string(plan.status().message()),
-              StartsWith(absl::StrCat(path, ":2:2: error: expected 'plan', found 'plam'")));
+  EXPECT_THAT(
+      ParsePlanFile(path),
+      StatusIs(absl::StatusCode::kInvalidArgument,
+               StartsWith(absl::StrCat(path, ":2:2: error: expected 'plan', found 'plam'"))));
 
   ParseOptions options;
   options.max_bytes = 8;
-  plan = ParsePlanFile(path, options);
-  ASSERT_FALSE(plan.ok());
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kResourceExhausted);
-  EXPECT_THAT(std::string(plan.status().message()), HasSubstr(path));
+  EXPECT_THAT(ParsePlanFile(path, options),
+              StatusIs(absl::StatusCode::kResourceExhausted, HasSubstr(path)));
+
   std::remove(path.c_str());
 }
 

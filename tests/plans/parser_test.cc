@@ -4,21 +4,25 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::plans {
 namespace {
 
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
 using ::testing::ElementsAre;
+using ::testing::HasSubstr;
 
 Plan MustParseFile(const std::string& path) {
   absl::StatusOr<Plan> plan = ParsePlanFile(path);
-  EXPECT_TRUE(plan.ok()) << plan.status();
+  EXPECT_THAT(plan, IsOk());
   return plan.ok() ? *std::move(plan) : Plan{};
 }
 
 Plan MustParse(const std::string& text) {
   absl::StatusOr<Plan> plan = ParsePlan(text, "t.mpl");
-  EXPECT_TRUE(plan.ok()) << plan.status();
+  EXPECT_THAT(plan, IsOk());
   return plan.ok() ? *std::move(plan) : Plan{};
 }
 
@@ -208,8 +212,9 @@ TEST(ParserTest, SyntaxPassAloneAcceptsUnknownNames) {
   // The shape is right; only the meaning pass knows that "kick-it" is no condition.
   const std::string text =
       "(plan P (step 1 (precondition (role A -1 (kick-it A))) (postcondition (role A -1))))";
-  EXPECT_TRUE(ReadPlanSyntax(text, "t.mpl").ok());
-  EXPECT_FALSE(ParsePlan(text, "t.mpl").ok());
+  EXPECT_THAT(ReadPlanSyntax(text, "t.mpl"), IsOk());
+  EXPECT_THAT(ParsePlan(text, "t.mpl"), StatusIs(absl::StatusCode::kInvalidArgument,
+                                                 HasSubstr("unknown condition 'kick-it'")));
 }
 
 }  // namespace

@@ -1,25 +1,32 @@
 #include "plans/proto_convert.h"
 
+#include "gmock/gmock.h"
 #include "google/protobuf/text_format.h"
 #include "gtest/gtest.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::plans {
 namespace {
+
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
 
 class ProtoRoundTripTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ProtoRoundTripTest, TextProtoTextIsLossless) {
   absl::StatusOr<Plan> plan = ParsePlanFile(GetParam());
-  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_THAT(plan, IsOk());
   mural::v1::Plan wire = ToProto(*plan);
 
   // Through the binary wire form...
   mural::v1::Plan received;
   ASSERT_TRUE(received.ParseFromString(wire.SerializeAsString()));
   absl::StatusOr<Plan> back = FromProto(received);
-  ASSERT_TRUE(back.ok()) << back.status();
+  ASSERT_THAT(back, IsOk());
   EXPECT_EQ(*back, *plan);
   EXPECT_EQ(PrintPlan(*back), PrintPlan(*plan));
 
@@ -29,7 +36,7 @@ TEST_P(ProtoRoundTripTest, TextProtoTextIsLossless) {
   mural::v1::Plan from_text;
   ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(text, &from_text));
   absl::StatusOr<Plan> back2 = FromProto(from_text);
-  ASSERT_TRUE(back2.ok()) << back2.status();
+  ASSERT_THAT(back2, IsOk());
   EXPECT_EQ(PrintPlan(*back2), PrintPlan(*plan));
 }
 
@@ -81,35 +88,31 @@ TEST(ProtoConvertTest, ValidWireStep) { EXPECT_TRUE(FromProto(WireFromText(kWire
 TEST(ProtoConvertTest, ArgumentWithoutValueIsRejected) {
   mural::v1::Plan p = WireFromText(kWireStep);
   p.mutable_steps(0)->mutable_precondition()->mutable_roles(0)->mutable_conditions(0)->add_args();
-  absl::StatusOr<Plan> back = FromProto(p, "rpc");
-  ASSERT_FALSE(back.ok());
-  EXPECT_EQ(back.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(back.status().message(), "rpc: step 1: an argument has neither symbol nor number");
+  EXPECT_THAT(FromProto(p, "rpc"),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       "rpc: step 1: an argument has neither symbol nor number"));
 }
 
 TEST(ProtoConvertTest, SemanticErrorsNameThePathWithoutLocations) {
   mural::v1::Plan p = WireFromText(kWireStep);
   p.mutable_steps(0)->mutable_precondition()->mutable_roles(0)->mutable_conditions(0)->set_name(
       "kick");
-  absl::StatusOr<Plan> back = FromProto(p, "rpc");
-  ASSERT_FALSE(back.ok());
-  EXPECT_EQ(back.status().message().substr(0, 69),
-            "rpc: error: step 1, precondition, role A, condition 1: unknown condit");
+  EXPECT_THAT(FromProto(p, "rpc"),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       StartsWith("rpc: error: step 1, precondition, role A, condition 1: "
+                                  "unknown condition 'kick'")));
 }
 
 TEST(ProtoConvertTest, NamesThatWouldNotPrintAsSymbolsAreRejected) {
   // A plan from the wire must print to text that parses back.
   mural::v1::Plan p = WireFromText(kWireStep);
   p.mutable_steps(0)->mutable_postcondition()->mutable_roles(0)->set_role("A B");
-  absl::StatusOr<Plan> back = FromProto(p, "rpc");
-  ASSERT_FALSE(back.ok());
-  EXPECT_NE(back.status().message().find("role name 'A B' is not a symbol"), std::string::npos)
-      << back.status();
+  EXPECT_THAT(FromProto(p, "rpc"), StatusIs(absl::StatusCode::kInvalidArgument,
+                                            HasSubstr("role name 'A B' is not a symbol")));
   p = WireFromText(kWireStep);
   p.set_success(int64_t{1} << 60);
-  back = FromProto(p, "rpc");
-  ASSERT_FALSE(back.ok());
-  EXPECT_NE(back.status().message().find("larger than 2^53"), std::string::npos);
+  EXPECT_THAT(FromProto(p, "rpc"),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("larger than 2^53")));
 }
 
 TEST(ProtoConvertTest, NonFiniteNumbersAreRejected) {
@@ -117,7 +120,8 @@ TEST(ProtoConvertTest, NonFiniteNumbersAreRejected) {
   auto* cond = p.mutable_steps(0)->mutable_precondition()->mutable_roles(0)->mutable_conditions(0);
   cond->set_name("in-rectangle-rel");
   for (int i = 0; i < 8; ++i) cond->add_args()->set_number(i == 3 ? 1.0 / 0.0 : 1.0);
-  EXPECT_FALSE(FromProto(p).ok());
+  EXPECT_THAT(FromProto(p), StatusIs(absl::StatusCode::kInvalidArgument,
+                                     "<proto>: step 1: a number is not finite"));
 }
 
 }  // namespace

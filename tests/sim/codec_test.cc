@@ -22,11 +22,14 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/protocol/messages.h"
+#include "tests/common/status_matchers.h"
 #include "tests/sim/reference_trace.h"
 
 namespace mural::protocol {
 namespace {
 
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::SizeIs;
@@ -128,7 +131,7 @@ TEST(CodecTraceTest, FirstSeeOfTheTraceParsesToTheRightObjects) {
   absl::StatusOr<ServerMessage> m = ParseServerMessage(
       "(see 3 ((f c) 9.4 0 -0.188 0) ((f r t) 70.8 -29) ((b) 49.4 37) ((p \"Opp\") 33.1 -15) "
       "((p \"Ref\" 2 goalie) 5 10 -0 0.1 90 -90) ((F) 1.3 180) ((l r) 62.2 90))");
-  ASSERT_TRUE(m.ok()) << m.status();
+  ASSERT_THAT(m, IsOk());
   const See& see = std::get<See>(*m);
   EXPECT_EQ(see.time, 3);
   ASSERT_THAT(see.objects, SizeIs(7));
@@ -261,7 +264,7 @@ TEST(SenseBodyFormatTest, NonDefaultFieldsRoundTrip) {
       "(count 1)) (focus (target l 3) (count 2)) (tackle (expires 4) (count 5)) "
       "(collision (ball)) (foul (charged 1) (card yellow)) (focus_point 10 -20))";
   absl::StatusOr<ServerMessage> m = ParseServerMessage(text);
-  ASSERT_TRUE(m.ok()) << m.status();
+  ASSERT_THAT(m, IsOk());
   const SenseBody& sb = std::get<SenseBody>(*m);
   EXPECT_EQ(sb.view_quality, ViewQuality::kLow);
   EXPECT_EQ(sb.view_width, ViewWidth::kWide);
@@ -289,28 +292,28 @@ TEST(SenseBodyParseTest, AMalformedNumberIsAnErrorNotAZero) {
         "(dash x))", "(arm (movable 0) (expires 0) (target 0 west) (count 0)))",
         "(focus (target l 3) (count lots)))", "(tackle (expires -) (count 0)))",
         "(foul (charged yes) (card none)))", "(focus_point 10 far))"}) {
-    absl::StatusOr<ServerMessage> m = ParseServerMessage(head + field);
-    EXPECT_FALSE(m.ok()) << field;
-    EXPECT_NE(m.status().message().find("sense_body field"), std::string::npos) << m.status();
+    EXPECT_THAT(ParseServerMessage(head + field),
+                StatusIs(absl::StatusCode::kInvalidArgument,
+                         StartsWith("illegal_command_form: sense_body field")))
+        << field;
   }
   absl::StatusOr<ServerMessage> v7 = ParseServerMessage(head + "(stamina 7945 1))");
-  ASSERT_TRUE(v7.ok()) << v7.status();
+  ASSERT_THAT(v7, IsOk());
   EXPECT_EQ(std::get<SenseBody>(*v7).capacity, 0);
 }
 
 TEST(GlobalViewParseTest, APlayerWhoseNumberIsNotANumberIsAnError) {
   EXPECT_TRUE(ParseServerMessage("(ok look 5 ((p \"MuRAL\" 2) 1 2 0 0 0 0))").ok());
-  absl::StatusOr<ServerMessage> m =
-      ParseServerMessage("(ok look 5 ((p \"MuRAL\" two) 1 2 0 0 0 0))");
-  EXPECT_FALSE(m.ok());
-  EXPECT_NE(m.status().message().find("look player number"), std::string::npos) << m.status();
+  EXPECT_THAT(
+      ParseServerMessage("(ok look 5 ((p \"MuRAL\" two) 1 2 0 0 0 0))"),
+      StatusIs(absl::StatusCode::kInvalidArgument, "illegal_command_form: look player number"));
 }
 
 // --- Player commands ---------------------------------------------------------------------------
 
 TEST(ParsePlayerCommandsTest, TwoCommandsInOneMessage) {
   absl::StatusOr<std::vector<PlayerCommand>> c = ParsePlayerCommands("(dash 100)(turn 30)");
-  ASSERT_TRUE(c.ok()) << c.status();
+  ASSERT_THAT(c, IsOk());
   ASSERT_THAT(*c, SizeIs(2));
   EXPECT_EQ((*c)[0].kind, PlayerCommand::Kind::kDash);
   EXPECT_EQ((*c)[0].a, 100);
@@ -321,7 +324,7 @@ TEST(ParsePlayerCommandsTest, TwoCommandsInOneMessage) {
 
 TEST(ParsePlayerCommandsTest, DashWithDirection) {
   absl::StatusOr<std::vector<PlayerCommand>> c = ParsePlayerCommands("(dash 100 -90)");
-  ASSERT_TRUE(c.ok()) << c.status();
+  ASSERT_THAT(c, IsOk());
   EXPECT_TRUE((*c)[0].has_b);
   EXPECT_EQ((*c)[0].b, -90);
   EXPECT_EQ(FormatPlayerCommand((*c)[0]), "(dash 100 -90)");
@@ -329,7 +332,7 @@ TEST(ParsePlayerCommandsTest, DashWithDirection) {
 
 TEST(ParsePlayerCommandsTest, ChangeView) {
   absl::StatusOr<std::vector<PlayerCommand>> c = ParsePlayerCommands("(change_view wide low)");
-  ASSERT_TRUE(c.ok()) << c.status();
+  ASSERT_THAT(c, IsOk());
   ASSERT_THAT(*c, SizeIs(1));
   EXPECT_EQ((*c)[0].kind, PlayerCommand::Kind::kChangeView);
   EXPECT_EQ((*c)[0].width, ViewWidth::kWide);
@@ -338,14 +341,14 @@ TEST(ParsePlayerCommandsTest, ChangeView) {
   EXPECT_EQ(FormatPlayerCommand((*c)[0]), "(change_view wide low)");
   // Quality is optional.
   c = ParsePlayerCommands("(change_view narrow)");
-  ASSERT_TRUE(c.ok()) << c.status();
+  ASSERT_THAT(c, IsOk());
   EXPECT_EQ((*c)[0].width, ViewWidth::kNarrow);
   EXPECT_FALSE((*c)[0].quality.has_value());
 }
 
 TEST(ParsePlayerCommandsTest, Kick) {
   absl::StatusOr<std::vector<PlayerCommand>> c = ParsePlayerCommands("(kick 50 -30)");
-  ASSERT_TRUE(c.ok()) << c.status();
+  ASSERT_THAT(c, IsOk());
   ASSERT_THAT(*c, SizeIs(1));
   EXPECT_EQ((*c)[0].kind, PlayerCommand::Kind::kKick);
   EXPECT_EQ((*c)[0].a, 50);
@@ -357,7 +360,7 @@ TEST(ParsePlayerCommandsTest, NulTerminatedMessageIsAccepted) {
   // Clients send NUL-terminated datagrams (facts §5): whatever follows the NUL is ignored.
   const std::string text("(turn_neck 30)\0junk", 19);
   absl::StatusOr<std::vector<PlayerCommand>> c = ParsePlayerCommands(text);
-  ASSERT_TRUE(c.ok()) << c.status();
+  ASSERT_THAT(c, IsOk());
   ASSERT_THAT(*c, SizeIs(1));
   EXPECT_EQ((*c)[0].kind, PlayerCommand::Kind::kTurnNeck);
 }
@@ -371,10 +374,9 @@ struct BadCommand {
 class BadPlayerCommandTest : public ::testing::TestWithParam<BadCommand> {};
 
 TEST_P(BadPlayerCommandTest, IsRejectedWithTheServersReason) {
-  absl::StatusOr<std::vector<PlayerCommand>> c = ParsePlayerCommands(GetParam().text);
-  ASSERT_FALSE(c.ok()) << "accepted: " << GetParam().text;
-  EXPECT_EQ(c.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(std::string(c.status().message()), StartsWith(GetParam().error_prefix));
+  EXPECT_THAT(ParsePlayerCommands(GetParam().text),
+              StatusIs(absl::StatusCode::kInvalidArgument, StartsWith(GetParam().error_prefix)))
+      << GetParam().text;
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -406,7 +408,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(ParseClientInitTest, PlayerInit) {
   absl::StatusOr<ClientInit> i = ParseClientInit("(init Ref (version 15))");
-  ASSERT_TRUE(i.ok()) << i.status();
+  ASSERT_THAT(i, IsOk());
   EXPECT_FALSE(i->reconnect);
   EXPECT_EQ(i->team, "Ref");
   EXPECT_EQ(i->version, 15);
@@ -415,7 +417,7 @@ TEST(ParseClientInitTest, PlayerInit) {
 
 TEST(ParseClientInitTest, GoalieInit) {
   absl::StatusOr<ClientInit> i = ParseClientInit("(init Ref (version 8) (goalie))");
-  ASSERT_TRUE(i.ok()) << i.status();
+  ASSERT_THAT(i, IsOk());
   EXPECT_EQ(i->team, "Ref");
   EXPECT_EQ(i->version, 8);
   EXPECT_TRUE(i->goalie);
@@ -423,7 +425,7 @@ TEST(ParseClientInitTest, GoalieInit) {
 
 TEST(ParseClientInitTest, Reconnect) {
   absl::StatusOr<ClientInit> i = ParseClientInit("(reconnect Ref 3)");
-  ASSERT_TRUE(i.ok()) << i.status();
+  ASSERT_THAT(i, IsOk());
   EXPECT_TRUE(i->reconnect);
   EXPECT_EQ(i->team, "Ref");
   EXPECT_EQ(i->unum, 3);
@@ -431,7 +433,7 @@ TEST(ParseClientInitTest, Reconnect) {
 
 TEST(ParseClientInitTest, TrainerInitHasNoTeam) {
   absl::StatusOr<ClientInit> i = ParseClientInit("(init (version 15))");
-  ASSERT_TRUE(i.ok()) << i.status();
+  ASSERT_THAT(i, IsOk());
   EXPECT_EQ(i->team, "");
   EXPECT_EQ(i->version, 15);
   EXPECT_FALSE(i->reconnect);
@@ -439,7 +441,7 @@ TEST(ParseClientInitTest, TrainerInitHasNoTeam) {
 
 TEST(ParseClientInitTest, NulTerminated) {
   absl::StatusOr<ClientInit> i = ParseClientInit(std::string("(init Ref (version 15))\0", 24));
-  ASSERT_TRUE(i.ok()) << i.status();
+  ASSERT_THAT(i, IsOk());
   EXPECT_EQ(i->version, 15);
 }
 
@@ -456,9 +458,9 @@ TEST(ParseClientInitTest, BadForms) {
       {"(hello Ref)", "unknown_command"},
   };
   for (const auto& [text, prefix] : cases) {
-    absl::StatusOr<ClientInit> i = ParseClientInit(text);
-    ASSERT_FALSE(i.ok()) << "accepted: " << text;
-    EXPECT_THAT(std::string(i.status().message()), StartsWith(prefix)) << text;
+    EXPECT_THAT(ParseClientInit(text),
+                StatusIs(absl::StatusCode::kInvalidArgument, StartsWith(prefix)))
+        << text;
   }
 }
 
@@ -531,7 +533,7 @@ TEST(ParseTrainerCommandsTest, ChangeModeEyeAndOthers) {
 
   absl::StatusOr<std::vector<TrainerCommand>> several =
       ParseTrainerCommands("(recover)(look) (start)");
-  ASSERT_TRUE(several.ok()) << several.status();
+  ASSERT_THAT(several, IsOk());
   ASSERT_THAT(*several, SizeIs(3));
   EXPECT_EQ((*several)[0].kind, TrainerCommand::Kind::kRecover);
   EXPECT_EQ((*several)[1].kind, TrainerCommand::Kind::kLook);
@@ -560,9 +562,9 @@ TEST(ParseTrainerCommandsTest, BadForms) {
       {"(frobnicate)", "unknown_command"},
   };
   for (const auto& [text, prefix] : cases) {
-    absl::StatusOr<std::vector<TrainerCommand>> c = ParseTrainerCommands(text);
-    ASSERT_FALSE(c.ok()) << "accepted: " << text;
-    EXPECT_THAT(std::string(c.status().message()), StartsWith(prefix)) << text;
+    EXPECT_THAT(ParseTrainerCommands(text),
+                StatusIs(absl::StatusCode::kInvalidArgument, StartsWith(prefix)))
+        << text;
   }
 }
 
@@ -592,15 +594,22 @@ TEST(ParseServerMessageTest, RepliesAndInit) {
 }
 
 TEST(ParseServerMessageTest, Errors) {
-  EXPECT_THAT(std::string(ParseServerMessage("(frob 1)").status().message()),
-              StartsWith("unknown_command"));
-  EXPECT_FALSE(ParseServerMessage("(see)").ok());
-  EXPECT_FALSE(ParseServerMessage("(see x)").ok());
-  EXPECT_FALSE(ParseServerMessage("(see 1 ((f c) 1 2 3 4 5))").ok());  // 5 numbers: no form
-  EXPECT_FALSE(ParseServerMessage("(see 1 ((q) 1 2))").ok());
-  EXPECT_FALSE(ParseServerMessage("(sense_body)").ok());
-  EXPECT_FALSE(ParseServerMessage("(see 1").ok());
-  EXPECT_FALSE(ParseServerMessage("").ok());
+  EXPECT_THAT(ParseServerMessage("(frob 1)"),
+              StatusIs(absl::StatusCode::kInvalidArgument, "unknown_command: frob"));
+  const absl::StatusCode kInvalid = absl::StatusCode::kInvalidArgument;
+  EXPECT_THAT(ParseServerMessage("(see)"), StatusIs(kInvalid, StartsWith("illegal_command_form")));
+  EXPECT_THAT(ParseServerMessage("(see x)"),
+              StatusIs(kInvalid, StartsWith("illegal_command_form")));
+  EXPECT_THAT(ParseServerMessage("(see 1 ((f c) 1 2 3 4 5))"),  // 5 numbers: no form
+              StatusIs(kInvalid, StartsWith("illegal_command_form")));
+  EXPECT_THAT(ParseServerMessage("(see 1 ((q) 1 2))"),
+              StatusIs(kInvalid, StartsWith("illegal_command_form")));
+  EXPECT_THAT(ParseServerMessage("(sense_body)"),
+              StatusIs(kInvalid, StartsWith("illegal_command_form")));
+  // Text that is no s-expression fails in the reader, with its own words rather than a
+  // server reason.
+  EXPECT_THAT(ParseServerMessage("(see 1"), StatusIs(kInvalid, "missing ')'"));
+  EXPECT_THAT(ParseServerMessage(""), StatusIs(kInvalid, "unexpected end of message"));
 }
 
 // --- Robustness (found by tests/fuzz/protocol_parser_fuzzer) -----------------------------------
@@ -619,11 +628,15 @@ TEST(CodecRobustnessTest, OutOfRangeIntegersAreRejected) {
   };
   for (const char* t : server_messages) {
     absl::StatusOr<ServerMessage> m = ParseServerMessage(t);
-    EXPECT_FALSE(m.ok()) << "accepted " << t << " as " << FormatServerMessage(*m, 15);
+    EXPECT_THAT(m, StatusIs(absl::StatusCode::kInvalidArgument, StartsWith("illegal_")))
+        << t << (m.ok() ? " was accepted as " + FormatServerMessage(*m, 15) : "");
   }
-  EXPECT_FALSE(ParseClientInit("(reconnect Ref 1e300)").ok());
-  EXPECT_FALSE(ParseTrainerCommands("(move (player Ref 1e300) 1 2)").ok());
-  EXPECT_FALSE(ParseTrainerCommands("(change_player_type Ref 1e300 3)").ok());
+  EXPECT_THAT(ParseClientInit("(reconnect Ref 1e300)"),
+              StatusIs(absl::StatusCode::kInvalidArgument, StartsWith("illegal_command_form")));
+  EXPECT_THAT(ParseTrainerCommands("(move (player Ref 1e300) 1 2)"),
+              StatusIs(absl::StatusCode::kInvalidArgument, StartsWith("illegal_")));
+  EXPECT_THAT(ParseTrainerCommands("(change_player_type Ref 1e300 3)"),
+              StatusIs(absl::StatusCode::kInvalidArgument, StartsWith("illegal_")));
 }
 
 TEST(CodecRobustnessTest, AcceptedMessagesFormatToAFixedPoint) {

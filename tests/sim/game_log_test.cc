@@ -17,10 +17,13 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/protocol/sexpr.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::sim {
 namespace {
 
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
 using protocol::ParseSExpr;
 using protocol::SExpr;
 using ::testing::HasSubstr;
@@ -64,7 +67,7 @@ std::vector<Snapshot> RunScenario(const std::string& path) {
   world.Trainer(ChangeMode("play_on"));
 
   absl::StatusOr<std::unique_ptr<GameLogWriter>> log = GameLogWriter::Open(path, params);
-  EXPECT_TRUE(log.ok()) << log.status();
+  EXPECT_THAT(log, IsOk());
   if (!log.ok()) return snapshots;
   for (int cycle = 1; cycle <= kCycles; ++cycle) {
     if (cycle == kKickCycle) {
@@ -129,7 +132,7 @@ TEST_F(GameLogTest, HeaderAndParameterLines) {
   EXPECT_THAT(lines[1], HasSubstr("(kickable_margin 0.7)"));
   EXPECT_THAT(lines[1], HasSubstr("(stamina_capacity 130600)"));
   absl::StatusOr<SExpr> server = ParseSExpr(lines[1]);
-  ASSERT_TRUE(server.ok()) << server.status();
+  ASSERT_THAT(server, IsOk());
   EXPECT_EQ(server->Head(), "server_param");
   // One (name value) per registered parameter, in the server's (alphabetical) order.
   const std::vector<std::string> names = ServerParams::Names();
@@ -192,7 +195,7 @@ TEST_F(GameLogTest, ShowValuesEqualTheWorldState) {
   }
   ASSERT_FALSE(show_line.empty());
   absl::StatusOr<SExpr> show = ParseSExpr(show_line);
-  ASSERT_TRUE(show.ok()) << show.status();
+  ASSERT_THAT(show, IsOk());
   // (show T ((b) x y vx vy) player player)
   ASSERT_EQ(show->list.size(), 5u);
 
@@ -328,17 +331,21 @@ TEST(GameLogFormatTest, RecordLines) {
 
 TEST_F(GameLogTest, Errors) {
   ServerParams params;
-  EXPECT_FALSE(GameLogWriter::Open(dir_ + "/no/such/dir/game.rcg", params).ok());
+  EXPECT_THAT(GameLogWriter::Open(dir_ + "/no/such/dir/game.rcg", params),
+              StatusIs(absl::StatusCode::kNotFound,
+                       StartsWith("cannot create game log '" + dir_ + "/no/such/dir/game.rcg': ")));
 
   absl::StatusOr<std::unique_ptr<GameLogWriter>> log =
       GameLogWriter::Open(dir_ + "/game.rcg", params);
-  ASSERT_TRUE(log.ok()) << log.status();
+  ASSERT_THAT(log, IsOk());
   World world(params, 1);
   EXPECT_TRUE((*log)->Append(world).ok());
   EXPECT_EQ((*log)->shows_written(), 1);
   EXPECT_TRUE((*log)->Close().ok());
   EXPECT_TRUE((*log)->Close().ok());
-  EXPECT_EQ((*log)->Append(world).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT((*log)->Append(world), StatusIs(absl::StatusCode::kFailedPrecondition,
+                                              "game log '" + dir_ + "/game.rcg' is closed"));
+
   // No players, no team line: header, params, playmode, show.
   const std::vector<std::string> lines = Lines(ReadAll(dir_ + "/game.rcg"));
   ASSERT_EQ(lines.size(), 6u);

@@ -7,10 +7,16 @@
 #include <fstream>
 #include <string>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::sim {
 namespace {
+
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
+using ::testing::HasSubstr;
 
 class LoadConfigTest : public ::testing::Test {
  protected:
@@ -27,23 +33,23 @@ TEST_F(LoadConfigTest, ReadsAFile) {
   const std::string path = dir_ + "/server.conf";
   std::ofstream(path) << "# a comment\nserver::ball_decay = 0.9\n";
   ServerParams p;
-  ASSERT_TRUE(p.LoadConfig(path).ok());
+  ASSERT_THAT(p.LoadConfig(path), IsOk());
   double decay = 0;
-  ASSERT_TRUE(p.Get("ball_decay", &decay).ok());
+  ASSERT_THAT(p.Get("ball_decay", &decay), IsOk());
   EXPECT_EQ(decay, 0.9);
 }
 
 TEST_F(LoadConfigTest, WhatIsNotARegularFileIsRefusedAndChangesNothing) {
   ServerParams p;
-  absl::Status s = p.LoadConfig(dir_);
-  EXPECT_EQ(s.code(), absl::StatusCode::kFailedPrecondition) << s;
-  EXPECT_EQ(std::string(s.message()), dir_ + ": is a directory");
-  s = p.LoadConfig("/dev/zero");
-  EXPECT_EQ(std::string(s.message()), "/dev/zero: not a regular file");
-  s = p.LoadConfig(dir_ + "/nope.conf");
-  EXPECT_EQ(s.code(), absl::StatusCode::kNotFound) << s;
+  EXPECT_THAT(p.LoadConfig(dir_),
+              StatusIs(absl::StatusCode::kFailedPrecondition, dir_ + ": is a directory"));
+  EXPECT_THAT(p.LoadConfig("/dev/zero"),
+              StatusIs(absl::StatusCode::kFailedPrecondition, "/dev/zero: not a regular file"));
+  EXPECT_THAT(p.LoadConfig(dir_ + "/nope.conf"),
+              StatusIs(absl::StatusCode::kNotFound, HasSubstr(dir_ + "/nope.conf")));
   double decay = 0;
-  ASSERT_TRUE(p.Get("ball_decay", &decay).ok());
+  ASSERT_THAT(p.Get("ball_decay", &decay), IsOk());
+
   EXPECT_EQ(decay, ServerParams().ball_decay);
 }
 

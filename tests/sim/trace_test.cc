@@ -13,11 +13,14 @@
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/status_matchers.h"
 #include "tests/sim/reference_trace.h"
 
 namespace mural::sim {
 namespace {
 
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
@@ -42,7 +45,7 @@ TEST(TraceReplayTest, TheSimulatorReproducesTheRealServer) {
   std::string text;
   ASSERT_TRUE(ReadTrace(&text));
   absl::StatusOr<TraceReport> report = ReplayTraceFile(mural::testing::kReferenceTracePath);
-  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_THAT(report, IsOk());
   std::vector<std::string> names;
   int cycles = 0, looks = 0, sense_bodies = 0, sees = 0;
   for (const ScenarioResult& s : report->scenarios) {
@@ -73,7 +76,7 @@ TEST(TraceReplayTest, ReplayTraceOnTheTextAgreesWithTheFile) {
   std::string text;
   ASSERT_TRUE(ReadTrace(&text));
   absl::StatusOr<TraceReport> report = ReplayTrace(text);
-  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_THAT(report, IsOk());
   EXPECT_TRUE(report->ok());
   EXPECT_EQ(report->scenarios.size(), 14u);
 }
@@ -88,7 +91,7 @@ TEST(TraceReplayTest, ADoctoredLookIsCaughtAtItsCycle) {
       &text, "(ok look 5 ((g r) 52.5 0) ((g l) -52.5 0) ((b) 30 30 0 0) ((p \"Ref\" 1) -7.624 0",
       "(ok look 5 ((g r) 52.5 0) ((g l) -52.5 0) ((b) 30 30 0 0) ((p \"Ref\" 1) -7.625 0"));
   absl::StatusOr<TraceReport> report = ReplayTrace(text);
-  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_THAT(report, IsOk());
   EXPECT_FALSE(report->ok());
   ASSERT_EQ(report->scenarios.size(), 14u);
   const ScenarioResult& dash100 = report->scenarios[0];
@@ -110,7 +113,7 @@ TEST(TraceReplayTest, ADoctoredSeeIsCaughtAtItsCycle) {
   // dash100, cycle 0: `(see 3 ((f c) 9.4 0 -0.188 0) ...` -> 9.5.
   ASSERT_TRUE(ReplaceOnce(&text, "(see 3 ((f c) 9.4 0 -0.188 0)", "(see 3 ((f c) 9.5 0 -0.188 0)"));
   absl::StatusOr<TraceReport> report = ReplayTrace(text);
-  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_THAT(report, IsOk());
   EXPECT_FALSE(report->ok());
   EXPECT_FALSE(report->scenarios[0].ok);
   EXPECT_THAT(report->scenarios[0].first_difference, StartsWith("cycle 0 see"));
@@ -123,34 +126,34 @@ TEST(TraceReplayTest, ADoctoredSenseBodyIsCaughtAtItsCycle) {
   ASSERT_TRUE(ReplaceOnce(&text, "(sense_body 4 (view_mode high normal) (stamina 7890 1 130510)",
                           "(sense_body 4 (view_mode high normal) (stamina 7891 1 130510)"));
   absl::StatusOr<TraceReport> report = ReplayTrace(text);
-  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_THAT(report, IsOk());
   EXPECT_FALSE(report->scenarios[0].ok);
   EXPECT_THAT(report->scenarios[0].first_difference, StartsWith("cycle 1 sense_body"));
 }
 
 TEST(TraceReplayTest, MissingFileIsNotFound) {
-  absl::StatusOr<TraceReport> report = ReplayTraceFile("no/such/trace.txt");
-  ASSERT_FALSE(report.ok());
-  EXPECT_EQ(report.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(ReplayTraceFile("no/such/trace.txt"),
+              StatusIs(absl::StatusCode::kNotFound, HasSubstr("no/such/trace.txt")));
 }
 
 // A directory used to read as an empty trace ("no scenarios"); now it is named for what
 // it is, like a device.
 TEST(TraceReplayTest, DirectoriesAndDevicesAreRefused) {
   const std::string dir = ::testing::TempDir();
-  absl::StatusOr<TraceReport> report = ReplayTraceFile(dir);
-  ASSERT_FALSE(report.ok());
-  EXPECT_EQ(report.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_EQ(std::string(report.status().message()), dir + ": is a directory");
-  report = ReplayTraceFile("/dev/zero");
-  ASSERT_FALSE(report.ok());
-  EXPECT_EQ(std::string(report.status().message()), "/dev/zero: not a regular file");
+  EXPECT_THAT(ReplayTraceFile(dir),
+              StatusIs(absl::StatusCode::kFailedPrecondition, dir + ": is a directory"));
+  EXPECT_THAT(ReplayTraceFile("/dev/zero"),
+              StatusIs(absl::StatusCode::kFailedPrecondition, "/dev/zero: not a regular file"));
 }
 
 TEST(TraceReplayTest, MalformedTraceIsAnError) {
-  EXPECT_FALSE(ReplayTrace("").ok());
-  EXPECT_FALSE(ReplayTrace("look (ok look 1)\n").ok());  // before any scenario
-  EXPECT_FALSE(ReplayTrace("### scenario x\nsomething else\n").ok());
+  EXPECT_THAT(ReplayTrace(""), StatusIs(absl::StatusCode::kInvalidArgument, "trace: no scenarios"));
+  EXPECT_THAT(ReplayTrace("look (ok look 1)\n"),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       "trace:1: text before the first '### scenario'"));
+  EXPECT_THAT(
+      ReplayTrace("### scenario x\nsomething else\n"),
+      StatusIs(absl::StatusCode::kInvalidArgument, "trace:2: unrecognized line 'something else'"));
 }
 
 }  // namespace

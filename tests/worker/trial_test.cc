@@ -4,17 +4,23 @@
 
 #include <algorithm>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
+#include "tests/common/status_matchers.h"
 #include "worker/pool_executor.h"
 
 namespace mural::worker {
 namespace {
 
+using ::mural::testing::IsOk;
+using ::mural::testing::StatusIs;
+using ::testing::HasSubstr;
+
 experiment::Experiment Load(const std::string& path) {
   absl::StatusOr<experiment::Experiment> e = experiment::LoadExperiment(path);
-  EXPECT_TRUE(e.ok()) << e.status();
+  EXPECT_THAT(e, IsOk());
   return e.ok() ? *e : experiment::Experiment{};
 }
 
@@ -23,11 +29,9 @@ experiment::Experiment Load(const std::string& path) {
 TEST(TrialTest, AGameLogThatCannotBeWrittenFailsTheTrial) {
   const experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
   const experiment::Scenario s = MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 1, 0);
-  const absl::StatusOr<TrialResult> r =
-      RunTrial(e, e.plan, agent::Mode::kTraining, s, "/nonexistent-dir/trial.rcg");
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("/nonexistent-dir/trial.rcg"), std::string::npos)
-      << r.status();
+  EXPECT_THAT(RunTrial(e, e.plan, agent::Mode::kTraining, s, "/nonexistent-dir/trial.rcg"),
+              StatusIs(absl::StatusCode::kNotFound,
+                       HasSubstr("cannot create game log '/nonexistent-dir/trial.rcg'")));
 }
 
 // A request of no phase (a task from a newer version, say) is refused, not run as training.
@@ -38,10 +42,8 @@ TEST(TrialTest, APoolRequestOfNoKnownPhaseIsAnError) {
   for (int i = 0; i < 3; ++i)
     requests[i] = {experiment::Phase::PHASE_TRAIN, 1, i, {&e.plan, &e.plan}};
   requests[1].phase = experiment::Phase::PHASE_UNSPECIFIED;
-  const absl::StatusOr<std::vector<TrialResult>> r = pool.Run(requests, nullptr);
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(r.status().message().find("no known phase"), std::string::npos) << r.status();
+  EXPECT_THAT(pool.Run(requests, nullptr),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("a trial of no known phase")));
 }
 
 TEST(TrialTest, SinglepassTrainingSucceedsAndRetainsCasesForBothRoles) {
@@ -153,7 +155,7 @@ experiment::Scenario DribbleAheadScenario() {
 TEST(TrialTest, SearchWithoutASolutionFailsTheStepAtOnce) {
   experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
   absl::StatusOr<plans::Plan> plan = plans::ParsePlan(kDribbleAhead, "dribble_ahead.mpl");
-  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_THAT(plan, IsOk());
   for (agent::Mode mode : {agent::Mode::kSearch, agent::Mode::kTraining}) {
     e.spec.set_search_depth(1);
     const TrialResult shallow = RunTrial(e, *plan, mode, DribbleAheadScenario()).value();
