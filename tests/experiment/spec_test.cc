@@ -187,9 +187,9 @@ class SpecFileTest : public ::testing::Test {
     return dir_ + "/" + name;
   }
   void WritePlan(const std::string& name) { std::ofstream(dir_ + "/" + name) << plan_; }
-  // Runs the rest of the test from `dir`; TearDown goes back.
+  // Runs the rest of the test from `dir`; TearDown goes back to where the test started.
   void ChangeDirectory(const std::string& dir) {
-    cwd_ = std::filesystem::current_path();
+    if (cwd_.empty()) cwd_ = std::filesystem::current_path();
     std::filesystem::current_path(dir);
   }
 
