@@ -68,6 +68,36 @@ double ViewWidthFactor(ViewWidth w) {
   return 1.0;
 }
 
+// The commands of which the server takes one a cycle; later ones in the cycle drop.
+bool IsBodyCommand(PlayerCommand::Kind k) {
+  using K = PlayerCommand::Kind;
+  return k == K::kDash || k == K::kTurn || k == K::kKick || k == K::kMove || k == K::kCatch ||
+         k == K::kTackle;
+}
+
+// Where an object lies for an observer: its offset and distance, its direction from the
+// gaze, and whether it is in the view cone or (outside it) in the close range that
+// reports it nameless.
+struct Sighting {
+  Vec2 rel;
+  double dist;
+  double dir;
+  bool in_cone;
+  bool close;
+};
+
+// The change fields of a seen object at offset `rel` (distance a); rel_v: its velocity
+// relative to the observer. An exactly zero direction change prints as "0" (the server
+// keeps 0 as 0; a tiny negative one rounds to "-0").
+void SetChange(SeenObject& o, const Vec2& rel, double a, const Vec2& rel_v) {
+  if (a <= 0) return;
+  const Vec2 e = rel / a;
+  const double dist_chg = rel_v.dot(e);
+  const double dir_chg = Rad2Deg((rel_v.y() * e.x() - rel_v.x() * e.y()) / a);
+  o.dir_chg = dir_chg == 0 ? 0.0 : Quantize(dir_chg, 0.1);
+  o.dist_chg = *o.dist * Quantize(dist_chg / a, 0.02);
+}
+
 }  // namespace
 
 const char* PlayModeName(PlayMode m) { return kPlayModeNames[static_cast<int>(m)]; }
@@ -144,68 +174,48 @@ absl::Status World::Command(int id, const PlayerCommand& cmd) {
   }
   Player& p = players_[id];
   PlayerState& s = p.state;
-  using K = PlayerCommand::Kind;
-  const bool body_command = cmd.kind == K::kDash || cmd.kind == K::kTurn || cmd.kind == K::kKick ||
-                            cmd.kind == K::kMove || cmd.kind == K::kCatch || cmd.kind == K::kTackle;
-  if (body_command) {
+  if (IsBodyCommand(cmd.kind)) {
     if (p.body_done) return absl::OkStatus();  // one body command per cycle; later ones drop
     p.body_done = true;
   }
+  using K = PlayerCommand::Kind;
   switch (cmd.kind) {
-    case K::kDash: {
+    case K::kDash:
       p.dash_power = cmd.a;
       p.dash_dir = cmd.has_b ? cmd.b : 0;
       p.dash_pending = true;
       ++s.dash_count;
       break;
-    }
-    case K::kTurn: {
-      const double moment = Clamp(cmd.a, params_.minmoment, params_.maxmoment);
-      const double noise = 1.0 + (2 * Uniform() - 1) * params_.player_rand;
-      s.body = NormalizeAngle(s.body + noise * Deg2Rad(moment) /
-                                           (1.0 + params_.inertia_moment * s.vel.norm()));
+    case K::kTurn:
+      ApplyTurn(s, cmd.a);
       ++s.turn_count;
       break;
-    }
-    case K::kTurnNeck: {
-      if (p.neck_done) return absl::OkStatus();
+    case K::kTurnNeck:
+      if (p.neck_done) break;  // one turn_neck per cycle, too
       p.neck_done = true;
-      const double moment = Clamp(cmd.a, params_.minneckmoment, params_.maxneckmoment);
-      s.neck =
-          Clamp(s.neck + Deg2Rad(moment), Deg2Rad(params_.minneckang), Deg2Rad(params_.maxneckang));
+      ApplyTurnNeck(s, cmd.a);
       ++s.turn_neck_count;
       break;
-    }
     case K::kKick:
       Kick(p, cmd.a, cmd.b);
       ++s.kick_count;
       break;
-    case K::kMove: {
-      // Players may only move themselves before kick-off or after a goal.
-      if (play_mode_ == PlayMode::kBeforeKickOff || play_mode_ == PlayMode::kGoalL ||
-          play_mode_ == PlayMode::kGoalR) {
-        const double sign = s.side == protocol::Side::kLeft ? 1.0 : -1.0;
-        s.pos = Vec2(sign * cmd.a, sign * cmd.b);
-        s.vel.setZero();
-        s.accel.setZero();
-        ResolveCollisions();
-      }
+    case K::kMove:
+      ApplyMove(s, cmd.a, cmd.b);
       ++s.move_count;
       break;
-    }
     case K::kCatch:
       ++s.catch_count;  // catching is not simulated for these scenarios: never succeeds
       break;
     case K::kTackle:
       break;
-    case K::kChangeView: {
-      if (p.view_done) return absl::OkStatus();
+    case K::kChangeView:
+      if (p.view_done) break;  // and one change_view
       p.view_done = true;
       s.view_width = cmd.width;
       if (cmd.quality) s.view_quality = *cmd.quality;
       ++s.change_view_count;
       break;
-    }
     case K::kSay:
       ++s.say_count;
       break;
@@ -220,6 +230,32 @@ absl::Status World::Command(int id, const PlayerCommand& cmd) {
       break;
   }
   return absl::OkStatus();
+}
+
+void World::ApplyTurn(PlayerState& s, double moment) {
+  moment = Clamp(moment, params_.minmoment, params_.maxmoment);
+  const double noise = 1.0 + (2 * Uniform() - 1) * params_.player_rand;
+  s.body = NormalizeAngle(s.body +
+                          noise * Deg2Rad(moment) / (1.0 + params_.inertia_moment * s.vel.norm()));
+}
+
+void World::ApplyTurnNeck(PlayerState& s, double moment) const {
+  moment = Clamp(moment, params_.minneckmoment, params_.maxneckmoment);
+  s.neck =
+      Clamp(s.neck + Deg2Rad(moment), Deg2Rad(params_.minneckang), Deg2Rad(params_.maxneckang));
+}
+
+void World::ApplyMove(PlayerState& s, double x, double y) {
+  // Players may only move themselves before kick-off or after a goal.
+  if (play_mode_ != PlayMode::kBeforeKickOff && play_mode_ != PlayMode::kGoalL &&
+      play_mode_ != PlayMode::kGoalR) {
+    return;
+  }
+  const double sign = s.side == protocol::Side::kLeft ? 1.0 : -1.0;
+  s.pos = Vec2(sign * x, sign * y);
+  s.vel.setZero();
+  s.accel.setZero();
+  ResolveCollisions();
 }
 
 void World::Kick(Player& p, double power, double dir_deg) {
@@ -495,147 +531,161 @@ protocol::SenseBody World::SenseBody(int id) const {
   return sb;
 }
 
-protocol::See World::See(int id) {
-  const PlayerState& me = players_[id].state;
-  protocol::See see;
-  see.time = time_;
-  const double gaze = me.body + me.neck;
-  const double half_cone = Deg2Rad(params_.visible_angle * ViewWidthFactor(me.view_width)) / 2;
-  const bool high = me.view_quality == ViewQuality::kHigh;
-  const int version = me.version;
+// The observer the steps of See share: who looks, along which gaze, how wide and how well.
+struct World::Viewer {
+  int id;
+  const PlayerState& me;
+  double gaze;       // body + neck, radians
+  double half_cone;  // half the view width, radians
+  bool high;         // high quality: distances (and changes) are reported
+  int version;       // the observer's protocol version
+  double max_observation_length, visible_distance;
 
-  // Whether the "change" fields (or identity) survive at reported distance d: certain
-  // below `near`, never beyond `far`, a coin toss in between (facts sheet §4.2).
-  auto survives = [&](double d, double near, double far) {
-    const double p = Clamp((d - near) / (far - near), 0, 1);
-    return p <= 0 || (p < 1 && Uniform() >= p);
-  };
-  // rel_v: the object's velocity relative to the observer. An exactly zero direction
-  // change prints as "0" (the server keeps 0 as 0; a tiny negative one rounds to "-0").
-  auto change = [&](SeenObject& o, const Vec2& rel, double a, const Vec2& rel_v) {
-    if (a <= 0) return;
-    const Vec2 e = rel / a;
-    const double dist_chg = rel_v.dot(e);
-    const double dir_chg = Rad2Deg((rel_v.y() * e.x() - rel_v.x() * e.y()) / a);
-    o.dir_chg = dir_chg == 0 ? 0.0 : Quantize(dir_chg, 0.1);
-    o.dist_chg = *o.dist * Quantize(dist_chg / a, 0.02);
-  };
-
-  // Landmarks.
-  for (const Landmark& l : Landmarks(params_.goal_width)) {
-    const Vec2 rel = l.pos - me.pos;
+  Sighting Sight(const Vec2& pos) const {
+    const Vec2 rel = pos - me.pos;
     const double a = rel.norm();
     const double dir = NormalizeAngle(Angle(rel) - gaze);
+    return {rel, a, dir, std::fabs(dir) < half_cone && a < max_observation_length,
+            a <= visible_distance};
+  }
+};
+
+protocol::See World::See(int id) {
+  const PlayerState& me = players_[id].state;
+  const Viewer v{id,
+                 me,
+                 me.body + me.neck,
+                 Deg2Rad(params_.visible_angle * ViewWidthFactor(me.view_width)) / 2,
+                 me.view_quality == ViewQuality::kHigh,
+                 me.version,
+                 params_.max_observation_length,
+                 params_.visible_distance};
+  protocol::See see;
+  see.time = time_;
+  // In the server's order, which the draws of the random identification follow too.
+  SeeLandmarks(v, &see);
+  SeeBall(v, &see);
+  SeePlayers(v, &see);
+  SeeLines(v, &see);
+  return see;
+}
+
+bool World::Survives(double d, double near, double far) {
+  const double p = Clamp((d - near) / (far - near), 0, 1);
+  return p <= 0 || (p < 1 && Uniform() >= p);
+}
+
+void World::SeeLandmarks(const Viewer& v, protocol::See* see) {
+  for (const Landmark& l : Landmarks(params_.goal_width)) {
+    const Sighting at = v.Sight(l.pos);
     SeenObject o;
     o.name.kind = l.goal ? ObjectName::Kind::kGoal : ObjectName::Kind::kFlag;
     o.name.id = l.id;
-    if (std::fabs(dir) < half_cone && a < params_.max_observation_length) {
-      o.dir = ReportedDirection(dir, version);
-      if (high) {
-        o.dist = QuantizedDistance(a, params_.quantize_step_l);
-        if (survives(*o.dist, params_.unum_far_length, params_.unum_too_far_length)) {
-          change(o, rel, a, Vec2(Vec2::Zero() - me.vel));
+    if (at.in_cone) {
+      o.dir = ReportedDirection(at.dir, v.version);
+      if (v.high) {
+        o.dist = QuantizedDistance(at.dist, params_.quantize_step_l);
+        if (Survives(*o.dist, params_.unum_far_length, params_.unum_too_far_length)) {
+          SetChange(o, at.rel, at.dist, Vec2(Vec2::Zero() - v.me.vel));
         }
       }
-    } else if (a <= params_.visible_distance) {
+    } else if (at.close) {
       o.name.kind = l.goal ? ObjectName::Kind::kCloseGoal : ObjectName::Kind::kCloseFlag;
       o.name.id.clear();
-      o.dist = QuantizedDistance(a, params_.quantize_step_l);
-      o.dir = ReportedDirection(dir, version);
+      o.dist = QuantizedDistance(at.dist, params_.quantize_step_l);
+      o.dir = ReportedDirection(at.dir, v.version);
     } else {
       continue;
     }
-    see.objects.push_back(std::move(o));
+    see->objects.push_back(std::move(o));
   }
+}
 
-  // Ball.
-  {
-    const Vec2 rel = ball_.pos - me.pos;
-    const double a = rel.norm();
-    const double dir = NormalizeAngle(Angle(rel) - gaze);
-    SeenObject o;
-    o.name.kind = ObjectName::Kind::kBall;
-    bool seen = true;
-    if (std::fabs(dir) < half_cone && a < params_.max_observation_length) {
-      o.dir = ReportedDirection(dir, version);
-      if (high) {
-        o.dist = QuantizedDistance(a, params_.quantize_step);
-        if (survives(*o.dist, params_.unum_far_length, params_.unum_too_far_length)) {
-          change(o, rel, a, Vec2(ball_.vel - me.vel));
-        }
+void World::SeeBall(const Viewer& v, protocol::See* see) {
+  const Sighting at = v.Sight(ball_.pos);
+  SeenObject o;
+  o.name.kind = ObjectName::Kind::kBall;
+  if (at.in_cone) {
+    o.dir = ReportedDirection(at.dir, v.version);
+    if (v.high) {
+      o.dist = QuantizedDistance(at.dist, params_.quantize_step);
+      if (Survives(*o.dist, params_.unum_far_length, params_.unum_too_far_length)) {
+        SetChange(o, at.rel, at.dist, Vec2(ball_.vel - v.me.vel));
       }
-    } else if (a <= params_.visible_distance) {
-      o.name.kind = ObjectName::Kind::kCloseBall;
-      o.dist = QuantizedDistance(a, params_.quantize_step);
-      o.dir = ReportedDirection(dir, version);
-    } else {
-      seen = false;
     }
-    if (seen) see.objects.push_back(std::move(o));
+  } else if (at.close) {
+    o.name.kind = ObjectName::Kind::kCloseBall;
+    o.dist = QuantizedDistance(at.dist, params_.quantize_step);
+    o.dir = ReportedDirection(at.dir, v.version);
+  } else {
+    return;
   }
+  see->objects.push_back(std::move(o));
+}
 
-  // Other players, in connection order.
-  for (size_t j = 0; j < players_.size(); ++j) {
-    if (static_cast<int>(j) == id) continue;
+void World::SeePlayers(const Viewer& v, protocol::See* see) {
+  for (size_t j = 0; j < players_.size(); ++j) {  // in connection order
+    if (static_cast<int>(j) == v.id) continue;
     const PlayerState& other = players_[j].state;
-    const Vec2 rel = other.pos - me.pos;
-    const double a = rel.norm();
-    const double dir = NormalizeAngle(Angle(rel) - gaze);
+    const Sighting at = v.Sight(other.pos);
     SeenObject o;
     o.name.kind = ObjectName::Kind::kPlayer;
-    if (std::fabs(dir) < half_cone && a < params_.max_observation_length) {
-      o.dir = ReportedDirection(dir, version);
-      if (high) {
-        o.dist = QuantizedDistance(a, params_.quantize_step);
-        if (survives(*o.dist, params_.team_far_length, params_.team_too_far_length)) {
+    if (at.in_cone) {
+      o.dir = ReportedDirection(at.dir, v.version);
+      if (v.high) {
+        o.dist = QuantizedDistance(at.dist, params_.quantize_step);
+        // The team is told up to a longer distance than the uniform number and the rest.
+        if (Survives(*o.dist, params_.team_far_length, params_.team_too_far_length)) {
           o.name.team = other.team;
-          if (survives(*o.dist, params_.unum_far_length, params_.unum_too_far_length)) {
+          if (Survives(*o.dist, params_.unum_far_length, params_.unum_too_far_length)) {
             o.name.unum = other.unum;
             o.name.goalie = other.goalie;
-            change(o, rel, a, Vec2(other.vel - me.vel));
-            o.body_dir = ReportedDirection(NormalizeAngle(other.body - gaze), version);
-            o.head_dir = ReportedDirection(NormalizeAngle(other.body + other.neck - gaze), version);
+            SetChange(o, at.rel, at.dist, Vec2(other.vel - v.me.vel));
+            o.body_dir = ReportedDirection(NormalizeAngle(other.body - v.gaze), v.version);
+            o.head_dir =
+                ReportedDirection(NormalizeAngle(other.body + other.neck - v.gaze), v.version);
           }
         }
       }
-      if (version >= 13 && other.kicked_last_step) o.kicked = true;
-    } else if (a <= params_.visible_distance) {
+      if (v.version >= 13 && other.kicked_last_step) o.kicked = true;
+    } else if (at.close) {
       o.name.kind = ObjectName::Kind::kClosePlayer;
-      o.dist = QuantizedDistance(a, params_.quantize_step);
-      o.dir = ReportedDirection(dir, version);
+      o.dist = QuantizedDistance(at.dist, params_.quantize_step);
+      o.dir = ReportedDirection(at.dir, v.version);
     } else {
       continue;
     }
-    see.objects.push_back(std::move(o));
+    see->objects.push_back(std::move(o));
   }
+}
 
-  // Lines: where the line of sight meets the pitch boundary; one line from inside the
-  // pitch, up to two from outside.
+void World::SeeLines(const Viewer& v, protocol::See* see) const {
+  // Where the line of sight meets the pitch boundary; one line from inside the pitch, up
+  // to two from outside.
   const bool inside =
-      std::fabs(me.pos.x()) <= kPitchHalfLength && std::fabs(me.pos.y()) <= kPitchHalfWidth;
+      std::fabs(v.me.pos.x()) <= kPitchHalfLength && std::fabs(v.me.pos.y()) <= kPitchHalfWidth;
   int lines_seen = 0;
-  const Vec2 sight = Polar(1, gaze);
+  const Vec2 sight = Polar(1, v.gaze);
   for (const Line& line : Lines()) {
     if (lines_seen >= (inside ? 1 : 2)) break;
     const Vec2 seg = line.b - line.a;
     const double denom = sight.x() * seg.y() - sight.y() * seg.x();
     if (std::fabs(denom) < kEpsilon) continue;
-    const Vec2 w = line.a - me.pos;
+    const Vec2 w = line.a - v.me.pos;
     const double t = (w.x() * seg.y() - w.y() * seg.x()) / denom;      // along the sight
     const double u = (w.x() * sight.y() - w.y() * sight.x()) / denom;  // along the segment
     if (t <= 0 || u < 0 || u > 1) continue;
-    double rel = NormalizeAngle(Angle(seg) - gaze);
+    double rel = NormalizeAngle(Angle(seg) - v.gaze);
     if (rel > kPi / 2) rel -= kPi;
     if (rel <= -kPi / 2) rel += kPi;
     SeenObject o;
     o.name.kind = ObjectName::Kind::kLine;
     o.name.id = line.id;
-    if (high) o.dist = QuantizedDistance(t, params_.quantize_step_l);
-    o.dir = ReportedDirection(rel, version);
-    see.objects.push_back(std::move(o));
+    if (v.high) o.dist = QuantizedDistance(t, params_.quantize_step_l);
+    o.dir = ReportedDirection(rel, v.version);
+    see->objects.push_back(std::move(o));
     ++lines_seen;
   }
-  return see;
 }
 
 protocol::GlobalView World::Look(bool look) const {

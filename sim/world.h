@@ -159,7 +159,22 @@ class World {
   void UpdateStamina(PlayerState& s);
   int VisualPeriodTicks(const PlayerState& s) const;
   void Kick(Player& p, double power, double dir_deg);
+  // The effects of turn, turn_neck and move on arrival (Command counts them).
+  void ApplyTurn(PlayerState& s, double moment);
+  void ApplyTurnNeck(PlayerState& s, double moment) const;
+  void ApplyMove(PlayerState& s, double x, double y);
   void Recover(PlayerState& s) const;
+
+  // The steps of See, one per kind of object in the order the server reports them;
+  // Viewer (world.cc) is the observer they share.
+  struct Viewer;
+  void SeeLandmarks(const Viewer& v, protocol::See* see);
+  void SeeBall(const Viewer& v, protocol::See* see);
+  void SeePlayers(const Viewer& v, protocol::See* see);
+  void SeeLines(const Viewer& v, protocol::See* see) const;
+  // Whether a see's change fields (or identity) survive at reported distance d: certain
+  // below `near`, never beyond `far`, a coin toss in between (facts sheet §4.2).
+  bool Survives(double d, double near, double far);
 
   ServerParams params_;
   Options options_;
