@@ -383,101 +383,137 @@ absl::StatusOr<double> NumberArg(const SExpr& e, size_t i) {
   return *v;
 }
 
+// --- Player commands: a parser per argument shape, and a table of the names ---------------
+
+absl::Status CheckArgCount(const SExpr& e, size_t min, size_t max) {
+  const size_t n = e.list.size() - 1;
+  if (n < min || n > max) {
+    return IllegalForm(absl::StrCat(e.list[0].atom, ": wrong number of arguments"));
+  }
+  return absl::OkStatus();
+}
+
+// `a`, then `b` if given (required unless `b_optional`).
+absl::Status ParseNumbers(const SExpr& e, bool b_optional, PlayerCommand* c) {
+  if (absl::Status s = CheckArgCount(e, b_optional ? 1 : 2, 2); !s.ok()) return s;
+  absl::StatusOr<double> a = NumberArg(e, 1);
+  if (!a.ok()) return a.status();
+  c->a = *a;
+  if (e.list.size() > 2) {
+    absl::StatusOr<double> b = NumberArg(e, 2);
+    if (!b.ok()) return b.status();
+    c->b = *b;
+    c->has_b = true;
+  }
+  return absl::OkStatus();
+}
+
+// The argument parsers of kPlayerCommands: each fills in `c`, whose kind is set already.
+absl::Status ParseNoArgs(const SExpr& e, PlayerCommand*) { return CheckArgCount(e, 0, 0); }
+
+absl::Status ParseOneNumber(const SExpr& e, PlayerCommand* c) {
+  if (absl::Status s = CheckArgCount(e, 1, 1); !s.ok()) return s;
+  absl::StatusOr<double> a = NumberArg(e, 1);
+  if (!a.ok()) return a.status();
+  c->a = *a;
+  return absl::OkStatus();
+}
+
+absl::Status ParseNumberAndOptionalNumber(const SExpr& e, PlayerCommand* c) {
+  return ParseNumbers(e, /*b_optional=*/true, c);
+}
+
+absl::Status ParseTwoNumbers(const SExpr& e, PlayerCommand* c) {
+  return ParseNumbers(e, /*b_optional=*/false, c);
+}
+
+// (tackle POWER [foul]): the optional word is kept as text.
+absl::Status ParseTackle(const SExpr& e, PlayerCommand* c) {
+  if (absl::Status s = CheckArgCount(e, 1, 2); !s.ok()) return s;
+  absl::StatusOr<double> a = NumberArg(e, 1);
+  if (!a.ok()) return a.status();
+  c->a = *a;
+  if (e.list.size() > 2) c->text = e.list[2].atom;
+  return absl::OkStatus();
+}
+
+// (change_view WIDTH [QUALITY]).
+absl::Status ParseChangeView(const SExpr& e, PlayerCommand* c) {
+  if (absl::Status s = CheckArgCount(e, 1, 2); !s.ok()) return s;
+  const std::string& w = e.list[1].atom;
+  if (w == "narrow") {
+    c->width = ViewWidth::kNarrow;
+  } else if (w == "normal") {
+    c->width = ViewWidth::kNormal;
+  } else if (w == "wide") {
+    c->width = ViewWidth::kWide;
+  } else {
+    return IllegalForm("change_view: width");
+  }
+  if (e.list.size() > 2) {
+    const std::string& q = e.list[2].atom;
+    if (q == "high") {
+      c->quality = ViewQuality::kHigh;
+    } else if (q == "low") {
+      c->quality = ViewQuality::kLow;
+    } else {
+      return IllegalForm("change_view: quality");
+    }
+  }
+  return absl::OkStatus();
+}
+
+// (say MESSAGE): one word.
+absl::Status ParseSay(const SExpr& e, PlayerCommand* c) {
+  if (absl::Status s = CheckArgCount(e, 1, 1); !s.ok()) return s;
+  c->text = e.list[1].atom;
+  return absl::OkStatus();
+}
+
+// attentionto, pointto, ear: not simulated, so any arguments, kept as their text.
+absl::Status ParseArgsAsText(const SExpr& e, PlayerCommand* c) {
+  std::vector<std::string> parts;
+  for (size_t i = 1; i < e.list.size(); ++i) parts.push_back(AtomText(e.list[i]));
+  c->text = absl::StrJoin(parts, " ");
+  return absl::OkStatus();
+}
+
+struct PlayerCommandForm {
+  absl::string_view name;
+  PlayerCommand::Kind kind;
+  absl::Status (*parse_args)(const SExpr& e, PlayerCommand* c);
+};
+
+constexpr PlayerCommandForm kPlayerCommands[] = {
+    {"dash", PlayerCommand::Kind::kDash, ParseNumberAndOptionalNumber},
+    {"turn", PlayerCommand::Kind::kTurn, ParseOneNumber},
+    {"turn_neck", PlayerCommand::Kind::kTurnNeck, ParseOneNumber},
+    {"kick", PlayerCommand::Kind::kKick, ParseTwoNumbers},
+    {"move", PlayerCommand::Kind::kMove, ParseTwoNumbers},
+    {"catch", PlayerCommand::Kind::kCatch, ParseOneNumber},
+    {"tackle", PlayerCommand::Kind::kTackle, ParseTackle},
+    {"change_view", PlayerCommand::Kind::kChangeView, ParseChangeView},
+    {"say", PlayerCommand::Kind::kSay, ParseSay},
+    {"attentionto", PlayerCommand::Kind::kAttentionTo, ParseArgsAsText},
+    {"pointto", PlayerCommand::Kind::kPointTo, ParseArgsAsText},
+    {"ear", PlayerCommand::Kind::kEar, ParseArgsAsText},
+    {"sense_body", PlayerCommand::Kind::kSenseBody, ParseNoArgs},
+    {"done", PlayerCommand::Kind::kDone, ParseNoArgs},
+    {"bye", PlayerCommand::Kind::kBye, ParseNoArgs},
+    {"synch_see", PlayerCommand::Kind::kSynchSee, ParseNoArgs},
+    {"score", PlayerCommand::Kind::kScore, ParseNoArgs},
+};
+
 absl::StatusOr<PlayerCommand> ParseOneCommand(const SExpr& e) {
-  using K = PlayerCommand::Kind;
   if (!e.is_list() || e.list.empty() || !e.list[0].is_atom()) return IllegalForm();
   const std::string& head = e.list[0].atom;
-  PlayerCommand c;
-  auto args = [&](size_t min, size_t max) -> absl::Status {
-    const size_t n = e.list.size() - 1;
-    if (n < min || n > max) return IllegalForm(absl::StrCat(head, ": wrong number of arguments"));
-    return absl::OkStatus();
-  };
-  auto one = [&](K kind) -> absl::StatusOr<PlayerCommand> {
-    if (absl::Status s = args(1, 1); !s.ok()) return s;
-    c.kind = kind;
-    absl::StatusOr<double> a = NumberArg(e, 1);
-    if (!a.ok()) return a.status();
-    c.a = *a;
-    return c;
-  };
-  auto two = [&](K kind, bool second_optional) -> absl::StatusOr<PlayerCommand> {
-    if (absl::Status s = args(second_optional ? 1 : 2, 2); !s.ok()) return s;
-    c.kind = kind;
-    absl::StatusOr<double> a = NumberArg(e, 1);
-    if (!a.ok()) return a.status();
-    c.a = *a;
-    if (e.list.size() > 2) {
-      absl::StatusOr<double> b = NumberArg(e, 2);
-      if (!b.ok()) return b.status();
-      c.b = *b;
-      c.has_b = true;
-    }
-    return c;
-  };
-  auto none = [&](K kind) -> absl::StatusOr<PlayerCommand> {
-    if (absl::Status s = args(0, 0); !s.ok()) return s;
-    c.kind = kind;
-    return c;
-  };
-  if (head == "dash") return two(K::kDash, true);
-  if (head == "turn") return one(K::kTurn);
-  if (head == "turn_neck") return one(K::kTurnNeck);
-  if (head == "kick") return two(K::kKick, false);
-  if (head == "move") return two(K::kMove, false);
-  if (head == "catch") return one(K::kCatch);
-  if (head == "tackle") {
-    if (absl::Status s = args(1, 2); !s.ok()) return s;
-    c.kind = K::kTackle;
-    absl::StatusOr<double> a = NumberArg(e, 1);
-    if (!a.ok()) return a.status();
-    c.a = *a;
-    if (e.list.size() > 2) c.text = e.list[2].atom;
+  for (const PlayerCommandForm& form : kPlayerCommands) {
+    if (head != form.name) continue;
+    PlayerCommand c;
+    c.kind = form.kind;
+    if (absl::Status s = form.parse_args(e, &c); !s.ok()) return s;
     return c;
   }
-  if (head == "change_view") {
-    if (absl::Status s = args(1, 2); !s.ok()) return s;
-    c.kind = K::kChangeView;
-    const std::string& w = e.list[1].atom;
-    if (w == "narrow") {
-      c.width = ViewWidth::kNarrow;
-    } else if (w == "normal") {
-      c.width = ViewWidth::kNormal;
-    } else if (w == "wide") {
-      c.width = ViewWidth::kWide;
-    } else {
-      return IllegalForm("change_view: width");
-    }
-    if (e.list.size() > 2) {
-      const std::string& q = e.list[2].atom;
-      if (q == "high") {
-        c.quality = ViewQuality::kHigh;
-      } else if (q == "low") {
-        c.quality = ViewQuality::kLow;
-      } else {
-        return IllegalForm("change_view: quality");
-      }
-    }
-    return c;
-  }
-  if (head == "say") {
-    if (absl::Status s = args(1, 1); !s.ok()) return s;
-    c.kind = K::kSay;
-    c.text = e.list[1].atom;
-    return c;
-  }
-  if (head == "attentionto" || head == "pointto" || head == "ear") {
-    c.kind = head == "attentionto" ? K::kAttentionTo : head == "pointto" ? K::kPointTo : K::kEar;
-    std::vector<std::string> parts;
-    for (size_t i = 1; i < e.list.size(); ++i) parts.push_back(AtomText(e.list[i]));
-    c.text = absl::StrJoin(parts, " ");
-    return c;
-  }
-  if (head == "sense_body") return none(K::kSenseBody);
-  if (head == "done") return none(K::kDone);
-  if (head == "bye") return none(K::kBye);
-  if (head == "synch_see") return none(K::kSynchSee);
-  if (head == "score") return none(K::kScore);
   return Unknown(head);
 }
 
@@ -488,6 +524,120 @@ absl::StatusOr<std::vector<SExpr>> SplitMessages(absl::string_view text) {
   if (!all.ok()) return IllegalForm(all.status().message());
   if (all->list.empty()) return IllegalForm("empty message");
   return std::move(all->list);
+}
+
+// --- Trainer commands: the same, a parser per shape and a table of the names --------------
+
+// The argument parsers of kTrainerCommands: each fills in `c`, whose kind is set already,
+// or refuses the form. The arguments are e.list[1...].
+absl::Status ParseTrainerNoArgs(const SExpr& e, TrainerCommand*) {
+  if (e.list.size() != 1) return IllegalForm(e.list[0].atom);
+  return absl::OkStatus();
+}
+
+// (eye on|off), (ear on|off).
+absl::Status ParseOnOff(const SExpr& e, TrainerCommand* c) {
+  if (e.list.size() != 2 || !(e.list[1].IsSymbol("on") || e.list[1].IsSymbol("off"))) {
+    return IllegalForm(e.list[0].atom);
+  }
+  c->on = e.list[1].IsSymbol("on");
+  return absl::OkStatus();
+}
+
+// (change_mode MODE): the world checks the mode's name.
+absl::Status ParseChangeMode(const SExpr& e, TrainerCommand* c) {
+  if (e.list.size() != 2 || !e.list[1].is_atom()) return IllegalForm(e.list[0].atom);
+  c->text = e.list[1].atom;
+  return absl::OkStatus();
+}
+
+absl::Status ParseTrainerSay(const SExpr& e, TrainerCommand* c) {
+  if (e.list.size() != 2) return IllegalForm(e.list[0].atom);
+  c->text = AtomText(e.list[1]);
+  return absl::OkStatus();
+}
+
+// (change_player_type TEAM UNUM TYPE).
+absl::Status ParseChangePlayerType(const SExpr& e, TrainerCommand* c) {
+  if (e.list.size() != 4) return IllegalForm(e.list[0].atom);
+  c->team = e.list[1].atom;
+  std::optional<int> unum = Int(e.list[2]), type = Int(e.list[3]);
+  if (!unum || !type) return IllegalForm(e.list[0].atom);
+  c->unum = *unum;
+  c->player_type = *type;
+  return absl::OkStatus();
+}
+
+// (move (ball) X Y [ANGLE [VX VY]]) or (move (player TEAM UNUM) ...): the object decides
+// the kind. A malformed object or number is the server's illegal_object_form.
+absl::Status ParseTrainerMove(const SExpr& e, TrainerCommand* c) {
+  if (e.list.size() < 4) return IllegalForm(e.list[0].atom);
+  const SExpr& obj = e.list[1];
+  if (obj.Head() == "ball" && obj.list.size() == 1) {
+    c->kind = TrainerCommand::Kind::kMoveBall;
+  } else if ((obj.Head() == "player" || obj.Head() == "p") && obj.list.size() == 3) {
+    c->kind = TrainerCommand::Kind::kMovePlayer;
+    c->team = obj.list[1].atom;
+    std::optional<double> u = obj.list[2].AsNumber();
+    std::optional<int> unum = u ? CheckedInt(*u) : std::nullopt;
+    if (!unum) return absl::InvalidArgumentError("illegal_object_form");
+    c->unum = *unum;
+  } else {
+    return absl::InvalidArgumentError("illegal_object_form");
+  }
+  std::vector<double> nums;
+  for (size_t i = 2; i < e.list.size(); ++i) {
+    std::optional<double> v = e.list[i].AsNumber();
+    if (!v) return absl::InvalidArgumentError("illegal_object_form");
+    nums.push_back(*v);
+  }
+  if (nums.size() != 2 && nums.size() != 3 && nums.size() != 5) {
+    return absl::InvalidArgumentError("illegal_object_form");
+  }
+  c->x = nums[0];
+  c->y = nums[1];
+  if (nums.size() >= 3) c->angle = nums[2];
+  if (nums.size() == 5) {
+    c->vx = nums[3];
+    c->vy = nums[4];
+  }
+  return absl::OkStatus();
+}
+
+struct TrainerCommandForm {
+  absl::string_view name;
+  TrainerCommand::Kind kind;  // move's parser makes it kMovePlayer for a player
+  absl::Status (*parse_args)(const SExpr& e, TrainerCommand* c);
+};
+
+constexpr TrainerCommandForm kTrainerCommands[] = {
+    {"start", TrainerCommand::Kind::kStart, ParseTrainerNoArgs},
+    {"look", TrainerCommand::Kind::kLook, ParseTrainerNoArgs},
+    {"recover", TrainerCommand::Kind::kRecover, ParseTrainerNoArgs},
+    {"check_ball", TrainerCommand::Kind::kCheckBall, ParseTrainerNoArgs},
+    {"team_names", TrainerCommand::Kind::kTeamNames, ParseTrainerNoArgs},
+    {"done", TrainerCommand::Kind::kDone, ParseTrainerNoArgs},
+    {"eye", TrainerCommand::Kind::kEye, ParseOnOff},
+    {"ear", TrainerCommand::Kind::kEar, ParseOnOff},
+    {"change_mode", TrainerCommand::Kind::kChangeMode, ParseChangeMode},
+    {"say", TrainerCommand::Kind::kSay, ParseTrainerSay},
+    {"change_player_type", TrainerCommand::Kind::kChangePlayerType, ParseChangePlayerType},
+    {"move", TrainerCommand::Kind::kMoveBall, ParseTrainerMove},
+};
+
+// One trainer command. A known name in the wrong form is illegal_command_form (a move's
+// bad object or numbers illegal_object_form), an unknown name unknown_command.
+absl::StatusOr<TrainerCommand> ParseTrainerCommand(const SExpr& e) {
+  if (!e.is_list() || e.list.empty() || !e.list[0].is_atom()) return IllegalForm();
+  const std::string& head = e.list[0].atom;
+  for (const TrainerCommandForm& form : kTrainerCommands) {
+    if (head != form.name) continue;
+    TrainerCommand c;
+    c.kind = form.kind;
+    if (absl::Status s = form.parse_args(e, &c); !s.ok()) return s;
+    return c;
+  }
+  return Unknown(head);
 }
 
 }  // namespace
@@ -841,92 +991,13 @@ absl::StatusOr<ClientInit> ParseClientInit(absl::string_view text) {
 }
 
 absl::StatusOr<std::vector<TrainerCommand>> ParseTrainerCommands(absl::string_view text) {
-  using K = TrainerCommand::Kind;
   absl::StatusOr<std::vector<SExpr>> parts = SplitMessages(text);
   if (!parts.ok()) return parts.status();
   std::vector<TrainerCommand> out;
   for (const SExpr& e : *parts) {
-    if (!e.is_list() || e.list.empty() || !e.list[0].is_atom()) return IllegalForm();
-    const std::string& head = e.list[0].atom;
-    TrainerCommand c;
-    const size_t n = e.list.size() - 1;
-    auto on_off = [&](K kind) -> absl::Status {
-      if (n != 1 || !(e.list[1].IsSymbol("on") || e.list[1].IsSymbol("off"))) {
-        return IllegalForm(head);
-      }
-      c.kind = kind;
-      c.on = e.list[1].IsSymbol("on");
-      return absl::OkStatus();
-    };
-    absl::Status status;
-    if (head == "start" && n == 0) {
-      c.kind = K::kStart;
-    } else if (head == "look" && n == 0) {
-      c.kind = K::kLook;
-    } else if (head == "recover" && n == 0) {
-      c.kind = K::kRecover;
-    } else if (head == "check_ball" && n == 0) {
-      c.kind = K::kCheckBall;
-    } else if (head == "team_names" && n == 0) {
-      c.kind = K::kTeamNames;
-    } else if (head == "done" && n == 0) {
-      c.kind = K::kDone;
-    } else if (head == "eye") {
-      status = on_off(K::kEye);
-    } else if (head == "ear") {
-      status = on_off(K::kEar);
-    } else if (head == "change_mode" && n == 1 && e.list[1].is_atom()) {
-      c.kind = K::kChangeMode;
-      c.text = e.list[1].atom;
-    } else if (head == "say" && n == 1) {
-      c.kind = K::kSay;
-      c.text = AtomText(e.list[1]);
-    } else if (head == "change_player_type" && n == 3) {
-      c.kind = K::kChangePlayerType;
-      c.team = e.list[1].atom;
-      std::optional<int> unum = Int(e.list[2]), type = Int(e.list[3]);
-      if (!unum || !type) return IllegalForm(head);
-      c.unum = *unum;
-      c.player_type = *type;
-    } else if (head == "move" && n >= 3) {
-      const SExpr& obj = e.list[1];
-      if (obj.Head() == "ball" && obj.list.size() == 1) {
-        c.kind = K::kMoveBall;
-      } else if ((obj.Head() == "player" || obj.Head() == "p") && obj.list.size() == 3) {
-        c.kind = K::kMovePlayer;
-        c.team = obj.list[1].atom;
-        std::optional<double> u = obj.list[2].AsNumber();
-        std::optional<int> unum = u ? CheckedInt(*u) : std::nullopt;
-        if (!unum) return absl::InvalidArgumentError("illegal_object_form");
-        c.unum = *unum;
-      } else {
-        return absl::InvalidArgumentError("illegal_object_form");
-      }
-      std::vector<double> nums;
-      for (size_t i = 2; i < e.list.size(); ++i) {
-        std::optional<double> v = e.list[i].AsNumber();
-        if (!v) return absl::InvalidArgumentError("illegal_object_form");
-        nums.push_back(*v);
-      }
-      if (nums.size() != 2 && nums.size() != 3 && nums.size() != 5) {
-        return absl::InvalidArgumentError("illegal_object_form");
-      }
-      c.x = nums[0];
-      c.y = nums[1];
-      if (nums.size() >= 3) c.angle = nums[2];
-      if (nums.size() == 5) {
-        c.vx = nums[3];
-        c.vy = nums[4];
-      }
-    } else if (head == "start" || head == "look" || head == "recover" || head == "move" ||
-               head == "change_mode" || head == "say" || head == "check_ball" ||
-               head == "team_names" || head == "done" || head == "change_player_type") {
-      return IllegalForm(head);
-    } else {
-      return Unknown(head);
-    }
-    if (!status.ok()) return status;
-    out.push_back(std::move(c));
+    absl::StatusOr<TrainerCommand> c = ParseTrainerCommand(e);
+    if (!c.ok()) return c.status();
+    out.push_back(*std::move(c));
   }
   return out;
 }
