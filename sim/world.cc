@@ -75,17 +75,6 @@ bool IsBodyCommand(PlayerCommand::Kind k) {
          k == K::kTackle;
 }
 
-// Where an object lies for an observer: its offset and distance, its direction from the
-// gaze, and whether it is in the view cone or (outside it) in the close range that
-// reports it nameless.
-struct Sighting {
-  Vec2 rel;
-  double dist;
-  double dir;
-  bool in_cone;
-  bool close;
-};
-
 // The change fields of a seen object at offset `rel` (distance a); rel_v: its velocity
 // relative to the observer. An exactly zero direction change prints as "0" (the server
 // keeps 0 as 0; a tiny negative one rounds to "-0").
@@ -531,6 +520,17 @@ protocol::SenseBody World::SenseBody(int id) const {
   return sb;
 }
 
+// Where an object lies for an observer: its offset and distance, its direction from the
+// gaze, and whether it is in the view cone or (outside it) in the close range that
+// reports it nameless.
+struct World::Sighting {
+  Vec2 rel;
+  double dist;
+  double dir;
+  bool in_cone;
+  bool close;
+};
+
 // The observer the steps of See share: who looks, along which gaze, how wide and how well.
 struct World::Viewer {
   int id;
@@ -548,7 +548,24 @@ struct World::Viewer {
     return {rel, a, dir, std::fabs(dir) < half_cone && a < max_observation_length,
             a <= visible_distance};
   }
+
+  // What a see tells of any object in the close range outside the cone (the caller gives
+  // it its nameless kind): distance and direction.
+  void ReportClose(const Sighting& at, double quantize_step, SeenObject* o) const {
+    o->dist = QuantizedDistance(at.dist, quantize_step);
+    o->dir = ReportedDirection(at.dir, version);
+  }
 };
+
+void World::ReportInCone(const Viewer& v, const Sighting& at, double quantize_step, const Vec2& vel,
+                         SeenObject* o) {
+  o->dir = ReportedDirection(at.dir, v.version);
+  if (!v.high) return;
+  o->dist = QuantizedDistance(at.dist, quantize_step);
+  if (Survives(*o->dist, params_.unum_far_length, params_.unum_too_far_length)) {
+    SetChange(*o, at.rel, at.dist, Vec2(vel - v.me.vel));
+  }
+}
 
 protocol::See World::See(int id) {
   const PlayerState& me = players_[id].state;
@@ -582,18 +599,11 @@ void World::SeeLandmarks(const Viewer& v, protocol::See* see) {
     o.name.kind = l.goal ? ObjectName::Kind::kGoal : ObjectName::Kind::kFlag;
     o.name.id = l.id;
     if (at.in_cone) {
-      o.dir = ReportedDirection(at.dir, v.version);
-      if (v.high) {
-        o.dist = QuantizedDistance(at.dist, params_.quantize_step_l);
-        if (Survives(*o.dist, params_.unum_far_length, params_.unum_too_far_length)) {
-          SetChange(o, at.rel, at.dist, Vec2(Vec2::Zero() - v.me.vel));
-        }
-      }
+      ReportInCone(v, at, params_.quantize_step_l, Vec2::Zero(), &o);
     } else if (at.close) {
       o.name.kind = l.goal ? ObjectName::Kind::kCloseGoal : ObjectName::Kind::kCloseFlag;
       o.name.id.clear();
-      o.dist = QuantizedDistance(at.dist, params_.quantize_step_l);
-      o.dir = ReportedDirection(at.dir, v.version);
+      v.ReportClose(at, params_.quantize_step_l, &o);
     } else {
       continue;
     }
@@ -606,17 +616,10 @@ void World::SeeBall(const Viewer& v, protocol::See* see) {
   SeenObject o;
   o.name.kind = ObjectName::Kind::kBall;
   if (at.in_cone) {
-    o.dir = ReportedDirection(at.dir, v.version);
-    if (v.high) {
-      o.dist = QuantizedDistance(at.dist, params_.quantize_step);
-      if (Survives(*o.dist, params_.unum_far_length, params_.unum_too_far_length)) {
-        SetChange(o, at.rel, at.dist, Vec2(ball_.vel - v.me.vel));
-      }
-    }
+    ReportInCone(v, at, params_.quantize_step, ball_.vel, &o);
   } else if (at.close) {
     o.name.kind = ObjectName::Kind::kCloseBall;
-    o.dist = QuantizedDistance(at.dist, params_.quantize_step);
-    o.dir = ReportedDirection(at.dir, v.version);
+    v.ReportClose(at, params_.quantize_step, &o);
   } else {
     return;
   }
@@ -650,8 +653,7 @@ void World::SeePlayers(const Viewer& v, protocol::See* see) {
       if (v.version >= 13 && other.kicked_last_step) o.kicked = true;
     } else if (at.close) {
       o.name.kind = ObjectName::Kind::kClosePlayer;
-      o.dist = QuantizedDistance(at.dist, params_.quantize_step);
-      o.dir = ReportedDirection(at.dir, v.version);
+      v.ReportClose(at, params_.quantize_step, &o);
     } else {
       continue;
     }

@@ -166,12 +166,17 @@ class World {
   void Recover(PlayerState& s) const;
 
   // The steps of See, one per kind of object in the order the server reports them;
-  // Viewer (world.cc) is the observer they share.
+  // Viewer (world.cc) is the observer they share, Sighting where an object lies for it.
   struct Viewer;
+  struct Sighting;
   void SeeLandmarks(const Viewer& v, protocol::See* see);
   void SeeBall(const Viewer& v, protocol::See* see);
   void SeePlayers(const Viewer& v, protocol::See* see);
   void SeeLines(const Viewer& v, protocol::See* see) const;
+  // What a see tells of a landmark or the ball in the view cone: its direction and, in
+  // high quality, its distance and (if they survive) its changes, given its velocity.
+  void ReportInCone(const Viewer& v, const Sighting& at, double quantize_step, const Vec2& vel,
+                    protocol::SeenObject* o);
   // Whether a see's change fields (or identity) survive at reported distance d: certain
   // below `near`, never beyond `far`, a coin toss in between (facts sheet §4.2).
   bool Survives(double d, double near, double far);

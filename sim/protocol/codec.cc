@@ -383,6 +383,33 @@ absl::StatusOr<double> NumberArg(const SExpr& e, size_t i) {
   return *v;
 }
 
+// --- Command tables ------------------------------------------------------------------------
+
+// A row of a command table: the command's name, its kind and the parser of its arguments,
+// which fills in the command (its kind set already) or refuses the form.
+template <typename Command>
+struct CommandForm {
+  absl::string_view name;
+  typename Command::Kind kind;
+  absl::Status (*parse_args)(const SExpr& e, Command* c);
+};
+
+// The command `e` is, parsed by the row of `table` that names it; an unknown name is
+// unknown_command.
+template <typename Command, size_t N>
+absl::StatusOr<Command> ParseByTable(const SExpr& e, const CommandForm<Command> (&table)[N]) {
+  if (!e.is_list() || e.list.empty() || !e.list[0].is_atom()) return IllegalForm();
+  const std::string& head = e.list[0].atom;
+  for (const CommandForm<Command>& form : table) {
+    if (head != form.name) continue;
+    Command c;
+    c.kind = form.kind;
+    if (absl::Status s = form.parse_args(e, &c); !s.ok()) return s;
+    return c;
+  }
+  return Unknown(head);
+}
+
 // --- Player commands: a parser per argument shape, and a table of the names ---------------
 
 absl::Status CheckArgCount(const SExpr& e, size_t min, size_t max) {
@@ -408,7 +435,7 @@ absl::Status ParseNumbers(const SExpr& e, bool b_optional, PlayerCommand* c) {
   return absl::OkStatus();
 }
 
-// The argument parsers of kPlayerCommands: each fills in `c`, whose kind is set already.
+// The argument parsers of kPlayerCommands.
 absl::Status ParseNoArgs(const SExpr& e, PlayerCommand*) { return CheckArgCount(e, 0, 0); }
 
 absl::Status ParseOneNumber(const SExpr& e, PlayerCommand* c) {
@@ -478,13 +505,7 @@ absl::Status ParseArgsAsText(const SExpr& e, PlayerCommand* c) {
   return absl::OkStatus();
 }
 
-struct PlayerCommandForm {
-  absl::string_view name;
-  PlayerCommand::Kind kind;
-  absl::Status (*parse_args)(const SExpr& e, PlayerCommand* c);
-};
-
-constexpr PlayerCommandForm kPlayerCommands[] = {
+constexpr CommandForm<PlayerCommand> kPlayerCommands[] = {
     {"dash", PlayerCommand::Kind::kDash, ParseNumberAndOptionalNumber},
     {"turn", PlayerCommand::Kind::kTurn, ParseOneNumber},
     {"turn_neck", PlayerCommand::Kind::kTurnNeck, ParseOneNumber},
@@ -505,16 +526,7 @@ constexpr PlayerCommandForm kPlayerCommands[] = {
 };
 
 absl::StatusOr<PlayerCommand> ParseOneCommand(const SExpr& e) {
-  if (!e.is_list() || e.list.empty() || !e.list[0].is_atom()) return IllegalForm();
-  const std::string& head = e.list[0].atom;
-  for (const PlayerCommandForm& form : kPlayerCommands) {
-    if (head != form.name) continue;
-    PlayerCommand c;
-    c.kind = form.kind;
-    if (absl::Status s = form.parse_args(e, &c); !s.ok()) return s;
-    return c;
-  }
-  return Unknown(head);
+  return ParseByTable(e, kPlayerCommands);
 }
 
 absl::StatusOr<std::vector<SExpr>> SplitMessages(absl::string_view text) {
@@ -528,8 +540,7 @@ absl::StatusOr<std::vector<SExpr>> SplitMessages(absl::string_view text) {
 
 // --- Trainer commands: the same, a parser per shape and a table of the names --------------
 
-// The argument parsers of kTrainerCommands: each fills in `c`, whose kind is set already,
-// or refuses the form. The arguments are e.list[1...].
+// The argument parsers of kTrainerCommands; the arguments are e.list[1...].
 absl::Status ParseTrainerNoArgs(const SExpr& e, TrainerCommand*) {
   if (e.list.size() != 1) return IllegalForm(e.list[0].atom);
   return absl::OkStatus();
@@ -604,13 +615,8 @@ absl::Status ParseTrainerMove(const SExpr& e, TrainerCommand* c) {
   return absl::OkStatus();
 }
 
-struct TrainerCommandForm {
-  absl::string_view name;
-  TrainerCommand::Kind kind;  // move's parser makes it kMovePlayer for a player
-  absl::Status (*parse_args)(const SExpr& e, TrainerCommand* c);
-};
-
-constexpr TrainerCommandForm kTrainerCommands[] = {
+// move's kind is kMoveBall until its parser finds a player.
+constexpr CommandForm<TrainerCommand> kTrainerCommands[] = {
     {"start", TrainerCommand::Kind::kStart, ParseTrainerNoArgs},
     {"look", TrainerCommand::Kind::kLook, ParseTrainerNoArgs},
     {"recover", TrainerCommand::Kind::kRecover, ParseTrainerNoArgs},
@@ -628,16 +634,7 @@ constexpr TrainerCommandForm kTrainerCommands[] = {
 // One trainer command. A known name in the wrong form is illegal_command_form (a move's
 // bad object or numbers illegal_object_form), an unknown name unknown_command.
 absl::StatusOr<TrainerCommand> ParseTrainerCommand(const SExpr& e) {
-  if (!e.is_list() || e.list.empty() || !e.list[0].is_atom()) return IllegalForm();
-  const std::string& head = e.list[0].atom;
-  for (const TrainerCommandForm& form : kTrainerCommands) {
-    if (head != form.name) continue;
-    TrainerCommand c;
-    c.kind = form.kind;
-    if (absl::Status s = form.parse_args(e, &c); !s.ok()) return s;
-    return c;
-  }
-  return Unknown(head);
+  return ParseByTable(e, kTrainerCommands);
 }
 
 }  // namespace
