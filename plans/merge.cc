@@ -234,6 +234,118 @@ absl::Status CheckSkeletons(const std::vector<const Plan*>& plans,
 
 // --- The merge -----------------------------------------------------------------------------
 
+// Groups one step's cases from every input: one group per distinct case, with its
+// fingerprint, representative and summed counts. Reused from step to step, so the groups'
+// storage is too. Not copyable: the index's hash and equality point back at it.
+template <typename CaseT>
+class CaseGrouper {
+ public:
+  struct Group {
+    uint64_t fingerprint;
+    uint32_t role_rank;  // the role's position in the step, so sorting reads no strings
+    CaseT* representative;
+    int64_t success;
+    int64_t failure;
+  };
+
+  CaseGrouper() = default;
+  CaseGrouper(const CaseGrouper&) = delete;
+  CaseGrouper& operator=(const CaseGrouper&) = delete;
+
+  // Starts a step with `total` cases in all, whose roles rank in the order of `roles`.
+  void Start(size_t total, std::vector<std::string> roles) {
+    groups_.clear();
+    groups_.reserve(total);
+    index_ = Index(total, Hash{this}, Eq{this});
+    roles_ = std::move(roles);
+  }
+
+  // Adds `c` to its group (a new one for a new case); the representative is the least
+  // duplicate in ExactLess, whatever the input order.
+  void Add(CaseT& c) {
+    probe_ = Group{CaseFingerprint(c), 0, &c, c.success, c.failure};
+    auto it = index_.find(kProbe);
+    if (it == index_.end()) {
+      probe_.role_rank = RankOf(c.role);
+      groups_.push_back(probe_);
+      index_.insert(static_cast<uint32_t>(groups_.size() - 1));
+      return;
+    }
+    Group& g = groups_[*it];
+    g.success += c.success;
+    g.failure += c.failure;
+    if (ExactLess(c, *g.representative)) g.representative = &c;
+  }
+
+  // The groups in canonical order: by role (in the step's order), then by fingerprint
+  // (stable across runs and machines), then by content for the vanishingly rare equal
+  // fingerprints.
+  const std::vector<Group>& Sorted() {
+    std::sort(groups_.begin(), groups_.end(), [](const Group& a, const Group& b) {
+      if (a.role_rank != b.role_rank) return a.role_rank < b.role_rank;
+      if (a.fingerprint != b.fingerprint) return a.fingerprint < b.fingerprint;
+      return CompareIdentity(*a.representative, *b.representative) < 0;
+    });
+    return groups_;
+  }
+
+ private:
+  // The index holds positions in `groups_`; hashing and equality look through them, so a
+  // probe for a new case is the position kProbe with the case parked in `probe_`.
+  static constexpr uint32_t kProbe = ~uint32_t{0};
+  const Group& At(uint32_t i) const { return i == kProbe ? probe_ : groups_[i]; }
+  struct Hash {
+    const CaseGrouper* grouper;
+    size_t operator()(uint32_t i) const { return grouper->At(i).fingerprint; }
+  };
+  struct Eq {
+    const CaseGrouper* grouper;
+    bool operator()(uint32_t a, uint32_t b) const {
+      const Group& x = grouper->At(a);
+      const Group& y = grouper->At(b);
+      return x.fingerprint == y.fingerprint &&
+             CompareIdentity(*x.representative, *y.representative) == 0;
+    }
+  };
+  using Index = absl::flat_hash_set<uint32_t, Hash, Eq>;
+
+  uint32_t RankOf(const std::string& role) const {
+    auto it = std::find(roles_.begin(), roles_.end(), role);
+    return static_cast<uint32_t>(it - roles_.begin());  // unknown roles (unvalidated) last
+  }
+
+  std::vector<Group> groups_;
+  Group probe_{};
+  Index index_{0, Hash{this}, Eq{this}};
+  std::vector<std::string> roles_;
+};
+
+// The merged plan's step `s`: the first input's skeleton with the distinct cases of all
+// inputs, each with the summed counts of its duplicates.
+template <typename PlanT, typename CaseT, typename Take>
+Step MergeStep(const std::vector<PlanT*>& plans, size_t s, CaseGrouper<CaseT>& grouper,
+               Take& take) {
+  const Step& first = plans[0]->steps[s];
+  Step step = first;
+  step.cases.clear();
+  step.loc = {};
+  size_t total = 0;
+  for (const PlanT* p : plans) total += p->steps[s].cases.size();
+  grouper.Start(total, first.Roles());
+  for (PlanT* p : plans) {
+    for (CaseT& c : p->steps[s].cases) grouper.Add(c);
+  }
+  const auto& groups = grouper.Sorted();
+  step.cases.reserve(groups.size());
+  for (const auto& g : groups) {
+    Case& c = step.cases.emplace_back(take(g.representative));
+    c.success = g.success;
+    c.failure = g.failure;
+    c.loc = {};
+  }
+  return step;
+}
+
 // Shared by both overloads. `PlanT` is `const Plan` (inputs are copied from) or `Plan`
 // (owned inputs; `take` moves each representative out, which is safe because each is
 // taken exactly once and the inputs are not read afterwards).
@@ -254,81 +366,10 @@ absl::StatusOr<Plan> MergeImpl(const std::vector<PlanT*>& plans,
     merged.success += p->success;
     merged.failure += p->failure;
   }
-
-  // One group per distinct case: its fingerprint, representative and summed counts.
-  struct Group {
-    uint64_t fingerprint;
-    uint32_t role_rank;  // the role's position in the step, so sorting reads no strings
-    CaseT* representative;
-    int64_t success;
-    int64_t failure;
-  };
-  std::vector<Group> groups;
-  // The set holds indices into `groups`; hashing and equality look through them, so a
-  // probe for a new case is the index kProbe with the case parked in `probe`.
-  constexpr uint32_t kProbe = ~uint32_t{0};
-  Group probe{};
-  auto group_at = [&](uint32_t i) -> const Group& { return i == kProbe ? probe : groups[i]; };
-  struct Hash {
-    const decltype(group_at)* at;
-    size_t operator()(uint32_t i) const { return (*at)(i).fingerprint; }
-  };
-  struct Eq {
-    const decltype(group_at)* at;
-    bool operator()(uint32_t a, uint32_t b) const {
-      const Group& x = (*at)(a);
-      const Group& y = (*at)(b);
-      return x.fingerprint == y.fingerprint &&
-             CompareIdentity(*x.representative, *y.representative) == 0;
-    }
-  };
-
+  CaseGrouper<CaseT> grouper;
   merged.steps.reserve(first.steps.size());
   for (size_t s = 0; s < first.steps.size(); ++s) {
-    Step step = first.steps[s];
-    step.cases.clear();
-    step.loc = {};
-    size_t total = 0;
-    for (const PlanT* p : plans) total += p->steps[s].cases.size();
-    groups.clear();
-    groups.reserve(total);
-    absl::flat_hash_set<uint32_t, Hash, Eq> index(total, Hash{&group_at}, Eq{&group_at});
-    const std::vector<std::string> roles = first.steps[s].Roles();
-    auto rank_of = [&](const std::string& role) {
-      auto it = std::find(roles.begin(), roles.end(), role);
-      return static_cast<uint32_t>(it - roles.begin());  // unknown roles (unvalidated) last
-    };
-    for (PlanT* p : plans) {
-      for (CaseT& c : p->steps[s].cases) {
-        probe = Group{CaseFingerprint(c), 0, &c, c.success, c.failure};
-        auto it = index.find(kProbe);
-        if (it == index.end()) {
-          probe.role_rank = rank_of(c.role);
-          groups.push_back(probe);
-          index.insert(static_cast<uint32_t>(groups.size() - 1));
-          continue;
-        }
-        Group& g = groups[*it];
-        g.success += c.success;
-        g.failure += c.failure;
-        if (ExactLess(c, *g.representative)) g.representative = &c;
-      }
-    }
-    // Canonical order: by role (in the step's order), then by fingerprint (stable across
-    // runs and machines), then by content for the vanishingly rare equal fingerprints.
-    std::sort(groups.begin(), groups.end(), [](const Group& a, const Group& b) {
-      if (a.role_rank != b.role_rank) return a.role_rank < b.role_rank;
-      if (a.fingerprint != b.fingerprint) return a.fingerprint < b.fingerprint;
-      return CompareIdentity(*a.representative, *b.representative) < 0;
-    });
-    step.cases.reserve(groups.size());
-    for (const Group& g : groups) {
-      Case& c = step.cases.emplace_back(take(g.representative));
-      c.success = g.success;
-      c.failure = g.failure;
-      c.loc = {};
-    }
-    merged.steps.push_back(std::move(step));
+    merged.steps.push_back(MergeStep(plans, s, grouper, take));
   }
   return merged;
 }
