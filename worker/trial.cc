@@ -48,63 +48,56 @@ absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Ex
   return RunTrialOn(field, e, plans, mode, scenario, log_path);
 }
 
-absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Experiment& e,
-                                       const std::vector<const plans::Plan*>& plans,
-                                       agent::Mode mode, const experiment::Scenario& scenario,
-                                       const std::string& log_path) {
-  if (plans.size() != scenario.team.size()) {
-    return absl::InvalidArgumentError("one plan per team member is needed");
+namespace {
+
+// The players of one trial on a field, from their placement to the result: the steps of
+// RunTrialOn. Not copyable: its members' world models are updated in place.
+class Trial {
+ public:
+  explicit Trial(arena::Field& field) : field_(field) {}
+  Trial(const Trial&) = delete;
+  Trial& operator=(const Trial&) = delete;
+
+  // Parks the field's pooled players, then takes and places the team (each with its plan,
+  // in the spec's team order), the opponents and the ball.
+  absl::Status Place(const experiment::Experiment& e, const std::vector<const plans::Plan*>& plans,
+                     agent::Mode mode, const experiment::Scenario& scenario) {
+    members_.reserve(scenario.team.size() + scenario.opponents.size());
+    MURAL_RETURN_IF_ERROR(field_.ParkAll());
+    agent::PlanAgent::Options options;
+    options.mode = mode;
+    options.gridunit = e.spec.gridunit();
+    options.search_depth = e.spec.search_depth();
+    for (size_t i = 0; i < scenario.team.size(); ++i) {
+      options.seed = scenario.seed + 17 * (i + 1);
+      absl::StatusOr<Member*> m = Add("MuRAL", scenario.team[i]);
+      if (!m.ok()) return m.status();
+      (*m)->plan_agent = std::make_unique<agent::PlanAgent>(*plans[i], options);
+    }
+    for (const experiment::Scenario::Placed& o : scenario.opponents) {
+      absl::StatusOr<Member*> m = Add("Opp", o);
+      if (!m.ok()) return m.status();
+      (*m)->agenda =
+          std::make_unique<agent::Agenda>(agent::OpponentBehaviour(mode != agent::Mode::kTraining));
+    }
+    MURAL_RETURN_IF_ERROR(
+        field_.MoveBall(arena::Vec2(scenario.ball_x, scenario.ball_y), arena::Vec2(0, 0)));
+    for (const Member& m : members_) active_.push_back(m.connection);
+    return absl::OkStatus();
   }
-  struct Member {
-    agent::ServerConnection* connection;
-    agent::WorldModel wm;
-    std::unique_ptr<agent::PlanAgent> plan_agent;  // team
-    std::unique_ptr<agent::Agenda> agenda;         // opponents
-  };
-  std::vector<Member> members;
-  std::map<std::string, int> used;  // pooled players taken per team
-  auto add = [&](const std::string& team,
-                 const experiment::Scenario::Placed& at) -> absl::StatusOr<Member*> {
-    absl::StatusOr<arena::Field::Player> p = field.GetPlayer(team, used[team]++);
-    if (!p.ok()) return p.status();
-    MURAL_RETURN_IF_ERROR(field.MovePlayer(team, p->unum, arena::Vec2(at.x, at.y), at.body));
-    agent::WorldModel::Options o;
-    o.team = team;
-    members.push_back(Member{p->connection, agent::WorldModel(o), nullptr, nullptr});
-    members.back().wm.Update(p->connection->init());
-    return &members.back();
-  };
-  members.reserve(scenario.team.size() + scenario.opponents.size());
-  MURAL_RETURN_IF_ERROR(field.ParkAll());
-  agent::PlanAgent::Options options;
-  options.mode = mode;
-  options.gridunit = e.spec.gridunit();
-  options.search_depth = e.spec.search_depth();
-  for (size_t i = 0; i < scenario.team.size(); ++i) {
-    options.seed = scenario.seed + 17 * (i + 1);
-    absl::StatusOr<Member*> m = add("MuRAL", scenario.team[i]);
-    if (!m.ok()) return m.status();
-    (*m)->plan_agent = std::make_unique<agent::PlanAgent>(*plans[i], options);
+
+  // Starts a game log of every cycle at `path` (none for an empty path).
+  absl::Status OpenLog(const std::string& path) {
+    if (path.empty()) return absl::OkStatus();
+    if (!field_.world()) return absl::InvalidArgumentError("a game log needs the in-process world");
+    MURAL_ASSIGN_OR_RETURN(log_, sim::GameLogWriter::Open(path, field_.world()->params()));
+    return absl::OkStatus();
   }
-  for (const experiment::Scenario::Placed& o : scenario.opponents) {
-    absl::StatusOr<Member*> m = add("Opp", o);
-    if (!m.ok()) return m.status();
-    (*m)->agenda =
-        std::make_unique<agent::Agenda>(agent::OpponentBehaviour(mode != agent::Mode::kTraining));
-  }
-  MURAL_RETURN_IF_ERROR(
-      field.MoveBall(arena::Vec2(scenario.ball_x, scenario.ball_y), arena::Vec2(0, 0)));
-  std::unique_ptr<sim::GameLogWriter> log;
-  if (!log_path.empty()) {
-    if (!field.world()) return absl::InvalidArgumentError("a game log needs the in-process world");
-    MURAL_ASSIGN_OR_RETURN(log, sim::GameLogWriter::Open(log_path, field.world()->params()));
-  }
-  std::vector<agent::ServerConnection*> active;
-  for (const Member& m : members) active.push_back(m.connection);
+
   // One cycle for everyone; true when every team agent has finished its plan.
-  auto cycle = [&]() -> absl::StatusOr<bool> {
+  absl::StatusOr<bool> Cycle() {
     bool all_done = true;
-    for (Member& m : members) {
+    for (Member& m : members_) {
       MURAL_ASSIGN_OR_RETURN(std::vector<protocol::ServerMessage> messages,
                              m.connection->Receive());
       for (const protocol::ServerMessage& msg : messages) m.wm.Update(msg);
@@ -114,34 +107,80 @@ absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Ex
       MURAL_RETURN_IF_ERROR(m.connection->Send(commands));
       if (m.plan_agent && !m.plan_agent->finished()) all_done = false;
     }
-    MURAL_RETURN_IF_ERROR(field.FinishCycle(active));
-    if (log) MURAL_RETURN_IF_ERROR(log->Append(*field.world()));
+    MURAL_RETURN_IF_ERROR(field_.FinishCycle(active_));
+    if (log_) MURAL_RETURN_IF_ERROR(log_->Append(*field_.world()));
     return all_done;
+  }
+
+  absl::Status CloseLog() { return log_ ? log_->Close() : absl::OkStatus(); }
+
+  // The team agents' results, in the spec's team order; the trial succeeds when all do.
+  void CollectAgents(TrialResult* result) const {
+    result->success = true;
+    for (const Member& m : members_) {
+      if (!m.plan_agent) continue;
+      AgentResult a;
+      a.role = m.plan_agent->role();
+      a.success = m.plan_agent->succeeded();
+      for (const agent::StepOutcome& o : m.plan_agent->outcomes()) {
+        a.steps.push_back({o.step, o.success, o.used_case});
+      }
+      a.cases = m.plan_agent->retained();
+      result->success = result->success && a.success;
+      result->agents.push_back(std::move(a));
+    }
+  }
+
+ private:
+  struct Member {
+    agent::ServerConnection* connection;
+    agent::WorldModel wm;
+    std::unique_ptr<agent::PlanAgent> plan_agent;  // team
+    std::unique_ptr<agent::Agenda> agenda;         // opponents
   };
 
+  // Takes the next pooled player of `team` and places it; its agent is the caller's to set.
+  absl::StatusOr<Member*> Add(const std::string& team, const experiment::Scenario::Placed& at) {
+    absl::StatusOr<arena::Field::Player> p = field_.GetPlayer(team, used_[team]++);
+    if (!p.ok()) return p.status();
+    MURAL_RETURN_IF_ERROR(field_.MovePlayer(team, p->unum, arena::Vec2(at.x, at.y), at.body));
+    agent::WorldModel::Options o;
+    o.team = team;
+    members_.push_back(Member{p->connection, agent::WorldModel(o), nullptr, nullptr});
+    members_.back().wm.Update(p->connection->init());
+    return &members_.back();
+  }
+
+  arena::Field& field_;
+  std::vector<Member> members_;      // reserved in Place: Add hands out pointers into it
+  std::map<std::string, int> used_;  // pooled players taken per team
+  std::vector<agent::ServerConnection*> active_;
+  std::unique_ptr<sim::GameLogWriter> log_;
+};
+
+}  // namespace
+
+absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Experiment& e,
+                                       const std::vector<const plans::Plan*>& plans,
+                                       agent::Mode mode, const experiment::Scenario& scenario,
+                                       const std::string& log_path) {
+  if (plans.size() != scenario.team.size()) {
+    return absl::InvalidArgumentError("one plan per team member is needed");
+  }
+  Trial trial(field);
+  MURAL_RETURN_IF_ERROR(trial.Place(e, plans, mode, scenario));
+  MURAL_RETURN_IF_ERROR(trial.OpenLog(log_path));
   // Before kick-off the clock stands and the players look around.
-  for (int i = 0; i < e.spec.look_cycles(); ++i) MURAL_RETURN_IF_ERROR(cycle().status());
+  for (int i = 0; i < e.spec.look_cycles(); ++i) MURAL_RETURN_IF_ERROR(trial.Cycle().status());
   MURAL_RETURN_IF_ERROR(field.PlayOn());
   TrialResult result;
   for (int c = 0; c < e.spec.cycle_limit(); ++c) {
-    MURAL_ASSIGN_OR_RETURN(const bool all_done, cycle());
+    MURAL_ASSIGN_OR_RETURN(const bool all_done, trial.Cycle());
     result.cycles = c + 1;
     if (all_done) break;
   }
-  if (log) MURAL_RETURN_IF_ERROR(log->Close());
-  result.success = true;
-  for (const Member& m : members) {
-    if (!m.plan_agent) continue;
-    AgentResult a;
-    a.role = m.plan_agent->role();
-    a.success = m.plan_agent->succeeded();
-    for (const agent::StepOutcome& o : m.plan_agent->outcomes()) {
-      a.steps.push_back({o.step, o.success, o.used_case});
-    }
-    a.cases = m.plan_agent->retained();
-    result.success = result.success && a.success;
-    result.agents.push_back(std::move(a));
-  }
+  MURAL_RETURN_IF_ERROR(trial.CloseLog());
+  trial.CollectAgents(&result);
   return result;
 }
 
