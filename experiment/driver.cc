@@ -128,6 +128,98 @@ absl::Status RunWindowed(Batch& batch, size_t n, const std::function<TrialReques
   return status;
 }
 
+// What the phases of RunExperiment share: the experiment, its batches, the opponent counts
+// and, for each team member, the skeletal plan.
+struct Phases {
+  const Experiment& e;
+  Batch& batch;
+  std::vector<int> ks;
+  std::vector<const plans::Plan*> skeletal;
+};
+
+// Training, then the merge of every fully successful trial in (count, index) order into
+// run->merged.
+absl::Status TrainAndMerge(const Phases& ph, ExperimentRun* run) {
+  const std::vector<int>& ks = ph.ks;
+  const size_t per_count = static_cast<size_t>(run->counts.training);
+  std::vector<plans::Plan> contributions = {ph.e.plan};
+  absl::Status trained = RunWindowed(
+      ph.batch, per_count * ks.size(),
+      [&](size_t r) {
+        return TrialRequest{Phase::PHASE_TRAIN, ks[r / per_count], static_cast<int>(r % per_count),
+                            ph.skeletal};
+      },
+      [&](size_t r, TrialResult&& result) {
+        if (result.success) {
+          contributions.push_back(PlanWithCases(ph.e.plan, RetainedCases(result)));
+        }
+        run->results[Phase::PHASE_TRAIN][ks[r / per_count]].push_back(std::move(result));
+      });
+  if (!trained.ok()) return trained;
+  absl::StatusOr<plans::Plan> merged = plans::MergeOwnedPlans(std::move(contributions));
+  if (!merged.ok()) return merged.status();
+  run->merged = *std::move(merged);
+  return absl::OkStatus();
+}
+
+// Retrieval and search, per count and index: retrieval (with the merged plan), then search.
+// Writes only its own slots of `run`, made beforehand.
+absl::Status RunTests(const Phases& ph, ExperimentRun* run) {
+  const std::vector<const plans::Plan*> merged_plan(ph.skeletal.size(), &run->merged);
+  const size_t per_count = 2 * static_cast<size_t>(run->counts.test);
+  auto request = [&](size_t r) {
+    const size_t i = r % per_count;
+    return i % 2 == 0 ? TrialRequest{Phase::PHASE_RETRIEVAL, ph.ks[r / per_count],
+                                     static_cast<int>(i / 2), merged_plan}
+                      : TrialRequest{Phase::PHASE_SEARCH, ph.ks[r / per_count],
+                                     static_cast<int>(i / 2), ph.skeletal};
+  };
+  return RunWindowed(ph.batch, per_count * ph.ks.size(), request,
+                     [&](size_t r, TrialResult&& result) {
+                       // at(): lookups only, safe across threads
+                       const TrialRequest q = request(r);
+                       run->results.at(q.phase).at(q.opponents).push_back(std::move(result));
+                     });
+}
+
+// Opponent count k's RL chain from the merged plan. Writes only k's slots of `run`, made
+// beforehand.
+absl::Status RunRlChain(const Phases& ph, int k, ExperimentRun* run) {
+  const int round = std::max(1, ph.e.spec.rl_round_size());
+  const std::vector<const plans::Plan*> start(ph.skeletal.size(), &run->merged);
+  absl::StatusOr<ChainRun> chain = ph.batch.RunChain({k, 0, run->counts.rl, round, start});
+  if (!chain.ok()) return chain.status();
+  run->rl_plans.at(k) = std::move(chain->plans);
+  run->results.at(Phase::PHASE_RL).at(k) = std::move(chain->results);
+  return absl::OkStatus();
+}
+
+// Application. Retrieval and search, and each opponent count's RL chain, are independent:
+// they run at once, so the chains' round trips leave no executor idle. Each writes only
+// its own slots of `run`, made before the threads start. The first error: the tests', else
+// the chains' in count order.
+absl::Status Apply(const Phases& ph, ExperimentRun* run) {
+  for (int k : ph.ks) {
+    run->rl_plans[k];  // filled by the count's chain
+    for (Phase p : {Phase::PHASE_RETRIEVAL, Phase::PHASE_SEARCH, Phase::PHASE_RL})
+      run->results[p][k];
+  }
+  absl::Status tests_status;
+  std::thread tests([&] { tests_status = RunTests(ph, run); });
+  std::vector<absl::Status> chain_status(ph.ks.size());
+  std::vector<std::thread> chains;
+  for (size_t c = 0; c < ph.ks.size(); ++c) {
+    chains.emplace_back([&, c] { chain_status[c] = RunRlChain(ph, ph.ks[c], run); });
+  }
+  tests.join();
+  for (std::thread& t : chains) t.join();
+  if (!tests_status.ok()) return tests_status;
+  for (const absl::Status& s : chain_status) {
+    if (!s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, Executor& executor,
@@ -138,83 +230,17 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
   ExperimentRun run;
   run.counts = ScaledCounts(e.spec, scale);
   const std::vector<int> ks(e.spec.opponent_counts().begin(), e.spec.opponent_counts().end());
-  const size_t members = e.spec.team_size();
   const int nk = static_cast<int>(ks.size());
   const std::map<Phase, int> total = {{Phase::PHASE_TRAIN, run.counts.training * nk},
                                       {Phase::PHASE_RETRIEVAL, run.counts.test * nk},
                                       {Phase::PHASE_SEARCH, run.counts.test * nk},
                                       {Phase::PHASE_RL, run.counts.rl * nk}};
   Batch batch(executor, progress, total);
-  const std::vector<const plans::Plan*> skeletal(members, &e.plan);
-
-  // Training, then the merge of every fully successful trial in (count, index) order.
-  const size_t per_count = static_cast<size_t>(run.counts.training);
-  std::vector<plans::Plan> contributions = {e.plan};
-  absl::Status trained = RunWindowed(
-      batch, per_count * ks.size(),
-      [&](size_t r) {
-        return TrialRequest{Phase::PHASE_TRAIN, ks[r / per_count], static_cast<int>(r % per_count),
-                            skeletal};
-      },
-      [&](size_t r, TrialResult&& result) {
-        if (result.success) contributions.push_back(PlanWithCases(e.plan, RetainedCases(result)));
-        run.results[Phase::PHASE_TRAIN][ks[r / per_count]].push_back(std::move(result));
-      });
-  if (!trained.ok()) return trained;
-  absl::StatusOr<plans::Plan> merged = plans::MergeOwnedPlans(std::move(contributions));
-  if (!merged.ok()) return merged.status();
-  run.merged = *std::move(merged);
+  const size_t members = e.spec.team_size();
+  const Phases ph{e, batch, ks, std::vector<const plans::Plan*>(members, &e.plan)};
+  if (absl::Status s = TrainAndMerge(ph, &run); !s.ok()) return s;
   if (on_merged) on_merged(run.merged);
-
-  // Application. Retrieval and search, and each opponent count's RL chain, are independent:
-  // they run at once, so the chains' round trips leave no executor idle. Each writes only
-  // its own slots of `run`, made before the threads start.
-  for (int k : ks) {
-    run.rl_plans[k];  // filled by the count's chain
-    for (Phase p : {Phase::PHASE_RETRIEVAL, Phase::PHASE_SEARCH, Phase::PHASE_RL})
-      run.results[p][k];
-  }
-  const std::vector<const plans::Plan*> merged_plan(members, &run.merged);
-  absl::Status tests_status;
-  std::thread tests([&] {
-    // Per count and index: retrieval, then search.
-    const size_t per_count = 2 * static_cast<size_t>(run.counts.test);
-    auto request = [&](size_t r) {
-      const size_t i = r % per_count;
-      return i % 2 == 0 ? TrialRequest{Phase::PHASE_RETRIEVAL, ks[r / per_count],
-                                       static_cast<int>(i / 2), merged_plan}
-                        : TrialRequest{Phase::PHASE_SEARCH, ks[r / per_count],
-                                       static_cast<int>(i / 2), skeletal};
-    };
-    tests_status =
-        RunWindowed(batch, per_count * ks.size(), request, [&](size_t r, TrialResult&& result) {
-          // at(): lookups only, safe across threads
-          const TrialRequest q = request(r);
-          run.results.at(q.phase).at(q.opponents).push_back(std::move(result));
-        });
-  });
-  const int round = std::max(1, e.spec.rl_round_size());
-  std::vector<absl::Status> chain_status(ks.size());
-  std::vector<std::thread> chains;
-  for (size_t c = 0; c < ks.size(); ++c) {
-    chains.emplace_back([&, c] {
-      const int k = ks[c];
-      const std::vector<const plans::Plan*> start(members, &run.merged);
-      absl::StatusOr<ChainRun> chain = batch.RunChain({k, 0, run.counts.rl, round, start});
-      if (!chain.ok()) {
-        chain_status[c] = chain.status();
-        return;
-      }
-      run.rl_plans.at(k) = std::move(chain->plans);
-      run.results.at(Phase::PHASE_RL).at(k) = std::move(chain->results);
-    });
-  }
-  tests.join();
-  for (std::thread& t : chains) t.join();
-  if (!tests_status.ok()) return tests_status;
-  for (const absl::Status& s : chain_status) {
-    if (!s.ok()) return s;
-  }
+  if (absl::Status s = Apply(ph, &run); !s.ok()) return s;
   return run;
 }
 
