@@ -203,84 +203,102 @@ bool PlanAgent::Plan(const Situation& s, double rotation) {
     }
     const std::vector<plans::Action> raw = Summarize(*solution, *problem, match_->role, receiver);
     actions = raw;
-    // A goto-area's region is the plan's (where the step's postcondition wants the role),
-    // so it is kept relative to the plan's anchor, not to wherever earlier steps left the
-    // player: a case learnt after a long dribble then applies after a short one too.
-    const double frame = s.gaze + Rad(rotation);
-    const Vec2 anchor = s.frame_origin.value_or(s.pos);
-    // An absolute target region stays absolute: the field does not turn with the frame.
-    const plans::Condition* abs_area = nullptr;
-    if (const plans::RolePerspective* post = Perspective(step.postcondition, match_->role)) {
-      for (const plans::Condition& c : post->conditions) {
-        if (c.name == "in-rectangle-abs" && !c.negated && !c.args.empty() &&
-            c.args[0].symbol == match_->role) {
-          abs_area = &c;
-          break;
-        }
-      }
-    }
-    for (plans::Action& a : actions) {
-      if (a.name == "goto-area-rel" && abs_area) {
-        a.name = "goto-area-abs";
-        a.args.assign(abs_area->args.begin(), abs_area->args.end());
-        continue;
-      }
-      if (a.name != "goto-area-rel" && a.name != "pass-ball-to-area-rel") continue;
-      for (size_t i = 1; i + 1 < a.args.size(); i += 2) {
-        const Vec2 v = GlobalToRel(
-            RelToGlobal(Vec2(a.args[i].number, a.args[i + 1].number), s.pos, frame), anchor, frame);
-        a.args[i].number = v.x();
-        a.args[i + 1].number = v.y();
-      }
-    }
+    AnchorAreas(step, s, rotation, &actions);
     if (options_.mode == Mode::kTraining) {
-      plans::Case c;
-      c.plan = plan_.name;
-      c.role = match_->role;
-      c.step = step.number;
-      c.gridunit = options_.gridunit;
-      c.rotation = rotation;
-      c.action_sequence = actions;
-      // Keep the constellation only if the solution depends on it (Algorithm 3.1).
-      SearchProblem alone = *problem;
-      alone.opponents.clear();
-      std::optional<Solution> free = Search(alone);
-      if (!free || Summarize(*free, alone, match_->role, receiver) != raw) {
-        for (const Cell& o : problem->opponents) c.opponent_constellation.push_back({o.x, o.y});
-      }
-      pending_case_ = c;
+      pending_case_ = CaseFor(step, rotation, *problem, receiver, raw, actions);
     }
   } else {
     // Retrieval and RL: a similar case of this role, chosen by its record.
-    std::vector<size_t> similar;
-    std::vector<std::pair<int64_t, int64_t>> counts;
-    std::vector<plans::GridCell> situation;
-    for (const Cell& o : problem->opponents) situation.push_back({o.x, o.y});
-    for (size_t i = 0; i < step.cases.size(); ++i) {
-      const plans::Case& c = step.cases[i];
-      if (c.role != match_->role || !Similar(c.opponent_constellation, situation)) continue;
-      // A case that starts with the ball (dribble, pass) was learnt by a holder and cannot be
-      // carried out without it.
-      if (!s.has_ball && !c.action_sequence.empty() &&
-          (c.action_sequence[0].name.rfind("dribble-ball", 0) == 0 ||
-           c.action_sequence[0].name.rfind("pass-ball", 0) == 0)) {
-        continue;
-      }
-      similar.push_back(i);
-      counts.emplace_back(c.success, c.failure);
-    }
-    if (similar.empty()) {
+    std::optional<size_t> chosen = ChooseCase(step, s, *problem);
+    if (!chosen) {
       agenda_.Clear();
       return true;
     }
-    draws_ = SplitMix64(draws_);
-    const double u = UnitInterval(draws_);
-    const size_t chosen = similar[SelectIndex(SelectionProbabilities(counts), u)];
-    actions = step.cases[chosen].action_sequence;
-    outcomes_.push_back({step.number, false, chosen});  // completed when the step ends
+    actions = step.cases[*chosen].action_sequence;
+    outcomes_.push_back({step.number, false, *chosen});  // completed when the step ends
   }
   PushActions(actions, s, rotation);
   return true;
+}
+
+void PlanAgent::AnchorAreas(const plans::Step& step, const Situation& s, double rotation,
+                            std::vector<plans::Action>* actions) const {
+  // A goto-area's region is the plan's (where the step's postcondition wants the role),
+  // so it is kept relative to the plan's anchor, not to wherever earlier steps left the
+  // player: a case learnt after a long dribble then applies after a short one too.
+  const double frame = s.gaze + Rad(rotation);
+  const Vec2 anchor = s.frame_origin.value_or(s.pos);
+  // An absolute target region stays absolute: the field does not turn with the frame.
+  const plans::Condition* abs_area = nullptr;
+  if (const plans::RolePerspective* post = Perspective(step.postcondition, match_->role)) {
+    for (const plans::Condition& c : post->conditions) {
+      if (c.name == "in-rectangle-abs" && !c.negated && !c.args.empty() &&
+          c.args[0].symbol == match_->role) {
+        abs_area = &c;
+        break;
+      }
+    }
+  }
+  for (plans::Action& a : *actions) {
+    if (a.name == "goto-area-rel" && abs_area) {
+      a.name = "goto-area-abs";
+      a.args.assign(abs_area->args.begin(), abs_area->args.end());
+      continue;
+    }
+    if (a.name != "goto-area-rel" && a.name != "pass-ball-to-area-rel") continue;
+    for (size_t i = 1; i + 1 < a.args.size(); i += 2) {
+      const Vec2 v = GlobalToRel(
+          RelToGlobal(Vec2(a.args[i].number, a.args[i + 1].number), s.pos, frame), anchor, frame);
+      a.args[i].number = v.x();
+      a.args[i + 1].number = v.y();
+    }
+  }
+}
+
+plans::Case PlanAgent::CaseFor(const plans::Step& step, double rotation,
+                               const SearchProblem& problem, const std::string& receiver,
+                               const std::vector<plans::Action>& raw,
+                               const std::vector<plans::Action>& actions) const {
+  plans::Case c;
+  c.plan = plan_.name;
+  c.role = match_->role;
+  c.step = step.number;
+  c.gridunit = options_.gridunit;
+  c.rotation = rotation;
+  c.action_sequence = actions;
+  // Keep the constellation only if the solution depends on it (Algorithm 3.1).
+  SearchProblem alone = problem;
+  alone.opponents.clear();
+  std::optional<Solution> free = Search(alone);
+  if (!free || Summarize(*free, alone, match_->role, receiver) != raw) {
+    for (const Cell& o : problem.opponents) c.opponent_constellation.push_back({o.x, o.y});
+  }
+  return c;
+}
+
+std::optional<size_t> PlanAgent::ChooseCase(const plans::Step& step, const Situation& s,
+                                            const SearchProblem& problem) {
+  std::vector<size_t> similar;
+  std::vector<std::pair<int64_t, int64_t>> counts;
+  std::vector<plans::GridCell> situation;
+  for (const Cell& o : problem.opponents) situation.push_back({o.x, o.y});
+  for (size_t i = 0; i < step.cases.size(); ++i) {
+    const plans::Case& c = step.cases[i];
+    if (c.role != match_->role || !Similar(c.opponent_constellation, situation)) continue;
+    // A case that starts with the ball (dribble, pass) was learnt by a holder and cannot be
+    // carried out without it.
+    if (!s.has_ball && !c.action_sequence.empty() &&
+        (c.action_sequence[0].name.rfind("dribble-ball", 0) == 0 ||
+         c.action_sequence[0].name.rfind("pass-ball", 0) == 0)) {
+      continue;
+    }
+    similar.push_back(i);
+    counts.emplace_back(c.success, c.failure);
+  }
+  if (similar.empty()) return std::nullopt;
+  draws_ = SplitMix64(draws_);
+  const double u = UnitInterval(draws_);
+  return similar[SelectIndex(SelectionProbabilities(counts), u)];
 }
 
 std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
@@ -304,96 +322,117 @@ std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
     }
     return agenda_.Step(wm);
   }
+  const Situation s = SituationNow(wm);
+  if (phase_ == Phase::kPrecondition) {
+    AwaitPrecondition(step, s, t);
+  } else {
+    AwaitPostcondition(step, s, t);
+  }
+  return agenda_.Step(wm);
+}
+
+Situation PlanAgent::SituationNow(const WorldModel& wm) {
   Situation s = SituationFrom(wm);
   if (match_) Relink(s, &*match_, &last_seen_);
   if (plan_frame_) {
     s.gaze = *plan_frame_;
     s.frame_origin = plan_origin_;
   }
-  if (phase_ == Phase::kPrecondition) {
-    std::optional<double> rotation;
-    if (!match_) {
-      std::optional<Match> m = MatchStep(plan_, step.precondition, s, options_.role);
-      if (m) {
-        match_ = m;
-        rotation = m->rotation;
-      } else if (agenda_.empty()) {
-        // Nothing to go on yet (no roles, no frame): find the teammates.
-        agenda_.Push(std::make_unique<LookAround>());
-      }
-    } else {
-      rotation = MatchRole(plan_, step.precondition, s, *match_);
-      // Waiting on a teammate: look where the precondition expects it (else a player who
-      // has just dribbled, eyes on the ball, never sees its receiver arrive).
-      if (!rotation && agenda_.empty()) {
-        if (std::optional<Vec2> at = WatchPoint(step.precondition, s, 0)) {
-          agenda_.Push(std::make_unique<WatchBall>(*at));
-        }
-      }
-    }
-    if (rotation) {
-      anchor_origin_ = s.frame_origin.value_or(s.pos);
-      anchor_frame_ = s.gaze + Rad(*rotation);
-      if (!plan_frame_) {
-        // The first match fixes the plan's frame. Rotations come in coarse steps, so align
-        // it on the teammates: turn it by the mean angle between where each region the
-        // perspective names has its centre and where that role's player actually is.
-        double turn = 0;
-        int n = 0;
-        for (const plans::RolePerspective& r : step.precondition.roles) {
-          if (r.role != match_->role) continue;
-          for (const plans::Condition& c : r.conditions) {
-            if (c.name != "in-rectangle-rel" || c.negated || c.args.empty()) continue;
-            auto who = match_->assignment.find(c.args[0].symbol);
-            absl::StatusOr<Quad> q = RegionFromArgs(c.args, 1);
-            if (who == match_->assignment.end() || !q.ok() || who->second == s.unum) continue;
-            std::optional<Vec2> at = PositionOf(s, who->second);
-            if (!at) continue;
-            const Vec2 expected = RelToGlobal(Centre(*q), s.pos, anchor_frame_);
-            turn += Normalize(AngleOf(*at - s.pos) - AngleOf(expected - s.pos));
-            ++n;
-          }
-        }
-        if (n > 0) anchor_frame_ = Normalize(anchor_frame_ + turn / n);
-        plan_frame_ = anchor_frame_;
-        plan_origin_ = s.pos;
-      }
-      if (!Plan(s, *rotation)) {
-        outcomes_.push_back({step.number, false, std::nullopt});
-        Finish(false);
-        return agenda_.Step(wm);
-      }
-      phase_ = Phase::kExecute;
-      phase_start_ = t;
-    } else if (t - phase_start_ > step.precondition.timeout) {
+  return s;
+}
+
+void PlanAgent::AwaitPrecondition(const plans::Step& step, const Situation& s, int t) {
+  const std::optional<double> rotation = MatchPrecondition(step, s);
+  if (!rotation) {
+    if (t - phase_start_ > step.precondition.timeout) {
       outcomes_.push_back({step.number, false, std::nullopt});
       Finish(false);
     }
-  } else {
-    Situation anchored = s;
-    anchored.frame_origin = anchor_origin_;
-    anchored.gaze = anchor_frame_;
-    const bool done = RoleHolds(step.postcondition, anchored, *match_);
-    if (done || t - phase_start_ > step.postcondition.timeout) {
-      if (!outcomes_.empty() && outcomes_.back().step == step.number &&
-          outcomes_.back().used_case && !outcomes_.back().success) {
-        outcomes_.back().success = done;  // the retrieved case's outcome
-      } else {
-        outcomes_.push_back({step.number, done, std::nullopt});
-      }
-      if (!done) {
-        Finish(false);
-      } else {
-        if (pending_case_) retained_.push_back(*pending_case_);
-        if (step_ + 1 >= plan_.steps.size()) {
-          Finish(true);
-        } else {
-          StartStep(step_ + 1, t);
-        }
-      }
+    return;
+  }
+  anchor_origin_ = s.frame_origin.value_or(s.pos);
+  anchor_frame_ = s.gaze + Rad(*rotation);
+  if (!plan_frame_) FixPlanFrame(step, s);
+  if (!Plan(s, *rotation)) {
+    outcomes_.push_back({step.number, false, std::nullopt});
+    Finish(false);
+    return;
+  }
+  phase_ = Phase::kExecute;
+  phase_start_ = t;
+}
+
+std::optional<double> PlanAgent::MatchPrecondition(const plans::Step& step, const Situation& s) {
+  if (!match_) {
+    std::optional<Match> m = MatchStep(plan_, step.precondition, s, options_.role);
+    if (m) {
+      match_ = m;
+      return m->rotation;
+    }
+    if (agenda_.empty()) {
+      // Nothing to go on yet (no roles, no frame): find the teammates.
+      agenda_.Push(std::make_unique<LookAround>());
+    }
+    return std::nullopt;
+  }
+  std::optional<double> rotation = MatchRole(plan_, step.precondition, s, *match_);
+  // Waiting on a teammate: look where the precondition expects it (else a player who
+  // has just dribbled, eyes on the ball, never sees its receiver arrive).
+  if (!rotation && agenda_.empty()) {
+    if (std::optional<Vec2> at = WatchPoint(step.precondition, s, 0)) {
+      agenda_.Push(std::make_unique<WatchBall>(*at));
     }
   }
-  return agenda_.Step(wm);
+  return rotation;
+}
+
+void PlanAgent::FixPlanFrame(const plans::Step& step, const Situation& s) {
+  // Rotations come in coarse steps, so align the frame on the teammates: turn it by the
+  // mean angle between where each region the perspective names has its centre and where
+  // that role's player actually is.
+  double turn = 0;
+  int n = 0;
+  for (const plans::RolePerspective& r : step.precondition.roles) {
+    if (r.role != match_->role) continue;
+    for (const plans::Condition& c : r.conditions) {
+      if (c.name != "in-rectangle-rel" || c.negated || c.args.empty()) continue;
+      auto who = match_->assignment.find(c.args[0].symbol);
+      absl::StatusOr<Quad> q = RegionFromArgs(c.args, 1);
+      if (who == match_->assignment.end() || !q.ok() || who->second == s.unum) continue;
+      std::optional<Vec2> at = PositionOf(s, who->second);
+      if (!at) continue;
+      const Vec2 expected = RelToGlobal(Centre(*q), s.pos, anchor_frame_);
+      turn += Normalize(AngleOf(*at - s.pos) - AngleOf(expected - s.pos));
+      ++n;
+    }
+  }
+  if (n > 0) anchor_frame_ = Normalize(anchor_frame_ + turn / n);
+  plan_frame_ = anchor_frame_;
+  plan_origin_ = s.pos;
+}
+
+void PlanAgent::AwaitPostcondition(const plans::Step& step, const Situation& s, int t) {
+  Situation anchored = s;
+  anchored.frame_origin = anchor_origin_;
+  anchored.gaze = anchor_frame_;
+  const bool done = RoleHolds(step.postcondition, anchored, *match_);
+  if (!done && t - phase_start_ <= step.postcondition.timeout) return;  // still running
+  if (!outcomes_.empty() && outcomes_.back().step == step.number && outcomes_.back().used_case &&
+      !outcomes_.back().success) {
+    outcomes_.back().success = done;  // the retrieved case's outcome
+  } else {
+    outcomes_.push_back({step.number, done, std::nullopt});
+  }
+  if (!done) {
+    Finish(false);
+    return;
+  }
+  if (pending_case_) retained_.push_back(*pending_case_);
+  if (step_ + 1 >= plan_.steps.size()) {
+    Finish(true);
+  } else {
+    StartStep(step_ + 1, t);
+  }
 }
 
 }  // namespace mural::agent

@@ -63,6 +63,34 @@ class PlanAgent {
   // role the agenda stays empty (the default behaviour). False when the step has failed
   // already: training and search found no sequence.
   bool Plan(const Situation& s, double rotation);
+  // Plan's steps. Training and search: the searched actions' area regions, re-anchored on
+  // the plan's frame (absolute when the postcondition's target region is).
+  void AnchorAreas(const plans::Step& step, const Situation& s, double rotation,
+                   std::vector<plans::Action>* actions) const;
+  // Training: the case the step would retain, from the search's `raw` summary and the
+  // anchored `actions`; the constellation only if the solution depends on it.
+  plans::Case CaseFor(const plans::Step& step, double rotation, const SearchProblem& problem,
+                      const std::string& receiver, const std::vector<plans::Action>& raw,
+                      const std::vector<plans::Action>& actions) const;
+  // Retrieval and RL: the index of a similar case of this role in the step's casebase,
+  // drawn by its record (§3.4.3); nullopt when there is none.
+  std::optional<size_t> ChooseCase(const plans::Step& step, const Situation& s,
+                                   const SearchProblem& problem);
+  // Step's parts. The situation as this cycle's world model gives it, relinked to the
+  // matched roles and seen in the plan's frame once that is fixed.
+  Situation SituationNow(const WorldModel& wm);
+  // Waits for the step's precondition; when it holds, anchors the step, plans it and goes
+  // on to execution. Fails the plan when planning fails or the precondition times out.
+  void AwaitPrecondition(const plans::Step& step, const Situation& s, int t);
+  // The rotation at which the precondition holds (matching roles first if none are yet);
+  // while there is none, looks for the teammates or where the awaited one should be.
+  std::optional<double> MatchPrecondition(const plans::Step& step, const Situation& s);
+  // Fixes the plan's frame at the first match: the anchor's frame turned onto the
+  // teammates the precondition places.
+  void FixPlanFrame(const plans::Step& step, const Situation& s);
+  // Checks the step's postcondition; when it holds or times out, records the outcome and
+  // goes on to the next step or finishes the plan.
+  void AwaitPostcondition(const plans::Step& step, const Situation& s, int t);
   // The step's critical task as a search problem; for a pass, `receiver` is the role the
   // postcondition gives the ball to.
   std::optional<SearchProblem> ProblemFor(const plans::Step& step, const Situation& s,
