@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
+#include "base/status_macros.h"
 #include "plans/merge.h"
 
 namespace mural::experiment {
@@ -238,9 +239,9 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, E
   Batch batch(executor, progress, total);
   const size_t members = e.spec.team_size();
   const Phases ph{e, batch, ks, std::vector<const plans::Plan*>(members, &e.plan)};
-  if (absl::Status s = TrainAndMerge(ph, &run); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(TrainAndMerge(ph, &run));
   if (on_merged) on_merged(run.merged);
-  if (absl::Status s = Apply(ph, &run); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(Apply(ph, &run));
   return run;
 }
 

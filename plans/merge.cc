@@ -9,6 +9,7 @@
 
 #include "absl/container/flat_hash_set.h"
 #include "absl/strings/str_cat.h"
+#include "base/status_macros.h"
 
 namespace mural::plans {
 namespace {
@@ -356,7 +357,7 @@ absl::StatusOr<Plan> MergeImpl(const std::vector<PlanT*>& plans,
   if (plans.empty()) return absl::InvalidArgumentError("merge needs at least one plan");
   {
     std::vector<const Plan*> views(plans.begin(), plans.end());
-    if (absl::Status s = CheckSkeletons(views, names); !s.ok()) return s;
+    MURAL_RETURN_IF_ERROR(CheckSkeletons(views, names));
   }
   const Plan& first = *plans[0];
   Plan merged;

@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "base/status_macros.h"
 #include "sim/protocol/sexpr.h"
 
 namespace mural::protocol {
@@ -404,7 +405,7 @@ absl::StatusOr<Command> ParseByTable(const SExpr& e, const CommandForm<Command> 
     if (head != form.name) continue;
     Command c;
     c.kind = form.kind;
-    if (absl::Status s = form.parse_args(e, &c); !s.ok()) return s;
+    MURAL_RETURN_IF_ERROR(form.parse_args(e, &c));
     return c;
   }
   return Unknown(head);
@@ -422,7 +423,7 @@ absl::Status CheckArgCount(const SExpr& e, size_t min, size_t max) {
 
 // `a`, then `b` if given (required unless `b_optional`).
 absl::Status ParseNumbers(const SExpr& e, bool b_optional, PlayerCommand* c) {
-  if (absl::Status s = CheckArgCount(e, b_optional ? 1 : 2, 2); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(CheckArgCount(e, b_optional ? 1 : 2, 2));
   absl::StatusOr<double> a = NumberArg(e, 1);
   if (!a.ok()) return a.status();
   c->a = *a;
@@ -439,7 +440,7 @@ absl::Status ParseNumbers(const SExpr& e, bool b_optional, PlayerCommand* c) {
 absl::Status ParseNoArgs(const SExpr& e, PlayerCommand*) { return CheckArgCount(e, 0, 0); }
 
 absl::Status ParseOneNumber(const SExpr& e, PlayerCommand* c) {
-  if (absl::Status s = CheckArgCount(e, 1, 1); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(CheckArgCount(e, 1, 1));
   absl::StatusOr<double> a = NumberArg(e, 1);
   if (!a.ok()) return a.status();
   c->a = *a;
@@ -456,7 +457,7 @@ absl::Status ParseTwoNumbers(const SExpr& e, PlayerCommand* c) {
 
 // (tackle POWER [foul]): the optional word is kept as text.
 absl::Status ParseTackle(const SExpr& e, PlayerCommand* c) {
-  if (absl::Status s = CheckArgCount(e, 1, 2); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(CheckArgCount(e, 1, 2));
   absl::StatusOr<double> a = NumberArg(e, 1);
   if (!a.ok()) return a.status();
   c->a = *a;
@@ -466,7 +467,7 @@ absl::Status ParseTackle(const SExpr& e, PlayerCommand* c) {
 
 // (change_view WIDTH [QUALITY]).
 absl::Status ParseChangeView(const SExpr& e, PlayerCommand* c) {
-  if (absl::Status s = CheckArgCount(e, 1, 2); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(CheckArgCount(e, 1, 2));
   const std::string& w = e.list[1].atom;
   if (w == "narrow") {
     c->width = ViewWidth::kNarrow;
@@ -492,7 +493,7 @@ absl::Status ParseChangeView(const SExpr& e, PlayerCommand* c) {
 
 // (say MESSAGE): one word.
 absl::Status ParseSay(const SExpr& e, PlayerCommand* c) {
-  if (absl::Status s = CheckArgCount(e, 1, 1); !s.ok()) return s;
+  MURAL_RETURN_IF_ERROR(CheckArgCount(e, 1, 1));
   c->text = e.list[1].atom;
   return absl::OkStatus();
 }
