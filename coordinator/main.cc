@@ -131,6 +131,73 @@ void DefineFlags(CLI::App& app, Flags& f) {
       ->check(AtLeast(1));
 }
 
+// The server's credentials from the TLS flags, with a warning for an expired certificate;
+// nullptr (having said why) when they are unusable or plaintext would leave loopback.
+std::shared_ptr<grpc::ServerCredentials> Credentials(const Flags& f, const mural::TlsFiles& tls) {
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      mural::ServerCredentialsFor(tls);
+  if (!credentials.ok()) {
+    std::cerr << "mural-coordinator: cannot serve TLS: " << credentials.status().message() << "\n";
+    return nullptr;
+  }
+  if (!tls.cert.empty()) {
+    if (absl::StatusOr<absl::Time> expiry = mural::CertificateNotAfter(tls.cert);
+        expiry.ok() && *expiry < absl::Now()) {
+      std::cerr << "mural-coordinator: warning: " << tls.cert << " expired on "
+                << absl::FormatTime("%Y-%m-%d %H:%M:%S UTC", *expiry, absl::UTCTimeZone())
+                << ": clients will refuse it\n";
+    }
+  }
+  if (!tls.any() && !mural::IsLoopbackAddress(f.listen) && !f.allow_insecure) {
+    std::cerr << "mural-coordinator: " << f.listen
+              << " is not a loopback address: give --tls-cert and --tls-key (tokens must not "
+                 "cross a network in clear), or --allow-insecure\n";
+    return nullptr;
+  }
+  return *credentials;
+}
+
+// The two tokens, read from their files; they must differ.
+std::optional<mural::coordinator::Tokens> LoadTokens(const Flags& f) {
+  mural::coordinator::Tokens tokens;
+  for (auto [path, out] : {std::pair{f.user_token_file, &tokens.user},
+                           std::pair{f.worker_token_file, &tokens.worker}}) {
+    absl::StatusOr<std::string> t = ReadToken(path);
+    if (!t.ok()) {
+      std::cerr << "mural-coordinator: " << t.status().message() << "\n";
+      return std::nullopt;
+    }
+    *out = *t;
+  }
+  if (tokens.user == tokens.worker) {
+    std::cerr << "mural-coordinator: the user and worker tokens must differ\n";
+    return std::nullopt;
+  }
+  return tokens;
+}
+
+// The gRPC server with both services, health on, reflection only when asked; `port` gets
+// the port it listens on.
+std::unique_ptr<grpc::Server> StartServer(const Flags& f,
+                                          const std::shared_ptr<grpc::ServerCredentials>& creds,
+                                          grpc::Service* users, grpc::Service* workers, int* port) {
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  if (!f.reflection) builder.SetOption(std::make_unique<WithoutReflection>());
+  builder.AddListeningPort(f.listen, creds, port);
+  builder.RegisterService(users);
+  builder.RegisterService(workers);
+  builder.SetMaxReceiveMessageSize(128 << 20);
+  builder.SetMaxSendMessageSize(128 << 20);
+  // Keepalive: agree with the clients' 30 s pings; tolerate them without calls in flight.
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 30000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 10000);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 20000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  return builder.BuildAndStart();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -149,40 +216,10 @@ int main(int argc, char** argv) {
   }
   const std::string& listen = f.listen;
   const mural::TlsFiles tls{.ca = f.client_ca, .cert = f.tls_cert, .key = f.tls_key};
-  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
-      mural::ServerCredentialsFor(tls);
-  if (!credentials.ok()) {
-    std::cerr << "mural-coordinator: cannot serve TLS: " << credentials.status().message() << "\n";
-    return 2;
-  }
-  if (!tls.cert.empty()) {
-    if (absl::StatusOr<absl::Time> expiry = mural::CertificateNotAfter(tls.cert);
-        expiry.ok() && *expiry < absl::Now()) {
-      std::cerr << "mural-coordinator: warning: " << tls.cert << " expired on "
-                << absl::FormatTime("%Y-%m-%d %H:%M:%S UTC", *expiry, absl::UTCTimeZone())
-                << ": clients will refuse it\n";
-    }
-  }
-  if (!tls.any() && !mural::IsLoopbackAddress(listen) && !f.allow_insecure) {
-    std::cerr << "mural-coordinator: " << listen
-              << " is not a loopback address: give --tls-cert and --tls-key (tokens must not "
-                 "cross a network in clear), or --allow-insecure\n";
-    return 2;
-  }
-  mural::coordinator::Tokens tokens;
-  for (auto [path, out] : {std::pair{f.user_token_file, &tokens.user},
-                           std::pair{f.worker_token_file, &tokens.worker}}) {
-    absl::StatusOr<std::string> t = ReadToken(path);
-    if (!t.ok()) {
-      std::cerr << "mural-coordinator: " << t.status().message() << "\n";
-      return 2;
-    }
-    *out = *t;
-  }
-  if (tokens.user == tokens.worker) {
-    std::cerr << "mural-coordinator: the user and worker tokens must differ\n";
-    return 2;
-  }
+  const std::shared_ptr<grpc::ServerCredentials> credentials = Credentials(f, tls);
+  if (!credentials) return 2;
+  const std::optional<mural::coordinator::Tokens> tokens = LoadTokens(f);
+  if (!tokens) return 2;
   absl::StatusOr<std::unique_ptr<mural::coordinator::Store>> store =
       mural::coordinator::Store::Open(f.db);
   if (!store.ok()) {
@@ -194,25 +231,11 @@ int main(int argc, char** argv) {
     std::cerr << "mural-coordinator: " << s.message() << "\n";
     return 1;
   }
-  mural::coordinator::UserServiceImpl users(coordinator.get(), tokens);
-  mural::coordinator::WorkerServiceImpl workers(coordinator.get(), tokens);
+  mural::coordinator::UserServiceImpl users(coordinator.get(), *tokens);
+  mural::coordinator::WorkerServiceImpl workers(coordinator.get(), *tokens);
 
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  grpc::ServerBuilder builder;
-  if (!f.reflection) builder.SetOption(std::make_unique<WithoutReflection>());
   int port = 0;
-  builder.AddListeningPort(listen, *credentials, &port);
-  builder.RegisterService(&users);
-  builder.RegisterService(&workers);
-  builder.SetMaxReceiveMessageSize(128 << 20);
-  builder.SetMaxSendMessageSize(128 << 20);
-  // Keepalive: agree with the clients' 30 s pings; tolerate them without calls in flight.
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 30000);
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 10000);
-  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 20000);
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  std::unique_ptr<grpc::Server> server = StartServer(f, credentials, &users, &workers, &port);
   if (!server || port == 0) {
     std::cerr << "mural-coordinator: cannot listen on " << listen
               << " (the port is taken, or the address is not this machine's)\n";
