@@ -83,10 +83,9 @@ int main(int argc, char** argv) {
     std::cerr << "mural-worker: " << credentials.status().message() << "\n";
     return 2;
   }
-  mural::worker::WorkerClient worker(
-      mural::v1::WorkerService::NewStub(
-          grpc::CreateCustomChannel(f.coordinator, *credentials, args)),
-      {.token = token, .name = name, .threads = threads});
+  mural::worker::WorkerClient worker(mural::v1::WorkerService::NewStub(grpc::CreateCustomChannel(
+                                         f.coordinator, *credentials, args)),
+                                     {.token = token, .name = name, .threads = threads});
   mural::InstallStopSignals();
   if (!worker.Register()) return mural::StopRequested() ? 0 : 1;
   std::cout << "mural-worker: registered with " << f.coordinator << ", " << threads << " threads"
