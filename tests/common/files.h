@@ -19,6 +19,16 @@ inline void WriteFile(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
 
+// Singlepass (A.3), the spec and plan most cluster tests submit: read once per process.
+inline const std::string& SinglepassSpec() {
+  static const std::string* spec = new std::string(ReadFile("plans/experiments/singlepass.textpb"));
+  return *spec;
+}
+inline const std::string& SinglepassPlan() {
+  static const std::string* plan = new std::string(ReadFile("plans/library/singlepass.mpl"));
+  return *plan;
+}
+
 }  // namespace mural::testing
 
 #endif  // MURAL_TESTS_COMMON_FILES_H_

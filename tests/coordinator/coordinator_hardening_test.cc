@@ -38,14 +38,8 @@ std::unique_ptr<Store> OpenStore(const std::string& db) {
   return s.ok() ? *std::move(s) : nullptr;
 }
 
-const std::string& Spec() {
-  static const std::string* spec = new std::string(ReadFile("plans/experiments/singlepass.textpb"));
-  return *spec;
-}
-const std::string& PlanText() {
-  static const std::string* plan = new std::string(ReadFile("plans/library/singlepass.mpl"));
-  return *plan;
-}
+const std::string& Spec() { return testing::SinglepassSpec(); }
+const std::string& PlanText() { return testing::SinglepassPlan(); }
 
 // A result of the right shape for Singlepass (two team members), whatever it says.
 mural::v1::TrialResult TwoAgentResult() {

@@ -81,14 +81,8 @@ class LocalCoordinator {
   int port_ = 0;
 };
 
-const std::string& Spec() {
-  static const std::string* spec = new std::string(ReadFile("plans/experiments/singlepass.textpb"));
-  return *spec;
-}
-const std::string& PlanText() {
-  static const std::string* plan = new std::string(ReadFile("plans/library/singlepass.mpl"));
-  return *plan;
-}
+const std::string& Spec() { return testing::SinglepassSpec(); }
+const std::string& PlanText() { return testing::SinglepassPlan(); }
 
 void NoSleep(absl::Duration) {}
 
