@@ -12,6 +12,17 @@ option(MURAL_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(MURAL_BENCH "Build the Google Benchmark targets" ON)
 option(MURAL_TSAN "Link base/tsan's Abseil mutex annotations into every executable (preset tsan)" OFF)
 
+# With ccache installed, recompiling a file that did not change is a copy from the cache.
+# base_dir hashes paths relative to the source tree, so two clones of one commit (a
+# developer's and CI's) share entries; the debug info then names the tree that compiled first.
+option(MURAL_CCACHE "Compile through ccache when it is installed" ON)
+find_program(MURAL_CCACHE_PROGRAM ccache)
+if(MURAL_CCACHE AND MURAL_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER
+      ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=1
+      ${MURAL_CCACHE_PROGRAM})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(MuralHelpers)
 
