@@ -71,16 +71,21 @@ struct RunFlags {
 };
 
 int Run(const RunFlags& f) {
-  absl::StatusOr<experiment::Experiment> e = experiment::LoadExperiment(f.spec);
+  absl::StatusOr<experiment::Experiment> loaded = experiment::LoadExperiment(f.spec);
+  if (!loaded.ok()) {
+    std::cerr << loaded.status().message() << "\n";
+    return ExitCodeFor(loaded.status());
+  }
+  // The flag took only scales Scaled takes (AddScaleFlag): this cannot fail.
+  absl::StatusOr<experiment::Experiment> e = experiment::Scaled(*std::move(loaded), f.scale);
   if (!e.ok()) {
-    std::cerr << e.status().message() << "\n";
-    return ExitCodeFor(e.status());
+    std::cerr << "mural run: " << e.status().message() << "\n";
+    return kExitFailure;
   }
   const int threads = f.threads;
-  const double scale = f.scale;
   // The coordinator's default limits: a spec asking for billions of trials is refused here
   // as there, instead of growing without bound.
-  if (absl::Status s = experiment::CheckLimits(e->spec, scale, experiment::Limits()); !s.ok()) {
+  if (absl::Status s = experiment::CheckLimits(e->spec, experiment::Limits()); !s.ok()) {
     std::cerr << "mural run: " << f.spec << ": " << s.message() << "\n";
     return kExitFailure;
   }
@@ -96,8 +101,7 @@ int Run(const RunFlags& f) {
   ProgressPrinter progress;
   const auto start = std::chrono::steady_clock::now();
   absl::StatusOr<experiment::ExperimentRun> run = experiment::RunExperiment(
-      *e, scale, pool,
-      [&](experiment::Phase p, int done, int total) { progress.Update(p, done, total); });
+      *e, pool, [&](experiment::Phase p, int done, int total) { progress.Update(p, done, total); });
   if (!run.ok()) {
     std::cerr << "mural run: " << run.status().message() << "\n";
     return kExitFailure;

@@ -96,14 +96,15 @@ int Trial(const TrialFlags& f) {
     absl::StatusOr<std::unique_ptr<arena::Field>> field =
         arena::UdpField(f.server->host, f.server->port);
     absl::StatusOr<worker::TrialResult> remote =
-        field.ok() ? worker::RunTrialOn(**field, *e, plan, mode, scenario) : field.status();
+        field.ok() ? worker::RunTrialOn(**field, e->spec, plan, mode, scenario) : field.status();
     if (!remote.ok()) {
       std::cerr << "mural trial: " << remote.status().message() << "\n";
       return kExitFailure;
     }
     r = *std::move(remote);
   } else {
-    absl::StatusOr<worker::TrialResult> local = worker::RunTrial(*e, plan, mode, scenario, f.log);
+    absl::StatusOr<worker::TrialResult> local =
+        worker::RunTrial(e->spec, plan, mode, scenario, f.log);
     if (!local.ok()) {
       std::cerr << "mural trial: " << local.status().message() << "\n";
       return kExitFailure;

@@ -34,30 +34,34 @@ Coordinator::~Coordinator() {
   }
 }
 
-bool Coordinator::FailBeyondLimits(const JobRecord& r, const experiment::Experiment& e) {
-  absl::Status s = experiment::CheckTextLimits(r.spec, r.plan, options_.limits);
-  if (s.ok()) s = experiment::CheckLimits(e.spec, r.scale, options_.limits);
-  if (s.ok()) return false;
-  RecordState(r.id, JobState::JOB_STATE_FAILED, absl::StrCat("beyond the limits: ", s.message()));
-  return true;
+absl::StatusOr<experiment::Experiment> Coordinator::Enter(const JobRecord& r,
+                                                          const std::string& source) {
+  const experiment::Limits& limits = options_.limits;
+  auto beyond = [](const absl::Status& s) {
+    return absl::InvalidArgumentError(absl::StrCat("beyond the limits: ", s.message()));
+  };
+  if (absl::Status s = experiment::CheckTextLimits(r.spec, r.plan, limits); !s.ok()) {
+    return beyond(s);
+  }
+  absl::StatusOr<experiment::Experiment> e = experiment::ExperimentFromText(r.spec, r.plan, source);
+  if (!e.ok()) return absl::InvalidArgumentError(e.status().message());
+  MURAL_ASSIGN_OR_RETURN(experiment::Experiment scaled, experiment::Scaled(*std::move(e), r.scale));
+  if (absl::Status s = experiment::CheckLimits(scaled.spec, limits); !s.ok()) return beyond(s);
+  return scaled;
 }
 
 absl::Status Coordinator::ResumeJobs() {
-  absl::StatusOr<std::vector<JobRecord>> jobs = store_->ListJobs();
-  if (!jobs.ok()) return jobs.status();
-  for (const JobRecord& r : *jobs) {
+  MURAL_ASSIGN_OR_RETURN(const std::vector<JobRecord> jobs, store_->ListJobs());
+  for (const JobRecord& r : jobs) {
     if (experiment::IsTerminal(r.state)) continue;
-    absl::StatusOr<experiment::Experiment> e =
-        experiment::ExperimentFromText(r.spec, r.plan, absl::StrCat("job ", r.id));
+    // A stored job that no longer parses, or is beyond today's limits, fails with the reason.
+    absl::StatusOr<experiment::Experiment> e = Enter(r, absl::StrCat("job ", r.id));
     if (!e.ok()) {
       RecordState(r.id, JobState::JOB_STATE_FAILED, e.status().message());
       continue;
     }
-    if (FailBeyondLimits(r, *e)) continue;
-    absl::StatusOr<int64_t> stored = store_->ResultCount(r.id);
-    if (!stored.ok()) return stored.status();
-    StartRun(std::make_unique<JobRun>(r.id, r.spec, *std::move(e), r.scale, *stored > 0,
-                                      options_.clock->Now()),
+    MURAL_ASSIGN_OR_RETURN(const int64_t stored, store_->ResultCount(r.id));
+    StartRun(std::make_unique<JobRun>(r.id, *std::move(e), stored > 0, options_.clock->Now()),
              r.state);
   }
   return absl::OkStatus();
@@ -76,26 +80,16 @@ void Coordinator::StartRun(std::unique_ptr<JobRun> run, JobState state) {
 
 absl::StatusOr<mural::v1::Job> Coordinator::Submit(const std::string& spec, const std::string& plan,
                                                    double scale) {
-  const experiment::Limits& limits = options_.limits;
-  MURAL_RETURN_IF_ERROR(experiment::CheckTextLimits(spec, plan, limits));
-  if (scale == 0) scale = 1;  // unset on the wire
-  if (!(scale > 0) || scale > 100) {
-    return absl::InvalidArgumentError(absl::StrCat("scale must be in (0, 100], not ", scale));
-  }
-  absl::StatusOr<experiment::Experiment> e = experiment::ExperimentFromText(spec, plan, "job");
-  if (!e.ok()) return absl::InvalidArgumentError(e.status().message());
-  MURAL_RETURN_IF_ERROR(experiment::CheckLimits(e->spec, scale, limits));
   JobRecord record;
   record.spec = spec;
   record.plan = plan;
-  record.scale = scale;
-  absl::StatusOr<int64_t> id = store_->CreateJob(record);
-  if (!id.ok()) return id.status();
-  MURAL_RETURN_IF_ERROR(store_->PutOutput(*id, "skeletal.mpl", plans::PrintPlan(e->plan)));
-  StartRun(std::make_unique<JobRun>(*id, spec, *std::move(e), scale, /*has_stored=*/false,
-                                    options_.clock->Now()),
+  record.scale = scale == 0 ? 1 : scale;  // unset on the wire
+  MURAL_ASSIGN_OR_RETURN(experiment::Experiment e, Enter(record, "job"));
+  MURAL_ASSIGN_OR_RETURN(const int64_t id, store_->CreateJob(record));
+  MURAL_RETURN_IF_ERROR(store_->PutOutput(id, "skeletal.mpl", plans::PrintPlan(e.plan)));
+  StartRun(std::make_unique<JobRun>(id, std::move(e), /*has_stored=*/false, options_.clock->Now()),
            JobState::JOB_STATE_SUBMITTED);
-  record.id = *id;
+  record.id = id;
   absl::MutexLock lock(&mu_);
   return Describe(record);
 }
@@ -114,7 +108,7 @@ void Coordinator::RunJob(JobRun* run) {
     set_state(JobState::JOB_STATE_TRAINING);
   }
   absl::StatusOr<experiment::ExperimentRun> result = experiment::RunExperiment(
-      run->e, run->scale, executor,
+      run->e, executor,
       [&](experiment::Phase phase, int done, int total) {
         absl::MutexLock lock(&mu_);
         LiveOf(run).progress[phase] = {done, total};
@@ -168,7 +162,7 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
   j.set_id(r.id);
   j.set_state(r.state);
   j.set_reason(r.reason);
-  j.set_scale(r.scale);
+  j.set_scale(r.scale);  // as submitted; a run's spec has it applied
   auto it = runs_.find(r.id);
   if (it != runs_.end()) {
     const JobRun& run = *it->second;
@@ -187,7 +181,7 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
       pp->set_done(p->second.first);
       pp->set_total(p->second.second);
     }
-    const experiment::TrialCounts per_count = experiment::ScaledCounts(run.e.spec, run.scale);
+    const experiment::TrialCounts per_count = experiment::CountsOf(run.e.spec);
     using experiment::Phase;
     for (const Phase phase : experiment::kPhases) {
       const int n = phase == Phase::PHASE_TRAIN ? per_count.training
@@ -364,7 +358,6 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
       t.set_count(p.count);
       t.set_round_size(p.round);
     }
-    t.set_spec(p.job->spec_text);
   }
   return out;
 }
@@ -597,6 +590,13 @@ absl::StatusOr<std::string> Coordinator::Plan(const std::string& hash) {
   // on while a trial that uses it is pending.
   if (it->second.text.empty()) it->second.text = plans::PrintPlan(*it->second.live);
   return it->second.text;
+}
+
+absl::StatusOr<mural::v1::ExperimentSpec> Coordinator::JobSpec(int64_t job) {
+  absl::MutexLock lock(&mu_);
+  auto it = runs_.find(job);
+  if (it == runs_.end()) return absl::NotFoundError(absl::StrCat("no running job ", job));
+  return it->second->e.spec;  // fixed for the run (job_run.h): no copy races a writer
 }
 
 }  // namespace mural::coordinator

@@ -105,6 +105,8 @@ class Coordinator {
   using ParsedTrials = absl::StatusOr<std::vector<experiment::TrialResult>>;
   absl::Status Release(const LeaseClaim& claim);
   absl::StatusOr<std::string> Plan(const std::string& hash);
+  // The spec a job's trials run (scaled): NOT_FOUND for a job this process does not run.
+  absl::StatusOr<mural::v1::ExperimentSpec> JobSpec(int64_t job);
   absl::Duration lease() const { return options_.lease; }
 
  private:
@@ -139,8 +141,10 @@ class Coordinator {
   const JobLive& LiveOf(const JobRun* run) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
   // The store's copy of a job's state; a store that fails is logged, not fatal (see there).
   void RecordState(int64_t job, JobState state, absl::string_view reason = "");
-  // Fails a job whose spec is beyond the limits (stored state and reason); true if it did.
-  bool FailBeyondLimits(const JobRecord& r, const experiment::Experiment& e);
+  // A job's texts as its trials run them, where a job enters this process (submit,
+  // resume): checked against the limits, parsed, validated and scaled, once. Errors are
+  // INVALID_ARGUMENT, "beyond the limits: ..." for a limit.
+  absl::StatusOr<experiment::Experiment> Enter(const JobRecord& r, const std::string& source);
   void ErasePending(int64_t task) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Reporting, in steps: ParseReports (outside the lock), Admit each report (its outcome if
   // it ends there: refused, a repeat; nullopt for results to commit), Commit, Deliver the

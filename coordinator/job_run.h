@@ -39,19 +39,11 @@ struct Coordinator::JobLive {
 };
 
 struct Coordinator::JobRun {
-  JobRun(int64_t id, std::string spec_text, experiment::Experiment e, double scale, bool has_stored,
-         absl::Time started)
-      : id(id),
-        spec_text(std::move(spec_text)),
-        e(std::move(e)),
-        scale(scale),
-        has_stored(has_stored),
-        started(started) {}
+  JobRun(int64_t id, experiment::Experiment e, bool has_stored, absl::Time started)
+      : id(id), e(std::move(e)), has_stored(has_stored), started(started) {}
 
   const int64_t id;
-  const std::string spec_text;  // sent with its tasks
-  const experiment::Experiment e;
-  const double scale;
+  const experiment::Experiment e;  // scaled; workers get e.spec with GetJobSpec
   // Results were committed before this run started (a resumed job): look each task up in
   // the store before leasing it.
   const bool has_stored;

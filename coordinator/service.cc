@@ -268,4 +268,14 @@ grpc::Status WorkerServiceImpl::GetPlan(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
+grpc::Status WorkerServiceImpl::GetJobSpec(grpc::ServerContext* ctx,
+                                           const mural::v1::GetJobSpecRequest* req,
+                                           mural::v1::GetJobSpecResponse* resp) {
+  MURAL_AUTHORIZE(Role::kWorker);
+  absl::StatusOr<mural::v1::ExperimentSpec> spec = c_->JobSpec(req->job());
+  if (!spec.ok()) return ToGrpc(spec.status());
+  *resp->mutable_spec() = *std::move(spec);
+  return grpc::Status::OK;
+}
+
 }  // namespace mural::coordinator

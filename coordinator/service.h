@@ -61,6 +61,8 @@ class WorkerServiceImpl final : public mural::v1::WorkerService::Service {
                            mural::v1::ReleaseTaskResponse* resp) override;
   grpc::Status GetPlan(grpc::ServerContext* ctx, const mural::v1::GetPlanRequest* req,
                        mural::v1::GetPlanResponse* resp) override;
+  grpc::Status GetJobSpec(grpc::ServerContext* ctx, const mural::v1::GetJobSpecRequest* req,
+                          mural::v1::GetJobSpecResponse* resp) override;
 
  private:
   Coordinator* c_;

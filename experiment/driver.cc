@@ -13,12 +13,9 @@
 
 namespace mural::experiment {
 
-TrialCounts ScaledCounts(const mural::v1::ExperimentSpec& spec, double scale) {
-  // Clamped to int: CheckLimits refuses such a spec, but nothing here may overflow meanwhile.
-  auto scaled = [&](int n) {
-    return static_cast<int>(std::clamp(std::round(n * scale), 1.0, 2147483647.0));
-  };
-  return {scaled(spec.training_trials()), scaled(spec.test_trials()), scaled(spec.rl_trials())};
+TrialCounts CountsOf(const mural::v1::ExperimentSpec& spec) {
+  return {std::max(1, spec.training_trials()), std::max(1, spec.test_trials()),
+          std::max(1, spec.rl_trials())};
 }
 
 absl::StatusOr<ChainRun> RunChainRounds(const ChainSegment& segment, const RoundRunner& run_round) {
@@ -223,13 +220,13 @@ absl::Status Apply(const Phases& ph, ExperimentRun* run) {
 
 }  // namespace
 
-absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, Executor& executor,
+absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, Executor& executor,
                                             const ProgressFn& progress, const MergedFn& on_merged) {
-  if (!(scale > 0) || !std::isfinite(scale)) {
-    return absl::InvalidArgumentError(absl::StrCat("scale must be positive, not ", scale));
+  if (e.scale == 0) {
+    return absl::FailedPreconditionError("the experiment is not scaled (experiment::Scaled)");
   }
   ExperimentRun run;
-  run.counts = ScaledCounts(e.spec, scale);
+  run.counts = CountsOf(e.spec);
   const std::vector<int> ks(e.spec.opponent_counts().begin(), e.spec.opponent_counts().end());
   const int nk = static_cast<int>(ks.size());
   const std::map<Phase, int> total = {{Phase::PHASE_TRAIN, run.counts.training * nk},

@@ -5,7 +5,8 @@
 // remote workers for the coordinator), so both give the same bytes.
 //
 //   PoolExecutor pool(experiment, /*threads=*/2);        // worker/pool_executor.h
-//   absl::StatusOr<ExperimentRun> run = RunExperiment(experiment, 0.1, pool, on_progress);
+//   absl::StatusOr<Experiment> scaled = Scaled(experiment, 0.1);   // experiment/spec.h
+//   absl::StatusOr<ExperimentRun> run = RunExperiment(*scaled, pool, on_progress);
 //   run->merged ... run->rl_plans[3][0] (role of team member 0, 3 opponents) ...
 //
 // RL chains (§3.6.3): one per opponent count, each team member with its own copy of the
@@ -80,11 +81,12 @@ using RoundRunner = std::function<absl::StatusOr<std::vector<TrialResult>>(
     const std::vector<TrialRequest>& round, size_t offset)>;
 absl::StatusOr<ChainRun> RunChainRounds(const ChainSegment& segment, const RoundRunner& run_round);
 
-// Trials per opponent count after --scale (each at least 1).
+// Trials per opponent count: the spec's counts (scaled by experiment::Scaled), each at
+// least 1.
 struct TrialCounts {
   int training = 0, test = 0, rl = 0;
 };
-TrialCounts ScaledCounts(const mural::v1::ExperimentSpec& spec, double scale);
+TrialCounts CountsOf(const mural::v1::ExperimentSpec& spec);
 
 struct ExperimentRun {
   TrialCounts counts;
@@ -102,7 +104,9 @@ using ProgressFn = std::function<void(Phase phase, int done, int total)>;
 // Called once, with the merged plan, before the application phases start.
 using MergedFn = std::function<void(const plans::Plan& merged)>;
 
-absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, double scale, Executor& executor,
+// `e` must be scaled (Scaled; kFailedPrecondition otherwise): the scale is applied once,
+// where the experiment enters, and never again here.
+absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, Executor& executor,
                                             const ProgressFn& progress = nullptr,
                                             const MergedFn& merged = nullptr);
 

@@ -1,6 +1,6 @@
 #include "experiment/limits.h"
 
-#include <cmath>
+#include <algorithm>
 
 #include "absl/strings/str_cat.h"
 
@@ -19,14 +19,11 @@ absl::Status CheckTextLimits(const std::string& spec, const std::string& plan,
   return absl::OkStatus();
 }
 
-absl::Status CheckLimits(const mural::v1::ExperimentSpec& spec, double scale,
-                         const Limits& limits) {
-  if (!(scale > 0) || !std::isfinite(scale)) {
-    return absl::InvalidArgumentError(absl::StrCat("scale must be a positive number, not ", scale));
-  }
+absl::Status CheckLimits(const mural::v1::ExperimentSpec& spec, const Limits& limits) {
   const double counts = spec.opponent_counts_size();
-  // In doubles: n * scale * counts overflows no int here, whatever the spec says.
-  auto trials = [&](int n) { return std::max(1.0, std::round(n * scale)) * counts; };
+  // In doubles: n * counts overflows no int here, whatever the spec says (the driver runs
+  // at least one trial of each phase).
+  auto trials = [&](int n) { return std::max(1, n) * counts; };
   struct Phase {
     const char* field;
     const char* name;
@@ -41,7 +38,7 @@ absl::Status CheckLimits(const mural::v1::ExperimentSpec& spec, double scale,
     total += t;
     if (t > static_cast<double>(limits.max_trials_per_phase)) {
       return absl::InvalidArgumentError(
-          absl::StrCat(p.field, " ", p.n, " x scale ", scale, " x ", counts,
+          absl::StrCat(p.field, " ", p.n, " (after --scale) x ", counts,
                        " opponent counts = ", static_cast<int64_t>(std::min(t, 9e18)), " ", p.name,
                        " trials, over the limit of ", limits.max_trials_per_phase, " per phase"));
     }

@@ -2,9 +2,9 @@
 // the coordinator to 3 GB). `mural run` keeps to the defaults; `mural-coordinator` takes
 // them as flags. Checked where a spec enters: at submit, at resume, before `mural run`.
 //
-//   absl::Status s = CheckLimits(spec, /*scale=*/0.5, Limits{});
-//   // INVALID_ARGUMENT: "training_trials 2147483647 x scale 0.5 x 5 opponent counts =
-//   //   5368709118 training trials, over the limit of 10000000 per phase"
+//   absl::Status s = CheckLimits(scaled->spec, Limits{});   // after experiment::Scaled
+//   // INVALID_ARGUMENT: "training_trials 1073741824 (after --scale) x 5 opponent counts =
+//   //   5368709120 training trials, over the limit of 10000000 per phase"
 #ifndef MURAL_EXPERIMENT_LIMITS_H_
 #define MURAL_EXPERIMENT_LIMITS_H_
 
@@ -35,8 +35,9 @@ struct Limits {
 absl::Status CheckTextLimits(const std::string& spec, const std::string& plan,
                              const Limits& limits);
 
-// OK, or INVALID_ARGUMENT naming the field, what it comes to, and the limit.
-absl::Status CheckLimits(const mural::v1::ExperimentSpec& spec, double scale, const Limits& limits);
+// OK, or INVALID_ARGUMENT naming the field, what it comes to, and the limit. `spec` has its
+// trial counts as they will run: scaled (experiment::Scaled).
+absl::Status CheckLimits(const mural::v1::ExperimentSpec& spec, const Limits& limits);
 
 }  // namespace mural::experiment
 

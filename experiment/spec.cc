@@ -1,7 +1,9 @@
 #include "experiment/spec.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <set>
@@ -199,17 +201,41 @@ absl::StatusOr<Experiment> LoadExperiment(const std::string& path) {
                     *std::move(plan_text)};
 }
 
+absl::Status CheckScale(double scale) {
+  if (!std::isfinite(scale) || !(scale > 0) || scale > 100) {
+    return absl::InvalidArgumentError(absl::StrCat("scale must be in (0, 100], not ", scale));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<double> ParseScale(std::string_view text) {
   double scale = 0;
   const char* first = text.data();
   const char* last = first + text.size();
   // from_chars: no leading space or '+', no hex; "nan" and "inf" parse and fail the range.
   const auto [end, ec] = std::from_chars(first, last, scale);
-  if (text.empty() || ec != std::errc() || end != last || !std::isfinite(scale) || !(scale > 0) ||
-      scale > 100) {
+  if (text.empty() || ec != std::errc() || end != last || !CheckScale(scale).ok()) {
     return absl::InvalidArgumentError("--scale is a number in (0, 100]");
   }
   return scale;
+}
+
+absl::StatusOr<Experiment> Scaled(Experiment e, double scale) {
+  MURAL_RETURN_IF_ERROR(CheckScale(scale));
+  if (e.scale != 0) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("the experiment is already scaled (by ", e.scale, ")"));
+  }
+  // Clamped to int32: CheckLimits refuses such a spec, but nothing may overflow before.
+  auto scaled = [&](int n) {
+    return static_cast<int32_t>(std::clamp(std::round(n * scale), 1.0, 2147483647.0));
+  };
+  mural::v1::ExperimentSpec& s = e.spec;
+  s.set_training_trials(scaled(s.training_trials()));
+  s.set_test_trials(scaled(s.test_trials()));
+  s.set_rl_trials(scaled(s.rl_trials()));
+  e.scale = scale;
+  return e;
 }
 
 Scenario MakeScenario(const mural::v1::ExperimentSpec& spec, ScenarioSet set, int opponents,

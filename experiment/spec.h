@@ -27,6 +27,9 @@ struct Experiment {
   // so the coordinator gets the checked bytes and never opens a path a user named.
   std::string spec_text;
   std::string plan_text;
+  // The --scale that Scaled applied to spec's trial counts; 0 until then (RunExperiment
+  // wants it applied). spec_text is the text before it: a job stores it with the scale.
+  double scale = 0;
 };
 
 // Reads (base/read_file.h), parses and validates the spec file at `path` and the plan its
@@ -52,10 +55,19 @@ absl::StatusOr<mural::v1::ExperimentSpec> ParseSpec(const std::string& text,
 absl::Status ValidateSpec(const mural::v1::ExperimentSpec& spec, const plans::Plan& plan,
                           const std::string& filename);
 
+// The one rule for a scale, whether it came as a flag or over the wire: a finite number in
+// (0, 100]. Anything else is kInvalidArgument "scale must be in (0, 100], not X".
+absl::Status CheckScale(double scale);
 // The --scale of `mural run` and `mural job submit` (trial counts are multiplied by it): a
-// finite decimal number in (0, 100], nothing before or after it. Anything else (0,
-// negative, nan, inf, "1x", " 1", "") is kInvalidArgument "--scale is a number in (0, 100]".
+// decimal number CheckScale takes, nothing before or after it. Anything else (0, negative,
+// nan, inf, "1x", " 1", "") is kInvalidArgument "--scale is a number in (0, 100]".
 absl::StatusOr<double> ParseScale(std::string_view text);
+// `e` with the scale applied, once, where the experiment enters (`mural run`, the
+// coordinator's submit and resume): training_trials, test_trials and rl_trials multiplied
+// by `scale` and rounded, each at least 1 (and at most INT32_MAX, which CheckLimits
+// refuses). 2500 x 0.1 -> 250; 25 x 0.1 -> 3 (2.5 rounds away from zero); 3 x 0.1 -> 1.
+// Errors: a scale CheckScale refuses; an experiment already scaled (kFailedPrecondition).
+absl::StatusOr<Experiment> Scaled(Experiment e, double scale);
 
 enum class ScenarioSet { kTraining, kTest };
 

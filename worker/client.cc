@@ -190,11 +190,11 @@ std::optional<WorkerClient::Results> WorkerClient::RunTask(const mural::v1::Task
   }
   const absl::StatusOr<Results> results = [&]() -> absl::StatusOr<Results> {
     MURAL_RETURN_IF_ERROR(problem);
-    MURAL_ASSIGN_OR_RETURN(std::shared_ptr<const experiment::Experiment> e,
-                           ExperimentFor(t, *held[0]));
+    MURAL_ASSIGN_OR_RETURN(std::shared_ptr<const mural::v1::ExperimentSpec> spec,
+                           SpecFor(t, *held[0]));
     std::vector<const plans::Plan*> plans;
     for (const auto& p : held) plans.push_back(p.get());
-    return RunTrials(t, *e, plans);
+    return RunTrials(t, *spec, plans);
   }();
   if (!results.ok()) {
     std::cerr << "mural-worker: task " << t.task() << ": " << results.status().message() << "\n";
@@ -204,7 +204,7 @@ std::optional<WorkerClient::Results> WorkerClient::RunTask(const mural::v1::Task
 }
 
 absl::StatusOr<WorkerClient::Results> WorkerClient::RunTrials(
-    const mural::v1::Task& t, const experiment::Experiment& e,
+    const mural::v1::Task& t, const mural::v1::ExperimentSpec& spec,
     const std::vector<const plans::Plan*>& plans) {
   if (t.count() > 1 && t.phase() == experiment::Phase::PHASE_RL) {
     // A piece of an RL chain: its rounds one after the other, reinforcing as the driver.
@@ -217,7 +217,7 @@ absl::StatusOr<WorkerClient::Results> WorkerClient::RunTrials(
                 size_t) -> absl::StatusOr<Results> {
               Results out;
               for (const experiment::TrialRequest& q : round) {
-                MURAL_ASSIGN_OR_RETURN(experiment::TrialResult r, RunRequest(e, q));
+                MURAL_ASSIGN_OR_RETURN(experiment::TrialResult r, RunRequest(spec, q));
                 out.push_back(std::move(r));
               }
               return out;
@@ -228,7 +228,7 @@ absl::StatusOr<WorkerClient::Results> WorkerClient::RunTrials(
   for (int j = 0; j < std::max(1, t.count()); ++j) {
     const experiment::TrialRequest q{t.phase(), t.opponents(), static_cast<int>(t.index()) + j,
                                      plans};
-    MURAL_ASSIGN_OR_RETURN(experiment::TrialResult r, RunRequest(e, q));
+    MURAL_ASSIGN_OR_RETURN(experiment::TrialResult r, RunRequest(spec, q));
     out.push_back(std::move(r));
   }
   return out;
@@ -315,22 +315,40 @@ void WorkerClient::Cache(const std::string& hash, std::shared_ptr<const plans::P
   }
 }
 
-// A job's experiment, parsed once per job rather than per task (the spec is checked
-// against the task's first plan: every version of a job's plan has the same roles).
-absl::StatusOr<std::shared_ptr<const experiment::Experiment>> WorkerClient::ExperimentFor(
+// The spec is checked against the task's first plan once, on arrival: every version of a
+// job's plan has the same roles. Its trial counts are the coordinator's business.
+absl::StatusOr<std::shared_ptr<const mural::v1::ExperimentSpec>> WorkerClient::SpecFor(
     const mural::v1::Task& t, const plans::Plan& plan) {
+  absl::MutexLock fetching(&spec_mu_);  // threads that ask at once wait for the one fetch
   {
     absl::MutexLock lock(&mu_);
-    auto it = experiments_.find(t.job());
-    if (it != experiments_.end() && it->second.first == t.spec()) return it->second.second;
+    if (auto it = specs_.find(t.job()); it != specs_.end()) return it->second;
   }
-  MURAL_ASSIGN_OR_RETURN(experiment::Experiment e,
-                         experiment::ExperimentFromText(t.spec(), plans::PrintPlan(plan),
-                                                        absl::StrCat("job ", t.job())));
-  auto shared = std::make_shared<const experiment::Experiment>(std::move(e));
+  mural::v1::GetJobSpecRequest req;
+  req.set_job(t.job());
+  mural::v1::GetJobSpecResponse resp;
+  for (int attempt = 0;; ++attempt) {
+    grpc::ClientContext ctx;
+    Prepare(ctx);
+    const grpc::Status s = stub_->GetJobSpec(&ctx, req, &resp);
+    if (s.ok()) break;
+    if (s.error_code() != grpc::StatusCode::UNAVAILABLE || Stopping()) {
+      return absl::UnavailableError(absl::StrCat("job ", t.job(), ": ", s.error_message()));
+    }
+    Backoff(attempt);
+  }
+  MURAL_RETURN_IF_ERROR(
+      experiment::ValidateSpec(resp.spec(), plan, absl::StrCat("job ", t.job(), " (spec)")));
+  if (resp.spec().team_size() != t.plan_hashes_size()) {
+    return absl::InvalidArgumentError(absl::StrCat("job ", t.job(), ": a task of ",
+                                                   t.plan_hashes_size(), " plans for a team of ",
+                                                   resp.spec().team_size()));
+  }
+  auto shared = std::make_shared<const mural::v1::ExperimentSpec>(std::move(*resp.mutable_spec()));
   absl::MutexLock lock(&mu_);
-  if (experiments_.size() >= 16) experiments_.clear();
-  experiments_[t.job()] = {t.spec(), shared};
+  ++counters_.specs_fetched;
+  if (specs_.size() >= 16) specs_.clear();  // a worker serves a few jobs at a time
+  specs_[t.job()] = shared;
   return shared;
 }
 

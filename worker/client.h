@@ -62,6 +62,7 @@ class WorkerClient {
     int64_t report_retries = 0;     // ReportResults calls repeated while the coordinator was away
     int64_t plans_fetched = 0;      // whole plan versions asked for with GetPlan
     int64_t plans_from_deltas = 0;  // versions made here from a cached base and RL deltas
+    int64_t specs_fetched = 0;      // job specs asked for with GetJobSpec (once per job)
   };
 
   WorkerClient(std::unique_ptr<mural::v1::WorkerService::StubInterface> stub, Options options);
@@ -108,16 +109,19 @@ class WorkerClient {
   std::shared_ptr<const plans::Plan> FromDeltas(const mural::v1::Task& t, int member);
   absl::StatusOr<std::shared_ptr<const plans::Plan>> Fetch(const std::string& hash);
   void Cache(const std::string& hash, std::shared_ptr<const plans::Plan> plan);
-  absl::StatusOr<std::shared_ptr<const experiment::Experiment>> ExperimentFor(
-      const mural::v1::Task& t, const plans::Plan& plan);
-  absl::StatusOr<Results> RunTrials(const mural::v1::Task& t, const experiment::Experiment& e,
+  // A job's spec (GetJobSpec), asked for once per job and kept by job id; checked against
+  // the task's plans (roles, team size) on arrival.
+  absl::StatusOr<std::shared_ptr<const mural::v1::ExperimentSpec>> SpecFor(const mural::v1::Task& t,
+                                                                           const plans::Plan& plan);
+  absl::StatusOr<Results> RunTrials(const mural::v1::Task& t, const mural::v1::ExperimentSpec& spec,
                                     const std::vector<const plans::Plan*>& plans);
   bool Stopping() const { return options_.stop->load(); }
 
   std::unique_ptr<mural::v1::WorkerService::StubInterface> stub_;
   Options options_;
   std::atomic<int64_t> lease_ms_{20000};
-  absl::Mutex register_mu_;  // one re-registration at a time
+  absl::Mutex register_mu_;                        // one re-registration at a time
+  absl::Mutex spec_mu_ ABSL_ACQUIRED_BEFORE(mu_);  // one GetJobSpec at a time
   absl::Mutex mu_;
   std::string id_ ABSL_GUARDED_BY(mu_);
   Counters counters_ ABSL_GUARDED_BY(mu_);
@@ -127,9 +131,8 @@ class WorkerClient {
   std::set<int64_t> lost_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::shared_ptr<const plans::Plan>> plans_ ABSL_GUARDED_BY(mu_);
   std::deque<std::string> plan_order_ ABSL_GUARDED_BY(mu_);  // plans_ keys, oldest first
-  // job -> (spec text, experiment)
-  std::map<int64_t, std::pair<std::string, std::shared_ptr<const experiment::Experiment>>>
-      experiments_ ABSL_GUARDED_BY(mu_);
+  std::map<int64_t, std::shared_ptr<const mural::v1::ExperimentSpec>> specs_
+      ABSL_GUARDED_BY(mu_);  // job ->
 };
 
 }  // namespace mural::worker

@@ -10,7 +10,7 @@
 
 namespace mural::worker {
 
-absl::StatusOr<experiment::TrialResult> RunRequest(const experiment::Experiment& e,
+absl::StatusOr<experiment::TrialResult> RunRequest(const mural::v1::ExperimentSpec& spec,
                                                    const experiment::TrialRequest& request) {
   using experiment::Phase;
   const std::optional<agent::Mode> mode = ModeFor(request.phase);
@@ -21,8 +21,8 @@ absl::StatusOr<experiment::TrialResult> RunRequest(const experiment::Experiment&
   const experiment::ScenarioSet set = request.phase == Phase::PHASE_TRAIN
                                           ? experiment::ScenarioSet::kTraining
                                           : experiment::ScenarioSet::kTest;
-  return RunTrial(e, request.plans, *mode,
-                  experiment::MakeScenario(e.spec, set, request.opponents, request.index));
+  return RunTrial(spec, request.plans, *mode,
+                  experiment::MakeScenario(spec, set, request.opponents, request.index));
 }
 
 absl::StatusOr<std::vector<experiment::TrialResult>> PoolExecutor::Run(
@@ -44,7 +44,7 @@ absl::StatusOr<std::vector<experiment::TrialResult>> PoolExecutor::Run(
             +[](int* free) { return *free > 0; }, &free_));
         --free_;
       }
-      absl::StatusOr<experiment::TrialResult> r = RunRequest(e_, requests[i]);
+      absl::StatusOr<experiment::TrialResult> r = RunRequest(e_.spec, requests[i]);
       {
         absl::MutexLock lock(&mu_);
         ++free_;

@@ -4,7 +4,7 @@
 // and search) share the pool's `threads` trial slots, so the machine is never oversubscribed.
 //
 //   PoolExecutor pool(experiment, /*threads=*/2);
-//   absl::StatusOr<ExperimentRun> run = experiment::RunExperiment(experiment, 1.0, pool);
+//   absl::StatusOr<ExperimentRun> run = experiment::RunExperiment(scaled_experiment, pool);
 #ifndef MURAL_WORKER_POOL_EXECUTOR_H_
 #define MURAL_WORKER_POOL_EXECUTOR_H_
 
@@ -35,7 +35,7 @@ class PoolExecutor : public experiment::Executor {
 // One request as a trial: its scenario (training set for training, test set otherwise) and
 // the mode of its phase.
 // Errors: RunTrial's, and a request of no known phase.
-absl::StatusOr<experiment::TrialResult> RunRequest(const experiment::Experiment& e,
+absl::StatusOr<experiment::TrialResult> RunRequest(const mural::v1::ExperimentSpec& spec,
                                                    const experiment::TrialRequest& request);
 
 }  // namespace mural::worker

@@ -26,26 +26,26 @@ std::optional<agent::Mode> ModeFor(experiment::Phase phase) {
   }
 }
 
-absl::StatusOr<TrialResult> RunTrial(const experiment::Experiment& e, const plans::Plan& plan,
+absl::StatusOr<TrialResult> RunTrial(const mural::v1::ExperimentSpec& spec, const plans::Plan& plan,
                                      agent::Mode mode, const experiment::Scenario& scenario,
                                      const std::string& log_path) {
   std::unique_ptr<arena::Field> field = arena::InProcessField(scenario.seed);
-  return RunTrialOn(*field, e, plan, mode, scenario, log_path);
+  return RunTrialOn(*field, spec, plan, mode, scenario, log_path);
 }
 
-absl::StatusOr<TrialResult> RunTrial(const experiment::Experiment& e,
+absl::StatusOr<TrialResult> RunTrial(const mural::v1::ExperimentSpec& spec,
                                      const std::vector<const plans::Plan*>& plans, agent::Mode mode,
                                      const experiment::Scenario& scenario) {
   std::unique_ptr<arena::Field> field = arena::InProcessField(scenario.seed);
-  return RunTrialOn(*field, e, plans, mode, scenario);
+  return RunTrialOn(*field, spec, plans, mode, scenario);
 }
 
-absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Experiment& e,
+absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const mural::v1::ExperimentSpec& spec,
                                        const plans::Plan& plan, agent::Mode mode,
                                        const experiment::Scenario& scenario,
                                        const std::string& log_path) {
   const std::vector<const plans::Plan*> plans(scenario.team.size(), &plan);
-  return RunTrialOn(field, e, plans, mode, scenario, log_path);
+  return RunTrialOn(field, spec, plans, mode, scenario, log_path);
 }
 
 namespace {
@@ -60,14 +60,15 @@ class Trial {
 
   // Parks the field's pooled players, then takes and places the team (each with its plan,
   // in the spec's team order), the opponents and the ball.
-  absl::Status Place(const experiment::Experiment& e, const std::vector<const plans::Plan*>& plans,
-                     agent::Mode mode, const experiment::Scenario& scenario) {
+  absl::Status Place(const mural::v1::ExperimentSpec& spec,
+                     const std::vector<const plans::Plan*>& plans, agent::Mode mode,
+                     const experiment::Scenario& scenario) {
     members_.reserve(scenario.team.size() + scenario.opponents.size());
     MURAL_RETURN_IF_ERROR(field_.ParkAll());
     agent::PlanAgent::Options options;
     options.mode = mode;
-    options.gridunit = e.spec.gridunit();
-    options.search_depth = e.spec.search_depth();
+    options.gridunit = spec.gridunit();
+    options.search_depth = spec.search_depth();
     for (size_t i = 0; i < scenario.team.size(); ++i) {
       options.seed = scenario.seed + 17 * (i + 1);
       absl::StatusOr<Member*> m = Add("MuRAL", scenario.team[i]);
@@ -160,7 +161,7 @@ class Trial {
 
 }  // namespace
 
-absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Experiment& e,
+absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const mural::v1::ExperimentSpec& spec,
                                        const std::vector<const plans::Plan*>& plans,
                                        agent::Mode mode, const experiment::Scenario& scenario,
                                        const std::string& log_path) {
@@ -168,13 +169,13 @@ absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Ex
     return absl::InvalidArgumentError("one plan per team member is needed");
   }
   Trial trial(field);
-  MURAL_RETURN_IF_ERROR(trial.Place(e, plans, mode, scenario));
+  MURAL_RETURN_IF_ERROR(trial.Place(spec, plans, mode, scenario));
   MURAL_RETURN_IF_ERROR(trial.OpenLog(log_path));
   // Before kick-off the clock stands and the players look around.
-  for (int i = 0; i < e.spec.look_cycles(); ++i) MURAL_RETURN_IF_ERROR(trial.Cycle().status());
+  for (int i = 0; i < spec.look_cycles(); ++i) MURAL_RETURN_IF_ERROR(trial.Cycle().status());
   MURAL_RETURN_IF_ERROR(field.PlayOn());
   TrialResult result;
-  for (int c = 0; c < e.spec.cycle_limit(); ++c) {
+  for (int c = 0; c < spec.cycle_limit(); ++c) {
     MURAL_ASSIGN_OR_RETURN(const bool all_done, trial.Cycle());
     result.cycles = c + 1;
     if (all_done) break;

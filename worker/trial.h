@@ -3,7 +3,7 @@
 // intercepting in application) and the trainer's placement. It ends when every team agent
 // has finished its plan or the cycle limit passes. Same inputs, identical result.
 //
-//   TrialResult r = RunTrial(experiment, experiment.plan, agent::Mode::kTraining, scenario);
+//   TrialResult r = RunTrial(experiment.spec, experiment.plan, agent::Mode::kTraining, scenario);
 #ifndef MURAL_WORKER_TRIAL_H_
 #define MURAL_WORKER_TRIAL_H_
 
@@ -32,11 +32,11 @@ using experiment::TrialResult;
 // `plan` carries the casebase for retrieval and RL (the experiment's skeletal plan for
 // training and search).
 // Errors: a game log that cannot be written; nothing else fails in-process.
-absl::StatusOr<TrialResult> RunTrial(const experiment::Experiment& e, const plans::Plan& plan,
+absl::StatusOr<TrialResult> RunTrial(const mural::v1::ExperimentSpec& spec, const plans::Plan& plan,
                                      agent::Mode mode, const experiment::Scenario& scenario,
                                      const std::string& log_path = "");
 // Each team member (in the spec's team order) with its own plan: RL's per-role copies.
-absl::StatusOr<TrialResult> RunTrial(const experiment::Experiment& e,
+absl::StatusOr<TrialResult> RunTrial(const mural::v1::ExperimentSpec& spec,
                                      const std::vector<const plans::Plan*>& plans, agent::Mode mode,
                                      const experiment::Scenario& scenario);
 
@@ -45,11 +45,11 @@ absl::StatusOr<TrialResult> RunTrial(const experiment::Experiment& e,
 // ("MuRAL") and opponents ("Opp") taken from the pools and placed. A game log needs the
 // in-process world. Errors: a player that cannot connect, a trainer command the server
 // refuses, a lost server (a player's receive timed out), a game log that cannot be written.
-absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Experiment& e,
+absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const mural::v1::ExperimentSpec& spec,
                                        const plans::Plan& plan, agent::Mode mode,
                                        const experiment::Scenario& scenario,
                                        const std::string& log_path = "");
-absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const experiment::Experiment& e,
+absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const mural::v1::ExperimentSpec& spec,
                                        const std::vector<const plans::Plan*>& plans,
                                        agent::Mode mode, const experiment::Scenario& scenario,
                                        const std::string& log_path = "");

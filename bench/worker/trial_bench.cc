@@ -26,7 +26,7 @@ plans::Plan Trained(const experiment::Experiment& e) {
   std::vector<plans::Plan> won;
   for (int i = 0; i < 50; ++i) {
     const worker::TrialResult r =
-        worker::RunTrial(e, e.plan, agent::Mode::kTraining,
+        worker::RunTrial(e.spec, e.plan, agent::Mode::kTraining,
                          experiment::MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 1, i))
             .value();
     if (r.success) won.push_back(worker::PlanWithCases(e.plan, worker::RetainedCases(r)));
@@ -54,7 +54,7 @@ void BM_Trial(benchmark::State& state) {
   long cycles = 0, successes = 0;
   for (auto _ : state) {
     const worker::TrialResult r =
-        worker::RunTrial(*e, plan, mode,
+        worker::RunTrial(e->spec, plan, mode,
                          experiment::MakeScenario(e->spec, set, 1 + index % 5, index))
             .value();
     cycles += r.cycles;

@@ -97,9 +97,10 @@ TEST_F(RunCommandInputsTest, RunRefusesAJobBeyondTheLimits) {
   testing::WriteFile(dir_ + "/huge.textpb", spec);
   const Exited r = RunBounded({"run", dir_ + "/huge.textpb", "--out", dir_ + "/out"}, dir_);
   EXPECT_EQ(r.code, 1) << r.err;
-  EXPECT_NE(r.err.find("training_trials 2147483647 x scale 1 x 5 opponent counts = 10737418235 "
-                       "training trials, over the limit of 10000000 per phase"),
-            std::string::npos)
+  EXPECT_NE(
+      r.err.find("training_trials 2147483647 (after --scale) x 5 opponent counts = 10737418235 "
+                 "training trials, over the limit of 10000000 per phase"),
+      std::string::npos)
       << r.err;
 }
 

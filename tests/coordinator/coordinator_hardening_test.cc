@@ -256,7 +256,7 @@ TEST(CoordinatorHardeningTest, JobsBeyondTheLimitsAreRefusedAtSubmitAndFailAtRes
   // 100 trials per count and phase: 500 per phase, 2000 in all, within the limits.
   const std::string small =
       set(set(set(Spec(), "training_trials", "100"), "test_trials", "100"), "rl_trials", "100");
-  ASSERT_TRUE(experiment::CheckLimits(*experiment::ParseSpec(small, "small"), 1, o.limits).ok());
+  ASSERT_TRUE(experiment::CheckLimits(*experiment::ParseSpec(small, "small"), o.limits).ok());
   auto with = [&](const std::string& field, const std::string& value) {
     return set(small, field, value);
   };
@@ -267,10 +267,11 @@ TEST(CoordinatorHardeningTest, JobsBeyondTheLimitsAreRefusedAtSubmitAndFailAtRes
   };
   const std::vector<Case> cases = {
       {with("training_trials", "2147483647"), 1,
-       "training_trials 2147483647 x scale 1 x 5 opponent counts = 10737418235 training trials, "
+       "training_trials 2147483647 (after --scale) x 5 opponent counts = 10737418235 training "
+       "trials, "
        "over the limit of 1000 per phase"},
       {with("training_trials", "2147483647"), 100, "over the limit of 1000 per phase"},
-      {with("rl_trials", "300"), 1, "rl_trials 300 x scale 1 x 5 opponent counts = 1500 rl"},
+      {with("rl_trials", "300"), 1, "rl_trials 300 (after --scale) x 5 opponent counts = 1500 rl"},
       {with("test_trials", "160"), 1, "the job has 2600 trials in all, over the limit of 2500"},
       {with("cycle_limit", "100000"), 1, "cycle_limit 100000 is over the limit of 6000"},
   };

@@ -104,9 +104,8 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
         }
         member_plans.push_back(plans[h].get());
       }
-      absl::StatusOr<experiment::Experiment> e =
-          experiment::ExperimentFromText(t.spec(), plan_text, "task");
-      ASSERT_TRUE(e.ok());
+      absl::StatusOr<mural::v1::ExperimentSpec> spec = c.JobSpec(t.job());  // as workers ask
+      ASSERT_TRUE(spec.ok()) << spec.status();
       const experiment::Phase phase = t.phase();
       ASSERT_TRUE(worker::ModeFor(phase).has_value()) << phase;
       std::vector<experiment::TrialResult> results;
@@ -115,7 +114,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
         for (int j = 0; j < t.count(); ++j) {
           experiment::TrialRequest q{phase, t.opponents(), static_cast<int>(t.index()) + j,
                                      member_plans};
-          results.push_back(worker::RunRequest(*e, q).value());
+          results.push_back(worker::RunRequest(*spec, q).value());
         }
       } else if (t.count() > 1) {  // a piece of an RL chain, round after round
         ++outcomes["chain pieces"];
@@ -125,7 +124,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
             [&](const std::vector<experiment::TrialRequest>& round, size_t) {
               std::vector<experiment::TrialResult> out;
               for (const experiment::TrialRequest& q : round) {
-                out.push_back(worker::RunRequest(*e, q).value());
+                out.push_back(worker::RunRequest(*spec, q).value());
               }
               return absl::StatusOr<std::vector<experiment::TrialResult>>(std::move(out));
             });
@@ -133,7 +132,7 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
         results = std::move(piece->results);
       } else {
         experiment::TrialRequest q{phase, t.opponents(), static_cast<int>(t.index()), member_plans};
-        results.push_back(worker::RunRequest(*e, q).value());
+        results.push_back(worker::RunRequest(*spec, q).value());
       }
       std::vector<mural::v1::TrialResult> protos;
       for (const experiment::TrialResult& r : results) protos.push_back(experiment::ToProto(r));
@@ -181,10 +180,10 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
 
   // The same bytes as the local pool.
   absl::StatusOr<experiment::Experiment> e =
-      experiment::ExperimentFromText(spec_text, plan_text, "spec");
+      experiment::Scaled(*experiment::ExperimentFromText(spec_text, plan_text, "spec"), 0.01);
   ASSERT_TRUE(e.ok());
   worker::PoolExecutor pool(*e, 2);
-  absl::StatusOr<experiment::ExperimentRun> local = experiment::RunExperiment(*e, 0.01, pool);
+  absl::StatusOr<experiment::ExperimentRun> local = experiment::RunExperiment(*e, pool);
   ASSERT_TRUE(local.ok());
   // The job's running counts end at the totals, with the report's retrieval and search rates.
   const experiment::Report report = experiment::BuildReport(*e, *local);
@@ -229,9 +228,9 @@ TEST(CoordinatorSubmitTest, BadSubmissionsAreRefusedAndStoreNothing) {
               StatusIs(absl::StatusCode::kInvalidArgument, StartsWith("job (plan):1:")));
   EXPECT_THAT(c.Submit(spec, plan, -1),
               StatusIs(absl::StatusCode::kInvalidArgument, "scale must be in (0, 100], not -1"));
-  EXPECT_THAT(
-      c.Submit(std::string(2 << 20, ' '), plan, 1),
-      StatusIs(absl::StatusCode::kInvalidArgument, StartsWith("the spec is over the limit of ")));
+  EXPECT_THAT(c.Submit(std::string(2 << 20, ' '), plan, 1),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       StartsWith("beyond the limits: the spec is over the limit of ")));
   EXPECT_TRUE(c.ListJobs()->empty());
   EXPECT_THAT(c.GetJob(1), StatusIs(absl::StatusCode::kNotFound, "no job 1"));
   EXPECT_THAT(c.Lease("w", 0),

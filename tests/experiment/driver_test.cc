@@ -12,6 +12,7 @@
 #include "experiment/spec.h"
 #include "gtest/gtest.h"
 #include "tests/common/files.h"
+#include "tests/common/status_matchers.h"
 
 namespace mural::experiment {
 namespace {
@@ -61,7 +62,11 @@ TEST(DriverWindowTest, ManyTrialsAreAskedForInBoundedWindowsAndComeBackInOrder) 
   e->spec.set_test_trials(9000);       // 90,000 retrieval and search trials
   e->spec.set_rl_trials(10);
   CountingExecutor executor;
-  absl::StatusOr<ExperimentRun> run = RunExperiment(*e, 1, executor);
+  // The scale is applied where an experiment enters; the driver refuses to guess it.
+  EXPECT_THAT(RunExperiment(*e, executor),
+              testing::StatusIs(absl::StatusCode::kFailedPrecondition,
+                                "the experiment is not scaled (experiment::Scaled)"));
+  absl::StatusOr<ExperimentRun> run = RunExperiment(Scaled(*e, 1).value(), executor);
   ASSERT_TRUE(run.ok()) << run.status();
   EXPECT_LE(executor.largest_call(), 4096u);
   // Training alone, or retrieval and search beside the RL chains (rounds of 1: 5 at a time).

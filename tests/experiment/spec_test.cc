@@ -275,6 +275,34 @@ TEST(ParseScaleTest, OneRuleForEveryCommand) {
   }
 }
 
+// The scale is applied once, where an experiment enters: each trial count times the scale,
+// rounded (half away from zero), at least 1, at most INT32_MAX.
+TEST(ScaledTest, MultipliesTheTrialCountsOnce) {
+  absl::StatusOr<Experiment> e = LoadExperiment("plans/experiments/singlepass.textpb");
+  ASSERT_TRUE(e.ok()) << e.status();
+  e->spec.set_training_trials(2500);
+  e->spec.set_test_trials(25);
+  e->spec.set_rl_trials(3);
+  absl::StatusOr<Experiment> s = Scaled(*e, 0.1);
+  ASSERT_THAT(s.status(), IsOk());
+  EXPECT_EQ(s->spec.training_trials(), 250);
+  EXPECT_EQ(s->spec.test_trials(), 3);  // 2.5
+  EXPECT_EQ(s->spec.rl_trials(), 1);    // 0.3, but a phase runs at least one trial
+  EXPECT_EQ(s->scale, 0.1);
+  EXPECT_EQ(s->spec_text, e->spec_text);  // the text as given: a job stores the scale beside it
+  EXPECT_THAT(Scaled(*s, 0.1), StatusIs(absl::StatusCode::kFailedPrecondition,
+                                        "the experiment is already scaled (by 0.1)"));
+  e->spec.set_training_trials(2147483647);
+  EXPECT_EQ(Scaled(*e, 100)->spec.training_trials(), 2147483647);
+  e->spec.set_training_trials(0);
+  EXPECT_EQ(Scaled(*e, 1)->spec.training_trials(), 1);
+  for (double bad : {0.0, -1.0, 100.5, std::nan(""), HUGE_VAL}) {
+    EXPECT_THAT(Scaled(*e, bad), StatusIs(absl::StatusCode::kInvalidArgument,
+                                          StartsWith("scale must be in (0, 100], not ")))
+        << bad;
+  }
+}
+
 TEST(ScenarioTest, APureFunctionOfItsCoordinates) {
   absl::StatusOr<Experiment> e = LoadExperiment("plans/experiments/givengo.textpb");
   ASSERT_TRUE(e.ok());

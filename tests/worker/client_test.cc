@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "coordinator/coordinator.h"
 #include "coordinator/service.h"
 #include "experiment/report.h"
@@ -173,12 +174,19 @@ TEST(WorkerClientTest, RLVersionsAreMadeFromDeltasAndTheJobGivesTheLocalBytes) {
   EXPECT_GT(n.plans_from_deltas, 0);
   EXPECT_GT(n.plans_fetched, 0);  // the skeletal and merged plans, and each chain's first
   EXPECT_EQ(n.leases_lost, 0);
+  // The spec came once for the job's 250 trials, as a message, scaled by the coordinator.
+  EXPECT_EQ(n.specs_fetched, 1);
+  absl::StatusOr<mural::v1::ExperimentSpec> spec = lc.c().JobSpec(job->id());
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(spec->training_trials(), 10);  // Singlepass's 1000 x 0.01
+  EXPECT_EQ(lc.c().JobSpec(job->id() + 1).status(),
+            absl::NotFoundError(absl::StrCat("no running job ", job->id() + 1)));
 
   absl::StatusOr<experiment::Experiment> e =
-      experiment::ExperimentFromText(Spec(), PlanText(), "x");
+      experiment::Scaled(*experiment::ExperimentFromText(Spec(), PlanText(), "x"), 0.01);
   ASSERT_TRUE(e.ok());
   PoolExecutor pool(*e, 2);
-  absl::StatusOr<experiment::ExperimentRun> local = experiment::RunExperiment(*e, 0.01, pool);
+  absl::StatusOr<experiment::ExperimentRun> local = experiment::RunExperiment(*e, pool);
   ASSERT_TRUE(local.ok()) << local.status();
   for (const auto& [name, text] : experiment::RunFiles(*e, *local)) {
     absl::StatusOr<std::string> remote = lc.c().Output(job->id(), name);

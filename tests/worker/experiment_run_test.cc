@@ -25,8 +25,9 @@ experiment::Experiment Load(const std::string& path, int rl_round_size = 1) {
 }
 
 experiment::ExperimentRun RunPipeline(const experiment::Experiment& e, double scale, int threads) {
-  PoolExecutor pool(e, threads);
-  absl::StatusOr<experiment::ExperimentRun> run = experiment::RunExperiment(e, scale, pool);
+  const experiment::Experiment scaled = experiment::Scaled(e, scale).value();
+  PoolExecutor pool(scaled, threads);
+  absl::StatusOr<experiment::ExperimentRun> run = experiment::RunExperiment(scaled, pool);
   EXPECT_TRUE(run.ok()) << run.status();
   return run.ok() ? *std::move(run) : experiment::ExperimentRun{};
 }
@@ -86,7 +87,7 @@ TEST(ExperimentRunTest, RlInRoundsOfOneIsTheSequentialLoop) {
       std::vector<const plans::Plan*> state;
       for (const plans::Plan& p : plans) state.push_back(&p);
       const TrialResult r =
-          RunTrial(e, state, agent::Mode::kRL,
+          RunTrial(e.spec, state, agent::Mode::kRL,
                    experiment::MakeScenario(e.spec, experiment::ScenarioSet::kTest, k, i))
               .value();
       EXPECT_EQ(r, run.results.at(experiment::Phase::PHASE_RL).at(k)[i]) << k << "/" << i;

@@ -46,7 +46,7 @@ class PlanTrialsTest : public testing::TestWithParam<PlanCase> {
     std::vector<plans::Plan> kept;
     for (int i = 0; i < kTrials; ++i) {
       const TrialResult r =
-          RunTrial(e_, e_.plan, agent::Mode::kTraining,
+          RunTrial(e_.spec, e_.plan, agent::Mode::kTraining,
                    MakeScenario(e_.spec, experiment::ScenarioSet::kTraining, 1, i))
               .value();
       if (r.success) kept.push_back(PlanWithCases(e_.plan, RetainedCases(r)));
@@ -64,7 +64,7 @@ class PlanTrialsTest : public testing::TestWithParam<PlanCase> {
 TEST_P(PlanTrialsTest, TrainingSucceedsAndKeepsCasesForTheCriticalRoles) {
   int successes = 0;
   for (int i = 0; i < kTrials; ++i) {
-    const TrialResult r = RunTrial(e_, e_.plan, agent::Mode::kTraining,
+    const TrialResult r = RunTrial(e_.spec, e_.plan, agent::Mode::kTraining,
                                    MakeScenario(e_.spec, experiment::ScenarioSet::kTraining, 1, i))
                               .value();
     if (!r.success) continue;
@@ -91,7 +91,7 @@ TEST_P(PlanTrialsTest, RetrievalWithTheMergedCasesSucceedsAndUsesThem) {
   const plans::Plan trained = Trained();
   int used = 0, successes = 0;
   for (int i = 0; i < kTrials; ++i) {
-    const TrialResult r = RunTrial(e_, trained, agent::Mode::kRetrieval,
+    const TrialResult r = RunTrial(e_.spec, trained, agent::Mode::kRetrieval,
                                    MakeScenario(e_.spec, experiment::ScenarioSet::kTest, 1, i))
                               .value();
     successes += r.success;
@@ -106,7 +106,7 @@ TEST_P(PlanTrialsTest, RetrievalWithTheMergedCasesSucceedsAndUsesThem) {
 
 TEST_P(PlanTrialsTest, ReinforcementChangesOnlyTheCasesUsed) {
   const plans::Plan trained = Trained();
-  const TrialResult r = RunTrial(e_, trained, agent::Mode::kRL,
+  const TrialResult r = RunTrial(e_.spec, trained, agent::Mode::kRL,
                                  MakeScenario(e_.spec, experiment::ScenarioSet::kTest, 1, 0))
                             .value();
   int total_used = 0;
@@ -134,7 +134,7 @@ TEST_P(PlanTrialsTest, ReinforcementChangesOnlyTheCasesUsed) {
 TEST_P(PlanTrialsTest, SearchRunsWithoutCases) {
   int successes = 0;
   for (int i = 0; i < 4; ++i) {
-    const TrialResult r = RunTrial(e_, e_.plan, agent::Mode::kSearch,
+    const TrialResult r = RunTrial(e_.spec, e_.plan, agent::Mode::kSearch,
                                    MakeScenario(e_.spec, experiment::ScenarioSet::kTest, 1, i))
                               .value();
     successes += r.success;
@@ -149,8 +149,8 @@ TEST_P(PlanTrialsTest, SearchRunsWithoutCases) {
 
 TEST_P(PlanTrialsTest, SameInputsSameResult) {
   const experiment::Scenario s = MakeScenario(e_.spec, experiment::ScenarioSet::kTraining, 3, 4);
-  const TrialResult a = RunTrial(e_, e_.plan, agent::Mode::kTraining, s).value();
-  const TrialResult b = RunTrial(e_, e_.plan, agent::Mode::kTraining, s).value();
+  const TrialResult a = RunTrial(e_.spec, e_.plan, agent::Mode::kTraining, s).value();
+  const TrialResult b = RunTrial(e_.spec, e_.plan, agent::Mode::kTraining, s).value();
   EXPECT_EQ(a.success, b.success);
   EXPECT_EQ(a.cycles, b.cycles);
   ASSERT_EQ(a.agents.size(), b.agents.size());

@@ -29,7 +29,7 @@ experiment::Experiment Load(const std::string& path) {
 TEST(TrialTest, AGameLogThatCannotBeWrittenFailsTheTrial) {
   const experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
   const experiment::Scenario s = MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 1, 0);
-  EXPECT_THAT(RunTrial(e, e.plan, agent::Mode::kTraining, s, "/nonexistent-dir/trial.rcg"),
+  EXPECT_THAT(RunTrial(e.spec, e.plan, agent::Mode::kTraining, s, "/nonexistent-dir/trial.rcg"),
               StatusIs(absl::StatusCode::kNotFound,
                        HasSubstr("cannot create game log '/nonexistent-dir/trial.rcg'")));
 }
@@ -51,7 +51,7 @@ TEST(TrialTest, SinglepassTrainingSucceedsAndRetainsCasesForBothRoles) {
   int successes = 0;
   for (int i = 0; i < 10; ++i) {
     const experiment::Scenario s = MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 1, i);
-    const TrialResult r = RunTrial(e, e.plan, agent::Mode::kTraining, s).value();
+    const TrialResult r = RunTrial(e.spec, e.plan, agent::Mode::kTraining, s).value();
     if (!r.success) continue;
     ++successes;
     ASSERT_EQ(r.agents.size(), 2u);
@@ -77,7 +77,7 @@ TEST(TrialTest, RetainedCasesMakeAValidPlan) {
   const experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
   plans::Plan trained = e.plan;
   for (int i = 0; i < 5; ++i) {
-    const TrialResult r = RunTrial(e, e.plan, agent::Mode::kTraining,
+    const TrialResult r = RunTrial(e.spec, e.plan, agent::Mode::kTraining,
                                    MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 2, i))
                               .value();
     if (!r.success) continue;
@@ -102,7 +102,7 @@ TEST(TrialTest, GivengoTrainingCompletesItsThreeSteps) {
   ASSERT_TRUE(e.ok());
   int successes = 0;
   for (int i = 0; i < 10; ++i) {
-    const TrialResult r = RunTrial(*e, e->plan, agent::Mode::kTraining,
+    const TrialResult r = RunTrial(e->spec, e->plan, agent::Mode::kTraining,
                                    MakeScenario(e->spec, experiment::ScenarioSet::kTraining, 1, i))
                               .value();
     if (!r.success) continue;
@@ -158,7 +158,7 @@ TEST(TrialTest, SearchWithoutASolutionFailsTheStepAtOnce) {
   ASSERT_THAT(plan, IsOk());
   for (agent::Mode mode : {agent::Mode::kSearch, agent::Mode::kTraining}) {
     e.spec.set_search_depth(1);
-    const TrialResult shallow = RunTrial(e, *plan, mode, DribbleAheadScenario()).value();
+    const TrialResult shallow = RunTrial(e.spec, *plan, mode, DribbleAheadScenario()).value();
     ASSERT_EQ(shallow.agents.size(), 1u);
     EXPECT_FALSE(shallow.success);
     ASSERT_EQ(shallow.agents[0].steps.size(), 1u);
@@ -169,7 +169,7 @@ TEST(TrialTest, SearchWithoutASolutionFailsTheStepAtOnce) {
     EXPECT_LE(shallow.cycles, 5) << static_cast<int>(mode);
 
     e.spec.set_search_depth(8);
-    const TrialResult deep = RunTrial(e, *plan, mode, DribbleAheadScenario()).value();
+    const TrialResult deep = RunTrial(e.spec, *plan, mode, DribbleAheadScenario()).value();
     ASSERT_EQ(deep.agents.size(), 1u);
     EXPECT_TRUE(deep.success) << static_cast<int>(mode);
     EXPECT_GT(deep.cycles, 5);
