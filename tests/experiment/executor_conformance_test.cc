@@ -255,10 +255,10 @@ struct Observed {
   std::map<Phase, int> done;
 };
 
-// The one place the driver is called (its signature is changing: the spec will come scaled).
+// The one place the driver is called (on an experiment Scaled where it was made).
 absl::StatusOr<ExperimentRun> RunDriver(const Experiment& e, Executor& executor,
                                         std::map<Phase, int>* done) {
-  return RunExperiment(e, /*scale=*/1, executor, [done](Phase p, int d, int) {
+  return RunExperiment(e, executor, [done](Phase p, int d, int) {
     (*done)[p] = std::max((*done)[p], d);  // progress calls are serialized by the driver
   });
 }
@@ -502,7 +502,7 @@ class ExecutorConformanceTest : public ::testing::TestWithParam<Kind> {
   void Load(int rl_round_size) {
     spec_text_ = SpecText(rl_round_size);
     absl::StatusOr<Experiment> e =
-        ExperimentFromText(spec_text_, testing::SinglepassPlan(), "conformance");
+        Scaled(*ExperimentFromText(spec_text_, testing::SinglepassPlan(), "conformance"), 1);
     ASSERT_THAT(e, IsOk());
     e_ = *std::move(e);
   }
@@ -708,7 +708,7 @@ TEST(ReferenceTest, RoundSizesShowInTheResults) {
   std::map<int, std::string> rl;  // round size -> every RL result's bytes, in order
   for (int round : {1, 2, 3}) {
     absl::StatusOr<Experiment> e =
-        ExperimentFromText(SpecText(round), testing::SinglepassPlan(), "conformance");
+        Scaled(*ExperimentFromText(SpecText(round), testing::SinglepassPlan(), "conformance"), 1);
     ASSERT_THAT(e, IsOk());
     worker::PoolExecutor pool(*e, 1);
     const Observed o = ObserveRun(*e, pool);
@@ -725,7 +725,7 @@ TEST(ReferenceTest, RoundSizesShowInTheResults) {
 // another size give other results.
 TEST(FakeExecutorTest, ChainsInRoundsOfAnotherSizeGiveOtherResults) {
   absl::StatusOr<Experiment> e =
-      ExperimentFromText(SpecText(1), testing::SinglepassPlan(), "conformance");
+      Scaled(*ExperimentFromText(SpecText(1), testing::SinglepassPlan(), "conformance"), 1);
   ASSERT_THAT(e, IsOk());
   FakeLoop fake;
   std::vector<std::string> runs;
