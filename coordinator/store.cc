@@ -102,8 +102,12 @@ absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
       SQLITE_OK) {
     const std::string why = db ? sqlite3_errmsg(db) : "out of memory";
+    // The system's reason decides the code: a missing directory is NOT_FOUND, a read-only
+    // one PERMISSION_DENIED; without one (out of memory) it is RESOURCE_EXHAUSTED.
+    const int err = db ? sqlite3_system_errno(db) : 0;
     sqlite3_close(db);
-    return absl::UnavailableError(absl::StrCat(path, ": ", why));
+    return absl::Status(err ? absl::ErrnoToStatusCode(err) : absl::StatusCode::kResourceExhausted,
+                        absl::StrCat(path, ": ", why));
   }
   std::unique_ptr<Store> store(new Store(db));
   sqlite3_busy_timeout(db, 5000);
@@ -246,7 +250,10 @@ absl::StatusOr<std::vector<bool>> Store::PutResults(const std::vector<NewResult>
       st.Bind(4, static_cast<int64_t>(r.key.index));
       st.BindBlob(5, r.result);
       if (st.Step() != SQLITE_DONE) {
-        status = st.Error();
+        // The job's foreign key: a result of a job the store does not hold.
+        status = sqlite3_extended_errcode(db_) == SQLITE_CONSTRAINT_FOREIGNKEY
+                     ? absl::NotFoundError(absl::StrCat("no job ", r.job))
+                     : st.Error();
       } else {
         stored.push_back(sqlite3_changes(db_) > 0);
       }

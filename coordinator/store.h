@@ -68,7 +68,8 @@ class Store {
   absl::StatusOr<std::vector<JobRecord>> ListJobs();
 
   // Stores a trial's serialized result. true when stored now; false when the key was
-  // already there (the first result stays: repeated reports change nothing).
+  // already there (the first result stays: repeated reports change nothing). NOT_FOUND for
+  // a job the store does not hold (PutResults: and nothing of the batch is stored).
   absl::StatusOr<bool> PutResult(int64_t job, const ResultKey& key, const std::string& result);
   absl::StatusOr<std::map<ResultKey, std::string>> Results(int64_t job);
   // The stored results of trials first, first + 1, ... of a phase and opponent count, up to

@@ -177,9 +177,11 @@ absl::StatusOr<std::unique_ptr<GameLogWriter>> GameLogWriter::Open(const std::st
   errno = 0;
   w->out_.open(path, std::ios::out | std::ios::binary | std::ios::trunc);
   if (!w->out_.is_open()) {
+    // The system's reason gives the code: ENOENT NOT_FOUND, EACCES PERMISSION_DENIED, ...
     const int err = errno;
-    return absl::NotFoundError(absl::StrCat("cannot create game log '", path,
-                                            "': ", err ? std::strerror(err) : "open failed"));
+    return absl::Status(err ? absl::ErrnoToStatusCode(err) : absl::StatusCode::kUnknown,
+                        absl::StrCat("cannot create game log '", path,
+                                     "': ", err ? std::strerror(err) : "open failed"));
   }
   const absl::Status s =
       w->Write(absl::StrCat("ULG5\n", FormatServerParamLine(params), "\n", FormatPlayerParamLine(),

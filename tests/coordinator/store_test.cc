@@ -68,14 +68,17 @@ TEST(StoreTest, UnknownJobsAndBadPaths) {
   EXPECT_THAT((*s)->GetJob(42), StatusIs(absl::StatusCode::kNotFound, "no job 42"));
   EXPECT_THAT((*s)->SetJobState(42, experiment::JobState::JOB_STATE_DONE),
               StatusIs(absl::StatusCode::kNotFound, "no job 42"));
-  // A result for a job that does not exist breaks the foreign key and is refused. The code
-  // is SQLite's error passed on as INTERNAL (store.h gives PutResult no contract for an
-  // unknown job; SetJobState says NOT_FOUND).
+  // A result for a job that does not exist breaks the foreign key: NOT_FOUND, as for
+  // SetJobState, and nothing of its batch is stored.
   EXPECT_THAT((*s)->PutResult(42, {kTrain, 1, 0}, "x"),
-              StatusIs(absl::StatusCode::kInternal, HasSubstr("FOREIGN KEY constraint failed")));
-  EXPECT_THAT(
-      Store::Open("/nonexistent-dir/x/store.db"),
-      StatusIs(absl::StatusCode::kUnavailable, StartsWith("/nonexistent-dir/x/store.db: ")));
+              StatusIs(absl::StatusCode::kNotFound, "no job 42"));
+  const int64_t id = *(*s)->CreateJob(JobRecord{});
+  EXPECT_THAT((*s)->PutResults({{id, {kTrain, 1, 7}, "kept?"}, {42, {kTrain, 1, 0}, "x"}}),
+              StatusIs(absl::StatusCode::kNotFound, "no job 42"));
+  EXPECT_EQ((*s)->Results(id)->count({kTrain, 1, 7}), 0u);
+  // The system's reason gives the code: no such directory (ENOENT), a directory (EISDIR).
+  EXPECT_THAT(Store::Open("/nonexistent-dir/x/store.db"),
+              StatusIs(absl::StatusCode::kNotFound, StartsWith("/nonexistent-dir/x/store.db: ")));
 }
 
 // States and phases are stored by name (readable in the sqlite3 shell): a name this build

@@ -334,6 +334,9 @@ TEST_F(GameLogTest, Errors) {
   EXPECT_THAT(GameLogWriter::Open(dir_ + "/no/such/dir/game.rcg", params),
               StatusIs(absl::StatusCode::kNotFound,
                        StartsWith("cannot create game log '" + dir_ + "/no/such/dir/game.rcg': ")));
+  EXPECT_THAT(GameLogWriter::Open(dir_, params),  // a directory (EISDIR)
+              StatusIs(absl::StatusCode::kFailedPrecondition,
+                       "cannot create game log '" + dir_ + "': Is a directory"));
 
   absl::StatusOr<std::unique_ptr<GameLogWriter>> log =
       GameLogWriter::Open(dir_ + "/game.rcg", params);
