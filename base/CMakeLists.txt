@@ -1,12 +1,19 @@
 # The bottom layer every folder may use (DESIGN §2).
 # -> mural_base: reading input files safely (read_file.h), error text that quotes caller
-#    input safely (quote.h), JSON string literals (json_string.h), retry backoff
-#    (backoff.h), SIGINT/SIGTERM as a stop flag (stop_signal.h), an injectable clock
-#    (clock.h); status_macros.h is header-only.
+#    input safely (quote.h), retry backoff (backoff.h), SIGINT/SIGTERM as a stop flag
+#    (stop_signal.h), an injectable clock (clock.h); status_macros.h is header-only.
 mural_cc_library(NAME base
-  SRCS read_file.cc quote.cc backoff.cc json_string.cc stop_signal.cc clock.cc
+  SRCS read_file.cc quote.cc backoff.cc stop_signal.cc clock.cc
   PUBLIC_DEPS absl::status absl::statusor absl::strings absl::time absl::synchronization
     absl::random_random absl::random_bit_gen_ref
+)
+
+# -> mural_json: the one JSON writer (json.h), on nlohmann-json (header-only). Only json.cc
+#    includes json.hpp; the header needs json_fwd.hpp, hence the public dependency.
+mural_cc_library(NAME json
+  SRCS json.cc
+  PUBLIC_DEPS nlohmann_json::nlohmann_json
+  DEPS absl::strings absl::str_format
 )
 
 # -> mural_flags: the command line of every binary (flags.h), on CLI11 (header-only).

@@ -6,7 +6,7 @@
 
 #include "absl/strings/str_format.h"
 #include "arena/skill_arena.h"
-#include "cli/json.h"
+#include "base/json.h"
 
 namespace mural::cli {
 namespace {

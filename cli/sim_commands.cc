@@ -5,8 +5,8 @@
 #include <optional>
 #include <string>
 
+#include "base/json.h"
 #include "base/stop_signal.h"
-#include "cli/json.h"
 #include "sim/trace.h"
 #include "sim/udp_server.h"
 

@@ -5,8 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/strings/str_join.h"
-#include "base/json_string.h"
+#include "base/json.h"
 #include "plans/printer.h"
 
 namespace mural::experiment {
@@ -27,15 +26,6 @@ std::vector<double> Outcomes(const std::vector<TrialResult>& results, size_t n) 
   for (size_t i = 0; i < n && i < results.size(); ++i) out.push_back(results[i].success ? 1 : 0);
   return out;
 }
-
-// JSON numbers: fixed precision (same bytes on every run); null for what JSON cannot hold.
-std::string Num(double v) {
-  if (!std::isfinite(v)) return "null";
-  return absl::StrFormat("%.6f", v);
-}
-
-// Control characters escaped too: a spec name with a newline made report.json invalid.
-std::string Quote(const std::string& s) { return JsonString(s); }
 
 std::string Rate(const std::map<std::string, std::map<int, double>>& m, const std::string& mode,
                  int k) {
@@ -125,55 +115,55 @@ Report BuildReport(const Experiment& e, const ExperimentRun& run) {
 }
 
 std::string ReportJson(const Report& r) {
-  std::string out = "{\n";
-  absl::StrAppend(&out, "  \"plan\": ", Quote(r.plan), ",\n  \"spec\": ", Quote(r.spec), ",\n");
-  std::vector<std::string> parts;
-  for (const auto& [phase, n] : r.trials) parts.push_back(absl::StrCat(Quote(phase), ": ", n));
-  absl::StrAppend(&out, "  \"trials\": {", absl::StrJoin(parts, ", "), "},\n");
-  parts.clear();
+  // Keys are strings in JSON: opponent counts become "1".."5".
+  auto by_count = [](const std::map<int, double>& m) {
+    Json o = Json::Object();
+    for (const auto& [k, v] : m) o.Add(absl::StrCat(k), Json::Number(v));
+    return o;
+  };
+  Json root = Json::Object();
+  root.Add("plan", Json::String(r.plan)).Add("spec", Json::String(r.spec));
+  Json trials = Json::Object();
+  for (const auto& [phase, n] : r.trials) trials.Add(phase, Json::Int(n));
+  root.Add("trials", std::move(trials));
+  Json rates = Json::Object();
   for (const char* mode : kModes) {
-    std::vector<std::string> rates;
     auto it = r.success_rate.find(mode);
-    if (it != r.success_rate.end()) {
-      for (const auto& [k, v] : it->second) {
-        rates.push_back(absl::StrCat(Quote(absl::StrCat(k)), ": ", Num(v)));
-      }
-    }
-    parts.push_back(absl::StrCat("    ", Quote(mode), ": {", absl::StrJoin(rates, ", "), "}"));
+    rates.Add(mode, it == r.success_rate.end() ? Json::Object() : by_count(it->second));
   }
-  absl::StrAppend(&out, "  \"success_rate\": {\n", absl::StrJoin(parts, ",\n"), "\n  },\n");
-  parts.clear();
+  root.Add("success_rate", std::move(rates));
+  Json last100 = Json::Object();
   for (int k : r.opponents) {
-    parts.push_back(absl::StrCat("    ", Quote(absl::StrCat(k)),
-                                 ": {\"mean\": ", Num(r.rl_last100_mean.at(k)),
-                                 ", \"std\": ", Num(r.rl_last100_std.at(k)), "}"));
+    last100.Add(absl::StrCat(k), Json::Object()
+                                     .Add("mean", Json::Number(r.rl_last100_mean.at(k)))
+                                     .Add("std", Json::Number(r.rl_last100_std.at(k))));
   }
-  absl::StrAppend(&out, "  \"rl_last100\": {\n", absl::StrJoin(parts, ",\n"), "\n  },\n");
-  parts.clear();
+  root.Add("rl_last100", std::move(last100));
+  Json cases = Json::Array();
   for (const Report::Cases& c : r.cases) {
-    parts.push_back(absl::StrCat("    {\"step\": ", c.step, ", \"position\": ", c.position,
-                                 ", \"role\": ", Quote(c.role), ", \"count\": ", c.count, "}"));
+    cases.Push(Json::Object()
+                   .Add("step", Json::Int(c.step))
+                   .Add("position", Json::Int(c.position))
+                   .Add("role", Json::String(c.role))
+                   .Add("count", Json::Int(c.count)));
   }
-  absl::StrAppend(&out, "  \"cases\": [\n", absl::StrJoin(parts, ",\n"), "\n  ],\n");
-  parts.clear();
+  root.Add("cases", std::move(cases));
+  Json tests = Json::Array();
   for (const Report::Test& t : r.t_tests) {
-    parts.push_back(absl::StrCat("    {\"comparison\": ", Quote(t.comparison),
-                                 ", \"opponents\": ", Quote(t.opponents), ", \"n\": ", t.test.n,
-                                 ", \"t\": ", Num(t.test.t), ", \"p\": ", Num(t.test.p), "}"));
+    tests.Push(Json::Object()
+                   .Add("comparison", Json::String(t.comparison))
+                   .Add("opponents", Json::String(t.opponents))
+                   .Add("n", Json::Int(t.test.n))
+                   .Add("t", Json::Number(t.test.t))
+                   .Add("p", Json::Number(t.test.p)));
   }
-  absl::StrAppend(&out, "  \"t_tests\": [\n", absl::StrJoin(parts, ",\n"), "\n  ]");
+  root.Add("t_tests", std::move(tests));
   if (r.dissertation) {
-    parts.clear();
-    for (const auto& [mode, rates] : r.dissertation->success_rate) {
-      std::vector<std::string> v;
-      for (const auto& [k, x] : rates)
-        v.push_back(absl::StrCat(Quote(absl::StrCat(k)), ": ", Num(x)));
-      parts.push_back(absl::StrCat("    ", Quote(mode), ": {", absl::StrJoin(v, ", "), "}"));
-    }
-    absl::StrAppend(&out, ",\n  \"dissertation_success_rate\": {\n", absl::StrJoin(parts, ",\n"),
-                    "\n  }");
+    Json theirs = Json::Object();
+    for (const auto& [mode, v] : r.dissertation->success_rate) theirs.Add(mode, by_count(v));
+    root.Add("dissertation_success_rate", std::move(theirs));
   }
-  return out + "\n}\n";
+  return root.Dump(JsonStyle::Report()) + "\n";
 }
 
 std::string ReportMarkdown(const Report& r) {

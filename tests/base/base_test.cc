@@ -3,7 +3,6 @@
 
 #include "absl/random/random.h"
 #include "base/backoff.h"
-#include "base/json_string.h"
 #include "base/quote.h"
 #include "gtest/gtest.h"
 
@@ -28,13 +27,6 @@ TEST(BoundedMessageTest, CutsLongMessagesAndSaysSo) {
   EXPECT_EQ(BoundedMessage("short"), "short");
   const std::string cut = BoundedMessage(std::string(5000, 'm'), 4096);
   EXPECT_EQ(cut, std::string(4096, 'm') + "... (cut at 4096 of 5000 bytes)");
-}
-
-TEST(JsonStringTest, EscapesQuotesBackslashesAndEveryControlByte) {
-  EXPECT_EQ(JsonString("plain"), "\"plain\"");
-  EXPECT_EQ(JsonString("a\"b\\c"), "\"a\\\"b\\\\c\"");
-  EXPECT_EQ(JsonString("x\ny\tz\x1f"), "\"x\\ny\\u0009z\\u001f\"");
-  EXPECT_EQ(JsonString("\xc3\xa9"), "\"\xc3\xa9\"");  // UTF-8 passes through
 }
 
 TEST(BackoffTest, DoublesFromAHundredMillisecondsAndNeverWaitsMoreThanOneAndAHalfSeconds) {
