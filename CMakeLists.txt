@@ -35,6 +35,8 @@ find_package(SQLite3 REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
+# Boost.Math (Student's t in experiment/statistics.cc) is header-only: Boost::headers.
+find_package(Boost 1.74 CONFIG REQUIRED)
 if(MURAL_BENCH)
   find_package(benchmark CONFIG REQUIRED)
 endif()

@@ -3,5 +3,5 @@
 mural_cc_library(NAME experiment
   SRCS states.cc spec.cc trial_result.cc driver.cc limits.cc statistics.cc report.cc dissertation.cc
   PUBLIC_DEPS mural::plans mural::proto absl::status absl::statusor absl::strings
-  DEPS mural::base mural::json
+  DEPS mural::base mural::json Boost::headers
 )
