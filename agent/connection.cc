@@ -20,15 +20,14 @@ class UdpConnection : public ServerConnection {
 
   absl::Status Handshake(const std::string& init_text) {
     MURAL_RETURN_IF_ERROR(SendText(init_text));
-    absl::StatusOr<std::string> reply = ReceiveText(timeout_ms_);
-    if (!reply.ok()) return reply.status();
-    absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(*reply);
-    if (!m.ok()) return absl::UnavailableError(absl::StrCat("bad init reply: ", *reply));
+    MURAL_ASSIGN_OR_RETURN(const std::string reply, ReceiveText(timeout_ms_));
+    absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(reply);
+    if (!m.ok()) return absl::UnavailableError(absl::StrCat("bad init reply: ", reply));
     if (const auto* r = std::get_if<protocol::Reply>(&*m)) {
       return absl::FailedPreconditionError(absl::StrCat("server refused: ", r->text));
     }
     const auto* init = std::get_if<protocol::InitReply>(&*m);
-    if (!init) return absl::UnavailableError(absl::StrCat("unexpected reply: ", *reply));
+    if (!init) return absl::UnavailableError(absl::StrCat("unexpected reply: ", reply));
     init_ = *init;
     return absl::OkStatus();
   }
@@ -79,9 +78,8 @@ class UdpConnection : public ServerConnection {
 absl::StatusOr<std::unique_ptr<ServerConnection>> ConnectUdp(const std::string& host, int port,
                                                              const std::string& team, bool goalie,
                                                              int version, int timeout_ms) {
-  absl::StatusOr<std::unique_ptr<UdpSocket>> socket = UdpSocket::Open(host, port);
-  if (!socket.ok()) return socket.status();
-  auto conn = std::make_unique<UdpConnection>(*std::move(socket), timeout_ms);
+  MURAL_ASSIGN_OR_RETURN(std::unique_ptr<UdpSocket> socket, UdpSocket::Open(host, port));
+  auto conn = std::make_unique<UdpConnection>(std::move(socket), timeout_ms);
   const std::string init =
       absl::StrCat("(init ", team, " (version ", version, ")", goalie ? " (goalie)" : "", ")");
   MURAL_RETURN_IF_ERROR(conn->Handshake(init));

@@ -14,15 +14,13 @@ TrainerClient::~TrainerClient() = default;
 absl::StatusOr<std::unique_ptr<TrainerClient>> TrainerClient::Connect(const std::string& host,
                                                                       int port, int version,
                                                                       int timeout_ms) {
-  absl::StatusOr<std::unique_ptr<UdpSocket>> socket = UdpSocket::Open(host, port);
-  if (!socket.ok()) return socket.status();
-  std::unique_ptr<TrainerClient> t(new TrainerClient(*std::move(socket), timeout_ms));
+  MURAL_ASSIGN_OR_RETURN(std::unique_ptr<UdpSocket> socket, UdpSocket::Open(host, port));
+  std::unique_ptr<TrainerClient> t(new TrainerClient(std::move(socket), timeout_ms));
   MURAL_RETURN_IF_ERROR(t->SendText(absl::StrCat("(init (version ", version, "))")));
   while (true) {
-    absl::StatusOr<std::string> text = t->ReceiveText();
-    if (!text.ok()) return text.status();
-    if (*text == "(init ok)") break;
-    if (text->rfind("(error", 0) == 0) return absl::FailedPreconditionError(*text);
+    MURAL_ASSIGN_OR_RETURN(const std::string text, t->ReceiveText());
+    if (text == "(init ok)") break;
+    if (text.rfind("(error", 0) == 0) return absl::FailedPreconditionError(text);
   }
   return t;
 }
@@ -32,14 +30,12 @@ absl::Status TrainerClient::SendText(const std::string& text) { return socket_->
 absl::StatusOr<std::string> TrainerClient::ReceiveText() { return socket_->Receive(timeout_ms_); }
 
 absl::StatusOr<protocol::ServerMessage> TrainerClient::Send(const std::string& command) {
-  absl::StatusOr<std::vector<protocol::TrainerCommand>> parsed =
-      protocol::ParseTrainerCommands(command);
-  if (!parsed.ok()) return parsed.status();
+  // A command the server would not understand is refused before it is sent.
+  MURAL_RETURN_IF_ERROR(protocol::ParseTrainerCommands(command).status());
   MURAL_RETURN_IF_ERROR(SendText(command));
   while (true) {
-    absl::StatusOr<std::string> text = ReceiveText();
-    if (!text.ok()) return text.status();
-    absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(*text);
+    MURAL_ASSIGN_OR_RETURN(const std::string text, ReceiveText());
+    absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(text);
     if (!m.ok()) continue;
     if (const auto* r = std::get_if<protocol::Reply>(&*m)) {
       if (r->kind == protocol::Reply::Kind::kError) {
@@ -70,9 +66,8 @@ absl::Status TrainerClient::ChangeMode(const std::string& mode) {
 absl::Status TrainerClient::Recover() { return Send("(recover)").status(); }
 
 absl::StatusOr<protocol::GlobalView> TrainerClient::Look() {
-  absl::StatusOr<protocol::ServerMessage> m = Send("(look)");
-  if (!m.ok()) return m.status();
-  const auto* v = std::get_if<protocol::GlobalView>(&*m);
+  MURAL_ASSIGN_OR_RETURN(const protocol::ServerMessage m, Send("(look)"));
+  const auto* v = std::get_if<protocol::GlobalView>(&m);
   if (!v) return absl::UnavailableError("look: no (ok look ...) reply");
   return *v;
 }

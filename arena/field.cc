@@ -46,10 +46,9 @@ class PooledField : public Field {
   absl::StatusOr<Player> GetPlayer(const std::string& team, int index) final {
     std::vector<Entry>& pool = pools_[team];
     while (static_cast<int>(pool.size()) <= index) {
-      absl::StatusOr<Entry> e = Connect(team);
-      if (!e.ok()) return e.status();
+      MURAL_ASSIGN_OR_RETURN(Entry e, Connect(team));
       if (first_team_.empty()) first_team_ = team;
-      pool.push_back(*std::move(e));
+      pool.push_back(std::move(e));
     }
     const Entry& e = pool[index];
     return Player{e.connection.get(), team, e.unum};
@@ -129,9 +128,8 @@ class InProcess : public PooledField {
 
  private:
   absl::StatusOr<Entry> Connect(const std::string& team) override {
-    absl::StatusOr<int> id = world_.Connect(team, false, 15);
-    if (!id.ok()) return id.status();
-    return Entry{*id, world_.player(*id).unum, ConnectInProcess(&world_, *id)};
+    MURAL_ASSIGN_OR_RETURN(const int id, world_.Connect(team, false, 15));
+    return Entry{id, world_.player(id).unum, ConnectInProcess(&world_, id)};
   }
 
   sim::World world_;
@@ -163,10 +161,9 @@ class Udp : public PooledField {
   }
   absl::StatusOr<Truth> Look() override {
     Truth t;
-    absl::StatusOr<protocol::GlobalView> v = trainer_->Look();
-    if (!v.ok()) return v.status();
-    t.time = v->time;
-    for (const protocol::GlobalObject& o : v->objects) {
+    MURAL_ASSIGN_OR_RETURN(const protocol::GlobalView v, trainer_->Look());
+    t.time = v.time;
+    for (const protocol::GlobalObject& o : v.objects) {
       if (o.kind == protocol::GlobalObject::Kind::kBall) {
         t.ball_pos = Vec2(o.x, o.y);
         t.ball_vel = Vec2(o.vx, o.vy);
@@ -179,11 +176,10 @@ class Udp : public PooledField {
 
  private:
   absl::StatusOr<Entry> Connect(const std::string& team) override {
-    absl::StatusOr<std::unique_ptr<agent::ServerConnection>> c =
-        agent::ConnectUdp(host_, port_, team, false, 15);
-    if (!c.ok()) return c.status();
-    const int unum = (*c)->init().unum;
-    return Entry{-1, unum, *std::move(c)};
+    MURAL_ASSIGN_OR_RETURN(std::unique_ptr<agent::ServerConnection> c,
+                           agent::ConnectUdp(host_, port_, team, false, 15));
+    const int unum = c->init().unum;
+    return Entry{-1, unum, std::move(c)};
   }
 
   std::string host_;
@@ -198,10 +194,9 @@ std::unique_ptr<Field> InProcessField(uint64_t seed, const sim::ServerParams& pa
 }
 
 absl::StatusOr<std::unique_ptr<Field>> UdpField(const std::string& host, int port) {
-  absl::StatusOr<std::unique_ptr<agent::TrainerClient>> trainer =
-      agent::TrainerClient::Connect(host, port + 1);
-  if (!trainer.ok()) return trainer.status();
-  return std::unique_ptr<Field>(new Udp(host, port, *std::move(trainer)));
+  MURAL_ASSIGN_OR_RETURN(std::unique_ptr<agent::TrainerClient> trainer,
+                         agent::TrainerClient::Connect(host, port + 1));
+  return std::unique_ptr<Field>(new Udp(host, port, std::move(trainer)));
 }
 
 }  // namespace mural::arena

@@ -161,7 +161,7 @@ namespace {
 
 // A trial's outcome, unless its arena met an error on the way.
 absl::StatusOr<bool> Outcome(const SkillArena& arena, bool success) {
-  if (!arena.status().ok()) return arena.status();
+  MURAL_RETURN_IF_ERROR(arena.status());
   return success;
 }
 
@@ -189,7 +189,7 @@ absl::StatusOr<bool> PassTrial(uint64_t seed, double distance, bool opponent_nea
     const Vec2 mid = (from + to) / 2 + Polar(3.0, lane + side * kPi / 2);
     opponent = arena.AddAgent("Opp", mid, Deg(lane - side * kPi / 2));
   }
-  if (!arena.status().ok()) return arena.status();  // an agent may be missing (-1)
+  MURAL_RETURN_IF_ERROR(arena.status());  // an agent may be missing (-1)
   arena.PlaceBall(from + Polar(0.5, facing * kPi / 180));
   arena.Start();
   arena.Run(3);  // first sightings
@@ -282,7 +282,7 @@ absl::StatusOr<SkillFigures> RunSkillBench(int trials, uint64_t seed, Field* fie
     arena.Start();
     arena.agenda(a).Push(std::make_unique<agent::GotoPosition>(me, 100.0));  // stand still
     arena.Run(12);
-    if (!arena.status().ok()) return arena.status();
+    MURAL_RETURN_IF_ERROR(arena.status());
     loc.insert(loc.end(), arena.localization_errors(a).begin(), arena.localization_errors(a).end());
     vel.insert(vel.end(), arena.ball_velocity_errors(a).begin(),
                arena.ball_velocity_errors(a).end());

@@ -16,9 +16,8 @@ namespace mural {
 namespace {
 
 absl::StatusOr<std::string> ReadPem(const std::string& path) {
-  absl::StatusOr<std::string> text = ReadSmallFile(path);
-  if (!text.ok()) return text.status();
-  if (!absl::StrContains(*text, "-----BEGIN ")) {
+  MURAL_ASSIGN_OR_RETURN(std::string text, ReadSmallFile(path));
+  if (!absl::StrContains(text, "-----BEGIN ")) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": not a PEM file"));
   }
   return text;
@@ -57,12 +56,10 @@ absl::Status CheckKeyMatches(const TlsFiles& f, const std::string& cert_pem,
 
 // This side's certificate chain and private key, checked to belong together.
 absl::StatusOr<std::pair<std::string, std::string>> ReadCertAndKey(const TlsFiles& f) {
-  absl::StatusOr<std::string> cert = ReadPem(f.cert);
-  if (!cert.ok()) return cert.status();
-  absl::StatusOr<std::string> key = ReadPem(f.key);
-  if (!key.ok()) return key.status();
-  MURAL_RETURN_IF_ERROR(CheckKeyMatches(f, *cert, *key));
-  return std::make_pair(*std::move(cert), *std::move(key));
+  MURAL_ASSIGN_OR_RETURN(std::string cert, ReadPem(f.cert));
+  MURAL_ASSIGN_OR_RETURN(std::string key, ReadPem(f.key));
+  MURAL_RETURN_IF_ERROR(CheckKeyMatches(f, cert, key));
+  return std::make_pair(std::move(cert), std::move(key));
 }
 
 absl::Status CheckPair(const TlsFiles& f) {
@@ -80,15 +77,12 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentialsFor(
   MURAL_RETURN_IF_ERROR(CheckPair(files));
   grpc::SslCredentialsOptions options;
   if (!files.ca.empty()) {
-    absl::StatusOr<std::string> ca = ReadPem(files.ca);
-    if (!ca.ok()) return ca.status();
-    options.pem_root_certs = *std::move(ca);
+    MURAL_ASSIGN_OR_RETURN(options.pem_root_certs, ReadPem(files.ca));
   }
   if (!files.cert.empty()) {
-    absl::StatusOr<std::pair<std::string, std::string>> pair = ReadCertAndKey(files);
-    if (!pair.ok()) return pair.status();
-    options.pem_cert_chain = std::move(pair->first);
-    options.pem_private_key = std::move(pair->second);
+    MURAL_ASSIGN_OR_RETURN(auto pair, ReadCertAndKey(files));
+    options.pem_cert_chain = std::move(pair.first);
+    options.pem_private_key = std::move(pair.second);
   }
   return grpc::SslCredentials(options);
 }
@@ -99,23 +93,19 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentialsFor(
   if (files.cert.empty() || files.key.empty()) {
     return absl::InvalidArgumentError("TLS needs both --tls-cert and --tls-key");
   }
-  absl::StatusOr<std::pair<std::string, std::string>> pair = ReadCertAndKey(files);
-  if (!pair.ok()) return pair.status();
+  MURAL_ASSIGN_OR_RETURN(auto pair, ReadCertAndKey(files));
   grpc::SslServerCredentialsOptions options(GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
-  options.pem_key_cert_pairs.push_back({std::move(pair->second), std::move(pair->first)});
+  options.pem_key_cert_pairs.push_back({std::move(pair.second), std::move(pair.first)});
   if (!files.ca.empty()) {
-    absl::StatusOr<std::string> ca = ReadPem(files.ca);
-    if (!ca.ok()) return ca.status();
-    options.pem_root_certs = *std::move(ca);
+    MURAL_ASSIGN_OR_RETURN(options.pem_root_certs, ReadPem(files.ca));
     options.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
   return grpc::SslServerCredentials(options);
 }
 
 absl::StatusOr<absl::Time> CertificateNotAfter(const std::string& path) {
-  absl::StatusOr<std::string> pem = ReadPem(path);
-  if (!pem.ok()) return pem.status();
-  X509* cert = FirstCertificate(*pem);
+  MURAL_ASSIGN_OR_RETURN(const std::string pem, ReadPem(path));
+  X509* cert = FirstCertificate(pem);
   if (!cert) return absl::InvalidArgumentError(absl::StrCat(path, ": no certificate in it"));
   struct tm when = {};
   const bool ok = ASN1_TIME_to_tm(X509_get0_notAfter(cert), &when) == 1;

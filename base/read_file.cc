@@ -14,6 +14,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+#include "base/status_macros.h"
 
 namespace mural {
 namespace {
@@ -100,9 +101,8 @@ absl::StatusOr<std::string> ReadSmallFile(const std::string& path, size_t max_by
 }
 
 absl::StatusOr<std::string> ReadFirstLine(const std::string& path, size_t max_bytes) {
-  absl::StatusOr<std::string> text = ReadSmallFile(path, max_bytes);
-  if (!text.ok()) return text.status();
-  const absl::string_view line = absl::string_view(*text).substr(0, text->find('\n'));
+  MURAL_ASSIGN_OR_RETURN(const std::string text, ReadSmallFile(path, max_bytes));
+  const absl::string_view line = absl::string_view(text).substr(0, text.find('\n'));
   return std::string(absl::StripAsciiWhitespace(line));
 }
 

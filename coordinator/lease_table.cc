@@ -118,9 +118,8 @@ absl::StatusOr<std::vector<LeaseTable::Lease>::iterator> LeaseTable::Find(const 
 
 absl::Status LeaseTable::Renew(const LeaseClaim& claim, absl::Time now) {
   ExpireLeases(now);
-  absl::StatusOr<std::vector<Lease>::iterator> l = Find(claim);
-  if (!l.ok()) return l.status();
-  Lease& lease = **l;
+  MURAL_ASSIGN_OR_RETURN(const std::vector<Lease>::iterator l, Find(claim));
+  Lease& lease = *l;
   Forget(lease);
   lease.deadline = now + options_.lease;
   deadlines_.insert({lease.deadline, lease.task, lease.token});
@@ -128,11 +127,10 @@ absl::Status LeaseTable::Renew(const LeaseClaim& claim, absl::Time now) {
 }
 
 absl::Status LeaseTable::GiveBack(const LeaseClaim& claim, bool to_front) {
-  absl::StatusOr<std::vector<Lease>::iterator> l = Find(claim);
-  if (!l.ok()) return l.status();
+  MURAL_ASSIGN_OR_RETURN(const std::vector<Lease>::iterator l, Find(claim));
   Task& t = tasks_.at(claim.task);
-  Forget(**l);
-  t.live.erase(*l);
+  Forget(*l);
+  t.live.erase(l);
   --t.attempts;  // given back, not failed
   if (t.live.empty()) held_.erase(claim.task);
   if (t.live.empty() && !t.done) {

@@ -27,6 +27,7 @@
 #include "base/flags.h"
 #include "base/grpc_tls.h"
 #include "base/read_file.h"
+#include "base/status_macros.h"
 #include "base/stop_signal.h"
 #include "coordinator/service.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
@@ -38,9 +39,7 @@
 namespace {
 
 absl::StatusOr<std::string> ReadToken(const std::string& path) {
-  absl::StatusOr<std::string> line = mural::ReadFirstLine(path);
-  if (!line.ok()) return line.status();
-  const std::string token = *std::move(line);
+  MURAL_ASSIGN_OR_RETURN(const std::string token, mural::ReadFirstLine(path));
   if (token.size() < 16) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": a token needs at least 16 characters"));
   }

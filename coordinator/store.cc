@@ -113,13 +113,12 @@ absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   }
   MURAL_RETURN_IF_ERROR(store->Exec(kSchema));
   // This opening's epoch: one more than any before, committed before anyone is told.
-  absl::StatusOr<int> bumped = store->Write(
+  const char* bump =
       "INSERT INTO meta(key, value) VALUES('epoch', 1) "
-      "ON CONFLICT(key) DO UPDATE SET value = value + 1",
-      [](Statement&) {});
-  if (!bumped.ok()) return bumped.status();
+      "ON CONFLICT(key) DO UPDATE SET value = value + 1";
+  MURAL_RETURN_IF_ERROR(store->Write(bump, [](Statement&) {}).status());
   Statement st(db, "SELECT value FROM meta WHERE key = 'epoch'");
-  if (!st.status().ok()) return st.status();
+  MURAL_RETURN_IF_ERROR(st.status());
   if (st.Step() != SQLITE_ROW) return st.Error();
   store->epoch_ = st.Int(0);
   return store;
@@ -164,31 +163,31 @@ absl::StatusOr<int64_t> Store::CreateJob(const JobRecord& job) {
   absl::MutexLock lock(&mu_);
   const int64_t created =
       job.created_unix ? job.created_unix : static_cast<int64_t>(std::time(nullptr));
-  absl::StatusOr<int> done = Write(
-      "INSERT INTO jobs(spec, plan, scale, state, reason, created_unix) VALUES(?, ?, ?, ?, ?, ?)",
-      [&](Statement& st) {
-        st.Bind(1, job.spec);
-        st.Bind(2, job.plan);
-        st.Bind(3, job.scale);
-        st.Bind(4, experiment::JobStateName(job.state));
-        st.Bind(5, job.reason);
-        st.Bind(6, created);
-      });
-  if (!done.ok()) return done.status();
+  auto bind = [&](Statement& st) {
+    st.Bind(1, job.spec);
+    st.Bind(2, job.plan);
+    st.Bind(3, job.scale);
+    st.Bind(4, experiment::JobStateName(job.state));
+    st.Bind(5, job.reason);
+    st.Bind(6, created);
+  };
+  const char* insert =
+      "INSERT INTO jobs(spec, plan, scale, state, reason, created_unix) VALUES(?, ?, ?, ?, ?, ?)";
+  MURAL_RETURN_IF_ERROR(Write(insert, bind).status());
   return sqlite3_last_insert_rowid(db_);
 }
 
 absl::Status Store::SetJobState(int64_t job, experiment::JobState state,
                                 const std::string& reason) {
   absl::MutexLock lock(&mu_);
-  absl::StatusOr<int> changed =
-      Write("UPDATE jobs SET state = ?, reason = ? WHERE id = ?", [&](Statement& st) {
-        st.Bind(1, experiment::JobStateName(state));
-        st.Bind(2, reason);
-        st.Bind(3, job);
-      });
-  if (!changed.ok()) return changed.status();
-  if (*changed == 0) return absl::NotFoundError(absl::StrCat("no job ", job));
+  auto bind = [&](Statement& st) {
+    st.Bind(1, experiment::JobStateName(state));
+    st.Bind(2, reason);
+    st.Bind(3, job);
+  };
+  MURAL_ASSIGN_OR_RETURN(const int changed,
+                         Write("UPDATE jobs SET state = ?, reason = ? WHERE id = ?", bind));
+  if (changed == 0) return absl::NotFoundError(absl::StrCat("no job ", job));
   return absl::OkStatus();
 }
 
@@ -196,7 +195,7 @@ absl::StatusOr<JobRecord> Store::GetJob(int64_t job) {
   absl::MutexLock lock(&mu_);
   Statement st(db_,
                "SELECT id, spec, plan, scale, state, reason, created_unix FROM jobs WHERE id = ?");
-  if (!st.status().ok()) return st.status();
+  MURAL_RETURN_IF_ERROR(st.status());
   st.Bind(1, job);
   const int rc = st.Step();
   if (rc == SQLITE_ROW) return JobFrom(st);
@@ -208,13 +207,12 @@ absl::StatusOr<std::vector<JobRecord>> Store::ListJobs() {
   absl::MutexLock lock(&mu_);
   Statement st(db_,
                "SELECT id, spec, plan, scale, state, reason, created_unix FROM jobs ORDER BY id");
-  if (!st.status().ok()) return st.status();
+  MURAL_RETURN_IF_ERROR(st.status());
   std::vector<JobRecord> out;
   int rc;
   while ((rc = st.Step()) == SQLITE_ROW) {
-    absl::StatusOr<JobRecord> job = JobFrom(st);
-    if (!job.ok()) return job.status();
-    out.push_back(*std::move(job));
+    MURAL_ASSIGN_OR_RETURN(JobRecord job, JobFrom(st));
+    out.push_back(std::move(job));
   }
   if (rc != SQLITE_DONE) return st.Error();
   return out;
@@ -222,9 +220,8 @@ absl::StatusOr<std::vector<JobRecord>> Store::ListJobs() {
 
 absl::StatusOr<bool> Store::PutResult(int64_t job, const ResultKey& key,
                                       const std::string& result) {
-  absl::StatusOr<std::vector<bool>> stored = PutResults({{job, key, result}});
-  if (!stored.ok()) return stored.status();
-  return (*stored)[0];
+  MURAL_ASSIGN_OR_RETURN(const std::vector<bool> stored, PutResults({{job, key, result}}));
+  return stored[0];
 }
 
 absl::StatusOr<std::vector<bool>> Store::PutResults(const std::vector<NewResult>& results) {
@@ -265,7 +262,7 @@ absl::StatusOr<std::vector<bool>> Store::PutResults(const std::vector<NewResult>
 absl::StatusOr<std::map<ResultKey, std::string>> Store::Results(int64_t job) {
   absl::MutexLock lock(&mu_);
   Statement st(db_, "SELECT phase, opponents, idx, result FROM results WHERE job = ?");
-  if (!st.status().ok()) return st.status();
+  MURAL_RETURN_IF_ERROR(st.status());
   st.Bind(1, job);
   std::map<ResultKey, std::string> out;
   int rc;
@@ -288,7 +285,7 @@ absl::StatusOr<std::vector<std::string>> Store::ResultRun(int64_t job, experimen
   Statement st(db_,
                "SELECT idx, result FROM results WHERE job = ? AND phase = ? AND opponents = ? "
                "AND idx >= ? AND idx < ? ORDER BY idx");
-  if (!st.status().ok()) return st.status();
+  MURAL_RETURN_IF_ERROR(st.status());
   st.Bind(1, job);
   st.Bind(2, experiment::PhaseName(phase));
   st.Bind(3, static_cast<int64_t>(opponents));
@@ -307,7 +304,7 @@ absl::StatusOr<std::vector<std::string>> Store::ResultRun(int64_t job, experimen
 absl::StatusOr<int64_t> Store::ResultCount(int64_t job) {
   absl::MutexLock lock(&mu_);
   Statement st(db_, "SELECT COUNT(*) FROM results WHERE job = ?");
-  if (!st.status().ok()) return st.status();
+  MURAL_RETURN_IF_ERROR(st.status());
   st.Bind(1, job);
   if (st.Step() != SQLITE_ROW) return st.Error();
   return st.Int(0);
@@ -327,7 +324,7 @@ absl::Status Store::PutOutput(int64_t job, const std::string& name, const std::s
 absl::StatusOr<std::string> Store::GetOutput(int64_t job, const std::string& name) {
   absl::MutexLock lock(&mu_);
   Statement st(db_, "SELECT text FROM outputs WHERE job = ? AND name = ?");
-  if (!st.status().ok()) return st.status();
+  MURAL_RETURN_IF_ERROR(st.status());
   st.Bind(1, job);
   st.Bind(2, name);
   const int rc = st.Step();
@@ -341,7 +338,7 @@ absl::StatusOr<std::string> Store::GetOutput(int64_t job, const std::string& nam
 absl::StatusOr<std::string> Store::IntegrityCheck() {
   absl::MutexLock lock(&mu_);
   Statement st(db_, "PRAGMA integrity_check");
-  if (!st.status().ok()) return st.status();
+  MURAL_RETURN_IF_ERROR(st.status());
   std::string out;
   int rc;
   while ((rc = st.Step()) == SQLITE_ROW) {

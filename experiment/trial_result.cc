@@ -1,6 +1,7 @@
 #include "experiment/trial_result.h"
 
 #include "absl/strings/str_cat.h"
+#include "base/status_macros.h"
 #include "plans/proto_convert.h"
 
 namespace mural::experiment {
@@ -68,9 +69,8 @@ absl::StatusOr<AgentResult> FromProto(const mural::v1::AgentResult& pa) {
     }
   }
   for (const mural::v1::Case& pc : pa.cases()) {
-    absl::StatusOr<plans::Case> c = plans::FromProto(pc, absl::StrCat("role ", a.role));
-    if (!c.ok()) return c.status();
-    a.cases.push_back(*std::move(c));
+    MURAL_ASSIGN_OR_RETURN(plans::Case c, plans::FromProto(pc, absl::StrCat("role ", a.role)));
+    a.cases.push_back(std::move(c));
   }
   return a;
 }
@@ -81,9 +81,8 @@ absl::StatusOr<TrialResult> FromProto(const mural::v1::TrialResult& in) {
   r.cycles = in.cycles();
   if (r.cycles < 0) return absl::InvalidArgumentError("a trial's cycles are negative");
   for (const mural::v1::AgentResult& pa : in.agents()) {
-    absl::StatusOr<AgentResult> a = FromProto(pa);
-    if (!a.ok()) return a.status();
-    r.agents.push_back(*std::move(a));
+    MURAL_ASSIGN_OR_RETURN(AgentResult a, FromProto(pa));
+    r.agents.push_back(std::move(a));
   }
   return r;
 }

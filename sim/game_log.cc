@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "base/status_macros.h"
 #include "sim/protocol/codec.h"
 
 namespace mural::sim {
@@ -181,10 +182,9 @@ absl::StatusOr<std::unique_ptr<GameLogWriter>> GameLogWriter::Open(const std::st
     return absl::NotFoundError(absl::StrCat("cannot create game log '", path,
                                             "': ", err ? std::strerror(err) : "open failed"));
   }
-  const absl::Status s =
+  MURAL_RETURN_IF_ERROR(
       w->Write(absl::StrCat("ULG5\n", FormatServerParamLine(params), "\n", FormatPlayerParamLine(),
-                            "\n", FormatPlayerTypeLine(params), "\n"));
-  if (!s.ok()) return s;
+                            "\n", FormatPlayerTypeLine(params), "\n")));
   return w;
 }
 

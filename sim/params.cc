@@ -11,6 +11,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "base/read_file.h"
+#include "base/status_macros.h"
 
 namespace mural::sim {
 namespace {
@@ -180,9 +181,8 @@ absl::Status ServerParams::LoadConfigText(absl::string_view text, absl::string_v
 }
 
 absl::Status ServerParams::LoadConfig(const std::string& path) {
-  absl::StatusOr<std::string> text = ReadSmallFile(path);
-  if (!text.ok()) return text.status();
-  return LoadConfigText(*text, path);
+  MURAL_ASSIGN_OR_RETURN(const std::string text, ReadSmallFile(path));
+  return LoadConfigText(text, path);
 }
 
 }  // namespace mural::sim

@@ -8,6 +8,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "base/read_file.h"
+#include "base/status_macros.h"
 #include "sim/protocol/codec.h"
 #include "sim/world.h"
 
@@ -301,8 +302,7 @@ std::string CompareSee(absl::string_view ours_text, absl::string_view theirs_tex
 }
 
 absl::StatusOr<TraceReport> ReplayTrace(absl::string_view text) {
-  absl::StatusOr<std::vector<Scenario>> scenarios = ParseTrace(text);
-  if (!scenarios.ok()) return scenarios.status();
+  MURAL_ASSIGN_OR_RETURN(const std::vector<Scenario> scenarios, ParseTrace(text));
   // Find the visual phase on the first scenario: the (window, counter) pair whose see
   // cycles agree with the recording.
   int best_window = 0, best_count = 0;
@@ -310,7 +310,7 @@ absl::StatusOr<TraceReport> ReplayTrace(absl::string_view text) {
   for (int window = 0; window < 3 && !found; ++window) {
     for (int count = 0; count < 4 && !found; ++count) {
       Replayer probe(window, count);
-      if (probe.Run(scenarios->front()).see_timing_errors == 0) {
+      if (probe.Run(scenarios.front()).see_timing_errors == 0) {
         best_window = window;
         best_count = count;
         found = true;
@@ -321,14 +321,13 @@ absl::StatusOr<TraceReport> ReplayTrace(absl::string_view text) {
   report.visual_phase =
       found ? absl::StrCat("window ", best_window, ", counter ", best_count) : "none agrees";
   Replayer replayer(best_window, best_count);
-  for (const Scenario& s : *scenarios) report.scenarios.push_back(replayer.Run(s));
+  for (const Scenario& s : scenarios) report.scenarios.push_back(replayer.Run(s));
   return report;
 }
 
 absl::StatusOr<TraceReport> ReplayTraceFile(const std::string& path) {
-  absl::StatusOr<std::string> text = ReadSmallFile(path);
-  if (!text.ok()) return text.status();
-  return ReplayTrace(*text);
+  MURAL_ASSIGN_OR_RETURN(const std::string text, ReadSmallFile(path));
+  return ReplayTrace(text);
 }
 
 }  // namespace mural::sim

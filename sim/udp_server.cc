@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "base/status_macros.h"
 #include "sim/game_log.h"
 #include "sim/protocol/codec.h"
 #include "sim/world.h"
@@ -168,11 +169,10 @@ struct UdpServer::Impl {
   }
 
   absl::StatusOr<Client*> NewClient(Client::Kind kind, const sockaddr_in& from, int version) {
-    absl::StatusOr<int> fd = BindSocket(options.bind, 0);
-    if (!fd.ok()) return fd.status();
+    MURAL_ASSIGN_OR_RETURN(const int fd, BindSocket(options.bind, 0));
     Client c;
     c.kind = kind;
-    c.fd = *fd;
+    c.fd = fd;
     c.addr = from;
     c.version = version;
     clients.push_back(c);
@@ -438,35 +438,28 @@ UdpServer::~UdpServer() = default;
 absl::StatusOr<std::unique_ptr<UdpServer>> UdpServer::Start(const ServerOptions& options) {
   auto impl = std::make_unique<Impl>(options);
   if (options.port != 0) {
-    absl::StatusOr<int> p = BindSocket(options.bind, options.port);
-    if (!p.ok()) return p.status();
-    impl->player_fd = *p;
-    absl::StatusOr<int> t = BindSocket(options.bind, options.port + 1);
-    if (!t.ok()) return t.status();
-    impl->trainer_fd = *t;
-    absl::StatusOr<int> c = BindSocket(options.bind, options.port + 2);
-    if (!c.ok()) return c.status();
-    impl->coach_fd = *c;
+    MURAL_ASSIGN_OR_RETURN(impl->player_fd, BindSocket(options.bind, options.port));
+    MURAL_ASSIGN_OR_RETURN(impl->trainer_fd, BindSocket(options.bind, options.port + 1));
+    MURAL_ASSIGN_OR_RETURN(impl->coach_fd, BindSocket(options.bind, options.port + 2));
   } else {
     // A free player port P whose P+1 and P+2 are free too: clients (ours and others')
     // find the trainer at P+1 as on the real server. Retried when a neighbour is taken.
     for (int attempt = 0; attempt < 64 && impl->coach_fd < 0; ++attempt) {
-      absl::StatusOr<int> p = BindSocket(options.bind, 0);
-      if (!p.ok()) return p.status();
-      const int port = PortOf(*p);
+      MURAL_ASSIGN_OR_RETURN(const int p, BindSocket(options.bind, 0));
+      const int port = PortOf(p);
       absl::StatusOr<int> t = port < 65534 ? BindSocket(options.bind, port + 1)
                                            : absl::UnavailableError("no port above");
       if (!t.ok()) {
-        ::close(*p);
+        ::close(p);
         continue;
       }
       absl::StatusOr<int> c = BindSocket(options.bind, port + 2);
       if (!c.ok()) {
-        ::close(*p);
+        ::close(p);
         ::close(*t);
         continue;
       }
-      impl->player_fd = *p;
+      impl->player_fd = p;
       impl->trainer_fd = *t;
       impl->coach_fd = *c;
     }
@@ -475,10 +468,7 @@ absl::StatusOr<std::unique_ptr<UdpServer>> UdpServer::Start(const ServerOptions&
     }
   }
   if (!options.log_path.empty()) {
-    absl::StatusOr<std::unique_ptr<GameLogWriter>> log =
-        GameLogWriter::Open(options.log_path, options.params);
-    if (!log.ok()) return log.status();
-    impl->log = *std::move(log);
+    MURAL_ASSIGN_OR_RETURN(impl->log, GameLogWriter::Open(options.log_path, options.params));
   }
   return std::unique_ptr<UdpServer>(new UdpServer(std::move(impl)));
 }

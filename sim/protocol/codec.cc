@@ -125,9 +125,7 @@ absl::StatusOr<See> ParseSee(const SExpr& e) {
     const SExpr& o = e.list[i];
     if (!o.is_list() || o.list.empty()) return IllegalForm("seen object");
     SeenObject obj;
-    absl::StatusOr<ObjectName> name = ParseName(o.list[0]);
-    if (!name.ok()) return name.status();
-    obj.name = *name;
+    MURAL_ASSIGN_OR_RETURN(obj.name, ParseName(o.list[0]));
     std::vector<double> nums;
     for (size_t j = 1; j < o.list.size(); ++j) {
       if (o.list[j].IsSymbol("t")) {
@@ -424,13 +422,9 @@ absl::Status CheckArgCount(const SExpr& e, size_t min, size_t max) {
 // `a`, then `b` if given (required unless `b_optional`).
 absl::Status ParseNumbers(const SExpr& e, bool b_optional, PlayerCommand* c) {
   MURAL_RETURN_IF_ERROR(CheckArgCount(e, b_optional ? 1 : 2, 2));
-  absl::StatusOr<double> a = NumberArg(e, 1);
-  if (!a.ok()) return a.status();
-  c->a = *a;
+  MURAL_ASSIGN_OR_RETURN(c->a, NumberArg(e, 1));
   if (e.list.size() > 2) {
-    absl::StatusOr<double> b = NumberArg(e, 2);
-    if (!b.ok()) return b.status();
-    c->b = *b;
+    MURAL_ASSIGN_OR_RETURN(c->b, NumberArg(e, 2));
     c->has_b = true;
   }
   return absl::OkStatus();
@@ -441,9 +435,7 @@ absl::Status ParseNoArgs(const SExpr& e, PlayerCommand*) { return CheckArgCount(
 
 absl::Status ParseOneNumber(const SExpr& e, PlayerCommand* c) {
   MURAL_RETURN_IF_ERROR(CheckArgCount(e, 1, 1));
-  absl::StatusOr<double> a = NumberArg(e, 1);
-  if (!a.ok()) return a.status();
-  c->a = *a;
+  MURAL_ASSIGN_OR_RETURN(c->a, NumberArg(e, 1));
   return absl::OkStatus();
 }
 
@@ -458,9 +450,7 @@ absl::Status ParseTwoNumbers(const SExpr& e, PlayerCommand* c) {
 // (tackle POWER [foul]): the optional word is kept as text.
 absl::Status ParseTackle(const SExpr& e, PlayerCommand* c) {
   MURAL_RETURN_IF_ERROR(CheckArgCount(e, 1, 2));
-  absl::StatusOr<double> a = NumberArg(e, 1);
-  if (!a.ok()) return a.status();
-  c->a = *a;
+  MURAL_ASSIGN_OR_RETURN(c->a, NumberArg(e, 1));
   if (e.list.size() > 2) c->text = e.list[2].atom;
   return absl::OkStatus();
 }
@@ -813,47 +803,43 @@ std::string FormatServerMessage(const ServerMessage& m, int version) {
 }
 
 absl::StatusOr<ServerMessage> ParseServerMessage(absl::string_view text) {
-  absl::StatusOr<SExpr> e = ParseSExpr(text);
-  if (!e.ok()) return e.status();
-  const absl::string_view head = e->Head();
+  MURAL_ASSIGN_OR_RETURN(const SExpr e, ParseSExpr(text));
+  const absl::string_view head = e.Head();
   if (head == "see") {
-    absl::StatusOr<See> s = ParseSee(*e);
-    if (!s.ok()) return s.status();
-    return ServerMessage(*std::move(s));
+    MURAL_ASSIGN_OR_RETURN(See s, ParseSee(e));
+    return ServerMessage(std::move(s));
   }
   if (head == "sense_body") {
-    absl::StatusOr<SenseBody> s = ParseSenseBody(*e);
-    if (!s.ok()) return s.status();
-    return ServerMessage(*std::move(s));
+    MURAL_ASSIGN_OR_RETURN(SenseBody s, ParseSenseBody(e));
+    return ServerMessage(std::move(s));
   }
-  if (head == "see_global" || (head == "ok" && e->list.size() > 1 && e->list[1].IsSymbol("look"))) {
-    absl::StatusOr<GlobalView> v = ParseGlobalView(*e, head == "ok");
-    if (!v.ok()) return v.status();
-    return ServerMessage(*std::move(v));
+  if (head == "see_global" || (head == "ok" && e.list.size() > 1 && e.list[1].IsSymbol("look"))) {
+    MURAL_ASSIGN_OR_RETURN(GlobalView v, ParseGlobalView(e, head == "ok"));
+    return ServerMessage(std::move(v));
   }
   if (head == "think") return ServerMessage(Think{});
   if (head == "hear") {
-    if (e->list.size() < 4) return IllegalForm("hear");
+    if (e.list.size() < 4) return IllegalForm("hear");
     Hear h;
-    h.time = Int(e->list[1]).value_or(0);
-    h.sender = AtomText(e->list[2]);
+    h.time = Int(e.list[1]).value_or(0);
+    h.sender = AtomText(e.list[2]);
     std::vector<std::string> rest;
-    for (size_t i = 3; i < e->list.size(); ++i) rest.push_back(AtomText(e->list[i]));
+    for (size_t i = 3; i < e.list.size(); ++i) rest.push_back(AtomText(e.list[i]));
     h.message = absl::StrJoin(rest, " ");
     return ServerMessage(h);
   }
   if (head == "init" || head == "reconnect") {
     InitReply r;
     r.reconnect = head == "reconnect";
-    if (e->list.size() == 2 && e->list[1].IsSymbol("ok")) {
+    if (e.list.size() == 2 && e.list[1].IsSymbol("ok")) {
       r.trainer_ok = true;
       return ServerMessage(r);
     }
     const size_t need = r.reconnect ? 3 : 4;
-    if (e->list.size() != need) return IllegalForm("init reply");
-    r.side = e->list[1].IsSymbol("r") ? Side::kRight : Side::kLeft;
-    if (!r.reconnect) r.unum = Int(e->list[2]).value_or(0);
-    r.play_mode = e->list[need - 1].atom;
+    if (e.list.size() != need) return IllegalForm("init reply");
+    r.side = e.list[1].IsSymbol("r") ? Side::kRight : Side::kLeft;
+    if (!r.reconnect) r.unum = Int(e.list[2]).value_or(0);
+    r.play_mode = e.list[need - 1].atom;
     return ServerMessage(r);
   }
   if (head == "ok" || head == "error" || head == "warning") {
@@ -862,7 +848,7 @@ absl::StatusOr<ServerMessage> ParseServerMessage(absl::string_view text) {
              : head == "error" ? Reply::Kind::kError
                                : Reply::Kind::kWarning;
     std::vector<std::string> rest;
-    for (size_t i = 1; i < e->list.size(); ++i) rest.push_back(AtomText(e->list[i]));
+    for (size_t i = 1; i < e.list.size(); ++i) rest.push_back(AtomText(e.list[i]));
     r.text = absl::StrJoin(rest, " ");
     return ServerMessage(r);
   }
@@ -874,13 +860,11 @@ absl::StatusOr<ServerMessage> ParseServerMessage(absl::string_view text) {
 }
 
 absl::StatusOr<std::vector<PlayerCommand>> ParsePlayerCommands(absl::string_view text) {
-  absl::StatusOr<std::vector<SExpr>> parts = SplitMessages(text);
-  if (!parts.ok()) return parts.status();
+  MURAL_ASSIGN_OR_RETURN(const std::vector<SExpr> parts, SplitMessages(text));
   std::vector<PlayerCommand> out;
-  for (const SExpr& e : *parts) {
-    absl::StatusOr<PlayerCommand> c = ParseOneCommand(e);
-    if (!c.ok()) return c.status();
-    out.push_back(*std::move(c));
+  for (const SExpr& e : parts) {
+    MURAL_ASSIGN_OR_RETURN(PlayerCommand c, ParseOneCommand(e));
+    out.push_back(std::move(c));
   }
   return out;
 }
@@ -989,13 +973,11 @@ absl::StatusOr<ClientInit> ParseClientInit(absl::string_view text) {
 }
 
 absl::StatusOr<std::vector<TrainerCommand>> ParseTrainerCommands(absl::string_view text) {
-  absl::StatusOr<std::vector<SExpr>> parts = SplitMessages(text);
-  if (!parts.ok()) return parts.status();
+  MURAL_ASSIGN_OR_RETURN(const std::vector<SExpr> parts, SplitMessages(text));
   std::vector<TrainerCommand> out;
-  for (const SExpr& e : *parts) {
-    absl::StatusOr<TrainerCommand> c = ParseTrainerCommand(e);
-    if (!c.ok()) return c.status();
-    out.push_back(*std::move(c));
+  for (const SExpr& e : parts) {
+    MURAL_ASSIGN_OR_RETURN(TrainerCommand c, ParseTrainerCommand(e));
+    out.push_back(std::move(c));
   }
   return out;
 }
