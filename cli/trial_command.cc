@@ -6,7 +6,7 @@
 #include <string>
 
 #include "arena/field.h"
-#include "cli/json.h"
+#include "base/json.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
 #include "worker/trial.h"
