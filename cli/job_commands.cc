@@ -16,6 +16,7 @@
 #include "absl/strings/str_format.h"
 #include "base/grpc_tls.h"
 #include "base/read_file.h"
+#include "base/status_macros.h"
 #include "cli/cluster_command.h"
 #include "experiment/spec.h"
 #include "experiment/states.h"
@@ -97,17 +98,16 @@ class Client {
                           absl::StrCat(token.status().message(), " (cannot read the token)"));
     }
     if (token->empty()) return absl::NotFoundError(absl::StrCat(token_file, ": no token in it"));
-    absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
-        ChannelCredentialsFor({.ca = FlagOrEnv(c.tls_ca, "MURAL_TLS_CA"),
-                               .cert = FlagOrEnv(c.tls_cert, "MURAL_TLS_CERT"),
-                               .key = FlagOrEnv(c.tls_key, "MURAL_TLS_KEY")});
-    if (!credentials.ok()) return credentials.status();
+    MURAL_ASSIGN_OR_RETURN(const std::shared_ptr<grpc::ChannelCredentials> credentials,
+                           ChannelCredentialsFor({.ca = FlagOrEnv(c.tls_ca, "MURAL_TLS_CA"),
+                                                  .cert = FlagOrEnv(c.tls_cert, "MURAL_TLS_CERT"),
+                                                  .key = FlagOrEnv(c.tls_key, "MURAL_TLS_KEY")}));
     grpc::ChannelArguments ch;
     ch.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 30000);
     ch.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 10000);
     ch.SetMaxReceiveMessageSize(128 << 20);
     return Client(
-        mural::v1::UserService::NewStub(grpc::CreateCustomChannel(address, *credentials, ch)),
+        mural::v1::UserService::NewStub(grpc::CreateCustomChannel(address, credentials, ch)),
         *std::move(token));
   }
 

@@ -217,23 +217,21 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
 
 absl::StatusOr<mural::v1::Job> Coordinator::GetJob(int64_t id) {
   absl::MutexLock lock(&mu_);
-  absl::StatusOr<JobRecord> r = store_->GetJob(id);
-  if (!r.ok()) return r.status();
-  return Describe(*r);
+  MURAL_ASSIGN_OR_RETURN(const JobRecord r, store_->GetJob(id));
+  return Describe(r);
 }
 
 absl::StatusOr<std::vector<mural::v1::Job>> Coordinator::ListJobs() {
   absl::MutexLock lock(&mu_);
-  absl::StatusOr<std::vector<JobRecord>> jobs = store_->ListJobs();
-  if (!jobs.ok()) return jobs.status();
+  MURAL_ASSIGN_OR_RETURN(const std::vector<JobRecord> jobs, store_->ListJobs());
   std::vector<mural::v1::Job> out;
-  for (const JobRecord& r : *jobs) out.push_back(Describe(r));
+  for (const JobRecord& r : jobs) out.push_back(Describe(r));
   return out;
 }
 
 absl::StatusOr<std::string> Coordinator::Output(int64_t job, const std::string& name) {
   absl::MutexLock lock(&mu_);
-  if (absl::StatusOr<JobRecord> r = store_->GetJob(job); !r.ok()) return r.status();
+  MURAL_RETURN_IF_ERROR(store_->GetJob(job).status());  // NOT_FOUND names the job
   return store_->GetOutput(job, name);
 }
 
@@ -293,23 +291,22 @@ std::vector<mural::v1::WorkerInfo> Coordinator::Workers() {
 
 absl::StatusOr<mural::v1::Job> Coordinator::Cancel(int64_t id) {
   absl::MutexLock lock(&mu_);
-  absl::StatusOr<JobRecord> r = store_->GetJob(id);
-  if (!r.ok()) return r.status();
+  MURAL_ASSIGN_OR_RETURN(JobRecord r, store_->GetJob(id));
   auto it = runs_.find(id);
-  const JobState state = it != runs_.end() ? LiveOf(it->second.get()).state : r->state;
+  const JobState state = it != runs_.end() ? LiveOf(it->second.get()).state : r.state;
   if (experiment::IsTerminal(state)) {
     return absl::FailedPreconditionError(
         absl::StrCat("job ", id, " has already ended: ", experiment::JobStateName(state)));
   }
   const JobState cancelled = JobState::JOB_STATE_CANCELLED;
   MURAL_RETURN_IF_ERROR(store_->SetJobState(id, cancelled, "cancelled by a user"));
-  r->state = cancelled;
-  r->reason = "cancelled by a user";
+  r.state = cancelled;
+  r.reason = "cancelled by a user";
   if (it != runs_.end()) {
     LiveOf(it->second.get()).cancelled = true;
     LiveOf(it->second.get()).state = cancelled;
   }
-  return Describe(*r);
+  return Describe(r);
 }
 
 absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::string& worker,

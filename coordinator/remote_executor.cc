@@ -48,13 +48,13 @@ absl::StatusOr<std::vector<experiment::TrialResult>> Coordinator::RemoteExecutor
   std::vector<size_t> request_of;  // slot -> request
   for (const std::vector<size_t>& m : members)
     request_of.insert(request_of.end(), m.begin(), m.end());
-  absl::StatusOr<std::vector<experiment::TrialResult>> by_slot = RunTasks(specs, [&](size_t slot) {
-    if (done) done(request_of[slot]);
-  });
-  if (!by_slot.ok()) return by_slot.status();
+  MURAL_ASSIGN_OR_RETURN(std::vector<experiment::TrialResult> by_slot,
+                         RunTasks(specs, [&](size_t slot) {
+                           if (done) done(request_of[slot]);
+                         }));
   std::vector<experiment::TrialResult> out(requests.size());
   for (size_t slot = 0; slot < request_of.size(); ++slot) {
-    out[request_of[slot]] = std::move((*by_slot)[slot]);
+    out[request_of[slot]] = std::move(by_slot[slot]);
   }
   return out;
 }
@@ -86,13 +86,12 @@ absl::StatusOr<experiment::ChainRun> Coordinator::RemoteExecutor::RunChain(
         } else {
           specs.push_back({q, len, round, from});
         }
-        absl::StatusOr<std::vector<experiment::TrialResult>> results =
-            RunTasks(specs, [&](size_t i) {
-              if (done) done(offset + i);
-            });
-        if (!results.ok()) return results.status();
+        MURAL_ASSIGN_OR_RETURN(std::vector<experiment::TrialResult> results,
+                               RunTasks(specs, [&](size_t i) {
+                                 if (done) done(offset + i);
+                               }));
         delta.assign(q.plans.size(), {});
-        for (const experiment::TrialResult& r : *results) {
+        for (const experiment::TrialResult& r : results) {
           for (size_t m = 0; m < r.agents.size() && m < q.plans.size(); ++m) {
             experiment::AgentResult applied = r.agents[m];
             applied.cases.clear();  // RL results have none; the counts are what matter

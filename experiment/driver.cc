@@ -30,10 +30,9 @@ absl::StatusOr<ChainRun> RunChainRounds(const ChainSegment& segment, const Round
     for (int i = start; i < std::min(segment.end, start + round); ++i) {
       requests.push_back({Phase::PHASE_RL, segment.opponents, i, now});
     }
-    absl::StatusOr<std::vector<TrialResult>> results =
-        run_round(requests, static_cast<size_t>(start - segment.first));
-    if (!results.ok()) return results.status();
-    for (TrialResult& result : *results) {  // in trial order
+    MURAL_ASSIGN_OR_RETURN(std::vector<TrialResult> results,
+                           run_round(requests, static_cast<size_t>(start - segment.first)));
+    for (TrialResult& result : results) {  // in trial order
       for (size_t m = 0; m < result.agents.size() && m < state.size(); ++m) {
         ApplyReinforcement(result.agents[m], &state[m]);
       }
@@ -154,9 +153,7 @@ absl::Status TrainAndMerge(const Phases& ph, ExperimentRun* run) {
         run->results[Phase::PHASE_TRAIN][ks[r / per_count]].push_back(std::move(result));
       });
   if (!trained.ok()) return trained;
-  absl::StatusOr<plans::Plan> merged = plans::MergeOwnedPlans(std::move(contributions));
-  if (!merged.ok()) return merged.status();
-  run->merged = *std::move(merged);
+  MURAL_ASSIGN_OR_RETURN(run->merged, plans::MergeOwnedPlans(std::move(contributions)));
   return absl::OkStatus();
 }
 
@@ -185,10 +182,9 @@ absl::Status RunTests(const Phases& ph, ExperimentRun* run) {
 absl::Status RunRlChain(const Phases& ph, int k, ExperimentRun* run) {
   const int round = std::max(1, ph.e.spec.rl_round_size());
   const std::vector<const plans::Plan*> start(ph.skeletal.size(), &run->merged);
-  absl::StatusOr<ChainRun> chain = ph.batch.RunChain({k, 0, run->counts.rl, round, start});
-  if (!chain.ok()) return chain.status();
-  run->rl_plans.at(k) = std::move(chain->plans);
-  run->results.at(Phase::PHASE_RL).at(k) = std::move(chain->results);
+  MURAL_ASSIGN_OR_RETURN(ChainRun chain, ph.batch.RunChain({k, 0, run->counts.rl, round, start}));
+  run->rl_plans.at(k) = std::move(chain.plans);
+  run->results.at(Phase::PHASE_RL).at(k) = std::move(chain.results);
   return absl::OkStatus();
 }
 

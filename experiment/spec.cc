@@ -165,12 +165,10 @@ absl::Status ValidateSpec(const mural::v1::ExperimentSpec& spec, const plans::Pl
 absl::StatusOr<Experiment> ExperimentFromText(const std::string& spec_text,
                                               const std::string& plan_text,
                                               const std::string& source) {
-  absl::StatusOr<mural::v1::ExperimentSpec> spec = ParseSpec(spec_text, source + " (spec)");
-  if (!spec.ok()) return spec.status();
-  absl::StatusOr<plans::Plan> plan = plans::ParsePlan(plan_text, source + " (plan)");
-  if (!plan.ok()) return plan.status();
-  MURAL_RETURN_IF_ERROR(ValidateSpec(*spec, *plan, source + " (spec)"));
-  return Experiment{*std::move(spec), *std::move(plan), spec_text, plan_text};
+  MURAL_ASSIGN_OR_RETURN(mural::v1::ExperimentSpec spec, ParseSpec(spec_text, source + " (spec)"));
+  MURAL_ASSIGN_OR_RETURN(plans::Plan plan, plans::ParsePlan(plan_text, source + " (plan)"));
+  MURAL_RETURN_IF_ERROR(ValidateSpec(spec, plan, source + " (spec)"));
+  return Experiment{std::move(spec), std::move(plan), spec_text, plan_text};
 }
 
 std::string ResolvePlanFile(const std::string& spec_path, const std::string& plan_file) {
@@ -180,14 +178,12 @@ std::string ResolvePlanFile(const std::string& spec_path, const std::string& pla
 }
 
 absl::StatusOr<Experiment> LoadExperiment(const std::string& path) {
-  absl::StatusOr<std::string> spec_text = ReadSmallFile(path);
-  if (!spec_text.ok()) return spec_text.status();
-  absl::StatusOr<mural::v1::ExperimentSpec> spec = ParseSpec(*spec_text, path);
-  if (!spec.ok()) return spec.status();
-  if (spec->plan_file().empty()) {
+  MURAL_ASSIGN_OR_RETURN(std::string spec_text, ReadSmallFile(path));
+  MURAL_ASSIGN_OR_RETURN(mural::v1::ExperimentSpec spec, ParseSpec(spec_text, path));
+  if (spec.plan_file().empty()) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": error: plan_file is not set"));
   }
-  const std::string plan_path = ResolvePlanFile(path, spec->plan_file());
+  const std::string plan_path = ResolvePlanFile(path, spec.plan_file());
   // The plan's own code stays: a missing plan file is a missing file, a bad one a bad plan.
   auto plan_error = [&](const absl::Status& s) {
     return absl::Status(s.code(), absl::StrCat(path, ": plan_file: ", s.message()));
@@ -196,9 +192,8 @@ absl::StatusOr<Experiment> LoadExperiment(const std::string& path) {
   if (!plan_text.ok()) return plan_error(plan_text.status());
   absl::StatusOr<plans::Plan> plan = plans::ParsePlan(*plan_text, plan_path);
   if (!plan.ok()) return plan_error(plan.status());
-  MURAL_RETURN_IF_ERROR(ValidateSpec(*spec, *plan, path));
-  return Experiment{*std::move(spec), *std::move(plan), *std::move(spec_text),
-                    *std::move(plan_text)};
+  MURAL_RETURN_IF_ERROR(ValidateSpec(spec, *plan, path));
+  return Experiment{std::move(spec), *std::move(plan), std::move(spec_text), *std::move(plan_text)};
 }
 
 absl::Status CheckScale(double scale) {

@@ -71,14 +71,12 @@ class Trial {
     options.search_depth = spec.search_depth();
     for (size_t i = 0; i < scenario.team.size(); ++i) {
       options.seed = scenario.seed + 17 * (i + 1);
-      absl::StatusOr<Member*> m = Add("MuRAL", scenario.team[i]);
-      if (!m.ok()) return m.status();
-      (*m)->plan_agent = std::make_unique<agent::PlanAgent>(*plans[i], options);
+      MURAL_ASSIGN_OR_RETURN(Member* const m, Add("MuRAL", scenario.team[i]));
+      m->plan_agent = std::make_unique<agent::PlanAgent>(*plans[i], options);
     }
     for (const experiment::Scenario::Placed& o : scenario.opponents) {
-      absl::StatusOr<Member*> m = Add("Opp", o);
-      if (!m.ok()) return m.status();
-      (*m)->agenda =
+      MURAL_ASSIGN_OR_RETURN(Member* const m, Add("Opp", o));
+      m->agenda =
           std::make_unique<agent::Agenda>(agent::OpponentBehaviour(mode != agent::Mode::kTraining));
     }
     MURAL_RETURN_IF_ERROR(
@@ -142,13 +140,12 @@ class Trial {
 
   // Takes the next pooled player of `team` and places it; its agent is the caller's to set.
   absl::StatusOr<Member*> Add(const std::string& team, const experiment::Scenario::Placed& at) {
-    absl::StatusOr<arena::Field::Player> p = field_.GetPlayer(team, used_[team]++);
-    if (!p.ok()) return p.status();
-    MURAL_RETURN_IF_ERROR(field_.MovePlayer(team, p->unum, arena::Vec2(at.x, at.y), at.body));
+    MURAL_ASSIGN_OR_RETURN(const arena::Field::Player p, field_.GetPlayer(team, used_[team]++));
+    MURAL_RETURN_IF_ERROR(field_.MovePlayer(team, p.unum, arena::Vec2(at.x, at.y), at.body));
     agent::WorldModel::Options o;
     o.team = team;
-    members_.push_back(Member{p->connection, agent::WorldModel(o), nullptr, nullptr});
-    members_.back().wm.Update(p->connection->init());
+    members_.push_back(Member{p.connection, agent::WorldModel(o), nullptr, nullptr});
+    members_.back().wm.Update(p.connection->init());
     return &members_.back();
   }
 
