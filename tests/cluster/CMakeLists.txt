@@ -13,3 +13,12 @@ target_compile_definitions(daemon_flags_test PRIVATE
   COORDINATOR_BIN="$<TARGET_FILE:mural-coordinator>"
   WORKER_BIN="$<TARGET_FILE:mural-worker>")
 add_dependencies(daemon_flags_test mural-coordinator mural-worker)
+# Many nodes on one machine: a coordinator node and three worker nodes in network namespaces
+# on a bridge, TLS on a real address, node kills, an nftables cut and a coordinator restart
+# in one job. Needs root (CAP_NET_ADMIN) and nft; exit 77 (skipped, with the reason) without.
+add_test(NAME netns_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/netns_test.py
+    $<TARGET_FILE:mural> $<TARGET_FILE:mural-coordinator> $<TARGET_FILE:mural-worker>
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(netns_test PROPERTIES LABELS "netns;system" SKIP_RETURN_CODE 77
+  TIMEOUT 300 RUN_SERIAL TRUE)
