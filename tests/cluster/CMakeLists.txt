@@ -15,10 +15,13 @@ target_compile_definitions(daemon_flags_test PRIVATE
 add_dependencies(daemon_flags_test mural-coordinator mural-worker)
 # Many nodes on one machine: a coordinator node and three worker nodes in network namespaces
 # on a bridge, TLS on a real address, node kills, an nftables cut and a coordinator restart
-# in one job. Needs root (CAP_NET_ADMIN) and nft; exit 77 (skipped, with the reason) without.
-add_test(NAME netns_test
-  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/netns_test.py
-    $<TARGET_FILE:mural> $<TARGET_FILE:mural-coordinator> $<TARGET_FILE:mural-worker>
+# in one job; netns_slow_link_test the same with node w3 behind a delaying TCP forwarder
+# (delay_forwarder.py, 50 ms each way). They need root (CAP_NET_ADMIN) and nft; without,
+# exit 77 (skipped, with the reason).
+set(netns_test_command /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/netns_test.py
+  $<TARGET_FILE:mural> $<TARGET_FILE:mural-coordinator> $<TARGET_FILE:mural-worker>)
+add_test(NAME netns_test COMMAND ${netns_test_command} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME netns_slow_link_test COMMAND ${netns_test_command} --slow-link-ms 50
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(netns_test PROPERTIES LABELS "netns;system" SKIP_RETURN_CODE 77
-  TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(netns_test netns_slow_link_test PROPERTIES LABELS "netns;system"
+  SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)

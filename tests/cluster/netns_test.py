@@ -13,21 +13,30 @@ During one job (`mural job submit` of Singlepass at a small scale) the test
   1. SIGKILLs every process of node w1 (the PIDs it started there; `ip netns pids` then
      lists none) and later starts a fresh worker on it, as after a reboot;
   2. cuts node w2 off with nftables (a drop rule on its eth0 inside its namespace) for
-     three leases, checks that the rule dropped packets, heals it and waits until w2's
-     results are accepted again;
+     three leases, checks that the rule dropped packets and that the job went on, and
+     heals it;
   3. SIGKILLs the coordinator and starts it again on the same --db and address.
-Then the job must end done, its downloaded plans and report must be the bytes of
-`mural run` of the same spec and scale, the store (opened read-only once the coordinator
-has stopped) must hold exactly one result row per trial, and PRAGMA integrity_check must
-say ok.
+Then the job must end done; every node (w1's fresh worker, w2 after the heal, w3) must
+have had results accepted by the restarted coordinator; the downloaded plans and report
+must be the bytes of `mural run` of the same spec and scale; the store (opened read-only
+once the coordinator has stopped) must hold exactly one result row per trial, and
+PRAGMA integrity_check must say ok.
 
 Everything it starts it stops by PID; the namespaces (and with them the veths and nft
 tables) are deleted at the end, also on failure or SIGTERM/SIGINT. Where namespaces
 cannot be made or nft is missing it exits 77 (ctest: skipped) and says why. Every wait
 has a timeout; on failure the daemons' logs are printed.
 
-usage: netns_test.py MURAL MURAL_COORDINATOR MURAL_WORKER   (from the repository root)
+With --slow-link-ms MS, node w3 reaches the coordinator only through a slow link:
+delay_forwarder.py in the bridge namespace (on the bridge's address, which the server
+certificate names too) holds every chunk MS milliseconds in each direction; w3 must still
+get results accepted after the restart, and the forwarder must have carried its traffic.
+
+usage: netns_test.py MURAL MURAL_COORDINATOR MURAL_WORKER [--slow-link-ms MS]
+       (from the repository root)
 """
+
+import argparse
 
 import json
 import os
@@ -126,8 +135,11 @@ class Daemon:
 
 
 class NetnsCluster:
-    def __init__(self, bins, tmp):
+    def __init__(self, bins, tmp, slow_link_ms):
         self.mural, self.coordinator_bin, self.worker_bin = bins
+        self.slow_link_ms = slow_link_ms
+        self.forwarder = None
+        self.forwarder_address = None
         self.tmp = tmp
         tag = f"mrl{os.getpid()}"
         self.ns = {node: f"{tag}-{node}" for node in ["br", "c"] + WORKER_NODES}
@@ -239,13 +251,31 @@ class NetnsCluster:
             time.sleep(0.05)
         raise Failure("the coordinator did not say 'listening on' within 30 s")
 
+    def start_forwarder(self):
+        """The slow link: a delaying TCP forwarder on the bridge's address, to the coordinator."""
+        script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "delay_forwarder.py")
+        d = self.start("forwarder", "br", [
+            sys.executable, script, "--listen", USER_IP + ":0", "--to", self.address(),
+            "--delay-ms", str(self.slow_link_ms)])
+        self.forwarder = d
+        m = wait_until("the forwarder's first line", lambda: re.search(
+            r"forwarding on (\S+:\d+)", d.text()) or (not d.alive() and "exited"), 30, 0.05)
+        if m == "exited":
+            raise Failure(f"the forwarder exited with {d.proc.returncode}")
+        self.forwarder_address = m.group(1)
+        log(f"slow link: forwarder pid {d.pid} in {self.ns['br']} on {self.forwarder_address}, "
+            f"{self.slow_link_ms} ms each way to {self.address()}")
+
     def start_worker(self, node):
+        via = self.address()
+        if node == "w3" and self.slow_link_ms is not None:
+            via = self.forwarder_address
         d = self.start(f"worker-{node}-{len(self.node_daemons[node])}", node, [
-            self.worker_bin, "--coordinator", self.address(),
+            self.worker_bin, "--coordinator", via,
             "--token-file", self.path("worker.token"), "--threads", "1",
             "--name", "node-" + node, "--tls-ca", self.path("ca.pem")])
         self.node_daemons[node].append(d)
-        log(f"worker pid {d.pid} on node {node} ({self.ns[node]})")
+        log(f"worker pid {d.pid} on node {node} ({self.ns[node]}), to {via}")
         return d
 
     def job(self, args, timeout=30, check=True):
@@ -303,11 +333,13 @@ class NetnsCluster:
         return f"{COORDINATOR_IP}:{self.port}"
 
 
-def make_certificates(tmp):
-    """A test CA and a server certificate it signs for the coordinator's bridge address."""
+def make_certificates(tmp, slow_link):
+    """A test CA and a server certificate it signs for the coordinator's bridge address (and
+    the forwarder's, which clients of the slow link dial)."""
     key = ["-newkey", "ec", "-pkeyopt", "ec_paramgen_curve:prime256v1", "-nodes"]
     with open(os.path.join(tmp, "server.ext"), "w") as f:
-        f.write(f"subjectAltName=IP:{COORDINATOR_IP}\n")
+        f.write(f"subjectAltName=IP:{COORDINATOR_IP}" + (f",IP:{USER_IP}" if slow_link else "") +
+                "\n")
     p = lambda name: os.path.join(tmp, name)
     run(["openssl", "req", "-x509"] + key + ["-keyout", p("ca.key"), "-out", p("ca.pem"),
          "-days", "2", "-subj", "/CN=mural netns test CA"])
@@ -397,12 +429,14 @@ def scenario(c):
     reference = Daemon("mural-run", [c.mural, "run", SPEC, "--scale", SCALE, "--threads", "1",
                                      "--out", c.path("reference")], c.path("mural-run.log"))
     c.daemons.append(reference)
-    make_certificates(c.tmp)
+    make_certificates(c.tmp, c.slow_link_ms is not None)
     with open(c.path("user.token"), "w") as f:
         f.write("user-token-for-the-netns-test-0123\n")
     with open(c.path("worker.token"), "w") as f:
         f.write("worker-token-for-the-netns-test-0123\n")
     c.start_coordinator()
+    if c.slow_link_ms is not None:
+        c.start_forwarder()
     for node in WORKER_NODES:
         c.start_worker(node)
     wait_until("three active workers", lambda: len(c.workers()) == 3, 30)
@@ -448,14 +482,11 @@ def scenario(c):
         f"meanwhile {sum(before.values())} -> {sum(during.values())} trials")
     if sum(during.values()) <= sum(before.values()):
         raise Failure(f"no progress while w2 was cut off: {before} -> {during}")
-    accepted_at_heal = c.workers().get("node-w2", 0)
     c.start_worker("w1")  # node w1 back, as after a reboot
-    wait_until("w2's results accepted again after the heal",
-               lambda: running("w2 came back") and
-               c.workers().get("node-w2", 0) > accepted_at_heal, 60, 0.25)
-    log(f"node w2 back: results accepted {accepted_at_heal} -> {c.workers().get('node-w2')}")
 
-    # 3. The coordinator killed and started again on the same database and address.
+    # 3. The coordinator killed and started again on the same database and address. (Right
+    # after the heal, so that all three faults fall inside the job even on an idle machine;
+    # that w2 works again shows after the restart, whose registry starts empty.)
     line = running("the coordinator restart")
     c.coordinator.send(signal.SIGKILL)
     if c.coordinator.wait(10) is None:
@@ -471,9 +502,11 @@ def scenario(c):
         raise Failure(f"mural job watch: exit {watch.returncode}, last line: {last}\n"
                       f"{watch.stderr}")
     log(f"watch: {last}")
+    # Every node did work for the restarted coordinator: w1's fresh worker, w2 after the
+    # heal, w3 (behind the slow link, with --slow-link-ms).
     active = c.workers()
-    log(f"workers after the restart: {active}")
-    if sorted(active) != ["node-w1", "node-w2", "node-w3"]:
+    log(f"results accepted after the restart: {active}")
+    if sorted(active) != ["node-w1", "node-w2", "node-w3"] or min(active.values()) == 0:
         raise Failure(f"after the restart the coordinator lists as active: {active}")
 
     out = c.path("out")
@@ -486,6 +519,14 @@ def scenario(c):
     for node in WORKER_NODES:
         for d in c.node_daemons[node]:
             d.stop(signal.SIGTERM)
+    if c.forwarder is not None:
+        if c.forwarder.stop(signal.SIGTERM) != 0:
+            raise Failure(f"the forwarder exited with {c.forwarder.proc.returncode}")
+        m = re.search(r"forwarded (\d+) connections, (\d+) bytes up, (\d+) bytes down",
+                      c.forwarder.text())
+        if not m or min(int(x) for x in m.groups()) == 0:
+            raise Failure(f"the slow link carried nothing: {m and m.group(0)}")
+        log(f"slow link: {m.group(0)}")
 
     if reference.wait(120) != 0:
         raise Failure(f"mural run exited with {reference.proc.returncode}")
@@ -495,10 +536,11 @@ def scenario(c):
 
 
 def main():
-    if len(sys.argv) != 4:
-        print(__doc__, file=sys.stderr)
-        return 2
-    bins = [os.path.abspath(b) for b in sys.argv[1:]]
+    parser = argparse.ArgumentParser(usage=__doc__.rsplit("usage: ", 1)[1])
+    parser.add_argument("bins", nargs=3, metavar="BIN")
+    parser.add_argument("--slow-link-ms", type=int, default=None)
+    args = parser.parse_args()
+    bins = [os.path.abspath(b) for b in args.bins]
     started = time.monotonic()
     for tool in ("ip", "nft", "openssl"):
         if shutil.which(tool) is None:
@@ -515,7 +557,7 @@ def main():
         signal.signal(s, stop_on_signal)
     signal.alarm(OVERALL_SECONDS)
     tmp = tempfile.mkdtemp(prefix="mural-netns-")
-    c = NetnsCluster(bins, tmp)
+    c = NetnsCluster(bins, tmp, args.slow_link_ms)
     failure = skipped = None
     try:
         scenario(c)
