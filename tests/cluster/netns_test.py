@@ -38,7 +38,6 @@ usage: netns_test.py MURAL MURAL_COORDINATOR MURAL_WORKER [--slow-link-ms MS]
 
 import argparse
 
-import json
 import os
 import re
 import shutil
@@ -222,6 +221,12 @@ class NetnsCluster:
         d = Daemon(name, ["ip", "netns", "exec", self.ns[node]] + args,
                    os.path.join(self.tmp, f"{name}-{len(self.daemons)}.log"))
         self.daemons.append(d)
+        # The PID is the daemon's once `ip` has exec'd it: the signals go to the daemon.
+        want = os.path.realpath(args[0])
+        exe = lambda: os.path.realpath(f"/proc/{d.pid}/exe") if d.alive() else "exited"
+        if wait_until(f"{name} to exec {want}", lambda: (e := exe()) in (want, "exited") and e,
+                      10, 0.01) == "exited":
+            raise Failure(f"{name} exited with {d.proc.returncode} at start:\n{d.text()}")
         return d
 
     def start_coordinator(self):
