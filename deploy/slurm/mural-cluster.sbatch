@@ -172,11 +172,19 @@ echo "$srun_pid" > "$state/srun.pid"
 say "$nodes worker(s), $threads thread(s) each"
 
 # The job: submitted and waited for in the background, so that a signal reaches the trap at
-# once instead of after the wait.
+# once instead of after the wait. Workers that all end first (a node that cannot run
+# mural-worker, a worker that cannot reach the coordinator) end the job instead of leaving
+# it waiting for none.
 "$mural" job submit "$spec" --scale "$scale" --wait > "$state/job" &
 submit_pid=$!
 status=0
-wait "$submit_pid" || status=$?
+ended=
+wait -n -p ended "$submit_pid" "$srun_pid" || status=$?
+if [[ $ended == "$srun_pid" ]]; then
+  srun_pid=
+  tail -n 20 "$state/workers.log" >&2
+  die "the workers ended (status $status) before the job: see $state/workers.log"
+fi
 submit_pid=
 job=$(head -n1 "$state/job")
 [[ $job =~ ^[0-9]+$ ]] || die "the job was not submitted (see above)"

@@ -14,6 +14,8 @@ proctrack/linuxproc, task/none, no cgroup plugins, free ports), starts `slurmctl
    ends, its script says it stopped on SIGTERM, and every PID it wrote (coordinator, srun,
    workers) is gone, as is every process of the job (found by SLURM_JOB_ID in /proc/PID/environ), within 20 s (KillWait is
    120 s, so it was the script's trap, not SLURM's SIGKILL, that stopped them).
+3. A submission whose mural-worker cannot run (/bin/false): `sbatch --wait` fails, the
+   script says the workers ended before the job, and its coordinator is gone.
 
 The daemons are stopped by their PIDs. Exit 77 (ctest: skipped) when SLURM is not installed
 or its daemons cannot start here, saying why; any failed check prints the daemons' logs and
@@ -343,6 +345,30 @@ def main():
               "the cancelled job's output does not say that its trap stopped everything")
         check(not os.path.exists(os.path.join(out2, "merged.mpl")),
               "the cancelled job downloaded outputs")
+
+        # 3. Workers that cannot run (mural-worker is /bin/false here): the script fails the
+        # job instead of waiting for workers that will never come, and stops the coordinator.
+        bad_bin = os.path.join(dir, "badbin")
+        os.makedirs(bad_bin)
+        for b in (mural, coordinator):
+            os.symlink(b, os.path.join(bad_bin, os.path.basename(b)))
+        os.symlink("/bin/false", os.path.join(bad_bin, "mural-worker"))
+        state3, log3 = os.path.join(dir, "state3"), os.path.join(dir, "job3.out")
+        outputs.append(log3)
+        r = slurm.run(["sbatch", "--wait", "--nodes=1", f"--chdir={source}", f"--output={log3}",
+                       script, SPEC, "0.01", os.path.join(dir, "out3")],
+                      check_rc=False, timeout=60,
+                      extra_env={"MURAL_BIN": bad_bin, "MURAL_STATE": state3})
+        with open(log3, errors="replace") as f:
+            text = f.read()
+        check(r.returncode != 0, f"sbatch --wait exited 0 with workers that cannot run:\n{text}")
+        check("the workers ended" in text, f"job 3's output does not say why it failed:\n{text}")
+        pids = pid_files(state3)
+        check("coordinator.pid" in pids, f"job 3 wrote no coordinator PID: {pids}")
+        wait_for("job 3's processes to end", lambda: not any(alive(p) for p in pids.values()), 20)
+        print(f"slurm_test: workers that cannot run: sbatch --wait exited {r.returncode}, "
+              f"the job says {[l for l in text.splitlines() if 'the workers ended' in l]}, "
+              f"gone: {pids}")
         print("slurm_test: PASS")
         return 0
     except (Failure, subprocess.TimeoutExpired) as e:
