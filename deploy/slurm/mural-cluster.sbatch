@@ -24,7 +24,9 @@
 #                (an install) or a build tree (cli/, coordinator/, worker/); default: $PATH
 #   MURAL_STATE  the coordinator's state: SQLite database, tokens, TLS files, logs and PIDs.
 #                Every node must see it (a shared file system): the workers read the token
-#                and the CA certificate from it (default mural-state-$SLURM_JOB_ID)
+#                and the CA certificate from it (default mural-state-$SLURM_JOB_ID). One
+#                that holds a job already (requeued, cancelled, out of time) resumes it:
+#                what was stored is kept, the rest runs, the outputs are the same bytes
 #   MURAL_COORDINATOR_HOST  the name the workers reach the first node by (default: its
 #                $(hostname)); it is put in the coordinator's certificate
 #
@@ -66,6 +68,14 @@ find_bin() {
 mural=$(find_bin mural cli)
 coordinator=$(find_bin mural-coordinator coordinator)
 worker=$(find_bin mural-worker worker)
+
+# A state directory that holds a submitted job (a requeued job, or a new one given the
+# MURAL_STATE of one that was cancelled or ran out of time) resumes that job.
+resume=
+if [[ -s $state/job && -f $state/coordinator.db ]]; then
+  resume=$(head -n1 "$state/job")
+  [[ $resume =~ ^[0-9]+$ ]] || die "$state/job: not a job id" 2
+fi
 
 mkdir -p "$state" "$out"
 state=$(realpath "$state")
@@ -140,7 +150,9 @@ tls_key="-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes"
 rm -f "$state/ca.key" "$state/server.csr"
 chmod 644 "$state/ca.pem" "$state/server.pem"
 
-# The coordinator, here on the first node; the kernel picks the port.
+# The coordinator, here on the first node; the kernel picks the port. (What a previous run
+# left, its log and PIDs, goes first: its "listening on" line is not this one's.)
+rm -f "$state/coordinator.log" "$state/workers.log" "$state"/*.pid
 "$coordinator" --listen 0.0.0.0:0 --db "$state/coordinator.db" \
   --user-token-file "$state/user.token" --worker-token-file "$state/worker.token" \
   --tls-cert "$state/server.pem" --tls-key "$state/server.key" \
@@ -171,11 +183,16 @@ srun_pid=$!
 echo "$srun_pid" > "$state/srun.pid"
 say "$nodes worker(s), $threads thread(s) each"
 
-# The job: submitted and waited for in the background, so that a signal reaches the trap at
+# The job: submitted (or resumed) and waited for in the background, so that a signal reaches the trap at
 # once instead of after the wait. Workers that all end first (a node that cannot run
 # mural-worker, a worker that cannot reach the coordinator) end the job instead of leaving
 # it waiting for none.
-"$mural" job submit "$spec" --scale "$scale" --wait > "$state/job" &
+if [[ -n $resume ]]; then
+  say "resuming job $resume as it was submitted (SPEC and SCALE are not read again)"
+  "$mural" job watch "$resume" >&2 &
+else
+  "$mural" job submit "$spec" --scale "$scale" --wait > "$state/job" &
+fi
 submit_pid=$!
 status=0
 ended=

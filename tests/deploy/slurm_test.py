@@ -10,19 +10,24 @@ proctrack/linuxproc, task/none, no cgroup plugins, free ports), starts `slurmctl
 1. `sbatch --wait` of the launcher for plans/experiments/singlepass.textpb at scale 0.01:
    it exits 0, its downloaded outputs are byte-equal to `mural run` of the same spec and
    scale, the tokens are 0600, and no process it started is left.
-2. A second submission at scale 1, cancelled with `scancel` once its workers run: the job
+2. A second submission at scale 0.3, cancelled with `scancel` once its workers run: the job
    ends, its script says it stopped on SIGTERM, and every PID it wrote (coordinator, srun,
    workers) is gone, as is every process of the job (found by SLURM_JOB_ID in /proc/PID/environ), within 20 s (KillWait is
    120 s, so it was the script's trap, not SLURM's SIGKILL, that stopped them).
 3. A submission whose mural-worker cannot run (/bin/false): `sbatch --wait` fails, the
    script says the workers ended before the job, and its coordinator is gone.
+4. `sbatch --wait` again with the cancelled job's MURAL_STATE: it resumes that job (its
+   worker runs fewer trials than the job has, by at least those job 2 had shown done) and
+   its outputs are byte-equal to `mural run` at 0.3.
 
 The daemons are stopped by their PIDs. Exit 77 (ctest: skipped) when SLURM is not installed
 or its daemons cannot start here, saying why; any failed check prints the daemons' logs and
 the job's output and exits 1.
 """
 
+import json
 import os
+import re
 import shutil
 import signal
 import socket
@@ -33,6 +38,7 @@ import time
 
 SKIP = 77
 SPEC = "plans/experiments/singlepass.textpb"
+SCALE2 = "0.3"  # long enough to cancel in the middle
 
 
 class Failure(Exception):
@@ -233,6 +239,18 @@ def mural_of(job, conf):
     return [p for p in job_processes(job, conf) if exe_name(p).startswith("mural")]
 
 
+def same_bytes(ref_dir, out_dir):
+    expected = sorted(os.listdir(ref_dir))
+    got = sorted(os.listdir(out_dir))
+    check(got == expected, f"the job wrote {got}, mural run wrote {expected}")
+    for name in expected:
+        with open(os.path.join(ref_dir, name), "rb") as a, \
+                open(os.path.join(out_dir, name), "rb") as b:
+            check(a.read() == b.read(), f"{name} differs from mural run's")
+    print(f"slurm_test: {len(expected)} outputs in {out_dir} byte-equal to mural run's: "
+          f"{' '.join(expected)}")
+
+
 def main():
     if len(sys.argv) != 5:
         print(__doc__)
@@ -259,10 +277,11 @@ def main():
     failed = False
     try:
         # The reference while SLURM starts.
-        ref_dir = os.path.join(dir, "run")
+        ref_dir, ref_dir2 = os.path.join(dir, "run"), os.path.join(dir, "run2")
         reference = subprocess.Popen(
-            [mural, "run", SPEC, "--scale", "0.01", "--threads", "2", "--out", ref_dir],
-            cwd=source, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            f"'{mural}' run {SPEC} --scale 0.01 --threads 1 --out '{ref_dir}' && "
+            f"'{mural}' run {SPEC} --scale {SCALE2} --threads 1 --out '{ref_dir2}'",
+            shell=True, cwd=source, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         try:
             slurm.start()
         except Skip as s:
@@ -272,8 +291,6 @@ def main():
             return SKIP
         print(f"slurm_test: slurmctld {slurm.daemons['slurmctld'].pid} and slurmd "
               f"{slurm.daemons['slurmd'].pid} up, node {slurm.node} idle")
-        _, err = reference.communicate(timeout=90)
-        check(reference.returncode == 0, f"mural run exited {reference.returncode}: {err}")
 
         # 1. A job from sbatch --wait to its outputs.
         state1, out1, log1 = (os.path.join(dir, n) for n in ("state1", "out1", "job1.out"))
@@ -287,15 +304,11 @@ def main():
               f"{time.monotonic() - start:.1f} s: {r.stdout.strip()} {r.stderr.strip()}")
         print_file(log1, "the job's output")
         check(r.returncode == 0, f"sbatch --wait exited {r.returncode}")
-        expected = sorted(os.listdir(ref_dir))
-        got = sorted(os.listdir(out1))
-        check(got == expected, f"the job wrote {got}, mural run wrote {expected}")
-        for name in expected:
-            with open(os.path.join(ref_dir, name), "rb") as a, \
-                    open(os.path.join(out1, name), "rb") as b:
-                check(a.read() == b.read(), f"{name} differs from mural run's")
-        print(f"slurm_test: {len(expected)} outputs byte-equal to mural run's: "
-              f"{' '.join(expected)}")
+        wait_for("mural run --scale 0.01", lambda: os.path.exists(ref_dir2) or
+                 reference.poll() is not None, 90)
+        check(os.path.exists(os.path.join(ref_dir, "report.json")),
+              f"mural run --scale 0.01 wrote no report: {reference.poll()}")
+        same_bytes(ref_dir, out1)
         for token in ("user.token", "worker.token"):
             mode = os.stat(os.path.join(state1, token)).st_mode & 0o777
             check(mode == 0o600, f"{token} has mode {mode:o}, not 600")
@@ -311,7 +324,7 @@ def main():
         outputs.append(log2)
         env = {"MURAL_BIN": bin_dir, "MURAL_STATE": state2}
         r = slurm.run(["sbatch", "--parsable", "--nodes=1", "--cpus-per-task=2",
-                       f"--chdir={source}", f"--output={log2}", script, SPEC, "1", out2],
+                       f"--chdir={source}", f"--output={log2}", script, SPEC, SCALE2, out2],
                       extra_env=env)
         job = r.stdout.strip().split(";")[0]
         check(job.isdigit(), f"sbatch --parsable printed {r.stdout!r}")
@@ -343,8 +356,9 @@ def main():
         print_file(log2, "the cancelled job's output")
         check("got SIGTERM: stopping" in text and "stopped the coordinator and the workers" in text,
               "the cancelled job's output does not say that its trap stopped everything")
-        check(not os.path.exists(os.path.join(out2, "merged.mpl")),
-              "the cancelled job downloaded outputs")
+        check(not os.path.exists(os.path.join(out2, "merged.mpl")) and ": done;" not in text,
+              "job 2 ended before it was cancelled: nothing is left to resume")
+        shown = [int(n) for n in re.findall(r"; train (\d+)/", text)]
 
         # 3. Workers that cannot run (mural-worker is /bin/false here): the script fails the
         # job instead of waiting for workers that will never come, and stops the coordinator.
@@ -369,6 +383,35 @@ def main():
         print(f"slurm_test: workers that cannot run: sbatch --wait exited {r.returncode}, "
               f"the job says {[l for l in text.splitlines() if 'the workers ended' in l]}, "
               f"gone: {pids}")
+
+        # 4. The cancelled job resumed: a new submission with job 2's MURAL_STATE restarts its
+        # coordinator on its database, keeps what was stored, and ends with mural run's bytes.
+        log4 = os.path.join(dir, "job4.out")
+        outputs.append(log4)
+        r = slurm.run(["sbatch", "--wait", "--nodes=1", "--cpus-per-task=2", f"--chdir={source}",
+                       f"--output={log4}", script, SPEC, SCALE2, out2],
+                      check_rc=False, timeout=150,
+                      extra_env={"MURAL_BIN": bin_dir, "MURAL_STATE": state2})
+        print_file(log4, "the resumed job's output")
+        check(r.returncode == 0, f"sbatch --wait of the resumed job exited {r.returncode}")
+        with open(log4, errors="replace") as f:
+            text = f.read()
+        check("resuming job 1" in text, "the second submission did not resume job 1")
+        _, err = reference.communicate(timeout=120)
+        check(reference.returncode == 0, f"mural run exited {reference.returncode}: {err}")
+        same_bytes(ref_dir2, out2)
+        # What job 2 had stored was not run again: the resumed run's worker had fewer results
+        # accepted than the job has trials, by at least the training trials job 2 had shown.
+        with open(os.path.join(ref_dir2, "report.json")) as f:
+            total = sum(json.load(f)["trials"].values())
+        accepted = [int(n) for n in re.findall(r"(\d+) accepted", text)]
+        check(shown and accepted, f"no progress shown by job 2 ({shown}) or no worker line in "
+              f"the resumed job's output ({accepted})")
+        check(sum(accepted) <= total - max(shown),
+              f"the resumed run had {sum(accepted)} results accepted of the job's {total} "
+              f"trials, though job 2 had shown {max(shown)} done")
+        print(f"slurm_test: resumed: {sum(accepted)} of {total} trials run again "
+              f"(job 2 had shown {max(shown)} training trials done)")
         print("slurm_test: PASS")
         return 0
     except (Failure, subprocess.TimeoutExpired) as e:
