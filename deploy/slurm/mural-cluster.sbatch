@@ -98,7 +98,7 @@ wait_gone() {
 
 # Stops what this script started: the workers (srun passes SIGTERM to each of them: they
 # finish and report what they run, then exit), then the coordinator. Each gets 30 s before
-# SIGKILL, well inside SLURM's usual KillWait.
+# SIGKILL (after scancel, SLURM's own SIGKILL at KillWait may come first).
 stop_all() {
   trap - TERM INT EXIT
   if [[ -n $submit_pid ]]; then kill -TERM "$submit_pid" 2>/dev/null || true; fi
@@ -137,12 +137,12 @@ done
 for ip in $(hostname -I 2>/dev/null || true); do
   [[ $ip == *:* ]] || sans+=",IP:$ip"
 done
-tls_key="-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes"
+newkey="-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes"
 # shellcheck disable=SC2086
 {
-  openssl req -x509 $tls_key -keyout "$state/ca.key" -out "$state/ca.pem" -days 30 \
+  openssl req -x509 $newkey -keyout "$state/ca.key" -out "$state/ca.pem" -days 30 \
     -subj "/CN=mural-cluster job $SLURM_JOB_ID CA"
-  openssl req $tls_key -keyout "$state/server.key" -out "$state/server.csr" -subj "/CN=$host"
+  openssl req $newkey -keyout "$state/server.key" -out "$state/server.csr" -subj "/CN=$host"
   echo "subjectAltName=$sans" > "$state/server.ext"
   openssl x509 -req -in "$state/server.csr" -CA "$state/ca.pem" -CAkey "$state/ca.key" \
     -CAcreateserial -days 30 -extfile "$state/server.ext" -out "$state/server.pem"
@@ -183,10 +183,9 @@ srun_pid=$!
 echo "$srun_pid" > "$state/srun.pid"
 say "$nodes worker(s), $threads thread(s) each"
 
-# The job: submitted (or resumed) and waited for in the background, so that a signal reaches the trap at
-# once instead of after the wait. Workers that all end first (a node that cannot run
-# mural-worker, a worker that cannot reach the coordinator) end the job instead of leaving
-# it waiting for none.
+# The job: submitted (or resumed) and waited for in the background, so that a signal reaches
+# the trap at once instead of after the wait. Workers that all end first (mural-worker cannot
+# run on the nodes, srun cannot start them) end the job instead of leaving it waiting for none.
 if [[ -n $resume ]]; then
   say "resuming job $resume as it was submitted (SPEC and SCALE are not read again)"
   "$mural" job watch "$resume" >&2 &
