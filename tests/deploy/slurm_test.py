@@ -11,9 +11,9 @@ proctrack/linuxproc, task/none, no cgroup plugins, free ports), starts `slurmctl
    it exits 0, its downloaded outputs are byte-equal to `mural run` of the same spec and
    scale, the tokens are 0600, and no process it started is left.
 2. A second submission at scale 0.3, cancelled with `scancel` once its workers run: the job
-   ends, its script says it stopped on SIGTERM, and every PID it wrote (coordinator, srun,
-   workers) is gone, as is every process of the job (found by SLURM_JOB_ID in /proc/PID/environ), within 20 s (KillWait is
-   120 s, so it was the script's trap, not SLURM's SIGKILL, that stopped them).
+   ends, its script says its trap stopped everything, and every PID it wrote (coordinator,
+   srun, workers) is gone, as is every process of the job (found by SLURM_JOB_ID in
+   /proc/PID/environ), within 20 s (KillWait is 120 s: no SIGKILL from SLURM was needed).
 3. A submission whose mural-worker cannot run (/bin/false): `sbatch --wait` fails, the
    script says the workers ended before the job, and its coordinator is gone.
 4. `sbatch --wait` again with the cancelled job's MURAL_STATE: it resumes that job (its
