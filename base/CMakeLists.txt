@@ -16,6 +16,14 @@ mural_cc_library(NAME flags
   DEPS mural::base absl::strings absl::str_format
 )
 
+# -> mural_log: the daemons' logs (log.h) on spdlog, the compiled shared library (the
+#    header-only form would compile spdlog and fmt into every file that logs).
+mural_cc_library(NAME log
+  SRCS log.cc
+  PUBLIC_DEPS spdlog::spdlog absl::strings
+  DEPS mural::flags
+)
+
 # -> mural_grpc_tls: gRPC credentials from PEM files, and what counts as loopback.
 mural_cc_library(NAME grpc_tls
   SRCS grpc_tls.cc

@@ -28,6 +28,8 @@
 #include <string_view>
 #include <system_error>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "CLI/CLI.hpp"
 
@@ -113,6 +115,35 @@ template <typename T>
 CLI::Option* AddInteger(CLI::App& app, const std::string& name, std::optional<T>& value,
                         const std::string& help) {
   return app.add_option(name, value, help)->transform(Integer<T>());
+}
+
+// A flag that takes one of the names of `choices` and stores its value, so the program
+// sees a typed value and never an unchecked string. The help shows the names after `type`
+// and the default, the name of `value`'s value when added ("--mode MODE:{train,rl}",
+// "(default: train)"); any other word is a usage error that lists them all:
+//   mural trial: --mode: fly not in {train,retrieval,rl,search} (see 'mural trial --help')
+template <typename T>
+CLI::Option* AddChoice(CLI::App& app, const std::string& name, T& value,
+                       std::vector<std::pair<std::string, T>> choices, const std::string& type,
+                       const std::string& help) {
+  std::vector<std::string> names;
+  std::string default_name;
+  for (const auto& [n, v] : choices) {
+    names.push_back(n);
+    if (v == value) default_name = n;
+  }
+  return app
+      .add_option_function<std::string>(
+          name,
+          [&value, choices = std::move(choices)](const std::string& text) {
+            for (const auto& [n, v] : choices) {
+              if (n == text) value = v;
+            }
+          },
+          help)
+      ->check(CLI::IsMember(names))
+      ->type_name(type)
+      ->default_str(default_name);
 }
 
 // CLI::Range(lo, hi), described as "lo..hi" in the help (CLI11 says "INT in [lo - hi]").

@@ -59,18 +59,12 @@ CLI::Option* AddServerFlag(CLI::App& command, std::optional<ServerAddress>& serv
 
 CLI::Option* AddModeFlag(CLI::App& command, experiment::Phase& phase, const std::string& help) {
   using experiment::Phase;
-  std::vector<std::string> names;
+  std::vector<std::pair<std::string, Phase>> modes;
   for (const Phase p :
        {Phase::PHASE_TRAIN, Phase::PHASE_RETRIEVAL, Phase::PHASE_RL, Phase::PHASE_SEARCH}) {
-    names.push_back(experiment::PhaseName(p));
+    modes.emplace_back(experiment::PhaseName(p), p);
   }
-  return command
-      .add_option_function<std::string>(
-          "--mode",
-          [&phase](const std::string& text) { phase = *experiment::ParsePhaseName(text); }, help)
-      ->check(CLI::IsMember(names))
-      ->type_name("MODE")
-      ->default_str(experiment::PhaseName(phase));
+  return flags::AddChoice(command, "--mode", phase, std::move(modes), "MODE", help);
 }
 
 int ExitCodeFor(const absl::Status& s) {

@@ -152,5 +152,23 @@ TEST(ParseTest, GoesOnWithGoodFlagsAndChecksRanges) {
   EXPECT_THAT(captured.err.str(), HasSubstr("daemon: two\\x0alines (see 'daemon --help')\n"));
 }
 
+TEST(AddChoiceTest, StoresTheValueOfTheNameGivenAndRefusesOthersListingAll) {
+  enum class Speed { kSlow, kFast };
+  Speed speed = Speed::kFast;
+  CLI::App app("A daemon.", "daemon");
+  Configure(app);
+  AddChoice(app, "--speed", speed, {{"slow", Speed::kSlow}, {"fast", Speed::kFast}}, "SPEED",
+            "how fast");
+  EXPECT_THAT(app.help(), HasSubstr("  --speed SPEED:{slow,fast}   how fast (default: fast)\n"));
+  const char* slow[] = {"daemon", "--speed", "slow"};
+  EXPECT_EQ(Parse(app, 3, slow), std::nullopt);
+  EXPECT_EQ(speed, Speed::kSlow);
+  Captured captured;
+  const char* bad[] = {"daemon", "--speed", "Fast"};
+  EXPECT_EQ(Parse(app, 3, bad), kExitUsage);
+  EXPECT_EQ(captured.err.str(), "daemon: --speed: Fast not in {slow,fast} (see 'daemon --help')\n");
+  EXPECT_EQ(speed, Speed::kSlow);
+}
+
 }  // namespace
 }  // namespace mural::flags
