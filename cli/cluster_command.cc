@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "base/log.h"
 #include "base/stop_signal.h"
 
 extern char** environ;
@@ -39,14 +40,17 @@ std::string Sibling(const std::string& name, const std::string& build_subdir) {
   return name;  // from PATH
 }
 
-// A child with stdout on a pipe (for the coordinator's first line) or inherited.
+// A child with stdout on a pipe (for the coordinator's first line) or inherited; its
+// stderr (its log) is always inherited.
 struct Child {
+  std::string name;  // in this command's log: "mural-coordinator", "worker local-1"
   pid_t pid = -1;
   FILE* out = nullptr;
 };
 
-Child Spawn(const std::string& binary, std::vector<std::string> args, bool capture) {
-  Child c;
+Child Spawn(const std::string& name, const std::string& binary, std::vector<std::string> args,
+            bool capture) {
+  Child c{.name = name};
   int fds[2] = {-1, -1};
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -66,15 +70,34 @@ Child Spawn(const std::string& binary, std::vector<std::string> args, bool captu
     ::close(fds[1]);
     c.out = ::fdopen(fds[0], "r");
   }
+  if (c.pid > 0) {
+    spdlog::debug("{}: started, pid {}", name, c.pid);
+  } else {
+    spdlog::error("{}: cannot start {}", name, binary);
+  }
   return c;
 }
 
-void StopChild(Child& c) {
-  if (c.pid <= 0) return;
-  ::kill(c.pid, SIGTERM);
-  int status;
-  ::waitpid(c.pid, &status, 0);
+// A child that ended by itself (a crash, a refused token) is said once: nothing else would
+// tell the operator that the cluster runs short.
+void NoticeExit(Child& c) {
+  int status = 0;
+  if (c.pid <= 0 || ::waitpid(c.pid, &status, WNOHANG) != c.pid) return;
+  if (WIFEXITED(status)) {
+    spdlog::warn("{} (pid {}) exited with status {}", c.name, c.pid, WEXITSTATUS(status));
+  } else {
+    spdlog::warn("{} (pid {}) was killed by signal {}", c.name, c.pid, WTERMSIG(status));
+  }
   c.pid = -1;
+}
+
+void StopChild(Child& c) {
+  if (c.pid > 0) {
+    ::kill(c.pid, SIGTERM);
+    int status;
+    ::waitpid(c.pid, &status, 0);
+    c.pid = -1;
+  }
   if (c.out) std::fclose(c.out);
   c.out = nullptr;
 }
@@ -100,56 +123,80 @@ absl::Status EnsureToken(const std::string& path) {
 struct UpFlags {
   int workers = 2;
   std::string state_dir;
+  spdlog::level::level_enum log_level = spdlog::level::info;  // this command's and its children's
 };
 
-int Up(const UpFlags& f) {
-  const int workers = f.workers;
-  const std::string dir = StateDir(f.state_dir);
+// The state directory with both tokens in it; false, having said why, when it cannot be.
+bool PrepareStateDir(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) {
-    std::cerr << "mural cluster up: cannot create " << dir << ": " << ec.message() << "\n";
-    return kExitFailure;
+    spdlog::error("cannot create {}: {}", dir, ec.message());
+    return false;
   }
   for (const char* t : {"user.token", "worker.token"}) {
     if (absl::Status s = EnsureToken(dir + "/" + t); !s.ok()) {
-      std::cerr << "mural cluster up: " << s.message() << "\n";
-      return kExitFailure;
+      spdlog::error("{}", s.message());
+      return false;
     }
   }
-  InstallStopSignals();
-  Child coordinator =
-      Spawn(Sibling("mural-coordinator", "coordinator"),
-            {"--listen", "127.0.0.1:0", "--db", dir + "/coordinator.db", "--user-token-file",
-             dir + "/user.token", "--worker-token-file", dir + "/worker.token"},
-            true);
+  return true;
+}
+
+// The coordinator, started on a free port, and the address from its ready line (empty, the
+// coordinator stopped and the reason said, when it did not get that far).
+std::string StartCoordinator(const UpFlags& f, const std::string& dir, Child& coordinator) {
+  coordinator = Spawn("mural-coordinator", Sibling("mural-coordinator", "coordinator"),
+                      {"--listen", "127.0.0.1:0", "--db", dir + "/coordinator.db",
+                       "--user-token-file", dir + "/user.token", "--worker-token-file",
+                       dir + "/worker.token", "--log-level", log::LevelName(f.log_level)},
+                      true);
   char line[512] = {};
   std::smatch m;
   std::string first;
   if (coordinator.out && std::fgets(line, sizeof line, coordinator.out)) first = line;
   if (coordinator.pid <= 0 || !std::regex_search(first, m, std::regex(R"(listening on (\S+))"))) {
-    std::cerr << "mural cluster up: the coordinator did not start\n";
+    spdlog::error("the coordinator did not start");
     StopChild(coordinator);
-    return kExitFailure;
+    return "";
   }
   const std::string address = m[1];
   if (absl::Status s = WriteFileAtomically(dir + "/cluster", address + "\n"); !s.ok()) {
-    std::cerr << "mural cluster up: " << s.message() << "\n";
+    spdlog::error("{}", s.message());
     StopChild(coordinator);
-    return kExitFailure;
+    return "";
   }
+  return address;
+}
+
+int Up(const UpFlags& f) {
+  log::Init("mural cluster up", f.log_level);
+  const std::string dir = StateDir(f.state_dir);
+  if (!PrepareStateDir(dir)) return kExitFailure;
+  InstallStopSignals();
+  Child coordinator;
+  const std::string address = StartCoordinator(f, dir, coordinator);
+  if (address.empty()) return kExitFailure;
   std::vector<Child> pool;
-  for (int i = 0; i < workers; ++i) {
-    pool.push_back(Spawn(Sibling("mural-worker", "worker"),
-                         {"--coordinator", address, "--token-file", dir + "/worker.token",
-                          "--threads", "1", "--name", absl::StrCat("local-", i + 1)},
-                         false));
+  for (int i = 0; i < f.workers; ++i) {
+    const std::string name = absl::StrCat("local-", i + 1);
+    pool.push_back(
+        Spawn(absl::StrCat("worker ", name), Sibling("mural-worker", "worker"),
+              {"--coordinator", address, "--token-file", dir + "/worker.token", "--threads", "1",
+               "--name", name, "--log-level", log::LevelName(f.log_level)},
+              false));
   }
-  std::cout << "mural cluster: coordinator at " << address << ", " << workers
+  std::cout << "mural cluster: coordinator at " << address << ", " << f.workers
             << " workers; state in " << dir << " (Ctrl-C stops it)" << std::endl;
-  while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  while (!stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    NoticeExit(coordinator);
+    for (Child& w : pool) NoticeExit(w);
+  }
+  spdlog::info("stopping {} workers and the coordinator", f.workers);
   for (Child& w : pool) StopChild(w);
   StopChild(coordinator);
+  std::error_code ec;
   std::filesystem::remove(dir + "/cluster", ec);
   std::cout << "mural cluster: stopped" << std::endl;
   return kExitOk;
@@ -174,6 +221,7 @@ void AddClusterCommand(CLI::App& root) {
   up.add_option("--state-dir", f->state_dir,
                 "tokens, database, address (default $XDG_STATE_HOME/mural)")
       ->type_name("DIR");
+  log::AddLevelFlag(up, f->log_level);
   flags::OnRun(up, [f] { return Up(*f); });
   flags::Group(cluster);
 }

@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 
+#include "base/log.h"
 #include "base/stop_signal.h"
 #include "cli/json.h"
 #include "sim/trace.h"
@@ -61,29 +62,35 @@ int Trace(const TraceFlags& f) {
 struct ServeFlags {
   sim::ServerOptions options;
   std::optional<std::string> config;
+  spdlog::level::level_enum log_level = spdlog::level::info;
 };
 
 int Serve(ServeFlags& f) {
+  log::Init("mural sim serve", f.log_level);
   sim::ServerOptions& options = f.options;
   if (f.config) {
     if (absl::Status s = options.params.LoadConfig(*f.config); !s.ok()) {
-      std::cerr << s.message() << "\n";
+      spdlog::error("{}", s.message());
       return kExitUsage;
     }
   }
   absl::StatusOr<std::unique_ptr<sim::UdpServer>> server = sim::UdpServer::Start(options);
   if (!server.ok()) {
-    std::cerr << "mural sim serve: " << server.status().message() << "\n";
+    spdlog::error("{}", server.status().message());
     return kExitFailure;
   }
+  spdlog::debug("seed {}, {}{}{}", options.seed, options.synch ? "synch mode" : "real time",
+                f.config ? ", parameters from " + *f.config : "",
+                options.log_path.empty() ? "" : ", game log " + options.log_path);
   InstallStopSignals();
+  // The ready line (tests and scripts read the ports from it): stdout, whatever the level.
   std::cout << "mural sim serve: players " << options.bind << ":" << (*server)->player_port()
             << " trainer " << (*server)->trainer_port() << " coach " << (*server)->coach_port()
             << (options.synch ? " (synch mode)" : " (real time)") << std::endl;
   absl::Status s = (*server)->Run(&StopFlag());
   std::cout << "mural sim serve: stopped after " << (*server)->cycles() << " cycles" << std::endl;
   if (!s.ok()) {
-    std::cerr << "mural sim serve: " << s.message() << "\n";
+    spdlog::error("{}", s.message());
     return kExitFailure;
   }
   return kExitOk;
@@ -119,6 +126,7 @@ void AddSimCommand(CLI::App& root) {
   flags::AddInteger(serve, "--seed", o.seed, "random seed", true);
   serve.add_option("--config", s->config, "server.conf-style parameter overrides")
       ->type_name("FILE");
+  log::AddLevelFlag(serve, s->log_level);
   flags::OnRun(serve, [s] { return Serve(*s); });
   flags::Group(sim);
 }

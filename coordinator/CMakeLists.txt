@@ -4,13 +4,16 @@ mural_cc_library(NAME coordinator
   SRCS lease_table.cc store.cc coordinator.cc remote_executor.cc
   PUBLIC_DEPS mural::base mural::experiment mural::proto SQLite::SQLite3 absl::status absl::statusor
     absl::strings absl::time absl::synchronization
+  DEPS mural::log
 )
 
 mural_cc_library(NAME coordinator_service
   SRCS service.cc
   PUBLIC_DEPS mural::coordinator mural::proto_grpc
+  DEPS mural::log
 )
 
 # The daemon.
 mural_cc_binary(NAME mural-coordinator SRCS main.cc
-  DEPS mural::coordinator_service mural::base mural::flags mural::grpc_tls gRPC::grpc++_reflection)
+  DEPS mural::coordinator_service mural::base mural::flags mural::log mural::grpc_tls
+    gRPC::grpc++_reflection)

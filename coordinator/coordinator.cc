@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <deque>
-#include <iostream>
 
 #include "absl/strings/str_cat.h"
+#include "base/log.h"
 #include "base/quote.h"
 #include "base/status_macros.h"
 #include "coordinator/job_run.h"
@@ -155,11 +155,16 @@ void Coordinator::RunJob(JobRun* run) {
 }
 
 void Coordinator::RecordState(int64_t job, JobState state, absl::string_view reason) {
+  if (state == JobState::JOB_STATE_FAILED) {
+    spdlog::warn("job {}: failed: {}", job, reason);
+  } else {
+    spdlog::info("job {}: {}", job, experiment::JobStateName(state));
+  }
   // Not fatal: the job's state in memory is right, and a state the store missed is made
   // again when the job resumes (its results are stored; only the state row lags).
   if (absl::Status s = store_->SetJobState(job, state, std::string(reason)); !s.ok()) {
-    std::cerr << "mural-coordinator: job " << job << ": the store did not record the state "
-              << experiment::JobStateName(state) << ": " << s.message() << std::endl;
+    spdlog::error("job {}: the store did not record the state {}: {}", job,
+                  experiment::JobStateName(state), s.message());
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "absl/strings/str_cat.h"
+#include "base/log.h"
 #include "base/status_macros.h"
 
 namespace mural::coordinator {
@@ -58,7 +59,13 @@ void LeaseTable::ExpireLeases(absl::Time now) {
     auto it = tasks_.find(id);
     if (it == tasks_.end()) continue;
     Task& t = it->second;
-    std::erase_if(t.live, [&, token = token](const Lease& l) { return l.token == token; });
+    auto lapsed = std::find_if(t.live.begin(), t.live.end(),
+                               [&, token = token](const Lease& l) { return l.token == token; });
+    if (lapsed != t.live.end()) {
+      spdlog::debug("task {}: the lease of attempt {} by {} expired", id, lapsed->attempt,
+                    lapsed->worker);
+      t.live.erase(lapsed);
+    }
     if (t.done || !t.live.empty()) continue;
     held_.erase(id);
     // Its last lease lapsed: try again, or give up.

@@ -7,7 +7,8 @@
 //   mural-coordinator --listen 0.0.0.0:7400 --db state.db ... --tls-cert server.pem
 //       --tls-key server.key [--client-ca clients-ca.pem]
 //
-// Prints "mural-coordinator: listening on ADDR" once serving (with port 0: the port it got).
+// Prints "mural-coordinator: listening on ADDR" on stdout once serving (with port 0: the port
+// it got), whatever --log-level says; its log (base/log.h) goes to stderr.
 // The health service is open to all (probes carry no token); server reflection is served
 // only with --reflection. Job limits and the worker registry's bounds are flags (--help).
 // TLS when --tls-cert/--tls-key are given; with --client-ca every client must also present
@@ -17,7 +18,6 @@
 
 #include <atomic>
 #include <cstring>
-#include <fstream>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -26,6 +26,7 @@
 #include "absl/strings/str_cat.h"
 #include "base/flags.h"
 #include "base/grpc_tls.h"
+#include "base/log.h"
 #include "base/read_file.h"
 #include "base/stop_signal.h"
 #include "coordinator/service.h"
@@ -69,6 +70,7 @@ struct Flags {
   bool reflection = false;
   int lease_seconds = 20;
   int worker_expiry_seconds = 120;
+  spdlog::level::level_enum log_level = spdlog::level::info;
   mural::coordinator::Coordinator::Options options;
 };
 
@@ -129,6 +131,7 @@ void DefineFlags(CLI::App& app, Flags& f) {
   AddInteger(app, "--max-counted-cores", o.max_counted_cores,
              "the most cores a worker's claim weighs in the lease split", true)
       ->check(AtLeast(1));
+  mural::log::AddLevelFlag(app, f.log_level);
 }
 
 // The server's credentials from the TLS flags, with a warning for an expired certificate;
@@ -137,21 +140,21 @@ std::shared_ptr<grpc::ServerCredentials> Credentials(const Flags& f, const mural
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
       mural::ServerCredentialsFor(tls);
   if (!credentials.ok()) {
-    std::cerr << "mural-coordinator: cannot serve TLS: " << credentials.status().message() << "\n";
+    spdlog::error("cannot serve TLS: {}", credentials.status().message());
     return nullptr;
   }
   if (!tls.cert.empty()) {
     if (absl::StatusOr<absl::Time> expiry = mural::CertificateNotAfter(tls.cert);
         expiry.ok() && *expiry < absl::Now()) {
-      std::cerr << "mural-coordinator: warning: " << tls.cert << " expired on "
-                << absl::FormatTime("%Y-%m-%d %H:%M:%S UTC", *expiry, absl::UTCTimeZone())
-                << ": clients will refuse it\n";
+      spdlog::warn("{} expired on {}: clients will refuse it", tls.cert,
+                   absl::FormatTime("%Y-%m-%d %H:%M:%S UTC", *expiry, absl::UTCTimeZone()));
     }
   }
   if (!tls.any() && !mural::IsLoopbackAddress(f.listen) && !f.allow_insecure) {
-    std::cerr << "mural-coordinator: " << f.listen
-              << " is not a loopback address: give --tls-cert and --tls-key (tokens must not "
-                 "cross a network in clear), or --allow-insecure\n";
+    spdlog::error(
+        "{} is not a loopback address: give --tls-cert and --tls-key (tokens must not cross a "
+        "network in clear), or --allow-insecure",
+        f.listen);
     return nullptr;
   }
   return *credentials;
@@ -164,13 +167,13 @@ std::optional<mural::coordinator::Tokens> LoadTokens(const Flags& f) {
                            std::pair{f.worker_token_file, &tokens.worker}}) {
     absl::StatusOr<std::string> t = ReadToken(path);
     if (!t.ok()) {
-      std::cerr << "mural-coordinator: " << t.status().message() << "\n";
+      spdlog::error("{}", t.status().message());
       return std::nullopt;
     }
     *out = *t;
   }
   if (tokens.user == tokens.worker) {
-    std::cerr << "mural-coordinator: the user and worker tokens must differ\n";
+    spdlog::error("the user and worker tokens must differ");
     return std::nullopt;
   }
   return tokens;
@@ -198,6 +201,25 @@ std::unique_ptr<grpc::Server> StartServer(const Flags& f,
   return builder.BuildAndStart();
 }
 
+// What this start runs with, for an operator reading the log after the fact.
+void LogSettings(const Flags& f, const mural::TlsFiles& tls) {
+  const mural::coordinator::Coordinator::Options& o = f.options;
+  const mural::experiment::Limits& l = o.limits;
+  spdlog::debug(
+      "leases of {} s, {} per task; tasks of {} trials, {} in RL; workers forgotten after {} s, "
+      "at most {}, counted up to {} cores",
+      f.lease_seconds, o.max_attempts, o.task_trials, o.rl_task_trials, f.worker_expiry_seconds,
+      o.max_workers, o.max_counted_cores);
+  spdlog::debug(
+      "job limits: {} trials per phase, {} in all, cycle limit {}, spec {} bytes, plan {} bytes",
+      l.max_trials_per_phase, l.max_trials, l.max_cycle_limit, l.max_spec_bytes, l.max_plan_bytes);
+  spdlog::debug("{}; reflection {}",
+                !tls.any()       ? "plaintext"
+                : tls.ca.empty() ? "TLS"
+                                 : "TLS, client certificates required",
+                f.reflection ? "on" : "off");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -214,21 +236,25 @@ int main(int argc, char** argv) {
     return mural::flags::UsageError(
         app, "--worker-expiry-seconds must be at least twice --lease-seconds");
   }
+  mural::log::Init("mural-coordinator", f.log_level);
   const std::string& listen = f.listen;
   const mural::TlsFiles tls{.ca = f.client_ca, .cert = f.tls_cert, .key = f.tls_key};
   const std::shared_ptr<grpc::ServerCredentials> credentials = Credentials(f, tls);
   if (!credentials) return 2;
   const std::optional<mural::coordinator::Tokens> tokens = LoadTokens(f);
   if (!tokens) return 2;
+  LogSettings(f, tls);
   absl::StatusOr<std::unique_ptr<mural::coordinator::Store>> store =
       mural::coordinator::Store::Open(f.db);
   if (!store.ok()) {
-    std::cerr << "mural-coordinator: " << store.status().message() << "\n";
+    spdlog::error("{}", store.status().message());
     return 1;
   }
+  spdlog::info("database {} (start epoch {}): resuming its unfinished jobs", f.db,
+               (*store)->epoch());
   auto coordinator = std::make_unique<mural::coordinator::Coordinator>(store->get(), options);
   if (absl::Status s = coordinator->ResumeJobs(); !s.ok()) {
-    std::cerr << "mural-coordinator: " << s.message() << "\n";
+    spdlog::error("{}", s.message());
     return 1;
   }
   mural::coordinator::UserServiceImpl users(coordinator.get(), *tokens);
@@ -237,16 +263,18 @@ int main(int argc, char** argv) {
   int port = 0;
   std::unique_ptr<grpc::Server> server = StartServer(f, credentials, &users, &workers, &port);
   if (!server || port == 0) {
-    std::cerr << "mural-coordinator: cannot listen on " << listen
-              << " (the port is taken, or the address is not this machine's)\n";
+    spdlog::error("cannot listen on {} (the port is taken, or the address is not this machine's)",
+                  listen);
     return 1;
   }
   mural::InstallStopSignals();
+  // The ready line supervisors wait for: stdout, not the log, so no level hides it.
   const std::string host = listen.substr(0, listen.rfind(':'));
   std::cout << "mural-coordinator: listening on " << host << ":" << port
             << (tls.any() ? " (TLS)" : "") << std::endl;
 
   while (!mural::StopRequested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  spdlog::info("stopping: unfinished jobs resume on the next start");
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   coordinator.reset();  // joins the job threads; their jobs resume on the next start
   std::cout << "mural-coordinator: stopped" << std::endl;

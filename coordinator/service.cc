@@ -3,6 +3,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "base/log.h"
 #include "base/quote.h"
 #include "experiment/states.h"
 
@@ -47,9 +48,12 @@ grpc::Status Authorize(const grpc::ServerContext* ctx, const Tokens& tokens, Rol
   return grpc::Status::OK;
 }
 
-#define MURAL_AUTHORIZE(role)                                          \
-  if (grpc::Status auth = Authorize(ctx, tokens_, role); !auth.ok()) { \
-    return auth;                                                       \
+// A refusal is logged: a worker or user with the wrong token learns why, but the
+// operator would not otherwise.
+#define MURAL_AUTHORIZE(role)                                                            \
+  if (grpc::Status auth = Authorize(ctx, tokens_, role); !auth.ok()) {                   \
+    spdlog::warn("refused {} from {}: {}", __func__, ctx->peer(), auth.error_message()); \
+    return auth;                                                                         \
   }
 
 }  // namespace
@@ -66,6 +70,8 @@ grpc::Status UserServiceImpl::SubmitJob(grpc::ServerContext* ctx,
   MURAL_AUTHORIZE(Role::kUser);
   absl::StatusOr<mural::v1::Job> job = c_->Submit(req->spec(), req->plan(), req->scale());
   if (!job.ok()) return ToGrpc(job.status());
+  spdlog::info("job {}: submitted from {}: {} (plan {}, scale {})", job->id(), ctx->peer(),
+               QuoteInput(job->name()), QuoteInput(job->plan()), job->scale());
   *resp->mutable_job() = *std::move(job);
   return grpc::Status::OK;
 }
@@ -159,6 +165,7 @@ grpc::Status UserServiceImpl::CancelJob(grpc::ServerContext* ctx,
   MURAL_AUTHORIZE(Role::kUser);
   absl::StatusOr<mural::v1::Job> job = c_->Cancel(req->id());
   if (!job.ok()) return ToGrpc(job.status());
+  spdlog::info("job {}: cancelled from {}", job->id(), ctx->peer());
   *resp = *std::move(job);
   return grpc::Status::OK;
 }
@@ -183,6 +190,8 @@ grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
   }
   absl::StatusOr<std::string> id = c_->Register(req->name(), req->cores());
   if (!id.ok()) return ToGrpc(id.status());
+  spdlog::info("worker {} registered from {} ({} cores, {})", QuoteInput(*id), ctx->peer(),
+               req->cores(), QuoteInput(req->version()));
   resp->set_worker_id(*std::move(id));
   return grpc::Status::OK;
 }

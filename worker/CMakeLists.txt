@@ -9,6 +9,7 @@ mural_cc_library(NAME worker
 mural_cc_library(NAME worker_client
   SRCS client.cc
   PUBLIC_DEPS mural::worker mural::base mural::proto_grpc absl::synchronization absl::time
+  DEPS mural::log
 )
 mural_cc_binary(NAME mural-worker SRCS daemon.cc
-  DEPS mural::worker_client mural::base mural::flags mural::grpc_tls)
+  DEPS mural::worker_client mural::base mural::flags mural::log mural::grpc_tls)

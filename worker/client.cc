@@ -1,12 +1,12 @@
 #include "worker/client.h"
 
 #include <algorithm>
-#include <iostream>
 #include <thread>
 
 #include "absl/random/random.h"
 #include "absl/strings/str_cat.h"
 #include "base/backoff.h"
+#include "base/log.h"
 #include "base/status_macros.h"
 #include "experiment/driver.h"
 #include "plans/parser.h"
@@ -31,15 +31,17 @@ bool WorkerClient::Register() {
     mural::v1::RegisterWorkerResponse resp;
     const grpc::Status s = stub_->RegisterWorker(&ctx, req, &resp);
     if (s.ok()) {
+      spdlog::info("registered as {}", resp.worker_id());
       absl::MutexLock lock(&mu_);
       id_ = resp.worker_id();
       return true;
     }
     if (s.error_code() == grpc::StatusCode::UNAUTHENTICATED ||
         s.error_code() == grpc::StatusCode::PERMISSION_DENIED) {
-      std::cerr << "mural-worker: " << s.error_message() << "\n";
+      spdlog::error("the coordinator refused to register this worker: {}", s.error_message());
       return false;
     }
+    spdlog::debug("registering: {}; retrying", s.error_message());
     Backoff(attempt);
   }
   return false;
@@ -74,6 +76,7 @@ std::vector<mural::v1::Task> WorkerClient::LeaseBatch(int* idle) {
     return {};
   }
   if (!s.ok()) {
+    spdlog::debug("leasing: {}; retrying", s.error_message());
     Backoff((*idle)++);  // the coordinator is away
     return {};
   }
@@ -162,11 +165,15 @@ void WorkerClient::RenewHeld() {
     req.set_token(lease.token);
     req.set_attempt(lease.attempt);
     mural::v1::RenewLeaseResponse resp;
-    const grpc::StatusCode code = stub_->RenewLease(&ctx, req, &resp).error_code();
+    const grpc::Status s = stub_->RenewLease(&ctx, req, &resp);
+    const grpc::StatusCode code = s.error_code();
     // Not ours any more: expired, given to another, or the coordinator forgot us.
     if (code == grpc::StatusCode::FAILED_PRECONDITION || code == grpc::StatusCode::NOT_FOUND) {
       absl::MutexLock lock(&mu_);
-      lost_.insert(task);
+      if (lost_.insert(task).second) {
+        spdlog::warn("task {}: lease lost ({}); its result will not be sent", task,
+                     s.error_message());
+      }
     }
   }
 }
@@ -197,7 +204,8 @@ std::optional<WorkerClient::Results> WorkerClient::RunTask(const mural::v1::Task
     return RunTrials(t, *e, plans);
   }();
   if (!results.ok()) {
-    std::cerr << "mural-worker: task " << t.task() << ": " << results.status().message() << "\n";
+    spdlog::warn("task {}: cannot run it, its lease will lapse: {}", t.task(),
+                 results.status().message());
     return std::nullopt;
   }
   return *results;
@@ -334,6 +342,19 @@ absl::StatusOr<std::shared_ptr<const experiment::Experiment>> WorkerClient::Expe
   return shared;
 }
 
+namespace {
+
+// A result the coordinator will not take. Routine (debug) when the lease went to another
+// worker or the task's batch has ended; anything else is worth a look.
+void LogRefused(const mural::v1::ReportResultsResponse::Outcome& o) {
+  const bool routine =
+      o.code() == grpc::StatusCode::FAILED_PRECONDITION || o.code() == grpc::StatusCode::NOT_FOUND;
+  spdlog::log(routine ? spdlog::level::debug : spdlog::level::warn, "task {}: result refused: {}",
+              o.task(), o.message());
+}
+
+}  // namespace
+
 void WorkerClient::Report(const std::vector<Done>& batch) {
   if (batch.empty()) return;
   std::string worker;
@@ -383,6 +404,7 @@ void WorkerClient::Report(const std::vector<Done>& batch) {
       absl::MutexLock lock(&mu_);
       for (const auto& o : resp.outcomes()) {
         if (o.code() == grpc::StatusCode::UNAVAILABLE) continue;
+        if (o.code() != grpc::StatusCode::OK) LogRefused(o);
         if (o.code() == grpc::StatusCode::OK && o.accepted()) ++counters_.results_accepted;
         if (o.code() == grpc::StatusCode::FAILED_PRECONDITION) ++counters_.leases_lost;
         unsent.erase(o.task());
@@ -391,16 +413,17 @@ void WorkerClient::Report(const std::vector<Done>& batch) {
     } else if (s.error_code() == grpc::StatusCode::UNAUTHENTICATED ||
                s.error_code() == grpc::StatusCode::PERMISSION_DENIED ||
                s.error_code() == grpc::StatusCode::INVALID_ARGUMENT) {
-      std::cerr << "mural-worker: results refused: " << s.error_message() << "\n";
+      spdlog::error("results of {} tasks refused: {}", unsent.size(), s.error_message());
       return;
     }
     if (Stopping() && attempt >= 3) {
       // Told to stop and the coordinator is away: give the results up. Their leases lapse
       // and the trials run again elsewhere; nothing unacknowledged was counted.
-      std::cerr << "mural-worker: stopping with " << unsent.size()
-                << " results the coordinator did not take\n";
+      spdlog::warn("stopping with {} results the coordinator did not take", unsent.size());
       return;
     }
+    spdlog::debug("reporting the results of {} tasks: {}; retrying", unsent.size(),
+                  s.ok() ? "not taken yet" : s.error_message());
     Backoff(attempt);  // the coordinator is away: keep the results and retry
   }
 }
@@ -431,7 +454,7 @@ void WorkerClient::Backoff(int attempt) {
 void WorkerClient::ReRegister(const std::string& stale) {
   absl::MutexLock lock(&register_mu_);
   if (id() != stale) return;  // another thread already did
-  std::cerr << "mural-worker: the coordinator does not know " << stale << ": registering again\n";
+  spdlog::warn("the coordinator does not know {}: registering again", stale);
   if (!Register()) options_.stop->store(true);  // refused for good: nothing more to do
 }
 

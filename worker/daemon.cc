@@ -1,6 +1,7 @@
 // mural-worker: a worker node, the flags and the channel around a WorkerClient
 // (worker/client.h: register, lease, run, renew, report). SIGTERM/SIGINT: stop leasing,
-// finish what it holds, exit.
+// finish what it holds, exit. Prints "mural-worker: registered with ADDR, N threads" on stdout
+// once registered, whatever --log-level says; its log (base/log.h) goes to stderr.
 //
 //   mural-worker --coordinator 127.0.0.1:7400 --token-file worker.token --threads 2
 //   mural-worker --coordinator coord.example:7400 --token-file worker.token --tls-ca ca.pem
@@ -13,6 +14,8 @@
 #include "absl/strings/str_cat.h"
 #include "base/flags.h"
 #include "base/grpc_tls.h"
+#include "base/log.h"
+#include "base/quote.h"
 #include "base/read_file.h"
 #include "base/stop_signal.h"
 #include "grpcpp/grpcpp.h"
@@ -27,6 +30,7 @@ struct Flags {
   std::optional<int> threads;  // not given: the machine's cores
   std::string name;
   std::string tls_ca, tls_cert, tls_key;
+  spdlog::level::level_enum log_level = spdlog::level::info;
 };
 
 void DefineFlags(CLI::App& app, Flags& f) {
@@ -47,6 +51,17 @@ void DefineFlags(CLI::App& app, Flags& f) {
                  "PEM client certificate (a coordinator with --client-ca)")
       ->type_name("FILE");
   app.add_option("--tls-key", f.tls_key, "PEM private key of --tls-cert")->type_name("FILE");
+  mural::log::AddLevelFlag(app, f.log_level);
+}
+
+// What the worker did, said when it stops.
+void LogCounters(mural::worker::WorkerClient& worker) {
+  const mural::worker::WorkerClient::Counters c = worker.counters();
+  spdlog::info(
+      "exiting: {} tasks leased, {} results accepted, {} leases lost, {} report retries, {} "
+      "plans fetched, {} made from deltas",
+      c.tasks_leased, c.results_accepted, c.leases_lost, c.report_retries, c.plans_fetched,
+      c.plans_from_deltas);
 }
 
 }  // namespace
@@ -57,9 +72,10 @@ int main(int argc, char** argv) {
   Flags f;
   DefineFlags(app, f);
   if (std::optional<int> code = mural::flags::Parse(app, argc, argv)) return *code;
+  mural::log::Init("mural-worker", f.log_level);
   absl::StatusOr<std::string> token_line = mural::ReadFirstLine(f.token_file);
   if (!token_line.ok() || token_line->empty()) {
-    std::cerr << "mural-worker: --token-file FILE with the worker token is required\n";
+    spdlog::error("--token-file FILE with the worker token is required");
     return 2;
   }
   std::string token = *std::move(token_line);
@@ -77,20 +93,25 @@ int main(int argc, char** argv) {
   args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   args.SetMaxReceiveMessageSize(128 << 20);
   args.SetMaxSendMessageSize(128 << 20);
+  const mural::TlsFiles tls{.ca = f.tls_ca, .cert = f.tls_cert, .key = f.tls_key};
   absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
-      mural::ChannelCredentialsFor({.ca = f.tls_ca, .cert = f.tls_cert, .key = f.tls_key});
+      mural::ChannelCredentialsFor(tls);
   if (!credentials.ok()) {
-    std::cerr << "mural-worker: " << credentials.status().message() << "\n";
+    spdlog::error("{}", credentials.status().message());
     return 2;
   }
   mural::worker::WorkerClient worker(mural::v1::WorkerService::NewStub(grpc::CreateCustomChannel(
                                          f.coordinator, *credentials, args)),
                                      {.token = token, .name = name, .threads = threads});
   mural::InstallStopSignals();
+  spdlog::info("registering with {} ({}) as {} with {} threads", f.coordinator,
+               tls.any() ? "TLS" : "plaintext", mural::QuoteInput(name), threads);
   if (!worker.Register()) return mural::StopRequested() ? 0 : 1;
+  // The ready line: stdout, not the log, so no level hides it.
   std::cout << "mural-worker: registered with " << f.coordinator << ", " << threads << " threads"
             << std::endl;
   worker.Serve();
+  LogCounters(worker);
   std::cout << "mural-worker: stopped" << std::endl;
   return 0;
 }

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "absl/synchronization/mutex.h"
+#include "base/log.h"
 #include "coordinator/service.h"
 #include "experiment/spec.h"
 #include "grpcpp/grpcpp.h"
@@ -32,6 +33,9 @@ int main(int argc, char** argv) {
   const int workers = argc > 1 ? std::atoi(argv[1]) : 16;
   const double scale = argc > 2 ? std::atof(argv[2]) : 1.0;
   const bool batch = argc > 3 ? std::string(argv[3]) != "single" : true;
+  // stdout is the figures: the coordinator's log (a line per worker and job state) on stderr,
+  // warnings only.
+  mural::log::Init("coordinator_bench", spdlog::level::warn);
   const std::string db = std::filesystem::temp_directory_path() / "mural_coordinator_bench.db";
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
   auto store = mural::coordinator::Store::Open(db);

@@ -153,6 +153,12 @@ TEST_F(MuralFlagsTest, BadValuesExitTwoWithOneLineNamingTheFlag) {
       {{"job", "status", "x"}, "mural job status", "JOB: "},
       {{"job", "download", "1", "--what", "everything"}, "mural job download", "--what: "},
       {{"cluster", "up", "--workers", "65"}, "mural cluster up", "--workers: "},
+      {{"cluster", "up", "--log-level", "loud"},
+       "mural cluster up",
+       "--log-level: loud not in {trace,debug,info,warn,error,off}"},
+      {{"sim", "serve", "--port", "0", "--log-level", "warning"},
+       "mural sim serve",
+       "--log-level: warning not in {trace,debug,info,warn,error,off}"},
   };
   for (const Case& c : cases) ExpectUsageError(c.args, c.command, c.what);
 }

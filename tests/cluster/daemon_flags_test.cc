@@ -85,10 +85,11 @@ TEST_F(DaemonFlagsTest, HelpListsEveryFlagWithItsHelpAndDefault) {
         "--max-plan-bytes",
         "--worker-expiry-seconds",
         "--max-workers",
-        "--max-counted-cores"}},
+        "--max-counted-cores",
+        "--log-level"}},
       {WORKER_BIN,
        {"--coordinator", "--token-file", "--threads", "--name", "--tls-ca", "--tls-cert",
-        "--tls-key"}}};
+        "--tls-key", "--log-level"}}};
   for (const auto& [binary, names] : flags) {
     const Exited r = RunBounded(binary, {"--help"}, dir_);
     EXPECT_EQ(r.code, 0) << binary;
@@ -113,6 +114,10 @@ TEST_F(DaemonFlagsTest, HelpListsEveryFlagWithItsHelpAndDefault) {
   const std::map<std::string, std::string> worker =
       testing::FlagRows(RunBounded(WORKER_BIN, {"-h"}, dir_).out);
   EXPECT_EQ(worker.at("--threads INT:1..4096"), "trial threads (default: the machine's cores)");
+  for (const auto& rows : {coordinator, worker}) {
+    EXPECT_EQ(rows.at("--log-level LEVEL:{trace,debug,info,warn,error,off}"),
+              "log to stderr what is at least this severe (default: info)");
+  }
 }
 
 TEST_F(DaemonFlagsTest, TheCoordinatorRefusesBadFlagsBeforeItStarts) {

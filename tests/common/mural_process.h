@@ -1,10 +1,11 @@
 // A binary as a child process of a test: started with arguments, its stdout read line by
-// line, signalled and stopped by its PID (SIGTERM, then waited for; SIGKILL and a test
-// failure if it hangs) when the object goes away. MuralProcess runs `mural`; MURAL_BIN (its path)
-// is defined by the test's target.
+// line (its stderr inherited, or written to a file when named), signalled and stopped by its PID
+// (SIGTERM, then waited for; SIGKILL and a test failure if it hangs) when the object goes away.
+// MuralProcess runs `mural`; MURAL_BIN (its path) is defined by the test's target.
 #ifndef MURAL_TESTS_COMMON_MURAL_PROCESS_H_
 #define MURAL_TESTS_COMMON_MURAL_PROCESS_H_
 
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -29,13 +30,18 @@ class MuralProcess {
 #ifdef MURAL_BIN
   explicit MuralProcess(std::vector<std::string> args) : MuralProcess(MURAL_BIN, std::move(args)) {}
 #endif
-  MuralProcess(const std::string& binary, std::vector<std::string> args) {
+  MuralProcess(const std::string& binary, std::vector<std::string> args,
+               const std::string& stderr_path = "") {
     int out[2];
     if (::pipe(out) != 0) return;
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_adddup2(&actions, out[1], 1);
     posix_spawn_file_actions_addclose(&actions, out[0]);
+    if (!stderr_path.empty()) {
+      posix_spawn_file_actions_addopen(&actions, 2, stderr_path.c_str(),
+                                       O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    }
     args.insert(args.begin(), binary);
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
