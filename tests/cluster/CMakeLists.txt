@@ -25,3 +25,11 @@ add_test(NAME netns_slow_link_test COMMAND ${netns_test_command} --slow-link-ms 
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(netns_test netns_slow_link_test PROPERTIES LABELS "netns;system"
   SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+# The daemons' logs: --log-level on real processes, the ready lines at every level.
+mural_cc_test(NAME daemon_log_test SRCS daemon_log_test.cc DEPS absl::strings
+  LABELS system concurrency)
+target_compile_definitions(daemon_log_test PRIVATE
+  MURAL_BIN="$<TARGET_FILE:mural>"
+  COORDINATOR_BIN="$<TARGET_FILE:mural-coordinator>"
+  WORKER_BIN="$<TARGET_FILE:mural-worker>")
+add_dependencies(daemon_log_test mural mural-coordinator mural-worker)
