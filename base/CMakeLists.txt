@@ -2,9 +2,10 @@
 # -> mural_base: reading input files safely (read_file.h), error text that quotes caller
 #    input safely (quote.h), JSON string literals (json_string.h), retry backoff
 #    (backoff.h), SIGINT/SIGTERM as a stop flag (stop_signal.h), an injectable clock
-#    (clock.h); status_macros.h is header-only.
+#    (clock.h), the cores a cgroup CPU limit allows (cpu_quota.h); status_macros.h is
+#    header-only.
 mural_cc_library(NAME base
-  SRCS read_file.cc quote.cc backoff.cc json_string.cc stop_signal.cc clock.cc
+  SRCS read_file.cc quote.cc backoff.cc json_string.cc stop_signal.cc clock.cc cpu_quota.cc
   PUBLIC_DEPS absl::status absl::statusor absl::strings absl::time absl::synchronization
     absl::random_random absl::random_bit_gen_ref
 )

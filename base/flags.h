@@ -123,6 +123,25 @@ CLI::Validator InRange(T lo, T hi) {
   return range;
 }
 
+// An integer in [lo, hi], or `word` as it is (`--threads auto`), described as
+// "lo..hi|word". For a flag read into a string with check(): the text is kept as given
+// ("007" too), so the program reads the integer with ParseInteger<T>.
+template <typename T>
+CLI::Validator InRangeOr(T lo, T hi, const std::string& word) {
+  return CLI::Validator(
+      [lo, hi, word](std::string& text) -> std::string {
+        if (text == word) return "";
+        const std::optional<T> v = ParseInteger<T>(text);
+        if (!v) return IntegerError(text, std::is_signed_v<T>) + " or " + word;
+        if (*v < lo || *v > hi) {
+          return "Value " + std::to_string(*v) + " not in range " + std::to_string(lo) + " to " +
+                 std::to_string(hi);
+        }
+        return "";
+      },
+      std::to_string(lo) + ".." + std::to_string(hi) + "|" + word);
+}
+
 // At least `lo`, described as "lo.." (CLI::Range up to the largest T would print that
 // number in every error). For a flag read by Integer<T>.
 template <typename T>

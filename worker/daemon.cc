@@ -4,6 +4,7 @@
 //
 //   mural-worker --coordinator 127.0.0.1:7400 --token-file worker.token --threads 2
 //   mural-worker --coordinator coord.example:7400 --token-file worker.token --tls-ca ca.pem
+//   mural-worker ... --threads auto     # one thread per core of the container's CPU limit
 #include <unistd.h>
 
 #include <iostream>
@@ -11,6 +12,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "base/cpu_quota.h"
 #include "base/flags.h"
 #include "base/grpc_tls.h"
 #include "base/read_file.h"
@@ -24,7 +26,7 @@ namespace {
 struct Flags {
   std::string coordinator = "127.0.0.1:7400";
   std::string token_file;
-  std::optional<int> threads;  // not given: the machine's cores
+  std::string threads;  // "": the machine's cores; "auto": the cgroup's CPU limit
   std::string name;
   std::string tls_ca, tls_cert, tls_key;
 };
@@ -37,9 +39,11 @@ void DefineFlags(CLI::App& app, Flags& f) {
       ->required()
       ->type_name("FILE");
   // The coordinator takes claims of up to 4096 cores.
-  mural::flags::AddInteger(app, "--threads", f.threads,
-                           "trial threads (default: the machine's cores)")
-      ->check(mural::flags::InRange(1, 4096));
+  app.add_option("--threads", f.threads,
+                 "trial threads; auto: the cores of the CPU limit of this container's cgroup "
+                 "(default: the machine's cores)")
+      ->type_name("INT")
+      ->check(mural::flags::InRangeOr(1, 4096, "auto"));
   app.add_option("--name", f.name, "this worker's name (default: the host name)");
   app.add_option("--tls-ca", f.tls_ca, "PEM CA of the coordinator's certificate: connect with TLS")
       ->type_name("FILE");
@@ -47,6 +51,15 @@ void DefineFlags(CLI::App& app, Flags& f) {
                  "PEM client certificate (a coordinator with --client-ca)")
       ->type_name("FILE");
   app.add_option("--tls-key", f.tls_key, "PEM private key of --tls-cert")->type_name("FILE");
+}
+
+// --threads as a count: the machine's cores when not given, the cgroup's limit for "auto"
+// (never more than the machine's cores), else the number given.
+absl::StatusOr<int> Threads(const std::string& flag) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (flag.empty()) return cores;
+  if (flag == "auto") return mural::CgroupCores("/sys/fs/cgroup", cores);
+  return *mural::flags::ParseInteger<int>(flag);  // checked by the flag's validator
 }
 
 }  // namespace
@@ -63,8 +76,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::string token = *std::move(token_line);
-  const int threads =
-      f.threads.value_or(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  const absl::StatusOr<int> counted = Threads(f.threads);
+  if (!counted.ok()) {
+    std::cerr << "mural-worker: --threads " << f.threads << ": " << counted.status().message()
+              << "\n";
+    return 2;
+  }
+  const int threads = *counted;
   std::string name = f.name;
   if (name.empty()) {
     char host[256] = {};

@@ -6,3 +6,4 @@ mural_cc_test(NAME base_grpc_tls_test SRCS grpc_tls_test.cc DEPS mural::grpc_tls
 mural_cc_test(NAME base_flags_test SRCS flags_test.cc DEPS mural::flags LABELS unit)
 mural_cc_test(NAME base_status_matchers_test SRCS status_matchers_test.cc
   DEPS absl::status absl::statusor absl::strings LABELS unit)
+mural_cc_test(NAME base_cpu_quota_test SRCS cpu_quota_test.cc DEPS mural::base LABELS unit)

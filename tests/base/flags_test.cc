@@ -152,5 +152,33 @@ TEST(ParseTest, GoesOnWithGoodFlagsAndChecksRanges) {
   EXPECT_THAT(captured.err.str(), HasSubstr("daemon: two\\x0alines (see 'daemon --help')\n"));
 }
 
+TEST(ParseTest, InRangeOrTakesTheWordOrAnIntegerInRange) {
+  for (const auto& [given, kept] : std::vector<std::pair<std::string, std::string>>{
+           {"auto", "auto"}, {"4", "4"}, {"007", "007"}, {"4096", "4096"}}) {
+    CLI::App app("A daemon.", "daemon");
+    Configure(app);
+    std::string threads;
+    app.add_option("--threads", threads, "threads")->check(InRangeOr(1, 4096, "auto"));
+    const char* argv[] = {"daemon", "--threads", given.c_str()};
+    EXPECT_EQ(Parse(app, 3, argv), std::nullopt) << given;
+    EXPECT_EQ(threads, kept);
+  }
+  for (const auto& [given, error] : std::vector<std::pair<std::string, std::string>>{
+           {"0", "Value 0 not in range 1 to 4096"},
+           {"4097", "Value 4097 not in range 1 to 4096"},
+           {"Auto", "\"Auto\" is not an integer or auto"},
+           {"+2", "\"+2\" is not an integer or auto"},
+           {"-1", "Value -1 not in range 1 to 4096"}}) {
+    CLI::App app("A daemon.", "daemon");
+    Configure(app);
+    std::string threads;
+    app.add_option("--threads", threads, "threads")->check(InRangeOr(1, 4096, "auto"));
+    Captured captured;
+    const char* argv[] = {"daemon", "--threads", given.c_str()};
+    EXPECT_EQ(Parse(app, 3, argv), kExitUsage) << given;
+    EXPECT_EQ(captured.err.str(), "daemon: --threads: " + error + " (see 'daemon --help')\n");
+  }
+}
+
 }  // namespace
 }  // namespace mural::flags
