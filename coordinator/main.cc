@@ -8,6 +8,9 @@
 //       --tls-key server.key [--client-ca clients-ca.pem]
 //
 // Prints "mural-coordinator: listening on ADDR" once serving (with port 0: the port it got).
+// --health-listen HOST:PORT adds a plaintext port with the health service alone (no user or
+// worker service, no token, no TLS), for probes such as Kubernetes' gRPC probes, which
+// cannot present either; it prints "mural-coordinator: health on ADDR" after the line above.
 // The health service is open to all (probes carry no token); server reflection is served
 // only with --reflection. Job limits and the worker registry's bounds are flags (--help).
 // TLS when --tls-cert/--tls-key are given; with --client-ca every client must also present
@@ -63,6 +66,7 @@ class WithoutReflection : public grpc::ServerBuilderOption {
 // coordinator's options, whose defaults are the flags' defaults.
 struct Flags {
   std::string listen = "127.0.0.1:7400";
+  std::string health_listen;  // "": no separate health port
   std::string db, user_token_file, worker_token_file;
   std::string tls_cert, tls_key, client_ca;
   bool allow_insecure = false;
@@ -81,6 +85,9 @@ void DefineFlags(CLI::App& app, Flags& f) {
                  "where to serve (beyond loopback only with TLS or --allow-insecure)")
       ->type_name("HOST:PORT")
       ->capture_default_str();
+  app.add_option("--health-listen", f.health_listen,
+                 "also serve the gRPC health service alone here, in plaintext (for probes)")
+      ->type_name("HOST:PORT");
   app.add_option("--db", f.db, "SQLite file holding jobs and results")
       ->required()
       ->type_name("FILE");
@@ -198,6 +205,50 @@ std::unique_ptr<grpc::Server> StartServer(const Flags& f,
   return builder.BuildAndStart();
 }
 
+// The plaintext server of --health-listen: grpc.health.v1 only (the default health service,
+// enabled before any server is built), nothing a token guards, so no TLS is needed.
+// gRPC refuses to build a server without a service of its own unless it has a polled
+// completion queue: one is added and polled, though nothing is ever queued on it.
+class HealthServer {
+ public:
+  // Listening, with the port it got; nullptr when it cannot listen on `address`.
+  static std::unique_ptr<HealthServer> Start(const std::string& address, int* port) {
+    auto h = std::unique_ptr<HealthServer>(new HealthServer);
+    grpc::ServerBuilder builder;
+    builder.SetOption(std::make_unique<WithoutReflection>());
+    builder.AddListeningPort(address, grpc::InsecureServerCredentials(), port);
+    h->cq_ = builder.AddCompletionQueue();
+    h->server_ = builder.BuildAndStart();
+    if (!h->server_ || *port == 0) return nullptr;  // ~HealthServer shuts the queue down
+    h->poller_ = std::thread(Drain, h->cq_.get());
+    return h;
+  }
+  ~HealthServer() {
+    if (server_) server_->Shutdown();
+    cq_->Shutdown();
+    if (poller_.joinable()) {
+      poller_.join();
+    } else {
+      Drain(cq_.get());
+    }
+  }
+  // Probes see NOT_SERVING from now on.
+  void NotServing() { server_->GetHealthCheckService()->Shutdown(); }
+
+ private:
+  HealthServer() = default;
+  // Returns once the queue is shut down and empty.
+  static void Drain(grpc::ServerCompletionQueue* cq) {
+    void* tag;
+    bool ok;
+    while (cq->Next(&tag, &ok)) {
+    }
+  }
+  std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<grpc::ServerCompletionQueue> cq_;
+  std::thread poller_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -245,9 +296,26 @@ int main(int argc, char** argv) {
   const std::string host = listen.substr(0, listen.rfind(':'));
   std::cout << "mural-coordinator: listening on " << host << ":" << port
             << (tls.any() ? " (TLS)" : "") << std::endl;
+  std::unique_ptr<HealthServer> health;
+  if (!f.health_listen.empty()) {
+    int health_port = 0;
+    health = HealthServer::Start(f.health_listen, &health_port);
+    if (!health) {
+      std::cerr << "mural-coordinator: cannot listen on " << f.health_listen
+                << " (--health-listen)\n";
+      server->Shutdown();
+      return 1;
+    }
+    std::cout << "mural-coordinator: health on "
+              << f.health_listen.substr(0, f.health_listen.rfind(':')) << ":" << health_port
+              << std::endl;
+  }
 
   while (!mural::StopRequested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  // Probes see NOT_SERVING while the main server drains.
+  if (health) health->NotServing();
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  health.reset();
   coordinator.reset();  // joins the job threads; their jobs resume on the next start
   std::cout << "mural-coordinator: stopped" << std::endl;
   return 0;

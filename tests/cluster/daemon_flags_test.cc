@@ -66,6 +66,7 @@ TEST_F(DaemonFlagsTest, HelpListsEveryFlagWithItsHelpAndDefault) {
   const std::map<std::string, std::vector<std::string>> flags = {
       {COORDINATOR_BIN,
        {"--listen",
+        "--health-listen",
         "--db",
         "--user-token-file",
         "--worker-token-file",
@@ -112,7 +113,9 @@ TEST_F(DaemonFlagsTest, HelpListsEveryFlagWithItsHelpAndDefault) {
   EXPECT_EQ(coordinator.at("--db FILE"), "SQLite file holding jobs and results (required)");
   const std::map<std::string, std::string> worker =
       testing::FlagRows(RunBounded(WORKER_BIN, {"-h"}, dir_).out);
-  EXPECT_EQ(worker.at("--threads INT:1..4096"), "trial threads (default: the machine's cores)");
+  EXPECT_EQ(worker.at("--threads INT:1..4096|auto"),
+            "trial threads; auto: the cores of the CPU limit of this container's cgroup "
+            "(default: the machine's cores)");
 }
 
 TEST_F(DaemonFlagsTest, TheCoordinatorRefusesBadFlagsBeforeItStarts) {
@@ -138,7 +141,7 @@ TEST_F(DaemonFlagsTest, TheCoordinatorRefusesBadFlagsBeforeItStarts) {
 
 TEST_F(DaemonFlagsTest, TheWorkerRefusesBadFlagsBeforeItConnects) {
   const std::string w = "mural-worker";
-  for (const std::string value : {"0", "-1", "x", "4097", "", "+2"}) {
+  for (const std::string value : {"0", "-1", "x", "4097", "", "+2", "Auto", "auto2", " auto"}) {
     ExpectUsageError(WORKER_BIN, w, Worker({"--threads", value}), "--threads: ");
   }
   ExpectUsageError(WORKER_BIN, w, Worker({"--frobnicate"}), "unknown flag --frobnicate ");
