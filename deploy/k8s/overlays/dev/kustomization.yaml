@@ -8,6 +8,7 @@ namespace: mural-dev
 resources:
   - namespace.yaml
   - ../../base
+  - network-policy.yaml
 replicas:
   - name: mural-worker
     count: 2
