@@ -168,6 +168,8 @@ TEST(AddChoiceTest, StoresTheValueOfTheNameGivenAndRefusesOthersListingAll) {
   EXPECT_EQ(Parse(app, 3, bad), kExitUsage);
   EXPECT_EQ(captured.err.str(), "daemon: --speed: Fast not in {slow,fast} (see 'daemon --help')\n");
   EXPECT_EQ(speed, Speed::kSlow);
+}
+
 TEST(ParseTest, InRangeOrTakesTheWordOrAnIntegerInRange) {
   for (const auto& [given, kept] : std::vector<std::pair<std::string, std::string>>{
            {"auto", "auto"}, {"4", "4"}, {"007", "007"}, {"4096", "4096"}}) {
