@@ -35,3 +35,13 @@ target_compile_definitions(deploy_k8s_args_test PRIVATE
   COORDINATOR_BIN="$<TARGET_FILE:mural-coordinator>"
   WORKER_BIN="$<TARGET_FILE:mural-worker>")
 add_dependencies(deploy_k8s_args_test mural mural-coordinator mural-worker)
+
+# deploy/container on its real engine (label container): the image built with podman
+# (`--isolation chroot`, base from mmdebstrap), its filesystem exported and its binaries run
+# under chroot, a coordinator and two workers each in a network namespace, the job's bytes
+# those of the image's `mural run`. The first build on a machine compiles the project in
+# the image (minutes); later ones reuse the base, podman's layers and the ccache volume.
+add_test(NAME container_image
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/container_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(container_image PROPERTIES LABELS "container;system" SKIP_RETURN_CODE 77
+  TIMEOUT 3000 RUN_SERIAL TRUE WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
