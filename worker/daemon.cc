@@ -63,9 +63,9 @@ void LogCounters(mural::worker::WorkerClient& worker) {
   const mural::worker::WorkerClient::Counters c = worker.counters();
   spdlog::info(
       "exiting: {} tasks leased, {} results accepted, {} leases lost, {} report retries, {} "
-      "plans fetched, {} made from deltas",
+      "plans fetched, {} made from deltas, {} job specs fetched",
       c.tasks_leased, c.results_accepted, c.leases_lost, c.report_retries, c.plans_fetched,
-      c.plans_from_deltas);
+      c.plans_from_deltas, c.specs_fetched);
 }
 
 // --threads as a count: the machine's cores when not given, the cgroup's limit for "auto"
@@ -94,8 +94,7 @@ int main(int argc, char** argv) {
   std::string token = *std::move(token_line);
   const absl::StatusOr<int> counted = Threads(f.threads);
   if (!counted.ok()) {
-    std::cerr << "mural-worker: --threads " << f.threads << ": " << counted.status().message()
-              << "\n";
+    spdlog::error("--threads {}: {}", f.threads, counted.status().message());
     return 2;
   }
   const int threads = *counted;
