@@ -30,7 +30,7 @@ has a timeout; on failure the daemons' logs are printed.
 With --slow-link-ms MS, node w3 reaches the coordinator only through a slow link:
 delay_forwarder.py in the bridge namespace (on the bridge's address, which the server
 certificate names too) holds every chunk MS milliseconds in each direction; w3 must still
-get results accepted after the restart, and the forwarder must have carried its traffic.
+talk to the restarted coordinator, and the forwarder must have carried its traffic.
 
 usage: netns_test.py MURAL MURAL_COORDINATOR MURAL_WORKER [--slow-link-ms MS]
        (from the repository root)
@@ -507,11 +507,18 @@ def scenario(c):
         raise Failure(f"mural job watch: exit {watch.returncode}, last line: {last}\n"
                       f"{watch.stderr}")
     log(f"watch: {last}")
-    # Every node did work for the restarted coordinator: w1's fresh worker, w2 after the
-    # heal, w3 (behind the slow link, with --slow-link-ms).
+    # Every node talks to the restarted coordinator, whose registry started empty: w1's
+    # fresh worker, w2 after the heal, w3 (behind the slow link, with --slow-link-ms). Not
+    # that each had results accepted: once only the RL chains are left (one piece of each
+    # at a time), which nodes get them is scheduling, and on an idle machine the job can
+    # end before a node's turn. An idle worker keeps polling, so it stays listed as active.
+    deadline = time.time() + 30
     active = c.workers()
-    log(f"results accepted after the restart: {active}")
-    if sorted(active) != ["node-w1", "node-w2", "node-w3"] or min(active.values()) == 0:
+    while sorted(active) != ["node-w1", "node-w2", "node-w3"] and time.time() < deadline:
+        time.sleep(0.5)
+        active = c.workers()
+    log(f"active with the restarted coordinator, results accepted: {active}")
+    if sorted(active) != ["node-w1", "node-w2", "node-w3"]:
         raise Failure(f"after the restart the coordinator lists as active: {active}")
 
     out = c.path("out")
