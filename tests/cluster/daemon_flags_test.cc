@@ -12,6 +12,7 @@
 #include "absl/strings/str_join.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/daemon_dir.h"
 #include "tests/common/files.h"
 #include "tests/common/flag_output.h"
 #include "tests/common/run_bounded.h"
@@ -25,30 +26,13 @@ using ::testing::StartsWith;
 
 class DaemonFlagsTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    testing::WriteFile(dir_ + "/user.token", "user-token-for-tests-0123456789\n");
-    testing::WriteFile(dir_ + "/worker.token", "worker-token-for-tests-0123456789\n");
-  }
-
   // A coordinator command line that would start, with `extra` at its end.
   std::vector<std::string> Coordinator(const std::vector<std::string>& extra) const {
-    std::vector<std::string> args = {"--listen",
-                                     "127.0.0.1:0",
-                                     "--db",
-                                     dir_ + "/coordinator.db",
-                                     "--user-token-file",
-                                     dir_ + "/user.token",
-                                     "--worker-token-file",
-                                     dir_ + "/worker.token"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    return args;
+    return daemons_.CoordinatorArgs(extra);
   }
   // A worker command line that would start (retrying a coordinator that is not there).
   std::vector<std::string> Worker(const std::vector<std::string>& extra) const {
-    std::vector<std::string> args = {"--coordinator", "127.0.0.1:1", "--token-file",
-                                     dir_ + "/worker.token"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    return args;
+    return daemons_.WorkerArgs("127.0.0.1:1", extra);
   }
 
   // `binary ARGS...`: refused as a usage error of `daemon`.
@@ -58,8 +42,8 @@ class DaemonFlagsTest : public ::testing::Test {
                               daemon + " " + absl::StrJoin(args, " "));
   }
 
-  testing::ScratchDir scratch_;
-  const std::string dir_ = scratch_.path();
+  testing::DaemonDir daemons_;
+  const std::string dir_ = daemons_.path();
 };
 
 TEST_F(DaemonFlagsTest, HelpListsEveryFlagWithItsHelpAndDefault) {

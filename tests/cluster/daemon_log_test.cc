@@ -16,6 +16,7 @@
 #include "absl/strings/str_join.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/daemon_dir.h"
 #include "tests/common/files.h"
 #include "tests/common/flag_output.h"
 #include "tests/common/mural_process.h"
@@ -34,30 +35,14 @@ constexpr char kLevels[] = "{trace,debug,info,warn,error,off}";
 
 class DaemonLogTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    testing::WriteFile(dir_ + "/user.token", "user-token-for-tests-0123456789\n");
-    testing::WriteFile(dir_ + "/worker.token", "worker-token-for-tests-0123456789\n");
-  }
-
   std::vector<std::string> CoordinatorArgs(const std::vector<std::string>& extra) const {
-    std::vector<std::string> args = {"--listen",
-                                     "127.0.0.1:0",
-                                     "--db",
-                                     dir_ + "/coordinator.db",
-                                     "--user-token-file",
-                                     dir_ + "/user.token",
-                                     "--worker-token-file",
-                                     dir_ + "/worker.token"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    return args;
+    return daemons_.CoordinatorArgs(extra);
   }
+  // One thread, named w1.
   std::vector<std::string> WorkerArgs(const std::string& coordinator,
-                                      const std::vector<std::string>& extra) const {
-    std::vector<std::string> args = {
-        "--coordinator", coordinator, "--token-file", dir_ + "/worker.token",
-        "--threads",     "1",         "--name",       "w1"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    return args;
+                                      std::vector<std::string> extra) const {
+    extra.insert(extra.begin(), {"--threads", "1", "--name", "w1"});
+    return daemons_.WorkerArgs(coordinator, extra);
   }
 
   // SIGTERM by its PID: a clean stop, exit 0.
@@ -73,8 +58,8 @@ class DaemonLogTest : public ::testing::Test {
     return absl::StrCat(daemon, "[", p.pid(), "] ", level, ": ");
   }
 
-  testing::ScratchDir scratch_;
-  const std::string dir_ = scratch_.path();
+  testing::DaemonDir daemons_;
+  const std::string dir_ = daemons_.path();
 };
 
 TEST_F(DaemonLogTest, TheCoordinatorLogsWhatItsLevelLetsThroughAndAlwaysItsReadyLine) {
