@@ -327,11 +327,14 @@ void WorkerClient::Cache(const std::string& hash, std::shared_ptr<const plans::P
 // job's plan has the same roles. Its trial counts are the coordinator's business.
 absl::StatusOr<std::shared_ptr<const mural::v1::ExperimentSpec>> WorkerClient::SpecFor(
     const mural::v1::Task& t, const plans::Plan& plan) {
-  absl::MutexLock fetching(&spec_mu_);  // threads that ask at once wait for the one fetch
-  {
+  auto cached = [&]() -> std::shared_ptr<const mural::v1::ExperimentSpec> {
     absl::MutexLock lock(&mu_);
-    if (auto it = specs_.find(t.job()); it != specs_.end()) return it->second;
-  }
+    auto it = specs_.find(t.job());
+    return it != specs_.end() ? it->second : nullptr;
+  };
+  if (auto spec = cached()) return spec;  // every task but a job's first: no fetch lock
+  absl::MutexLock fetching(&spec_mu_);    // threads that ask at once wait for the one fetch
+  if (auto spec = cached()) return spec;
   mural::v1::GetJobSpecRequest req;
   req.set_job(t.job());
   mural::v1::GetJobSpecResponse resp;

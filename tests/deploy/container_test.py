@@ -96,12 +96,11 @@ class Rootfs:
     def __init__(self, path):
         self.path = path
 
-    def command(self, ns, argv, user=True):
+    def command(self, ns, argv):
         # A private mount namespace per program: /dev and /proc are mounted into the rootfs
         # for it alone and vanish with it. `exec` keeps one PID from `ip` to the program.
-        spec = f"--userspec={UID}:{UID}" if user else "--userspec=0:0"
         script = ('mount --bind /dev "$1/dev" && mount -t proc proc "$1/proc" && '
-                  'root=$1 && shift && exec chroot ' + spec + ' "$root" "$@"')
+                  f'root=$1 && shift && exec chroot --userspec={UID}:{UID} "$root" "$@"')
         inner = ["unshare", "--mount", "--propagation", "private", "sh", "-c", script, "sh",
                  self.path] + argv
         return (["ip", "netns", "exec", ns] if ns else []) + inner
