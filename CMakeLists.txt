@@ -44,6 +44,14 @@ find_package(spdlog CONFIG REQUIRED)
 if(MURAL_BENCH)
   find_package(benchmark CONFIG REQUIRED)
 endif()
+# The coordinator allocates and frees a message per trial from many RPC threads at once;
+# gperftools' tcmalloc does that with about a third less CPU than glibc's malloc
+# (bench/coordinator). Off under a sanitizer, which brings its own allocator.
+option(MURAL_TCMALLOC "Link mural-coordinator with gperftools' tcmalloc_minimal" ON)
+if(MURAL_TCMALLOC)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(TCMALLOC REQUIRED IMPORTED_TARGET libtcmalloc_minimal)
+endif()
 
 enable_testing()
 

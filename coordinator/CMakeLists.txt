@@ -17,3 +17,7 @@ mural_cc_library(NAME coordinator_service
 mural_cc_binary(NAME mural-coordinator SRCS main.cc
   DEPS mural::coordinator_service mural::base mural::flags mural::log mural::grpc_tls
     gRPC::grpc++_reflection)
+if(MURAL_TCMALLOC)
+  # --no-as-needed: nothing calls tcmalloc by name; it replaces malloc by being loaded.
+  target_link_libraries(mural-coordinator PRIVATE -Wl,--no-as-needed PkgConfig::TCMALLOC -Wl,--as-needed)
+endif()

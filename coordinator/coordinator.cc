@@ -11,6 +11,9 @@
 #include "coordinator/remote_executor.h"
 #include "experiment/report.h"
 #include "experiment/trial_result.h"
+#include "google/protobuf/io/coded_stream.h"
+#include "google/protobuf/io/zero_copy_stream_impl_lite.h"
+#include "google/protobuf/wire_format_lite.h"
 #include "plans/printer.h"
 #include "plans/stats.h"
 
@@ -27,6 +30,7 @@ Coordinator::~Coordinator() {
   {
     absl::MutexLock lock(&mu_);
     stopping_ = true;
+    work_cv_.SignalAll();
     for (auto& [id, run] : runs_) threads.push_back(std::move(run->thread));
   }
   for (std::thread& t : threads) {
@@ -272,8 +276,11 @@ void Coordinator::Seen(const std::string& worker, int leased, int accepted) {
 void Coordinator::ExpireWorkers(absl::Time now, bool force) {
   if (!force && now - workers_expired_ < absl::Seconds(1)) return;
   workers_expired_ = now;
-  std::erase_if(workers_,
-                [&](const auto& w) { return now - w.second.last_seen > options_.worker_expiry; });
+  if (std::erase_if(workers_, [&](const auto& w) {
+        return now - w.second.last_seen > options_.worker_expiry;
+      }) > 0) {
+    leasing_threads_at_ = absl::InfinitePast();  // FairShare counts again
+  }
 }
 
 std::vector<mural::v1::WorkerInfo> Coordinator::Workers() {
@@ -323,7 +330,12 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
   ExpireWorkers(options_.clock->Now(), /*force=*/false);
   MURAL_RETURN_IF_ERROR(Known(worker));
   Seen(worker, 0, 0);  // before the long poll: no expiry may forget a worker that is asking
-  workers_.at(worker).last_leased = options_.clock->Now();
+  WorkerRecord& record = workers_.at(worker);
+  // A worker joining the leasing ones changes the fair split at once (FairShare's count).
+  if (options_.clock->Now() - record.last_leased >= 2 * options_.lease) {
+    leasing_threads_at_ = absl::InfinitePast();
+  }
+  record.last_leased = options_.clock->Now();
   std::vector<mural::v1::Task> out;
   // One RL task per lease: a worker runs its lease's tasks one after another, and a chain
   // waits on its task (the others of the lease are run after it).
@@ -331,12 +343,15 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
       leases_.Acquire(worker, FairShare(max_tasks), options_.clock->Now(), /*max_urgent=*/1);
   if (got.empty()) {
     // Long poll: an RL round's next trials appear moments after its last result, and a
-    // worker told "nothing" would otherwise sleep through them.
-    auto work = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-      return stopping_ || leases_.queued() > 0;
-    };
-    if (mu_.AwaitWithTimeout(absl::Condition(&work), options_.long_poll) && !stopping_ &&
-        Known(worker).ok()) {
+    // worker told "nothing" would otherwise sleep through them. A condition variable, not
+    // mu_.Await: a thousand waiting leases would otherwise be re-checked at every unlock of
+    // mu_ (WakeLeasers signals them when tasks are queued).
+    const absl::Time until = absl::Now() + options_.long_poll;
+    ++waiting_leases_;
+    while (!stopping_ && leases_.queued() == 0 && !work_cv_.WaitWithDeadline(&mu_, until)) {
+    }
+    --waiting_leases_;
+    if (!stopping_ && leases_.queued() > 0 && Known(worker).ok()) {
       got = leases_.Acquire(worker, FairShare(max_tasks), options_.clock->Now(), /*max_urgent=*/1);
     }
   }
@@ -364,17 +379,28 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
   return out;
 }
 
+int64_t Coordinator::LeasingThreads() {
+  // A claimed core count weighs only while its worker leases, and at most
+  // max_counted_cores. The sum over the registry is counted again at most every 100 ms
+  // (and when a worker joins or leaves): a lease must not cost a walk over a thousand
+  // workers.
+  const absl::Time now = options_.clock->Now();
+  if (now - leasing_threads_at_ >= absl::Milliseconds(100) || now < leasing_threads_at_) {
+    leasing_threads_ = 0;
+    for (const auto& [id, w] : workers_) {
+      if (now - w.last_leased < 2 * options_.lease) {
+        leasing_threads_ += std::clamp(w.cores, 1, std::max(1, options_.max_counted_cores));
+      }
+    }
+    leasing_threads_at_ = now;
+  }
+  return leasing_threads_;
+}
+
 int Coordinator::FairShare(int max_tasks) {
   // The queue split over the threads of the workers leasing lately: a worker asking for a
-  // batch must not take all of a small round while others' threads idle. A claimed core
-  // count weighs only while its worker leases, and at most max_counted_cores.
-  const absl::Time now = options_.clock->Now();
-  int64_t threads = 0;
-  for (const auto& [id, w] : workers_) {
-    if (now - w.last_leased < 2 * options_.lease) {
-      threads += std::clamp(w.cores, 1, std::max(1, options_.max_counted_cores));
-    }
-  }
+  // batch must not take all of a small round while others' threads idle.
+  const int64_t threads = LeasingThreads();
   const int64_t queued = static_cast<int64_t>(leases_.queued());
   const int64_t share =
       (queued + std::max<int64_t>(1, threads) - 1) / std::max<int64_t>(1, threads);
@@ -385,14 +411,28 @@ absl::Status Coordinator::Renew(const LeaseClaim& claim) {
   absl::MutexLock lock(&mu_);
   MURAL_RETURN_IF_ERROR(Known(claim.worker));
   Seen(claim.worker, 0, 0);
-  return leases_.Renew(claim, options_.clock->Now());
+  const absl::Status renewed = leases_.Renew(claim, options_.clock->Now());
+  WakeLeasers();  // Renew reclaims lapsed leases first
+  return renewed;
 }
 
 absl::Status Coordinator::Release(const LeaseClaim& claim) {
   absl::MutexLock lock(&mu_);
   MURAL_RETURN_IF_ERROR(Known(claim.worker));
   Seen(claim.worker, 0, 0);
-  return leases_.Release(claim);
+  MURAL_RETURN_IF_ERROR(leases_.Release(claim));
+  WakeLeasers();
+  return absl::OkStatus();
+}
+
+void Coordinator::WakeLeasers() {
+  const size_t queued = leases_.queued();
+  if (queued == 0 || waiting_leases_ == 0) return;
+  if (queued >= static_cast<size_t>(waiting_leases_)) {
+    work_cv_.SignalAll();
+    return;
+  }
+  for (size_t i = 0; i < queued; ++i) work_cv_.Signal();
 }
 
 std::vector<absl::StatusOr<bool>> Coordinator::Commit(std::vector<Store::NewResult> rows) {
@@ -405,10 +445,8 @@ std::vector<absl::StatusOr<bool>> Coordinator::Commit(std::vector<Store::NewResu
   const uint64_t last_ticket = enqueued_;
   while (committed_ < last_ticket) {
     if (committing_) {
-      auto moved = [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(commit_mu_) {
-        return !committing_ || committed_ >= last_ticket;
-      };
-      commit_mu_.Await(absl::Condition(&moved));
+      // Woken when the running commit ends: its tickets are done, or this one leads next.
+      commit_cv_.Wait(&commit_mu_);
       continue;
     }
     // Lead: commit everything queued (tickets committed_+1 .. enqueued_).
@@ -425,6 +463,7 @@ std::vector<absl::StatusOr<bool>> Coordinator::Commit(std::vector<Store::NewResu
     }
     committed_ = last;
     committing_ = false;
+    commit_cv_.SignalAll();
   }
   std::vector<absl::StatusOr<bool>> outcomes;
   for (uint64_t t = first_ticket; t <= last_ticket; ++t) {
@@ -440,6 +479,24 @@ absl::StatusOr<bool> Coordinator::Report(const LeaseClaim& claim,
 }
 
 namespace {
+
+// A task's results as one mural.v1.TrialResults (the store's row for the task), written
+// from the messages without copying them into one.
+std::string SerializeRun(const std::vector<const mural::v1::TrialResult*>& results) {
+  std::string out;
+  {
+    google::protobuf::io::StringOutputStream stream(&out);
+    google::protobuf::io::CodedOutputStream coded(&stream);
+    using google::protobuf::internal::WireFormatLite;
+    for (const mural::v1::TrialResult* r : results) {
+      coded.WriteTag(WireFormatLite::MakeTag(mural::v1::TrialResults::kResultsFieldNumber,
+                                             WireFormatLite::WIRETYPE_LENGTH_DELIMITED));
+      coded.WriteVarint32(static_cast<uint32_t>(r->ByteSizeLong()));  // also caches the sizes
+      r->SerializeWithCachedSizes(&coded);
+    }
+  }
+  return out;
+}
 
 // Outside the lock. A result that does not parse is refused later, once its claim is known
 // to be a live lease: a stale claim must not end anyone's lease.
@@ -468,7 +525,7 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
   std::vector<ParsedTrials> parsed = ParseReports(reports);
   std::vector<absl::StatusOr<bool>> out(reports.size(), false);
   std::vector<Store::NewResult> rows;
-  std::vector<size_t> rows_of(reports.size(), 0);  // rows reports[i] added
+  std::vector<bool> has_row(reports.size(), false);  // reports[i] added a row to commit
   {
     absl::MutexLock lock(&mu_);
     const absl::Time now = options_.clock->Now();
@@ -478,20 +535,18 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
         continue;
       }
       const Pending& p = pending_.at(reports[i].claim.task);
-      for (size_t j = 0; j < parsed[i]->size(); ++j) {
-        rows.push_back({p.job->id,
-                        {p.phase, p.opponents, p.index + static_cast<int>(j)},
-                        // checked by FromProto above; stored as it came
-                        reports[i].results[j]->SerializeAsString()});
-      }
-      rows_of[i] = parsed[i]->size();
+      // One row for the task's trials, checked by FromProto above and stored as they came.
+      rows.push_back(
+          {p.job->id, {p.phase, p.opponents, p.index}, p.count, SerializeRun(reports[i].results)});
+      has_row[i] = true;
     }
+    WakeLeasers();  // Check reclaims lapsed leases; a misfit's task is queued again
   }
   if (rows.empty()) return out;
   // Durable before acknowledged; reports arriving meanwhile share the transaction.
   const std::vector<absl::StatusOr<bool>> stored = Commit(std::move(rows));
   absl::MutexLock lock(&mu_);
-  Deliver(reports, parsed, rows_of, stored, out);
+  Deliver(reports, parsed, has_row, stored, out);
   return out;
 }
 
@@ -514,6 +569,7 @@ std::optional<absl::StatusOr<bool>> Coordinator::Admit(const LeaseClaim& claim,
   if (absl::Status misfit = Misfit(claim, p, parsed); !misfit.ok()) {
     // Not the trials asked for: this lease ends and another worker gets the task.
     MURAL_RETURN_IF_ERROR(leases_.Revoke(claim));  // Check passed: unexpected
+    WakeLeasers();
     return absl::InvalidArgumentError(absl::StrCat(misfit.message(), "; the task is leased again"));
   }
   absl::StatusOr<LeaseTable::Accepted> accepted = leases_.Complete(claim, now);
@@ -540,33 +596,29 @@ absl::Status Coordinator::Misfit(const LeaseClaim& claim, const Pending& p,
 }
 
 void Coordinator::Deliver(const std::vector<ReportIn>& reports, std::vector<ParsedTrials>& parsed,
-                          const std::vector<size_t>& rows_of,
+                          const std::vector<bool>& has_row,
                           const std::vector<absl::StatusOr<bool>>& stored,
                           std::vector<absl::StatusOr<bool>>& out) {
   size_t row = 0;
   for (size_t i = 0; i < reports.size(); ++i) {
-    if (rows_of[i] == 0) continue;
-    const size_t first_row = row;
-    row += rows_of[i];
+    if (!has_row[i]) continue;
+    const absl::StatusOr<bool>& committed = stored[row++];
     out[i] = true;
     auto it = pending_.find(reports[i].claim.task);
     if (it == pending_.end()) continue;  // its batch ended meanwhile (cancelled, failed)
     Pending& p = it->second;
-    absl::Status failed;
-    for (size_t r = first_row; r < row; ++r) {
-      if (!stored[r].ok()) failed = stored[r].status();
-    }
-    if (!failed.ok()) {
+    if (!committed.ok()) {
       LiveOf(p.job).failed = true;
-      LiveOf(p.job).failure = std::string(failed.message());
-      out[i] = failed;
+      LiveOf(p.job).failure = std::string(committed.status().message());
+      out[i] = committed.status();
       continue;
     }
-    for (size_t j = 0; j < rows_of[i]; ++j) {
+    const size_t trials = parsed[i]->size();
+    for (size_t j = 0; j < trials; ++j) {
       p.batch->results[p.slot_index + j] = std::move((*parsed[i])[j]);
       p.batch->arrivals.push_back(p.slot_index + j);
     }
-    Seen(reports[i].claim.worker, 0, static_cast<int>(rows_of[i]));
+    Seen(reports[i].claim.worker, 0, static_cast<int>(trials));
     ErasePending(reports[i].claim.task);
   }
 }

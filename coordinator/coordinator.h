@@ -154,7 +154,7 @@ class Coordinator {
   // Why a live lease's results are not the trials its task asked for (OK when they are).
   static absl::Status Misfit(const LeaseClaim& claim, const Pending& p, const ParsedTrials& parsed);
   void Deliver(const std::vector<ReportIn>& reports, std::vector<ParsedTrials>& parsed,
-               const std::vector<size_t>& rows_of, const std::vector<absl::StatusOr<bool>>& stored,
+               const std::vector<bool>& has_row, const std::vector<absl::StatusOr<bool>>& stored,
                std::vector<absl::StatusOr<bool>>& out) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Group commit: reports' results go into the queue; whoever finds no commit running
   // commits everything queued in one transaction (one fsync) for all waiting reports.
@@ -165,8 +165,13 @@ class Coordinator {
   void Seen(const std::string& worker, int leased, int accepted) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Forgets workers not heard from for worker_expiry (at most once a second unless forced).
   void ExpireWorkers(absl::Time now, bool force) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // The trial threads of the workers that leased lately (each worker's claimed cores).
+  int64_t LeasingThreads() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // How many of up to `max_tasks` queued tasks one lease may take.
   int FairShare(int max_tasks) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Wakes as many long-polling leases as there are queued tasks: call it wherever tasks
+  // are queued (new, released, revoked, lapsed).
+  void WakeLeasers() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   struct WorkerRecord {
     std::string name;
     int cores = 0;
@@ -193,12 +198,18 @@ class Coordinator {
   int64_t next_worker_ ABSL_GUARDED_BY(mu_) = 1;
   absl::Time workers_expired_ ABSL_GUARDED_BY(mu_) = absl::InfinitePast();
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+  absl::CondVar work_cv_;  // with mu_: tasks were queued, or the coordinator stops
+  int waiting_leases_ ABSL_GUARDED_BY(mu_) = 0;
+  // FairShare's count of the leasing workers' threads, and when it was counted.
+  int64_t leasing_threads_ ABSL_GUARDED_BY(mu_) = 0;
+  absl::Time leasing_threads_at_ ABSL_GUARDED_BY(mu_) = absl::InfinitePast();
 
   absl::Mutex commit_mu_;
   std::vector<Store::NewResult> commit_queue_ ABSL_GUARDED_BY(commit_mu_);
   uint64_t enqueued_ ABSL_GUARDED_BY(commit_mu_) = 0;   // tickets handed out
   uint64_t committed_ ABSL_GUARDED_BY(commit_mu_) = 0;  // tickets whose batch finished
   bool committing_ ABSL_GUARDED_BY(commit_mu_) = false;
+  absl::CondVar commit_cv_;  // with commit_mu_: a commit ended
   std::map<uint64_t, absl::StatusOr<bool>> commit_outcomes_ ABSL_GUARDED_BY(commit_mu_);
 };
 

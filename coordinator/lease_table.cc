@@ -44,13 +44,22 @@ LeaseTable::Lease LeaseTable::Grant(int64_t id, Task& t, const std::string& work
   };
   while (taken(token)) token = options_.token_source();
   Lease l{id, ++t.attempts, token, now + options_.lease, now, worker};
+  Unindex(id, t);
   t.live.push_back(l);
+  Index(id, t);
   deadlines_.insert({l.deadline, id, l.token});
-  held_.insert(id);
   return l;
 }
 
 void LeaseTable::Forget(const Lease& l) { deadlines_.erase({l.deadline, l.task, l.token}); }
+
+void LeaseTable::Unindex(int64_t id, const Task& t) {
+  if (t.live.size() == 1) singles_.erase({t.live.front().granted, id});
+}
+
+void LeaseTable::Index(int64_t id, const Task& t) {
+  if (!t.done && t.live.size() == 1) singles_.insert({t.live.front().granted, id});
+}
 
 void LeaseTable::ExpireLeases(absl::Time now) {
   while (!deadlines_.empty() && std::get<0>(*deadlines_.begin()) <= now) {
@@ -64,10 +73,11 @@ void LeaseTable::ExpireLeases(absl::Time now) {
     if (lapsed != t.live.end()) {
       spdlog::debug("task {}: the lease of attempt {} by {} expired", id, lapsed->attempt,
                     lapsed->worker);
+      Unindex(id, t);
       t.live.erase(lapsed);
+      Index(id, t);
     }
     if (t.done || !t.live.empty()) continue;
-    held_.erase(id);
     // Its last lease lapsed: try again, or give up.
     if (t.attempts >= options_.max_attempts) {
       failed_[id] = absl::StrCat("task ", id, ": ", t.attempts, " leases expired without a result");
@@ -95,16 +105,18 @@ std::vector<LeaseTable::Lease> LeaseTable::Acquire(const std::string& worker, in
     out.push_back(Grant(id, t, worker, now));
     urgent += take_urgent;
   }
-  // Stragglers: a second lease of a task another worker has held for long.
-  for (int64_t id : held_) {
-    if (static_cast<int>(out.size()) >= n) break;
-    Task& t = tasks_.at(id);
-    if (t.done || t.live.size() != 1 || failed_.count(id)) continue;
-    const Lease& held = t.live.front();
-    if (held.worker == worker || now - held.granted < options_.straggler_after) continue;
+  // Stragglers: a second lease of a task another worker has held for long, oldest first.
+  // Only the tasks held long enough are looked at, not every lease out.
+  std::vector<int64_t> stragglers;
+  for (const auto& [granted, id] : singles_) {
+    if (static_cast<int>(out.size() + stragglers.size()) >= n) break;
+    if (now - granted < options_.straggler_after) break;
+    const Task& t = tasks_.at(id);
+    if (t.live.front().worker == worker || failed_.count(id)) continue;
     if (t.attempts >= options_.max_attempts) continue;
-    out.push_back(Grant(id, t, worker, now));
+    stragglers.push_back(id);
   }
+  for (int64_t id : stragglers) out.push_back(Grant(id, tasks_.at(id), worker, now));
   return out;
 }
 
@@ -137,9 +149,10 @@ absl::Status LeaseTable::GiveBack(const LeaseClaim& claim, bool to_front) {
   MURAL_ASSIGN_OR_RETURN(const std::vector<Lease>::iterator l, Find(claim));
   Task& t = tasks_.at(claim.task);
   Forget(*l);
+  Unindex(claim.task, t);
   t.live.erase(l);
+  Index(claim.task, t);
   --t.attempts;  // given back, not failed
-  if (t.live.empty()) held_.erase(claim.task);
   if (t.live.empty() && !t.done) {
     if (to_front) {
       queues_[t.urgent].push_front(claim.task);
@@ -173,11 +186,11 @@ absl::StatusOr<LeaseTable::Accepted> LeaseTable::Complete(const LeaseClaim& clai
   MURAL_RETURN_IF_ERROR(Check(claim, now));
   Task& t = tasks_.at(claim.task);
   if (t.done) return Accepted::kRepeat;  // Check: the accepted claim itself
+  Unindex(claim.task, t);
   t.done = true;
   t.accepted = claim;
   for (const Lease& l : t.live) Forget(l);
   t.live.clear();  // a straggler's twin is now stale
-  held_.erase(claim.task);
   ++done_count_;
   return Accepted::kFirst;
 }
@@ -187,7 +200,7 @@ void LeaseTable::Drop(int64_t task) {
   if (it == tasks_.end()) return;
   if (it->second.done) --done_count_;
   for (const Lease& l : it->second.live) Forget(l);
-  held_.erase(task);
+  Unindex(task, it->second);
   tasks_.erase(it);
   failed_.erase(task);
 }

@@ -134,13 +134,17 @@ class LeaseTable {
   absl::StatusOr<std::vector<Lease>::iterator> Find(const LeaseClaim& c);
   absl::Status GiveBack(const LeaseClaim& claim, bool to_front);
 
-  void Forget(const Lease& l);  // out of deadlines_ and held_
+  void Forget(const Lease& l);  // out of deadlines_
+  // singles_ follows a task's live leases: Unindex before they change, Index after.
+  void Unindex(int64_t id, const Task& t);
+  void Index(int64_t id, const Task& t);
 
   Options options_;
   std::map<int64_t, Task> tasks_;
   // Every live lease by deadline, so expiry costs the leases that lapsed, not the table.
   std::set<std::tuple<absl::Time, int64_t, uint64_t>> deadlines_;
-  std::set<int64_t> held_;                     // tasks with a live lease: the straggler candidates
+  // The straggler candidates: tasks not done with one live lease, by when it was granted.
+  std::set<std::pair<absl::Time, int64_t>> singles_;
   std::array<std::deque<int64_t>, 2> queues_;  // [1]: urgent
   size_t done_count_ = 0;
   std::map<int64_t, std::string> failed_;

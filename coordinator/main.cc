@@ -27,6 +27,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "base/flags.h"
 #include "base/grpc_tls.h"
 #include "base/log.h"
@@ -197,6 +198,9 @@ std::unique_ptr<grpc::Server> StartServer(const Flags& f,
   builder.AddListeningPort(f.listen, creds, port);
   builder.RegisterService(users);
   builder.RegisterService(workers);
+  // Threads that handled a call stay for the next one rather than exit (gRPC keeps two
+  // polling by default): a thousand workers' calls otherwise cost a thread creation each.
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, 64);
   builder.SetMaxReceiveMessageSize(128 << 20);
   builder.SetMaxSendMessageSize(128 << 20);
   // Keepalive: agree with the clients' 30 s pings; tolerate them without calls in flight.
@@ -286,6 +290,9 @@ int main(int argc, char** argv) {
         app, "--worker-expiry-seconds must be at least twice --lease-seconds");
   }
   mural::log::Init("mural-coordinator", f.log_level);
+  // Abseil's lock-order graph (on in Debian's build) costs every lock a lookup; the tests
+  // keep it, the daemon's locks were checked there.
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   const std::string& listen = f.listen;
   const mural::TlsFiles tls{.ca = f.client_ca, .cert = f.tls_cert, .key = f.tls_key};
   const std::shared_ptr<grpc::ServerCredentials> credentials = Credentials(f, tls);

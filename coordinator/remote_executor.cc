@@ -102,6 +102,12 @@ absl::StatusOr<experiment::ChainRun> Coordinator::RemoteExecutor::RunChain(
       });
 }
 
+size_t Coordinator::RemoteExecutor::Parallelism() const {
+  absl::MutexLock lock(&c_->mu_);
+  return static_cast<size_t>(c_->LeasingThreads()) *
+         static_cast<size_t>(std::max(1, c_->options_.task_trials));
+}
+
 // Step 1, outside the lock but for reading the chains' last versions.
 Coordinator::RemoteExecutor::Versions Coordinator::RemoteExecutor::NameVersions(
     const std::vector<TaskSpec>& specs) {
@@ -267,6 +273,7 @@ absl::StatusOr<std::vector<experiment::TrialResult>> Coordinator::RemoteExecutor
   {
     absl::MutexLock lock(&c_->mu_);
     tasks = Enqueue(specs, versions, restored, layout, batch);
+    c_->WakeLeasers();
   }
   MURAL_RETURN_IF_ERROR(Await(batch, layout, tasks, from_store, done));
   absl::MutexLock lock(&c_->mu_);
@@ -295,6 +302,7 @@ absl::Status Coordinator::RemoteExecutor::Await(const std::shared_ptr<Batch>& ba
       if (batch->arrivals.size() == consumed) {
         // Quiet for a second: reclaim lapsed leases, and give up on tasks out of attempts.
         c_->leases_.ExpireLeases(c_->options_.clock->Now());
+        c_->WakeLeasers();  // lapsed leases' tasks are queued again
         for (int64_t id : tasks) {
           if (auto f = c_->leases_.failed().find(id); f != c_->leases_.failed().end()) {
             live.failed = true;

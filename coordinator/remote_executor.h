@@ -40,6 +40,8 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
   // trial. The next piece's plans are this one's with its results applied, here as there.
   absl::StatusOr<experiment::ChainRun> RunChain(const experiment::ChainSegment& segment,
                                                 const std::function<void(size_t)>& done) override;
+  // The leasing workers' threads times the trials of a task: what the cluster runs at once.
+  size_t Parallelism() const override;
 
  private:
   // A task: `count` trials from q.index of q's phase and count (more than one only for an

@@ -8,6 +8,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "base/status_macros.h"
+#include "google/protobuf/io/coded_stream.h"
+#include "google/protobuf/io/zero_copy_stream_impl_lite.h"
 
 namespace mural::coordinator {
 
@@ -75,6 +77,14 @@ CREATE TABLE IF NOT EXISTS results(
   idx INTEGER NOT NULL,
   result BLOB NOT NULL,
   PRIMARY KEY(job, phase, opponents, idx));
+CREATE TABLE IF NOT EXISTS result_runs(
+  job INTEGER NOT NULL REFERENCES jobs(id),
+  phase TEXT NOT NULL,
+  opponents INTEGER NOT NULL,
+  idx INTEGER NOT NULL,
+  count INTEGER NOT NULL,
+  results BLOB NOT NULL,
+  PRIMARY KEY(job, phase, opponents, idx));
 CREATE TABLE IF NOT EXISTS meta(
   key TEXT PRIMARY KEY,
   value INTEGER NOT NULL);
@@ -84,6 +94,39 @@ CREATE TABLE IF NOT EXISTS outputs(
   text BLOB NOT NULL,
   PRIMARY KEY(job, name));
 )sql";
+
+// mural.v1.TrialResults on the wire: field 1, length-delimited, once per trial. Written and
+// split here without parsing the trials: the store keeps their bytes as they came.
+constexpr uint32_t kRunTag = (1 << 3) | 2;
+
+std::string RunOfOne(const std::string& trial) {
+  std::string out;
+  {
+    google::protobuf::io::StringOutputStream stream(&out);
+    google::protobuf::io::CodedOutputStream coded(&stream);
+    coded.WriteTag(kRunTag);
+    coded.WriteVarint32(static_cast<uint32_t>(trial.size()));
+    coded.WriteRaw(trial.data(), static_cast<int>(trial.size()));
+  }
+  return out;
+}
+
+// A run's trials' bytes, or nullopt for a blob that is not a TrialResults of trials only.
+std::optional<std::vector<std::string>> SplitRun(const std::string& run) {
+  google::protobuf::io::CodedInputStream in(reinterpret_cast<const uint8_t*>(run.data()),
+                                            static_cast<int>(run.size()));
+  std::vector<std::string> trials;
+  while (uint32_t tag = in.ReadTag()) {
+    uint32_t size = 0;
+    std::string& trial = trials.emplace_back();
+    if (tag != kRunTag || !in.ReadVarint32(&size) ||
+        !in.ReadString(&trial, static_cast<int>(size))) {
+      return std::nullopt;
+    }
+  }
+  if (!in.ConsumedEntireMessage()) return std::nullopt;
+  return trials;
+}
 
 absl::StatusOr<JobRecord> JobFrom(Statement& s) {
   const std::string state = s.Text(4);
@@ -224,7 +267,8 @@ absl::StatusOr<std::vector<JobRecord>> Store::ListJobs() {
 
 absl::StatusOr<bool> Store::PutResult(int64_t job, const ResultKey& key,
                                       const std::string& result) {
-  MURAL_ASSIGN_OR_RETURN(const std::vector<bool> stored, PutResults({{job, key, result}}));
+  MURAL_ASSIGN_OR_RETURN(const std::vector<bool> stored,
+                         PutResults({{job, key, 1, RunOfOne(result)}}));
   return stored[0];
 }
 
@@ -235,8 +279,8 @@ absl::StatusOr<std::vector<bool>> Store::PutResults(const std::vector<NewResult>
   absl::Status status;
   {
     Statement st(db_,
-                 "INSERT OR IGNORE INTO results(job, phase, opponents, idx, result) "
-                 "VALUES(?, ?, ?, ?, ?)");
+                 "INSERT OR IGNORE INTO result_runs(job, phase, opponents, idx, count, results) "
+                 "VALUES(?, ?, ?, ?, ?, ?)");
     status = st.status();
     for (size_t i = 0; status.ok() && i < results.size(); ++i) {
       const NewResult& r = results[i];
@@ -245,7 +289,8 @@ absl::StatusOr<std::vector<bool>> Store::PutResults(const std::vector<NewResult>
       st.Bind(2, experiment::PhaseName(r.key.phase));
       st.Bind(3, static_cast<int64_t>(r.key.opponents));
       st.Bind(4, static_cast<int64_t>(r.key.index));
-      st.BindBlob(5, r.result);
+      st.Bind(5, static_cast<int64_t>(r.count));
+      st.BindBlob(6, r.results);
       if (st.Step() != SQLITE_DONE) {
         // The job's foreign key: a result of a job the store does not hold.
         status = sqlite3_extended_errcode(db_) == SQLITE_CONSTRAINT_FOREIGNKEY
@@ -263,15 +308,38 @@ absl::StatusOr<std::vector<bool>> Store::PutResults(const std::vector<NewResult>
     return status;
   }
   MURAL_RETURN_IF_ERROR(Exec("COMMIT"));
+  for (const NewResult& r : results) {
+    if (auto it = longest_run_.find(r.job); it != longest_run_.end()) {
+      it->second = std::max<int64_t>(it->second, r.count);
+    }
+  }
   return stored;
 }
 
-absl::StatusOr<std::map<ResultKey, std::string>> Store::Results(int64_t job) {
-  absl::MutexLock lock(&mu_);
-  Statement st(db_, "SELECT phase, opponents, idx, result FROM results WHERE job = ?");
+absl::Status Store::ForEachRun(int64_t job, const std::optional<RunRange>& range,
+                               const std::function<void(const ResultKey&, std::string&&)>& each) {
+  // ?1 job; with a range ?2 phase, ?3 opponents, ?4 first, ?5 end, ?6 the earliest first a
+  // run reaching `first` can have (first - the job's longest run + 1).
+  const char* all =
+      "SELECT phase, opponents, idx, 1, result, 0 FROM results WHERE job = ?1 "
+      "UNION ALL SELECT phase, opponents, idx, count, results, 1 FROM result_runs WHERE job = ?1";
+  const char* ranged =
+      "SELECT phase, opponents, idx, 1, result, 0 FROM results WHERE job = ?1 AND phase = ?2 "
+      "AND opponents = ?3 AND idx >= ?4 AND idx < ?5 "
+      "UNION ALL SELECT phase, opponents, idx, count, results, 1 FROM result_runs "
+      "WHERE job = ?1 AND phase = ?2 AND opponents = ?3 AND idx >= ?6 AND idx < ?5 "
+      "AND idx + count > ?4";
+  Statement st(db_, range ? ranged : all);
   MURAL_RETURN_IF_ERROR(st.status());
   st.Bind(1, job);
-  std::map<ResultKey, std::string> out;
+  if (range) {
+    MURAL_ASSIGN_OR_RETURN(const int64_t longest, LongestRun(job));
+    st.Bind(2, experiment::PhaseName(range->phase));
+    st.Bind(3, static_cast<int64_t>(range->opponents));
+    st.Bind(4, static_cast<int64_t>(range->first));
+    st.Bind(5, static_cast<int64_t>(range->first) + range->count);
+    st.Bind(6, static_cast<int64_t>(range->first) - longest + 1);
+  }
   int rc;
   while ((rc = st.Step()) == SQLITE_ROW) {
     const std::string name = st.Text(0);
@@ -280,43 +348,73 @@ absl::StatusOr<std::map<ResultKey, std::string>> Store::Results(int64_t job) {
       return absl::DataLossError(
           absl::StrCat("job ", job, " has a result of the unknown phase \"", name, "\""));
     }
-    out[{*phase, static_cast<int>(st.Int(1)), static_cast<int>(st.Int(2))}] = st.Text(3);
+    const ResultKey key{*phase, static_cast<int>(st.Int(1)), static_cast<int>(st.Int(2))};
+    const int64_t count = st.Int(3);
+    if (st.Int(5) == 0) {  // a row of the results table: one trial's bytes
+      each(key, st.Text(4));
+      continue;
+    }
+    std::optional<std::vector<std::string>> trials = SplitRun(st.Text(4));
+    if (!trials || static_cast<int64_t>(trials->size()) != count) {
+      return absl::DataLossError(absl::StrCat("job ", job, ": the stored run of ", count,
+                                              " trials from ", name, " ", key.opponents, " ",
+                                              key.index, " does not hold them"));
+    }
+    for (size_t j = 0; j < trials->size(); ++j) {
+      each({key.phase, key.opponents, key.index + static_cast<int>(j)}, std::move((*trials)[j]));
+    }
   }
   if (rc != SQLITE_DONE) return st.Error();
+  return absl::OkStatus();
+}
+
+absl::StatusOr<int64_t> Store::LongestRun(int64_t job) {
+  auto it = longest_run_.find(job);
+  if (it != longest_run_.end()) return it->second;
+  Statement st(db_, "SELECT COALESCE(MAX(count), 1) FROM result_runs WHERE job = ?");
+  MURAL_RETURN_IF_ERROR(st.status());
+  st.Bind(1, job);
+  if (st.Step() != SQLITE_ROW) return st.Error();
+  return longest_run_[job] = std::max<int64_t>(1, st.Int(0));
+}
+
+absl::StatusOr<std::map<ResultKey, std::string>> Store::Results(int64_t job) {
+  absl::MutexLock lock(&mu_);
+  std::map<ResultKey, std::string> out;
+  MURAL_RETURN_IF_ERROR(ForEachRun(job, std::nullopt, [&](const ResultKey& key, std::string&& r) {
+    out.try_emplace(key, std::move(r));  // runs that overlap hold the same trial's bytes
+  }));
   return out;
 }
 
 absl::StatusOr<std::vector<std::string>> Store::ResultRun(int64_t job, experiment::Phase phase,
                                                           int opponents, int first, int count) {
   absl::MutexLock lock(&mu_);
-  Statement st(db_,
-               "SELECT idx, result FROM results WHERE job = ? AND phase = ? AND opponents = ? "
-               "AND idx >= ? AND idx < ? ORDER BY idx");
-  MURAL_RETURN_IF_ERROR(st.status());
-  st.Bind(1, job);
-  st.Bind(2, experiment::PhaseName(phase));
-  st.Bind(3, static_cast<int64_t>(opponents));
-  st.Bind(4, static_cast<int64_t>(first));
-  st.Bind(5, static_cast<int64_t>(first) + count);
+  std::map<int, std::string> found;
+  MURAL_RETURN_IF_ERROR(ForEachRun(job, RunRange{phase, opponents, first, count},
+                                   [&](const ResultKey& key, std::string&& r) {
+                                     if (key.index >= first && key.index - first < count) {
+                                       found.try_emplace(key.index, std::move(r));
+                                     }
+                                   }));
   std::vector<std::string> out;
-  int rc;
-  while ((rc = st.Step()) == SQLITE_ROW) {
-    if (st.Int(0) != first + static_cast<int64_t>(out.size())) break;  // a gap: the run ends
-    out.push_back(st.Text(1));
+  for (auto it = found.begin();
+       it != found.end() && it->first == first + static_cast<int>(out.size()); ++it) {
+    out.push_back(std::move(it->second));  // up to the first gap
   }
-  if (rc != SQLITE_DONE && rc != SQLITE_ROW) return st.Error();
   return out;
 }
 
 absl::StatusOr<int64_t> Store::ResultCount(int64_t job) {
   absl::MutexLock lock(&mu_);
-  Statement st(db_, "SELECT COUNT(*) FROM results WHERE job = ?");
+  Statement st(db_,
+               "SELECT (SELECT COUNT(*) FROM results WHERE job = ?1) + "
+               "(SELECT COALESCE(SUM(count), 0) FROM result_runs WHERE job = ?1)");
   MURAL_RETURN_IF_ERROR(st.status());
   st.Bind(1, job);
   if (st.Step() != SQLITE_ROW) return st.Error();
   return st.Int(0);
 }
-
 absl::Status Store::PutOutput(int64_t job, const std::string& name, const std::string& text) {
   absl::MutexLock lock(&mu_);
   return Write("INSERT OR REPLACE INTO outputs(job, name, text) VALUES(?, ?, ?)",

@@ -6,9 +6,13 @@
 //   int64_t job = *(*s)->CreateJob(record);   // a JobRecord: spec text, plan text, scale
 //   bool fresh = *(*s)->PutResult(job, {Phase::PHASE_TRAIN, 3, 17}, bytes);  // false: had it
 //
-// Results are stored per trial, keyed by (job, phase, opponent count, index): a trial's
-// result never changes (the driver asks for each once, with its plan state fixed), so a
-// restarted coordinator replays its driver and finds every acknowledged result again.
+// Results are stored per task: a row holds a run of consecutive trials of a phase and
+// opponent count (a serialized mural.v1.TrialResults), keyed by (job, phase, opponent count,
+// first index), so a task of 64 trials costs one row, not 64. A trial's result never
+// changes (the driver asks for each once, with its plan state fixed), so a restarted
+// coordinator replays its driver and finds every acknowledged result again, whatever task
+// size either run used. Rows of a file written before runs (the results table, one trial
+// each) are read as runs of one.
 // Phases and job states are stored by their names (experiment/states.h), so the file reads
 // well in the sqlite3 shell; a name this build does not know is DATA_LOSS on reading.
 // Thread-safe: one connection, its calls serialized by the store's own lock.
@@ -19,6 +23,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -67,22 +72,28 @@ class Store {
   absl::StatusOr<JobRecord> GetJob(int64_t job);
   absl::StatusOr<std::vector<JobRecord>> ListJobs();
 
-  // Stores a trial's serialized result. true when stored now; false when the key was
-  // already there (the first result stays: repeated reports change nothing). NOT_FOUND for
-  // a job the store does not hold (PutResults: and nothing of the batch is stored).
+  // Stores a trial's serialized result (a run of one). true when stored now; false when a
+  // run starting at the key was already there (the first stays: repeated reports change
+  // nothing). NOT_FOUND for a job the store does not hold (PutResults: and nothing of the
+  // batch is stored).
   absl::StatusOr<bool> PutResult(int64_t job, const ResultKey& key, const std::string& result);
+  // Every stored trial's serialized result, by trial.
   absl::StatusOr<std::map<ResultKey, std::string>> Results(int64_t job);
   // The stored results of trials first, first + 1, ... of a phase and opponent count, up to
   // `count` of them, stopping at the first missing one.
   absl::StatusOr<std::vector<std::string>> ResultRun(int64_t job, experiment::Phase phase,
                                                      int opponents, int first, int count);
+  // Trials stored (a trial stored twice, by runs that overlap, counts twice).
   absl::StatusOr<int64_t> ResultCount(int64_t job);
-  // Several results in one transaction (one fsync): what group commit hands over.
+  // Several runs in one transaction (one fsync): what group commit hands over. A run:
+  // `count` trials from key.index, `results` a serialized mural.v1.TrialResults of them.
   struct NewResult {
     int64_t job;
     ResultKey key;
-    std::string result;
+    int count = 1;
+    std::string results;
   };
+
   absl::StatusOr<std::vector<bool>> PutResults(const std::vector<NewResult>& results);
 
   // A finished job's files (merged.mpl, report.json, ...), replaced when written again.
@@ -99,10 +110,22 @@ class Store {
  private:
   explicit Store(sqlite3* db) : db_(db) {}
   absl::Status Exec(const char* sql);
+  // The trials of every run of `job` (of both tables), each handed to `each` with its key;
+  // with a range, only those of runs that reach into it (and some before it).
+  struct RunRange {
+    experiment::Phase phase;
+    int opponents, first, count;
+  };
+  absl::Status ForEachRun(int64_t job, const std::optional<RunRange>& range,
+                          const std::function<void(const ResultKey&, std::string&&)>& each)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // The most trials one stored run of `job` holds (1 with none), known once asked for.
+  absl::StatusOr<int64_t> LongestRun(int64_t job) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // One statement in a BEGIN IMMEDIATE transaction, committed (or rolled back on error);
   // the rows it changed.
   absl::StatusOr<int> Write(const char* sql, const std::function<void(Statement&)>& bind);
   absl::Mutex mu_;
+  std::map<int64_t, int64_t> longest_run_ ABSL_GUARDED_BY(mu_);  // job -> LongestRun
   sqlite3* db_;
   int64_t epoch_ = 0;
 };

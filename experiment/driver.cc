@@ -67,6 +67,7 @@ class Batch {
   absl::StatusOr<ChainRun> RunChain(const ChainSegment& segment) {
     return executor_.RunChain(segment, [&](size_t) { Done(Phase::PHASE_RL); });
   }
+  size_t Parallelism() const { return executor_.Parallelism(); }
 
  private:
   Executor& executor_;
@@ -85,9 +86,14 @@ class Batch {
 // Trials asked of the executor at once: chunks of kChunk requests, at most kWindow chunks
 // in flight. However many trials a phase has, the driver and its executor hold requests
 // (and a coordinator tasks) for no more than kChunk * kWindow of them; overlapping chunks
-// keep the executor busy while the oldest chunk's last trials finish.
+// keep the executor busy while the oldest chunk's last trials finish. An executor that
+// runs more than half that many at once (a large cluster) gets chunks of a quarter of
+// twice its parallelism: the window follows the cluster, never the job's size.
 constexpr size_t kChunk = 4096;
 constexpr size_t kWindow = 4;
+size_t ChunkFor(const Batch& batch) {
+  return std::max(kChunk, (2 * batch.Parallelism() + kWindow - 1) / kWindow);
+}
 
 // Runs requests 0..n-1, made by `make(i)` when their chunk starts; `take(i, result)` gets
 // every result in request order. The first error in request order stops it (after the
@@ -105,7 +111,8 @@ absl::Status RunWindowed(Batch& batch, size_t n, const std::function<TrialReques
   auto start = [&] {
     auto c = std::make_unique<Chunk>();
     c->first = next;
-    for (; next < n && c->requests.size() < kChunk; ++next) c->requests.push_back(make(next));
+    const size_t chunk = ChunkFor(batch);
+    for (; next < n && c->requests.size() < chunk; ++next) c->requests.push_back(make(next));
     Chunk* raw = c.get();
     raw->thread = std::thread([&batch, raw] { raw->results = batch.Run(raw->requests); });
     running.push_back(std::move(c));

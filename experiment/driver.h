@@ -72,6 +72,10 @@ class Executor {
   // task, so the chain does not wait on a round trip per trial).
   virtual absl::StatusOr<ChainRun> RunChain(const ChainSegment& segment,
                                             const std::function<void(size_t)>& done);
+  // How many trials it can run at once now (0: unknown). The driver keeps at least twice
+  // that many asked for, so a large cluster is not starved by the driver's window; how the
+  // requests are grouped into calls never changes a result.
+  virtual size_t Parallelism() const { return 0; }
 };
 
 // Runs a segment's rounds with `run_round` (a round's requests, and the index of its first

@@ -389,7 +389,8 @@ def expected_trials(spec_path, scale):
 
 
 def check_store(db, job_id, per_count, counts):
-    """Exactly one row per (phase, opponent count, index) and none else; integrity ok."""
+    """Every (phase, opponent count, index) stored exactly once, in the runs of the tasks,
+    and nothing else; integrity ok."""
     uri = "file:" + db + "?mode=ro"
     con = sqlite3.connect(uri, uri=True)
     try:
@@ -399,8 +400,13 @@ def check_store(db, job_id, per_count, counts):
         state = con.execute("SELECT state FROM jobs WHERE id = ?", (int(job_id),)).fetchone()
         if state != ("done",):
             raise Failure(f"job {job_id} is {state} in the store")
-        rows = con.execute("SELECT phase, opponents, idx FROM results WHERE job = ?",
+        # A row per task: a run of `count` trials from idx (coordinator/store.h); rows of
+        # the older per-trial table count as runs of one.
+        runs = con.execute("SELECT phase, opponents, idx, count FROM result_runs WHERE job = ?1 "
+                           "UNION ALL SELECT phase, opponents, idx, 1 FROM results WHERE job = ?1",
                            (int(job_id),)).fetchall()
+        rows = [(phase, k, i) for phase, k, first, count in runs
+                for i in range(first, first + count)]
     finally:
         con.close()
     want = sorted((phase, k, i) for phase, n in per_count.items() for k in counts
@@ -412,7 +418,8 @@ def check_store(db, job_id, per_count, counts):
         extra = sorted(set(got) - set(want))[:5]
         raise Failure(f"result rows: {len(got)} (duplicates {dup}), want {len(want)}; "
                       f"missing e.g. {missing}, unexpected e.g. {extra}")
-    log(f"store: integrity_check ok, job {job_id} done, {len(got)} result rows, one per trial "
+    log(f"store: integrity_check ok, job {job_id} done, {len(got)} trials in {len(runs)} rows, "
+        f"each trial once "
         f"({', '.join(f'{p} {n} x {len(counts)} counts' for p, n in per_count.items())})")
 
 

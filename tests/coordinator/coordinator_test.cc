@@ -214,6 +214,36 @@ INSTANTIATE_TEST_SUITE_P(Rounds, CoordinatorTest,
                                                p.param.task_trials);
                          });
 
+// A lease that finds the queue empty waits (long poll) on a condition variable that
+// queuing work signals: with an hour-long poll, the waiting leases come back with the
+// job's first tasks (a wake that never came would hang until ctest's timeout).
+TEST(CoordinatorLongPollTest, WaitingLeasesWakeWhenTasksAreQueued) {
+  const std::string db = ::testing::TempDir() + "/coordinator_long_poll_test.db";
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
+  absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(db);
+  ASSERT_TRUE(store.ok());
+  Coordinator::Options options;
+  options.long_poll = absl::Hours(1);
+  options.task_trials = 1;
+  Coordinator c(store->get(), options);
+  const std::string a = *c.Register("a"), b = *c.Register("b");
+  std::vector<absl::StatusOr<std::vector<mural::v1::Task>>> got(2);
+  std::thread first([&] { got[0] = c.Lease(a, 1); });
+  std::thread second([&] { got[1] = c.Lease(b, 1); });
+  // Ordering only: the leases are most likely waiting when the job's tasks are queued (if
+  // not, they find them at once and the test still holds).
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_THAT(c.Submit(ReadFile("plans/experiments/singlepass.textpb"),
+                       ReadFile("plans/library/singlepass.mpl"), 0.01),
+              IsOk());
+  first.join();
+  second.join();
+  for (const auto& tasks : got) {
+    ASSERT_THAT(tasks, IsOk());
+    EXPECT_EQ(tasks->size(), 1u);
+  }
+}
+
 TEST(CoordinatorSubmitTest, BadSubmissionsAreRefusedAndStoreNothing) {
   const std::string db = ::testing::TempDir() + "/coordinator_bad_test.db";
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);

@@ -1,5 +1,7 @@
-// The coordinator's SQLite store on a real file: jobs and per-trial results survive a
-// reopen, a repeated result changes nothing, and the file passes integrity_check.
+// The coordinator's SQLite store on a real file: jobs and results (a row per task's run
+// of trials) survive a reopen, a repeated result changes nothing, runs are read back per
+// trial whatever task size wrote them (and rows of the older per-trial table too), and the
+// file passes integrity_check.
 #include "coordinator/store.h"
 
 #include <sqlite3.h>
@@ -9,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "mural/v1/experiment.pb.h"
 #include "tests/common/status_matchers.h"
 
 namespace mural::coordinator {
@@ -73,7 +76,7 @@ TEST(StoreTest, UnknownJobsAndBadPaths) {
   EXPECT_THAT((*s)->PutResult(42, {kTrain, 1, 0}, "x"),
               StatusIs(absl::StatusCode::kNotFound, "no job 42"));
   const int64_t id = *(*s)->CreateJob(JobRecord{});
-  EXPECT_THAT((*s)->PutResults({{id, {kTrain, 1, 7}, "kept?"}, {42, {kTrain, 1, 0}, "x"}}),
+  EXPECT_THAT((*s)->PutResults({{id, {kTrain, 1, 7}, 1, "kept?"}, {42, {kTrain, 1, 0}, 1, "x"}}),
               StatusIs(absl::StatusCode::kNotFound, "no job 42"));
   EXPECT_EQ((*s)->Results(id)->count({kTrain, 1, 7}), 0u);
   // The system's reason gives the code: no such directory (ENOENT), a directory (EISDIR).
@@ -94,7 +97,7 @@ TEST(StoreTest, AStateOrPhaseNameItDoesNotKnowIsDataLoss) {
   }
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "UPDATE jobs SET state = 'paused'; UPDATE results SET phase = 'x'",
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE jobs SET state = 'paused'; UPDATE result_runs SET phase = 'x'",
                          nullptr, nullptr, nullptr),
             SQLITE_OK);
   sqlite3_close(db);
@@ -107,6 +110,143 @@ TEST(StoreTest, AStateOrPhaseNameItDoesNotKnowIsDataLoss) {
   EXPECT_THAT((*s)->Results(job),
               StatusIs(absl::StatusCode::kDataLoss,
                        absl::StrCat("job ", job, " has a result of the unknown phase \"x\"")));
+}
+
+// Trial i's bytes: a TrialResult of i cycles.
+std::string Trial(int i) {
+  mural::v1::TrialResult r;
+  r.set_cycles(i);
+  r.set_success(i % 2 == 0);
+  return r.SerializeAsString();
+}
+
+// A run of trials first..first+count-1, as the coordinator stores a task's results.
+Store::NewResult TrialRun(int64_t job, int first, int count) {
+  mural::v1::TrialResults run;
+  for (int i = first; i < first + count; ++i) run.add_results()->ParseFromString(Trial(i));
+  return {job, {kTrain, 1, first}, count, run.SerializeAsString()};
+}
+
+int64_t Rows(const std::string& path, const char* table) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  int64_t n = -1;
+  sqlite3_exec(
+      db, absl::StrCat("SELECT COUNT(*) FROM ", table).c_str(),
+      [](void* out, int, char** v, char**) {
+        *static_cast<int64_t*>(out) = std::atoll(v[0]);
+        return 0;
+      },
+      &n, nullptr);
+  sqlite3_close(db);
+  return n;
+}
+
+TEST(StoreTest, ATasksTrialsAreOneRowAndReadBackPerTrial) {
+  const std::string path = FreshPath("store_test_runs.db");
+  absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
+  ASSERT_THAT(s, IsOk());
+  const int64_t job = *(*s)->CreateJob(JobRecord{});
+  ASSERT_THAT((*s)->PutResults({TrialRun(job, 0, 64)}), IsOk());
+  EXPECT_EQ(Rows(path, "result_runs"), 1);  // 64 trials, one row
+  EXPECT_EQ(*(*s)->ResultCount(job), 64);
+  absl::StatusOr<std::map<ResultKey, std::string>> all = (*s)->Results(job);
+  ASSERT_THAT(all, IsOk());
+  ASSERT_EQ(all->size(), 64u);
+  EXPECT_EQ(all->at({kTrain, 1, 37}), Trial(37));  // each trial's bytes, as reported
+  absl::StatusOr<std::vector<std::string>> run = (*s)->ResultRun(job, kTrain, 1, 10, 3);
+  ASSERT_THAT(run, IsOk());
+  EXPECT_THAT(*run, ::testing::ElementsAre(Trial(10), Trial(11), Trial(12)));
+  // The same task reported again: acknowledged, nothing new stored.
+  absl::StatusOr<std::vector<bool>> again = (*s)->PutResults({TrialRun(job, 0, 64)});
+  ASSERT_THAT(again, IsOk());
+  EXPECT_THAT(*again, ::testing::ElementsAre(false));
+  EXPECT_EQ(Rows(path, "result_runs"), 1);
+}
+
+// A coordinator restarted with another --task-trials asks for runs that start and end
+// elsewhere than the stored ones: every stored trial is found, up to the first gap.
+TEST(StoreTest, RunsOfAnotherTaskSizeAreFoundTrialByTrial) {
+  const std::string path = FreshPath("store_test_overlap.db");
+  int64_t job = 0;
+  {
+    absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
+    ASSERT_THAT(s, IsOk());
+    job = *(*s)->CreateJob(JobRecord{});
+    ASSERT_THAT((*s)->PutResults({TrialRun(job, 0, 8), TrialRun(job, 8, 8), TrialRun(job, 24, 8)}),
+                IsOk());
+  }
+  absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);  // nothing cached
+  ASSERT_THAT(s, IsOk());
+  // Trials 6..11 lie in two runs; 12..19 then 20..23 missing: the run ends at the gap.
+  absl::StatusOr<std::vector<std::string>> run = (*s)->ResultRun(job, kTrain, 1, 6, 16);
+  ASSERT_THAT(run, IsOk());
+  ASSERT_EQ(run->size(), 10u);
+  EXPECT_EQ(run->front(), Trial(6));
+  EXPECT_EQ(run->back(), Trial(15));
+  // Inside a run that starts before the range: 26..29 of the run from 24.
+  run = (*s)->ResultRun(job, kTrain, 1, 26, 4);
+  ASSERT_THAT(run, IsOk());
+  EXPECT_THAT(*run, ::testing::ElementsAre(Trial(26), Trial(27), Trial(28), Trial(29)));
+  EXPECT_THAT(*(*s)->ResultRun(job, kTrain, 1, 16, 8), ::testing::IsEmpty());
+  // A longer run stored later is looked for from far enough back.
+  ASSERT_THAT((*s)->PutResults({TrialRun(job, 100, 64)}), IsOk());
+  EXPECT_EQ((*s)->ResultRun(job, kTrain, 1, 160, 4)->size(), 4u);
+  EXPECT_EQ(*(*s)->ResultCount(job), 88);
+}
+
+// A file of an older coordinator holds one trial per row in `results`: read as runs of one,
+// next to runs.
+TEST(StoreTest, PerTrialRowsOfAnOlderFileAreRead) {
+  const std::string path = FreshPath("store_test_legacy.db");
+  int64_t job = 0;
+  {
+    absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
+    ASSERT_THAT(s, IsOk());
+    job = *(*s)->CreateJob(JobRecord{});
+    ASSERT_THAT((*s)->PutResults({TrialRun(job, 2, 2)}), IsOk());
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  for (int i : {0, 1}) {
+    sqlite3_stmt* st = nullptr;
+    ASSERT_EQ(sqlite3_prepare_v2(db,
+                                 "INSERT INTO results(job, phase, opponents, idx, result) "
+                                 "VALUES(?, 'train', 1, ?, ?)",
+                                 -1, &st, nullptr),
+              SQLITE_OK);
+    const std::string bytes = Trial(i);
+    sqlite3_bind_int64(st, 1, job);
+    sqlite3_bind_int(st, 2, i);
+    sqlite3_bind_blob(st, 3, bytes.data(), static_cast<int>(bytes.size()), SQLITE_TRANSIENT);
+    ASSERT_EQ(sqlite3_step(st), SQLITE_DONE) << sqlite3_errmsg(db);
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
+  ASSERT_THAT(s, IsOk());
+  EXPECT_THAT(*(*s)->ResultRun(job, kTrain, 1, 0, 4),
+              ::testing::ElementsAre(Trial(0), Trial(1), Trial(2), Trial(3)));
+  EXPECT_EQ(*(*s)->ResultCount(job), 4);
+  EXPECT_EQ((*s)->Results(job)->size(), 4u);
+}
+
+TEST(StoreTest, ARunThatDoesNotHoldItsTrialsIsDataLoss) {
+  absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(FreshPath("store_test_badrun.db"));
+  ASSERT_THAT(s, IsOk());
+  const int64_t job = *(*s)->CreateJob(JobRecord{});
+  Store::NewResult short_run = TrialRun(job, 0, 2);
+  short_run.count = 3;  // says three, holds two
+  ASSERT_THAT((*s)->PutResults({short_run}), IsOk());
+  EXPECT_THAT((*s)->Results(job),
+              StatusIs(absl::StatusCode::kDataLoss, HasSubstr("does not hold them")));
+  ASSERT_THAT((*s)->PutResults({{job,
+                                 {kTrain, 2, 0},
+                                 1,
+                                 std::string("\x0a\x05"
+                                             "ab")}}),
+              IsOk());  // cut short
+  EXPECT_THAT((*s)->ResultRun(job, kTrain, 2, 0, 1), StatusIs(absl::StatusCode::kDataLoss));
 }
 
 }  // namespace
