@@ -41,6 +41,10 @@ find_package(nlohmann_json 3.11 CONFIG REQUIRED)
 # Boost.Math (Student's t in experiment/statistics.cc) is header-only: Boost::headers.
 find_package(Boost 1.74 CONFIG REQUIRED)
 find_package(spdlog CONFIG REQUIRED)
+# cpp-httplib (the daemons' HTTP listener, base/http_server.cc): Debian ships a compiled
+# library with a pkg-config file (its flags turn on OpenSSL, zlib and brotli support).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CppHttplib REQUIRED IMPORTED_TARGET cpp-httplib)
 if(MURAL_BENCH)
   find_package(benchmark CONFIG REQUIRED)
 endif()

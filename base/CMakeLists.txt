@@ -45,3 +45,19 @@ if(MURAL_TSAN)
   target_include_directories(mural_tsan_mutex PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(mural_tsan_mutex PUBLIC absl::synchronization ${CMAKE_DL_LIBS})
 endif()
+
+# -> mural_metrics: a Prometheus registry and its text exposition format (metrics.h), and
+#    the standard process metrics from /proc/self. Abseil only.
+mural_cc_library(NAME metrics
+  SRCS metrics.cc
+  PUBLIC_DEPS absl::strings absl::synchronization
+  DEPS mural::base
+)
+
+# -> mural_http: the daemons' HTTP(S) listener (http_server.h) on cpp-httplib, the compiled
+#    library of Debian's libcpp-httplib-dev (built with OpenSSL).
+mural_cc_library(NAME http
+  SRCS http_server.cc
+  PUBLIC_DEPS absl::status
+  DEPS mural::base PkgConfig::CppHttplib absl::strings
+)

@@ -9,3 +9,7 @@ mural_cc_test(NAME base_status_matchers_test SRCS status_matchers_test.cc
   DEPS absl::status absl::statusor absl::strings LABELS unit)
 mural_cc_test(NAME base_log_test SRCS log_test.cc DEPS mural::log mural::flags LABELS unit)
 mural_cc_test(NAME base_cpu_quota_test SRCS cpu_quota_test.cc DEPS mural::base LABELS unit)
+mural_cc_test(NAME base_metrics_test SRCS metrics_test.cc DEPS mural::metrics
+  LABELS unit concurrency)
+mural_cc_test(NAME base_http_server_test SRCS http_server_test.cc
+  DEPS mural::http PkgConfig::CppHttplib absl::strings LABELS unit concurrency)
