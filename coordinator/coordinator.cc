@@ -8,6 +8,7 @@
 #include "base/quote.h"
 #include "base/status_macros.h"
 #include "coordinator/job_run.h"
+#include "coordinator/metrics.h"
 #include "coordinator/remote_executor.h"
 #include "experiment/report.h"
 #include "experiment/trial_result.h"
@@ -19,7 +20,8 @@ namespace mural::coordinator {
 Coordinator::Coordinator(Store* store, Options options)
     : store_(store),
       options_(options),
-      leases_({options.lease, options.max_attempts, options.straggler_after}),
+      leases_({options.lease, options.max_attempts, options.straggler_after, RandomToken,
+               CoordinatorMetrics::LeaseCounters(options.metrics)}),
       next_task_(store->epoch() << 32) {}
 
 Coordinator::~Coordinator() {
@@ -417,7 +419,9 @@ std::vector<absl::StatusOr<bool>> Coordinator::Commit(std::vector<Store::NewResu
     batch.swap(commit_queue_);
     const uint64_t first = committed_ + 1, last = enqueued_;
     commit_mu_.Unlock();
+    const metrics::Stopwatch commit_time;
     absl::StatusOr<std::vector<bool>> stored = store_->PutResults(batch);
+    if (options_.metrics) options_.metrics->Committed(batch.size(), commit_time.Seconds());
     commit_mu_.Lock();
     for (uint64_t t = first; t <= last; ++t) {
       commit_outcomes_[t] = stored.ok() ? absl::StatusOr<bool>((*stored)[t - first])
@@ -474,6 +478,9 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
     const absl::Time now = options_.clock->Now();
     for (size_t i = 0; i < reports.size(); ++i) {
       if (std::optional<absl::StatusOr<bool>> ends = Admit(reports[i].claim, parsed[i], now)) {
+        if (options_.metrics) {
+          options_.metrics->Ended(TaskKey(reports[i].claim.task), reports[i].results.size(), *ends);
+        }
         out[i] = *std::move(ends);
         continue;
       }
@@ -567,8 +574,15 @@ void Coordinator::Deliver(const std::vector<ReportIn>& reports, std::vector<Pars
       p.batch->arrivals.push_back(p.slot_index + j);
     }
     Seen(reports[i].claim.worker, 0, static_cast<int>(rows_of[i]));
+    if (options_.metrics) options_.metrics->Accepted(p.phase, p.opponents, rows_of[i]);
     ErasePending(reports[i].claim.task);
   }
+}
+
+std::optional<std::pair<experiment::Phase, int>> Coordinator::TaskKey(int64_t task) const {
+  auto it = pending_.find(task);
+  if (it == pending_.end()) return std::nullopt;
+  return std::pair{it->second.phase, it->second.opponents};
 }
 
 void Coordinator::ErasePending(int64_t task) {

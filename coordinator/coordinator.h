@@ -37,6 +37,8 @@
 
 namespace mural::coordinator {
 
+class CoordinatorMetrics;  // coordinator/metrics.h
+
 class Coordinator {
  public:
   struct Options {
@@ -61,6 +63,8 @@ class Coordinator {
     // Where leases, worker expiry and rates read the time (base/clock.h): a ManualClock in
     // tests makes a lapse a step of the test.
     Clock* clock = Clock::Real();
+    // Where the hot paths count (coordinator/metrics.h), if anywhere; it outlives this.
+    CoordinatorMetrics* metrics = nullptr;
   };
 
   Coordinator(Store* store, Options options);
@@ -146,6 +150,9 @@ class Coordinator {
   // INVALID_ARGUMENT, "beyond the limits: ..." for a limit.
   absl::StatusOr<experiment::Experiment> Enter(const JobRecord& r, const std::string& source);
   void ErasePending(int64_t task) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // A pending task's phase and opponent count (for metrics); nullopt once it is gone.
+  std::optional<std::pair<experiment::Phase, int>> TaskKey(int64_t task) const
+      ABSL_SHARED_LOCKS_REQUIRED(mu_);
   // Reporting, in steps: ParseReports (outside the lock), Admit each report (its outcome if
   // it ends there: refused, a repeat; nullopt for results to commit), Commit, Deliver the
   // committed results to their batches.

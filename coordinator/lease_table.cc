@@ -47,6 +47,7 @@ LeaseTable::Lease LeaseTable::Grant(int64_t id, Task& t, const std::string& work
   t.live.push_back(l);
   deadlines_.insert({l.deadline, id, l.token});
   held_.insert(id);
+  if (options_.counters.granted) options_.counters.granted->Add();
   return l;
 }
 
@@ -65,6 +66,7 @@ void LeaseTable::ExpireLeases(absl::Time now) {
       spdlog::debug("task {}: the lease of attempt {} by {} expired", id, lapsed->attempt,
                     lapsed->worker);
       t.live.erase(lapsed);
+      if (options_.counters.expired) options_.counters.expired->Add();
     }
     if (t.done || !t.live.empty()) continue;
     held_.erase(id);
@@ -130,6 +132,7 @@ absl::Status LeaseTable::Renew(const LeaseClaim& claim, absl::Time now) {
   Forget(lease);
   lease.deadline = now + options_.lease;
   deadlines_.insert({lease.deadline, lease.task, lease.token});
+  if (options_.counters.renewed) options_.counters.renewed->Add();
   return absl::OkStatus();
 }
 

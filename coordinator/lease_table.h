@@ -33,6 +33,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "base/metrics.h"
 
 namespace mural::coordinator {
 
@@ -56,6 +57,13 @@ class LeaseTable {
     absl::Duration straggler_after = absl::Seconds(60);
     // Where tokens come from (tests may count instead).
     std::function<uint64_t()> token_source = RandomToken;
+    // Counted where given (the coordinator's metrics, coordinator/metrics.h).
+    struct Counters {
+      metrics::Counter* granted = nullptr;
+      metrics::Counter* renewed = nullptr;
+      metrics::Counter* expired = nullptr;
+    };
+    Counters counters;
   };
 
   struct Lease {

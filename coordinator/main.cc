@@ -18,6 +18,10 @@
 // a certificate that CA signed. A non-loopback address without TLS is refused unless
 // --allow-insecure: tokens must not cross a network in clear. SIGINT/SIGTERM stop it;
 // unfinished jobs resume on the next start.
+// --http-listen HOST:PORT (default 127.0.0.1:7401; "off": none) serves HTTP beside gRPC:
+// Prometheus metrics at /metrics (no token; docs/monitoring.md), HTTPS with the same
+// --tls-cert/--tls-key, and the same loopback rule as --listen. It prints
+// "mural-coordinator: http on ADDR" (with port 0: the port it got) after the lines above.
 
 #include <atomic>
 #include <cstring>
@@ -29,10 +33,14 @@
 #include "absl/strings/str_cat.h"
 #include "base/flags.h"
 #include "base/grpc_tls.h"
+#include "base/http_server.h"
 #include "base/log.h"
+#include "base/metrics.h"
 #include "base/read_file.h"
 #include "base/status_macros.h"
 #include "base/stop_signal.h"
+#include "coordinator/metrics.h"
+#include "coordinator/rpc_metrics.h"
 #include "coordinator/service.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/grpcpp.h"
@@ -66,7 +74,8 @@ class WithoutReflection : public grpc::ServerBuilderOption {
 // coordinator's options, whose defaults are the flags' defaults.
 struct Flags {
   std::string listen = "127.0.0.1:7400";
-  std::string health_listen;  // "": no separate health port
+  std::string health_listen;                   // "": no separate health port
+  std::string http_listen = "127.0.0.1:7401";  // "off": no HTTP
   std::string db, user_token_file, worker_token_file;
   std::string tls_cert, tls_key, client_ca;
   bool allow_insecure = false;
@@ -89,6 +98,11 @@ void DefineFlags(CLI::App& app, Flags& f) {
   app.add_option("--health-listen", f.health_listen,
                  "also serve the gRPC health service alone here, in plaintext (for probes)")
       ->type_name("HOST:PORT");
+  app.add_option("--http-listen", f.http_listen,
+                 "serve HTTP here: /metrics for Prometheus (beyond loopback only with TLS or "
+                 "--allow-insecure; off: none)")
+      ->type_name("HOST:PORT")
+      ->capture_default_str();
   app.add_option("--db", f.db, "SQLite file holding jobs and results")
       ->required()
       ->type_name("FILE");
@@ -140,6 +154,17 @@ void DefineFlags(CLI::App& app, Flags& f) {
   mural::log::AddLevelFlag(app, f.log_level);
 }
 
+// Plaintext beyond loopback only with --allow-insecure (said why when not).
+bool MayListen(const Flags& f, const mural::TlsFiles& tls, const std::string& address,
+               const char* flag) {
+  if (tls.any() || mural::IsLoopbackAddress(address) || f.allow_insecure) return true;
+  spdlog::error(
+      "{} {} is not a loopback address: give --tls-cert and --tls-key (tokens must not cross a "
+      "network in clear), or --allow-insecure",
+      flag, address);
+  return false;
+}
+
 // The server's credentials from the TLS flags, with a warning for an expired certificate;
 // nullptr (having said why) when they are unusable or plaintext would leave loopback.
 std::shared_ptr<grpc::ServerCredentials> Credentials(const Flags& f, const mural::TlsFiles& tls) {
@@ -156,13 +181,7 @@ std::shared_ptr<grpc::ServerCredentials> Credentials(const Flags& f, const mural
                    absl::FormatTime("%Y-%m-%d %H:%M:%S UTC", *expiry, absl::UTCTimeZone()));
     }
   }
-  if (!tls.any() && !mural::IsLoopbackAddress(f.listen) && !f.allow_insecure) {
-    spdlog::error(
-        "{} is not a loopback address: give --tls-cert and --tls-key (tokens must not cross a "
-        "network in clear), or --allow-insecure",
-        f.listen);
-    return nullptr;
-  }
+  if (!MayListen(f, tls, f.listen, "--listen")) return nullptr;
   return *credentials;
 }
 
@@ -189,7 +208,9 @@ std::optional<mural::coordinator::Tokens> LoadTokens(const Flags& f) {
 // the port it listens on.
 std::unique_ptr<grpc::Server> StartServer(const Flags& f,
                                           const std::shared_ptr<grpc::ServerCredentials>& creds,
-                                          grpc::Service* users, grpc::Service* workers, int* port) {
+                                          grpc::Service* users, grpc::Service* workers,
+                                          mural::coordinator::CoordinatorMetrics* metrics,
+                                          int* port) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
@@ -197,6 +218,9 @@ std::unique_ptr<grpc::Server> StartServer(const Flags& f,
   builder.AddListeningPort(f.listen, creds, port);
   builder.RegisterService(users);
   builder.RegisterService(workers);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(mural::coordinator::RpcMetricsInterceptor(&metrics->rpc_seconds()));
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   builder.SetMaxReceiveMessageSize(128 << 20);
   builder.SetMaxSendMessageSize(128 << 20);
   // Keepalive: agree with the clients' 30 s pings; tolerate them without calls in flight.
@@ -269,6 +293,25 @@ class HealthServer {
   std::thread poller_;
 };
 
+// The HTTP listener of --http-listen with /metrics; nullptr (having said why) when it cannot
+// listen. HTTPS when the coordinator serves TLS.
+std::unique_ptr<mural::HttpServer> StartHttp(const Flags& f, const mural::TlsFiles& tls,
+                                             mural::metrics::Registry& registry) {
+  auto http = std::make_unique<mural::HttpServer>();
+  http->Get("/metrics", [&registry](const mural::HttpServer::Request&) {
+    return mural::HttpServer::Response{.status = 200,
+                                       .content_type = std::string(mural::metrics::kContentType),
+                                       .body = registry.Expose()};
+  });
+  if (absl::Status s =
+          http->Start({.address = f.http_listen, .tls_cert = tls.cert, .tls_key = tls.key});
+      !s.ok()) {
+    spdlog::error("--http-listen: {}", s.message());
+    return nullptr;
+  }
+  return http;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -290,6 +333,8 @@ int main(int argc, char** argv) {
   const mural::TlsFiles tls{.ca = f.client_ca, .cert = f.tls_cert, .key = f.tls_key};
   const std::shared_ptr<grpc::ServerCredentials> credentials = Credentials(f, tls);
   if (!credentials) return 2;
+  const bool http_on = f.http_listen != "off";
+  if (http_on && !MayListen(f, tls, f.http_listen, "--http-listen")) return 2;
   const std::optional<mural::coordinator::Tokens> tokens = LoadTokens(f);
   if (!tokens) return 2;
   LogSettings(f, tls);
@@ -301,19 +346,31 @@ int main(int argc, char** argv) {
   }
   spdlog::info("database {} (start epoch {}): resuming its unfinished jobs", f.db,
                (*store)->epoch());
+  // The metrics outlive the coordinator, whose hot paths count into them.
+  mural::metrics::Registry registry;
+  mural::coordinator::CoordinatorMetrics metrics(registry);
+  mural::metrics::AddProcessMetrics(registry);
+  options.metrics = &metrics;
   auto coordinator = std::make_unique<mural::coordinator::Coordinator>(store->get(), options);
+  metrics.Watch(coordinator.get());
   if (absl::Status s = coordinator->ResumeJobs(); !s.ok()) {
     spdlog::error("{}", s.message());
     return 1;
   }
   mural::coordinator::UserServiceImpl users(coordinator.get(), *tokens);
-  mural::coordinator::WorkerServiceImpl workers(coordinator.get(), *tokens);
+  mural::coordinator::WorkerServiceImpl workers(coordinator.get(), *tokens, &metrics);
 
   int port = 0;
-  std::unique_ptr<grpc::Server> server = StartServer(f, credentials, &users, &workers, &port);
+  std::unique_ptr<grpc::Server> server =
+      StartServer(f, credentials, &users, &workers, &metrics, &port);
   if (!server || port == 0) {
     spdlog::error("cannot listen on {} (the port is taken, or the address is not this machine's)",
                   listen);
+    return 1;
+  }
+  std::unique_ptr<mural::HttpServer> http;
+  if (http_on && !(http = StartHttp(f, tls, registry))) {
+    server->Shutdown();
     return 1;
   }
   mural::InstallStopSignals();
@@ -334,6 +391,10 @@ int main(int argc, char** argv) {
               << f.health_listen.substr(0, f.health_listen.rfind(':')) << ":" << health_port
               << std::endl;
   }
+  if (http) {
+    std::cout << "mural-coordinator: http on " << f.http_listen.substr(0, f.http_listen.rfind(':'))
+              << ":" << http->port() << (tls.any() ? " (TLS)" : "") << std::endl;
+  }
 
   while (!mural::StopRequested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   spdlog::info("stopping: unfinished jobs resume on the next start");
@@ -341,6 +402,7 @@ int main(int argc, char** argv) {
   if (health) health->NotServing();
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   health.reset();
+  http.reset();         // its scrapes read the coordinator
   coordinator.reset();  // joins the job threads; their jobs resume on the next start
   std::cout << "mural-coordinator: stopped" << std::endl;
   return 0;

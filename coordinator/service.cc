@@ -222,8 +222,10 @@ grpc::Status WorkerServiceImpl::ReportResult(grpc::ServerContext* ctx,
                                              const mural::v1::ReportResultRequest* req,
                                              mural::v1::ReportResultResponse* resp) {
   MURAL_AUTHORIZE(Role::kWorker);
+  const metrics::Stopwatch took;
   absl::StatusOr<bool> accepted =
       c_->Report({req->task(), req->attempt(), req->token(), req->worker_id()}, req->result());
+  if (metrics_) metrics_->ReportBatch(1, took.Seconds());
   if (!accepted.ok()) return ToGrpc(accepted.status());
   resp->set_accepted(*accepted);
   return grpc::Status::OK;
@@ -246,7 +248,9 @@ grpc::Status WorkerServiceImpl::ReportResults(grpc::ServerContext* ctx,
     }
     in.push_back(std::move(one));
   }
+  const metrics::Stopwatch took;
   const std::vector<absl::StatusOr<bool>> outcomes = c_->Report(in);
+  if (metrics_) metrics_->ReportBatch(in.size(), took.Seconds());
   for (size_t i = 0; i < outcomes.size(); ++i) {
     mural::v1::ReportResultsResponse::Outcome* o = resp->add_outcomes();
     o->set_task(in[i].claim.task);

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "coordinator/coordinator.h"
+#include "coordinator/metrics.h"
 #include "mural/v1/cluster.grpc.pb.h"
 
 namespace mural::coordinator {
@@ -46,7 +47,9 @@ class UserServiceImpl final : public mural::v1::UserService::Service {
 
 class WorkerServiceImpl final : public mural::v1::WorkerService::Service {
  public:
-  WorkerServiceImpl(Coordinator* c, Tokens tokens) : c_(c), tokens_(std::move(tokens)) {}
+  // `metrics` (if any) counts report batches and their latency.
+  WorkerServiceImpl(Coordinator* c, Tokens tokens, CoordinatorMetrics* metrics = nullptr)
+      : c_(c), tokens_(std::move(tokens)), metrics_(metrics) {}
   grpc::Status RegisterWorker(grpc::ServerContext* ctx, const mural::v1::RegisterWorkerRequest* req,
                               mural::v1::RegisterWorkerResponse* resp) override;
   grpc::Status LeaseTasks(grpc::ServerContext* ctx, const mural::v1::LeaseTasksRequest* req,
@@ -67,6 +70,7 @@ class WorkerServiceImpl final : public mural::v1::WorkerService::Service {
  private:
   Coordinator* c_;
   Tokens tokens_;
+  CoordinatorMetrics* metrics_;
 };
 
 // absl::Status -> grpc::Status, code and message kept.

@@ -12,4 +12,5 @@ mural_cc_library(NAME worker_client
   DEPS mural::log
 )
 mural_cc_binary(NAME mural-worker SRCS daemon.cc
-  DEPS mural::worker_client mural::base mural::flags mural::log mural::grpc_tls)
+  DEPS mural::worker_client mural::base mural::flags mural::log mural::grpc_tls mural::metrics
+    mural::http)

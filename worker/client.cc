@@ -1,6 +1,7 @@
 #include "worker/client.h"
 
 #include <algorithm>
+#include <chrono>
 #include <thread>
 
 #include "absl/random/random.h"
@@ -225,7 +226,7 @@ absl::StatusOr<WorkerClient::Results> WorkerClient::RunTrials(
                 size_t) -> absl::StatusOr<Results> {
               Results out;
               for (const experiment::TrialRequest& q : round) {
-                MURAL_ASSIGN_OR_RETURN(experiment::TrialResult r, RunRequest(spec, q));
+                MURAL_ASSIGN_OR_RETURN(experiment::TrialResult r, RunOne(spec, q));
                 out.push_back(std::move(r));
               }
               return out;
@@ -236,10 +237,21 @@ absl::StatusOr<WorkerClient::Results> WorkerClient::RunTrials(
   for (int j = 0; j < std::max(1, t.count()); ++j) {
     const experiment::TrialRequest q{t.phase(), t.opponents(), static_cast<int>(t.index()) + j,
                                      plans};
-    MURAL_ASSIGN_OR_RETURN(experiment::TrialResult r, RunRequest(spec, q));
+    MURAL_ASSIGN_OR_RETURN(experiment::TrialResult r, RunOne(spec, q));
     out.push_back(std::move(r));
   }
   return out;
+}
+
+absl::StatusOr<experiment::TrialResult> WorkerClient::RunOne(const mural::v1::ExperimentSpec& spec,
+                                                             const experiment::TrialRequest& q) {
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<experiment::TrialResult> r = RunRequest(spec, q);
+  if (r.ok() && options_.on_trial) {
+    options_.on_trial(
+        q, *r, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  return r;
 }
 
 absl::StatusOr<std::shared_ptr<const plans::Plan>> WorkerClient::PlanFor(const mural::v1::Task& t,

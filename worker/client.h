@@ -32,6 +32,7 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "base/stop_signal.h"
+#include "experiment/driver.h"
 #include "experiment/spec.h"
 #include "experiment/trial_result.h"
 #include "mural/v1/cluster.grpc.pb.h"
@@ -53,6 +54,10 @@ class WorkerClient {
     // Set (by SIGTERM, or by the client itself when refused for good): stop leasing,
     // finish and report what is held, return from Serve.
     std::atomic<bool>* stop = &StopFlag();
+    // Called (if set) on the trial thread after each trial it ran, with the trial's
+    // request, result and wall time in seconds: for metrics, which never change a result.
+    std::function<void(const experiment::TrialRequest&, const experiment::TrialResult&, double)>
+        on_trial;
   };
   // What it has done, for its log and for tests.
   struct Counters {
@@ -115,6 +120,9 @@ class WorkerClient {
                                                                            const plans::Plan& plan);
   absl::StatusOr<Results> RunTrials(const mural::v1::Task& t, const mural::v1::ExperimentSpec& spec,
                                     const std::vector<const plans::Plan*>& plans);
+  // RunRequest, and Options::on_trial after it.
+  absl::StatusOr<experiment::TrialResult> RunOne(const mural::v1::ExperimentSpec& spec,
+                                                 const experiment::TrialRequest& q);
   bool Stopping() const { return options_.stop->load(); }
 
   std::unique_ptr<mural::v1::WorkerService::StubInterface> stub_;

@@ -6,6 +6,10 @@
 //   mural-worker --coordinator 127.0.0.1:7400 --token-file worker.token --threads 2
 //   mural-worker --coordinator coord.example:7400 --token-file worker.token --tls-ca ca.pem
 //   mural-worker ... --threads auto     # one thread per core of the container's CPU limit
+//   mural-worker ... --metrics-listen 127.0.0.1:9401  # Prometheus metrics at /metrics
+// With --metrics-listen it prints "mural-worker: metrics on ADDR" (with port 0: the port it
+// got) before registering. That listener is plaintext HTTP on any address given: /metrics
+// only, no token, nothing but counts (docs/monitoring.md).
 #include <unistd.h>
 
 #include <iostream>
@@ -16,10 +20,13 @@
 #include "base/cpu_quota.h"
 #include "base/flags.h"
 #include "base/grpc_tls.h"
+#include "base/http_server.h"
 #include "base/log.h"
+#include "base/metrics.h"
 #include "base/quote.h"
 #include "base/read_file.h"
 #include "base/stop_signal.h"
+#include "experiment/states.h"
 #include "grpcpp/grpcpp.h"
 #include "mural/v1/cluster.grpc.pb.h"
 #include "worker/client.h"
@@ -32,6 +39,7 @@ struct Flags {
   std::string threads;  // "": the machine's cores; "auto": the cgroup's CPU limit
   std::string name;
   std::string tls_ca, tls_cert, tls_key;
+  std::string metrics_listen;  // "": no metrics
   spdlog::level::level_enum log_level = spdlog::level::info;
 };
 
@@ -55,8 +63,69 @@ void DefineFlags(CLI::App& app, Flags& f) {
                  "PEM client certificate (a coordinator with --client-ca)")
       ->type_name("FILE");
   app.add_option("--tls-key", f.tls_key, "PEM private key of --tls-cert")->type_name("FILE");
+  app.add_option("--metrics-listen", f.metrics_listen,
+                 "serve Prometheus metrics at /metrics here (plaintext HTTP)")
+      ->type_name("HOST:PORT");
   mural::log::AddLevelFlag(app, f.log_level);
 }
+
+// The worker's metrics (docs/monitoring.md): trials, cycles and trial times counted by the
+// trial threads (WorkerClient::Options::on_trial), the client's own counts read at every
+// scrape, and the process's. `worker` is set once the client exists.
+class WorkerMetrics {
+ public:
+  explicit WorkerMetrics(int threads)
+      : trials_(registry_.AddCounter("mural_worker_trials_total",
+                                     "Trials this worker ran, by phase and opponent count.",
+                                     {"phase", "opponents"})),
+        cycles_(registry_.AddCounter("mural_worker_simulated_cycles_total",
+                                     "Simulator cycles of the trials this worker ran.", {"phase"})),
+        seconds_(registry_.AddHistogram("mural_worker_trial_duration_seconds",
+                                        "Wall time of one trial on a trial thread.", {"phase"},
+                                        mural::metrics::ExponentialBuckets(0.001, 2, 16))),
+        leased_(registry_.AddCounter("mural_worker_tasks_leased_total", "Tasks leased.").With({})),
+        accepted_(registry_
+                      .AddCounter("mural_worker_reports_accepted_total",
+                                  "Task reports the coordinator took as new.")
+                      .With({})),
+        lost_(registry_
+                  .AddCounter("mural_worker_lease_losses_total",
+                              "Tasks dropped because their lease was not this worker's any more.")
+                  .With({})),
+        retries_(registry_
+                     .AddCounter("mural_worker_report_retries_total",
+                                 "ReportResults calls repeated while the coordinator was away.")
+                     .With({})) {
+    registry_.AddGauge("mural_worker_threads", "Trial threads.").With({}).Set(threads);
+    mural::metrics::AddProcessMetrics(registry_);
+    registry_.OnCollect([this] {
+      mural::worker::WorkerClient* w = worker_.load();
+      if (!w) return;
+      const mural::worker::WorkerClient::Counters c = w->counters();
+      leased_.Set(static_cast<double>(c.tasks_leased));
+      accepted_.Set(static_cast<double>(c.results_accepted));
+      lost_.Set(static_cast<double>(c.leases_lost));
+      retries_.Set(static_cast<double>(c.report_retries));
+    });
+  }
+  void Trial(const mural::experiment::TrialRequest& q, const mural::experiment::TrialResult& r,
+             double seconds) {
+    const std::string phase = mural::experiment::PhaseName(q.phase);
+    trials_.With({phase, absl::StrCat(q.opponents)}).Add();
+    cycles_.With({phase}).Add(r.cycles);
+    seconds_.With({phase}).Observe(seconds);
+  }
+  void Watch(mural::worker::WorkerClient* w) { worker_.store(w); }
+  mural::metrics::Registry& registry() { return registry_; }
+
+ private:
+  mural::metrics::Registry registry_;
+  mural::metrics::Family<mural::metrics::Counter>& trials_;
+  mural::metrics::Family<mural::metrics::Counter>& cycles_;
+  mural::metrics::Family<mural::metrics::Histogram>& seconds_;
+  mural::metrics::Counter &leased_, &accepted_, &lost_, &retries_;
+  std::atomic<mural::worker::WorkerClient*> worker_{nullptr};
+};
 
 // What the worker did, said when it stops.
 void LogCounters(mural::worker::WorkerClient& worker) {
@@ -117,9 +186,37 @@ int main(int argc, char** argv) {
     spdlog::error("{}", credentials.status().message());
     return 2;
   }
-  mural::worker::WorkerClient worker(mural::v1::WorkerService::NewStub(grpc::CreateCustomChannel(
-                                         f.coordinator, *credentials, args)),
-                                     {.token = token, .name = name, .threads = threads});
+  WorkerMetrics metrics(threads);
+  mural::HttpServer http;
+  if (!f.metrics_listen.empty()) {
+    http.Get("/metrics", [&metrics](const mural::HttpServer::Request&) {
+      return mural::HttpServer::Response{.status = 200,
+                                         .content_type = std::string(mural::metrics::kContentType),
+                                         .body = metrics.registry().Expose()};
+    });
+    if (absl::Status s = http.Start({.address = f.metrics_listen}); !s.ok()) {
+      spdlog::error("--metrics-listen: {}", s.message());
+      return s.code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
+    }
+    std::cout << "mural-worker: metrics on "
+              << f.metrics_listen.substr(0, f.metrics_listen.rfind(':')) << ":" << http.port()
+              << std::endl;
+  }
+  mural::worker::WorkerClient worker(
+      mural::v1::WorkerService::NewStub(
+          grpc::CreateCustomChannel(f.coordinator, *credentials, args)),
+      {.token = token,
+       .name = name,
+       .threads = threads,
+       .on_trial = [&metrics](const mural::experiment::TrialRequest& q,
+                              const mural::experiment::TrialResult& r,
+                              double seconds) { metrics.Trial(q, r, seconds); }});
+  metrics.Watch(&worker);
+  // Scrapes read the client: the listener stops before the client goes, on every return.
+  struct StopFirst {
+    mural::HttpServer& http;
+    ~StopFirst() { http.Stop(); }
+  } stop_http{http};
   mural::InstallStopSignals();
   spdlog::info("registering with {} ({}) as {} with {} threads", f.coordinator,
                tls.any() ? "TLS" : "plaintext", mural::QuoteInput(name), threads);
