@@ -275,4 +275,19 @@ std::string IntegerError(const std::string& text, bool is_signed) {
   return absl::StrCat(QuoteInput(text), " is not an integer");
 }
 
+CLI::Validator HostPortOr(const std::string& word) {
+  return CLI::Validator(
+      [word](std::string& text) -> std::string {
+        if (text == word) return "";
+        const size_t colon = text.rfind(':');
+        const std::optional<int> port =
+            colon == std::string::npos ? std::nullopt : ParseInteger<int>(text.substr(colon + 1));
+        if (colon == std::string::npos || colon == 0 || !port || *port < 0 || *port > 65535) {
+          return absl::StrCat(QuoteInput(text), " is not HOST:PORT (a port in 0..65535) or ", word);
+        }
+        return "";
+      },
+      "");
+}
+
 }  // namespace mural::flags

@@ -173,6 +173,10 @@ CLI::Validator InRangeOr(T lo, T hi, const std::string& word) {
       std::to_string(lo) + ".." + std::to_string(hi) + "|" + word);
 }
 
+// HOST:PORT (a port in 0..65535, a host, [IPv6] in brackets), or `word` as it is
+// (`--http-listen off`). Not described in the help: the flag's type name says HOST:PORT.
+CLI::Validator HostPortOr(const std::string& word);
+
 // At least `lo`, described as "lo.." (CLI::Range up to the largest T would print that
 // number in every error). For a flag read by Integer<T>.
 template <typename T>

@@ -146,11 +146,14 @@ bool PrepareStateDir(const std::string& dir) {
 // The coordinator, started on a free port, and the address from its ready line (empty, the
 // coordinator stopped and the reason said, when it did not get that far).
 std::string StartCoordinator(const UpFlags& f, const std::string& dir, Child& coordinator) {
-  coordinator = Spawn("mural-coordinator", Sibling("mural-coordinator", "coordinator"),
-                      {"--listen", "127.0.0.1:0", "--db", dir + "/coordinator.db",
-                       "--user-token-file", dir + "/user.token", "--worker-token-file",
-                       dir + "/worker.token", "--log-level", log::LevelName(f.log_level)},
-                      true);
+  coordinator =
+      Spawn("mural-coordinator", Sibling("mural-coordinator", "coordinator"),
+            // No HTTP: its default port is one per machine, and several clusters
+            // may run side by side (docs/monitoring.md).
+            {"--listen", "127.0.0.1:0", "--http-listen", "off", "--db", dir + "/coordinator.db",
+             "--user-token-file", dir + "/user.token", "--worker-token-file", dir + "/worker.token",
+             "--log-level", log::LevelName(f.log_level)},
+            true);
   char line[512] = {};
   std::smatch m;
   std::string first;

@@ -63,7 +63,7 @@ class LeaseTable {
       metrics::Counter* renewed = nullptr;
       metrics::Counter* expired = nullptr;
     };
-    Counters counters;
+    Counters counters = {};
   };
 
   struct Lease {

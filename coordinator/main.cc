@@ -102,6 +102,7 @@ void DefineFlags(CLI::App& app, Flags& f) {
                  "serve HTTP here: /metrics for Prometheus (beyond loopback only with TLS or "
                  "--allow-insecure; off: none)")
       ->type_name("HOST:PORT")
+      ->check(mural::flags::HostPortOr("off"))
       ->capture_default_str();
   app.add_option("--db", f.db, "SQLite file holding jobs and results")
       ->required()

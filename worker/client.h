@@ -57,7 +57,7 @@ class WorkerClient {
     // Called (if set) on the trial thread after each trial it ran, with the trial's
     // request, result and wall time in seconds: for metrics, which never change a result.
     std::function<void(const experiment::TrialRequest&, const experiment::TrialResult&, double)>
-        on_trial;
+        on_trial = nullptr;
   };
   // What it has done, for its log and for tests.
   struct Counters {

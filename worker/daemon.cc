@@ -64,8 +64,10 @@ void DefineFlags(CLI::App& app, Flags& f) {
       ->type_name("FILE");
   app.add_option("--tls-key", f.tls_key, "PEM private key of --tls-cert")->type_name("FILE");
   app.add_option("--metrics-listen", f.metrics_listen,
-                 "serve Prometheus metrics at /metrics here (plaintext HTTP)")
-      ->type_name("HOST:PORT");
+                 "serve Prometheus metrics at /metrics here (plaintext HTTP; off: none, the "
+                 "default)")
+      ->type_name("HOST:PORT")
+      ->check(mural::flags::HostPortOr("off"));
   mural::log::AddLevelFlag(app, f.log_level);
 }
 
@@ -188,7 +190,7 @@ int main(int argc, char** argv) {
   }
   WorkerMetrics metrics(threads);
   mural::HttpServer http;
-  if (!f.metrics_listen.empty()) {
+  if (!f.metrics_listen.empty() && f.metrics_listen != "off") {
     http.Get("/metrics", [&metrics](const mural::HttpServer::Request&) {
       return mural::HttpServer::Response{.status = 200,
                                          .content_type = std::string(mural::metrics::kContentType),

@@ -153,7 +153,7 @@ chmod 644 "$state/ca.pem" "$state/server.pem"
 # The coordinator, here on the first node; the kernel picks the port. (What a previous run
 # left, its log and PIDs, goes first: its "listening on" line is not this one's.)
 rm -f "$state/coordinator.log" "$state/workers.log" "$state"/*.pid
-"$coordinator" --listen 0.0.0.0:0 --db "$state/coordinator.db" \
+"$coordinator" --listen 0.0.0.0:0 --http-listen off --db "$state/coordinator.db" \
   --user-token-file "$state/user.token" --worker-token-file "$state/worker.token" \
   --tls-cert "$state/server.pem" --tls-key "$state/server.key" \
   > "$state/coordinator.log" 2>&1 &

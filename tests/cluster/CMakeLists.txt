@@ -33,3 +33,13 @@ target_compile_definitions(daemon_log_test PRIVATE
   COORDINATOR_BIN="$<TARGET_FILE:mural-coordinator>"
   WORKER_BIN="$<TARGET_FILE:mural-worker>")
 add_dependencies(daemon_log_test mural mural-coordinator mural-worker)
+# The daemons' /metrics scraped by a real Prometheus (Debian's prometheus, started by the
+# test on loopback): after a job, the accepted-trials counter equals the job's trials and
+# promtool accepts both endpoints; the coordinator's HTTPS and loopback rule. Without
+# prometheus, promtool or openssl: exit 77 (skipped, with the reason).
+add_test(NAME prometheus_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/prometheus_test.py
+    $<TARGET_FILE:mural> $<TARGET_FILE:mural-coordinator> $<TARGET_FILE:mural-worker>
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(prometheus_test PROPERTIES LABELS "prometheus;system"
+  SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)

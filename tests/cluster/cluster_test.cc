@@ -51,6 +51,8 @@ class Cluster {
   bool StartCoordinator(int lease_seconds = 20) {
     std::vector<std::string> args = {"--listen",
                                      "127.0.0.1:" + std::to_string(port_),
+                                     "--http-listen",
+                                     "127.0.0.1:0",
                                      "--db",
                                      db(),
                                      "--user-token-file",
@@ -553,9 +555,9 @@ TEST(ClusterTest, DaemonsPrintTheirFlagsAndNameWhatIsWrongWithACertificate) {
     }
   }
   ASSERT_TRUE(MakeCertificates(d));
-  const std::string base = std::string(COORDINATOR_BIN) + " --listen 127.0.0.1:0 --db " + c.db() +
-                           " --user-token-file " + d + "/user.token --worker-token-file " + d +
-                           "/worker.token";
+  const std::string base =
+      std::string(COORDINATOR_BIN) + " --listen 127.0.0.1:0 --http-listen off --db " + c.db() +
+      " --user-token-file " + d + "/user.token --worker-token-file " + d + "/worker.token";
   // The server's certificate with the client's key: named, before anything listens.
   auto [code, err] =
       RunForStderr(d, base + " --tls-cert " + d + "/server.pem --tls-key " + d + "/client.key");

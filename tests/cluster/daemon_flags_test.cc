@@ -51,6 +51,7 @@ TEST_F(DaemonFlagsTest, HelpListsEveryFlagWithItsHelpAndDefault) {
       {COORDINATOR_BIN,
        {"--listen",
         "--health-listen",
+        "--http-listen",
         "--db",
         "--user-token-file",
         "--worker-token-file",
@@ -74,7 +75,7 @@ TEST_F(DaemonFlagsTest, HelpListsEveryFlagWithItsHelpAndDefault) {
         "--log-level"}},
       {WORKER_BIN,
        {"--coordinator", "--token-file", "--threads", "--name", "--tls-ca", "--tls-cert",
-        "--tls-key", "--log-level"}}};
+        "--tls-key", "--metrics-listen", "--log-level"}}};
   for (const auto& [binary, names] : flags) {
     const Exited r = RunBounded(binary, {"--help"}, dir_);
     EXPECT_EQ(r.code, 0) << binary;
@@ -122,6 +123,9 @@ TEST_F(DaemonFlagsTest, TheCoordinatorRefusesBadFlagsBeforeItStarts) {
   ExpectUsageError(COORDINATOR_BIN, c, Coordinator({"--reflection=0"}),
                    "--reflection takes no value ");
   ExpectUsageError(COORDINATOR_BIN, c, {"--listen", "127.0.0.1:0"}, "--db is required ");
+  for (const std::string value : {"x", "127.0.0.1", "127.0.0.1:x", "127.0.0.1:65536", ":80", ""}) {
+    ExpectUsageError(COORDINATOR_BIN, c, Coordinator({"--http-listen", value}), "--http-listen: ");
+  }
   ExpectUsageError(COORDINATOR_BIN, c,
                    Coordinator({"--lease-seconds", "20", "--worker-expiry-seconds", "39"}),
                    "--worker-expiry-seconds must be at least twice --lease-seconds ");
@@ -136,6 +140,9 @@ TEST_F(DaemonFlagsTest, TheWorkerRefusesBadFlagsBeforeItConnects) {
   ExpectUsageError(WORKER_BIN, w, Worker({"--frobnicate"}), "unknown flag --frobnicate ");
   ExpectUsageError(WORKER_BIN, w, Worker({"extra"}), "unexpected argument 'extra' ");
   ExpectUsageError(WORKER_BIN, w, {"--coordinator", "127.0.0.1:1"}, "--token-file is required ");
+  for (const std::string value : {"x", "127.0.0.1", "127.0.0.1:x", "127.0.0.1:65536", ":80"}) {
+    ExpectUsageError(WORKER_BIN, w, Worker({"--metrics-listen", value}), "--metrics-listen: ");
+  }
 }
 
 }  // namespace

@@ -23,11 +23,12 @@ class DaemonDir {
   }
   const std::string& path() const { return dir_; }
 
-  // mural-coordinator on 127.0.0.1:0 with its database and tokens here, then `extra`.
+  // mural-coordinator on 127.0.0.1:0 (no HTTP) with its database and tokens here, then `extra`.
   std::vector<std::string> CoordinatorArgs(const std::vector<std::string>& extra) const {
-    return With({"--listen", "127.0.0.1:0", "--db", dir_ + "/coordinator.db", "--user-token-file",
-                 dir_ + "/user.token", "--worker-token-file", dir_ + "/worker.token"},
-                extra);
+    return With(
+        {"--listen", "127.0.0.1:0", "--http-listen", "off", "--db", dir_ + "/coordinator.db",
+         "--user-token-file", dir_ + "/user.token", "--worker-token-file", dir_ + "/worker.token"},
+        extra);
   }
   // mural-worker to `coordinator` with the worker token here, then `extra`.
   std::vector<std::string> WorkerArgs(const std::string& coordinator,

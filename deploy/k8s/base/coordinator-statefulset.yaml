@@ -45,6 +45,9 @@ spec:
             # Plaintext, health service only: the kubelet's gRPC probes send no token and
             # speak no TLS (docs/deploy.md#kubernetes).
             - --health-listen=0.0.0.0:7401
+            # HTTP (/metrics, docs/monitoring.md) is not exposed by these manifests yet, and
+            # its default port, 7401, is the health port here.
+            - --http-listen=off
             - --db=/var/lib/mural/mural.db
             - --user-token-file=/etc/mural/tokens/user.token
             - --worker-token-file=/etc/mural/tokens/worker.token
