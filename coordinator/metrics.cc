@@ -41,9 +41,11 @@ CoordinatorMetrics::CoordinatorMetrics(metrics::Registry& r)
                           "Trials of reports whose claim held no live lease (lapsed, superseded, "
                           "its job ended, an unknown worker); phase unknown once the task is gone.",
                           kTrialLabels)),
-      repeated_(r.AddCounter("mural_trials_repeated_total",
-                             "Trials of repeats of an accepted report (acknowledged, ignored).",
-                             kTrialLabels)),
+      repeated_(r.AddCounter(
+          "mural_trials_repeated_total",
+          "Trials of repeats of an accepted report (acknowledged, ignored); phase unknown once its "
+          "task is forgotten.",
+          kTrialLabels)),
       leases_granted_(r.AddCounter("mural_leases_granted_total", "Task leases granted.").With({})),
       leases_renewed_(r.AddCounter("mural_leases_renewed_total", "Lease renewals taken.").With({})),
       leases_expired_(
