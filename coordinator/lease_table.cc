@@ -48,6 +48,7 @@ LeaseTable::Lease LeaseTable::Grant(int64_t id, Task& t, const std::string& work
   t.live.push_back(l);
   Index(id, t);
   deadlines_.insert({l.deadline, id, l.token});
+  if (options_.counters.granted) options_.counters.granted->Add();
   return l;
 }
 
@@ -76,6 +77,7 @@ void LeaseTable::ExpireLeases(absl::Time now) {
       Unindex(id, t);
       t.live.erase(lapsed);
       Index(id, t);
+      if (options_.counters.expired) options_.counters.expired->Add();
     }
     if (t.done || !t.live.empty()) continue;
     // Its last lease lapsed: try again, or give up.
@@ -142,6 +144,7 @@ absl::Status LeaseTable::Renew(const LeaseClaim& claim, absl::Time now) {
   Forget(lease);
   lease.deadline = now + options_.lease;
   deadlines_.insert({lease.deadline, lease.task, lease.token});
+  if (options_.counters.renewed) options_.counters.renewed->Add();
   return absl::OkStatus();
 }
 

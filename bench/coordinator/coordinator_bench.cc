@@ -89,7 +89,8 @@ Coordinator Start(const std::string& binary, const std::filesystem::path& dir, i
                                          "--task-trials=" + trials,
                                          "--rl-task-trials=" + trials,
                                          "--max-workers=100000",
-                                         "--log-level=warn"};
+                                         "--log-level=warn",
+                                         "--http-listen=off"};
   const pid_t pid = fork();
   if (pid == 0) {
     dup2(out[1], 1);
