@@ -11,7 +11,11 @@
 // simulated workers' own CPU (on a small machine they compete with the coordinator).
 //
 //   build/release/bench/coordinator/coordinator_bench [--workers 1000] [--task-trials 64]
-//       [--scale 4] [--max-tasks 1] [--coordinator build/release/coordinator/mural-coordinator]
+//       [--scale 4] [--max-tasks 1] [--trial-us 0]
+//       [--coordinator build/release/coordinator/mural-coordinator]
+// --trial-us paces the workers: each sleeps that long per trial of its lease before it
+// reports (a real core runs a trial in about 1,150 us), so the latency of many workers can
+// be measured at a load the machine carries, not only flat out.
 //   (from the repository root)
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -127,6 +131,7 @@ struct Shared {
   std::string address;
   std::string token;
   int max_tasks = 1;
+  int trial_us = 0;  // how long a simulated trial "runs" before its task is reported
   std::atomic<bool> done{false};
   std::atomic<int64_t> accepted{0};
   absl::Mutex mu;
@@ -184,6 +189,11 @@ void SimulatedWorker(Shared& s, int w, int members) {
     // how fast work is handed out: only leases that got tasks are counted.
     if (resp.tasks_size() == 0) continue;
     my_lease.push_back(one.front());
+    if (s.trial_us > 0) {  // the lease's trials, run one after another by a core
+      int trials = 0;
+      for (const mural::v1::Task& t : resp.tasks()) trials += std::max(1, t.count());
+      std::this_thread::sleep_for(std::chrono::microseconds(int64_t{trials} * s.trial_us));
+    }
     mural::v1::ReportResultsRequest r;
     r.set_worker_id(id);
     for (const mural::v1::Task& t : resp.tasks()) {
@@ -218,7 +228,7 @@ void SimulatedWorker(Shared& s, int w, int members) {
 int main(int argc, char** argv) {
   CLI::App app("The coordinator against many simulated workers.", "coordinator_bench");
   mural::flags::Configure(app);
-  int workers = 1000, task_trials = 64, max_tasks = 1;
+  int workers = 1000, task_trials = 64, max_tasks = 1, trial_us = 0;
   double scale = 4;
   std::string binary = "build/release/coordinator/mural-coordinator";
   std::string spec_file = "plans/experiments/singlepass.textpb";
@@ -229,6 +239,10 @@ int main(int argc, char** argv) {
   mural::flags::AddInteger(app, "--max-tasks", max_tasks, "tasks per lease (a worker's cores)",
                            true)
       ->check(mural::flags::InRange(1, 256));
+  mural::flags::AddInteger(app, "--trial-us", trial_us,
+                           "microseconds a simulated trial takes (0: none; a real core: ~1150)",
+                           true)
+      ->check(mural::flags::InRange(0, 1000000));
   app.add_option("--scale", scale, "the spec's scale")->capture_default_str();
   app.add_option("--coordinator", binary, "the mural-coordinator binary")->capture_default_str();
   app.add_option("--spec", spec_file, "the experiment spec")->capture_default_str();
@@ -255,6 +269,7 @@ int main(int argc, char** argv) {
   s.address = absl::StrCat("127.0.0.1:", coordinator.port);
   s.token = "bench-worker.token-0123456789abcdef";
   s.max_tasks = max_tasks;
+  s.trial_us = trial_us;
   auto user = mural::v1::UserService::NewStub(
       grpc::CreateChannel(s.address, grpc::InsecureChannelCredentials()));
   auto as_user = [](grpc::ClientContext& ctx) {
@@ -310,9 +325,9 @@ int main(int argc, char** argv) {
 
   const int64_t accepted = s.accepted;
   std::printf(
-      "coordinator_bench: %d workers, tasks of %d trials, %d per lease: job %s, %lld trial "
-      "results accepted in %.2f s: %.0f results/s\n",
-      workers, task_trials, max_tasks,
+      "coordinator_bench: %d workers, tasks of %d trials, %d per lease, trials of %d us: job %s, "
+      "%lld trial results accepted in %.2f s: %.0f results/s\n",
+      workers, task_trials, max_tasks, trial_us,
       std::string(mural::experiment::JobStateName(job.state())).c_str(),
       static_cast<long long>(accepted), secs, static_cast<double>(accepted) / secs);
   std::printf(
