@@ -78,6 +78,7 @@ struct Flags {
   std::string health_listen;                   // "": no separate health port
   std::string http_listen = "127.0.0.1:7401";  // "off": no HTTP
   std::string db, user_token_file, worker_token_file;
+  std::string backup;  // copy db here and exit
   std::string tls_cert, tls_key, client_ca;
   bool allow_insecure = false;
   bool reflection = false;
@@ -108,12 +109,15 @@ void DefineFlags(CLI::App& app, Flags& f) {
   app.add_option("--db", f.db, "SQLite file holding jobs and results")
       ->required()
       ->type_name("FILE");
-  app.add_option("--user-token-file", f.user_token_file, "file whose first line is the user token")
-      ->required()
+  app.add_option("--user-token-file", f.user_token_file,
+                 "file whose first line is the user token (required to serve)")
       ->type_name("FILE");
   app.add_option("--worker-token-file", f.worker_token_file,
-                 "file whose first line is the worker token")
-      ->required()
+                 "file whose first line is the worker token (required to serve)")
+      ->type_name("FILE");
+  app.add_option("--backup", f.backup,
+                 "copy --db to this new file with SQLite's online backup (safe while a "
+                 "coordinator runs on it), print what it holds, and exit")
       ->type_name("FILE");
   AddInteger(app, "--lease-seconds", f.lease_seconds, "task lease length", true)->check(AtLeast(1));
   AddInteger(app, "--max-attempts", o.max_attempts, "leases a task may lose before its job fails",
@@ -317,6 +321,19 @@ std::unique_ptr<mural::HttpServer> StartHttp(const Flags& f, const mural::TlsFil
   return http;
 }
 
+// --backup: one consistent copy of the database, then exit (no server, no new epoch).
+int Backup(const Flags& f) {
+  absl::StatusOr<mural::coordinator::Store::BackupSummary> copied =
+      mural::coordinator::Store::Backup(f.db, f.backup);
+  if (!copied.ok()) {
+    std::cerr << "mural-coordinator: --backup: " << copied.status().message() << std::endl;
+    return mural::flags::kExitFailure;
+  }
+  std::cout << "mural-coordinator: backed up " << f.db << " to " << f.backup << " (" << copied->jobs
+            << " jobs, " << copied->trials << " trial results); integrity ok" << std::endl;
+  return mural::flags::kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -325,6 +342,11 @@ int main(int argc, char** argv) {
   Flags f;
   DefineFlags(app, f);
   if (std::optional<int> code = mural::flags::Parse(app, argc, argv)) return *code;
+  if (!f.backup.empty()) return Backup(f);
+  for (const auto& [flag, value] : {std::pair{"--user-token-file", &f.user_token_file},
+                                    std::pair{"--worker-token-file", &f.worker_token_file}}) {
+    if (value->empty()) return mural::flags::UsageError(app, std::string(flag) + " is required");
+  }
   mural::coordinator::Coordinator::Options& options = f.options;
   options.lease = absl::Seconds(f.lease_seconds);
   options.worker_expiry = absl::Seconds(f.worker_expiry_seconds);

@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 
 #include <ctime>
+#include <filesystem>
 #include <functional>
 #include <optional>
 
@@ -172,6 +173,91 @@ absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path) {
 }
 
 Store::~Store() { sqlite3_close(db_); }
+
+namespace {
+
+// An sqlite3 handle closed on scope exit.
+struct Db {
+  sqlite3* db = nullptr;
+  ~Db() { sqlite3_close(db); }
+  absl::Status Error(const std::string& path) const {
+    return absl::InternalError(absl::StrCat(path, ": ", db ? sqlite3_errmsg(db) : "out of memory"));
+  }
+};
+
+absl::StatusOr<int64_t> CountOf(sqlite3* db, const char* sql) {
+  Statement st(db, sql);
+  MURAL_RETURN_IF_ERROR(st.status());
+  if (st.Step() != SQLITE_ROW) return st.Error();
+  return st.Int(0);
+}
+
+}  // namespace
+
+absl::StatusOr<Store::BackupSummary> Store::Backup(const std::string& from, const std::string& to) {
+  if (std::filesystem::exists(to)) {
+    return absl::AlreadyExistsError(absl::StrCat(to, " exists: give a new file"));
+  }
+  Db src;
+  if (sqlite3_open_v2(from.c_str(), &src.db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    return absl::NotFoundError(absl::StrCat(from, ": ", src.db ? sqlite3_errmsg(src.db) : "?"));
+  }
+  sqlite3_busy_timeout(src.db, 5000);
+  // Not a coordinator's file (or not SQLite at all): say so rather than copy it.
+  if (absl::StatusOr<int64_t> tables = CountOf(
+          src.db, "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name = 'jobs'");
+      !tables.ok() || *tables == 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(from, ": not a coordinator's database (no jobs table)"));
+  }
+  const std::string partial = to + ".partial";
+  std::filesystem::remove(partial);
+  absl::Status status;
+  {
+    Db dst;
+    if (sqlite3_open_v2(partial.c_str(), &dst.db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE,
+                        nullptr) != SQLITE_OK) {
+      return dst.Error(partial);
+    }
+    sqlite3_backup* b = sqlite3_backup_init(dst.db, "main", src.db, "main");
+    if (b == nullptr) return dst.Error(partial);
+    int rc;
+    // All pages in one step; a writer holding the file only briefly is waited out.
+    while ((rc = sqlite3_backup_step(b, -1)) == SQLITE_BUSY || rc == SQLITE_LOCKED) {
+      sqlite3_sleep(10);
+    }
+    sqlite3_backup_finish(b);
+    if (rc != SQLITE_DONE) status = dst.Error(partial);
+    if (status.ok()) {
+      absl::StatusOr<int64_t> ok = CountOf(dst.db,
+                                           "SELECT COUNT(*) FROM pragma_integrity_check "
+                                           "WHERE integrity_check != 'ok'");
+      if (!ok.ok() || *ok != 0)
+        status =
+            absl::DataLossError(absl::StrCat(partial, ": the copy fails integrity_check; removed"));
+    }
+  }
+  if (!status.ok()) {
+    std::filesystem::remove(partial);
+    return status;
+  }
+  std::error_code ec;
+  std::filesystem::rename(partial, to, ec);
+  if (ec)
+    return absl::InternalError(absl::StrCat("rename ", partial, " to ", to, ": ", ec.message()));
+  Db copy;
+  if (sqlite3_open_v2(to.c_str(), &copy.db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    return copy.Error(to);
+  }
+  BackupSummary summary;
+  MURAL_ASSIGN_OR_RETURN(summary.jobs, CountOf(copy.db, "SELECT COUNT(*) FROM jobs"));
+  // A file of an older coordinator may lack result_runs (it is made at Open).
+  absl::StatusOr<int64_t> runs =
+      CountOf(copy.db, "SELECT COALESCE(SUM(count), 0) FROM result_runs");
+  absl::StatusOr<int64_t> rows = CountOf(copy.db, "SELECT COUNT(*) FROM results");
+  summary.trials = (runs.ok() ? *runs : 0) + (rows.ok() ? *rows : 0);
+  return summary;
+}
 
 absl::Status Store::Exec(const char* sql) {
   char* error = nullptr;

@@ -62,6 +62,15 @@ struct ResultKey {
 class Store {
  public:
   static absl::StatusOr<std::unique_ptr<Store>> Open(const std::string& path);
+  // Copies the file at `from` to `to` with SQLite's online backup: a consistent snapshot
+  // even while a coordinator writes it (WAL), taken without opening it as a Store (no new
+  // epoch). Written to `to`.partial and renamed, so `to` is whole or absent; an existing
+  // `to` is ALREADY_EXISTS. The copy passes integrity_check, or it is removed and the
+  // error says so. On success, how many jobs and stored trials the copy holds.
+  struct BackupSummary {
+    int64_t jobs = 0, trials = 0;
+  };
+  static absl::StatusOr<BackupSummary> Backup(const std::string& from, const std::string& to);
   ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;

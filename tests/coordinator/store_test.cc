@@ -7,6 +7,7 @@
 #include <sqlite3.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
@@ -247,6 +248,46 @@ TEST(StoreTest, ARunThatDoesNotHoldItsTrialsIsDataLoss) {
                                              "ab")}}),
               IsOk());  // cut short
   EXPECT_THAT((*s)->ResultRun(job, kTrain, 2, 0, 1), StatusIs(absl::StatusCode::kDataLoss));
+}
+
+// --backup's copy: taken while the store is open and written, whole, with every job and
+// trial; never over an existing file; a file that is not a coordinator's is refused.
+TEST(StoreTest, ABackupOfALiveStoreHoldsEverythingAndOverwritesNothing) {
+  const std::string path = FreshPath("store_test_live.db");
+  const std::string copy = FreshPath("store_test_live.backup.db");
+  absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
+  ASSERT_THAT(s, IsOk());
+  const int64_t job = *(*s)->CreateJob(JobRecord{});
+  ASSERT_THAT((*s)->PutResults({TrialRun(job, 0, 64), TrialRun(job, 64, 8)}), IsOk());
+  absl::StatusOr<Store::BackupSummary> b = Store::Backup(path, copy);
+  ASSERT_THAT(b, IsOk());
+  EXPECT_EQ(b->jobs, 1);
+  EXPECT_EQ(b->trials, 72);
+  EXPECT_FALSE(std::filesystem::exists(copy + ".partial"));
+  ASSERT_THAT((*s)->PutResults({TrialRun(job, 72, 8)}), IsOk());  // the original goes on
+  {
+    absl::StatusOr<std::unique_ptr<Store>> c = Store::Open(copy);
+    ASSERT_THAT(c, IsOk());
+    EXPECT_EQ(*(*c)->ResultCount(job), 72);  // the snapshot, not what came after
+    EXPECT_EQ((*c)->Results(job)->at({kTrain, 1, 70}), Trial(70));
+  }
+  const auto size = std::filesystem::file_size(copy);
+  EXPECT_THAT(Store::Backup(path, copy),
+              StatusIs(absl::StatusCode::kAlreadyExists, HasSubstr("exists: give a new file")));
+  EXPECT_EQ(std::filesystem::file_size(copy), size);
+  const std::string text = FreshPath("store_test_not_a_db.txt");
+  { std::ofstream(text) << "not a database\n"; }
+  const std::string nowhere = FreshPath("store_test_nowhere.db");
+  EXPECT_FALSE(Store::Backup(text, nowhere).ok());
+  EXPECT_FALSE(std::filesystem::exists(nowhere));
+  sqlite3* empty = nullptr;  // SQLite, but not a coordinator's
+  const std::string other = FreshPath("store_test_other.db");
+  ASSERT_EQ(sqlite3_open(other.c_str(), &empty), SQLITE_OK);
+  sqlite3_exec(empty, "CREATE TABLE t(x)", nullptr, nullptr, nullptr);
+  sqlite3_close(empty);
+  EXPECT_THAT(Store::Backup(other, nowhere),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("not a coordinator's")));
+  EXPECT_FALSE(std::filesystem::exists(nowhere));
 }
 
 }  // namespace
