@@ -52,6 +52,7 @@ void WorkerClient::Serve() {
   {
     absl::MutexLock lock(&mu_);
     running_loops_ = options_.threads;
+    last_task_ = absl::Now();
   }
   std::vector<std::thread> pool;
   for (int i = 0; i < options_.threads; ++i) pool.emplace_back([this] { Loop(); });
@@ -87,6 +88,16 @@ std::vector<mural::v1::Task> WorkerClient::LeaseBatch(int* idle) {
   }
   absl::MutexLock lock(&mu_);
   counters_.tasks_leased += resp.tasks_size();
+  const absl::Time now = absl::Now();
+  if (resp.tasks_size() > 0) {
+    last_task_ = now;
+  } else if (options_.exit_when_idle > absl::ZeroDuration() &&
+             now - last_task_ >= options_.exit_when_idle && in_flight_.empty() && outbox_.empty() &&
+             !Stopping()) {
+    spdlog::info("no task for {}: stopping (--exit-when-idle)",
+                 absl::FormatDuration(now - last_task_));
+    options_.stop->store(true);
+  }
   return {resp.tasks().begin(), resp.tasks().end()};
 }
 

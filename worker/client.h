@@ -54,6 +54,11 @@ class WorkerClient {
     // Set (by SIGTERM, or by the client itself when refused for good): stop leasing,
     // finish and report what is held, return from Serve.
     std::atomic<bool>* stop = &StopFlag();
+    // Longer than zero: stop by itself (as by *stop) once every lease for this long came
+    // back empty and nothing is held, e.g. the pods of a one-shot run once the queue is
+    // empty. The time counts from Serve and from the last task; a coordinator that is away
+    // does not count as an empty queue.
+    absl::Duration exit_when_idle = absl::ZeroDuration();
     // Called (if set) on the trial thread after each trial it ran, with the trial's
     // request, result and wall time in seconds: for metrics, which never change a result.
     std::function<void(const experiment::TrialRequest&, const experiment::TrialResult&, double)>
@@ -135,6 +140,7 @@ class WorkerClient {
   Counters counters_ ABSL_GUARDED_BY(mu_);
   std::map<int64_t, Held> in_flight_ ABSL_GUARDED_BY(mu_);  // leased, not yet reported
   std::deque<Done> outbox_ ABSL_GUARDED_BY(mu_);            // finished, to report
+  absl::Time last_task_ ABSL_GUARDED_BY(mu_);               // when a lease last brought one
   int running_loops_ ABSL_GUARDED_BY(mu_) = 0;
   std::set<int64_t> lost_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::shared_ptr<const plans::Plan>> plans_ ABSL_GUARDED_BY(mu_);

@@ -39,7 +39,8 @@ struct Flags {
   std::string threads;  // "": the machine's cores; "auto": the cgroup's CPU limit
   std::string name;
   std::string tls_ca, tls_cert, tls_key;
-  std::string metrics_listen;  // "": no metrics
+  std::string metrics_listen;      // "": no metrics
+  int exit_when_idle_seconds = 0;  // 0: never
   spdlog::level::level_enum log_level = spdlog::level::info;
 };
 
@@ -68,6 +69,12 @@ void DefineFlags(CLI::App& app, Flags& f) {
                  "default)")
       ->type_name("HOST:PORT")
       ->check(mural::flags::HostPortOr("off"));
+  mural::flags::AddInteger(app, "--exit-when-idle", f.exit_when_idle_seconds,
+                           "exit 0 once the coordinator had no task for this many seconds and "
+                           "nothing is held (0: never; for one-shot runs)",
+                           true)
+      ->type_name("SECONDS")
+      ->check(mural::flags::InRange(0, 86400 * 365));
   mural::log::AddLevelFlag(app, f.log_level);
 }
 
@@ -210,6 +217,7 @@ int main(int argc, char** argv) {
       {.token = token,
        .name = name,
        .threads = threads,
+       .exit_when_idle = absl::Seconds(f.exit_when_idle_seconds),
        .on_trial = [&metrics](const mural::experiment::TrialRequest& q,
                               const mural::experiment::TrialResult& r,
                               double seconds) { metrics.Trial(q, r, seconds); }});

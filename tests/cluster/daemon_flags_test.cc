@@ -55,6 +55,7 @@ TEST_F(DaemonFlagsTest, HelpListsEveryFlagWithItsHelpAndDefault) {
         "--db",
         "--user-token-file",
         "--worker-token-file",
+        "--backup",
         "--lease-seconds",
         "--max-attempts",
         "--task-trials",
@@ -75,7 +76,7 @@ TEST_F(DaemonFlagsTest, HelpListsEveryFlagWithItsHelpAndDefault) {
         "--log-level"}},
       {WORKER_BIN,
        {"--coordinator", "--token-file", "--threads", "--name", "--tls-ca", "--tls-cert",
-        "--tls-key", "--metrics-listen", "--log-level"}}};
+        "--tls-key", "--metrics-listen", "--exit-when-idle", "--log-level"}}};
   for (const auto& [binary, names] : flags) {
     const Exited r = RunBounded(binary, {"--help"}, dir_);
     EXPECT_EQ(r.code, 0) << binary;

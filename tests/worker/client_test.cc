@@ -58,6 +58,7 @@ class LocalCoordinator {
     server_.reset();
   }
   bool serving() const { return server_ != nullptr && port_ > 0; }
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
 
   std::unique_ptr<WorkerClient> Client(std::function<void(absl::Duration)> sleep,
                                        std::atomic<bool>* stop, int threads = 1) {
@@ -193,6 +194,31 @@ TEST(WorkerClientTest, RLVersionsAreMadeFromDeltasAndTheJobGivesTheLocalBytes) {
     ASSERT_TRUE(remote.ok()) << name;
     EXPECT_EQ(*remote, text) << name;
   }
+}
+
+// --exit-when-idle: nobody sets the stop flag; the worker stops by itself once the queue
+// has been empty for the whole window after the job, having run and reported the job's
+// trials (a worker that never stopped would hang this test until ctest's timeout).
+TEST(WorkerClientTest, AWorkerWithExitWhenIdleStopsByItselfOnceTheQueueStaysEmpty) {
+  LocalCoordinator lc("idle", With(absl::Seconds(20), 8, 200));
+  ASSERT_TRUE(lc.serving());
+  absl::StatusOr<mural::v1::Job> job = lc.c().Submit(Spec(), PlanText(), 0.01);
+  ASSERT_TRUE(job.ok()) << job.status();
+  std::atomic<bool> stop{false};
+  auto channel = grpc::CreateChannel(lc.address(), grpc::InsecureChannelCredentials());
+  WorkerClient w(mural::v1::WorkerService::NewStub(channel), {.token = kWorkerToken,
+                                                              .name = "idle",
+                                                              .threads = 2,
+                                                              .stop = &stop,
+                                                              .exit_when_idle = absl::Seconds(5)});
+  ASSERT_TRUE(w.Register());
+  w.Serve();  // returns by itself
+  EXPECT_TRUE(stop);
+  absl::StatusOr<mural::v1::Job> now = lc.c().GetJob(job->id());
+  ASSERT_TRUE(now.ok());
+  EXPECT_EQ(now->state(), experiment::JobState::JOB_STATE_DONE) << now->reason();
+  EXPECT_EQ(w.counters().leases_lost, 0);
+  EXPECT_GT(w.counters().results_accepted, 0);
 }
 
 }  // namespace

@@ -1,7 +1,11 @@
-# The workers of one run as an Indexed Job. mural-worker does not stop by itself when the
-# queue is empty: end the run with `kubectl delete job mural-worker-oneshot` once
-# `mural job submit --wait` has returned. Each pod then gets SIGTERM, finishes and reports
-# what it runs, and exits 0. activeDeadlineSeconds bounds a run that is forgotten.
+# The workers of one run as an Indexed Job. Each pod exits 0 by itself once the
+# coordinator has had no task for it for two minutes and it holds nothing
+# (--exit-when-idle=120), so the Job completes when the queue stays empty after the run.
+# Submit the job within those two minutes of the pods starting (or raise the value), and
+# note that a pause between two jobs longer than that ends the pods too.
+# `kubectl delete job mural-worker-oneshot` ends a run early: each pod then gets SIGTERM,
+# finishes and reports what it runs, and exits 0. activeDeadlineSeconds bounds a run that
+# is forgotten.
 apiVersion: batch/v1
 kind: Job
 metadata:
@@ -43,6 +47,7 @@ spec:
             - --token-file=/etc/mural/tokens/worker.token
             - --threads=auto
             - --name=oneshot-$(WORKER_INDEX)
+            - --exit-when-idle=120
           env:
             - name: WORKER_INDEX
               valueFrom:
