@@ -10,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "base/quote.h"
 #include "experiment/spec.h"
+#include "google/protobuf/util/json_util.h"
 
 namespace mural::cli {
 namespace {
@@ -95,6 +96,17 @@ absl::Status WriteFileAtomically(const std::string& path, const std::string& tex
     return absl::PermissionDeniedError(absl::StrCat(path, ": ", ec.message()));
   }
   return absl::OkStatus();
+}
+
+absl::StatusOr<std::string> MessageJson(const google::protobuf::Message& message, bool multiline) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = multiline;
+  options.always_print_primitive_fields = true;
+  options.preserve_proto_field_names = true;
+  std::string json;
+  const auto status = google::protobuf::util::MessageToJsonString(message, &json, options);
+  if (!status.ok()) return absl::InternalError(std::string(status.message()));
+  return json;
 }
 
 }  // namespace mural::cli

@@ -14,8 +14,10 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "base/flags.h"
 #include "experiment/states.h"
+#include "google/protobuf/message.h"
 
 namespace mural::cli {
 
@@ -52,6 +54,11 @@ int ExitCodeFor(const absl::Status& s);
 // Writes `text` to `path` ("-": stdout) through a temporary file in the same directory and
 // a rename, so a reader never sees half a file.
 absl::Status WriteFileAtomically(const std::string& path, const std::string& text);
+
+// `message` in protobuf's JSON mapping as `--json` prints it: field names as in the proto,
+// zero values printed; on lines with one-space indents (`multiline`) or on one line.
+// Errors: protobuf's (an Any of an unknown type; none of our messages holds one).
+absl::StatusOr<std::string> MessageJson(const google::protobuf::Message& message, bool multiline);
 
 }  // namespace mural::cli
 

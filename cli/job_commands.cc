@@ -18,6 +18,7 @@
 #include "base/read_file.h"
 #include "base/status_macros.h"
 #include "cli/cluster_command.h"
+#include "cli/progress.h"
 #include "experiment/spec.h"
 #include "experiment/states.h"
 #include "grpcpp/grpcpp.h"
@@ -130,47 +131,9 @@ int Fail(const std::string& what, const grpc::Status& s) {
   return s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? kExitUsage : kExitFailure;
 }
 
-std::string Line(const mural::v1::Job& j) {
-  std::string out = absl::StrCat("job ", j.id(), " ", j.name(), " (", j.plan(), ", scale ",
-                                 j.scale(), "): ", experiment::JobStateName(j.state()));
-  if (!j.reason().empty()) absl::StrAppend(&out, " — ", j.reason());
-  for (const auto& p : j.progress()) {
-    absl::StrAppend(&out, "; ", experiment::PhaseName(p.phase()), " ", p.done(), "/", p.total());
-  }
-  return out;
-}
-
-// Live success rates: "rl 1:0.61 2:0.43 ..." per application phase with trials done.
-std::string Rates(const mural::v1::Job& j) {
-  std::string out;
-  using experiment::Phase;
-  for (const Phase phase : {Phase::PHASE_RETRIEVAL, Phase::PHASE_SEARCH, Phase::PHASE_RL}) {
-    std::string line;
-    for (const auto& c : j.counts()) {
-      if (c.phase() != phase || c.done() == 0) continue;
-      absl::StrAppend(&line, " ", c.opponents(), ":",
-                      absl::StrFormat("%.2f", static_cast<double>(c.successes()) / c.done()));
-    }
-    if (!line.empty()) {
-      absl::StrAppend(&out, out.empty() ? "" : "; ", experiment::PhaseName(phase), line);
-    }
-  }
-  return out;
-}
-
 // A job's end as the command's exit status: 0 only for done.
 int ExitFor(experiment::JobState state) {
   return state == experiment::JobState::JOB_STATE_DONE ? kExitOk : kExitFailure;
-}
-
-// Workers, trials/s and ETA.
-std::string Pace(const mural::v1::Job& j) {
-  std::string out = absl::StrCat(j.active_workers(), " workers");
-  if (j.trials_per_second() > 0) {
-    absl::StrAppend(&out, absl::StrFormat(", %.0f trials/s", j.trials_per_second()));
-  }
-  if (j.eta_seconds() > 0) absl::StrAppend(&out, absl::StrFormat(", ETA %.0fs", j.eta_seconds()));
-  return out;
 }
 
 // The flags of the job commands; each command reads the ones it declares.
@@ -180,6 +143,7 @@ struct JobFlags {
   std::string spec;
   double scale = 1;
   bool wait = false;
+  bool json = false;  // job watch --json
   std::string what = "merged";
   std::optional<std::string> out;  // -o DIR
 };
@@ -224,7 +188,7 @@ int Submit(const JobFlags& f, Client* c) {
     get.set_id(resp.job().id());
     mural::v1::Job job;
     if (grpc::Status s = c->stub().GetJob(&poll, get, &job); !s.ok()) return Fail("submit", s);
-    const std::string line = Line(job);
+    const std::string line = JobLine(job);
     if (line != last) std::cerr << line << "\n";
     last = line;
     if (experiment::IsTerminal(job.state())) return ExitFor(job.state());
@@ -237,7 +201,7 @@ int List(const JobFlags&, Client* c) {
   c->Prepare(ctx);
   mural::v1::ListJobsResponse resp;
   if (grpc::Status s = c->stub().ListJobs(&ctx, {}, &resp); !s.ok()) return Fail("list", s);
-  for (const mural::v1::Job& j : resp.jobs()) std::cout << Line(j) << "\n";
+  for (const mural::v1::Job& j : resp.jobs()) std::cout << JobLine(j) << "\n";
   return kExitOk;
 }
 
@@ -248,7 +212,7 @@ int Status(const JobFlags& f, Client* c) {
   req.set_id(f.job);
   mural::v1::Job job;
   if (grpc::Status s = c->stub().GetJob(&ctx, req, &job); !s.ok()) return Fail("status", s);
-  std::cout << Line(job) << "\n";
+  std::cout << JobLine(job) << "\n";
   return kExitOk;
 }
 
@@ -344,46 +308,23 @@ int Cancel(const JobFlags& f, Client* c) {
   req.set_id(f.job);
   mural::v1::Job job;
   if (grpc::Status s = c->stub().CancelJob(&ctx, req, &job); !s.ok()) return Fail("cancel", s);
-  std::cout << Line(job) << "\n";
+  std::cout << JobLine(job) << "\n";
   return kExitOk;
 }
 
-// Progress as the coordinator streams it: redrawn bars on a terminal, lines otherwise.
+// Progress as the coordinator streams it: redrawn bars on a terminal, lines otherwise, the
+// Job as JSON lines with --json (and then nothing else on stdout).
 int Watch(const JobFlags& f, Client* c) {
   grpc::ClientContext ctx;
   c->Prepare(ctx, 24 * 3600);
   mural::v1::WatchJobRequest req;
   req.set_id(f.job);
   std::unique_ptr<grpc::ClientReader<mural::v1::Job>> reader = c->stub().WatchJob(&ctx, req);
-  const bool tty = isatty(STDOUT_FILENO) == 1;
+  ProgressRenderer progress(OptionsForStream(STDOUT_FILENO, f.json));
   mural::v1::Job job;
-  int drawn = 0;
-  while (reader->Read(&job)) {
-    if (!tty) {
-      std::cout << Line(job) << "; " << Pace(job);
-      if (const std::string rates = Rates(job); !rates.empty()) std::cout << "; " << rates;
-      std::cout << std::endl;
-      continue;
-    }
-    std::string out;
-    for (int i = 0; i < drawn; ++i) out += "\033[A\033[K";  // back over the last drawing
-    out += absl::StrCat("job ", job.id(), " ", job.name(), ": ",
-                        experiment::JobStateName(job.state()), "\n");
-    for (const auto& p : job.progress()) {
-      constexpr int kWidth = 30;
-      const int filled = p.total() > 0 ? kWidth * p.done() / p.total() : kWidth;
-      out += absl::StrFormat("  %-9s [%s%s] %d/%d\n", experiment::PhaseName(p.phase()),
-                             std::string(filled, '#'), std::string(kWidth - filled, '.'), p.done(),
-                             p.total());
-    }
-    out += absl::StrCat("  ", Pace(job), "\n");
-    const std::string rates = Rates(job);
-    if (!rates.empty()) out += absl::StrCat("  success ", rates, "\n");
-    drawn = 2 + job.progress_size() + (rates.empty() ? 0 : 1);
-    std::cout << out << std::flush;
-  }
+  while (reader->Read(&job)) std::cout << progress.Update(job) << std::flush;
+  std::cout << progress.Finish() << std::flush;
   if (grpc::Status s = reader->Finish(); !s.ok()) return Fail("watch", s);
-  if (!job.reason().empty()) std::cout << job.reason() << "\n";
   return ExitFor(job.state());
 }
 
@@ -432,7 +373,9 @@ void AddJobCommand(CLI::App& root) {
   submit->add_flag("--wait", s->wait, "wait for the job to end, printing progress");
   Add(job, "list", "List the coordinator's jobs.", false, List);
   Add(job, "status", "One job's state and progress.", true, Status);
-  Add(job, "watch", "Follow a job's progress until it ends.", true, Watch);
+  auto [watch, w] = Add(job, "watch", "Follow a job's progress until it ends.", true, Watch);
+  watch->add_flag("--json", w->json,
+                  "one JSON line per update (the mural.v1.Job, protobuf's JSON mapping)");
   Add(job, "cancel", "Stop a job that has not ended.", true, Cancel);
   auto [download, d] = Add(job, "download", "Download a job's plans as MuRAL-PL.", true, Download);
   download->add_option("--what", d->what, "which plans")

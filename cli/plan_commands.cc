@@ -12,7 +12,6 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
-#include "google/protobuf/util/json_util.h"
 #include "plans/merge.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
@@ -112,16 +111,12 @@ int Stats(const PlanFlags& f) {
   }
   mural::v1::PlanStats proto = plans::ToProto(stats);
   proto.set_hash(plans::PlanHash(*plan));
-  std::string json;
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
-  options.always_print_primitive_fields = true;
-  options.preserve_proto_field_names = true;
-  if (!google::protobuf::util::MessageToJsonString(proto, &json, options).ok()) {
+  const absl::StatusOr<std::string> json = MessageJson(proto, /*multiline=*/true);
+  if (!json.ok()) {
     std::cerr << "stats: cannot render JSON\n";
     return kExitFailure;
   }
-  std::cout << json;
+  std::cout << *json;
   return kExitOk;
 }
 

@@ -6,7 +6,6 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,6 +13,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "base/clock.h"
+#include "cli/local_job.h"
+#include "cli/progress.h"
 #include "experiment/driver.h"
 #include "experiment/limits.h"
 #include "experiment/report.h"
@@ -23,45 +25,6 @@
 
 namespace mural::cli {
 namespace {
-
-// Progress on stderr: a redrawn bar per phase on a terminal, a plain line every 10% (and at
-// the end) otherwise.
-class ProgressPrinter {
- public:
-  ProgressPrinter() : tty_(isatty(STDERR_FILENO) == 1) {}
-
-  void Update(experiment::Phase phase, int done, int total) {
-    const auto now = std::chrono::steady_clock::now();
-    auto [it, fresh] = phases_.try_emplace(phase);
-    State& st = it->second;
-    if (fresh) st.start = now;
-    const double secs = std::chrono::duration<double>(now - st.start).count();
-    const double rate = secs > 0 ? done / secs : 0;
-    const double eta = rate > 0 ? (total - done) / rate : 0;
-    const int decile = total > 0 ? 10 * done / total : 10;
-    if (decile == st.decile && done != total) return;  // a line per tenth, and the end
-    st.decile = decile;
-    if (tty_) {
-      constexpr int kWidth = 30;
-      const int filled = total > 0 ? kWidth * done / total : kWidth;
-      std::cerr << absl::StrFormat("\r\033[K%-9s [%s%s] %d/%d  %.0f trials/s  ETA %.0fs",
-                                   experiment::PhaseName(phase), std::string(filled, '#'),
-                                   std::string(kWidth - filled, '.'), done, total, rate, eta);
-      if (done == total) std::cerr << "\n";
-    } else {
-      std::cerr << absl::StrFormat("%s: %d/%d trials, %.0f trials/s, ETA %.0fs\n",
-                                   experiment::PhaseName(phase), done, total, rate, eta);
-    }
-  }
-
- private:
-  struct State {
-    std::chrono::steady_clock::time_point start;
-    int decile = -1;
-  };
-  bool tty_;
-  std::map<experiment::Phase, State> phases_;
-};
 
 struct RunFlags {
   std::string spec;
@@ -97,11 +60,19 @@ int Run(const RunFlags& f) {
     return kExitFailure;
   }
 
-  worker::PoolExecutor pool(*e, threads);
-  ProgressPrinter progress;
+  // Progress on stderr (bars on a terminal, lines otherwise), drawn from the Job of the run:
+  // the pool reports each result as it lands, for the live success rates.
+  ProgressRenderer progress(OptionsForStream(STDERR_FILENO, /*json=*/false));
   const auto start = std::chrono::steady_clock::now();
+  LocalJob job(*e, Clock::Real(),
+               [&](const mural::v1::Job& j) { std::cerr << progress.Update(j) << std::flush; });
+  worker::PoolExecutor pool(
+      *e, threads, [&](const experiment::TrialRequest& request,
+                       const experiment::TrialResult& result) { job.TrialDone(request, result); });
   absl::StatusOr<experiment::ExperimentRun> run = experiment::RunExperiment(
-      *e, pool, [&](experiment::Phase p, int done, int total) { progress.Update(p, done, total); });
+      *e, pool, nullptr, [&](const plans::Plan&) { job.Merged(); });
+  job.End(run.status());
+  std::cerr << progress.Finish() << std::flush;
   if (!run.ok()) {
     std::cerr << "mural run: " << run.status().message() << "\n";
     return kExitFailure;

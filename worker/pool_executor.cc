@@ -55,6 +55,7 @@ absl::StatusOr<std::vector<experiment::TrialResult>> PoolExecutor::Run(
         return;
       }
       results[i] = *std::move(r);
+      if (observer_) observer_(requests[i], results[i]);
       if (done) done(i);
     }
   };

@@ -5,10 +5,15 @@
 //
 //   PoolExecutor pool(experiment, /*threads=*/2);
 //   absl::StatusOr<ExperimentRun> run = experiment::RunExperiment(scaled_experiment, pool);
+//
+// An observer sees each trial's result as it finishes (`mural run`'s live success rates);
+// it is only told, so it changes no result.
 #ifndef MURAL_WORKER_POOL_EXECUTOR_H_
 #define MURAL_WORKER_POOL_EXECUTOR_H_
 
 #include <algorithm>
+#include <functional>
+#include <utility>
 
 #include "absl/synchronization/mutex.h"
 #include "experiment/driver.h"
@@ -18,8 +23,14 @@ namespace mural::worker {
 
 class PoolExecutor : public experiment::Executor {
  public:
-  PoolExecutor(const experiment::Experiment& e, int threads)
-      : e_(e), threads_(std::max(1, threads)), free_(threads_) {}
+  // Called as each trial finishes, with its request and result, just before the Run's
+  // `done(i)`. The calls of one Run never overlap, but Runs called at once (the driver's RL
+  // chains beside retrieval and search) call it at once: it must be thread-safe.
+  using TrialObserver = std::function<void(const experiment::TrialRequest& request,
+                                           const experiment::TrialResult& result)>;
+
+  PoolExecutor(const experiment::Experiment& e, int threads, TrialObserver observer = nullptr)
+      : e_(e), threads_(std::max(1, threads)), observer_(std::move(observer)), free_(threads_) {}
 
   absl::StatusOr<std::vector<experiment::TrialResult>> Run(
       const std::vector<experiment::TrialRequest>& requests,
@@ -28,6 +39,7 @@ class PoolExecutor : public experiment::Executor {
  private:
   const experiment::Experiment& e_;
   const int threads_;
+  const TrialObserver observer_;
   absl::Mutex mu_;
   int free_ ABSL_GUARDED_BY(mu_);  // trial slots not in use
 };

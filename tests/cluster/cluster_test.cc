@@ -16,6 +16,7 @@
 
 #include "coordinator/store.h"
 #include "gmock/gmock.h"
+#include "google/protobuf/util/json_util.h"
 #include "grpcpp/generic/generic_stub.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
@@ -401,6 +402,48 @@ TEST(ClusterTest, WatchCancelAndWorkers) {
   EXPECT_EQ(c.Job({"watch", big}).Wait(), 1);
   EXPECT_EQ(c.Job({"status", "999"}).Wait(), 1);  // NOT_FOUND
   EXPECT_EQ(c.Job({"status", "x"}).Wait(), 2);
+}
+
+// `mural job watch --json`: nothing but JSON lines on stdout, each the job (its id) in
+// protobuf's JSON mapping, its trials never going back, the last one done. The job is
+// submitted before any worker is there, so the watch sees it move.
+TEST(ClusterTest, WatchJsonIsOneJobPerLine) {
+  Cluster c("watch_json");
+  ASSERT_TRUE(c.StartCoordinator());
+  const std::string id = c.Submit(kSpec, "0.01");
+  ASSERT_FALSE(id.empty());
+  MuralProcess watch = c.Job({"watch", id, "--json"});
+  c.AddWorker();
+  std::vector<mural::v1::Job> seen;
+  std::string line;
+  for (int i = 0; i < 100000; ++i) {
+    // A line longer than MuralProcess::Line's buffer comes in pieces.
+    std::string piece = watch.Line();
+    line += piece;
+    if (piece.empty() || line.back() != '\n') {
+      if (piece.empty()) break;
+      continue;
+    }
+    mural::v1::Job job;
+    ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(line, &job).ok()) << line;
+    EXPECT_EQ(std::to_string(job.id()), id) << line;
+    EXPECT_NE(line.find("\"id\":\"" + id + "\""), std::string::npos) << line;
+    seen.push_back(job);
+    line.clear();
+  }
+  EXPECT_EQ(line, "") << "a last line without its newline";
+  EXPECT_EQ(watch.Wait(), 0);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.back().state(), mural::v1::JOB_STATE_DONE);
+  EXPECT_GT(seen.size(), 1u) << "a job watched from before its first trial";
+  int64_t before = -1;
+  for (const mural::v1::Job& job : seen) {
+    int64_t done = 0;
+    for (const auto& p : job.progress()) done += p.done();
+    EXPECT_GE(done, before);
+    before = done;
+  }
+  EXPECT_EQ(before, 250);  // 50 training, retrieval and search trials, 100 RL
 }
 
 TEST(ClusterTest, ClusterUpIsTheEmbeddedDefault) {

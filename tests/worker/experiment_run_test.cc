@@ -1,6 +1,10 @@
 // The experiment driver on the local pool at small scale with fixed seeds (§3.6): the merge
 // keeps only fully successful trials, RL in rounds of one is the plain sequential loop, the
 // thread count changes nothing, and retrieval on UEFA_Fourwaypass succeeds with its cases.
+#include <map>
+#include <tuple>
+
+#include "absl/synchronization/mutex.h"
 #include "experiment/driver.h"
 #include "experiment/report.h"
 #include "gtest/gtest.h"
@@ -112,6 +116,37 @@ TEST(ExperimentRunTest, ThreadsAndRoundsChangeNothingButWhatRoundsMean) {
       EXPECT_EQ(plans::PrintPlan(one.rl_plans.at(k)[m]), plans::PrintPlan(two.rl_plans.at(k)[m]));
     }
   }
+}
+
+// The pool's observer (`mural run`'s live success rates) sees every trial once, with the
+// result the driver gets for it, and changes no byte of the run.
+TEST(ExperimentRunTest, AnObserverSeesEveryResultAndChangesNothing) {
+  const experiment::Experiment e =
+      experiment::Scaled(Load("plans/experiments/singlepass.textpb", 2), 0.01).value();
+  absl::Mutex mu;
+  std::map<std::tuple<experiment::Phase, int, int>, TrialResult> seen;
+  int repeats = 0;
+  PoolExecutor observed(e, 2, [&](const experiment::TrialRequest& q, const TrialResult& r) {
+    absl::MutexLock lock(&mu);
+    if (!seen.emplace(std::make_tuple(q.phase, q.opponents, q.index), r).second) ++repeats;
+  });
+  const experiment::ExperimentRun with = experiment::RunExperiment(e, observed).value();
+  EXPECT_EQ(repeats, 0);
+  size_t trials = 0;
+  for (const auto& [phase, by_count] : with.results) {
+    for (const auto& [k, results] : by_count) {
+      for (size_t i = 0; i < results.size(); ++i) {
+        auto it = seen.find(std::make_tuple(phase, k, static_cast<int>(i)));
+        ASSERT_NE(it, seen.end()) << experiment::PhaseName(phase) << " " << k << "/" << i;
+        EXPECT_EQ(it->second, results[i]) << experiment::PhaseName(phase) << " " << k << "/" << i;
+        ++trials;
+      }
+    }
+  }
+  EXPECT_EQ(seen.size(), trials);
+  PoolExecutor plain(e, 2);
+  const experiment::ExperimentRun without = experiment::RunExperiment(e, plain).value();
+  EXPECT_EQ(experiment::RunFiles(e, with), experiment::RunFiles(e, without));
 }
 
 // Retrieval beats search on UEFA_Fourwaypass (Tables 5.18 and 5.21: 0.364 against 0.000
