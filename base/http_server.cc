@@ -7,6 +7,7 @@
 #include <chrono>
 #include <thread>
 
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "base/quote.h"
@@ -41,8 +42,20 @@ std::string PathPattern(const std::string& path) {
 
 }  // namespace
 
+std::string HttpServer::Request::Header(absl::string_view name) const {
+  for (const auto& [n, value] : headers) {
+    if (absl::EqualsIgnoreCase(n, name)) return value;
+  }
+  return "";
+}
+
 struct HttpServer::Impl {
-  std::vector<std::pair<std::string, Handler>> routes;
+  struct Route {
+    bool post = false;
+    std::string pattern;  // cpp-httplib's: a regular expression matched against the whole path
+    Handler handler;
+  };
+  std::vector<Route> routes;
   std::unique_ptr<httplib::Server> server;
   std::thread thread;
   std::atomic<bool> ended{false};  // listen_after_bind returned
@@ -53,8 +66,14 @@ HttpServer::HttpServer() : impl_(std::make_unique<Impl>()) {}
 
 HttpServer::~HttpServer() { Stop(); }
 
-void HttpServer::Get(const std::string& path, Handler handler) {
-  impl_->routes.emplace_back(path, std::move(handler));
+void HttpServer::Get(const std::string& path, Handler handler, Match match) {
+  impl_->routes.push_back(
+      {false, PathPattern(path) + (match == Match::kPrefix ? ".*" : ""), std::move(handler)});
+}
+
+void HttpServer::Post(const std::string& path, Handler handler, Match match) {
+  impl_->routes.push_back(
+      {true, PathPattern(path) + (match == Match::kPrefix ? ".*" : ""), std::move(handler)});
 }
 
 absl::Status HttpServer::Start(const Options& options) {
@@ -89,15 +108,20 @@ absl::Status HttpServer::Start(const Options& options) {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
   });
-  for (const auto& [path, handler] : impl_->routes) {
-    server->Get(PathPattern(path),
-                [handler = handler](const httplib::Request& in, httplib::Response& out) {
-                  Request r{in.method, in.path, in.remote_addr, {}};
-                  for (const auto& [name, value] : in.headers) r.headers.emplace_back(name, value);
-                  Response resp = handler(r);
-                  out.status = resp.status;
-                  out.set_content(std::move(resp.body), resp.content_type.c_str());
-                });
+  for (const Impl::Route& route : impl_->routes) {
+    auto serve = [handler = route.handler](const httplib::Request& in, httplib::Response& out) {
+      Request r{in.method, in.path, in.remote_addr, {}, in.body};
+      for (const auto& [name, value] : in.headers) r.headers.emplace_back(name, value);
+      Response resp = handler(r);
+      out.status = resp.status;
+      for (const auto& [name, value] : resp.headers) out.set_header(name, value);
+      out.set_content(std::move(resp.body), resp.content_type.c_str());
+    };
+    if (route.post) {
+      server->Post(route.pattern, serve);
+    } else {
+      server->Get(route.pattern, serve);
+    }
   }
   if (port == 0) {
     port = server->bind_to_any_port(host);

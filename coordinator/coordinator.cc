@@ -209,6 +209,14 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
         c->set_total(n);
         c->set_successes(it->second.second);
         done += it->second.first;
+        if (auto curve = live.rl_curves.find(k);
+            phase == Phase::PHASE_RL && curve != live.rl_curves.end()) {
+          for (const RateSeries::Point& point : curve->second.points()) {
+            mural::v1::Job::CountProgress::RatePoint* p = c->add_curve();
+            p->set_done(point.done);
+            p->set_successes(point.successes);
+          }
+        }
       }
     }
     for (const mural::v1::Job::CaseCount& c : live.cases) *j.add_cases() = c;

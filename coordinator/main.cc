@@ -19,7 +19,8 @@
 // --allow-insecure: tokens must not cross a network in clear. SIGINT/SIGTERM stop it;
 // unfinished jobs resume on the next start.
 // --http-listen HOST:PORT (default 127.0.0.1:7401; "off": none) serves HTTP beside gRPC:
-// Prometheus metrics at /metrics (no token; docs/monitoring.md), HTTPS with the same
+// Prometheus metrics at /metrics (no token; docs/monitoring.md), the dashboard at / and
+// its JSON API at /api/v1/ (the user or viewer token; coordinator/dashboard.h), HTTPS with the same
 // --tls-cert/--tls-key, and the same loopback rule as --listen. It prints
 // "mural-coordinator: http on ADDR" (with port 0: the port it got) after the lines above.
 
@@ -40,6 +41,7 @@
 #include "base/read_file.h"
 #include "base/status_macros.h"
 #include "base/stop_signal.h"
+#include "coordinator/dashboard.h"
 #include "coordinator/metrics.h"
 #include "coordinator/rpc_metrics.h"
 #include "coordinator/service.h"
@@ -78,6 +80,7 @@ struct Flags {
   std::string health_listen;                   // "": no separate health port
   std::string http_listen = "127.0.0.1:7401";  // "off": no HTTP
   std::string db, user_token_file, worker_token_file;
+  std::string viewer_token_file;  // "": no viewer role
   std::string tls_cert, tls_key, client_ca;
   bool allow_insecure = false;
   bool reflection = false;
@@ -100,8 +103,8 @@ void DefineFlags(CLI::App& app, Flags& f) {
                  "also serve the gRPC health service alone here, in plaintext (for probes)")
       ->type_name("HOST:PORT");
   app.add_option("--http-listen", f.http_listen,
-                 "serve HTTP here: /metrics for Prometheus (beyond loopback only with TLS or "
-                 "--allow-insecure; off: none)")
+                 "serve HTTP here: /metrics for Prometheus, the dashboard at / (beyond loopback "
+                 "only with TLS or --allow-insecure; off: none)")
       ->type_name("HOST:PORT")
       ->check(mural::flags::HostPortOr("off"))
       ->capture_default_str();
@@ -114,6 +117,10 @@ void DefineFlags(CLI::App& app, Flags& f) {
   app.add_option("--worker-token-file", f.worker_token_file,
                  "file whose first line is the worker token")
       ->required()
+      ->type_name("FILE");
+  app.add_option("--viewer-token-file", f.viewer_token_file,
+                 "file whose first line is the viewer token: read-only access to jobs, workers, "
+                 "reports and downloads (gRPC and the dashboard); none if not given")
       ->type_name("FILE");
   AddInteger(app, "--lease-seconds", f.lease_seconds, "task lease length", true)->check(AtLeast(1));
   AddInteger(app, "--max-attempts", o.max_attempts, "leases a task may lose before its job fails",
@@ -187,11 +194,13 @@ std::shared_ptr<grpc::ServerCredentials> Credentials(const Flags& f, const mural
   return *credentials;
 }
 
-// The two tokens, read from their files; they must differ.
+// The tokens, read from their files (the viewer's only if given); they must differ.
 std::optional<mural::coordinator::Tokens> LoadTokens(const Flags& f) {
   mural::coordinator::Tokens tokens;
   for (auto [path, out] : {std::pair{f.user_token_file, &tokens.user},
-                           std::pair{f.worker_token_file, &tokens.worker}}) {
+                           std::pair{f.worker_token_file, &tokens.worker},
+                           std::pair{f.viewer_token_file, &tokens.viewer}}) {
+    if (path.empty()) continue;
     absl::StatusOr<std::string> t = ReadToken(path);
     if (!t.ok()) {
       spdlog::error("{}", t.status().message());
@@ -199,8 +208,9 @@ std::optional<mural::coordinator::Tokens> LoadTokens(const Flags& f) {
     }
     *out = *t;
   }
-  if (tokens.user == tokens.worker) {
-    spdlog::error("the user and worker tokens must differ");
+  if (tokens.user == tokens.worker || tokens.viewer == tokens.user ||
+      tokens.viewer == tokens.worker) {
+    spdlog::error("the user, worker and viewer tokens must differ");
     return std::nullopt;
   }
   return tokens;
@@ -298,11 +308,13 @@ class HealthServer {
   std::thread poller_;
 };
 
-// The HTTP listener of --http-listen with /metrics; nullptr (having said why) when it cannot
-// listen. HTTPS when the coordinator serves TLS.
+// The HTTP listener of --http-listen with /metrics and the dashboard; nullptr (having said
+// why) when it cannot listen. HTTPS when the coordinator serves TLS.
 std::unique_ptr<mural::HttpServer> StartHttp(const Flags& f, const mural::TlsFiles& tls,
-                                             mural::metrics::Registry& registry) {
+                                             mural::metrics::Registry& registry,
+                                             mural::coordinator::Dashboard& dashboard) {
   auto http = std::make_unique<mural::HttpServer>();
+  dashboard.Install(*http);
   http->Get("/metrics", [&registry](const mural::HttpServer::Request&) {
     return mural::HttpServer::Response{.status = 200,
                                        .content_type = std::string(mural::metrics::kContentType),
@@ -376,8 +388,11 @@ int main(int argc, char** argv) {
                   listen);
     return 1;
   }
+  // The dashboard outlives the listener whose threads call it.
+  mural::coordinator::Dashboard dashboard(coordinator.get(),
+                                          {.tokens = *tokens, .https = !tls.cert.empty()});
   std::unique_ptr<mural::HttpServer> http;
-  if (http_on && !(http = StartHttp(f, tls, registry))) {
+  if (http_on && !(http = StartHttp(f, tls, registry, dashboard))) {
     server->Shutdown();
     return 1;
   }

@@ -320,6 +320,13 @@ absl::Status Coordinator::RemoteExecutor::Await(const std::shared_ptr<Batch>& ba
         c.second += batch->results[i].success ? 1 : 0;
         if (!from_store[i]) ++live.run_here;
       }
+      // A point of the running RL curves per opponent count that got results.
+      for (size_t i : fresh) {
+        const auto& [phase, k] = layout.key[i];
+        if (phase != experiment::Phase::PHASE_RL) continue;
+        const std::pair<int, int>& c = live.by_count[layout.key[i]];
+        live.rl_curves[k].Add(c.first, c.second);
+      }
     }
     if (done) {
       for (size_t i : fresh) done(i);

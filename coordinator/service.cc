@@ -1,6 +1,5 @@
 #include "coordinator/service.h"
 
-#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "base/log.h"
@@ -10,48 +9,25 @@
 namespace mural::coordinator {
 namespace {
 
-enum class Role { kUser, kWorker };
-
-// Whether two tokens are equal, in time that depends on their lengths only, not on where
-// they first differ: a caller timing refusals learns nothing about a token's bytes.
-bool SameToken(absl::string_view a, absl::string_view b) {
-  if (a.size() != b.size()) return false;
-  volatile unsigned char diff = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    diff = diff | static_cast<unsigned char>(a[i] ^ b[i]);
-  }
-  return diff == 0;
-}
-
 // The caller's role check, before the method does anything.
-grpc::Status Authorize(const grpc::ServerContext* ctx, const Tokens& tokens, Role want) {
+grpc::Status Authorize(const grpc::ServerContext* ctx, const Tokens& tokens, Access want) {
   const auto& md = ctx->client_metadata();
   auto it = md.find("authorization");
   if (it == md.end()) {
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "no authorization metadata");
   }
-  const absl::string_view value(it->second.data(), it->second.size());
-  constexpr absl::string_view kBearer = "Bearer ";  // the scheme is case-insensitive (RFC 6750)
-  if (!absl::StartsWithIgnoreCase(value, kBearer)) {
+  const std::optional<absl::string_view> token =
+      BearerToken(absl::string_view(it->second.data(), it->second.size()));
+  if (!token) {
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "authorization is not a bearer token");
   }
-  const absl::string_view token = value.substr(kBearer.size());
-  // Both compared, whichever matches: the time does not tell which role a token has.
-  const bool user = !tokens.user.empty() && SameToken(token, tokens.user);
-  const bool worker = !tokens.worker.empty() && SameToken(token, tokens.worker);
-  if (!user && !worker) return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "unknown token");
-  if ((want == Role::kUser && !user) || (want == Role::kWorker && !worker)) {
-    return grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
-                        want == Role::kUser ? "a worker token cannot call the user API"
-                                            : "a user token cannot call the worker API");
-  }
-  return grpc::Status::OK;
+  return ToGrpc(Permit(RoleOf(tokens, *token), want));
 }
 
 // A refusal is logged: a worker or user with the wrong token learns why, but the
 // operator would not otherwise.
-#define MURAL_AUTHORIZE(role)                                                            \
-  if (grpc::Status auth = Authorize(ctx, tokens_, role); !auth.ok()) {                   \
+#define MURAL_AUTHORIZE(access)                                                          \
+  if (grpc::Status auth = Authorize(ctx, tokens_, access); !auth.ok()) {                 \
     spdlog::warn("refused {} from {}: {}", __func__, ctx->peer(), auth.error_message()); \
     return auth;                                                                         \
   }
@@ -67,7 +43,7 @@ grpc::Status ToGrpc(const absl::Status& s) {
 grpc::Status UserServiceImpl::SubmitJob(grpc::ServerContext* ctx,
                                         const mural::v1::SubmitJobRequest* req,
                                         mural::v1::SubmitJobResponse* resp) {
-  MURAL_AUTHORIZE(Role::kUser);
+  MURAL_AUTHORIZE(Access::kWrite);
   absl::StatusOr<mural::v1::Job> job = c_->Submit(req->spec(), req->plan(), req->scale());
   if (!job.ok()) return ToGrpc(job.status());
   spdlog::info("job {}: submitted from {}: {} (plan {}, scale {})", job->id(), ctx->peer(),
@@ -78,7 +54,7 @@ grpc::Status UserServiceImpl::SubmitJob(grpc::ServerContext* ctx,
 
 grpc::Status UserServiceImpl::GetJob(grpc::ServerContext* ctx, const mural::v1::GetJobRequest* req,
                                      mural::v1::Job* resp) {
-  MURAL_AUTHORIZE(Role::kUser);
+  MURAL_AUTHORIZE(Access::kRead);
   absl::StatusOr<mural::v1::Job> job = c_->GetJob(req->id());
   if (!job.ok()) return ToGrpc(job.status());
   *resp = *std::move(job);
@@ -87,7 +63,7 @@ grpc::Status UserServiceImpl::GetJob(grpc::ServerContext* ctx, const mural::v1::
 
 grpc::Status UserServiceImpl::ListJobs(grpc::ServerContext* ctx, const mural::v1::ListJobsRequest*,
                                        mural::v1::ListJobsResponse* resp) {
-  MURAL_AUTHORIZE(Role::kUser);
+  MURAL_AUTHORIZE(Access::kRead);
   absl::StatusOr<std::vector<mural::v1::Job>> jobs = c_->ListJobs();
   if (!jobs.ok()) return ToGrpc(jobs.status());
   for (mural::v1::Job& j : *jobs) *resp->add_jobs() = std::move(j);
@@ -97,7 +73,7 @@ grpc::Status UserServiceImpl::ListJobs(grpc::ServerContext* ctx, const mural::v1
 grpc::Status UserServiceImpl::DownloadPlan(grpc::ServerContext* ctx,
                                            const mural::v1::DownloadPlanRequest* req,
                                            grpc::ServerWriter<mural::v1::PlanChunk>* writer) {
-  MURAL_AUTHORIZE(Role::kUser);
+  MURAL_AUTHORIZE(Access::kRead);
   std::string name;
   if (req->what() == "skeletal" || req->what() == "merged") {
     name = req->what() + ".mpl";
@@ -126,7 +102,7 @@ grpc::Status UserServiceImpl::DownloadPlan(grpc::ServerContext* ctx,
 grpc::Status UserServiceImpl::GetReport(grpc::ServerContext* ctx,
                                         const mural::v1::GetReportRequest* req,
                                         mural::v1::Report* resp) {
-  MURAL_AUTHORIZE(Role::kUser);
+  MURAL_AUTHORIZE(Access::kRead);
   absl::StatusOr<std::string> json = c_->Output(req->job(), "report.json");
   if (!json.ok()) return ToGrpc(json.status());
   resp->set_json(*json);
@@ -142,7 +118,7 @@ grpc::Status UserServiceImpl::GetReport(grpc::ServerContext* ctx,
 grpc::Status UserServiceImpl::WatchJob(grpc::ServerContext* ctx,
                                        const mural::v1::WatchJobRequest* req,
                                        grpc::ServerWriter<mural::v1::Job>* writer) {
-  MURAL_AUTHORIZE(Role::kUser);
+  MURAL_AUTHORIZE(Access::kRead);
   std::string last;
   // Bounded by the job's end or the caller going away.
   while (!ctx->IsCancelled()) {
@@ -162,7 +138,7 @@ grpc::Status UserServiceImpl::WatchJob(grpc::ServerContext* ctx,
 grpc::Status UserServiceImpl::CancelJob(grpc::ServerContext* ctx,
                                         const mural::v1::CancelJobRequest* req,
                                         mural::v1::Job* resp) {
-  MURAL_AUTHORIZE(Role::kUser);
+  MURAL_AUTHORIZE(Access::kWrite);
   absl::StatusOr<mural::v1::Job> job = c_->Cancel(req->id());
   if (!job.ok()) return ToGrpc(job.status());
   spdlog::info("job {}: cancelled from {}", job->id(), ctx->peer());
@@ -173,7 +149,7 @@ grpc::Status UserServiceImpl::CancelJob(grpc::ServerContext* ctx,
 grpc::Status UserServiceImpl::ListWorkers(grpc::ServerContext* ctx,
                                           const mural::v1::ListWorkersRequest*,
                                           mural::v1::ListWorkersResponse* resp) {
-  MURAL_AUTHORIZE(Role::kUser);
+  MURAL_AUTHORIZE(Access::kRead);
   for (mural::v1::WorkerInfo& w : c_->Workers()) *resp->add_workers() = std::move(w);
   return grpc::Status::OK;
 }
@@ -181,7 +157,7 @@ grpc::Status UserServiceImpl::ListWorkers(grpc::ServerContext* ctx,
 grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
                                                const mural::v1::RegisterWorkerRequest* req,
                                                mural::v1::RegisterWorkerResponse* resp) {
-  MURAL_AUTHORIZE(Role::kWorker);
+  MURAL_AUTHORIZE(Access::kWorker);
   if (req->name().size() > 128) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "a worker name is at most 128 bytes");
   }
@@ -199,7 +175,7 @@ grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
 grpc::Status WorkerServiceImpl::LeaseTasks(grpc::ServerContext* ctx,
                                            const mural::v1::LeaseTasksRequest* req,
                                            mural::v1::LeaseTasksResponse* resp) {
-  MURAL_AUTHORIZE(Role::kWorker);
+  MURAL_AUTHORIZE(Access::kWorker);
   if (req->worker_id().empty()) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "register first: no worker_id");
   }
@@ -214,14 +190,14 @@ grpc::Status WorkerServiceImpl::LeaseTasks(grpc::ServerContext* ctx,
 grpc::Status WorkerServiceImpl::RenewLease(grpc::ServerContext* ctx,
                                            const mural::v1::RenewLeaseRequest* req,
                                            mural::v1::RenewLeaseResponse*) {
-  MURAL_AUTHORIZE(Role::kWorker);
+  MURAL_AUTHORIZE(Access::kWorker);
   return ToGrpc(c_->Renew({req->task(), req->attempt(), req->token(), req->worker_id()}));
 }
 
 grpc::Status WorkerServiceImpl::ReportResult(grpc::ServerContext* ctx,
                                              const mural::v1::ReportResultRequest* req,
                                              mural::v1::ReportResultResponse* resp) {
-  MURAL_AUTHORIZE(Role::kWorker);
+  MURAL_AUTHORIZE(Access::kWorker);
   const metrics::Stopwatch took;
   absl::StatusOr<bool> accepted =
       c_->Report({req->task(), req->attempt(), req->token(), req->worker_id()}, req->result());
@@ -234,7 +210,7 @@ grpc::Status WorkerServiceImpl::ReportResult(grpc::ServerContext* ctx,
 grpc::Status WorkerServiceImpl::ReportResults(grpc::ServerContext* ctx,
                                               const mural::v1::ReportResultsRequest* req,
                                               mural::v1::ReportResultsResponse* resp) {
-  MURAL_AUTHORIZE(Role::kWorker);
+  MURAL_AUTHORIZE(Access::kWorker);
   if (req->reports_size() > 256) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "at most 256 reports per call");
   }
@@ -267,14 +243,14 @@ grpc::Status WorkerServiceImpl::ReportResults(grpc::ServerContext* ctx,
 grpc::Status WorkerServiceImpl::ReleaseTask(grpc::ServerContext* ctx,
                                             const mural::v1::ReleaseTaskRequest* req,
                                             mural::v1::ReleaseTaskResponse*) {
-  MURAL_AUTHORIZE(Role::kWorker);
+  MURAL_AUTHORIZE(Access::kWorker);
   return ToGrpc(c_->Release({req->task(), req->attempt(), req->token(), req->worker_id()}));
 }
 
 grpc::Status WorkerServiceImpl::GetPlan(grpc::ServerContext* ctx,
                                         const mural::v1::GetPlanRequest* req,
                                         mural::v1::GetPlanResponse* resp) {
-  MURAL_AUTHORIZE(Role::kWorker);
+  MURAL_AUTHORIZE(Access::kWorker);
   absl::StatusOr<std::string> text = c_->Plan(req->hash());
   if (!text.ok()) return ToGrpc(text.status());
   resp->set_text(*std::move(text));
@@ -284,7 +260,7 @@ grpc::Status WorkerServiceImpl::GetPlan(grpc::ServerContext* ctx,
 grpc::Status WorkerServiceImpl::GetJobSpec(grpc::ServerContext* ctx,
                                            const mural::v1::GetJobSpecRequest* req,
                                            mural::v1::GetJobSpecResponse* resp) {
-  MURAL_AUTHORIZE(Role::kWorker);
+  MURAL_AUTHORIZE(Access::kWorker);
   absl::StatusOr<mural::v1::ExperimentSpec> spec = c_->JobSpec(req->job());
   if (!spec.ok()) return ToGrpc(spec.status());
   *resp->mutable_spec() = *std::move(spec);

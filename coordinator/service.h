@@ -1,8 +1,10 @@
 // The coordinator's gRPC face: UserService and WorkerService over a Coordinator, with
-// bearer-token authentication in two roles. Every call must carry `authorization: Bearer
-// TOKEN`; no token or an unknown one is UNAUTHENTICATED, a worker token on a user method
-// (or the reverse) PERMISSION_DENIED, and neither reaches the Coordinator, so neither
-// changes anything. The check runs in each method, before anything else: gRPC's auth
+// bearer-token authentication in three roles (coordinator/auth.h). Every call must carry
+// `authorization: Bearer TOKEN`; no token or an unknown one is UNAUTHENTICATED, a worker
+// token on a user method (or the reverse) PERMISSION_DENIED, and so is a viewer token on
+// SubmitJob or CancelJob (a viewer may call GetJob, ListJobs, WatchJob, GetReport,
+// DownloadPlan and ListWorkers); none of them reaches the Coordinator, so none changes
+// anything. The check runs in each method, before anything else: gRPC's auth
 // metadata processor only runs with secure credentials, and tokens must hold over
 // plaintext loopback too.
 #ifndef MURAL_COORDINATOR_SERVICE_H_
@@ -10,15 +12,12 @@
 
 #include <string>
 
+#include "coordinator/auth.h"
 #include "coordinator/coordinator.h"
 #include "coordinator/metrics.h"
 #include "mural/v1/cluster.grpc.pb.h"
 
 namespace mural::coordinator {
-
-struct Tokens {
-  std::string user, worker;
-};
 
 class UserServiceImpl final : public mural::v1::UserService::Service {
  public:

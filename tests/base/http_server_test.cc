@@ -57,6 +57,49 @@ TEST(HttpServerTest, HandlersSeeTheRequestsHeaders) {
   EXPECT_TRUE(seen);
 }
 
+TEST(HttpServerTest, PostPrefixRoutesBodiesAndResponseHeaders) {
+  HttpServer s;
+  s.Get("/api/v1/jobs", [](const HttpServer::Request&) {
+    return HttpServer::Response{.body = "list"};
+  });
+  s.Get(
+      "/api/v1/jobs/",
+      [](const HttpServer::Request& r) { return HttpServer::Response{.body = "one " + r.path}; },
+      HttpServer::Match::kPrefix);
+  s.Post("/login", [](const HttpServer::Request& r) {
+    return HttpServer::Response{.status = 303,
+                                .body = r.body + " " + r.Header("x-csrf-token"),
+                                .headers = {{"Set-Cookie", "a=b; HttpOnly"}, {"Location", "/"}}};
+  });
+  ASSERT_THAT(s.Start({.address = "127.0.0.1:0"}), IsOk());
+  httplib::Client c("127.0.0.1", s.port());
+  httplib::Result list = c.Get("/api/v1/jobs");
+  ASSERT_TRUE(list);
+  EXPECT_EQ(list->body, "list");
+  httplib::Result one = c.Get("/api/v1/jobs/7/report");
+  ASSERT_TRUE(one);
+  EXPECT_EQ(one->body, "one /api/v1/jobs/7/report");
+  // The prefix is literal: no other path starts with it.
+  httplib::Result other = c.Get("/api/v1/jobsx");
+  ASSERT_TRUE(other);
+  EXPECT_EQ(other->status, 404);
+  // Header names are matched whatever their case; the response's headers are sent.
+  httplib::Result post =
+      c.Post("/login", {{"X-CSRF-Token", "t0k"}}, "token=abc", "application/x-www-form-urlencoded");
+  ASSERT_TRUE(post);
+  EXPECT_EQ(post->status, 303);
+  EXPECT_EQ(post->body, "token=abc t0k");
+  EXPECT_EQ(post->get_header_value("Set-Cookie"), "a=b; HttpOnly");
+  EXPECT_EQ(post->get_header_value("Location"), "/");
+  // A GET route takes no POST, and the reverse.
+  httplib::Result wrong = c.Post("/api/v1/jobs", "", "text/plain");
+  ASSERT_TRUE(wrong);
+  EXPECT_EQ(wrong->status, 404);
+  httplib::Result get_login = c.Get("/login");
+  ASSERT_TRUE(get_login);
+  EXPECT_EQ(get_login->status, 404);
+}
+
 TEST(HttpServerTest, ATakenPortIsUnavailableAndABadAddressInvalid) {
   HttpServer first;
   ASSERT_THAT(first.Start({.address = "127.0.0.1:0"}), IsOk());

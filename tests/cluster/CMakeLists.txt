@@ -43,3 +43,15 @@ add_test(NAME prometheus_test
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(prometheus_test PROPERTIES LABELS "prometheus;system"
   SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+# The dashboard in a real headless Chromium (Debian's chromium and chromium-driver, driven by
+# python3-selenium): log in (a wrong token gets the login page), progress advancing, the end
+# with report.json's success rates, merged.mpl downloaded through the page byte for byte
+# `mural job download`'s, a viewer that cannot cancel. Screenshots into the build tree
+# (docs/images/ holds the ones the docs show). Without them: exit 77 (skipped, the reason).
+add_test(NAME dashboard_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dashboard_test.py
+    $<TARGET_FILE:mural> $<TARGET_FILE:mural-coordinator> $<TARGET_FILE:mural-worker>
+    --screenshots ${CMAKE_BINARY_DIR}/dashboard-screenshots
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(dashboard_test PROPERTIES LABELS "browser;system"
+  SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)

@@ -196,6 +196,27 @@ TEST_P(CoordinatorTest, EveryTrialIsAcceptedExactlyOnce) {
                        report.success_rate.at(phase).at(count.opponents()))
           << phase << " " << count.opponents();
     }
+    // RL's running curve ends at the count's totals and, at every round's end, is the
+    // report's running success rate at that trial (within a round, pieces run at once).
+    if (phase != "rl") {
+      EXPECT_EQ(count.curve_size(), 0) << phase;
+      continue;
+    }
+    ASSERT_GT(count.curve_size(), 0) << count.opponents();
+    EXPECT_EQ(count.curve(count.curve_size() - 1).done(), count.done());
+    EXPECT_EQ(count.curve(count.curve_size() - 1).successes(), count.successes());
+    const std::vector<double>& curve = report.rl_curves.at(count.opponents());
+    int checked = 0;
+    for (const auto& point : count.curve()) {
+      ASSERT_GE(point.done(), 1);
+      ASSERT_LE(point.done(), static_cast<int>(curve.size()));
+      if (point.done() % GetParam().rl_round_size != 0) continue;
+      EXPECT_DOUBLE_EQ(static_cast<double>(point.successes()) / point.done(),
+                       curve[point.done() - 1])
+          << count.opponents() << " at " << point.done();
+      ++checked;
+    }
+    EXPECT_GT(checked, 0);
   }
   EXPECT_GT(end->cases_size(), 0);
   EXPECT_EQ(end->eta_seconds(), 0);
