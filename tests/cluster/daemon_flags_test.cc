@@ -56,6 +56,7 @@ TEST_F(DaemonFlagsTest, HelpListsEveryFlagWithItsHelpAndDefault) {
         "--user-token-file",
         "--worker-token-file",
         "--backup",
+        "--viewer-token-file",
         "--lease-seconds",
         "--max-attempts",
         "--task-trials",
