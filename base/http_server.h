@@ -13,8 +13,8 @@
 // Routes are paths served for GET (and HEAD) or POST, added before Start: exact paths, or
 // with Match::kPrefix every path that starts with the given one (the handler reads the rest
 // from Request::path); the first route added that matches wins. Any other path is 404, as
-// cpp-httplib answers it. Request bodies are bounded at 1 MiB (413 beyond). Handlers run on the server's
-// threads (Options::threads), several at once: they must be thread-safe. Who may listen
+// cpp-httplib answers it. Request bodies are bounded at 1 MiB (413 beyond). Handlers run on the
+// server's threads (Options::threads), several at once: they must be thread-safe. Who may listen
 // where (loopback, TLS) is the caller's rule, not this class's. The destructor stops the
 // server and waits for its threads.
 #ifndef MURAL_BASE_HTTP_SERVER_H_

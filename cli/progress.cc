@@ -59,8 +59,8 @@ std::string RatesOf(const Job& j, Phase phase) {
   std::vector<std::string> parts;
   for (const Job::CountProgress& c : j.counts()) {
     if (c.phase() != phase || c.done() == 0) continue;
-    parts.push_back(absl::StrFormat("%d:%.2f", c.opponents(),
-                                    static_cast<double>(c.successes()) / c.done()));
+    parts.push_back(
+        absl::StrFormat("%d:%.2f", c.opponents(), static_cast<double>(c.successes()) / c.done()));
   }
   return absl::StrJoin(parts, " ");
 }
@@ -191,8 +191,7 @@ void ProgressRenderer::Observe(const Job& job, absl::Time now) {
   }
 }
 
-std::optional<double> ProgressRenderer::RateOf(const Job::PhaseProgress& p,
-                                               absl::Time now) const {
+std::optional<double> ProgressRenderer::RateOf(const Job::PhaseProgress& p, absl::Time now) const {
   auto it = phases_.find(p.phase());
   if (it == phases_.end() || !it->second.moving) return std::nullopt;
   const double secs = absl::ToDoubleSeconds(now - it->second.since);
@@ -211,7 +210,8 @@ std::string ProgressRenderer::Update(const Job& job) {
       return json.ok() ? *json + "\n" : "";
     }
     case ProgressMode::kBars:
-      if (!state_shown_ || *state_shown_ != job.state() || now - drawn_at_ >= options_.redraw_interval) {
+      if (!state_shown_ || *state_shown_ != job.state() ||
+          now - drawn_at_ >= options_.redraw_interval) {
         return Draw(now);
       }
       stale_ = true;
@@ -251,7 +251,8 @@ std::string ProgressRenderer::Draw(absl::Time now) {
   // does not change as rates appear.
   std::map<Phase, int> per_phase;
   int counts = job.opponent_counts_size();
-  for (const Job::CountProgress& c : job.counts()) counts = std::max(counts, ++per_phase[c.phase()]);
+  for (const Job::CountProgress& c : job.counts())
+    counts = std::max(counts, ++per_phase[c.phase()]);
   const int fixed = 49 + 2 * digits;
   const int rates = counts > 0 ? 2 + 7 * counts - 1 : 0;
   const int cells = std::clamp(width - fixed - rates, 10, 30);
@@ -264,10 +265,10 @@ std::string ProgressRenderer::Draw(absl::Time now) {
       pace = absl::StrFormat("%.0f trials/s", *rate);
       eta = "ETA " + FormatDuration((p.total() - p.done()) / *rate);
     }
-    lines.push_back(StripTrailingSpaces(absl::StrFormat(
-        "  %-9s %s %*d/%-*d %4s  %15s  %-9s  %s", experiment::PhaseName(p.phase()),
-        Bar(p, cells, options_.unicode), digits, p.done(), digits, p.total(), Percent(p), pace,
-        eta, RatesOf(job, p.phase()))));
+    lines.push_back(StripTrailingSpaces(
+        absl::StrFormat("  %-9s %s %*d/%-*d %4s  %15s  %-9s  %s", experiment::PhaseName(p.phase()),
+                        Bar(p, cells, options_.unicode), digits, p.done(), digits, p.total(),
+                        Percent(p), pace, eta, RatesOf(job, p.phase()))));
   }
   std::string out = drawn_ > 0 ? Up(drawn_) : "";
   for (const std::string& line : lines) {
@@ -287,8 +288,8 @@ std::string ProgressRenderer::Lines(absl::Time now, bool force) {
   for (const Job::PhaseProgress& p : job.progress()) {
     PhaseSeen& s = phases_[p.phase()];
     if (p.done() == s.printed || (s.printed < 0 && p.done() == 0)) continue;
-    const bool due = force || Complete(p) || s.printed < 0 ||
-                     now - s.printed_at >= options_.line_interval;
+    const bool due =
+        force || Complete(p) || s.printed < 0 || now - s.printed_at >= options_.line_interval;
     if (!due) continue;
     std::vector<std::string> parts = {absl::StrFormat(
         "%s %d/%d %s", experiment::PhaseName(p.phase()), p.done(), p.total(), Percent(p))};

@@ -86,11 +86,11 @@ class ProgressRenderer {
  private:
   // What the renderer saw of one phase: where its rate is measured from, what it printed.
   struct PhaseSeen {
-    absl::Time since;          // the last time it was seen not moving, then fixed
-    int done_since = 0;        // its trials done then
-    bool moving = false;       // seen to advance since first seen
-    int printed = -1;          // kLines: trials done in its last line (-1: none yet)
-    absl::Time printed_at;     // kLines: that line's time
+    absl::Time since;       // the last time it was seen not moving, then fixed
+    int done_since = 0;     // its trials done then
+    bool moving = false;    // seen to advance since first seen
+    int printed = -1;       // kLines: trials done in its last line (-1: none yet)
+    absl::Time printed_at;  // kLines: that line's time
   };
 
   void Observe(const mural::v1::Job& job, absl::Time now);
@@ -102,9 +102,9 @@ class ProgressRenderer {
   Clock* const clock_;
   std::optional<mural::v1::Job> job_;  // the last update
   std::map<experiment::Phase, PhaseSeen> phases_;
-  int drawn_ = 0;             // kBars: lines of the last drawing
-  bool stale_ = false;        // kBars: an update not drawn yet
-  absl::Time drawn_at_;       // kBars: the last drawing's time
+  int drawn_ = 0;                                    // kBars: lines of the last drawing
+  bool stale_ = false;                               // kBars: an update not drawn yet
+  absl::Time drawn_at_;                              // kBars: the last drawing's time
   std::optional<experiment::JobState> state_shown_;  // the state last drawn or printed
 };
 

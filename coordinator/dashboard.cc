@@ -31,12 +31,14 @@ constexpr char kPagePolicy[] =
     "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self'; "
     "connect-src 'self'; form-action 'self'; base-uri 'none'; frame-ancestors 'none'";
 
-// Headers every answer carries: nothing cached, sniffed, framed or referred.
+// Headers every answer carries: nothing cached, sniffed or framed, no referrer to other
+// sites. (same-origin, not no-referrer: under no-referrer Chromium sends "Origin: null" with
+// the page's own form posts, which CheckPost would refuse.)
 void Harden(Response& r) {
   r.headers.emplace_back("Cache-Control", "no-store");
   r.headers.emplace_back("X-Content-Type-Options", "nosniff");
   r.headers.emplace_back("X-Frame-Options", "DENY");
-  r.headers.emplace_back("Referrer-Policy", "no-referrer");
+  r.headers.emplace_back("Referrer-Policy", "same-origin");
 }
 
 Response Html(int status, std::string body) {
@@ -118,7 +120,8 @@ std::string HtmlEscape(absl::string_view s) {
 // malformed.
 std::optional<std::string> FormField(absl::string_view body, absl::string_view name) {
   for (absl::string_view pair : absl::StrSplit(body, '&')) {
-    std::pair<absl::string_view, absl::string_view> kv = absl::StrSplit(pair, absl::MaxSplits('=', 1));
+    std::pair<absl::string_view, absl::string_view> kv =
+        absl::StrSplit(pair, absl::MaxSplits('=', 1));
     if (kv.first != name) continue;
     std::string out;
     for (size_t i = 0; i < kv.second.size(); ++i) {
@@ -193,9 +196,11 @@ absl::StatusOr<int64_t> JobId(absl::string_view text) {
 Dashboard::Dashboard(Coordinator* coordinator, Options options)
     : c_(coordinator), options_(std::move(options)) {}
 
-std::string Dashboard::NewSecret() {
-  const std::function<uint64_t()>& random = options_.random ? options_.random : RandomToken;
-  return absl::StrFormat("%016x%016x", random(), random());
+std::string Dashboard::NewSecretLocked() {
+  // options_.random is called, never copied: a copy would restart a test's sequence.
+  const auto next = [this] { return options_.random ? options_.random() : RandomToken(); };
+  const uint64_t high = next();
+  return absl::StrFormat("%016x%016x", high, next());
 }
 
 void Dashboard::Install(HttpServer& http) {
@@ -213,8 +218,10 @@ void Dashboard::Install(HttpServer& http) {
     });
   }
   http.Get("/api/v1/session", [this](const Request& r) { return SessionInfo(r); });
-  http.Get("/api/v1/", [this](const Request& r) { return Get(r); }, HttpServer::Match::kPrefix);
-  http.Post("/api/v1/", [this](const Request& r) { return Post(r); }, HttpServer::Match::kPrefix);
+  http.Get(
+      "/api/v1/", [this](const Request& r) { return Get(r); }, HttpServer::Match::kPrefix);
+  http.Post(
+      "/api/v1/", [this](const Request& r) { return Post(r); }, HttpServer::Match::kPrefix);
 }
 
 Dashboard::Caller Dashboard::Identify(const Request& r) {
@@ -264,22 +271,26 @@ Response Dashboard::Page(const Request& r) {
 }
 
 Response Dashboard::LoginPage(int status, const std::string& message) {
-  return Html(status, absl::StrReplaceAll(web::kLoginHtml, {{"<!--message-->", HtmlEscape(message)}}));
+  return Html(status,
+              absl::StrReplaceAll(web::kLoginHtml, {{"<!--message-->", HtmlEscape(message)}}));
 }
 
 Response Dashboard::Login(const Request& r) {
-  if (absl::Status s = CheckPost(r, Caller{}); !s.ok()) return LoginPage(403, std::string(s.message()));
+  if (absl::Status s = CheckPost(r, Caller{}); !s.ok())
+    return LoginPage(403, std::string(s.message()));
   const std::optional<std::string> token = FormField(r.body, "token");
-  const Role role = token ? RoleOf(options_.tokens, absl::StripAsciiWhitespace(*token)) : Role::kNone;
+  const Role role =
+      token ? RoleOf(options_.tokens, absl::StripAsciiWhitespace(*token)) : Role::kNone;
   if (role != Role::kUser && role != Role::kViewer) {
     spdlog::warn("dashboard: login refused from {}: {}", r.remote_addr,
                  role == Role::kWorker ? "a worker token" : "unknown token");
-    return LoginPage(401, role == Role::kWorker ? "a worker token cannot open the dashboard"
-                                                : "unknown token");
+    return LoginPage(
+        401, role == Role::kWorker ? "a worker token cannot open the dashboard" : "unknown token");
   }
-  const std::string id = NewSecret();
+  std::string id;
   {
     absl::MutexLock lock(&mu_);
+    id = NewSecretLocked();
     const absl::Time now = options_.clock->Now();
     std::erase_if(sessions_, [&](const auto& s) { return s.second.expires <= now; });
     while (sessions_.size() >= options_.max_sessions) {
@@ -289,7 +300,7 @@ Response Dashboard::Login(const Request& r) {
       }
       sessions_.erase(oldest);
     }
-    sessions_[id] = Session{role, NewSecret(), now + options_.session_ttl};
+    sessions_[id] = Session{role, NewSecretLocked(), now + options_.session_ttl};
   }
   spdlog::info("dashboard: {} logged in from {}", RoleName(role), r.remote_addr);
   Response out{.status = 303, .content_type = "text/plain; charset=utf-8", .body = "logged in\n"};
@@ -311,8 +322,9 @@ Response Dashboard::Logout(const Request& r) {
     sessions_.erase(caller.session);
   }
   Response out{.status = 200, .content_type = kJson, .body = "{}\n"};
-  out.headers.emplace_back("Set-Cookie", absl::StrCat(kCookie, "=; Path=/; HttpOnly; "
-                                                               "SameSite=Strict; Max-Age=0"));
+  out.headers.emplace_back("Set-Cookie", absl::StrCat(kCookie,
+                                                      "=; Path=/; HttpOnly; "
+                                                      "SameSite=Strict; Max-Age=0"));
   Harden(out);
   return out;
 }
@@ -337,7 +349,7 @@ absl::Status Dashboard::CheckPost(const Request& r, const Caller& caller) {
 Response Dashboard::SessionInfo(const Request& r) {
   const Caller caller = Identify(r);
   if (absl::Status s = caller.role == Role::kNone ? absl::UnauthenticatedError(caller.why)
-                                                   : Permit(caller.role, Access::kRead);
+                                                  : Permit(caller.role, Access::kRead);
       !s.ok()) {
     return Error(s);
   }
@@ -351,7 +363,7 @@ Response Dashboard::SessionInfo(const Request& r) {
 Response Dashboard::Get(const Request& r) {
   const Caller caller = Identify(r);
   if (absl::Status s = caller.role == Role::kNone ? absl::UnauthenticatedError(caller.why)
-                                                   : Permit(caller.role, Access::kRead);
+                                                  : Permit(caller.role, Access::kRead);
       !s.ok()) {
     if (s.code() == absl::StatusCode::kPermissionDenied) {
       spdlog::warn("dashboard: refused GET {} from {}: {}", QuoteInput(r.path), r.remote_addr,
@@ -411,9 +423,11 @@ Response Dashboard::Files(int64_t job, const std::string& name) {
   absl::StatusOr<std::string> text = c_->Output(job, name);
   if (!text.ok()) return Error(text.status());
   Response out{.status = 200, .content_type = ContentTypeOf(name), .body = *std::move(text)};
-  out.headers.emplace_back("Content-Disposition", absl::StrCat("attachment; filename=\"", name, "\""));
+  out.headers.emplace_back("Content-Disposition",
+                           absl::StrCat("attachment; filename=\"", name, "\""));
   // Opened on its own (curves.svg), a file runs nothing.
-  out.headers.emplace_back("Content-Security-Policy", "default-src 'none'; style-src 'unsafe-inline'; sandbox");
+  out.headers.emplace_back("Content-Security-Policy",
+                           "default-src 'none'; style-src 'unsafe-inline'; sandbox");
   Harden(out);
   return out;
 }

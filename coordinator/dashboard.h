@@ -67,6 +67,7 @@ class Dashboard {
     // Where session expiry reads the time: a ManualClock in tests.
     Clock* clock = Clock::Real();
     // Random 64-bit values for session ids and CSRF tokens (two each): the kernel's.
+    // Called with the dashboard's lock held.
     std::function<uint64_t()> random = nullptr;
   };
 
@@ -102,7 +103,8 @@ class Dashboard {
   // OK when `caller` may post: a CSRF token that matches its session's (cookie callers)
   // and an Origin, if sent, of this server.
   absl::Status CheckPost(const HttpServer::Request& r, const Caller& caller);
-  std::string NewSecret();
+  // 128 random bits in hex (options_.random, called under mu_: it need not be thread-safe).
+  std::string NewSecretLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   Coordinator* const c_;
   const Options options_;

@@ -59,9 +59,8 @@ TEST(HttpServerTest, HandlersSeeTheRequestsHeaders) {
 
 TEST(HttpServerTest, PostPrefixRoutesBodiesAndResponseHeaders) {
   HttpServer s;
-  s.Get("/api/v1/jobs", [](const HttpServer::Request&) {
-    return HttpServer::Response{.body = "list"};
-  });
+  s.Get("/api/v1/jobs",
+        [](const HttpServer::Request&) { return HttpServer::Response{.body = "list"}; });
   s.Get(
       "/api/v1/jobs/",
       [](const HttpServer::Request& r) { return HttpServer::Response{.body = "one " + r.path}; },

@@ -87,8 +87,8 @@ TEST(LocalJobTest, CountsTrialsAndSuccessesAndThePace) {
   EXPECT_EQ(CountOf(j, Phase::PHASE_TRAIN, 3).done(), 2);
   EXPECT_EQ(CountOf(j, Phase::PHASE_TRAIN, 3).successes(), 1);
   EXPECT_EQ(CountOf(j, Phase::PHASE_TRAIN, 1).done(), 0);
-  EXPECT_DOUBLE_EQ(j.trials_per_second(), 1.0);   // 2 trials in 2 s
-  EXPECT_DOUBLE_EQ(j.eta_seconds(), 248.0);       // 250 trials in all
+  EXPECT_DOUBLE_EQ(j.trials_per_second(), 1.0);  // 2 trials in 2 s
+  EXPECT_DOUBLE_EQ(j.eta_seconds(), 248.0);      // 250 trials in all
   // A trial of no listed count (not the spec's) changes nothing.
   Finish(job, Phase::PHASE_TRAIN, 9, 0, true);
   EXPECT_EQ(seen.size(), 3u);
@@ -109,10 +109,9 @@ TEST(LocalJobTest, TrainingMergingApplicationDone) {
   EXPECT_EQ(job.job().state(), JobState::JOB_STATE_APPLICATION);
   clock.Advance(absl::Seconds(1));
   job.End(absl::OkStatus());
-  EXPECT_EQ(states, (std::vector<JobState>{JobState::JOB_STATE_TRAINING,
-                                           JobState::JOB_STATE_MERGING,
-                                           JobState::JOB_STATE_APPLICATION,
-                                           JobState::JOB_STATE_DONE}));
+  EXPECT_EQ(states,
+            (std::vector<JobState>{JobState::JOB_STATE_TRAINING, JobState::JOB_STATE_MERGING,
+                                   JobState::JOB_STATE_APPLICATION, JobState::JOB_STATE_DONE}));
   EXPECT_EQ(job.job().eta_seconds(), 0);  // ended
   EXPECT_DOUBLE_EQ(job.job().trials_per_second(), 51.0);
 }

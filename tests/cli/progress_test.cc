@@ -198,8 +198,9 @@ TEST(ProgressBarsTest, APhaseWithNothingToDoHasNoPercentNorEta) {
             "empty (P, scale 1): training\033[K\n"
             "  train     [..........] 0/0    -\033[K\n");
   clock.Advance(absl::Seconds(5));
-  EXPECT_EQ(r.Update(j), "\033[2Aempty (P, scale 1): training\033[K\n"
-                         "  train     [..........] 0/0    -\033[K\n");
+  EXPECT_EQ(r.Update(j),
+            "\033[2Aempty (P, scale 1): training\033[K\n"
+            "  train     [..........] 0/0    -\033[K\n");
 }
 
 TEST(ProgressLinesTest, APhaseLineAtMostEverySecondAndTheJobLineLast) {
@@ -284,7 +285,7 @@ TEST(ProgressJsonTest, OneLineOfTheJobPerUpdate) {
             "\"progress\":[{\"phase\":\"PHASE_TRAIN\",\"done\":10,\"total\":50}],"
             "\"roles\":[\"A\"],\"opponent_counts\":[1],"
             "\"counts\":[{\"phase\":\"PHASE_TRAIN\",\"opponents\":1,\"done\":10,\"total\":10,"
-            "\"successes\":9}],"
+            "\"successes\":9,\"curve\":[]}],"
             "\"active_workers\":0,\"trials_per_second\":0,\"eta_seconds\":0,\"cases\":[]}\n");
   Job back;
   ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(line, &back).ok());

@@ -2,8 +2,9 @@
 """The coordinator's dashboard in a real headless Chromium (docs/monitoring.md#the-dashboard).
 
 The test starts, on loopback with ports the system picks, a mural-coordinator (--http-listen
-127.0.0.1:0, a user, a worker and a viewer token) and a mural-worker with one thread, submits
-a small Singlepass job with `mural job submit`, and drives Debian's chromium through
+127.0.0.1:0, a user, a worker and a viewer token), submits a small Singlepass job with
+`mural job submit`, starts a mural-worker with one thread once the page shows the job
+waiting, and drives Debian's chromium through
 chromedriver with python3-selenium:
   * a wrong token typed into the login form gets the login form again, saying why;
   * the user's token logs in (the session cookie); the job list shows the job;
@@ -44,7 +45,7 @@ import urllib.request
 
 SKIP = 77
 SPEC = "plans/experiments/singlepass.textpb"
-SCALE = "0.04"  # 1,000 trials: long enough on one thread to watch it advance
+SCALE = "0.2"  # 5,000 trials: some seconds on one thread, polled once a second
 CHROMIUM = "/usr/bin/chromium"
 CHROMEDRIVER = "/usr/bin/chromedriver"
 
@@ -209,6 +210,13 @@ class Test:
         self.daemons.append(d)
         return d
 
+    def start_worker(self):
+        worker = self.start("worker", [
+            self.worker_bin, "--coordinator", self.address, "--token-file",
+            self.path("worker.token"), "--threads", "1", "--name", "dashboard-test-worker"])
+        worker.wait_for(r"registered with")
+        return worker
+
     def job(self, args, token="user", check=True):
         r = subprocess.run([self.mural, "job"] + args + ["--coordinator", self.address,
                                                          "--token-file", self.path(token + ".token")],
@@ -250,10 +258,6 @@ class Test:
         self.address = coordinator.wait_for(r"listening on (127\.0\.0\.1:\d+)").group(1)
         http = coordinator.wait_for(r"http on (127\.0\.0\.1:\d+)").group(1)
         self.base = f"http://{http}"
-        worker = self.start("worker", [
-            self.worker_bin, "--coordinator", self.address, "--token-file",
-            self.path("worker.token"), "--threads", "1", "--name", "dashboard-test-worker"])
-        worker.wait_for(r"registered with")
         print(f"coordinator {self.address}, dashboard {self.base}")
 
         downloads = self.path("downloads")
@@ -276,10 +280,13 @@ class Test:
         self.login(self.tokens["user"])
         until("the job in the list", lambda: b.find(f'#jobs tr[data-job="{job_id}"]'))
         until("the user's role shown", lambda: b.text("#who") == "logged in as user")
-        until("progress in the list", lambda: "/" in (b.text(f'#jobs tr[data-job="{job_id}"]') or ""))
-        self.shot("dashboard-jobs.png")
 
+        # The worker starts once the page shows the job waiting, so the page sees it move
+        # however fast the trials run.
         d.get(f"{self.base}/#/jobs/{job_id}")
+        until("the job page waiting in training", lambda: b.text("#job-state") == "training"
+              and (b.text("#job-done") or "").startswith("0 /"))
+        worker = self.start_worker()
         first = until("a trial count on the job page", lambda: (
             lambda t: t if t and not t.startswith("0 /") else None)(b.text("#job-done")))
         if b.text("#job-state") in ("done", "failed", "cancelled"):
@@ -289,6 +296,11 @@ class Test:
         second = until("progress advancing", lambda: (
             lambda t: t if t and t != first else None)(b.text("#job-done")), timeout=120)
         print(f"progress advances: {first!r} then {second!r}")
+        d.get(f"{self.base}/#/")
+        until("progress in the list", lambda: "/" in (b.text(f'#jobs tr[data-job="{job_id}"]') or ""))
+        until("the worker in the list", lambda: "dashboard-test-worker" in (b.text("#workers") or ""))
+        self.shot("dashboard-jobs.png")
+        d.get(f"{self.base}/#/jobs/{job_id}")
         # The running page once RL has begun (its curves drawn), if the job is still running.
         until("RL under way or the job ended", lambda: b.find("#curves polyline")
               or b.text("#job-state") in ("done", "failed", "cancelled"), timeout=240)
@@ -337,7 +349,10 @@ class Test:
                           f"`mural job download`'s ({len(cli_bytes)} bytes)")
         print(f"merged.mpl from the page = `mural job download`'s, {len(cli_bytes)} bytes")
 
-        # The viewer: reads a running job, cannot cancel it.
+        # The viewer: reads a running job, cannot cancel it. No worker runs it, so it is still
+        # running when the user cancels it.
+        if worker.stop() != 0:
+            raise Failure(f"the worker exited {worker.proc.returncode} on SIGTERM")
         b.find("#logout")[0].click()
         until("the login page after logging out", lambda: b.find("form#login"))
         second_job = self.job(["submit", SPEC, "--scale", SCALE]).stdout.split()[-1]
@@ -374,7 +389,7 @@ class Test:
 
         b.quit()
         self.browser = None
-        for dmn in (worker, coordinator):
+        for dmn in (coordinator,):
             code = dmn.stop()
             if code != 0:
                 raise Failure(f"{dmn.name} exited {code} on SIGTERM")

@@ -29,9 +29,7 @@ constexpr char kUser[] = "user-token-for-tests-0123456789";
 constexpr char kWorker[] = "worker-token-for-tests-0123456789";
 constexpr char kViewer[] = "viewer-token-for-tests-0123456789";
 
-httplib::Headers Bearer(const std::string& token) {
-  return {{"Authorization", "Bearer " + token}};
-}
+httplib::Headers Bearer(const std::string& token) { return {{"Authorization", "Bearer " + token}}; }
 
 std::string ProtoJson(const google::protobuf::Message& m) {
   google::protobuf::util::JsonPrintOptions o;
@@ -103,15 +101,16 @@ class DashboardTest : public ::testing::Test {
     r.plan = testing::SinglepassPlan();
     absl::StatusOr<int64_t> id = store_->CreateJob(r);
     EXPECT_THAT(id, IsOk());
-    for (const auto& [name, text] : outputs_) EXPECT_THAT(store_->PutOutput(*id, name, text), IsOk());
+    for (const auto& [name, text] : outputs_)
+      EXPECT_THAT(store_->PutOutput(*id, name, text), IsOk());
     EXPECT_THAT(store_->SetJobState(*id, experiment::JobState::JOB_STATE_DONE), IsOk());
     return *id;
   }
 
   // Logs in with `token`: the session cookie ("mural_session=ID"), "" when refused.
   std::string Login(const std::string& token) {
-    httplib::Result r = client_->Post("/login", {{"Origin", "http://" + host_}},
-                                      "token=" + token, "application/x-www-form-urlencoded");
+    httplib::Result r = client_->Post("/login", {{"Origin", "http://" + host_}}, "token=" + token,
+                                      "application/x-www-form-urlencoded");
     if (!r || r->status != 303) return "";
     const std::string set = r->get_header_value("Set-Cookie");
     return set.substr(0, set.find(';'));
@@ -184,7 +183,9 @@ TEST_F(DashboardTest, JsonBodiesAreTheProtosJson) {
     EXPECT_EQ(list->get_header_value("Content-Type"), "application/json");
     EXPECT_EQ(list->get_header_value("Cache-Control"), "no-store");
     mural::v1::ListJobsResponse want;
-    for (const mural::v1::Job& j : *coordinator_->ListJobs()) *want.add_jobs() = j;
+    const absl::StatusOr<std::vector<mural::v1::Job>> jobs = coordinator_->ListJobs();
+    ASSERT_THAT(jobs, IsOk());
+    for (const mural::v1::Job& j : *jobs) *want.add_jobs() = j;
     EXPECT_EQ(list->body, ProtoJson(want));
     const auto parsed = FromJson<mural::v1::ListJobsResponse>(list->body);
     ASSERT_EQ(parsed.jobs_size(), 2);
@@ -208,7 +209,8 @@ TEST_F(DashboardTest, JsonBodiesAreTheProtosJson) {
     EXPECT_EQ(workers->status, 200);
     EXPECT_EQ(workers->body, "{\"workers\":[]}\n");
 
-    httplib::Result report = client_->Get(absl::StrCat("/api/v1/jobs/", done, "/report"), Bearer(token));
+    httplib::Result report =
+        client_->Get(absl::StrCat("/api/v1/jobs/", done, "/report"), Bearer(token));
     ASSERT_TRUE(report);
     ASSERT_EQ(report->status, 200);
     const auto r = FromJson<mural::v1::Report>(report->body);
@@ -238,7 +240,8 @@ TEST_F(DashboardTest, FilesAreDownloadsOfTheJobsOutputs) {
               absl::StrCat("attachment; filename=\"", name, "\""));
     EXPECT_THAT(r->get_header_value("Content-Security-Policy"), HasSubstr("sandbox"));
   }
-  httplib::Result svg = client_->Get(absl::StrCat("/api/v1/jobs/", done, "/files/curves.svg"), Bearer(kUser));
+  httplib::Result svg =
+      client_->Get(absl::StrCat("/api/v1/jobs/", done, "/files/curves.svg"), Bearer(kUser));
   EXPECT_EQ(svg->get_header_value("Content-Type"), "image/svg+xml");
   // Names that are no output's, and outputs the job does not have.
   for (const char* bad : {"spec.textpb", "rl-A-9opp.mpl", "rl--1opp.mpl", "rl-A;B-1opp.mpl",
@@ -246,8 +249,9 @@ TEST_F(DashboardTest, FilesAreDownloadsOfTheJobsOutputs) {
     ExpectError(client_->Get(absl::StrCat("/api/v1/jobs/", done, "/files/", bad), Bearer(kUser)),
                 404, "NOT_FOUND", "no file");
   }
-  ExpectError(client_->Get(absl::StrCat("/api/v1/jobs/", done, "/files/rl-B-2opp.mpl"), Bearer(kUser)),
-              404, "NOT_FOUND");
+  ExpectError(
+      client_->Get(absl::StrCat("/api/v1/jobs/", done, "/files/rl-B-2opp.mpl"), Bearer(kUser)), 404,
+      "NOT_FOUND");
   ExpectError(client_->Get("/api/v1/jobs/99/files/merged.mpl", Bearer(kUser)), 404, "NOT_FOUND",
               "no job 99");
 }
@@ -276,8 +280,9 @@ TEST_F(DashboardTest, AViewerReadsButCannotCancelAndAUserCan) {
 }
 
 TEST_F(DashboardTest, LoginSetsASessionCookieThatIsNotTheToken) {
-  httplib::Result r = client_->Post("/login", {{"Origin", "http://" + host_}},
-                                    absl::StrCat("token=", kUser), "application/x-www-form-urlencoded");
+  httplib::Result r =
+      client_->Post("/login", {{"Origin", "http://" + host_}}, absl::StrCat("token=", kUser),
+                    "application/x-www-form-urlencoded");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 303);
   EXPECT_EQ(r->get_header_value("Location"), "/");
@@ -318,9 +323,9 @@ TEST_F(DashboardTest, LoginSetsASessionCookieThatIsNotTheToken) {
   httplib::Result as_viewer = client_->Get("/api/v1/session", {{"Cookie", viewer}});
   EXPECT_THAT(as_viewer->body, HasSubstr("\"role\": \"viewer\""));
   // A form posted from another site is refused.
-  httplib::Result cross = client_->Post("/login", {{"Origin", "http://evil.example"}},
-                                        absl::StrCat("token=", kUser),
-                                        "application/x-www-form-urlencoded");
+  httplib::Result cross =
+      client_->Post("/login", {{"Origin", "http://evil.example"}}, absl::StrCat("token=", kUser),
+                    "application/x-www-form-urlencoded");
   ASSERT_TRUE(cross);
   EXPECT_EQ(cross->status, 403);
   EXPECT_FALSE(cross->has_header("Set-Cookie"));
@@ -338,16 +343,17 @@ TEST_F(DashboardTest, ASessionsPostsNeedItsCsrfTokenAndThisOrigin) {
   ExpectError(client_->Post(cancel, {{"Cookie", cookie}, {"X-CSRF-Token", std::string(32, '0')}},
                             "", "text/plain"),
               403, "PERMISSION_DENIED", "X-CSRF-Token");
-  ExpectError(client_->Post(cancel,
-                            {{"Cookie", cookie}, {"X-CSRF-Token", csrf}, {"Origin", "http://evil.example"}},
-                            "", "text/plain"),
-              403, "PERMISSION_DENIED", "not from this server");
+  ExpectError(
+      client_->Post(cancel,
+                    {{"Cookie", cookie}, {"X-CSRF-Token", csrf}, {"Origin", "http://evil.example"}},
+                    "", "text/plain"),
+      403, "PERMISSION_DENIED", "not from this server");
   EXPECT_NE(StateOf(id), mural::v1::JOB_STATE_CANCELLED);
   // A viewer's session with its own CSRF token is still read-only.
   const std::string viewer = Login(kViewer);
-  ExpectError(client_->Post(cancel, {{"Cookie", viewer}, {"X-CSRF-Token", Csrf(viewer)}}, "",
-                            "text/plain"),
-              403, "PERMISSION_DENIED", "read-only");
+  ExpectError(
+      client_->Post(cancel, {{"Cookie", viewer}, {"X-CSRF-Token", Csrf(viewer)}}, "", "text/plain"),
+      403, "PERMISSION_DENIED", "read-only");
   EXPECT_NE(StateOf(id), mural::v1::JOB_STATE_CANCELLED);
   httplib::Result ok = client_->Post(
       cancel, {{"Cookie", cookie}, {"X-CSRF-Token", csrf}, {"Origin", "http://" + host_}}, "",
@@ -365,8 +371,8 @@ TEST_F(DashboardTest, SessionsEndAtTheirExpiryAndAtLogout) {
   // Logout needs the session's CSRF token too.
   ExpectError(client_->Post("/logout", {{"Cookie", first}}, "", "text/plain"), 403,
               "PERMISSION_DENIED");
-  httplib::Result out =
-      client_->Post("/logout", {{"Cookie", first}, {"X-CSRF-Token", Csrf(first)}}, "", "text/plain");
+  httplib::Result out = client_->Post("/logout", {{"Cookie", first}, {"X-CSRF-Token", Csrf(first)}},
+                                      "", "text/plain");
   ASSERT_TRUE(out);
   EXPECT_EQ(out->status, 200);
   EXPECT_THAT(out->get_header_value("Set-Cookie"), HasSubstr("Max-Age=0"));

@@ -32,7 +32,8 @@ class ServiceRolesTest : public ::testing::Test {
     Coordinator::Options options;
     options.clock = &clock_;
     coordinator_ = std::make_unique<Coordinator>(store_.get(), options);
-    service_ = std::make_unique<UserServiceImpl>(coordinator_.get(), Tokens{kUser, kWorker, kViewer});
+    service_ =
+        std::make_unique<UserServiceImpl>(coordinator_.get(), Tokens{kUser, kWorker, kViewer});
     grpc::ServerBuilder builder;
     int port = 0;
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
