@@ -1,6 +1,8 @@
 #include "agent/trainer.h"
 
+#include <optional>
 #include <variant>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "agent/udp_socket.h"
@@ -29,23 +31,61 @@ absl::Status TrainerClient::SendText(const std::string& text) { return socket_->
 
 absl::StatusOr<std::string> TrainerClient::ReceiveText() { return socket_->Receive(timeout_ms_); }
 
+std::vector<std::string> TrainerClient::CommandNames(absl::string_view text) {
+  std::vector<std::string> names;
+  int depth = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '(') {
+      if (depth++ == 0) {
+        size_t end = i + 1;
+        while (end < text.size() && text[end] != ' ' && text[end] != '(' && text[end] != ')') {
+          ++end;
+        }
+        names.emplace_back(text.substr(i + 1, end - i - 1));
+      }
+    } else if (text[i] == ')' && depth > 0) {
+      --depth;
+    }
+  }
+  return names;
+}
+
 absl::StatusOr<protocol::ServerMessage> TrainerClient::Send(const std::string& command) {
   // A command the server would not understand is refused before it is sent.
   MURAL_RETURN_IF_ERROR(protocol::ParseTrainerCommands(command).status());
   MURAL_RETURN_IF_ERROR(SendText(command));
-  while (true) {
-    MURAL_ASSIGN_OR_RETURN(const std::string text, ReceiveText());
-    absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(text);
-    if (!m.ok()) continue;
-    if (const auto* r = std::get_if<protocol::Reply>(&*m)) {
+  // One reply per command but (done), in order. (ok NAME ...) answers NAME: an (ok ...) of
+  // another command is a late reply to an earlier one (it timed out) and is skipped; errors
+  // and warnings name no command and answer the oldest one waiting, but for the warning
+  // about a datagram without its NUL, which answers nothing (we never send one).
+  std::optional<protocol::ServerMessage> last;
+  for (const std::string& name : CommandNames(command)) {
+    if (name == "done") continue;
+    while (true) {
+      MURAL_ASSIGN_OR_RETURN(const std::string text, ReceiveText());
+      absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(text);
+      if (!m.ok()) continue;
+      if (const auto* v = std::get_if<protocol::GlobalView>(&*m); v && v->look) {
+        if (name != "look") continue;
+        last = *std::move(m);
+        break;
+      }
+      const auto* r = std::get_if<protocol::Reply>(&*m);
+      if (r == nullptr) continue;  // see_global with the eye on, parameters, hear
       if (r->kind == protocol::Reply::Kind::kError) {
         return absl::InvalidArgumentError(absl::StrCat("server: ", r->text));
       }
-      return m;
+      if (r->kind == protocol::Reply::Kind::kWarning) {
+        if (r->text == "message_not_null_terminated") continue;
+        return absl::FailedPreconditionError(absl::StrCat("server warning: ", r->text));
+      }
+      if (CommandNames(absl::StrCat("(", r->text, ")")).front() != name) continue;
+      last = *std::move(m);
+      break;
     }
-    if (const auto* v = std::get_if<protocol::GlobalView>(&*m); v && v->look) return m;
-    // Anything else (see_global with the eye on, parameters) is not the reply.
   }
+  if (!last) return absl::InvalidArgumentError("no trainer command that the server answers");
+  return *std::move(last);
 }
 
 absl::Status TrainerClient::MoveBall(double x, double y, double vx, double vy) {

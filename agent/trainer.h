@@ -11,8 +11,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "agent/udp_socket.h"
 #include "sim/protocol/messages.h"
 
@@ -26,10 +28,16 @@ class TrainerClient {
                                                                 int timeout_ms = 5000);
   ~TrainerClient();
 
-  // Sends one trainer command (text, checked by our codec first) and returns the reply,
-  // skipping unrelated messages (parameters, see_global). An (error ...) reply is an
-  // error status with the server's reason.
+  // Sends trainer commands (text, checked by our codec first) and returns the reply to the
+  // last one, matched to its command: `(ok move)` answers move, `(ok look ...)` look; a
+  // late `(ok ...)` of an earlier command, see_global, parameters and the server's
+  // `(warning message_not_null_terminated)` are skipped. An `(error ...)` is
+  // INVALID_ARGUMENT, any other `(warning ...)` FAILED_PRECONDITION, with the server's
+  // reason. `(done)` gets no reply; a text of (done) alone is INVALID_ARGUMENT.
   absl::StatusOr<protocol::ServerMessage> Send(const std::string& command);
+
+  // The names of a text's top-level commands: "(move (ball) 0 0)(look)" -> {move, look}.
+  static std::vector<std::string> CommandNames(absl::string_view text);
 
   absl::Status MoveBall(double x, double y, double vx = 0, double vy = 0);
   absl::Status MovePlayer(const std::string& team, int unum, double x, double y, double body_deg,

@@ -32,8 +32,13 @@ absl::StatusOr<std::unique_ptr<UdpSocket>> UdpSocket::Open(const std::string& ho
 UdpSocket::~UdpSocket() { ::close(fd_); }
 
 absl::Status UdpSocket::Send(const std::string& text) {
-  if (::sendto(fd_, text.data(), text.size(), 0, reinterpret_cast<const sockaddr*>(&server_),
-               sizeof server_) < 0) {
+  // NUL-terminated, as every Soccer Server client sends: the server answers a datagram whose
+  // last byte is not NUL with (warning message_not_null_terminated) (clients of version 8 and
+  // later), which a client would take for its command's reply.
+  std::string datagram = text;
+  datagram.push_back('\0');
+  if (::sendto(fd_, datagram.data(), datagram.size(), 0,
+               reinterpret_cast<const sockaddr*>(&server_), sizeof server_) < 0) {
     return absl::UnavailableError(absl::StrCat("send: ", std::strerror(errno)));
   }
   return absl::OkStatus();

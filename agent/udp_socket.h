@@ -20,6 +20,7 @@ class UdpSocket {
   UdpSocket(const UdpSocket&) = delete;
   UdpSocket& operator=(const UdpSocket&) = delete;
 
+  // Sends `text` and a NUL byte, one datagram.
   absl::Status Send(const std::string& text);
   // The next datagram (without its NUL terminator); kDeadlineExceeded after `timeout_ms`.
   // Later sends go to wherever it came from.

@@ -404,6 +404,10 @@ struct UdpServer::Impl {
       const ssize_t n =
           ::recvfrom(fd, buf, sizeof buf - 1, 0, reinterpret_cast<sockaddr*>(&from), &len);
       if (n < 0) return;  // EAGAIN: drained
+      // Clients end each datagram with a NUL; one that does not is still executed, after a
+      // warning to clients of version 8 and later, as rcssserver does (Player::parseMsg and
+      // Coach::parseMsg; soccer-server-facts.md).
+      const bool terminated = n > 0 && buf[n - 1] == '\0';
       std::string text(buf, static_cast<size_t>(n));
       if (size_t nul = text.find('\0'); nul != std::string::npos) text.resize(nul);
       if (fd == player_fd) {
@@ -416,6 +420,9 @@ struct UdpServer::Impl {
         for (Client& c : clients) {
           if (c.fd != fd) continue;
           c.addr = from;  // replies follow the client
+          if (!terminated && c.version >= 8 && !(c.kind == Client::Kind::kPlayer && c.gone)) {
+            Send(c, "(warning message_not_null_terminated)");
+          }
           if (c.kind == Client::Kind::kPlayer) {
             if (!c.gone) OnPlayer(c, text);
           } else if (c.kind == Client::Kind::kTrainer) {

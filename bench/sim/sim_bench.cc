@@ -94,8 +94,8 @@ class Socket {
     ::inet_pton(AF_INET, "127.0.0.1", &to_.sin_addr);
   }
   ~Socket() { ::close(fd_); }
-  void Send(const std::string& s) {
-    ::sendto(fd_, s.data(), s.size(), 0, reinterpret_cast<sockaddr*>(&to_), sizeof to_);
+  void Send(const std::string& s) {  // NUL-terminated, as Soccer Server clients send
+    ::sendto(fd_, s.c_str(), s.size() + 1, 0, reinterpret_cast<sockaddr*>(&to_), sizeof to_);
   }
   bool Receive(std::string* out, int timeout_ms) {
     pollfd p{fd_, POLLIN, 0};

@@ -17,3 +17,5 @@ mural_cc_test(NAME agent_skills_test
     skills/opponent_behaviour_test.cc
   DEPS mural::arena LABELS sim)
 mural_cc_test(NAME agent_learning_test SRCS learning_test.cc DEPS mural::agent mural::plans LABELS unit)
+# The trainer client over real UDP against a scripted server peer on loopback.
+mural_cc_test(NAME agent_trainer_test SRCS trainer_test.cc DEPS mural::agent LABELS unit)

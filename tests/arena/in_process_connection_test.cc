@@ -75,7 +75,7 @@ void SendTo(int port, const std::string& text) {
   to.sin_family = AF_INET;
   to.sin_port = htons(static_cast<uint16_t>(port));
   ::inet_pton(AF_INET, "127.0.0.1", &to.sin_addr);
-  ::sendto(fd, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
+  ::sendto(fd, text.c_str(), text.size() + 1, 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
   pollfd p{fd, POLLIN, 0};
   char buf[4096];
   if (::poll(&p, 1, 2000) > 0) (void)::recv(fd, buf, sizeof buf, 0);  // the (ok ...)

@@ -32,7 +32,8 @@ TEST(AgentCommandsTest, AnAgentProcessInterceptsABallTheTrainerRolls) {
   Child setup({"trainer", "--port", trainer_port, "(move (player Ref 1) -10 0 0)",
                "(move (ball) 0 0 0 -1.2 0)(change_mode play_on)"});
   EXPECT_EQ(setup.Line(), "(ok move)\n");
-  EXPECT_EQ(setup.Line(), "(ok move)\n");  // the datagram's first reply; its second is unread
+  // The reply to the datagram's last command (the trainer client matches each to its own).
+  EXPECT_EQ(setup.Line(), "(ok change_mode)\n");
   EXPECT_EQ(setup.Wait(), 0);
 
   EXPECT_THAT(agent.Line(), HasSubstr("mural agent: 40 cycles; believes it is at ("));

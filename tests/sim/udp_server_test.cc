@@ -40,8 +40,11 @@ class UdpClient {
   }
   ~UdpClient() { ::close(fd_); }
 
-  void Send(const std::string& text) {
-    ::sendto(fd_, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&server_),
+  // NUL-terminated, as Soccer Server clients send.
+  void Send(const std::string& text) { SendBytes(text + std::string(1, '\0')); }
+  // Exactly these bytes (a datagram without its NUL, as a careless client sends).
+  void SendBytes(const std::string& bytes) {
+    ::sendto(fd_, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&server_),
              sizeof server_);
   }
 
@@ -172,6 +175,44 @@ TEST(UdpServerTest, PlayerAndTrainerConversationInSynchMode) {
   EXPECT_THAT(*sb2, StartsWith("(sense_body 2 "));
   std::remove(config.c_str());
   ::rmdir(config.substr(0, config.rfind('/')).c_str());
+}
+
+// rcssserver executes a datagram whose last byte is not NUL, after a warning to clients of
+// version 8 and later (Player::parseMsg, Coach::parseMsg): players and the trainer alike.
+TEST(UdpServerTest, ADatagramWithoutItsNulIsExecutedAfterAWarning) {
+  ServerProcess server({"--synch"});
+  ASSERT_TRUE(server.ok());
+  UdpClient trainer(server.trainer_port());
+  trainer.Send("(init (version 15))");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(init ok)");
+  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type"));
+  trainer.SendBytes("(move (ball) 30 30)");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(warning message_not_null_terminated)");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(ok move)");
+  trainer.Send("(move (ball) 20 20)");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(ok move)");  // no warning with the NUL
+  trainer.Send("(look)");
+  EXPECT_THAT(trainer.Receive().value_or(""), HasSubstr("((b) 20 20 "));
+
+  UdpClient v15(server.player_port()), v7(server.player_port());
+  v15.Send("(init Ref (version 15))");
+  v7.Send("(init Ref (version 7))");
+  for (UdpClient* c : {&v15, &v7}) ASSERT_TRUE(c->ReceiveStartingWith("(think)"));
+  v15.SendBytes("(frobnicate 1)");
+  EXPECT_EQ(v15.Receive().value_or(""), "(warning message_not_null_terminated)");
+  EXPECT_EQ(v15.Receive().value_or(""), "(error unknown_command)");
+  v7.SendBytes("(frobnicate 1)");  // a version 7 client gets no warning
+  EXPECT_EQ(v7.Receive().value_or(""), "(error unknown_command)");
+  // The unterminated (turn 30)(done) of each is executed: the cycle ends (before kick-off
+  // the clock stands at 0), the turn counted.
+  v15.SendBytes("(turn 30)(done)");
+  EXPECT_EQ(v15.Receive().value_or(""), "(warning message_not_null_terminated)");
+  v7.SendBytes("(turn 30)(done)");
+  for (UdpClient* c : {&v15, &v7}) {
+    std::optional<std::string> sb = c->ReceiveStartingWith("(sense_body 0 ");
+    ASSERT_TRUE(sb);
+    EXPECT_THAT(*sb, HasSubstr("(turn 1)"));
+  }
 }
 
 TEST(UdpServerTest, SynchModeWaitsForEveryPlayerAndTheTrainerEye) {
