@@ -4,6 +4,6 @@ add_subdirectory(protocol)
 
 mural_cc_library(NAME sim
   SRCS params.cc world.cc trace.cc game_log.cc udp_server.cc
-  PUBLIC_DEPS mural::protocol Eigen3::Eigen absl::status absl::statusor absl::strings
+  PUBLIC_DEPS mural::protocol Eigen3::Eigen absl::status absl::statusor absl::strings absl::time absl::flat_hash_set
   DEPS mural::base
 )

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
 #include "base/status_macros.h"
 #include "sim/game_log.h"
 #include "sim/protocol/codec.h"
@@ -475,7 +476,13 @@ absl::StatusOr<std::unique_ptr<UdpServer>> UdpServer::Start(const ServerOptions&
     }
   }
   if (!options.log_path.empty()) {
-    MURAL_ASSIGN_OR_RETURN(impl->log, GameLogWriter::Open(options.log_path, options.params));
+    // The log's parameters are the server's as run: synch_mode follows --synch.
+    ServerParams logged = options.params;
+    logged.synch_mode = options.synch;
+    MURAL_ASSIGN_OR_RETURN(impl->log, GameLogWriter::Open(options.log_path, logged,
+                                                          {.random_seed = options.seed,
+                                                           .start = absl::Now(),
+                                                           .zone = absl::LocalTimeZone()}));
   }
   return std::unique_ptr<UdpServer>(new UdpServer(std::move(impl)));
 }

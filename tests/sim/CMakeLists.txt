@@ -10,3 +10,8 @@ mural_cc_test(NAME sim_game_log_test SRCS game_log_test.cc DEPS mural::sim LABEL
 mural_cc_test(NAME sim_udp_server_test SRCS udp_server_test.cc DEPS mural::sim LABELS system)
 target_compile_definitions(sim_udp_server_test PRIVATE MURAL_BIN="$<TARGET_FILE:mural>")
 add_dependencies(sim_udp_server_test mural)
+# A game log of `mural sim serve --synch --log`, read by a strict rcg v5 reader written from
+# the format's description (every line kind, 22 player slots per show, the server's names).
+add_test(NAME sim_rcg_reader_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/rcg_reader_test.py $<TARGET_FILE:mural>)
+set_tests_properties(sim_rcg_reader_test PROPERTIES LABELS "sim;system" TIMEOUT 120)

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -13,7 +14,10 @@
 #include <vector>
 
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "absl/time/civil_time.h"
+#include "absl/time/time.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/protocol/sexpr.h"
@@ -134,20 +138,51 @@ TEST_F(GameLogTest, HeaderAndParameterLines) {
   absl::StatusOr<SExpr> server = ParseSExpr(lines[1]);
   ASSERT_THAT(server, IsOk());
   EXPECT_EQ(server->Head(), "server_param");
-  // One (name value) per registered parameter, in the server's (alphabetical) order.
-  const std::vector<std::string> names = ServerParams::Names();
+  // One (name value) per parameter of ours that is one of the server's, in its
+  // (alphabetical) order; ours that are player-type fields are not there.
+  std::vector<std::string> names, left_out;
+  for (const std::string& name : ServerParams::Names()) {
+    (IsRcssServerParam(name) ? names : left_out).push_back(name);
+  }
+  std::sort(names.begin(), names.end());
+  EXPECT_THAT(left_out, ::testing::UnorderedElementsAre("effort_max", "max_observation_length",
+                                                        "team_far_length", "team_too_far_length",
+                                                        "unum_far_length", "unum_too_far_length"));
   ASSERT_EQ(server->list.size(), names.size() + 1);
   for (size_t i = 0; i < names.size(); ++i) {
     EXPECT_EQ(server->list[i + 1].Head(), names[i]);
     EXPECT_EQ(server->list[i + 1].list.size(), 2u) << names[i];
   }
 
-  EXPECT_EQ(lines[2], "(player_param (player_types 1))");
+  // rcssserver 19's 29 player parameters, alphabetical; one player type (World has no
+  // heterogeneous players), so no substitutions.
+  EXPECT_EQ(lines[2],
+            "(player_param (allow_mult_default_type 1)(catchable_area_l_stretch_max 1.3)"
+            "(catchable_area_l_stretch_min 1)(dash_power_rate_delta_max 0)"
+            "(dash_power_rate_delta_min 0)(effort_max_delta_factor -0.004)"
+            "(effort_min_delta_factor -0.004)(extra_stamina_delta_max 50)"
+            "(extra_stamina_delta_min 0)(foul_detect_probability_delta_factor 0)"
+            "(inertia_moment_delta_factor 25)(kick_power_rate_delta_max 0)"
+            "(kick_power_rate_delta_min 0)(kick_rand_delta_factor 1)"
+            "(kickable_margin_delta_max 0.1)(kickable_margin_delta_min -0.1)"
+            "(new_dash_power_rate_delta_max 0.0008)(new_dash_power_rate_delta_min -0.0012)"
+            "(new_stamina_inc_max_delta_factor -6000)(player_decay_delta_max 0.1)"
+            "(player_decay_delta_min -0.1)(player_size_delta_factor -100)"
+            "(player_speed_max_delta_max 0)(player_speed_max_delta_min 0)(player_types 1)"
+            "(pt_max 1)(random_seed 0)(stamina_inc_max_delta_factor 0)(subs_max 0))");
+  // The default type's 30 fields in the server's order (v18's observation lengths ours).
   EXPECT_EQ(lines[3],
             "(player_type (id 0)(player_speed_max 1.05)(stamina_inc_max 45)(player_decay 0.4)"
             "(inertia_moment 5)(dash_power_rate 0.006)(player_size 0.3)(kickable_margin 0.7)"
             "(kick_rand 0.1)(extra_stamina 50)(effort_max 1)(effort_min 0.6)"
-            "(kick_power_rate 0.027))");
+            "(kick_power_rate 0.027)(foul_detect_probability 0.5)(catchable_area_l_stretch 1)"
+            "(unum_far_length 20)(unum_too_far_length 40)(team_far_length 40)"
+            "(team_too_far_length 60)(player_max_observation_length 125.096)"
+            "(ball_vel_far_length 20)(ball_vel_too_far_length 40)"
+            "(ball_max_observation_length 125.096)(flag_chg_far_length 20)"
+            "(flag_chg_too_far_length 40)(flag_max_observation_length 125.096)"
+            "(dist_noise_rate 0.0125)(focus_dist_noise_rate 0.0125)"
+            "(land_dist_noise_rate 0.00125)(land_focus_dist_noise_rate 0.00125))");
 }
 
 TEST_F(GameLogTest, OneShowLinePerCycleAndModeAndTeamLinesOnChange) {
@@ -172,6 +207,8 @@ TEST_F(GameLogTest, OneShowLinePerCycleAndModeAndTeamLinesOnChange) {
                          "(playmode 1 play_on)",
                          "(team 1 Left Right 0 0)",
                          "(playmode 13 free_kick_r)",
+                         // Closing writes the result (the stamp of Options' start: 1970).
+                         "(msg 20 1 \"(result 197001010000 Left_0-vs-Right_0)\")",
                      }));
   // The records come before the show line of their cycle.
   EXPECT_EQ(lines[4], "(playmode 1 play_on)");
@@ -196,8 +233,8 @@ TEST_F(GameLogTest, ShowValuesEqualTheWorldState) {
   ASSERT_FALSE(show_line.empty());
   absl::StatusOr<SExpr> show = ParseSExpr(show_line);
   ASSERT_THAT(show, IsOk());
-  // (show T ((b) x y vx vy) player player)
-  ASSERT_EQ(show->list.size(), 5u);
+  // (show T ((b) x y vx vy) and the 22 player slots: left 1..11, right 1..11)
+  ASSERT_EQ(show->list.size(), 25u);
 
   const SExpr& ball = show->list[2];
   ASSERT_EQ(ball.list.size(), 5u);
@@ -219,7 +256,7 @@ TEST_F(GameLogTest, ShowValuesEqualTheWorldState) {
   };
   for (int k = 0; k < 2; ++k) {
     const Expected& e = expected[k];
-    const SExpr& p = show->list[3 + k];
+    const SExpr& p = show->list[3 + 11 * k];  // l 1, r 1
     const std::string who = std::string(e.side) + " 1";
     // ((side unum) type state x y vx vy body neck (v q w) (s ...) (c ...))
     ASSERT_EQ(p.list.size(), 12u) << who;
@@ -285,10 +322,70 @@ TEST(GameLogFormatTest, ShowLineTextOfAFreshWorld) {
   ServerParams params;
   World world(params, 1);
   ASSERT_TRUE(world.Connect("Solo", /*goalie=*/false, 15).ok());
-  // Connect parks the player off the pitch at (-3, -37) with full stamina.
-  EXPECT_EQ(FormatShowLine(world),
-            "(show 0 ((b) 0 0 0 0) ((l 1) 0 0x1 -3 -37 0 0 0 0 (v h 90) "
-            "(s 8000 1 1 130600) (c 0 0 0 0 0 0 0 0 0 0 0)))");
+  // Connect parks the player off the pitch at (-3, -37) with full stamina; the 21 slots no
+  // client holds are the server's disabled players: state 0, at (-+3 unum, -37).
+  std::string want =
+      "(show 0 ((b) 0 0 0 0) ((l 1) 0 0x1 -3 -37 0 0 0 0 (v h 90) "
+      "(s 8000 1 1 130600) (c 0 0 0 0 0 0 0 0 0 0 0))";
+  for (const char* side : {"l", "r"}) {
+    for (int unum = side[0] == 'l' ? 2 : 1; unum <= 11; ++unum) {
+      absl::StrAppend(&want, " ((", side, " ", unum, ") 0 0 ",
+                      side[0] == 'l' ? -3 * unum : 3 * unum,
+                      " -37 0 0 0 0 (v h 90) (s 8000 1 1 130600) (c 0 0 0 0 0 0 0 0 0 0 0))");
+    }
+  }
+  EXPECT_EQ(FormatShowLine(world), want + ")");
+}
+
+// The server logs nothing before kick-off and time_over once; a goal brings a team line
+// with the score, and the result line at the end carries it.
+TEST_F(GameLogTest, LoggedFromKickOffWithTheScoreAndTheResult) {
+  ServerParams params;
+  World::Options referee;
+  referee.referee = true;
+  World world(params, 7, referee);
+  ASSERT_TRUE(world.Connect("Left", false, 15).ok());
+  ASSERT_TRUE(world.Connect("Right", false, 15).ok());
+  const std::string path = dir_ + "/goal.rcg";
+  absl::StatusOr<std::unique_ptr<GameLogWriter>> log = GameLogWriter::Open(
+      path, params,
+      {.random_seed = 9,
+       .start = absl::FromCivil(absl::CivilMinute(2026, 12, 17, 10, 30), absl::UTCTimeZone())});
+  ASSERT_THAT(log, IsOk());
+  for (int i = 0; i < 3; ++i) {  // before kick-off: nothing
+    world.Step();
+    ASSERT_THAT((*log)->Append(world), IsOk());
+  }
+  world.Trainer(ChangeMode("play_on"));
+  world.Trainer(MoveBall(48, 0, 2, 0));  // into the right goal: the left team scores
+  for (int i = 0; i < 4; ++i) {
+    world.Step();
+    ASSERT_THAT((*log)->Append(world), IsOk());
+  }
+  ASSERT_EQ(world.score_left(), 1);
+  world.Trainer(ChangeMode("time_over"));
+  for (int i = 0; i < 3; ++i) {
+    world.Step();
+    ASSERT_THAT((*log)->Append(world), IsOk());
+  }
+  ASSERT_THAT((*log)->Close(), IsOk());
+  std::vector<std::string> records;
+  int shows = 0;
+  for (const std::string& line : Lines(ReadAll(path))) {
+    if (absl::StartsWith(line, "(show ")) {
+      ++shows;
+    } else if (!absl::StartsWith(line, "(server_param") && !absl::StartsWith(line, "(player_")) {
+      records.push_back(line);
+    }
+  }
+  EXPECT_EQ(shows, 5);  // the 4 cycles of play and time_over once
+  ASSERT_GE(records.size(), 5u);
+  EXPECT_EQ(records[0], "ULG5");
+  EXPECT_EQ(records[1], "(playmode 1 play_on)");  // the clock stood at 0 before kick-off
+  EXPECT_EQ(records[2], "(team 1 Left Right 0 0)");
+  EXPECT_THAT(records,
+              ::testing::Contains(::testing::MatchesRegex(R"(\(team [0-9]+ Left Right 1 0\))")));
+  EXPECT_EQ(records.back(), "(msg 4 1 \"(result 202612171030 Left_1-vs-Right_0)\")");
 }
 
 TEST(GameLogFormatTest, ShowLineOrdersLeftThenRightByNumberAndRounds) {
@@ -342,6 +439,7 @@ TEST_F(GameLogTest, Errors) {
       GameLogWriter::Open(dir_ + "/game.rcg", params);
   ASSERT_THAT(log, IsOk());
   World world(params, 1);
+  world.Trainer(ChangeMode("play_on"));  // before kick-off nothing is logged
   EXPECT_TRUE((*log)->Append(world).ok());
   EXPECT_EQ((*log)->shows_written(), 1);
   EXPECT_TRUE((*log)->Close().ok());
@@ -349,11 +447,12 @@ TEST_F(GameLogTest, Errors) {
   EXPECT_THAT((*log)->Append(world), StatusIs(absl::StatusCode::kFailedPrecondition,
                                               "game log '" + dir_ + "/game.rcg' is closed"));
 
-  // No players, no team line: header, params, playmode, show.
+  // No players, no team line: header, params, playmode, show, result.
   const std::vector<std::string> lines = Lines(ReadAll(dir_ + "/game.rcg"));
-  ASSERT_EQ(lines.size(), 6u);
-  EXPECT_EQ(lines[4], "(playmode 0 before_kick_off)");
-  EXPECT_EQ(lines[5], "(show 0 ((b) 0 0 0 0))");
+  ASSERT_EQ(lines.size(), 7u);
+  EXPECT_EQ(lines[4], "(playmode 0 play_on)");
+  EXPECT_THAT(lines[5], StartsWith("(show 0 ((b) 0 0 0 0) ((l 1) 0 0 -3 -37 "));
+  EXPECT_EQ(lines[6], "(msg 0 1 \"(result 197001010000 null-vs-null)\")");
 }
 
 }  // namespace
