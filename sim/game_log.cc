@@ -390,42 +390,9 @@ std::string FormatPlayerParamLine(uint64_t random_seed) {
 }
 
 std::string FormatPlayerTypeLine(const ServerParams& p) {
-  // The default type (id 0): rcssserver 19's 30 fields in its order, from the server
-  // parameters (foul detection, the catch stretch and the v19 noise rates at the server's
-  // defaults: World does not model them).
+  // The default type (id 0) with rcssserver 19's 30 fields, in its order.
   std::string line = "(player_type (id 0)";
-  const std::pair<const char*, double> fields[] = {
-      {"player_speed_max", p.player_speed_max},
-      {"stamina_inc_max", p.stamina_inc_max},
-      {"player_decay", p.player_decay},
-      {"inertia_moment", p.inertia_moment},
-      {"dash_power_rate", p.dash_power_rate},
-      {"player_size", p.player_size},
-      {"kickable_margin", p.kickable_margin},
-      {"kick_rand", p.kick_rand},
-      {"extra_stamina", p.extra_stamina},
-      {"effort_max", p.effort_max},
-      {"effort_min", p.effort_min},
-      {"kick_power_rate", p.kick_power_rate},
-      {"foul_detect_probability", 0.5},
-      {"catchable_area_l_stretch", 1},
-      {"unum_far_length", p.unum_far_length},
-      {"unum_too_far_length", p.unum_too_far_length},
-      {"team_far_length", p.team_far_length},
-      {"team_too_far_length", p.team_too_far_length},
-      {"player_max_observation_length", p.max_observation_length},
-      {"ball_vel_far_length", 20},
-      {"ball_vel_too_far_length", 40},
-      {"ball_max_observation_length", p.max_observation_length},
-      {"flag_chg_far_length", 20},
-      {"flag_chg_too_far_length", 40},
-      {"flag_max_observation_length", p.max_observation_length},
-      {"dist_noise_rate", 0.0125},
-      {"focus_dist_noise_rate", 0.0125},
-      {"land_dist_noise_rate", 0.00125},
-      {"land_focus_dist_noise_rate", 0.00125},
-  };
-  for (const auto& [name, v] : fields) Param(&line, name, v);
+  for (const auto& [name, v] : p.DefaultPlayerType()) Param(&line, name, v);
   line.push_back(')');
   return line;
 }

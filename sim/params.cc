@@ -132,6 +132,40 @@ ServerParams ServerParams::NoiseOff() {
   return p;
 }
 
+std::vector<std::pair<const char*, double>> ServerParams::DefaultPlayerType() const {
+  return {
+      {"player_speed_max", player_speed_max},
+      {"stamina_inc_max", stamina_inc_max},
+      {"player_decay", player_decay},
+      {"inertia_moment", inertia_moment},
+      {"dash_power_rate", dash_power_rate},
+      {"player_size", player_size},
+      {"kickable_margin", kickable_margin},
+      {"kick_rand", kick_rand},
+      {"extra_stamina", extra_stamina},
+      {"effort_max", effort_max},
+      {"effort_min", effort_min},
+      {"kick_power_rate", kick_power_rate},
+      {"foul_detect_probability", 0.5},
+      {"catchable_area_l_stretch", 1},
+      {"unum_far_length", unum_far_length},
+      {"unum_too_far_length", unum_too_far_length},
+      {"team_far_length", team_far_length},
+      {"team_too_far_length", team_too_far_length},
+      {"player_max_observation_length", max_observation_length},
+      {"ball_vel_far_length", 20},
+      {"ball_vel_too_far_length", 40},
+      {"ball_max_observation_length", max_observation_length},
+      {"flag_chg_far_length", 20},
+      {"flag_chg_too_far_length", 40},
+      {"flag_max_observation_length", max_observation_length},
+      {"dist_noise_rate", 0.0125},
+      {"focus_dist_noise_rate", 0.0125},
+      {"land_dist_noise_rate", 0.00125},
+      {"land_focus_dist_noise_rate", 0.00125},
+  };
+}
+
 std::vector<std::string> ServerParams::Names() {
   std::vector<std::string> names;
   for (const Entry& e : Table()) names.emplace_back(e.name);

@@ -104,6 +104,13 @@ struct ServerParams {
 
   // Every registered name, in alphabetical order (for server_param messages and --help).
   static std::vector<std::string> Names();
+
+  // The default player type (id 0) as rcssserver 19's player_type message lists it: its 29
+  // fields after the id, in the server's order (the first 14 those of protocol version 14,
+  // then v18's observation lengths, then v19's noise rates). From these parameters; what
+  // the world does not model (foul detection, the catch stretch, the noise rates) at the
+  // server's defaults.
+  std::vector<std::pair<const char*, double>> DefaultPlayerType() const;
   // Every parameter with its value (booleans as 0 and 1), in the order of Names().
   std::vector<std::pair<std::string, double>> Values() const;
 };

@@ -133,26 +133,13 @@ struct UdpServer::Impl {
   }
 
   std::string PlayerTypeText() const {
-    const ServerParams& p = options.params;
+    // The fields of protocol version 14, the first 14 of the default type's.
     std::string out = "(player_type (id 0)";
-    const std::pair<const char*, double> fields[] = {
-        {"player_speed_max", p.player_speed_max},
-        {"stamina_inc_max", p.stamina_inc_max},
-        {"player_decay", p.player_decay},
-        {"inertia_moment", p.inertia_moment},
-        {"dash_power_rate", p.dash_power_rate},
-        {"player_size", p.player_size},
-        {"kickable_margin", p.kickable_margin},
-        {"kick_rand", p.kick_rand},
-        {"extra_stamina", p.extra_stamina},
-        {"effort_max", p.effort_max},
-        {"effort_min", p.effort_min},
-        {"kick_power_rate", p.kick_power_rate},
-        {"foul_detect_probability", 0.5},
-        {"catchable_area_l_stretch", 1},
-    };
-    for (const auto& [name, v] : fields)
-      absl::StrAppend(&out, "(", name, " ", protocol::FormatNumber(v), ")");
+    const auto fields = options.params.DefaultPlayerType();
+    for (size_t i = 0; i < 14; ++i) {
+      absl::StrAppend(&out, "(", fields[i].first, " ", protocol::FormatNumber(fields[i].second),
+                      ")");
+    }
     return out + ")";
   }
 
