@@ -84,7 +84,6 @@ struct UdpServer::Impl {
   World world;
   int player_fd = -1, trainer_fd = -1, coach_fd = -1;
   std::vector<Client> clients;
-  bool started = false;
   // Synch mode: a cycle's (think) has gone out and the step waits for the (done)s. Cycles
   // run from the first player on, before kick-off too (the clock stands, nothing moves),
   // as in the Soccer Server: players look around before the trainer starts play.
@@ -289,13 +288,6 @@ struct UdpServer::Impl {
       if (cmd.kind == K::kEye) c.eye = cmd.on;
       protocol::ServerMessage reply = world.Trainer(cmd);
       Send(c, protocol::FormatServerMessage(reply, c.version));
-      if (cmd.kind == K::kStart || cmd.kind == K::kChangeMode) {
-        const auto* r = std::get_if<protocol::Reply>(&reply);
-        if (r && r->kind == protocol::Reply::Kind::kOk && !started) {
-          started = true;
-          next_step = Clock::now();
-        }
-      }
     }
     AnnouncePlayMode();
   }
@@ -484,6 +476,7 @@ absl::Status UdpServer::Run(const std::atomic<bool>* stop) {
   const auto step =
       std::chrono::microseconds(static_cast<int64_t>(s.options.params.simulator_step * 1000));
   std::vector<pollfd> fds;
+  s.next_step = Clock::now() + step;
   while (!stop->load(std::memory_order_relaxed)) {
     // A game log the user asked for that cannot be written ends the server, saying why.
     if (!s.log_error.ok()) return s.log_error;
@@ -496,7 +489,7 @@ absl::Status UdpServer::Run(const std::atomic<bool>* stop) {
       return static_cast<int>(std::clamp<int64_t>(wait.count(), 0, 20));
     };
     int timeout_ms = 20;
-    if (s.started && !s.options.synch) timeout_ms = until(s.next_step);
+    if (!s.options.synch) timeout_ms = until(s.next_step);
     if (s.options.synch && s.cycle_open && s.AllDone()) timeout_ms = 0;
     if (s.options.synch && !s.cycle_open && s.HasPlayers()) timeout_ms = until(s.think_at);
     const int ready = ::poll(fds.data(), fds.size(), timeout_ms);
@@ -512,7 +505,9 @@ absl::Status UdpServer::Run(const std::atomic<bool>* stop) {
       }
       continue;
     }
-    if (!s.started) continue;
+    // Real time: a cycle every simulator_step from the server's start, before kick-off too
+    // (the clock stands at 0 and nothing moves, but connected players get sense_body and see
+    // every cycle, as from rcssserver), so a client can look around before play.
     if (Clock::now() >= s.next_step) {
       s.StepAndSend();
       s.next_step += step;

@@ -27,6 +27,7 @@ namespace mural::sim {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using ::testing::StartsWith;
 
 // A UDP client socket on loopback that remembers where the server answered from.
@@ -361,6 +362,26 @@ std::string ReadFile(const std::string& path) {
 }
 
 // Real-time mode steps on its own clock; the game log is written and closed on SIGTERM.
+// The real server runs its cycles from its start: a player that connected gets sense_body
+// and see every cycle before kick-off, the time standing at 0.
+TEST(UdpServerTest, RealTimeCyclesRunBeforeKickOff) {
+  ServerProcess server({});
+  ASSERT_TRUE(server.ok());
+  UdpClient player(server.player_port());
+  player.Send("(init Ref (version 15))");
+  ASSERT_TRUE(player.ReceiveStartingWith("(player_type"));
+  int sense_bodies = 0, sees = 0;
+  for (int i = 0; i < 60 && (sense_bodies < 3 || sees < 1); ++i) {
+    std::optional<std::string> m = player.Receive(2000);
+    ASSERT_TRUE(m) << "nothing from a real-time server before kick-off";
+    if (m->rfind("(sense_body 0 ", 0) == 0) ++sense_bodies;
+    if (m->rfind("(see 0 ", 0) == 0) ++sees;
+    EXPECT_THAT(*m, Not(StartsWith("(sense_body 1 "))) << "the clock moved before kick-off";
+  }
+  EXPECT_GE(sense_bodies, 3);
+  EXPECT_GE(sees, 1);
+}
+
 TEST(UdpServerTest, RealTimeModeAndGameLog) {
   char dir[] = "/tmp/mural_udp_log.XXXXXX";
   ASSERT_NE(::mkdtemp(dir), nullptr);
