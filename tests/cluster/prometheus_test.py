@@ -38,55 +38,12 @@ import time
 import urllib.parse
 import urllib.request
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from daemon import Daemon, Failure  # noqa: E402
+
 SKIP = 77
 SPEC = "plans/experiments/singlepass.textpb"
 SCALE = "0.02"
-
-
-class Failure(Exception):
-    pass
-
-
-class Daemon:
-    """A process started here, its stdout and stderr in files of the test's directory."""
-
-    def __init__(self, name, argv, directory):
-        self.name = name
-        self.out_path = os.path.join(directory, name + ".out")
-        self.err_path = os.path.join(directory, name + ".err")
-        with open(self.out_path, "wb") as out, open(self.err_path, "wb") as err:
-            self.proc = subprocess.Popen(argv, stdout=out, stderr=err, stdin=subprocess.DEVNULL)
-
-    def wait_for(self, pattern, timeout=30):
-        """The first match of `pattern` in its stdout (or stderr), waiting up to `timeout` s."""
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            for path in (self.out_path, self.err_path):
-                with open(path, encoding="utf-8", errors="replace") as f:
-                    m = re.search(pattern, f.read())
-                if m:
-                    return m
-            if self.proc.poll() is not None:
-                raise Failure(f"{self.name} exited ({self.proc.returncode}) before {pattern!r}")
-            time.sleep(0.05)
-        raise Failure(f"{self.name} did not print {pattern!r} within {timeout} s")
-
-    def stop(self):
-        if self.proc.poll() is None:
-            os.kill(self.proc.pid, signal.SIGTERM)
-            try:
-                self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.kill(self.proc.pid, signal.SIGKILL)
-                self.proc.wait()
-        return self.proc.returncode
-
-    def logs(self):
-        text = ""
-        for path in (self.out_path, self.err_path):
-            with open(path, encoding="utf-8", errors="replace") as f:
-                text += f"--- {os.path.basename(path)}\n{f.read()[-4000:]}\n"
-        return text
 
 
 def free_port():
