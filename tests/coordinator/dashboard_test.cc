@@ -61,7 +61,10 @@ void ExpectError(const httplib::Result& r, int code, const std::string& status,
 class DashboardTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string db = ::testing::TempDir() + "/dashboard_test.db";
+    // A file per test: ctest runs each test in a process of its own, several at once.
+    const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+    const std::string db = ::testing::TempDir() + "/dashboard_test_" + test->test_suite_name() +
+                           "_" + test->name() + ".db";
     for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
     absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(db);
     ASSERT_THAT(store, IsOk());

@@ -26,7 +26,10 @@ constexpr char kViewer[] = "viewer-token-for-tests-0123456789";
 class ServiceRolesTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string db = ::testing::TempDir() + "/service_roles_test.db";
+    // A file per test: ctest runs each test in a process of its own, several at once.
+    const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+    const std::string db = ::testing::TempDir() + "/service_roles_test_" + test->test_suite_name() +
+                           "_" + test->name() + ".db";
     for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
     store_ = *Store::Open(db);
     Coordinator::Options options;
