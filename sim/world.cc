@@ -104,6 +104,13 @@ double NormalizeAngle(double rad) {
   return rad;
 }
 
+double ServerNormalizeAngle(double rad) {
+  if (std::fabs(rad) > 2 * kPi) rad = std::fmod(rad, 2 * kPi);
+  if (rad < -kPi) rad += 2 * kPi;
+  if (rad > kPi) rad -= 2 * kPi;
+  return rad;
+}
+
 World::World(const ServerParams& params, uint64_t seed, Options options)
     : params_(params), options_(options), rng_state_(seed ^ 0x6a09e667f3bcc909ULL) {}
 
@@ -505,7 +512,7 @@ protocol::SenseBody World::SenseBody(int id) const {
   sb.effort = s.effort;
   sb.capacity = s.capacity;
   sb.speed = Quantize(s.vel.norm(), 0.01);
-  sb.speed_dir = static_cast<int>(Rad2Deg(NormalizeAngle(Angle(s.vel) - (s.body + s.neck))));
+  sb.speed_dir = static_cast<int>(Rad2Deg(ServerNormalizeAngle(Angle(s.vel) - (s.body + s.neck))));
   sb.head_angle = static_cast<int>(Rad2Deg(s.neck));
   sb.kick = s.kick_count;
   sb.dash = s.dash_count;
@@ -544,7 +551,7 @@ struct World::Viewer {
   Sighting Sight(const Vec2& pos) const {
     const Vec2 rel = pos - me.pos;
     const double a = rel.norm();
-    const double dir = NormalizeAngle(Angle(rel) - gaze);
+    const double dir = ServerNormalizeAngle(Angle(rel) - gaze);
     return {rel, a, dir, std::fabs(dir) < half_cone && a < max_observation_length,
             a <= visible_distance};
   }

@@ -64,6 +64,9 @@ using Vec2 = Eigen::Vector2d;
 inline double Deg2Rad(double d) { return d * 3.14159265358979323846 / 180.0; }
 inline double Rad2Deg(double r) { return r * 180.0 / 3.14159265358979323846; }
 double NormalizeAngle(double rad);  // into (-pi, pi], as the server (a flag behind reads 180)
+// rcssserver's normalize_angle: into [-pi, pi], an angle of exactly -pi kept as -pi (so
+// sense_body's speed direction of a player standing with its back to +x reads -180).
+double ServerNormalizeAngle(double rad);
 
 struct BallState {
   Vec2 pos{0, 0}, vel{0, 0}, accel{0, 0};

@@ -72,6 +72,25 @@ TEST(TraceReplayTest, TheSimulatorReproducesTheRealServer) {
   EXPECT_NE(report->visual_phase, "none agrees");
 }
 
+// The second recording (one server session, state carried from scenario to scenario). A
+// player standing with its back to +x sees and feels directions of exactly -180, as
+// rcssserver's normalize_angle keeps -pi (collision_ball: its speed "0 -180", the ball and
+// the centre flag at -180). Still different: kick_moving_ball (a velocity's sign of zero)
+// and see_3 and see_4 (state from cycles the file does not record).
+TEST(TraceReplayTest, TheSecondRecordingMatchesItsKicksAndTheBallCollision) {
+  absl::StatusOr<TraceReport> report =
+      ReplayTraceFile("tests/sim/testdata/traces-v15-noise-off-2.txt");
+  ASSERT_THAT(report, IsOk());
+  std::vector<std::string> matching;
+  for (const ScenarioResult& s : report->scenarios) {
+    if (s.ok) matching.push_back(s.name);
+  }
+  EXPECT_THAT(matching,
+              ElementsAre("kick_d0.6_a45_p100_k0", "kick_d0.6_a45_p60_k30", "kick_d0.6_a90_p100_k0",
+                          "kick_d0.6_a90_p60_k30", "kick_d0.8_a-60_p100_k0",
+                          "kick_d0.8_a-60_p60_k30", "collision_ball"));
+}
+
 TEST(TraceReplayTest, ReplayTraceOnTheTextAgreesWithTheFile) {
   std::string text;
   ASSERT_TRUE(ReadTrace(&text));
