@@ -79,7 +79,8 @@ absl::StatusOr<protocol::ServerMessage> TrainerClient::Send(const std::string& c
         if (r->text == "message_not_null_terminated") continue;
         return absl::FailedPreconditionError(absl::StrCat("server warning: ", r->text));
       }
-      if (CommandNames(absl::StrCat("(", r->text, ")")).front() != name) continue;
+      // (ok NAME ...): the reply's text starts with the command's name.
+      if (absl::string_view(r->text).substr(0, r->text.find(' ')) != name) continue;
       last = *std::move(m);
       break;
     }

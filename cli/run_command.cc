@@ -67,10 +67,12 @@ int Run(const RunFlags& f) {
   LocalJob job(*e, Clock::Real(),
                [&](const mural::v1::Job& j) { std::cerr << progress.Update(j) << std::flush; });
   worker::PoolExecutor pool(
-      *e, threads, [&](const experiment::TrialRequest& request,
-                       const experiment::TrialResult& result) { job.TrialDone(request, result); });
-  absl::StatusOr<experiment::ExperimentRun> run = experiment::RunExperiment(
-      *e, pool, nullptr, [&](const plans::Plan&) { job.Merged(); });
+      *e, threads,
+      [&](const experiment::TrialRequest& request, const experiment::TrialResult& result) {
+        job.TrialDone(request, result);
+      });
+  absl::StatusOr<experiment::ExperimentRun> run =
+      experiment::RunExperiment(*e, pool, nullptr, [&](const plans::Plan&) { job.Merged(); });
   job.End(run.status());
   std::cerr << progress.Finish() << std::flush;
   if (!run.ok()) {

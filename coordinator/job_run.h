@@ -35,7 +35,7 @@ struct Coordinator::JobLive {
   std::map<experiment::Phase, std::pair<int, int>> progress;  // phase -> (done, total)
   // (phase, opponent count) -> trials done, of them successes
   std::map<std::pair<experiment::Phase, int>, std::pair<int, int>> by_count;
-  std::map<int, RateSeries> rl_curves;  // opponent count -> RL's running success rate
+  std::map<int, RateSeries> rl_curves;           // opponent count -> RL's running success rate
   std::vector<mural::v1::Job::CaseCount> cases;  // of the merged plan
   int64_t run_here = 0;  // trials whose results workers sent since `started`
 };

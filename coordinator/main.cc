@@ -201,9 +201,9 @@ std::shared_ptr<grpc::ServerCredentials> Credentials(const Flags& f, const mural
 // The tokens, read from their files (the viewer's only if given); they must differ.
 std::optional<mural::coordinator::Tokens> LoadTokens(const Flags& f) {
   mural::coordinator::Tokens tokens;
-  for (auto [path, out] : {std::pair{f.user_token_file, &tokens.user},
-                           std::pair{f.worker_token_file, &tokens.worker},
-                           std::pair{f.viewer_token_file, &tokens.viewer}}) {
+  for (auto [path, out] :
+       {std::pair{f.user_token_file, &tokens.user}, std::pair{f.worker_token_file, &tokens.worker},
+        std::pair{f.viewer_token_file, &tokens.viewer}}) {
     if (path.empty()) continue;
     absl::StatusOr<std::string> t = ReadToken(path);
     if (!t.ok()) {

@@ -7,9 +7,9 @@
 
 namespace mural::coordinator::web {
 
-extern const absl::string_view kIndexHtml;    // index.html
-extern const absl::string_view kLoginHtml;    // login.html ("<!--message-->": the error)
-extern const absl::string_view kDashboardJs;  // dashboard.js
+extern const absl::string_view kIndexHtml;     // index.html
+extern const absl::string_view kLoginHtml;     // login.html ("<!--message-->": the error)
+extern const absl::string_view kDashboardJs;   // dashboard.js
 extern const absl::string_view kDashboardCss;  // dashboard.css
 
 }  // namespace mural::coordinator::web

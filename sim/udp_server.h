@@ -14,8 +14,8 @@
 //
 // Timing: real-time mode steps every simulator_step (100 ms) from the server's start, as
 // the Soccer Server does: before kick-off the clock stands at 0 and nothing moves, but
-// connected players get sense_body and see every cycle. Synch mode runs cycles from the first player
-// on, as the Soccer Server does: before kick-off the clock stands (nothing moves, the time
+// connected players get sense_body and see every cycle. Synch mode runs cycles from the first
+// player on, as the Soccer Server does: before kick-off the clock stands (nothing moves, the time
 // stays 0) and each `(think)` follows a 50 ms pause; from kick-off on it sends `(think)`
 // after each cycle's sensory messages and steps as soon as every client it asked (every
 // player, and the trainer when its eye is on) has answered `(done)`, without sleeping. A
