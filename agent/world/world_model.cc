@@ -162,7 +162,14 @@ void WorldModel::Localize(const protocol::See& see) {
 
 void WorldModel::OnSee(const protocol::See& see) {
   last_see_time_ = see.time;
+  // Where the player reckons it is from its last position and the sensed motion: flag noise
+  // moves the fix Localize makes by tenths of a metre from see to see, which is not motion.
+  // A fix far from the reckoning is a move (the trainer's, a referee's): then the fix holds.
+  constexpr double kMoved = 3.0;
+  Vec2 reckoned = self_.pos;
+  const bool was_localized = self_.localized;
   Localize(see);
+  if (!was_localized || (self_.pos - reckoned).norm() > kMoved) reckoned = self_.pos;
   const double gaze = self_.gaze();
   for (const protocol::SeenObject& o : see.objects) {
     const bool ball = o.name.kind == protocol::ObjectName::Kind::kBall ||
@@ -174,7 +181,9 @@ void WorldModel::OnSee(const protocol::See& see) {
     if (o.dist_chg && o.dir_chg) {
       e.vel = RelativeVelocity(*o.dist, dir, *o.dist_chg, *o.dir_chg) + self_.vel;
     } else if (ball_ && ball_->seen_time == see.time - 1) {
-      e.vel = (e.pos - ball_->pos) + ball_->vel;  // the projection's miss, folded in
+      // The projection's miss, folded in, measured from the reckoned position (a new fix of
+      // the player's own position would otherwise read as the ball's velocity).
+      e.vel = (reckoned + Polar(*o.dist, dir) - ball_->pos) + ball_->vel;
     } else if (ball_) {
       e.vel = ball_->vel;
     }

@@ -1,9 +1,13 @@
 #include "agent/world/world_model.h"
 
+#include <string>
 #include <variant>
+
+#include "absl/strings/str_cat.h"
 
 #include "agent/learning/matching.h"
 #include "gtest/gtest.h"
+#include "sim/protocol/codec.h"
 #include "sim/world.h"
 
 namespace mural::agent {
@@ -96,6 +100,44 @@ TEST_F(WorldModelTest, PossessionNeedsTime) {
   EXPECT_TRUE(wm.BallKickable());
   EXPECT_TRUE(wm.HasBallSince(3));
   EXPECT_FALSE(wm.HasBallSince(10));  // not yet for that long
+}
+
+
+// A ball close by but outside the view cone comes as (B) with no distance or direction
+// change, so its velocity is the last estimate's corrected by how far the projection missed.
+// The miss is measured from where the player reckons it is (last position plus the sensed
+// motion), not from where this see's flags put it: flag noise moves the player's fix by tenths
+// of a metre from one see to the next, and read as the ball's motion it made a still ball
+// "move" 0.6 m/cycle here; a trap then kicked it 15 m away (the agent process test did that
+// on a loaded machine, whenever the ball came to lie behind the player).
+TEST(WorldModelSeeTest, ANewFixOfThePlayerIsNotReadAsTheBallsMotion) {
+  auto feed = [](WorldModel& wm, const std::string& text) {
+    absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(text);
+    ASSERT_TRUE(m.ok()) << m.status() << text;
+    wm.Update(*m);
+  };
+  auto body = [](int t) {
+    return absl::StrCat("(sense_body ", t,
+                        " (view_mode high normal) (stamina 8000 1 130600) (speed 0 0) "
+                        "(head_angle 0) (kick 0) (dash 0) (turn 0) (say 0) (turn_neck 0) "
+                        "(catch 0) (move 0) (change_view 0) (arm (movable 0) (expires 0) "
+                        "(target 0 0) (count 0)) (focus (target none) (count 0)) (tackle "
+                        "(expires 0) (count 0)) (collision none) (foul (charged 0) (card none)))");
+  };
+  WorldModel wm({.team = "Ref"});
+  // The player stands still at (0, 0) facing +x, the ball lies still 1 m ahead. Cycle 1: the
+  // flags (g r) at (52.5, 0) and (f r t) at (52.5, -34) fix it at (0, 0).
+  feed(wm, body(1));
+  feed(wm, "(see 1 ((g r) 52.5 0) ((f r t) 62.55 -32.93) ((b) 1 0 0 0))");
+  ASSERT_NEAR(wm.self().pos.x(), 0, 0.05);
+  ASSERT_TRUE(wm.ball().has_value());
+  // Cycle 2: noisier flags put it at (0.6, 0); the ball, as (B), is still 1 m ahead of it.
+  feed(wm, body(2));
+  feed(wm, "(see 2 ((g r) 51.9 0) ((f r t) 62.05 -33.23) ((B) 1 0))");
+  ASSERT_NEAR(wm.self().pos.x(), 0.6, 0.05);
+  ASSERT_TRUE(wm.ball().has_value());
+  EXPECT_EQ(wm.ball()->seen_time, 2);
+  EXPECT_LT(wm.ball()->vel.norm(), 0.05) << wm.ball()->vel.transpose();
 }
 
 }  // namespace
