@@ -26,10 +26,18 @@ struct TrialFlags {
   bool json = false;
 };
 
-// The result as one JSON object: each role's steps, used cases and retained cases.
-void PrintJson(const worker::TrialResult& r, experiment::Phase phase) {
+// The spec's role of the i-th team agent (the results come in the spec's team order).
+std::string SpecRole(const mural::v1::ExperimentSpec& spec, size_t i) {
+  return i < static_cast<size_t>(spec.team_size()) ? spec.team(static_cast<int>(i)).role() : "";
+}
+
+// The result as one JSON object: each spec role's bound role, steps, used and retained
+// cases, and for a failure the step and reason.
+void PrintJson(const mural::v1::ExperimentSpec& spec, const worker::TrialResult& r,
+               experiment::Phase phase) {
   Json agents = Json::Array();
-  for (const worker::AgentResult& a : r.agents) {
+  for (size_t i = 0; i < r.agents.size(); ++i) {
+    const worker::AgentResult& a = r.agents[i];
     Json steps = Json::Array();
     for (const experiment::StepOutcome& o : a.steps) {
       Json step = Json::Object();
@@ -55,8 +63,14 @@ void PrintJson(const worker::TrialResult& r, experiment::Phase phase) {
       cases.Push(std::move(one));
     }
     Json agent = Json::Object();
-    agent.Add("role", Json::String(a.role))
-        .Add("success", Json::Bool(a.success))
+    agent.Add("spec_role", Json::String(SpecRole(spec, i)))
+        .Add("role", Json::String(a.role))
+        .Add("success", Json::Bool(a.success));
+    if (!a.success) {
+      agent.Add("failed_step", Json::Number(a.failed_step))
+          .Add("reason", Json::String(experiment::ReasonKey(a.failure)));
+    }
+    agent
         .Add("steps", std::move(steps))
         .Add("cases", std::move(cases));
     agents.Push(std::move(agent));
@@ -121,15 +135,27 @@ int Trial(const TrialFlags& f) {
     }
   }
   if (f.json) {
-    PrintJson(r, phase);
+    PrintJson(e->spec, r, phase);
   } else {
     std::cout << "trial " << e->spec.name() << " " << experiment::PhaseName(phase) << ", "
               << opponents << " opponents, index " << index << ": "
               << (r.success ? "success" : "failure") << " in " << r.cycles << " cycles\n";
-    for (const worker::AgentResult& a : r.agents) {
-      std::cout << "  role " << (a.role.empty() ? "-" : a.role) << ": "
-                << (a.success ? "succeeded" : "failed") << ", " << a.cases.size()
-                << " cases retained\n";
+    // Per spec role (the agents come in the spec's team order): what its player bound, how
+    // it ended, and for a failure the step and why.
+    for (size_t i = 0; i < r.agents.size(); ++i) {
+      const worker::AgentResult& a = r.agents[i];
+      const std::string spec_role = SpecRole(e->spec, i);
+      std::cout << "  role " << spec_role;
+      if (a.role != spec_role) std::cout << " (bound " << (a.role.empty() ? "none" : a.role) << ")";
+      if (a.success) {
+        std::cout << ": succeeded";
+      } else {
+        std::cout << ": failed at step " << a.failed_step;
+        if (const std::string why = experiment::ReasonText(a.failure); !why.empty()) {
+          std::cout << ": " << why;
+        }
+      }
+      std::cout << ", " << a.cases.size() << " cases retained\n";
     }
   }
   return kExitOk;

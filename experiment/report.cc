@@ -73,6 +73,19 @@ Report BuildReport(const Experiment& e, const ExperimentRun& run) {
     r.rl_last100_std[k] = SampleStdDev(last);
     r.success_rate["rl"][k] = Mean(last);
   }
+  // Why roles failed, per phase and opponent count.
+  for (Phase p : kPhases) {
+    for (int k : r.opponents) {
+      std::map<std::string, int>& reasons = r.failures[PhaseName(p)][k];
+      for (const TrialResult& t : results(p, k)) {
+        for (const AgentResult& a : t.agents) {
+          if (a.success) continue;
+          const std::string key = ReasonKey(a.failure);
+          ++reasons[key.empty() ? "unknown" : key];
+        }
+      }
+    }
+  }
   // Cases per step and role of the merged plan, every role of the step listed.
   int position = 0;
   for (const plans::Step& step : run.merged.steps) {
@@ -158,6 +171,17 @@ std::string ReportJson(const Report& r) {
                    .Add("p", Json::Number(t.test.p)));
   }
   root.Add("t_tests", std::move(tests));
+  Json failures = Json::Object();
+  for (const auto& [phase, by_count] : r.failures) {
+    Json counts = Json::Object();
+    for (const auto& [k, reasons] : by_count) {
+      Json o = Json::Object();
+      for (const auto& [reason, n] : reasons) o.Add(reason, Json::Int(n));
+      counts.Add(absl::StrCat(k), std::move(o));
+    }
+    failures.Add(phase, std::move(counts));
+  }
+  root.Add("failure_reasons", std::move(failures));
   if (r.dissertation) {
     Json theirs = Json::Object();
     for (const auto& [mode, v] : r.dissertation->success_rate) theirs.Add(mode, by_count(v));
@@ -218,6 +242,38 @@ std::string ReportMarkdown(const Report& r) {
                     std::isfinite(t.test.t) ? absl::StrFormat("%.3f", t.test.t) : "inf", " | ",
                     absl::StrFormat("%.3f", t.test.p), " | ", t.test.p < 0.05 ? "yes" : "no",
                     " |\n");
+  }
+  // The reasons as columns, in the order a plan fails: binding, waiting, planning, acting.
+  static const FailureReason kReasons[] = {
+      mural::v1::FAILURE_REASON_ROLE_NEVER_BOUND, mural::v1::FAILURE_REASON_PRECONDITION_TIMEOUT,
+      mural::v1::FAILURE_REASON_NO_SEARCH_SOLUTION,
+      mural::v1::FAILURE_REASON_POSTCONDITION_TIMEOUT, mural::v1::FAILURE_REASON_BALL_LOST,
+      mural::v1::FAILURE_REASON_CYCLE_LIMIT};
+  bool unknown = false;
+  for (const auto& [phase, by_count] : r.failures) {
+    for (const auto& [k, reasons] : by_count) unknown |= reasons.contains("unknown");
+  }
+  absl::StrAppend(&out, "\n## Why roles failed\n\n",
+                  "Each failed role of each trial, by the reason its agent gave.\n\n",
+                  "| phase | opp |");
+  for (FailureReason reason : kReasons) absl::StrAppend(&out, " ", ReasonText(reason), " |");
+  if (unknown) out += " unknown |";
+  out += "\n|---|---|";
+  for (size_t i = 0; i < std::size(kReasons) + (unknown ? 1 : 0); ++i) out += "---|";
+  out += "\n";
+  for (Phase p : kPhases) {
+    auto it = r.failures.find(PhaseName(p));
+    if (it == r.failures.end()) continue;
+    for (const auto& [k, reasons] : it->second) {
+      absl::StrAppend(&out, "| ", PhaseName(p), " | ", k, " |");
+      auto count = [&](const std::string& key) {
+        auto jt = reasons.find(key);
+        return jt == reasons.end() ? 0 : jt->second;
+      };
+      for (FailureReason reason : kReasons) absl::StrAppend(&out, " ", count(ReasonKey(reason)), " |");
+      if (unknown) absl::StrAppend(&out, " ", count("unknown"), " |");
+      out += "\n";
+    }
   }
   absl::StrAppend(&out, "\nRunning RL success curves: curves.svg.\n");
   return out;

@@ -42,6 +42,9 @@ struct Report {
   };
   std::vector<Test> t_tests;
   std::map<int, std::vector<double>> rl_curves;  // count -> running success rate per trial
+  // Phase -> count -> reason (ReasonKey; "unknown" for results from before reasons were
+  // kept) -> failed roles: each failed team agent of each trial counts once.
+  std::map<std::string, std::map<int, std::map<std::string, int>>> failures;
   std::optional<DissertationResults> dissertation;
 };
 

@@ -33,6 +33,44 @@ void ApplyReinforcement(const AgentResult& agent, plans::Plan* plan) {
   ++(agent.success ? plan->success : plan->failure);
 }
 
+std::string ReasonText(FailureReason reason) {
+  switch (reason) {
+    case mural::v1::FAILURE_REASON_ROLE_NEVER_BOUND:
+      return "role never bound";
+    case mural::v1::FAILURE_REASON_PRECONDITION_TIMEOUT:
+      return "precondition timeout";
+    case mural::v1::FAILURE_REASON_NO_SEARCH_SOLUTION:
+      return "no search solution within the depth";
+    case mural::v1::FAILURE_REASON_POSTCONDITION_TIMEOUT:
+      return "postcondition timeout";
+    case mural::v1::FAILURE_REASON_BALL_LOST:
+      return "ball lost to an opponent";
+    case mural::v1::FAILURE_REASON_CYCLE_LIMIT:
+      return "trial cycle limit";
+    default:
+      return "";
+  }
+}
+
+std::string ReasonKey(FailureReason reason) {
+  switch (reason) {
+    case mural::v1::FAILURE_REASON_ROLE_NEVER_BOUND:
+      return "role_never_bound";
+    case mural::v1::FAILURE_REASON_PRECONDITION_TIMEOUT:
+      return "precondition_timeout";
+    case mural::v1::FAILURE_REASON_NO_SEARCH_SOLUTION:
+      return "no_search_solution";
+    case mural::v1::FAILURE_REASON_POSTCONDITION_TIMEOUT:
+      return "postcondition_timeout";
+    case mural::v1::FAILURE_REASON_BALL_LOST:
+      return "ball_lost";
+    case mural::v1::FAILURE_REASON_CYCLE_LIMIT:
+      return "cycle_limit";
+    default:
+      return "";
+  }
+}
+
 mural::v1::AgentResult ToProto(const AgentResult& a) {
   mural::v1::AgentResult pa;
   pa.set_role(a.role);
@@ -44,6 +82,8 @@ mural::v1::AgentResult ToProto(const AgentResult& a) {
     if (o.used_case) po->set_used_case(static_cast<int64_t>(*o.used_case));
   }
   for (const plans::Case& c : a.cases) *pa.add_cases() = plans::ToProto(c);
+  pa.set_failure(a.failure);
+  pa.set_failed_step(a.failed_step);
   return pa;
 }
 
@@ -59,6 +99,11 @@ absl::StatusOr<AgentResult> FromProto(const mural::v1::AgentResult& pa) {
   AgentResult a;
   a.role = pa.role();
   a.success = pa.success();
+  a.failure = pa.failure();
+  a.failed_step = pa.failed_step();
+  if (!mural::v1::FailureReason_IsValid(a.failure)) {
+    return absl::InvalidArgumentError("an unknown failure reason");
+  }
   for (const mural::v1::StepOutcome& po : pa.steps()) {
     StepOutcome& o = a.steps.emplace_back();
     o.step = po.step();

@@ -26,13 +26,22 @@ struct StepOutcome {
   friend bool operator==(const StepOutcome&, const StepOutcome&) = default;
 };
 
+using FailureReason = mural::v1::FailureReason;
+
 struct AgentResult {
   std::string role;  // empty when the agent never matched the plan
   bool success = false;
   std::vector<StepOutcome> steps;
   std::vector<plans::Case> cases;  // training: retained
+  FailureReason failure = mural::v1::FAILURE_REASON_UNSPECIFIED;
+  int failed_step = 0;  // the plan's number of the step that failed
   friend bool operator==(const AgentResult&, const AgentResult&) = default;
 };
+
+// "postcondition timeout", "ball lost to an opponent", ...: the reason as people read it
+// (empty for FAILURE_REASON_UNSPECIFIED); ReasonKey is the short form JSON and tables use.
+std::string ReasonText(FailureReason reason);
+std::string ReasonKey(FailureReason reason);
 
 struct TrialResult {
   bool success = false;             // every team agent succeeded

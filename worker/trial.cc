@@ -1,5 +1,6 @@
 #include "worker/trial.h"
 
+#include <algorithm>
 #include <map>
 #include <memory>
 
@@ -9,6 +10,8 @@
 #include "sim/game_log.h"
 
 namespace mural::worker {
+
+using experiment::FailureReason;
 
 std::optional<agent::Mode> ModeFor(experiment::Phase phase) {
   using experiment::Phase;
@@ -105,6 +108,9 @@ class Trial {
       m.wm.NoteSent(commands);
       MURAL_RETURN_IF_ERROR(m.connection->Send(commands));
       if (m.plan_agent && !m.plan_agent->finished()) all_done = false;
+      if (!m.plan_agent && ball_lost_at_ < 0 && Kicks(commands)) {
+        MURAL_RETURN_IF_ERROR(NoteOpponentKick(m));
+      }
     }
     MURAL_RETURN_IF_ERROR(field_.FinishCycle(active_));
     if (log_) MURAL_RETURN_IF_ERROR(log_->Append(*field_.world()));
@@ -114,6 +120,8 @@ class Trial {
   absl::Status CloseLog() { return log_ ? log_->Close() : absl::OkStatus(); }
 
   // The team agents' results, in the spec's team order; the trial succeeds when all do.
+  // A failed agent says why: its own reason, unless an opponent kicked the ball before it
+  // failed (or the trial's cycle limit came first).
   void CollectAgents(TrialResult* result) const {
     result->success = true;
     for (const Member& m : members_) {
@@ -121,6 +129,17 @@ class Trial {
       AgentResult a;
       a.role = m.plan_agent->role();
       a.success = m.plan_agent->succeeded();
+      if (!a.success) {
+        a.failed_step = m.plan_agent->step_number();
+        const int failed_at = m.plan_agent->finished_time();
+        if (ball_lost_at_ >= 0 && (failed_at < 0 || ball_lost_at_ <= failed_at)) {
+          a.failure = mural::v1::FAILURE_REASON_BALL_LOST;
+        } else if (!m.plan_agent->finished()) {
+          a.failure = mural::v1::FAILURE_REASON_CYCLE_LIMIT;
+        } else {
+          a.failure = ReasonFor(m.plan_agent->failure());
+        }
+      }
       for (const agent::StepOutcome& o : m.plan_agent->outcomes()) {
         a.steps.push_back({o.step, o.success, o.used_case});
       }
@@ -133,10 +152,46 @@ class Trial {
  private:
   struct Member {
     agent::ServerConnection* connection;
+    int unum;
     agent::WorldModel wm;
     std::unique_ptr<agent::PlanAgent> plan_agent;  // team
     std::unique_ptr<agent::Agenda> agenda;         // opponents
   };
+
+  static bool Kicks(const std::vector<protocol::PlayerCommand>& commands) {
+    for (const protocol::PlayerCommand& c : commands) {
+      if (c.kind == protocol::PlayerCommand::Kind::kKick) return true;
+    }
+    return false;
+  }
+
+  static FailureReason ReasonFor(agent::Failure f) {
+    switch (f) {
+      case agent::Failure::kRoleNeverBound:
+        return mural::v1::FAILURE_REASON_ROLE_NEVER_BOUND;
+      case agent::Failure::kPreconditionTimeout:
+        return mural::v1::FAILURE_REASON_PRECONDITION_TIMEOUT;
+      case agent::Failure::kNoSearchSolution:
+        return mural::v1::FAILURE_REASON_NO_SEARCH_SOLUTION;
+      case agent::Failure::kPostconditionTimeout:
+        return mural::v1::FAILURE_REASON_POSTCONDITION_TIMEOUT;
+      case agent::Failure::kNone:
+        break;
+    }
+    return mural::v1::FAILURE_REASON_UNSPECIFIED;
+  }
+
+  // An opponent sent a kick: by the simulator's ground truth, was the ball within its
+  // kickable area (so the kick takes effect at this cycle's step)? Then the ball is lost.
+  absl::Status NoteOpponentKick(const Member& m) {
+    MURAL_ASSIGN_OR_RETURN(const arena::Truth truth, field_.Look());
+    auto it = truth.players.find({"Opp", m.unum});
+    if (it == truth.players.end()) return absl::OkStatus();
+    if ((it->second.pos - truth.ball_pos).norm() <= agent::BodyParams().kickable_area()) {
+      ball_lost_at_ = std::max(0, m.wm.self().time);
+    }
+    return absl::OkStatus();
+  }
 
   // Takes the next pooled player of `team` and places it; its agent is the caller's to set.
   absl::StatusOr<Member*> Add(const std::string& team, const experiment::Scenario::Placed& at) {
@@ -144,7 +199,7 @@ class Trial {
     MURAL_RETURN_IF_ERROR(field_.MovePlayer(team, p.unum, arena::Vec2(at.x, at.y), at.body));
     agent::WorldModel::Options o;
     o.team = team;
-    members_.push_back(Member{p.connection, agent::WorldModel(o), nullptr, nullptr});
+    members_.push_back(Member{p.connection, p.unum, agent::WorldModel(o), nullptr, nullptr});
     members_.back().wm.Update(p.connection->init());
     return &members_.back();
   }
@@ -154,6 +209,7 @@ class Trial {
   std::map<std::string, int> used_;  // pooled players taken per team
   std::vector<agent::ServerConnection*> active_;
   std::unique_ptr<sim::GameLogWriter> log_;
+  int ball_lost_at_ = -1;  // the cycle an opponent first kicked the ball
 };
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "agent/learning/plan_agent.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "agent/learning/selection.h"
@@ -47,10 +48,17 @@ void PlanAgent::StartStep(size_t index, int time) {
   agenda_.Clear();
 }
 
-void PlanAgent::Finish(bool success) {
+void PlanAgent::Finish(bool success, int time, Failure why) {
   finished_ = true;
   success_ = success;
+  failure_ = success ? Failure::kNone : why;
+  finished_time_ = time;
   agenda_.Clear();
+}
+
+int PlanAgent::step_number() const {
+  if (plan_.steps.empty()) return 0;
+  return plan_.steps[std::min(step_, plan_.steps.size() - 1)].number;
 }
 
 std::optional<SearchProblem> PlanAgent::ProblemFor(const plans::Step& step, const Situation& s,
@@ -312,7 +320,7 @@ std::vector<protocol::PlayerCommand> PlanAgent::Step(const WorldModel& wm) {
   }
   if (phase_start_ < 0) phase_start_ = t;
   if (step_ >= plan_.steps.size()) {
-    Finish(true);
+    Finish(true, t);
     return agenda_.Step(wm);
   }
   const plans::Step& step = plan_.steps[step_];
@@ -346,7 +354,7 @@ void PlanAgent::AwaitPrecondition(const plans::Step& step, const Situation& s, i
   if (!rotation) {
     if (t - phase_start_ > step.precondition.timeout) {
       outcomes_.push_back({step.number, false, std::nullopt});
-      Finish(false);
+      Finish(false, t, match_ ? Failure::kPreconditionTimeout : Failure::kRoleNeverBound);
     }
     return;
   }
@@ -355,7 +363,7 @@ void PlanAgent::AwaitPrecondition(const plans::Step& step, const Situation& s, i
   if (!plan_frame_) FixPlanFrame(step, s);
   if (!Plan(s, *rotation)) {
     outcomes_.push_back({step.number, false, std::nullopt});
-    Finish(false);
+    Finish(false, t, Failure::kNoSearchSolution);
     return;
   }
   phase_ = Phase::kExecute;
@@ -424,12 +432,12 @@ void PlanAgent::AwaitPostcondition(const plans::Step& step, const Situation& s, 
     outcomes_.push_back({step.number, done, std::nullopt});
   }
   if (!done) {
-    Finish(false);
+    Finish(false, t, Failure::kPostconditionTimeout);
     return;
   }
   if (pending_case_) retained_.push_back(*pending_case_);
   if (step_ + 1 >= plan_.steps.size()) {
-    Finish(true);
+    Finish(true, t);
   } else {
     StartStep(step_ + 1, t);
   }

@@ -34,6 +34,16 @@ struct StepOutcome {
   std::optional<size_t> used_case;
 };
 
+// Why a plan failed, as the agent knows it (the trial adds what only the simulator knows:
+// the ball lost to an opponent, the trial's cycle limit).
+enum class Failure {
+  kNone,
+  kRoleNeverBound,        // the first step's precondition timed out with no role matched
+  kPreconditionTimeout,   // a role was bound, but a step's precondition did not hold in time
+  kNoSearchSolution,      // training and search: no sequence within the search depth
+  kPostconditionTimeout,  // the step's actions ran, its postcondition did not hold in time
+};
+
 class PlanAgent {
  public:
   struct Options {
@@ -54,11 +64,16 @@ class PlanAgent {
   const std::string& role() const { return match_ ? match_->role : empty_; }
   const std::vector<StepOutcome>& outcomes() const { return outcomes_; }
   const std::vector<plans::Case>& retained() const { return retained_; }
+  // A failed plan's reason and step (the plan's number); the step under way while running.
+  Failure failure() const { return failure_; }
+  int step_number() const;
+  // The cycle the plan finished at (-1 while running).
+  int finished_time() const { return finished_time_; }
 
  private:
   enum class Phase { kPrecondition, kExecute };
   void StartStep(size_t index, int time);
-  void Finish(bool success);
+  void Finish(bool success, int time, Failure why = Failure::kNone);
   // Decides the step's actions and puts them on the agenda; with no critical task for the
   // role the agenda stays empty (the default behaviour). False when the step has failed
   // already: training and search found no sequence.
@@ -118,6 +133,8 @@ class PlanAgent {
   Vec2 plan_origin_{0, 0};
   Agenda agenda_;
   bool finished_ = false, success_ = false;
+  Failure failure_ = Failure::kNone;
+  int finished_time_ = -1;
   std::vector<StepOutcome> outcomes_;
   std::vector<plans::Case> retained_;
   std::optional<plans::Case> pending_case_;  // retained if the step succeeds

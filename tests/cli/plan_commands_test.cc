@@ -194,6 +194,33 @@ TEST_F(PlanCommandsTest, HashMatchesTheCanonicalText) {
 namespace mural {
 namespace {
 
+// A failed trial says, per spec role, the step and why, in text and JSON. This plan's first
+// step wants A 30 m ahead of itself: no role ever binds, and the 3-cycle timeout ends it.
+TEST_F(PlanCommandsTest, AFailedTrialSaysPerSpecRoleWhereAndWhy) {
+  const std::string plan = ::testing::TempDir() + "/unbindable.mpl";
+  std::ofstream(plan) << R"((plan Unbindable
+  (step 1
+    (precondition (timeout 3)
+      (role A -1 (in-rectangle-rel A 30 -1 31 -1 31 1 30 1)))
+    (postcondition (timeout 10)
+      (role A -1 (has-ball A)))))
+)";
+  const std::vector<std::string> args = {"trial",  "--spec", "plans/experiments/singlepass.textpb",
+                                         "--mode", "search", "--plan",
+                                         plan};
+  Result text = Run(args);
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_THAT(text.out,
+              HasSubstr("  role A (bound none): failed at step 1: role never bound, 0 cases "
+                        "retained\n  role B (bound none): failed at step 1: role never bound"));
+  std::vector<std::string> json_args = args;
+  json_args.push_back("--json");
+  Result json = Run(json_args);
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  EXPECT_THAT(json.out, HasSubstr("{\"spec_role\":\"B\",\"role\":\"\",\"success\":false,"
+                                  "\"failed_step\":1,\"reason\":\"role_never_bound\""));
+}
+
 // `mural trial` and the other --json outputs: the same bytes on every run.
 TEST_F(PlanCommandsTest, TrialTwiceGivesTheSameBytes) {
   const std::vector<std::string> args = {"trial",  "--spec",  "plans/experiments/singlepass.textpb",
@@ -204,7 +231,7 @@ TEST_F(PlanCommandsTest, TrialTwiceGivesTheSameBytes) {
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_EQ(a.out, b.out);
   EXPECT_THAT(a.out, StartsWith("{\"success\":"));
-  EXPECT_THAT(a.out, HasSubstr("\"agents\":[{\"role\":\"A\""));
+  EXPECT_THAT(a.out, HasSubstr("\"agents\":[{\"spec_role\":\"A\",\"role\":\"A\""));
   EXPECT_THAT(a.out, HasSubstr("\"cases\":["));
   Result bad = Run({"trial", "--spec", "plans/experiments/singlepass.textpb", "--mode", "fly"});
   EXPECT_EQ(bad.exit_code, 2);

@@ -47,5 +47,45 @@ TEST(ReportJsonTest, ASpecNameWithControlCharactersStillMakesValidJson) {
       << json;
 }
 
+// report.md and report.json count why roles failed, per phase and opponent count: each
+// failed role of each trial once, under its reason; results from before reasons were kept
+// count as "unknown".
+TEST(ReportTest, CountsWhyRolesFailed) {
+  Experiment e;
+  e.plan.name = "Givengo";
+  e.spec.add_opponent_counts(2);
+  ExperimentRun run;
+  auto agent = [](bool ok, FailureReason why) {
+    AgentResult a;
+    a.success = ok;
+    a.failure = why;
+    return a;
+  };
+  std::vector<TrialResult>& trials = run.results[Phase::PHASE_SEARCH][2];
+  trials.resize(3);
+  trials[0].agents = {agent(false, mural::v1::FAILURE_REASON_BALL_LOST),
+                      agent(false, mural::v1::FAILURE_REASON_BALL_LOST)};
+  trials[1].agents = {agent(false, mural::v1::FAILURE_REASON_POSTCONDITION_TIMEOUT),
+                      agent(true, mural::v1::FAILURE_REASON_UNSPECIFIED)};
+  trials[2].agents = {agent(false, mural::v1::FAILURE_REASON_UNSPECIFIED)};
+  const Report r = BuildReport(e, run);
+  const std::map<std::string, int> expected = {
+      {"ball_lost", 2}, {"postcondition_timeout", 1}, {"unknown", 1}};
+  EXPECT_EQ(r.failures.at("search").at(2), expected);
+  EXPECT_TRUE(r.failures.at("train").at(2).empty());
+
+  const std::string md = ReportMarkdown(r);
+  EXPECT_NE(md.find("| phase | opp | role never bound | precondition timeout | no search solution "
+                    "within the depth | postcondition timeout | ball lost to an opponent | trial "
+                    "cycle limit | unknown |\n"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| search | 2 | 0 | 0 | 0 | 1 | 2 | 0 | 1 |\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("| train | 2 | 0 | 0 | 0 | 0 | 0 | 0 | 0 |\n"), std::string::npos) << md;
+  const nlohmann::json json = nlohmann::json::parse(ReportJson(r));
+  EXPECT_EQ(json.at("failure_reasons").at("search").at("2").at("ball_lost"), 2);
+  EXPECT_EQ(json.at("failure_reasons").at("search").at("2").at("unknown"), 1);
+}
+
 }  // namespace
 }  // namespace mural::experiment

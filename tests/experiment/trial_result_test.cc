@@ -45,6 +45,27 @@ TEST(TrialResultProtoTest, RoundTripsLosslessly) {
   EXPECT_EQ(*FromProto(parsed), r);
 }
 
+// A failed role's step and reason cross too; a reason this version does not know is refused.
+TEST(TrialResultProtoTest, AFailedRolesStepAndReasonCross) {
+  TrialResult r = Example();
+  r.success = false;
+  r.agents[1].success = false;
+  r.agents[1].failure = mural::v1::FAILURE_REASON_BALL_LOST;
+  r.agents[1].failed_step = 10;
+  const mural::v1::TrialResult p = ToProto(r);
+  EXPECT_EQ(p.agents(1).failure(), mural::v1::FAILURE_REASON_BALL_LOST);
+  EXPECT_EQ(p.agents(1).failed_step(), 10);
+  EXPECT_EQ(*FromProto(p), r);
+  EXPECT_EQ(ReasonText(r.agents[1].failure), "ball lost to an opponent");
+  EXPECT_EQ(ReasonKey(r.agents[1].failure), "ball_lost");
+  EXPECT_EQ(ReasonKey(mural::v1::FAILURE_REASON_UNSPECIFIED), "");
+
+  mural::v1::TrialResult bad = p;
+  bad.mutable_agents(1)->set_failure(static_cast<mural::v1::FailureReason>(99));
+  EXPECT_THAT(FromProto(bad),
+              StatusIs(absl::StatusCode::kInvalidArgument, "an unknown failure reason"));
+}
+
 TEST(TrialResultProtoTest, MalformedResultsAreRefused) {
   mural::v1::TrialResult p = ToProto(Example());
   p.mutable_agents(1)->mutable_steps(0)->set_used_case(-1);

@@ -167,13 +167,52 @@ TEST(TrialTest, SearchWithoutASolutionFailsTheStepAtOnce) {
     // Matched in the first cycles of play and failed in the same cycle: far below the
     // 80-cycle postcondition timeout it would otherwise have waited for.
     EXPECT_LE(shallow.cycles, 5) << static_cast<int>(mode);
+    EXPECT_EQ(shallow.agents[0].failure, mural::v1::FAILURE_REASON_NO_SEARCH_SOLUTION);
+    EXPECT_EQ(shallow.agents[0].failed_step, 1);
 
     e.spec.set_search_depth(8);
     const TrialResult deep = RunTrial(e.spec, *plan, mode, DribbleAheadScenario()).value();
     ASSERT_EQ(deep.agents.size(), 1u);
     EXPECT_TRUE(deep.success) << static_cast<int>(mode);
     EXPECT_GT(deep.cycles, 5);
+    EXPECT_EQ(deep.agents[0].failure, mural::v1::FAILURE_REASON_UNSPECIFIED);
+    EXPECT_EQ(deep.agents[0].failed_step, 0);
   }
+}
+
+// A failed trial says, per spec role, where and why. The ball 20 m from A: has-ball A
+// never holds, no role binds, and the precondition's 15 cycles run out.
+TEST(TrialTest, AFailedRoleSaysItsStepAndReason) {
+  experiment::Experiment e = Load("plans/experiments/singlepass.textpb");
+  absl::StatusOr<plans::Plan> plan = plans::ParsePlan(kDribbleAhead, "dribble_ahead.mpl");
+  ASSERT_THAT(plan, IsOk());
+  experiment::Scenario far = DribbleAheadScenario();
+  far.ball_x = 0;
+  const TrialResult unbound = RunTrial(e.spec, *plan, agent::Mode::kSearch, far).value();
+  ASSERT_EQ(unbound.agents.size(), 1u);
+  EXPECT_EQ(unbound.agents[0].role, "");
+  EXPECT_EQ(unbound.agents[0].failure, mural::v1::FAILURE_REASON_ROLE_NEVER_BOUND);
+  EXPECT_EQ(unbound.agents[0].failed_step, 1);
+
+  // The trial's cycle limit before the dribble's 80-cycle postcondition timeout.
+  e.spec.set_cycle_limit(10);
+  const TrialResult cut =
+      RunTrial(e.spec, *plan, agent::Mode::kSearch, DribbleAheadScenario()).value();
+  ASSERT_EQ(cut.agents.size(), 1u);
+  EXPECT_EQ(cut.agents[0].role, "A");
+  EXPECT_EQ(cut.agents[0].failure, mural::v1::FAILURE_REASON_CYCLE_LIMIT);
+  EXPECT_EQ(cut.agents[0].failed_step, 1);
+
+  // An opponent 7 m ahead and 3.5 m beside the lane, in application, runs for the dribbled
+  // ball and kicks it: the ball is lost, whatever the postcondition's timeout later says.
+  e.spec.set_cycle_limit(200);
+  experiment::Scenario blocked = DribbleAheadScenario();
+  blocked.opponents.push_back({"", -13, -3.5, 180});
+  const TrialResult lost = RunTrial(e.spec, *plan, agent::Mode::kSearch, blocked).value();
+  ASSERT_EQ(lost.agents.size(), 1u);
+  EXPECT_FALSE(lost.success);
+  EXPECT_EQ(lost.agents[0].failure, mural::v1::FAILURE_REASON_BALL_LOST);
+  EXPECT_EQ(lost.agents[0].failed_step, 1);
 }
 
 }  // namespace
