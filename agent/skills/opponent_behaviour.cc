@@ -6,7 +6,10 @@
 namespace mural::agent {
 
 std::unique_ptr<Skill> OpponentBehaviour(bool application) {
-  if (application) return std::make_unique<WatchBall>();
+  // §3.6: "If the opponents detect the ball is approaching towards them, they attempt to
+  // intercept the ball by moving and blocking the ball. Otherwise, they monitor the
+  // environment." A slow ball that is not coming at them (a dribble's end) is watched.
+  if (application) return WatchBall::ApproachingOnly();
   return std::make_unique<Stand>();
 }
 

@@ -12,7 +12,7 @@
 namespace mural::agent {
 
 // Still in training (Stand), and in application watching the ball and intercepting one
-// that approaches (WatchBall).
+// that approaches, and only such a ball (WatchBall::ApproachingOnly).
 std::unique_ptr<Skill> OpponentBehaviour(bool application);
 
 }  // namespace mural::agent

@@ -30,8 +30,8 @@ Skill::Status WatchBall::Execute(const Context& ctx) {
     }
   }
   // A loose ball close by is ours to keep: go and trap it (a received pass that rolled on).
-  if (rel.norm() < 5 && rel.norm() > ctx.body.kickable_area() && ball->vel.norm() <= 0.3 &&
-      ball->confidence > 0.5) {
+  if (trap_loose_ball_ && rel.norm() < 5 && rel.norm() > ctx.body.kickable_area() &&
+      ball->vel.norm() <= 0.3 && ball->confidence > 0.5) {
     *ctx.push = std::make_unique<InterceptBall>(20);
     return Status::kRunning;
   }

@@ -32,5 +32,22 @@ TEST(OpponentBehaviourTest, OpponentsStandInTrainingAndInterceptInApplication) {
   }
 }
 
+// §3.6: opponents intercept a ball "approaching towards them"; otherwise they monitor. A
+// still ball 3 m away (where a dribble ends) is watched, not run for: the opponent does
+// not dash and never has the ball in reach. (It went and took it before.)
+TEST(OpponentBehaviourTest, AnApplicationOpponentLeavesABallThatIsNotComingAtIt) {
+  SkillArena arena(27);
+  const int opp = arena.AddAgent("Opp", {0, 3}, -90);  // facing the ball
+  arena.agenda(opp).Clear();
+  arena.PlaceBall({0, 0}, {0, 0});
+  arena.Start();
+  arena.SetDefault(opp, agent::OpponentBehaviour(/*application=*/true));
+  for (int c = 0; c < 40; ++c) {
+    arena.Step();
+    EXPECT_FALSE(arena.Kickable(opp)) << "cycle " << c;
+  }
+  EXPECT_EQ(arena.truth(opp).dash_count, 0);
+}
+
 }  // namespace
 }  // namespace mural::arena
