@@ -10,7 +10,7 @@ std::vector<double> SelectionProbabilities(const std::vector<std::pair<int64_t, 
   std::vector<double> rate(n, 0.0);
   for (size_t i = 0; i < n; ++i) {
     const double t = static_cast<double>(counts[i].first + counts[i].second);
-    trials += t;
+    trials += static_cast<double>(counts[i].first) + t;  // S + (S + F), as the examples
     rate[i] = t > 0 ? static_cast<double>(counts[i].first) / t : 0.0;
     total_rate += rate[i];
   }

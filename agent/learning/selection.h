@@ -1,13 +1,15 @@
 // Probabilistic case selection (§3.4.3). Of n similar cases with counts (S_i, F_i):
 //   rate_i = S_i / (S_i + F_i), 0 for an untried case
-//   contribution = n / sum_i (S_i + F_i)
+//   contribution = n / sum_i (2 S_i + F_i)
 //   P(i) = (rate_i + contribution) / (sum_j rate_j + n * contribution)
 // When no similar case has been tried (the sum is 0) the choice is uniform.
 //
-// The dissertation writes the total of trials as sum(successCount + successCount) and its
-// printed examples match neither reading exactly; we implement the text's intent, with
-// trials = S + F: cases with better rates are likelier, and untried cases keep a chance
-// that shrinks as the total number of trials grows.
+// The text prints totalTrials as sum(successCount + successCount), a garbled formula, and
+// two worked examples whose pairs read (S, S + F): "(1/2)" is rate 0.5, "8 (1+2+2+3)" the
+// sum of the printed numbers. Read so, the rate formula as printed and totalTrials =
+// sum(S + (S + F)) give all 12 printed probabilities to the 6 digits shown (learning_test);
+// sum(S + F), the reading we had before, gives none of the tried cases' (0.162 for 0.145631).
+// docs/agent.md has the readings.
 #ifndef MURAL_AGENT_LEARNING_SELECTION_H_
 #define MURAL_AGENT_LEARNING_SELECTION_H_
 

@@ -125,34 +125,32 @@ TEST(SelectionTest, UntriedCasesAreUniform) {
               ElementsAre(0.25, 0.25, 0.25, 0.25));
 }
 
-TEST(SelectionTest, FirstExampleOfTheText) {
-  // (S, F) = (0,0) (0,0) (1,2) (2,3) (0,0): rates 0, 0, 1/3, 2/5, 0; 8 trials, contribution
-  // 5/8; total 1/3 + 2/5 + 5 * 5/8 = 3.858333.
-  const std::vector<double> p = SelectionProbabilities({{0, 0}, {0, 0}, {1, 2}, {2, 3}, {0, 0}});
-  const double total = 1.0 / 3 + 2.0 / 5 + 5 * 0.625;
-  EXPECT_NEAR(p[0], 0.625 / total, 1e-12);
-  EXPECT_NEAR(p[2], (1.0 / 3 + 0.625) / total, 1e-12);
-  EXPECT_NEAR(p[3], (0.4 + 0.625) / total, 1e-12);
-  // The ordering the printed example shows: (2,3) over (1,2) over the untried ones.
-  EXPECT_GT(p[3], p[2]);
-  EXPECT_GT(p[2], p[0]);
-  EXPECT_EQ(p[0], p[1]);
-  double sum = 0;
-  for (double x : p) sum += x;
-  EXPECT_NEAR(sum, 1, 1e-12);
+// §3.4.3's two worked examples, to the digits printed. Their pairs read (S, S + F): the
+// first's (1,2) is "raw success rate=0.5 (1/2)", so S = 1, F = 1.
+TEST(SelectionTest, TheTextsFirstExample) {
+  const std::vector<double> p = SelectionProbabilities({{0, 0}, {0, 0}, {1, 1}, {2, 1}, {0, 0}});
+  const std::vector<double> printed = {0.145631, 0.145631, 0.262136, 0.300971, 0.145631};
+  ASSERT_EQ(p.size(), printed.size());
+  for (size_t i = 0; i < p.size(); ++i) EXPECT_NEAR(p[i], printed[i], 5e-7) << "c_" << i + 1;
+  // By hand: rates 0, 0, 1/2, 2/3, 0; totalTrials 1+2+2+3 = 8, contribution 5/8; total
+  // 7/6 + 25/8 = 4.291667; P(c_1) = 0.625 / 4.291667 = 0.145631.
+  EXPECT_NEAR(p[0], 0.625 / (7.0 / 6 + 25.0 / 8), 1e-12);
 }
 
-TEST(SelectionTest, UntriedCasesFadeAsTrialsGrow) {
-  // The second example: with 57 trials untried cases are much less likely than with 8.
-  const std::vector<double> few = SelectionProbabilities({{0, 0}, {0, 0}, {1, 2}, {2, 3}, {0, 0}});
-  const std::vector<double> many =
-      SelectionProbabilities({{1, 5}, {12, 34}, {0, 0}, {1, 2}, {1, 1}, {0, 0}, {0, 0}});
-  EXPECT_LT(many[2], few[0] / 2);
-  EXPECT_GT(many[4], many[3]);  // rate 1/2 beats 1/3
-  EXPECT_GT(many[3], many[1]);  // 1/3 beats 12/46
+// The second: with more trials the untried cases fade (0.042 against 0.146).
+TEST(SelectionTest, TheTextsSecondExample) {
+  const std::vector<double> p =
+      SelectionProbabilities({{1, 4}, {12, 22}, {0, 0}, {1, 1}, {1, 0}, {0, 0}, {0, 0}});
+  const std::vector<double> printed = {0.110832, 0.163342, 0.0421642, 0.213833,
+                                       0.385501, 0.0421642, 0.0421642};
+  ASSERT_EQ(p.size(), printed.size());
+  for (size_t i = 0; i < p.size(); ++i) EXPECT_NEAR(p[i], printed[i], 5e-7) << "c_" << i + 1;
   // In the limit of many trials the untried cases' share goes to zero.
   const std::vector<double> huge = SelectionProbabilities({{500, 500}, {0, 0}});
   EXPECT_LT(huge[1], 0.01);
+  double sum = 0;
+  for (double x : p) sum += x;
+  EXPECT_NEAR(sum, 1, 1e-12);
 }
 
 TEST(SelectionTest, SelectIndexWalksTheCumulativeDistribution) {
