@@ -19,6 +19,7 @@
 #include "base/status_macros.h"
 #include "cli/cluster_command.h"
 #include "cli/progress.h"
+#include "cli/spec_commands.h"
 #include "experiment/spec.h"
 #include "experiment/states.h"
 #include "grpcpp/grpcpp.h"
@@ -143,7 +144,8 @@ struct JobFlags {
   std::string spec;
   double scale = 1;
   bool wait = false;
-  bool json = false;  // job watch --json
+  bool skip_start_check = false;  // job submit
+  bool json = false;              // job watch --json
   std::string what = "merged";
   std::optional<std::string> out;  // -o DIR
 };
@@ -166,6 +168,11 @@ int Submit(const JobFlags& f, Client* c) {
   if (!e.ok()) {
     std::cerr << e.status().message() << "\n";
     return ExitCodeFor(e.status());
+  }
+  if (!f.skip_start_check) {
+    if (const int code = RefuseUnstartable(*e, path, "mural job submit"); code != kExitOk) {
+      return code;
+    }
   }
   const double scale = f.scale;
   // The very texts LoadExperiment checked (its plan_file resolved against the spec's
@@ -371,6 +378,9 @@ void AddJobCommand(CLI::App& root) {
   submit->add_option("SPEC", s->spec, "the experiment spec")->required();
   AddScaleFlag(*submit, s->scale, "multiply trial counts");
   submit->add_flag("--wait", s->wait, "wait for the job to end, printing progress");
+  submit->add_flag("--skip-start-check", s->skip_start_check,
+                   "submit even when the spec's start cannot satisfy the plan's first step "
+                   "(see mural spec check)");
   Add(job, "list", "List the coordinator's jobs.", false, List);
   Add(job, "status", "One job's state and progress.", true, Status);
   auto [watch, w] = Add(job, "watch", "Follow a job's progress until it ends.", true, Watch);

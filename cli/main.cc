@@ -7,6 +7,7 @@
 #include "cli/plan_commands.h"
 #include "cli/run_command.h"
 #include "cli/sim_commands.h"
+#include "cli/spec_commands.h"
 #include "cli/trial_command.h"
 
 int main(int argc, char** argv) {
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   mural::cli::AddTrainerCommand(root);
   mural::cli::AddTrialCommand(root);
   mural::cli::AddRunCommand(root);
+  mural::cli::AddSpecCommand(root);
   mural::cli::AddJobCommand(root);
   mural::cli::AddWorkersCommand(root);
   mural::cli::AddClusterCommand(root);

@@ -16,6 +16,7 @@
 #include "base/clock.h"
 #include "cli/local_job.h"
 #include "cli/progress.h"
+#include "cli/spec_commands.h"
 #include "experiment/driver.h"
 #include "experiment/limits.h"
 #include "experiment/report.h"
@@ -31,6 +32,7 @@ struct RunFlags {
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   double scale = 1.0;
   std::optional<std::string> out;
+  bool skip_start_check = false;
 };
 
 int Run(const RunFlags& f) {
@@ -51,6 +53,9 @@ int Run(const RunFlags& f) {
   if (absl::Status s = experiment::CheckLimits(e->spec, experiment::Limits()); !s.ok()) {
     std::cerr << "mural run: " << f.spec << ": " << s.message() << "\n";
     return kExitFailure;
+  }
+  if (!f.skip_start_check) {
+    if (const int code = RefuseUnstartable(*e, f.spec, "mural run"); code != kExitOk) return code;
   }
   const std::string out = f.out.value_or("mural-run-" + e->spec.name());
   std::error_code ec;
@@ -112,6 +117,9 @@ void AddRunCommand(CLI::App& root) {
       ->check(flags::InRange(1, 256));
   AddScaleFlag(run, f->scale, "multiply the spec's trial counts (e.g. 0.1 for a quick run)");
   run.add_option("--out", f->out, "output directory (default mural-run-NAME)")->type_name("DIR");
+  run.add_flag("--skip-start-check", f->skip_start_check,
+               "run even when the spec's start cannot satisfy the plan's first step (see "
+               "mural spec check)");
   flags::OnRun(run, [f] { return Run(*f); });
 }
 

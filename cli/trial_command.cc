@@ -70,9 +70,7 @@ void PrintJson(const mural::v1::ExperimentSpec& spec, const worker::TrialResult&
       agent.Add("failed_step", Json::Number(a.failed_step))
           .Add("reason", Json::String(experiment::ReasonKey(a.failure)));
     }
-    agent
-        .Add("steps", std::move(steps))
-        .Add("cases", std::move(cases));
+    agent.Add("steps", std::move(steps)).Add("cases", std::move(cases));
     agents.Push(std::move(agent));
   }
   Json root = Json::Object();

@@ -245,10 +245,9 @@ std::string ReportMarkdown(const Report& r) {
   }
   // The reasons as columns, in the order a plan fails: binding, waiting, planning, acting.
   static const FailureReason kReasons[] = {
-      mural::v1::FAILURE_REASON_ROLE_NEVER_BOUND, mural::v1::FAILURE_REASON_PRECONDITION_TIMEOUT,
-      mural::v1::FAILURE_REASON_NO_SEARCH_SOLUTION,
-      mural::v1::FAILURE_REASON_POSTCONDITION_TIMEOUT, mural::v1::FAILURE_REASON_BALL_LOST,
-      mural::v1::FAILURE_REASON_CYCLE_LIMIT};
+      mural::v1::FAILURE_REASON_ROLE_NEVER_BOUND,   mural::v1::FAILURE_REASON_PRECONDITION_TIMEOUT,
+      mural::v1::FAILURE_REASON_NO_SEARCH_SOLUTION, mural::v1::FAILURE_REASON_POSTCONDITION_TIMEOUT,
+      mural::v1::FAILURE_REASON_BALL_LOST,          mural::v1::FAILURE_REASON_CYCLE_LIMIT};
   bool unknown = false;
   for (const auto& [phase, by_count] : r.failures) {
     for (const auto& [k, reasons] : by_count) unknown |= reasons.contains("unknown");
@@ -270,7 +269,8 @@ std::string ReportMarkdown(const Report& r) {
         auto jt = reasons.find(key);
         return jt == reasons.end() ? 0 : jt->second;
       };
-      for (FailureReason reason : kReasons) absl::StrAppend(&out, " ", count(ReasonKey(reason)), " |");
+      for (FailureReason reason : kReasons)
+        absl::StrAppend(&out, " ", count(ReasonKey(reason)), " |");
       if (unknown) absl::StrAppend(&out, " ", count("unknown"), " |");
       out += "\n";
     }

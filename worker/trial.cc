@@ -4,8 +4,10 @@
 #include <map>
 #include <memory>
 
+#include "agent/learning/matching.h"
 #include "agent/skills/agenda.h"
 #include "agent/skills/opponent_behaviour.h"
+#include "agent/world/angles.h"
 #include "base/status_macros.h"
 #include "sim/game_log.h"
 
@@ -119,6 +121,15 @@ class Trial {
 
   absl::Status CloseLog() { return log_ ? log_->Close() : absl::OkStatus(); }
 
+  // The team members' world models, in the spec's team order.
+  std::vector<const agent::WorldModel*> TeamModels() const {
+    std::vector<const agent::WorldModel*> out;
+    for (const Member& m : members_) {
+      if (m.plan_agent) out.push_back(&m.wm);
+    }
+    return out;
+  }
+
   // The team agents' results, in the spec's team order; the trial succeeds when all do.
   // A failed agent says why: its own reason, unless an opponent kicked the ball before it
   // failed (or the trial's cycle limit came first).
@@ -213,6 +224,78 @@ class Trial {
 };
 
 }  // namespace
+
+bool StartCheck::can_start() const {
+  for (const Role& r : roles) {
+    if (!r.truth.all() || r.binds != r.role) return false;
+  }
+  return !roles.empty();
+}
+
+absl::StatusOr<StartCheck> CheckStart(const mural::v1::ExperimentSpec& spec,
+                                      const plans::Plan& plan) {
+  if (plan.steps.empty() || plan.steps.front().is_goto()) {
+    return absl::InvalidArgumentError("the plan has no first step to start with");
+  }
+  const plans::ConditionSet& first = plan.steps.front().precondition;
+  const experiment::Scenario scenario =
+      experiment::MakeScenario(spec, experiment::ScenarioSet::kTraining, 0, 0);
+  const arena::Vec2 ball(scenario.ball_x, scenario.ball_y);
+  const double kickable = agent::BodyParams().kickable_area();
+  // The ground truth at kick-off, each role seen from its own player; role i is key i + 1.
+  std::map<std::string, int> assignment;
+  for (size_t i = 0; i < scenario.team.size(); ++i) {
+    assignment[scenario.team[i].role] = static_cast<int>(i) + 1;
+  }
+  StartCheck check;
+  for (size_t i = 0; i < scenario.team.size(); ++i) {
+    const experiment::Scenario::Placed& me = scenario.team[i];
+    agent::Situation s;
+    s.pos = arena::Vec2(me.x, me.y);
+    s.gaze = agent::Rad(me.body);
+    s.unum = static_cast<int>(i) + 1;
+    s.has_ball = (ball - s.pos).norm() <= kickable;
+    for (size_t j = 0; j < scenario.team.size(); ++j) {
+      if (j == i) continue;
+      const arena::Vec2 at(scenario.team[j].x, scenario.team[j].y);
+      s.teammates.push_back({static_cast<int>(j) + 1, at, (ball - at).norm() <= kickable});
+    }
+    StartCheck::Role& r = check.roles.emplace_back();
+    r.role = me.role;
+    r.truth = agent::CheckPerspective(plan, first, s, me.role, assignment);
+  }
+  // What each player perceived after looking around, as a trial's players do.
+  std::unique_ptr<arena::Field> field = arena::InProcessField(scenario.seed);
+  Trial trial(*field);
+  const std::vector<const plans::Plan*> plans(scenario.team.size(), &plan);
+  MURAL_RETURN_IF_ERROR(trial.Place(spec, plans, agent::Mode::kTraining, scenario));
+  for (int c = 0; c < spec.look_cycles(); ++c) MURAL_RETURN_IF_ERROR(trial.Cycle().status());
+  const std::vector<const agent::WorldModel*> models = trial.TeamModels();
+  for (size_t i = 0; i < models.size() && i < check.roles.size(); ++i) {
+    agent::Situation s = agent::SituationFrom(*models[i]);
+    s.play_mode = "play_on";  // as at kick-off
+    std::vector<bool> seen(scenario.team.size(), false);
+    for (const agent::Situation::Mate& m : s.teammates) {
+      // The role whose player stands nearest the estimate (within 5 m).
+      size_t best = scenario.team.size();
+      double best_d = 5;
+      for (size_t j = 0; j < scenario.team.size(); ++j) {
+        const double d = (m.pos - arena::Vec2(scenario.team[j].x, scenario.team[j].y)).norm();
+        if (j != i && d < best_d) best = j, best_d = d;
+      }
+      if (best < seen.size()) seen[best] = true;
+    }
+    StartCheck::Role& r = check.roles[i];
+    for (size_t j = 0; j < scenario.team.size(); ++j) {
+      if (j != i) (seen[j] ? r.sees : r.unseen).push_back(scenario.team[j].role);
+    }
+    if (std::optional<agent::Match> m = agent::MatchStep(plan, first, s)) {
+      r.binds = m->role;
+      r.binds_rotation = m->rotation;
+    }
+  }
+  return check;
+}
 
 absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const mural::v1::ExperimentSpec& spec,
                                        const std::vector<const plans::Plan*>& plans,

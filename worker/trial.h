@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "agent/learning/matching.h"
 #include "agent/learning/plan_agent.h"
 #include "arena/field.h"
 #include "experiment/spec.h"
@@ -57,6 +58,27 @@ absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const mural::v1::Exp
 // The agents' mode in a phase of an experiment; nullopt for PHASE_UNSPECIFIED and for
 // numbers no phase has (a task from another version). Names: experiment::PhaseName.
 std::optional<agent::Mode> ModeFor(experiment::Phase phase);
+
+// Whether a spec's start can satisfy its plan's first step (`mural spec check`): for each
+// team role, in the spec's team order, its first-step perspective on the ground truth at
+// kick-off (the spec's poses, the ball at its holder's feet, the roles assigned as the spec
+// places them), and what its player perceived after the spec's look_cycles of looking
+// around in the simulator (no opponents): the roles it saw, and the role it binds.
+struct StartCheck {
+  struct Role {
+    std::string role;
+    agent::PerspectiveCheck truth;    // the first step's perspective of this role
+    std::vector<std::string> sees;    // the other roles its world model holds
+    std::vector<std::string> unseen;  // the other roles it never saw
+    std::string binds;                // MatchStep on what it perceived; empty: no role
+    double binds_rotation = 0;
+  };
+  std::vector<Role> roles;
+  // Every role's perspective holds on the ground truth and every player binds its role.
+  bool can_start() const;
+};
+absl::StatusOr<StartCheck> CheckStart(const mural::v1::ExperimentSpec& spec,
+                                      const plans::Plan& plan);
 
 }  // namespace mural::worker
 

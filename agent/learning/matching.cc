@@ -212,6 +212,38 @@ std::optional<double> MatchRole(const plans::Plan& plan, const plans::ConditionS
   return std::nullopt;
 }
 
+bool PerspectiveCheck::all() const {
+  if (!perspective) return false;
+  for (const std::optional<bool>& h : holds) {
+    if (!h || !*h) return false;
+  }
+  return true;
+}
+
+PerspectiveCheck CheckPerspective(const plans::Plan& plan, const plans::ConditionSet& conditions,
+                                  const Situation& s, const std::string& role,
+                                  const std::map<std::string, int>& assignment) {
+  PerspectiveCheck best;
+  for (const plans::RolePerspective& r : conditions.roles) {
+    if (r.role == role) best.perspective = &r;
+  }
+  if (!best.perspective) return best;
+  int most = -1;
+  for (double rotation : Rotations(plan)) {
+    PerspectiveCheck c{best.perspective, rotation, {}};
+    int held = 0;
+    for (const plans::Condition& cond : best.perspective->conditions) {
+      c.holds.push_back(Holds(cond, s, assignment, s.gaze + Rad(rotation)));
+      held += c.holds.back().value_or(false);
+    }
+    if (held > most) {
+      most = held;
+      best = std::move(c);
+    }
+  }
+  return best;
+}
+
 bool RoleHolds(const plans::ConditionSet& conditions, const Situation& s, const Match& roles) {
   for (const plans::RolePerspective& r : conditions.roles) {
     if (r.role == roles.role) return PerspectiveHolds(r, s, roles.assignment, s.gaze);

@@ -83,6 +83,20 @@ std::optional<double> MatchRole(const plans::Plan& plan, const plans::ConditionS
 // The agent's own perspective at exactly the situation's frame (no rotations tried).
 bool RoleHolds(const plans::ConditionSet& conditions, const Situation& s, const Match& roles);
 
+// Each condition of `role`'s perspective, evaluated under a given role assignment at the
+// rotation (of the plan's candidates, in order) where most of them hold: what
+// `mural spec check` explains a start with. A condition whose role is unassigned is
+// nullopt; `perspective` is null when the conditions give the role none.
+struct PerspectiveCheck {
+  const plans::RolePerspective* perspective = nullptr;
+  double rotation = 0;                     // degrees
+  std::vector<std::optional<bool>> holds;  // per condition, in the perspective's order
+  bool all() const;
+};
+PerspectiveCheck CheckPerspective(const plans::Plan& plan, const plans::ConditionSet& conditions,
+                                  const Situation& s, const std::string& role,
+                                  const std::map<std::string, int>& assignment);
+
 // The step's influence area for the agent's role at a rotation: the smallest rectangle,
 // in the rotated relative frame, holding every region the perspective names, expanded by
 // `margin` metres; and the opponents inside it as grid cells of `gridunit`.

@@ -141,7 +141,7 @@ TEST(SelectionTest, TheTextsFirstExample) {
 TEST(SelectionTest, TheTextsSecondExample) {
   const std::vector<double> p =
       SelectionProbabilities({{1, 4}, {12, 22}, {0, 0}, {1, 1}, {1, 0}, {0, 0}, {0, 0}});
-  const std::vector<double> printed = {0.110832, 0.163342, 0.0421642, 0.213833,
+  const std::vector<double> printed = {0.110832, 0.163342,  0.0421642, 0.213833,
                                        0.385501, 0.0421642, 0.0421642};
   ASSERT_EQ(p.size(), printed.size());
   for (size_t i = 0; i < p.size(); ++i) EXPECT_NEAR(p[i], printed[i], 5e-7) << "c_" << i + 1;

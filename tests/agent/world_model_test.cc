@@ -4,7 +4,6 @@
 #include <variant>
 
 #include "absl/strings/str_cat.h"
-
 #include "agent/learning/matching.h"
 #include "gtest/gtest.h"
 #include "sim/protocol/codec.h"
@@ -101,7 +100,6 @@ TEST_F(WorldModelTest, PossessionNeedsTime) {
   EXPECT_TRUE(wm.HasBallSince(3));
   EXPECT_FALSE(wm.HasBallSince(10));  // not yet for that long
 }
-
 
 // A ball close by but outside the view cone comes as (B) with no distance or direction
 // change, so its velocity is the last estimate's corrected by how far the projection missed.

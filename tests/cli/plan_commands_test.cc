@@ -205,9 +205,8 @@ TEST_F(PlanCommandsTest, AFailedTrialSaysPerSpecRoleWhereAndWhy) {
     (postcondition (timeout 10)
       (role A -1 (has-ball A)))))
 )";
-  const std::vector<std::string> args = {"trial",  "--spec", "plans/experiments/singlepass.textpb",
-                                         "--mode", "search", "--plan",
-                                         plan};
+  const std::vector<std::string> args = {
+      "trial", "--spec", "plans/experiments/singlepass.textpb", "--mode", "search", "--plan", plan};
   Result text = Run(args);
   ASSERT_EQ(text.exit_code, 0) << text.err;
   EXPECT_THAT(text.out,

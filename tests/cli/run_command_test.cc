@@ -18,6 +18,7 @@ namespace {
 using testing::Exited;
 using ::testing::HasSubstr;
 using testing::MuralProcess;
+using ::testing::Not;
 using testing::ReadFile;
 using testing::RunBounded;
 
@@ -102,6 +103,81 @@ TEST_F(RunCommandInputsTest, RunRefusesAJobBeyondTheLimits) {
                  "training trials, over the limit of 10000000 per phase"),
       std::string::npos)
       << r.err;
+}
+
+// `mural spec check` says per role which first-step conditions hold at kick-off and whom
+// its player sees while looking around; `mural run` and `mural job submit` refuse a spec
+// that cannot start (before anything is written or sent) unless told --skip-start-check.
+// Here Givengo's B stands behind A (A faces 56 degrees, B is 10 m away at 180): it is not in
+// A's region for it, and A, turning its neck to +-60 with a +-45 view, never sees it.
+TEST_F(RunCommandInputsTest, ASpecThatCannotStartIsRefusedAndExplained) {
+  const std::string plan = std::filesystem::absolute("plans/library/givengo.mpl").string();
+  std::string spec = testing::ReadFile("plans/experiments/givengo.textpb");
+  auto replace = [&](std::string& text, const std::string& from, const std::string& to) {
+    ASSERT_NE(text.find(from), std::string::npos) << from;
+    text.replace(text.find(from), from.size(), to);
+  };
+  replace(spec, "plan_file: \"../library/givengo.mpl\"", "plan_file: \"" + plan + "\"");
+  std::string behind = spec;
+  replace(behind, "team { role: \"B\" pose { x: -12 y: 1 body: 225 } }",
+          "team { role: \"B\" pose { x: -30 y: -5 body: 0 } }");
+  testing::WriteFile(dir_ + "/behind.textpb", behind);
+  std::string holder = spec;
+  replace(holder, "ball_holder: \"A\"", "ball_holder: \"B\"");
+  testing::WriteFile(dir_ + "/holder.textpb", holder);
+  testing::WriteFile(dir_ + "/good.textpb", spec);
+
+  const Exited check = RunBounded({"spec", "check", dir_ + "/behind.textpb"}, dir_);
+  EXPECT_EQ(check.code, 1) << check.err;
+  EXPECT_THAT(check.out, HasSubstr("cannot start step 10 at kick-off"));
+  EXPECT_THAT(check.out,
+              HasSubstr("    fails   (in-rectangle-rel B 5.96 -2.63 8.74 -6.8 12.9 -4.02 "
+                        "10.12 0.14)  " +
+                        plan + ":14:9\n"));
+  EXPECT_THAT(check.out, HasSubstr("    looking around it sees no teammate (never B); it binds no "
+                                   "role\n    problem: its first-step conditions do not all hold "
+                                   "at kick-off; it never sees B while looking around; no role "
+                                   "binds\n"));
+  const Exited json = RunBounded({"spec", "check", "--json", dir_ + "/behind.textpb"}, dir_);
+  EXPECT_EQ(json.code, 1);
+  EXPECT_THAT(json.out, HasSubstr("\"can_start\":false"));
+  EXPECT_THAT(json.out, HasSubstr("\"never_sees\":[\"B\"]"));
+
+  // The ball at B's feet: A's (has-ball A) and B's (not (has-ball B)) fail.
+  const Exited held = RunBounded({"spec", "check", dir_ + "/holder.textpb"}, dir_);
+  EXPECT_EQ(held.code, 1);
+  EXPECT_THAT(held.out, HasSubstr("    fails   (has-ball A)  " + plan + ":13:9\n"));
+  EXPECT_THAT(held.out, HasSubstr("    fails   (not (has-ball B))  " + plan + ":17:9\n"));
+
+  const Exited good = RunBounded({"spec", "check", dir_ + "/good.textpb"}, dir_);
+  EXPECT_EQ(good.code, 0) << good.out;
+  EXPECT_THAT(good.out, HasSubstr("the start satisfies step 10 at kick-off"));
+  EXPECT_THAT(good.out, Not(HasSubstr("problem:")));
+  // docs/worker.md's worked example of a new plan's spec starts as the page says.
+  const Exited example = RunBounded({"spec", "check", "docs/examples/dribblepass.textpb"}, dir_);
+  EXPECT_EQ(example.code, 0) << example.out;
+  EXPECT_THAT(example.out, HasSubstr("looking around it sees B; it binds role A"));
+  EXPECT_THAT(example.out, HasSubstr("looking around it sees A; it binds role B"));
+
+  const Exited run = RunBounded({"run", dir_ + "/behind.textpb", "--out", dir_ + "/out"}, dir_);
+  EXPECT_EQ(run.code, 1);
+  EXPECT_THAT(run.err, HasSubstr("mural run: " + dir_ +
+                                 "/behind.textpb: the start cannot "
+                                 "satisfy the plan's first step (every trial would fail); "
+                                 "--skip-start-check runs it anyway\n"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/out"));
+  const Exited submit = RunBounded(Submit({dir_ + "/behind.textpb"}), dir_);
+  EXPECT_EQ(submit.code, 1);
+  EXPECT_THAT(submit.err, HasSubstr("mural job submit: " + dir_ +
+                                    "/behind.textpb: the start "
+                                    "cannot satisfy"));
+
+  // Told to, it runs: every trial fails, and the report says why.
+  const Exited forced = RunBounded({"run", dir_ + "/behind.textpb", "--scale", "0.01",
+                                    "--skip-start-check", "--out", dir_ + "/out"},
+                                   dir_);
+  ASSERT_EQ(forced.code, 0) << forced.err;
+  EXPECT_THAT(testing::ReadFile(dir_ + "/out/report.md"), HasSubstr("## Why roles failed"));
 }
 
 // A FIFO (which blocked every command before), /dev/zero (which they read until memory ran
