@@ -203,16 +203,23 @@ TEST(TrialTest, AFailedRoleSaysItsStepAndReason) {
   EXPECT_EQ(cut.agents[0].failure, mural::v1::FAILURE_REASON_CYCLE_LIMIT);
   EXPECT_EQ(cut.agents[0].failed_step, 1);
 
-  // An opponent 7 m ahead and 3.5 m beside the lane, in application, runs for the dribbled
-  // ball and kicks it: the ball is lost, whatever the postcondition's timeout later says.
-  e.spec.set_cycle_limit(200);
-  experiment::Scenario blocked = DribbleAheadScenario();
-  blocked.opponents.push_back({"", -13, -3.5, 180});
-  const TrialResult lost = RunTrial(e.spec, *plan, agent::Mode::kSearch, blocked).value();
-  ASSERT_EQ(lost.agents.size(), 1u);
-  EXPECT_FALSE(lost.success);
-  EXPECT_EQ(lost.agents[0].failure, mural::v1::FAILURE_REASON_BALL_LOST);
-  EXPECT_EQ(lost.agents[0].failed_step, 1);
+  // Singlepass search with three intercepting opponents: in test scenarios 1, 6 and 7 an
+  // opponent takes the ball (kicks it with the ball in its reach), and both roles say so
+  // whatever their timeouts said later; in 0 and 2-5 the team succeeds.
+  const experiment::Experiment sp = Load("plans/experiments/singlepass.textpb");
+  for (int index = 0; index < 8; ++index) {
+    const experiment::Scenario s = MakeScenario(sp.spec, experiment::ScenarioSet::kTest, 3, index);
+    const TrialResult r = RunTrial(sp.spec, sp.plan, agent::Mode::kSearch, s).value();
+    const bool lost = index == 1 || index == 6 || index == 7;
+    EXPECT_EQ(r.success, !lost) << index;
+    ASSERT_EQ(r.agents.size(), 2u);
+    for (const AgentResult& a : r.agents) {
+      EXPECT_EQ(a.failure,
+                lost ? mural::v1::FAILURE_REASON_BALL_LOST : mural::v1::FAILURE_REASON_UNSPECIFIED)
+          << index << " " << a.role;
+      EXPECT_EQ(a.failed_step, lost ? 10 : 0) << index << " " << a.role;
+    }
+  }
 }
 
 }  // namespace
