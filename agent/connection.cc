@@ -37,15 +37,21 @@ class UdpConnection : public ServerConnection {
     bool have_body = false;
     while (true) {
       // Synch mode ends a cycle with (think); in real time a cycle is over when its
-      // sense_body has come and the line stays quiet for a moment.
-      absl::StatusOr<std::string> text = ReceiveText(have_body ? kQuietMs : timeout_ms_);
+      // sense_body has come and the line stays quiet for a moment. Once a (think) has come
+      // the server is in synch mode and only (think) ends a cycle: before kick-off it waits
+      // 50 ms before each, and a quiet window ended the cycle early, so the player answered
+      // twice per cycle (once blind) and its looking around ran out of step.
+      absl::StatusOr<std::string> text = ReceiveText(have_body && !synch_ ? kQuietMs : timeout_ms_);
       if (!text.ok()) {
         if (have_body && absl::IsDeadlineExceeded(text.status())) return out;
         return text.status();
       }
       absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(*text);
       if (!m.ok()) continue;  // messages we do not model (e.g. player_type) are skipped
-      if (std::holds_alternative<protocol::Think>(*m)) return out;
+      if (std::holds_alternative<protocol::Think>(*m)) {
+        synch_ = true;
+        return out;
+      }
       if (std::holds_alternative<protocol::ServerParamText>(*m)) continue;
       have_body |= std::holds_alternative<protocol::SenseBody>(*m);
       out.push_back(*std::move(m));
@@ -70,6 +76,7 @@ class UdpConnection : public ServerConnection {
 
   std::unique_ptr<UdpSocket> socket_;
   int timeout_ms_;
+  bool synch_ = false;  // a (think) has come
   protocol::InitReply init_;
 };
 

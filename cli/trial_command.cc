@@ -33,8 +33,8 @@ std::string SpecRole(const mural::v1::ExperimentSpec& spec, size_t i) {
 
 // The result as one JSON object: each spec role's bound role, steps, used and retained
 // cases, and for a failure the step and reason.
-void PrintJson(const mural::v1::ExperimentSpec& spec, const worker::TrialResult& r,
-               experiment::Phase phase) {
+void PrintJson(const mural::v1::ExperimentSpec& spec, const experiment::Scenario& scenario,
+               const worker::TrialResult& r, experiment::Phase phase) {
   Json agents = Json::Array();
   for (size_t i = 0; i < r.agents.size(); ++i) {
     const worker::AgentResult& a = r.agents[i];
@@ -77,6 +77,9 @@ void PrintJson(const mural::v1::ExperimentSpec& spec, const worker::TrialResult&
   root.Add("success", Json::Bool(r.success))
       .Add("mode", Json::String(experiment::PhaseName(phase)))
       .Add("cycles", Json::Number(r.cycles))
+      // The in-process world's seed: `mural sim serve --synch --seed` with it plays the
+      // same noise over UDP.
+      .Add("scenario_seed", Json::String(std::to_string(scenario.seed)))
       .Add("agents", std::move(agents));
   std::cout << root.Dump() << "\n";
 }
@@ -133,7 +136,7 @@ int Trial(const TrialFlags& f) {
     }
   }
   if (f.json) {
-    PrintJson(e->spec, r, phase);
+    PrintJson(e->spec, scenario, r, phase);
   } else {
     std::cout << "trial " << e->spec.name() << " " << experiment::PhaseName(phase) << ", "
               << opponents << " opponents, index " << index << ": "

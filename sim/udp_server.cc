@@ -78,6 +78,8 @@ struct UdpServer::Impl {
     bool done = false;   // answered (done) this cycle
     bool eye = false;    // trainer / coach: see_global every cycle
     bool gone = false;
+    // Synch mode: the player's commands of this cycle, executed at the step in client order.
+    std::vector<protocol::PlayerCommand> pending;
   };
 
   ServerOptions options;
@@ -266,9 +268,31 @@ struct UdpServer::Impl {
       } else if (cmd.kind == protocol::PlayerCommand::Kind::kBye) {
         c.gone = true;
         return;
-      } else if (absl::Status s = world.Command(c.world_id, cmd); !s.ok()) {
-        Send(c, absl::StrCat("(error ", s.message(), ")"));
+      } else if (options.synch) {
+        // A turn or kick draws the simulator's noise when it is executed: executed as they
+        // arrive, the players' commands drew it in whatever order the datagrams came, and
+        // the same trial ended differently from run to run. In synch mode nothing is sensed
+        // between a command and the step, so the step executes them in client order.
+        c.pending.push_back(cmd);
+      } else {
+        Execute(c, cmd);
       }
+    }
+  }
+
+  void Execute(Client& c, const protocol::PlayerCommand& cmd) {
+    if (absl::Status s = world.Command(c.world_id, cmd); !s.ok()) {
+      Send(c, absl::StrCat("(error ", s.message(), ")"));
+    }
+  }
+
+  // Synch mode: the cycle's player commands, client after client, each in its own order.
+  void ExecutePending() {
+    for (Client& c : clients) {
+      std::vector<protocol::PlayerCommand> cmds;
+      cmds.swap(c.pending);
+      if (c.gone) continue;
+      for (const protocol::PlayerCommand& cmd : cmds) Execute(c, cmd);
     }
   }
 
@@ -351,6 +375,7 @@ struct UdpServer::Impl {
   }
 
   void StepAndSend() {
+    ExecutePending();
     world.Step();
     ++cycles;
     if (log && log_error.ok()) log_error = log->Append(world);

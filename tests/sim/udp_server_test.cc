@@ -10,10 +10,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <optional>
 #include <regex>
 #include <string>
+#include <thread>
 #include <variant>
 #include <vector>
 
@@ -255,6 +257,48 @@ TEST(UdpServerTest, SynchModeWaitsForEveryPlayerAndTheTrainerEye) {
   std::optional<std::string> global = trainer.ReceiveStartingWith("(see_global 1");
   ASSERT_TRUE(global);
   EXPECT_THAT(*global, StartsWith("(see_global 1 ((g r) 52.5 0) ((g l) -52.5 0) ((b) 0 0 0 0)"));
+}
+
+// In synch mode the players' commands of a cycle are executed at the step in client order,
+// not as their datagrams arrive: a turn draws the simulator's noise (player_rand) when it is
+// executed, and executed on arrival two players' turns drew it in whatever order the
+// datagrams came, so the same trial ended differently from run to run. Here the two players
+// send the same turns in the two orders, on two servers of one seed: the bodies must agree
+// (executed on arrival they came out swapped: A -168 and B -171, then A -171 and B -168).
+TEST(UdpServerTest, SynchModeExecutesACyclesCommandsInClientOrder) {
+  std::vector<std::string> looks;
+  for (const bool a_first : {true, false}) {
+    ServerProcess server({"--synch", "--seed", "7"});
+    ASSERT_TRUE(server.ok());
+    UdpClient a(server.player_port()), b(server.player_port());
+    a.Send("(init A (version 15))");
+    ASSERT_TRUE(a.ReceiveStartingWith("(think)"));
+    b.Send("(init B (version 15))");
+    ASSERT_TRUE(b.ReceiveStartingWith("(init"));
+    UdpClient trainer(server.trainer_port());
+    trainer.Send("(init (version 15))");
+    ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type"));
+    trainer.Send("(change_mode play_on)");
+    ASSERT_TRUE(trainer.ReceiveStartingWith("(ok change_mode)"));
+    a.Send("(done)");  // the cycle a opened; b is asked from the next one
+    ASSERT_TRUE(a.ReceiveStartingWith("(think)"));
+    ASSERT_TRUE(b.ReceiveStartingWith("(think)"));
+    UdpClient* first = a_first ? &a : &b;
+    UdpClient* second = a_first ? &b : &a;
+    first->Send("(turn 180)(done)");
+    // Let the first datagram be taken before the second is sent.
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    second->Send("(turn 180)(done)");
+    ASSERT_TRUE(a.ReceiveStartingWith("(think)"));
+    trainer.Send("(look)");
+    std::optional<std::string> look = trainer.ReceiveStartingWith("(ok look");
+    ASSERT_TRUE(look);
+    looks.push_back(*look);
+  }
+  EXPECT_EQ(looks[0], looks[1]);
+  // And the turns had noise (player_rand 0.1): 180 turned the bodies by other amounts.
+  EXPECT_THAT(looks[0], Not(HasSubstr(" 180 0)")));
+  EXPECT_THAT(looks[0], Not(HasSubstr(" -180 0)")));
 }
 
 // Sense_body fields by client version (facts sheet §5).
