@@ -33,42 +33,42 @@ void ApplyReinforcement(const AgentResult& agent, plans::Plan* plan) {
   ++(agent.success ? plan->success : plan->failure);
 }
 
-std::string ReasonText(FailureReason reason) {
-  switch (reason) {
-    case mural::v1::FAILURE_REASON_ROLE_NEVER_BOUND:
-      return "role never bound";
-    case mural::v1::FAILURE_REASON_PRECONDITION_TIMEOUT:
-      return "precondition timeout";
-    case mural::v1::FAILURE_REASON_NO_SEARCH_SOLUTION:
-      return "no search solution within the depth";
-    case mural::v1::FAILURE_REASON_POSTCONDITION_TIMEOUT:
-      return "postcondition timeout";
-    case mural::v1::FAILURE_REASON_BALL_LOST:
-      return "ball lost to an opponent";
-    case mural::v1::FAILURE_REASON_CYCLE_LIMIT:
-      return "trial cycle limit";
-    default:
-      return "";
+namespace {
+
+struct ReasonName {
+  FailureReason reason;
+  const char* text;  // ReasonText
+  const char* key;   // ReasonKey
+};
+constexpr ReasonName kReasonNames[] = {
+    {mural::v1::FAILURE_REASON_ROLE_NEVER_BOUND, "role never bound", "role_never_bound"},
+    {mural::v1::FAILURE_REASON_PRECONDITION_TIMEOUT, "precondition timeout",
+     "precondition_timeout"},
+    {mural::v1::FAILURE_REASON_NO_SEARCH_SOLUTION, "no search solution within the depth",
+     "no_search_solution"},
+    {mural::v1::FAILURE_REASON_POSTCONDITION_TIMEOUT, "postcondition timeout",
+     "postcondition_timeout"},
+    {mural::v1::FAILURE_REASON_BALL_LOST, "ball lost to an opponent", "ball_lost"},
+    {mural::v1::FAILURE_REASON_CYCLE_LIMIT, "trial cycle limit", "cycle_limit"},
+};
+
+const ReasonName* NameOf(FailureReason reason) {
+  for (const ReasonName& n : kReasonNames) {
+    if (n.reason == reason) return &n;
   }
+  return nullptr;
+}
+
+}  // namespace
+
+std::string ReasonText(FailureReason reason) {
+  const ReasonName* n = NameOf(reason);
+  return n ? n->text : "";
 }
 
 std::string ReasonKey(FailureReason reason) {
-  switch (reason) {
-    case mural::v1::FAILURE_REASON_ROLE_NEVER_BOUND:
-      return "role_never_bound";
-    case mural::v1::FAILURE_REASON_PRECONDITION_TIMEOUT:
-      return "precondition_timeout";
-    case mural::v1::FAILURE_REASON_NO_SEARCH_SOLUTION:
-      return "no_search_solution";
-    case mural::v1::FAILURE_REASON_POSTCONDITION_TIMEOUT:
-      return "postcondition_timeout";
-    case mural::v1::FAILURE_REASON_BALL_LOST:
-      return "ball_lost";
-    case mural::v1::FAILURE_REASON_CYCLE_LIMIT:
-      return "cycle_limit";
-    default:
-      return "";
-  }
+  const ReasonName* n = NameOf(reason);
+  return n ? n->key : "";
 }
 
 mural::v1::AgentResult ToProto(const AgentResult& a) {
