@@ -263,8 +263,11 @@ std::string ReportMarkdown(const Report& r) {
   for (Phase p : kPhases) {
     auto it = r.failures.find(PhaseName(p));
     if (it == r.failures.end()) continue;
-    for (const auto& [k, reasons] : it->second) {
-      absl::StrAppend(&out, "| ", PhaseName(p), " | ", k, " |");
+    for (const auto& by_count : it->second) {
+      // Named, not a structured binding: the lambda below captures it (clang 14 refuses
+      // to capture a binding).
+      const std::map<std::string, int>& reasons = by_count.second;
+      absl::StrAppend(&out, "| ", PhaseName(p), " | ", by_count.first, " |");
       auto count = [&](const std::string& key) {
         auto jt = reasons.find(key);
         return jt == reasons.end() ? 0 : jt->second;
