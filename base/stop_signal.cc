@@ -12,23 +12,6 @@ void OnStopSignal(int) { stop_flag.store(true); }
 
 }  // namespace
 
-namespace {
-
-sigset_t StopSignals() {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  return set;
-}
-
-}  // namespace
-
-void BlockStopSignals() {
-  const sigset_t set = StopSignals();
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-}
-
 void InstallStopSignals() {
   struct sigaction action = {};
   action.sa_handler = OnStopSignal;
@@ -36,8 +19,6 @@ void InstallStopSignals() {
   action.sa_flags = SA_RESTART;  // a blocking read resumes; the loops poll the flag
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
-  const sigset_t set = StopSignals();
-  pthread_sigmask(SIG_UNBLOCK, &set, nullptr);
 }
 
 std::atomic<bool>& StopFlag() { return stop_flag; }

@@ -13,15 +13,7 @@
 
 namespace mural {
 
-// Blocks SIGINT and SIGTERM in the calling thread and so in every thread it creates after:
-// call it first in main(), before any library starts a thread, so that InstallStopSignals
-// (which unblocks them in its own thread) makes that thread the only one that takes them.
-// A signal the kernel hands to some library thread blocked in a futex is, under
-// ThreadSanitizer, never run (TSan runs a handler only when the thread enters or leaves a
-// function it intercepts): a coordinator under TSan once slept on through its SIGTERM.
-void BlockStopSignals();
-// SIGINT and SIGTERM set StopFlag() (the handler only stores to a lock-free atomic); they
-// are unblocked in the calling thread.
+// SIGINT and SIGTERM set StopFlag() (the handler only stores to a lock-free atomic).
 void InstallStopSignals();
 // The flag itself: for code that takes one (sim::UdpServer::Run), and for a daemon that
 // decides by itself to stop (a worker refused for good).

@@ -349,8 +349,6 @@ int Backup(const Flags& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Before any thread starts: only the thread that installs the handlers takes the signals.
-  mural::BlockStopSignals();
   CLI::App app("The MuRAL Cluster coordinator (see docs/coordinator.md).", "mural-coordinator");
   mural::flags::Configure(app);
   Flags f;

@@ -158,8 +158,6 @@ absl::StatusOr<int> Threads(const std::string& flag) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Before any thread starts: only the thread that installs the handlers takes the signals.
-  mural::BlockStopSignals();
   CLI::App app("A MuRAL Cluster worker (see docs/coordinator.md).", "mural-worker");
   mural::flags::Configure(app);
   Flags f;
