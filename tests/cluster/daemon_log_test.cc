@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -45,10 +46,18 @@ class DaemonLogTest : public ::testing::Test {
     return daemons_.WorkerArgs(coordinator, extra);
   }
 
-  // SIGTERM by its PID: a clean stop, exit 0.
+  // SIGTERM by its PID: a clean stop, exit 0. Under ThreadSanitizer a signal the kernel
+  // hands to a thread TSan does not see enter an intercepted call is never run (seen in the
+  // fresh-clone tsan stage: a coordinator slept on through its SIGTERM, 2 runs of 2); so
+  // the signal is sent again every 10 s, up to a minute. A daemon that ignores SIGTERM
+  // still fails here.
   static void StopCleanly(MuralProcess& p) {
-    p.Signal(SIGTERM);
-    EXPECT_EQ(p.WaitFor(std::chrono::seconds(60)), 0);
+    std::optional<int> code;
+    for (int i = 0; i < 6 && !code; ++i) {
+      p.Signal(SIGTERM);
+      code = p.WaitFor(std::chrono::seconds(10));
+    }
+    EXPECT_EQ(code, 0);
   }
 
   // "mural-coordinator[PID] LEVEL: ": how a log line of that process at that level starts
