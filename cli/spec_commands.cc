@@ -30,9 +30,7 @@ std::string PlanPath(const std::string& spec_path, const experiment::Experiment&
 
 std::string ConditionText(const plans::Condition& c) {
   std::string text = "(" + c.name;
-  for (const plans::Arg& a : c.args) {
-    absl::StrAppend(&text, " ", a.is_number() ? plans::FormatNumber(a.number) : a.symbol);
-  }
+  plans::AppendArgs(c.args, &text);
   text += ")";
   return c.negated ? "(not " + text + ")" : text;
 }

@@ -50,9 +50,7 @@ void PrintJson(const mural::v1::ExperimentSpec& spec, const experiment::Scenario
       std::string text;
       for (const plans::Action& action : c.action_sequence) {
         text += "(" + action.name;
-        for (const plans::Arg& arg : action.args) {
-          text += " " + (arg.is_number() ? plans::FormatNumber(arg.number) : arg.symbol);
-        }
+        plans::AppendArgs(action.args, &text);
         text += ")";
       }
       Json one = Json::Object();

@@ -32,16 +32,7 @@ class Writer {
   void Int(int64_t v) { absl::StrAppend(out_, v); }
   void Newline() { out_->push_back('\n'); }
 
-  void Args(const std::vector<Arg>& args) {
-    for (const Arg& a : args) {
-      out_->push_back(' ');
-      if (a.is_number()) {
-        Number(a.number);
-      } else {
-        out_->append(a.symbol);
-      }
-    }
-  }
+  void Args(const std::vector<Arg>& args) { AppendArgs(args, out_); }
 
   void CountLine(int depth, absl::string_view keyword, int64_t v) {
     Indent(depth);
@@ -160,6 +151,17 @@ std::string FormatNumber(double value) {
   std::string s;
   AppendNumber(value, &s);
   return s;
+}
+
+void AppendArgs(const std::vector<Arg>& args, std::string* out) {
+  for (const Arg& a : args) {
+    out->push_back(' ');
+    if (a.is_number()) {
+      AppendNumber(a.number, out);
+    } else {
+      out->append(a.symbol);
+    }
+  }
 }
 
 std::string PrintPlan(const Plan& plan) {

@@ -13,6 +13,7 @@
 #define MURAL_PLANS_PRINTER_H_
 
 #include <string>
+#include <vector>
 
 #include "plans/model.h"
 
@@ -23,6 +24,9 @@ std::string PrintPlan(const Plan& plan);
 // Appends the canonical form of one number.
 void AppendNumber(double value, std::string* out);
 std::string FormatNumber(double value);
+// Appends " ARG" for each argument as the printer writes them (symbols as they are,
+// numbers in canonical form): for one-line renderings of conditions and actions.
+void AppendArgs(const std::vector<Arg>& args, std::string* out);
 
 // "sha256:" + lowercase hex SHA-256 of PrintPlan(plan).
 std::string PlanHash(const Plan& plan);
