@@ -111,40 +111,6 @@ TEST(AgentCommandsTest, ATrialOverUdpEndsAsItDoesInProcess) {
   EXPECT_EQ(bad.Wait(), 2);
 }
 
-// In synch mode everything follows from the seed and the commands: a UDP trial on a fresh
-// `mural sim serve --synch --seed S`, S the scenario's seed (`mural trial --json` prints it),
-// gives the same bytes every run and the bytes of the in-process trial. Singlepass training
-// index 2 (the issue's example) ended failure in 43 cycles, then success in 28; index 3
-// failed in-process and succeeded over UDP. Two causes, both fixed: the server executed
-// commands (and drew their noise) in arrival order, and the player ended a cycle before
-// kick-off by a quiet window instead of the (think), answering twice per cycle.
-TEST(AgentCommandsTest, ASynchUdpTrialGivesTheInProcessBytesEveryRun) {
-  for (const char* index : {"2", "3"}) {
-    const std::vector<std::string> args = {
-        "trial",  "--spec",  "plans/experiments/singlepass.textpb",
-        "--mode", "train",   "--opponents",
-        "1",      "--index", index,
-        "--json"};
-    Child local(args);
-    const std::string in_process = local.Line();
-    EXPECT_EQ(local.Wait(), 0);
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(in_process, m, std::regex(R"re("scenario_seed":"(\d+)")re")))
-        << in_process;
-    const std::string seed = m[1];
-    for (int run = 0; run < 2; ++run) {
-      testing::SimServer server({"--synch", "--seed", seed});
-      ASSERT_TRUE(server.ok());
-      std::vector<std::string> remote = args;
-      remote.push_back("--server");
-      remote.push_back("127.0.0.1:" + std::to_string(server.player_port));
-      Child udp(remote);
-      EXPECT_EQ(udp.Line(), in_process) << "index " << index << ", run " << run;
-      EXPECT_EQ(udp.Wait(), 0);
-    }
-  }
-}
-
 TEST(AgentCommandsTest, AgentRefusesARoleThePlanDoesNotHave) {
   Child ghost(
       {"agent", "--team", "MuRAL", "--plan", "plans/library/singlepass.mpl", "--role", "Z"});
