@@ -105,7 +105,9 @@ void Coordinator::RunJob(JobRun* run) {
   auto set_state = [&](JobState state, absl::string_view reason = "")
                        ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
                          JobLive& live = LiveOf(run);
-                         if (live.state == state) return;
+                         // An ended job stays ended: a cancel that lands while the job
+                         // thread starts was overwritten by "training" (DashboardTest).
+                         if (live.state == state || experiment::IsTerminal(live.state)) return;
                          live.state = state;
                          RecordState(run->id, state, reason);
                        };
