@@ -30,6 +30,7 @@ struct PlanFlags {
   bool in_place = false;
   bool json = false;
   std::string output;
+  double generalize = 0;  // merge: the §6.1 grid in metres, 0 = off
 };
 
 void Report(const absl::Status& s) { std::cerr << s.message() << "\n"; }
@@ -78,6 +79,16 @@ int Merge(const PlanFlags& f) {
     }
     inputs.push_back(*std::move(plan));
   }
+  size_t in_cases = 0;
+  for (const Plan& p : inputs) in_cases += p.CaseCount();
+  if (f.generalize > 0) {
+    for (Plan& p : inputs) {
+      if (absl::Status g = plans::GeneralizeArguments(f.generalize, &p); !g.ok()) {
+        Report(g);
+        return kExitUsage;
+      }
+    }
+  }
   std::vector<const Plan*> ptrs;
   for (const Plan& p : inputs) ptrs.push_back(&p);
   absl::StatusOr<Plan> merged = plans::MergePlans(ptrs, f.files);
@@ -90,8 +101,6 @@ int Merge(const PlanFlags& f) {
     Report(s);
     return kExitFailure;
   }
-  size_t in_cases = 0;
-  for (const Plan& p : inputs) in_cases += p.CaseCount();
   std::cerr << "merged " << inputs.size() << " plans: " << in_cases << " cases -> "
             << merged->CaseCount() << " unique\n";
   return kExitOk;
@@ -165,6 +174,13 @@ void AddPlanCommand(CLI::App& root) {
   merge->add_option("-o,--output", m->output, "where to write the merged plan ('-' for stdout)")
       ->required()
       ->type_name("OUT");
+  merge
+      ->add_option("--generalize", m->generalize,
+                   "first move every dribble waypoint and goto-position point to the centre of "
+                   "its GRID-metre cell (§6.1 item 3), so type-identical sequences whose points "
+                   "share cells become one case")
+      ->type_name("GRID")
+      ->check(CLI::PositiveNumber);
   merge->add_option("IN", m->files, "the plans to merge")->required();
 
   auto [stats, s] =

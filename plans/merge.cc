@@ -379,6 +379,44 @@ absl::StatusOr<Plan> MergeImpl(const std::vector<PlanT*>& plans,
 
 bool SameCase(const Case& a, const Case& b) { return CompareIdentity(a, b) == 0; }
 
+absl::Status GeneralizeArguments(double grid, Plan* plan) {
+  if (!std::isfinite(grid) || grid <= 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("a generalization grid must be a positive number of metres, not ", grid));
+  }
+  // The centre of the cell holding v (never 0, so never a printed "-0").
+  auto centre = [grid](double v) { return (std::floor(v / grid) + 0.5) * grid; };
+  for (Step& step : plan->steps) {
+    for (Case& c : step.cases) {
+      for (Action& a : c.action_sequence) {
+        const bool waypoints = a.name == "dribble-ball-rel" || a.name == "dribble-ball-abs";
+        const bool point = a.name == "goto-position-rel" || a.name == "goto-position-abs";
+        if (!waypoints && !point) continue;
+        // args[0] is the role; then x y pairs.
+        std::vector<Arg> out(a.args.begin(), a.args.begin() + std::min<size_t>(1, a.args.size()));
+        for (size_t i = 1; i + 1 < a.args.size(); i += 2) {
+          if (!a.args[i].is_number() || !a.args[i + 1].is_number()) {
+            out.push_back(a.args[i]);
+            out.push_back(a.args[i + 1]);
+            continue;
+          }
+          const double x = centre(a.args[i].number), y = centre(a.args[i + 1].number);
+          const size_t n = out.size();
+          if (n >= 3 && out[n - 2].is_number() && out[n - 1].is_number() &&
+              out[n - 2].number == x && out[n - 1].number == y) {
+            continue;  // the same cell as the waypoint before
+          }
+          out.push_back(Arg::Number(x, a.args[i].loc));
+          out.push_back(Arg::Number(y, a.args[i + 1].loc));
+        }
+        if (a.args.size() % 2 == 0 && a.args.size() > 1) out.push_back(a.args.back());
+        a.args = std::move(out);
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<Plan> MergePlans(const std::vector<const Plan*>& plans,
                                 const std::vector<std::string>& names) {
   return MergeImpl(plans, names, [](const Case* c) { return *c; });

@@ -43,6 +43,21 @@ absl::StatusOr<Plan> MergeOwnedPlans(std::vector<Plan>&& plans,
 // True when `a` and `b` are duplicates in the sense above (regardless of counts).
 bool SameCase(const Case& a, const Case& b);
 
+// Generalization of continuous arguments (§6.1 item 3): "divide the region around a given
+// player into grids and consider all values that fall within a grid as similar". Every point
+// argument of an action that search chose (dribble-ball waypoints, goto-position's point) is
+// moved to the centre of its `grid`-metre cell, and a waypoint that lands in the cell of the one
+// before it is dropped; a merge afterwards then makes one case of the type-identical sequences
+// whose points share cells, their counts summed. Region arguments (goto-area,
+// pass-ball-to-area) are left as they are: they are the step's own region, copied from its
+// postcondition, not a search result, and moving their corners would aim the player elsewhere.
+//
+//   GeneralizeArguments(3.0, &plan);  // (dribble-ball-rel A 2.25 -0.75) -> (... 1.5 -1.5)
+//
+// `grid` must be finite and > 0 (kInvalidArgument otherwise, and the plan is unchanged).
+// Idempotent, so generalizing and then merging is commutative and associative as a merge is.
+absl::Status GeneralizeArguments(double grid, Plan* plan);
+
 }  // namespace mural::plans
 
 #endif  // MURAL_PLANS_MERGE_H_

@@ -167,6 +167,35 @@ TEST_F(PlanCommandsTest, MergeWritesADeduplicatedPlan) {
   EXPECT_EQ(ReadAll(out), before);
 }
 
+// §6.1 item 3: Appendix B's plan and a copy whose (7 -2) dribble took other points in the same
+// 3 m cells (6.75 0.75 and 6.9 0.3 both in [6, 9) x [0, 3); 6.75 -2.25 and 6.2 -2.9 in
+// [6, 9) x [-3, 0)). The plain merge keeps both dribbles, --generalize 3 one.
+TEST_F(PlanCommandsTest, MergeGeneralizeMakesOneCaseOfDribblesThroughTheSameCells) {
+  const std::string b = "tests/plans/testdata/givengo_trained_appendix_b.mpl";
+  std::string text = ReadAll(b);
+  const std::string from = "(dribble-ball-rel A 6.75 0.75 6.75 -2.25)";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "(dribble-ball-rel A 6.9 0.3 6.2 -2.9)");
+  const std::string other = Write("other.mpl", text);
+  const std::string out = dir_ + "/merged.mpl";
+
+  Result plain = Run({"plan", "merge", "-o", out, b, other});
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_EQ(plain.err, "merged 2 plans: 24 cases -> 13 unique\n");
+
+  Result general = Run({"plan", "merge", "--generalize", "3", "-o", out, b, other});
+  ASSERT_EQ(general.exit_code, 0) << general.err;
+  EXPECT_EQ(general.err, "merged 2 plans: 24 cases -> 12 unique\n");
+  EXPECT_THAT(ReadAll(out), HasSubstr("(dribble-ball-rel A 7.5 1.5 7.5 -1.5)"));
+  EXPECT_THAT(ReadAll(out), HasSubstr("(success 46)"));  // 23 from each input
+
+  const std::string before = ReadAll(out);
+  Result zero = Run({"plan", "merge", "--generalize", "0", "-o", out, b});
+  EXPECT_EQ(zero.exit_code, 2);
+  EXPECT_THAT(zero.err, HasSubstr("--generalize"));
+  EXPECT_EQ(ReadAll(out), before);
+}
+
 TEST_F(PlanCommandsTest, StatsTableAndJson) {
   const std::string b = "tests/plans/testdata/givengo_trained_appendix_b.mpl";
   Result table = Run({"plan", "stats", b});

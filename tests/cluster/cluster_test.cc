@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -251,6 +252,54 @@ TEST(ClusterTest, SubmitSendsThePlanBesideTheSpec) {
   MuralProcess status = c.Job({"status", id});
   EXPECT_NE(status.Line().find("(Besidepass, scale 0.01)"), std::string::npos);
   EXPECT_EQ(status.Wait(), 0);
+}
+
+// §6.1 item 3 on the cluster: a spec's generalize_grid reaches the coordinator's merge. The
+// job is the bytes of `mural run` on the same spec, and every dribble waypoint of its merged
+// plan is the centre of a 3 m cell (1.5 + 3k), which the plain spec's (0.75 + 1.5k) are not
+// all.
+TEST(ClusterTest, AGeneralizedMergeIsTheBytesOfMuralRun) {
+  Cluster c("generalize");
+  ASSERT_TRUE(c.StartCoordinator());
+  c.AddWorker();
+  std::filesystem::create_directories(c.dir() + "/specs");
+  std::string spec = ReadFile(kSpec);
+  const std::string from = "plan_file: \"../library/singlepass.mpl\"";
+  ASSERT_NE(spec.find(from), std::string::npos);
+  spec.replace(
+      spec.find(from), from.size(),
+      "plan_file: \"" + std::filesystem::absolute("plans/library/singlepass.mpl").string() + "\"");
+  WriteFile(c.dir() + "/specs/plain.textpb", spec);
+  WriteFile(c.dir() + "/specs/general.textpb", spec + "generalize_grid: 3\n");
+  const std::string general = c.dir() + "/specs/general.textpb";
+  const std::string id = c.Submit(general, "0.05");
+  ASSERT_FALSE(id.empty());
+  EXPECT_THAT(c.WaitForEnd(id), ::testing::HasSubstr(": done"));
+  const std::string got = c.Fetch(id);
+  ExpectSameFiles(Reference(c.dir(), general, "0.05"), got);
+  // (waypoint numbers, of them on a 3 m cell centre) in a plan file's dribbles.
+  auto waypoints = [](const std::string& file) {
+    const std::string text = ReadFile(file);
+    const std::regex dribble(R"(\(dribble-ball-rel A ([-0-9. ]+)\))");
+    std::pair<int, int> n;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), dribble);
+         it != std::sregex_iterator(); ++it) {
+      std::istringstream numbers((*it)[1].str());
+      for (double v; numbers >> v;) {
+        ++n.first;
+        const double k = (v - 1.5) / 3;
+        if (std::abs(k - std::round(k)) < 1e-9) ++n.second;
+      }
+    }
+    return n;
+  };
+  const auto [numbers, centred] = waypoints(got + "/merged.mpl");
+  EXPECT_GT(numbers, 0);
+  EXPECT_EQ(centred, numbers);
+  const std::string plain = Reference(c.dir() + "/plain", c.dir() + "/specs/plain.textpb", "0.05");
+  const auto [plain_numbers, plain_centred] = waypoints(plain + "/merged.mpl");
+  EXPECT_GT(plain_numbers, 0);
+  EXPECT_LT(plain_centred, plain_numbers);
 }
 
 TEST(ClusterTest, ACoordinatorKilledMidJobResumesWithTheSameBytes) {

@@ -125,5 +125,69 @@ TEST(ChainRoundsTest, EachRoundSeesTheRoundsBeforeAndTheChainReturnsThePlansItEn
   EXPECT_EQ(e->plan.success, success0);  // the segment's own plans are not changed
 }
 
+// An executor whose every training trial succeeds and retains, for role A of step 10, a
+// dribble through (2 + 0.1 (index % 5), -1) and then a pass: five different first waypoints,
+// all in cell [0, 3) x [-3, 0) of a 3 m grid. Application trials fail at once.
+class DribblingExecutor : public Executor {
+ public:
+  absl::StatusOr<std::vector<TrialResult>> Run(const std::vector<TrialRequest>& requests,
+                                               const std::function<void(size_t)>& done) override {
+    std::vector<TrialResult> out(requests.size());
+    for (size_t i = 0; i < requests.size(); ++i) {
+      out[i].agents.resize(2);
+      if (requests[i].phase == Phase::PHASE_TRAIN) {
+        out[i].success = true;
+        plans::Case c;
+        c.plan = "Singlepass";
+        c.role = "A";
+        c.step = 10;
+        c.gridunit = 1.5;
+        c.success = 1;
+        plans::Action dribble, pass;
+        dribble.name = "dribble-ball-rel";
+        dribble.args = {plans::Arg::Symbol("A"),
+                        plans::Arg::Number(2.0 + 0.1 * (requests[i].index % 5)),
+                        plans::Arg::Number(-1.0)};
+        pass.name = "pass-ball";
+        pass.args = {plans::Arg::Symbol("A"), plans::Arg::Symbol("B")};
+        c.action_sequence = {dribble, pass};
+        out[i].agents[0].cases.push_back(c);
+      }
+      if (done) done(i);
+    }
+    return out;
+  }
+};
+
+// §6.1 item 3 in the experiment: generalize_grid makes the merge of training's cases one case
+// where the plain merge keeps five, with every trial's count.
+TEST(GeneralizedMergeTest, TheSpecsGridMergesTrainingsDribblesThroughOneCell) {
+  absl::StatusOr<Experiment> e =
+      ExperimentFromText(testing::ReadFile("plans/experiments/singlepass.textpb"),
+                         testing::ReadFile("plans/library/singlepass.mpl"), "singlepass");
+  ASSERT_TRUE(e.ok()) << e.status();
+  e->spec.clear_opponent_counts();
+  e->spec.add_opponent_counts(1);
+  e->spec.set_training_trials(20);
+  e->spec.set_test_trials(1);
+  e->spec.set_rl_trials(1);
+  auto merged_cases = [&](double grid) {
+    Experiment x = Scaled(*e, 1).value();
+    x.spec.set_generalize_grid(grid);
+    DribblingExecutor executor;
+    absl::StatusOr<ExperimentRun> run = RunExperiment(x, executor);
+    EXPECT_TRUE(run.ok()) << run.status();
+    return run.ok() ? run->merged.steps[0].cases : std::vector<plans::Case>{};
+  };
+  const std::vector<plans::Case> plain = merged_cases(0);
+  ASSERT_EQ(plain.size(), 5u);
+  for (const plans::Case& c : plain) EXPECT_EQ(c.success, 4);
+  const std::vector<plans::Case> general = merged_cases(3);
+  ASSERT_EQ(general.size(), 1u);
+  EXPECT_EQ(general[0].success, 20);
+  EXPECT_EQ(general[0].action_sequence[0].args[1].number, 1.5);
+  EXPECT_EQ(general[0].action_sequence[0].args[2].number, -1.5);
+}
+
 }  // namespace
 }  // namespace mural::experiment

@@ -68,6 +68,7 @@ TEST(SpecTest, MeaningErrorsAreAllListed) {
                                                             opponent_counts: [ 0, 6 ]
                                                             rl_round_size: 0
                                                             gridunit: 0
+                                                            generalize_grid: -3
                                                           )pb",
                                                           "s.textpb");
   ASSERT_THAT(s, IsOk());
@@ -81,7 +82,8 @@ TEST(SpecTest, MeaningErrorsAreAllListed) {
                              HasSubstr("opponent count 6 is outside 1..5"),
                              HasSubstr("no opponent_regions"),
                              HasSubstr("rl_round_size must be at least 1"),
-                             HasSubstr("gridunit must be positive"))));
+                             HasSubstr("gridunit must be positive"),
+                             HasSubstr("generalize_grid must be 0 (off) or a positive number"))));
 }
 
 TEST(SpecTest, MissingFilesAndPlans) {
@@ -133,8 +135,9 @@ TEST(SpecTest, NonFiniteNumbersAreRefusedNamingTheField) {
       r->SetDouble(m, f, kept);
     }
   }
-  // Two team poses (x, y, body), one region (x, y, width, height), gridunit; three values each.
-  EXPECT_EQ(checked, 3 * (2 * 3 + 4 + 1));
+  // Two team poses (x, y, body), one region (x, y, width, height), gridunit, generalize_grid;
+  // three values each.
+  EXPECT_EQ(checked, 3 * (2 * 3 + 4 + 1 + 1));
   EXPECT_TRUE(ValidateSpec(e->spec, e->plan, "g.textpb").ok());
 }
 
