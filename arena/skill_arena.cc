@@ -238,7 +238,7 @@ absl::StatusOr<bool> InterceptTrial(uint64_t seed, Field* field) {
   return Outcome(arena, arena.Kickable(a));
 }
 
-absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field) {
+absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field, double end_speed) {
   Random r(seed);
   const Leg leg = OnPitchLeg(r, [&] { return r.Uniform(10, 15); });
   const Vec2 me = leg.from, goal = leg.to;
@@ -250,7 +250,8 @@ absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field) {
   arena.PlaceBall(me + Polar(0.5, heading));
   arena.Start();
   arena.Run(3);
-  arena.agenda(a).Push(std::make_unique<agent::DribbleBall>(std::vector<Vec2>{goal}, 1.5, 150));
+  arena.agenda(a).Push(
+      std::make_unique<agent::DribbleBall>(std::vector<Vec2>{goal}, 1.5, 150, end_speed));
   for (int cycle = 1; cycle <= 150; ++cycle) {
     arena.Step();
     for (const std::string& f : arena.finished(a)) {

@@ -110,7 +110,9 @@ struct SkillFigures {
 absl::StatusOr<bool> PassTrial(uint64_t seed, double distance, bool opponent_near_lane,
                                Field* field = nullptr);
 absl::StatusOr<bool> InterceptTrial(uint64_t seed, Field* field = nullptr);
-absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field = nullptr);
+// A 10-15 m dribble; `end_speed` is DribbleBall's (the ball's speed at the waypoint).
+absl::StatusOr<bool> DribbleTrial(uint64_t seed, int* cycles, Field* field = nullptr,
+                                  double end_speed = 0);
 
 absl::StatusOr<SkillFigures> RunSkillBench(int trials, uint64_t seed, Field* field = nullptr);
 

@@ -81,17 +81,9 @@ int Merge(const PlanFlags& f) {
   }
   size_t in_cases = 0;
   for (const Plan& p : inputs) in_cases += p.CaseCount();
-  if (f.generalize > 0) {
-    for (Plan& p : inputs) {
-      if (absl::Status g = plans::GeneralizeArguments(f.generalize, &p); !g.ok()) {
-        Report(g);
-        return kExitUsage;
-      }
-    }
-  }
   std::vector<const Plan*> ptrs;
   for (const Plan& p : inputs) ptrs.push_back(&p);
-  absl::StatusOr<Plan> merged = plans::MergePlans(ptrs, f.files);
+  absl::StatusOr<Plan> merged = plans::MergePlans(ptrs, f.files, {.generalize_grid = f.generalize});
   if (!merged.ok()) {
     Report(merged.status());
     return kExitFailure;
@@ -176,9 +168,8 @@ void AddPlanCommand(CLI::App& root) {
       ->type_name("OUT");
   merge
       ->add_option("--generalize", m->generalize,
-                   "first move every dribble waypoint and goto-position point to the centre of "
-                   "its GRID-metre cell (§6.1 item 3), so type-identical sequences whose points "
-                   "share cells become one case")
+                   "also count as duplicates the type-identical cases whose dribble waypoints "
+                   "and goto-position points fall in the same GRID-metre cells (§6.1 item 3)")
       ->type_name("GRID")
       ->check(CLI::PositiveNumber);
   merge->add_option("IN", m->files, "the plans to merge")->required();

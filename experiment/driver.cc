@@ -160,12 +160,9 @@ absl::Status TrainAndMerge(const Phases& ph, ExperimentRun* run) {
         run->results[Phase::PHASE_TRAIN][ks[r / per_count]].push_back(std::move(result));
       });
   if (!trained.ok()) return trained;
-  if (const double grid = ph.e.spec.generalize_grid(); grid > 0) {
-    for (plans::Plan& p : contributions) {
-      MURAL_RETURN_IF_ERROR(plans::GeneralizeArguments(grid, &p));
-    }
-  }
-  MURAL_ASSIGN_OR_RETURN(run->merged, plans::MergeOwnedPlans(std::move(contributions)));
+  MURAL_ASSIGN_OR_RETURN(run->merged,
+                         plans::MergeOwnedPlans(std::move(contributions), {},
+                                                {.generalize_grid = ph.e.spec.generalize_grid()}));
   return absl::OkStatus();
 }
 

@@ -41,6 +41,7 @@ Report BuildReport(const Experiment& e, const ExperimentRun& run) {
   Report r;
   r.plan = e.plan.name;
   r.spec = e.spec.name();
+  r.generalize_grid = e.spec.generalize_grid();
   r.opponents.assign(e.spec.opponent_counts().begin(), e.spec.opponent_counts().end());
   r.dissertation = DissertationResultsFor(e.plan.name);
   for (Phase p : kPhases) {
@@ -161,6 +162,8 @@ std::string ReportJson(const Report& r) {
                    .Add("count", Json::Int(c.count)));
   }
   root.Add("cases", std::move(cases));
+  // Only when set, so a plain run's report stays as it was.
+  if (r.generalize_grid > 0) root.Add("generalize_grid", Json::Number(r.generalize_grid));
   Json tests = Json::Array();
   for (const Report::Test& t : r.t_tests) {
     tests.Push(Json::Object()
@@ -206,6 +209,11 @@ std::string ReportMarkdown(const Report& r) {
                       " |");
     }
     out += "\n";
+  }
+  if (r.generalize_grid > 0) {
+    absl::StrAppend(
+        &out, "\nMerged with generalized arguments (§6.1 item 3): dribble waypoints and ",
+        "goto-position points in the same ", r.generalize_grid, " m cells count as duplicates.\n");
   }
   absl::StrAppend(&out, "\n## Success rates (Tables 5.6/5.10/5.14/5.18)\n\n",
                   ref ? "Ours, and in brackets the dissertation's.\n\n" : "", "| mode |");

@@ -35,6 +35,7 @@ struct Report {
     int count = 0;
   };
   std::vector<Cases> cases;
+  double generalize_grid = 0;  // the spec's (§6.1 item 3); 0: the plain merge
   struct Test {
     std::string comparison;  // "RL vs Retrieval", "RL vs Search", "Retrieval vs Search"
     std::string opponents;   // "all" (the per-count rates paired) or "1".."5" (trials paired)

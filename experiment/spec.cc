@@ -158,6 +158,9 @@ absl::Status ValidateSpec(const mural::v1::ExperimentSpec& spec, const plans::Pl
   if (spec.search_depth() < 1) error("search_depth must be at least 1");
   if (spec.cycle_limit() < 1) error("cycle_limit must be at least 1");
   if (spec.look_cycles() < 0 || spec.look_cycles() > 100) error("look_cycles must be in 0..100");
+  if (spec.dribble_end_speed() < 0 || spec.dribble_end_speed() > 1.2) {
+    error("dribble_end_speed must be in 0..1.2 m/cycle");
+  }
   if (spec.generalize_grid() < 0) {
     error("generalize_grid must be 0 (off) or a positive number of metres");
   }

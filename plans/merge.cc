@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <iterator>
+#include <optional>
 #include <type_traits>
 #include <utility>
 
@@ -166,6 +167,40 @@ uint64_t CaseFingerprint(const Case& c) {
   return f.Finish();
 }
 
+// The case as the generalized merge identifies it (§6.1 item 3): every point argument that
+// search chose (dribble-ball waypoints, goto-position's point) at the centre of its
+// `grid`-metre cell, and a waypoint in the cell of the one before it dropped. Only identity
+// uses it; the merged case keeps a real member's exact values.
+Case CellKey(const Case& c, double grid) {
+  Case key = c;
+  auto centre = [grid](double v) { return (std::floor(v / grid) + 0.5) * grid; };
+  for (Action& a : key.action_sequence) {
+    const bool waypoints = a.name == "dribble-ball-rel" || a.name == "dribble-ball-abs";
+    const bool point = a.name == "goto-position-rel" || a.name == "goto-position-abs";
+    if (!waypoints && !point) continue;
+    // args[0] is the role; then x y pairs.
+    std::vector<Arg> out(a.args.begin(), a.args.begin() + std::min<size_t>(1, a.args.size()));
+    for (size_t i = 1; i + 1 < a.args.size(); i += 2) {
+      if (!a.args[i].is_number() || !a.args[i + 1].is_number()) {
+        out.push_back(a.args[i]);
+        out.push_back(a.args[i + 1]);
+        continue;
+      }
+      const double x = centre(a.args[i].number), y = centre(a.args[i + 1].number);
+      const size_t n = out.size();
+      if (n >= 3 && out[n - 2].is_number() && out[n - 1].is_number() && out[n - 2].number == x &&
+          out[n - 1].number == y) {
+        continue;  // the same cell as the waypoint before
+      }
+      out.push_back(Arg::Number(x));
+      out.push_back(Arg::Number(y));
+    }
+    if (a.args.size() % 2 == 0 && a.args.size() > 1) out.push_back(a.args.back());
+    a.args = std::move(out);
+  }
+  return key;
+}
+
 // --- Representative choice -----------------------------------------------------------------
 
 // A total order on exact values, used only to pick a representative among duplicates so
@@ -247,14 +282,19 @@ class CaseGrouper {
     CaseT* representative;
     int64_t success;
     int64_t failure;
+    std::optional<Case> key;  // a generalized merge's CellKey of the first member
+    // What the group's identity is compared by.
+    const Case& identity() const { return key ? *key : *representative; }
   };
 
   CaseGrouper() = default;
   CaseGrouper(const CaseGrouper&) = delete;
   CaseGrouper& operator=(const CaseGrouper&) = delete;
 
-  // Starts a step with `total` cases in all, whose roles rank in the order of `roles`.
-  void Start(size_t total, std::vector<std::string> roles) {
+  // Starts a step with `total` cases in all, whose roles rank in the order of `roles`;
+  // `grid` > 0 identifies cases by their CellKey.
+  void Start(size_t total, std::vector<std::string> roles, double grid) {
+    grid_ = grid;
     groups_.clear();
     groups_.reserve(total);
     index_ = Index(total, Hash{this}, Eq{this});
@@ -264,7 +304,9 @@ class CaseGrouper {
   // Adds `c` to its group (a new one for a new case); the representative is the least
   // duplicate in ExactLess, whatever the input order.
   void Add(CaseT& c) {
-    probe_ = Group{CaseFingerprint(c), 0, &c, c.success, c.failure};
+    probe_ = Group{0, 0, &c, c.success, c.failure, std::nullopt};
+    if (grid_ > 0) probe_.key = CellKey(c, grid_);
+    probe_.fingerprint = CaseFingerprint(probe_.identity());
     auto it = index_.find(kProbe);
     if (it == index_.end()) {
       probe_.role_rank = RankOf(c.role);
@@ -285,7 +327,7 @@ class CaseGrouper {
     std::sort(groups_.begin(), groups_.end(), [](const Group& a, const Group& b) {
       if (a.role_rank != b.role_rank) return a.role_rank < b.role_rank;
       if (a.fingerprint != b.fingerprint) return a.fingerprint < b.fingerprint;
-      return CompareIdentity(*a.representative, *b.representative) < 0;
+      return CompareIdentity(a.identity(), b.identity()) < 0;
     });
     return groups_;
   }
@@ -304,8 +346,7 @@ class CaseGrouper {
     bool operator()(uint32_t a, uint32_t b) const {
       const Group& x = grouper->At(a);
       const Group& y = grouper->At(b);
-      return x.fingerprint == y.fingerprint &&
-             CompareIdentity(*x.representative, *y.representative) == 0;
+      return x.fingerprint == y.fingerprint && CompareIdentity(x.identity(), y.identity()) == 0;
     }
   };
   using Index = absl::flat_hash_set<uint32_t, Hash, Eq>;
@@ -315,6 +356,7 @@ class CaseGrouper {
     return static_cast<uint32_t>(it - roles_.begin());  // unknown roles (unvalidated) last
   }
 
+  double grid_ = 0;
   std::vector<Group> groups_;
   Group probe_{};
   Index index_{0, Hash{this}, Eq{this}};
@@ -324,15 +366,15 @@ class CaseGrouper {
 // The merged plan's step `s`: the first input's skeleton with the distinct cases of all
 // inputs, each with the summed counts of its duplicates.
 template <typename PlanT, typename CaseT, typename Take>
-Step MergeStep(const std::vector<PlanT*>& plans, size_t s, CaseGrouper<CaseT>& grouper,
-               Take& take) {
+Step MergeStep(const std::vector<PlanT*>& plans, size_t s, CaseGrouper<CaseT>& grouper, Take& take,
+               double grid) {
   const Step& first = plans[0]->steps[s];
   Step step = first;
   step.cases.clear();
   step.loc = {};
   size_t total = 0;
   for (const PlanT* p : plans) total += p->steps[s].cases.size();
-  grouper.Start(total, first.Roles());
+  grouper.Start(total, first.Roles(), grid);
   for (PlanT* p : plans) {
     for (CaseT& c : p->steps[s].cases) grouper.Add(c);
   }
@@ -352,9 +394,15 @@ Step MergeStep(const std::vector<PlanT*>& plans, size_t s, CaseGrouper<CaseT>& g
 // taken exactly once and the inputs are not read afterwards).
 template <typename PlanT, typename Take>
 absl::StatusOr<Plan> MergeImpl(const std::vector<PlanT*>& plans,
-                               const std::vector<std::string>& names, Take take) {
+                               const std::vector<std::string>& names, const MergeOptions& options,
+                               Take take) {
   using CaseT = std::conditional_t<std::is_const_v<PlanT>, const Case, Case>;
   if (plans.empty()) return absl::InvalidArgumentError("merge needs at least one plan");
+  const double grid = options.generalize_grid;
+  if (!std::isfinite(grid) || grid < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "a generalization grid must be 0 (off) or a positive number of metres, not ", grid));
+  }
   {
     std::vector<const Plan*> views(plans.begin(), plans.end());
     MURAL_RETURN_IF_ERROR(CheckSkeletons(views, names));
@@ -370,7 +418,7 @@ absl::StatusOr<Plan> MergeImpl(const std::vector<PlanT*>& plans,
   CaseGrouper<CaseT> grouper;
   merged.steps.reserve(first.steps.size());
   for (size_t s = 0; s < first.steps.size(); ++s) {
-    merged.steps.push_back(MergeStep(plans, s, grouper, take));
+    merged.steps.push_back(MergeStep(plans, s, grouper, take, grid));
   }
   return merged;
 }
@@ -379,55 +427,19 @@ absl::StatusOr<Plan> MergeImpl(const std::vector<PlanT*>& plans,
 
 bool SameCase(const Case& a, const Case& b) { return CompareIdentity(a, b) == 0; }
 
-absl::Status GeneralizeArguments(double grid, Plan* plan) {
-  if (!std::isfinite(grid) || grid <= 0) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("a generalization grid must be a positive number of metres, not ", grid));
-  }
-  // The centre of the cell holding v (never 0, so never a printed "-0").
-  auto centre = [grid](double v) { return (std::floor(v / grid) + 0.5) * grid; };
-  for (Step& step : plan->steps) {
-    for (Case& c : step.cases) {
-      for (Action& a : c.action_sequence) {
-        const bool waypoints = a.name == "dribble-ball-rel" || a.name == "dribble-ball-abs";
-        const bool point = a.name == "goto-position-rel" || a.name == "goto-position-abs";
-        if (!waypoints && !point) continue;
-        // args[0] is the role; then x y pairs.
-        std::vector<Arg> out(a.args.begin(), a.args.begin() + std::min<size_t>(1, a.args.size()));
-        for (size_t i = 1; i + 1 < a.args.size(); i += 2) {
-          if (!a.args[i].is_number() || !a.args[i + 1].is_number()) {
-            out.push_back(a.args[i]);
-            out.push_back(a.args[i + 1]);
-            continue;
-          }
-          const double x = centre(a.args[i].number), y = centre(a.args[i + 1].number);
-          const size_t n = out.size();
-          if (n >= 3 && out[n - 2].is_number() && out[n - 1].is_number() &&
-              out[n - 2].number == x && out[n - 1].number == y) {
-            continue;  // the same cell as the waypoint before
-          }
-          out.push_back(Arg::Number(x, a.args[i].loc));
-          out.push_back(Arg::Number(y, a.args[i + 1].loc));
-        }
-        if (a.args.size() % 2 == 0 && a.args.size() > 1) out.push_back(a.args.back());
-        a.args = std::move(out);
-      }
-    }
-  }
-  return absl::OkStatus();
-}
-
 absl::StatusOr<Plan> MergePlans(const std::vector<const Plan*>& plans,
-                                const std::vector<std::string>& names) {
-  return MergeImpl(plans, names, [](const Case* c) { return *c; });
+                                const std::vector<std::string>& names,
+                                const MergeOptions& options) {
+  return MergeImpl(plans, names, options, [](const Case* c) { return *c; });
 }
 
 absl::StatusOr<Plan> MergeOwnedPlans(std::vector<Plan>&& plans,
-                                     const std::vector<std::string>& names) {
+                                     const std::vector<std::string>& names,
+                                     const MergeOptions& options) {
   std::vector<Plan*> owned;
   owned.reserve(plans.size());
   for (Plan& p : plans) owned.push_back(&p);
-  return MergeImpl(owned, names, [](Case* c) { return std::move(*c); });
+  return MergeImpl(owned, names, options, [](Case* c) { return std::move(*c); });
 }
 
 }  // namespace mural::plans

@@ -30,33 +30,36 @@
 
 namespace mural::plans {
 
+// Generalization of continuous arguments (§6.1 item 3): "divide the region around a given
+// player into grids and consider all values that fall within a grid as similar". With
+// generalize_grid > 0, two cases whose action sequences are type-identical are duplicates
+// when every point argument search chose (dribble-ball waypoints, goto-position's point)
+// falls in the same generalize_grid-metre cell, a waypoint in the cell of the one before it
+// counting once; the other numbers still compare at two decimals. Region arguments
+// (goto-area, pass-ball-to-area) are the step's own region copied from its postcondition, not
+// a search result, and compare as before. The merged case is a real member of its group
+// (the representative below), never a cell centre, so a dribble still ends where the
+// search found the step's region. Cells are a partition, so this is an equivalence and the
+// merge stays commutative and associative. A grid that is negative or not finite is
+// kInvalidArgument.
+struct MergeOptions {
+  double generalize_grid = 0;  // metres; 0: the dissertation's plain merge
+};
+
 // `names`, when given, labels the inputs in error messages (e.g. file names); otherwise
 // they are "input 1", "input 2", ...
 absl::StatusOr<Plan> MergePlans(const std::vector<const Plan*>& plans,
-                                const std::vector<std::string>& names = {});
+                                const std::vector<std::string>& names = {},
+                                const MergeOptions& options = {});
 
 // The same, consuming its inputs: cases move into the result instead of being copied.
 // The coordinator's path, where trial results are owned and not needed afterwards.
 absl::StatusOr<Plan> MergeOwnedPlans(std::vector<Plan>&& plans,
-                                     const std::vector<std::string>& names = {});
+                                     const std::vector<std::string>& names = {},
+                                     const MergeOptions& options = {});
 
 // True when `a` and `b` are duplicates in the sense above (regardless of counts).
 bool SameCase(const Case& a, const Case& b);
-
-// Generalization of continuous arguments (§6.1 item 3): "divide the region around a given
-// player into grids and consider all values that fall within a grid as similar". Every point
-// argument of an action that search chose (dribble-ball waypoints, goto-position's point) is
-// moved to the centre of its `grid`-metre cell, and a waypoint that lands in the cell of the one
-// before it is dropped; a merge afterwards then makes one case of the type-identical sequences
-// whose points share cells, their counts summed. Region arguments (goto-area,
-// pass-ball-to-area) are left as they are: they are the step's own region, copied from its
-// postcondition, not a search result, and moving their corners would aim the player elsewhere.
-//
-//   GeneralizeArguments(3.0, &plan);  // (dribble-ball-rel A 2.25 -0.75) -> (... 1.5 -1.5)
-//
-// `grid` must be finite and > 0 (kInvalidArgument otherwise, and the plan is unchanged).
-// Idempotent, so generalizing and then merging is commutative and associative as a merge is.
-absl::Status GeneralizeArguments(double grid, Plan* plan);
 
 }  // namespace mural::plans
 

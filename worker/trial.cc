@@ -74,6 +74,7 @@ class Trial {
     options.mode = mode;
     options.gridunit = spec.gridunit();
     options.search_depth = spec.search_depth();
+    options.dribble_end_speed = spec.dribble_end_speed();
     for (size_t i = 0; i < scenario.team.size(); ++i) {
       options.seed = scenario.seed + 17 * (i + 1);
       MURAL_ASSIGN_OR_RETURN(Member* const m, Add("MuRAL", scenario.team[i]));

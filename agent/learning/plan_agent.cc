@@ -138,7 +138,8 @@ void PlanAgent::PushActions(const std::vector<plans::Action>& actions, const Sit
     } else if (a.name == "dribble-ball-rel" || a.name == "dribble-ball-abs") {
       std::vector<Vec2> waypoints;
       for (size_t i = 1; i + 1 < a.args.size(); i += 2) waypoints.push_back(point(a, i, abs));
-      skills.push_back(std::make_unique<DribbleBall>(waypoints));
+      skills.push_back(
+          std::make_unique<DribbleBall>(waypoints, 1.5, 200, options_.dribble_end_speed));
     } else if (a.name == "goto-area-rel" || a.name == "goto-area-abs" ||
                a.name == "pass-ball-to-area-rel" || a.name == "pass-ball-to-area-abs") {
       absl::StatusOr<Quad> q = RegionFromArgs(a.args, 1);

@@ -50,8 +50,9 @@ class PlanAgent {
     Mode mode = Mode::kTraining;
     double gridunit = 1.5;
     int search_depth = 8;
-    uint64_t seed = 1;  // case selection draws
-    std::string role;   // when set, the agent plays this role only (else the first that matches)
+    double dribble_end_speed = 0;  // m/cycle at each dribble waypoint (DribbleBall)
+    uint64_t seed = 1;             // case selection draws
+    std::string role;  // when set, the agent plays this role only (else the first that matches)
   };
 
   PlanAgent(const plans::Plan& plan, Options options);

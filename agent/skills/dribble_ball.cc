@@ -6,6 +6,10 @@
 
 namespace mural::agent {
 
+double DribbleBall::KickSpeed(double distance, double end_speed, const BodyParams& body) {
+  return std::min(1.2, PassSpeed(distance, end_speed, body));
+}
+
 Skill::Status DribbleBall::Execute(const Context& ctx) {
   if (++cycles_ > timeout_ || waypoints_.empty()) return Status::kFailed;
   const std::optional<Estimate>& ball = ctx.wm.ball();
@@ -23,7 +27,7 @@ Skill::Status DribbleBall::Execute(const Context& ctx) {
   if (kickable) {
     // A short kick ahead that the player can follow at full speed.
     const Vec2 to = wp - ball->pos;
-    const double speed = std::min(1.2, PassSpeed(to.norm(), 0.0, ctx.body));
+    const double speed = KickSpeed(to.norm(), end_speed_, ctx.body);
     if (KickTo(ctx.wm, ctx.body, to.normalized() * speed, ctx.commands)) return Status::kRunning;
   }
   GoTowards(ctx.wm, ctx.body, BallAfter(*ball, 1, ctx.body.ball_decay), 0.5, ctx.commands);

@@ -186,8 +186,9 @@ TEST_F(PlanCommandsTest, MergeGeneralizeMakesOneCaseOfDribblesThroughTheSameCell
   Result general = Run({"plan", "merge", "--generalize", "3", "-o", out, b, other});
   ASSERT_EQ(general.exit_code, 0) << general.err;
   EXPECT_EQ(general.err, "merged 2 plans: 24 cases -> 12 unique\n");
-  EXPECT_THAT(ReadAll(out), HasSubstr("(dribble-ball-rel A 7.5 1.5 7.5 -1.5)"));
-  EXPECT_THAT(ReadAll(out), HasSubstr("(success 46)"));  // 23 from each input
+  // The member with the smaller values (6.75 < 6.9) is kept, with both inputs' counts.
+  EXPECT_THAT(ReadAll(out), HasSubstr("(dribble-ball-rel A 6.75 0.75 6.75 -2.25)"));
+  EXPECT_THAT(ReadAll(out), HasSubstr("(success 46)"));
 
   const std::string before = ReadAll(out);
   Result zero = Run({"plan", "merge", "--generalize", "0", "-o", out, b});

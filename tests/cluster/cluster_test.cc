@@ -255,9 +255,8 @@ TEST(ClusterTest, SubmitSendsThePlanBesideTheSpec) {
 }
 
 // §6.1 item 3 on the cluster: a spec's generalize_grid reaches the coordinator's merge. The
-// job is the bytes of `mural run` on the same spec, and every dribble waypoint of its merged
-// plan is the centre of a 3 m cell (1.5 + 3k), which the plain spec's (0.75 + 1.5k) are not
-// all.
+// job is the bytes of `mural run` on the same spec (whose driver's use of the grid
+// GeneralizedMergeTest pins), and its report says how the plan was merged.
 TEST(ClusterTest, AGeneralizedMergeIsTheBytesOfMuralRun) {
   Cluster c("generalize");
   ASSERT_TRUE(c.StartCoordinator());
@@ -269,37 +268,16 @@ TEST(ClusterTest, AGeneralizedMergeIsTheBytesOfMuralRun) {
   spec.replace(
       spec.find(from), from.size(),
       "plan_file: \"" + std::filesystem::absolute("plans/library/singlepass.mpl").string() + "\"");
-  WriteFile(c.dir() + "/specs/plain.textpb", spec);
-  WriteFile(c.dir() + "/specs/general.textpb", spec + "generalize_grid: 3\n");
   const std::string general = c.dir() + "/specs/general.textpb";
-  const std::string id = c.Submit(general, "0.05");
+  WriteFile(general, spec + "generalize_grid: 3\n");
+  const std::string id = c.Submit(general, "0.02");
   ASSERT_FALSE(id.empty());
   EXPECT_THAT(c.WaitForEnd(id), ::testing::HasSubstr(": done"));
   const std::string got = c.Fetch(id);
-  ExpectSameFiles(Reference(c.dir(), general, "0.05"), got);
-  // (waypoint numbers, of them on a 3 m cell centre) in a plan file's dribbles.
-  auto waypoints = [](const std::string& file) {
-    const std::string text = ReadFile(file);
-    const std::regex dribble(R"(\(dribble-ball-rel A ([-0-9. ]+)\))");
-    std::pair<int, int> n;
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), dribble);
-         it != std::sregex_iterator(); ++it) {
-      std::istringstream numbers((*it)[1].str());
-      for (double v; numbers >> v;) {
-        ++n.first;
-        const double k = (v - 1.5) / 3;
-        if (std::abs(k - std::round(k)) < 1e-9) ++n.second;
-      }
-    }
-    return n;
-  };
-  const auto [numbers, centred] = waypoints(got + "/merged.mpl");
-  EXPECT_GT(numbers, 0);
-  EXPECT_EQ(centred, numbers);
-  const std::string plain = Reference(c.dir() + "/plain", c.dir() + "/specs/plain.textpb", "0.05");
-  const auto [plain_numbers, plain_centred] = waypoints(plain + "/merged.mpl");
-  EXPECT_GT(plain_numbers, 0);
-  EXPECT_LT(plain_centred, plain_numbers);
+  ExpectSameFiles(Reference(c.dir(), general, "0.02"), got);
+  EXPECT_THAT(ReadFile(got + "/report.json"), ::testing::HasSubstr("\"generalize_grid\": 3"));
+  EXPECT_THAT(ReadFile(got + "/report.md"),
+              ::testing::HasSubstr("goto-position points in the same 3 m cells"));
 }
 
 TEST(ClusterTest, ACoordinatorKilledMidJobResumesWithTheSameBytes) {

@@ -160,7 +160,8 @@ class DribblingExecutor : public Executor {
 };
 
 // §6.1 item 3 in the experiment: generalize_grid makes the merge of training's cases one case
-// where the plain merge keeps five, with every trial's count.
+// where the plain merge keeps five, with every trial's count; the case kept is the member
+// with the smallest waypoint (2.0, -1.0).
 TEST(GeneralizedMergeTest, TheSpecsGridMergesTrainingsDribblesThroughOneCell) {
   absl::StatusOr<Experiment> e =
       ExperimentFromText(testing::ReadFile("plans/experiments/singlepass.textpb"),
@@ -185,8 +186,8 @@ TEST(GeneralizedMergeTest, TheSpecsGridMergesTrainingsDribblesThroughOneCell) {
   const std::vector<plans::Case> general = merged_cases(3);
   ASSERT_EQ(general.size(), 1u);
   EXPECT_EQ(general[0].success, 20);
-  EXPECT_EQ(general[0].action_sequence[0].args[1].number, 1.5);
-  EXPECT_EQ(general[0].action_sequence[0].args[2].number, -1.5);
+  EXPECT_EQ(general[0].action_sequence[0].args[1].number, 2.0);
+  EXPECT_EQ(general[0].action_sequence[0].args[2].number, -1.0);
 }
 
 }  // namespace

@@ -47,6 +47,18 @@ TEST(ReportJsonTest, ASpecNameWithControlCharactersStillMakesValidJson) {
       << json;
 }
 
+// A generalized merge (§6.1 item 3) says so in both files; a plain one's files do not change.
+TEST(ReportTest, AGeneralizedMergeIsNamedAndAPlainOneIsNot) {
+  Report r = ReportNamed("s");
+  EXPECT_FALSE(nlohmann::json::parse(ReportJson(r)).contains("generalize_grid"));
+  EXPECT_EQ(ReportMarkdown(r).find("generalized"), std::string::npos);
+  r.generalize_grid = 4.5;
+  EXPECT_EQ(nlohmann::json::parse(ReportJson(r)).at("generalize_grid"), 4.5);
+  EXPECT_NE(ReportMarkdown(r).find("goto-position points in the same 4.5 m cells count as "
+                                   "duplicates"),
+            std::string::npos);
+}
+
 // report.md and report.json count why roles failed, per phase and opponent count: each
 // failed role of each trial once, under its reason; results from before reasons were kept
 // count as "unknown".

@@ -69,6 +69,7 @@ TEST(SpecTest, MeaningErrorsAreAllListed) {
                                                             rl_round_size: 0
                                                             gridunit: 0
                                                             generalize_grid: -3
+                                                            dribble_end_speed: 1.5
                                                           )pb",
                                                           "s.textpb");
   ASSERT_THAT(s, IsOk());
@@ -83,7 +84,8 @@ TEST(SpecTest, MeaningErrorsAreAllListed) {
                              HasSubstr("no opponent_regions"),
                              HasSubstr("rl_round_size must be at least 1"),
                              HasSubstr("gridunit must be positive"),
-                             HasSubstr("generalize_grid must be 0 (off) or a positive number"))));
+                             HasSubstr("generalize_grid must be 0 (off) or a positive number"),
+                             HasSubstr("dribble_end_speed must be in 0..1.2 m/cycle"))));
 }
 
 TEST(SpecTest, MissingFilesAndPlans) {
@@ -135,9 +137,9 @@ TEST(SpecTest, NonFiniteNumbersAreRefusedNamingTheField) {
       r->SetDouble(m, f, kept);
     }
   }
-  // Two team poses (x, y, body), one region (x, y, width, height), gridunit, generalize_grid;
-  // three values each.
-  EXPECT_EQ(checked, 3 * (2 * 3 + 4 + 1 + 1));
+  // Two team poses (x, y, body), one region (x, y, width, height), gridunit, generalize_grid,
+  // dribble_end_speed; three values each.
+  EXPECT_EQ(checked, 3 * (2 * 3 + 4 + 1 + 1 + 1));
   EXPECT_TRUE(ValidateSpec(e->spec, e->plan, "g.textpb").ok());
 }
 

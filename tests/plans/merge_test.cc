@@ -198,72 +198,67 @@ TEST(MergeTest, SkeletonsMustAgree) {
               StatusIs(absl::StatusCode::kInvalidArgument, "merge needs at least one plan"));
 }
 
-// §6.1 item 3. Grid 3 by hand: 2.25 and 2.0 lie in [0, 3) -> 1.5; -0.75, -1.2, -2.25 in
-// [-3, 0) -> -1.5; 3.75, 4.0, 4.4, 5.25, 5.9 in [3, 6) -> 4.5; -3.75, -4.4 in [-6, -3) -> -4.5;
-// -6.75, -7.4 in [-9, -6) -> -7.5.
-TEST(GeneralizeTest, TypeIdenticalDribblesWhosePointsShareCellsBecomeOneCase) {
+// §6.1 item 3. Grid 3 by hand: 2.25 and 2.0 lie in [0, 3); -0.75, -1.2, -2.25 in [-3, 0);
+// 3.75, 4.0, 4.4, 5.25, 5.9 in [3, 6); -3.75, -4.4 in [-6, -3); -6.75, -7.4 in [-9, -6). So
+// both dribbles below run through the cells (0,-1) (1,-1) (1,-2) (1,-3), Appendix B's
+// visiting (0,-1) and (1,-2) twice in a row.
+TEST(GeneralizeTest, TypeIdenticalDribblesWhosePointsShareCellsAreDuplicates) {
   // Appendix B's rotation -15 case of Givengo step 10, and another path through the same cells.
-  Plan a = WithCases(
-      Case("(rotation -15) (opponent-constellation (5 -1)) (action-sequence (dribble-ball-rel A "
-           "2.25 -0.75 2.25 -2.25 3.75 -2.25 3.75 -3.75 5.25 -3.75 5.25 -6.75) (pass-ball A B))",
-           8, 12));
-  Plan b = WithCases(
-      Case("(rotation -15) (opponent-constellation (5 -1)) (action-sequence (dribble-ball-rel A "
-           "2.0 -1.2 4.0 -2.0 4.4 -4.4 5.9 -7.4) (pass-ball A B))",
-           1, 2));
+  const std::string appendix_b =
+      "(rotation -15) (opponent-constellation (5 -1)) (action-sequence (dribble-ball-rel A "
+      "2.25 -0.75 2.25 -2.25 3.75 -2.25 3.75 -3.75 5.25 -3.75 5.25 -6.75) (pass-ball A B))";
+  const std::string other =
+      "(rotation -15) (opponent-constellation (5 -1)) (action-sequence (dribble-ball-rel A "
+      "2.0 -1.2 4.0 -2.0 4.4 -4.4 5.9 -7.4) (pass-ball A B))";
+  Plan a = WithCases(Case(appendix_b, 8, 12));
+  Plan b = WithCases(Case(other, 1, 2));
   absl::StatusOr<Plan> plain = Merge({&a, &b});
   ASSERT_THAT(plain, IsOk());
   EXPECT_EQ(plain->steps[0].cases.size(), 2u);
 
-  ASSERT_THAT(GeneralizeArguments(3.0, &a), IsOk());
-  ASSERT_THAT(GeneralizeArguments(3.0, &b), IsOk());
-  absl::StatusOr<Plan> m = Merge({&a, &b});
+  absl::StatusOr<Plan> m = MergePlans({&a, &b}, {}, {.generalize_grid = 3});
   ASSERT_THAT(m, IsOk());
   ASSERT_EQ(m->steps[0].cases.size(), 1u);
-  const plans::Case& c = m->steps[0].cases[0];
-  EXPECT_EQ(c.success, 9);
-  EXPECT_EQ(c.failure, 14);
-  // Waypoints 2 and 5 fall in the cell of the one before them and are dropped.
-  std::vector<double> xy;
-  for (size_t i = 1; i < c.action_sequence[0].args.size(); ++i) {
-    xy.push_back(c.action_sequence[0].args[i].number);
-  }
-  EXPECT_THAT(xy, ::testing::ElementsAre(1.5, -1.5, 4.5, -1.5, 4.5, -4.5, 4.5, -7.5));
-  EXPECT_EQ(c.action_sequence[0].args[0].symbol, "A");
-  EXPECT_EQ(c.action_sequence[1].name, "pass-ball");
+  EXPECT_EQ(m->steps[0].cases[0].success, 9);
+  EXPECT_EQ(m->steps[0].cases[0].failure, 14);
+  // The merged case is a member, the one with the smaller exact values (2.0 < 2.25), not a
+  // cell centre; the order of the inputs does not matter.
+  EXPECT_EQ(PrintPlan(*m), PrintPlan(WithCases(Case(other, 9, 14))));
+  absl::StatusOr<Plan> swapped = MergePlans({&b, &a}, {}, {.generalize_grid = 3});
+  ASSERT_THAT(swapped, IsOk());
+  EXPECT_EQ(PrintPlan(*swapped), PrintPlan(*m));
 }
 
-TEST(GeneralizeTest, AGridOfTheCaseUnitKeepsSearchCellCentresAndRegionsStay) {
-  const std::string cases =
-      Case("(action-sequence (dribble-ball-rel A 6.75 0.75 6.75 -2.25) (pass-ball A B))") +
-      Case("(action-sequence (goto-position-abs A -10.2 3.1))") +
-      Case(
-          "(action-sequence (goto-area-rel A 8.71123 -0.715564 5.79803 -4.78339 9.86586 "
-          "-7.6966 12.7791 -3.62877))");
-  // -10.2 is in [-10.5, -9) -> -9.75; 3.1 in [3, 4.5) -> 3.75; the rest stays.
-  const Plan expected = WithCases(
-      Case("(action-sequence (dribble-ball-rel A 6.75 0.75 6.75 -2.25) (pass-ball A B))") +
-      Case("(action-sequence (goto-position-abs A -9.75 3.75))") +
-      Case("(action-sequence (goto-area-rel A 8.71123 -0.715564 5.79803 -4.78339 9.86586 "
-           "-7.6966 12.7791 -3.62877))"));
-  Plan p = WithCases(cases);
-  ASSERT_THAT(GeneralizeArguments(1.5, &p), IsOk());
-  EXPECT_EQ(PrintPlan(p), PrintPlan(expected));
-  // Idempotent: a second pass changes nothing.
-  const std::string once = PrintPlan(p);
-  ASSERT_THAT(GeneralizeArguments(1.5, &p), IsOk());
-  EXPECT_EQ(PrintPlan(p), once);
+TEST(GeneralizeTest, PointsInOtherCellsAndRegionsStayApart) {
+  auto merged = [](const std::string& x, const std::string& y) {
+    Plan a = WithCases(Case("(action-sequence " + x + ")"));
+    Plan b = WithCases(Case("(action-sequence " + y + ")"));
+    absl::StatusOr<Plan> m = MergePlans({&a, &b}, {}, {.generalize_grid = 1.5});
+    EXPECT_THAT(m, IsOk());
+    return m.ok() ? m->steps[0].cases.size() : 0u;
+  };
+  // 6.75 and 6.9 in [6, 7.5), 0.75 and 0.8 in [0, 1.5): one cell; 7.6 is in [7.5, 9).
+  EXPECT_EQ(merged("(dribble-ball-rel A 6.75 0.75)", "(dribble-ball-rel A 6.9 0.8)"), 1u);
+  EXPECT_EQ(merged("(dribble-ball-rel A 6.75 0.75)", "(dribble-ball-rel A 7.6 0.75)"), 2u);
+  // -10.2 and -9.1 in [-10.5, -9), 3.1 and 4.4 in [3, 4.5).
+  EXPECT_EQ(merged("(goto-position-abs A -10.2 3.1)", "(goto-position-abs A -9.1 4.4)"), 1u);
+  // Type-identical only: a goto-position is not a dribble through the same cell.
+  EXPECT_EQ(merged("(goto-position-rel A 0.2 0.2)", "(dribble-ball-rel A 0.2 0.2)"), 2u);
+  // Regions are the step's own and compare at two decimals as in the plain merge.
+  EXPECT_EQ(merged("(goto-area-rel A 8.71 -0.71 5.79 -4.78 9.86 -7.69 12.77 -3.62)",
+                   "(goto-area-rel A 8.81 -0.71 5.79 -4.78 9.86 -7.69 12.77 -3.62)"),
+            2u);
 }
 
-TEST(GeneralizeTest, AGridThatIsNotAPositiveNumberIsRefusedAndChangesNothing) {
+TEST(GeneralizeTest, AGridThatIsNegativeOrNotFiniteIsRefused) {
   Plan p = WithCases(Case("(action-sequence (dribble-ball-rel A 2.25 -0.75))"));
-  const std::string before = PrintPlan(p);
-  for (double grid : {0.0, -1.5, std::nan(""), std::numeric_limits<double>::infinity()}) {
-    EXPECT_THAT(GeneralizeArguments(grid, &p),
+  for (double grid : {-1.5, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    EXPECT_THAT(MergePlans({&p}, {}, {.generalize_grid = grid}),
                 StatusIs(absl::StatusCode::kInvalidArgument,
-                         ::testing::HasSubstr("a generalization grid must be a positive number")));
+                         ::testing::HasSubstr("a generalization grid must be 0 (off) or a "
+                                              "positive number of metres")));
   }
-  EXPECT_EQ(PrintPlan(p), before);
+  EXPECT_THAT(MergePlans({&p}, {}, {.generalize_grid = 0}), IsOk());
 }
 
 }  // namespace
