@@ -10,9 +10,13 @@ using experiment::JobState;
 using experiment::Phase;
 
 LocalJob::LocalJob(const experiment::Experiment& e, Clock* clock, ChangeFn on_change)
-    : clock_(clock), on_change_(std::move(on_change)), start_(clock->Now()) {
-  const experiment::TrialCounts per_count = experiment::CountsOf(e.spec);
+    : clock_(clock),
+      on_change_(std::move(on_change)),
+      start_(clock->Now()),
+      per_count_(experiment::CountsOf(e.spec)) {
+  const experiment::TrialCounts& per_count = per_count_;
   absl::MutexLock lock(&mu_);
+  job_.set_refine_rounds(e.spec.refine_rounds());
   job_.set_name(e.spec.name());
   job_.set_plan(e.plan.name);
   job_.set_scale(e.scale);
@@ -43,6 +47,14 @@ LocalJob::LocalJob(const experiment::Experiment& e, Clock* clock, ChangeFn on_ch
 void LocalJob::TrialDone(const experiment::TrialRequest& request,
                          const experiment::TrialResult& result) {
   absl::MutexLock lock(&mu_);
+  if (request.round > job_.refine_round()) StartRoundLocked(request.round);
+  if (request.phase == Phase::PHASE_RETRIEVAL && !result.success) {
+    ++failed_retrievals_[{request.round, request.opponents}];
+  }
+  if (request.round == job_.refine_round() && request.round > 0 &&
+      request.phase != Phase::PHASE_TRAIN && job_.state() != JobState::JOB_STATE_APPLICATION) {
+    job_.set_state(JobState::JOB_STATE_APPLICATION);  // the round's merge is done
+  }
   auto p = phase_index_.find(request.phase);
   auto c = count_index_.find({request.phase, request.opponents});
   if (p == phase_index_.end() || c == count_index_.end()) return;  // not a trial of the spec
@@ -56,6 +68,31 @@ void LocalJob::TrialDone(const experiment::TrialRequest& request,
     job_.set_state(JobState::JOB_STATE_MERGING);
   }
   ChangedLocked();
+}
+
+void LocalJob::StartRoundLocked(int round) {
+  job_.set_refine_round(round);
+  job_.set_state(JobState::JOB_STATE_TRAINING);
+  for (auto& [phase, index] : phase_index_) {
+    if (phase == Phase::PHASE_SEARCH) continue;  // rounds do not search
+    mural::v1::Job::PhaseProgress& p = *job_.mutable_progress(index);
+    p.set_done(0);
+    p.set_total(0);
+  }
+  for (auto& [key, index] : count_index_) {
+    const auto [phase, k] = key;
+    if (phase == Phase::PHASE_SEARCH) continue;
+    const int n = phase == Phase::PHASE_TRAIN ? failed_retrievals_[{round - 1, k}]
+                  : phase == Phase::PHASE_RL  ? per_count_.rl
+                                              : per_count_.test;
+    mural::v1::Job::CountProgress& c = *job_.mutable_counts(index);
+    c.set_done(0);
+    c.set_successes(0);
+    c.clear_curve();
+    c.set_total(n);
+    mural::v1::Job::PhaseProgress& p = *job_.mutable_progress(phase_index_.at(phase));
+    p.set_total(p.total() + n);
+  }
 }
 
 void LocalJob::Merged() {

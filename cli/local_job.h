@@ -42,7 +42,8 @@ class LocalJob {
   LocalJob(const experiment::Experiment& e, Clock* clock, ChangeFn on_change);
 
   // A trial finished (worker::PoolExecutor's observer). The last training trial makes the
-  // job merging.
+  // job merging. The first trial of a refinement round (§6.1 item 2) starts that round's
+  // progress: training over the round before's failed retrievals, then application.
   void TrialDone(const experiment::TrialRequest& request, const experiment::TrialResult& result);
   // The merge is done (RunExperiment's MergedFn): the job is in application.
   void Merged();
@@ -53,6 +54,7 @@ class LocalJob {
 
  private:
   void ChangedLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void StartRoundLocked(int round) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   Clock* const clock_;
   const ChangeFn on_change_;
@@ -60,7 +62,10 @@ class LocalJob {
   // Where each phase and (phase, opponent count) is in job_'s progress and counts.
   std::map<experiment::Phase, int> phase_index_;
   std::map<std::pair<experiment::Phase, int>, int> count_index_;
+  experiment::TrialCounts per_count_;
   mutable absl::Mutex mu_;
+  // Failed retrievals per (round, opponent count): the next round's training.
+  std::map<std::pair<int, int>, int> failed_retrievals_ ABSL_GUARDED_BY(mu_);
   mural::v1::Job job_ ABSL_GUARDED_BY(mu_);
 };
 

@@ -98,10 +98,16 @@ int Run(const RunFlags& f) {
   for (const auto& [phase, by_count] : run->results) {
     for (const auto& [k, results] : by_count) trials += static_cast<int>(results.size());
   }
+  for (const experiment::ExperimentRun::Refinement& round : run->refinements) {
+    for (const auto& [phase, by_count] : round.results) {
+      for (const auto& [k, results] : by_count) trials += static_cast<int>(results.size());
+    }
+  }
   std::cerr << absl::StrFormat(
       "mural run: %d trials in %.1f s (%.0f trials/s, %d threads); "
-      "wrote %s/{merged.mpl,rl-*.mpl,report.json,report.md,curves.svg}\n",
-      trials, secs, trials / std::max(secs, 1e-9), threads, out);
+      "wrote %s/{merged.mpl,rl-*.mpl,%sreport.json,report.md,curves.svg}\n",
+      trials, secs, trials / std::max(secs, 1e-9), threads, out,
+      run->refinements.empty() ? "" : "refined-*.mpl,");
   return kExitOk;
 }
 

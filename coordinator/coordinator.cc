@@ -51,6 +51,13 @@ absl::StatusOr<experiment::Experiment> Coordinator::Enter(const JobRecord& r,
   }
   absl::StatusOr<experiment::Experiment> e = experiment::ExperimentFromText(r.spec, r.plan, source);
   if (!e.ok()) return absl::InvalidArgumentError(e.status().message());
+  // Refinement rounds (§6.1 item 2) run in `mural run` only: the cluster's tasks and stored
+  // results are keyed by phase, count and index, with no round yet, so a round's trials
+  // would be taken for the pipeline's.
+  if (e->spec.refine_rounds() > 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(source, ": refine_rounds runs in `mural run` only, not on the cluster yet"));
+  }
   MURAL_ASSIGN_OR_RETURN(experiment::Experiment scaled, experiment::Scaled(*std::move(e), r.scale));
   if (absl::Status s = experiment::CheckLimits(scaled.spec, limits); !s.ok()) return beyond(s);
   return scaled;

@@ -13,6 +13,14 @@
 
 namespace mural::experiment {
 
+Scenario ScenarioOf(const mural::v1::ExperimentSpec& spec, const TrialRequest& q) {
+  if (q.phase == Phase::PHASE_TRAIN) {
+    return q.round == 0 ? MakeScenario(spec, ScenarioSet::kTraining, q.opponents, q.index)
+                        : MakeScenario(spec, ScenarioSet::kTest, q.opponents, q.index, q.round - 1);
+  }
+  return MakeScenario(spec, ScenarioSet::kTest, q.opponents, q.index, q.round);
+}
+
 TrialCounts CountsOf(const mural::v1::ExperimentSpec& spec) {
   return {std::max(1, spec.training_trials()), std::max(1, spec.test_trials()),
           std::max(1, spec.rl_trials())};
@@ -28,7 +36,7 @@ absl::StatusOr<ChainRun> RunChainRounds(const ChainSegment& segment, const Round
   for (int start = segment.first; start < segment.end; start += round) {
     std::vector<TrialRequest> requests;
     for (int i = start; i < std::min(segment.end, start + round); ++i) {
-      requests.push_back({Phase::PHASE_RL, segment.opponents, i, now});
+      requests.push_back({Phase::PHASE_RL, segment.opponents, i, now, segment.refine_round});
     }
     MURAL_ASSIGN_OR_RETURN(std::vector<TrialResult> results,
                            run_round(requests, static_cast<size_t>(start - segment.first)));
@@ -223,6 +231,79 @@ absl::Status Apply(const Phases& ph, ExperimentRun* run) {
   return absl::OkStatus();
 }
 
+// §6.1 item 2, refinement round r: train on the scenarios of the round before's test set
+// where retrieval failed (training's mode, seeded by the scenario as every trial is), merge
+// what the fully successful ones retained into the round before's plan, then retrieval and
+// each count's RL chain on test set r, at once as in Apply.
+absl::Status Refine(const Phases& ph, int r, const TrialCounts& counts, const plans::Plan& before,
+                    const std::map<int, std::vector<TrialResult>>& last_retrieval,
+                    ExperimentRun::Refinement* out) {
+  std::vector<std::pair<int, int>> failed;  // (count, index)
+  for (int k : ph.ks) {
+    const std::vector<TrialResult>& got = last_retrieval.at(k);
+    for (size_t i = 0; i < got.size(); ++i) {
+      if (got[i].success) continue;
+      out->retrained[k].push_back(static_cast<int>(i));
+      failed.emplace_back(k, static_cast<int>(i));
+    }
+    out->retrained[k];
+    out->rl_plans[k];
+    for (Phase p : {Phase::PHASE_TRAIN, Phase::PHASE_RETRIEVAL, Phase::PHASE_RL})
+      out->results[p][k];
+  }
+  std::vector<plans::Plan> contributions = {before};
+  MURAL_RETURN_IF_ERROR(RunWindowed(
+      ph.batch, failed.size(),
+      [&](size_t j) {
+        return TrialRequest{Phase::PHASE_TRAIN, failed[j].first, failed[j].second, ph.skeletal, r};
+      },
+      [&](size_t j, TrialResult&& result) {
+        if (result.success) {
+          contributions.push_back(PlanWithCases(ph.e.plan, RetainedCases(result)));
+        }
+        out->results.at(Phase::PHASE_TRAIN).at(failed[j].first).push_back(std::move(result));
+      }));
+  MURAL_ASSIGN_OR_RETURN(out->merged,
+                         plans::MergeOwnedPlans(std::move(contributions), {},
+                                                {.generalize_grid = ph.e.spec.generalize_grid()}));
+  const std::vector<const plans::Plan*> plan(ph.skeletal.size(), &out->merged);
+  const size_t test = static_cast<size_t>(counts.test);
+  absl::Status tests_status;
+  std::thread tests([&] {
+    tests_status = RunWindowed(
+        ph.batch, test * ph.ks.size(),
+        [&](size_t i) {
+          return TrialRequest{Phase::PHASE_RETRIEVAL, ph.ks[i / test], static_cast<int>(i % test),
+                              plan, r};
+        },
+        [&](size_t i, TrialResult&& result) {
+          out->results.at(Phase::PHASE_RETRIEVAL).at(ph.ks[i / test]).push_back(std::move(result));
+        });
+  });
+  std::vector<absl::Status> chain_status(ph.ks.size());
+  std::vector<std::thread> chains;
+  for (size_t c = 0; c < ph.ks.size(); ++c) {
+    chains.emplace_back([&, c] {
+      const int k = ph.ks[c];
+      absl::StatusOr<ChainRun> chain =
+          ph.batch.RunChain({k, 0, counts.rl, std::max(1, ph.e.spec.rl_round_size()), plan, r});
+      if (!chain.ok()) {
+        chain_status[c] = chain.status();
+        return;
+      }
+      out->rl_plans.at(k) = std::move(chain->plans);
+      out->results.at(Phase::PHASE_RL).at(k) = std::move(chain->results);
+    });
+  }
+  tests.join();
+  for (std::thread& t : chains) t.join();
+  if (!tests_status.ok()) return tests_status;
+  for (const absl::Status& s : chain_status) {
+    if (!s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, Executor& executor,
@@ -244,6 +325,25 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, Executor& execu
   MURAL_RETURN_IF_ERROR(TrainAndMerge(ph, &run));
   if (on_merged) on_merged(run.merged);
   MURAL_RETURN_IF_ERROR(Apply(ph, &run));
+  for (int r = 1; r <= e.spec.refine_rounds(); ++r) {
+    const bool first = run.refinements.empty();
+    const plans::Plan& before = first ? run.merged : run.refinements.back().merged;
+    const std::map<int, std::vector<TrialResult>>& last =
+        (first ? run.results : run.refinements.back().results).at(Phase::PHASE_RETRIEVAL);
+    int failed = 0;
+    for (const auto& [k, results] : last) {
+      failed += static_cast<int>(std::count_if(results.begin(), results.end(),
+                                               [](const TrialResult& t) { return !t.success; }));
+    }
+    const std::map<Phase, int> round_total = {{Phase::PHASE_TRAIN, failed},
+                                              {Phase::PHASE_RETRIEVAL, run.counts.test * nk},
+                                              {Phase::PHASE_RL, run.counts.rl * nk}};
+    Batch round_batch(executor, progress, round_total);
+    const Phases round{e, round_batch, ks, ph.skeletal};
+    ExperimentRun::Refinement next;
+    MURAL_RETURN_IF_ERROR(Refine(round, r, run.counts, before, last, &next));
+    run.refinements.push_back(std::move(next));
+  }
   return run;
 }
 

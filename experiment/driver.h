@@ -34,10 +34,18 @@ namespace mural::experiment {
 struct TrialRequest {
   Phase phase = Phase::PHASE_TRAIN;
   int opponents = 1;
-  int index = 0;  // in the phase's scenario set: training for kTraining, test otherwise
+  int index = 0;  // in the scenario set ScenarioOf names
   // One plan per team member, in the spec's team order (the same plan for all but RL).
   std::vector<const plans::Plan*> plans;
+  // 0: the dissertation's pipeline. r > 0: refinement round r (§6.1 item 2), whose training
+  // re-runs round r - 1's failed test scenarios and whose application has test set r.
+  int round = 0;
 };
+
+// The scenario a request plays: training's own set for the pipeline's training; a
+// refinement round's training on the test set it learns from (the round before's); every
+// application trial on its round's test set.
+Scenario ScenarioOf(const mural::v1::ExperimentSpec& spec, const TrialRequest& request);
 
 // A stretch of an RL chain (§3.6.3): trials [first, end) of one opponent count's chain, in
 // rounds of round_size from `first`. Every trial of a round sees the same plans; a round's
@@ -47,6 +55,7 @@ struct ChainSegment {
   int first = 0, end = 0;
   int round_size = 1;
   std::vector<const plans::Plan*> plans;  // each team member's plan at `first`
+  int refine_round = 0;                   // TrialRequest::round of its trials
 };
 
 // What a chain segment gives: its trials' results, and the plans the segment ends with
@@ -100,9 +109,22 @@ struct ExperimentRun {
   // Phase -> opponent count -> the trials' results in index order. Training results keep
   // their retained cases; application results drop them (they have none).
   std::map<Phase, std::map<int, std::vector<TrialResult>>> results;
+  // §6.1 item 2, one per refinement round (the spec's refine_rounds), in order.
+  struct Refinement {
+    // Opponent count -> the indices, in the round before's test set, of the scenarios
+    // whose retrieval failed and that this round trained on (results[PHASE_TRAIN][k][i] is
+    // the training trial of retrained[k][i]).
+    std::map<int, std::vector<int>> retrained;
+    plans::Plan merged;  // the round before's plan with this round's new cases
+    std::map<int, std::vector<plans::Plan>> rl_plans;
+    // PHASE_TRAIN, PHASE_RETRIEVAL and PHASE_RL, as above (application on test set r).
+    std::map<Phase, std::map<int, std::vector<TrialResult>>> results;
+  };
+  std::vector<Refinement> refinements;
 };
 
-// Called as trials finish: trials done and in all of `phase`.
+// Called as trials finish: trials done and in all of `phase` (of the pipeline, then of each
+// refinement round in turn: a round counts its own trials from 0).
 using ProgressFn = std::function<void(Phase phase, int done, int total)>;
 
 // Called once, with the merged plan, before the application phases start.

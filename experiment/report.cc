@@ -35,6 +35,21 @@ std::string Rate(const std::map<std::string, std::map<int, double>>& m, const st
   return jt == it->second.end() ? "" : absl::StrFormat("%.3f", jt->second);
 }
 
+// RL's running success rate after each trial (§5.3).
+std::vector<double> RunningRates(const std::vector<TrialResult>& results) {
+  std::vector<double> curve;
+  int successes = 0;
+  for (const TrialResult& t : results) {
+    successes += t.success;
+    curve.push_back(static_cast<double>(successes) / static_cast<double>(curve.size() + 1));
+  }
+  return curve;
+}
+
+std::vector<double> Last100(const std::vector<double>& curve) {
+  return {curve.end() - std::min<size_t>(100, curve.size()), curve.end()};
+}
+
 }  // namespace
 
 Report BuildReport(const Experiment& e, const ExperimentRun& run) {
@@ -64,12 +79,8 @@ Report BuildReport(const Experiment& e, const ExperimentRun& run) {
       r.success_rate[PhaseName(p)][k] = Mean(x);
     }
     std::vector<double>& curve = r.rl_curves[k];
-    int successes = 0;
-    for (const TrialResult& t : results(Phase::PHASE_RL, k)) {
-      successes += t.success;
-      curve.push_back(static_cast<double>(successes) / static_cast<double>(curve.size() + 1));
-    }
-    const std::vector<double> last(curve.end() - std::min<size_t>(100, curve.size()), curve.end());
+    curve = RunningRates(results(Phase::PHASE_RL, k));
+    const std::vector<double> last = Last100(curve);
     r.rl_last100_mean[k] = Mean(last);
     r.rl_last100_std[k] = SampleStdDev(last);
     r.success_rate["rl"][k] = Mean(last);
@@ -123,6 +134,48 @@ Report BuildReport(const Experiment& e, const ExperimentRun& run) {
       absl::StatusOr<TTest> t =
           PairedTTest(Outcomes(*by_mode.at(c.a), n), Outcomes(*by_mode.at(c.b), n));
       if (t.ok()) r.t_tests.push_back({c.name, absl::StrCat(k), *t});
+    }
+  }
+  // §6.1 item 2: the pipeline, then each refinement round; the last round's retrieval and
+  // RL against the pipeline's, the per-count rates paired.
+  if (!run.refinements.empty()) {
+    Report::Round zero;
+    zero.cases = static_cast<int>(run.merged.CaseCount());
+    zero.retrieval = r.success_rate["retrieval"];
+    zero.rl = r.success_rate["rl"];
+    r.refinement.push_back(zero);
+    for (size_t i = 0; i < run.refinements.size(); ++i) {
+      const ExperimentRun::Refinement& f = run.refinements[i];
+      Report::Round row;
+      row.round = static_cast<int>(i + 1);
+      row.cases = static_cast<int>(f.merged.CaseCount());
+      for (int k : r.opponents) {
+        row.retrained += static_cast<int>(f.retrained.at(k).size());
+        for (const TrialResult& t : f.results.at(Phase::PHASE_TRAIN).at(k))
+          row.successful += t.success;
+        const std::vector<TrialResult>& got = f.results.at(Phase::PHASE_RETRIEVAL).at(k);
+        row.retrieval[k] = Mean(Outcomes(got, got.size()));
+        row.rl[k] = Mean(Last100(RunningRates(f.results.at(Phase::PHASE_RL).at(k))));
+      }
+      r.refinement.push_back(row);
+    }
+    const Report::Round& last = r.refinement.back();
+    const struct {
+      const char* name;
+      const std::map<int, double>& a;
+      const std::map<int, double>& b;
+    } kRefined[] = {{"Refined retrieval vs Retrieval", last.retrieval, zero.retrieval},
+                    {"Refined RL vs RL", last.rl, zero.rl},
+                    {"Refined retrieval vs RL", last.retrieval, zero.rl}};
+    for (const auto& c : kRefined) {
+      std::vector<double> a, b;
+      for (int k : r.opponents) {
+        a.push_back(c.a.at(k));
+        b.push_back(c.b.at(k));
+      }
+      if (absl::StatusOr<TTest> t = PairedTTest(a, b); t.ok()) {
+        r.t_tests.push_back({c.name, "all", *t});
+      }
     }
   }
   return r;
@@ -185,6 +238,19 @@ std::string ReportJson(const Report& r) {
     failures.Add(phase, std::move(counts));
   }
   root.Add("failure_reasons", std::move(failures));
+  if (!r.refinement.empty()) {  // only then, so a plain run's report stays as it was
+    Json rounds = Json::Array();
+    for (const Report::Round& row : r.refinement) {
+      rounds.Push(Json::Object()
+                      .Add("round", Json::Int(row.round))
+                      .Add("retrained", Json::Int(row.retrained))
+                      .Add("successful", Json::Int(row.successful))
+                      .Add("cases", Json::Int(row.cases))
+                      .Add("retrieval", by_count(row.retrieval))
+                      .Add("rl", by_count(row.rl)));
+    }
+    root.Add("refinement", std::move(rounds));
+  }
   if (r.dissertation) {
     Json theirs = Json::Object();
     for (const auto& [mode, v] : r.dissertation->success_rate) theirs.Add(mode, by_count(v));
@@ -241,6 +307,24 @@ std::string ReportMarkdown(const Report& r) {
   out += "\n| std. dev. |";
   for (int k : r.opponents)
     absl::StrAppend(&out, absl::StrFormat(" %.3f |", r.rl_last100_std.at(k)));
+  if (!r.refinement.empty()) {
+    absl::StrAppend(
+        &out, "\n\n## Refinement (§6.1 item 2)\n\n",
+        "Round 0 is the pipeline above. Each round trains on the round before's test "
+        "scenarios where retrieval failed, merges the new cases into its plan, and "
+        "applies it to a fresh test set.\n\n| round | retrained | successful | cases |");
+    for (int k : r.opponents) absl::StrAppend(&out, " retrieval ", k, " |");
+    for (int k : r.opponents) absl::StrAppend(&out, " rl ", k, " |");
+    out += "\n|---|---|---|---|";
+    for (size_t i = 0; i < 2 * r.opponents.size(); ++i) out += "---|";
+    for (const Report::Round& row : r.refinement) {
+      absl::StrAppend(&out, "\n| ", row.round, " | ", row.retrained, " | ", row.successful, " | ",
+                      row.cases, " |");
+      for (int k : r.opponents)
+        absl::StrAppend(&out, absl::StrFormat(" %.3f |", row.retrieval.at(k)));
+      for (int k : r.opponents) absl::StrAppend(&out, absl::StrFormat(" %.3f |", row.rl.at(k)));
+    }
+  }
   absl::StrAppend(&out, "\n\n## Paired t-tests (Tables 5.8 and 5.9 and peers)\n\n",
                   "\"all\" pairs the per-opponent success rates; a count pairs the test trials "
                   "one by one.\n\n| opponents | pairs | comparison | t | p | 95% |\n"
@@ -364,6 +448,11 @@ std::vector<std::pair<std::string, std::string>> RunFiles(const Experiment& e,
           {absl::StrCat("rl-", e.spec.team(static_cast<int>(m)).role(), "-", k, "opp.mpl"),
            plans::PrintPlan(plans_by_member[m])});
     }
+  }
+  // §6.1 item 2: each refinement round's plan.
+  for (size_t i = 0; i < run.refinements.size(); ++i) {
+    files.push_back(
+        {absl::StrCat("refined-", i + 1, ".mpl"), plans::PrintPlan(run.refinements[i].merged)});
   }
   return files;
 }

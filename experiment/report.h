@@ -47,6 +47,16 @@ struct Report {
   // kept) -> failed roles: each failed team agent of each trial counts once.
   std::map<std::string, std::map<int, std::map<std::string, int>>> failures;
   std::optional<DissertationResults> dissertation;
+  // §6.1 item 2: row 0 the pipeline (its merged plan, retrieval and RL), then one row per
+  // refinement round; empty when the spec has no refine_rounds.
+  struct Round {
+    int round = 0;
+    int retrained = 0;   // the round before's failed retrieval scenarios trained on
+    int successful = 0;  // of them, fully successful (their cases were merged)
+    int cases = 0;       // in the round's merged plan
+    std::map<int, double> retrieval, rl;  // count -> rate (RL: mean of the last 100)
+  };
+  std::vector<Round> refinement;
 };
 
 // RL's rate is the mean of the last 100 values of its running success rate (§5.3: "the

@@ -161,6 +161,9 @@ absl::Status ValidateSpec(const mural::v1::ExperimentSpec& spec, const plans::Pl
   if (spec.dribble_end_speed() < 0 || spec.dribble_end_speed() > 1.2) {
     error("dribble_end_speed must be in 0..1.2 m/cycle");
   }
+  if (spec.refine_rounds() < 0 || spec.refine_rounds() > 10) {
+    error("refine_rounds must be in 0..10");
+  }
   if (spec.generalize_grid() < 0) {
     error("generalize_grid must be 0 (off) or a positive number of metres");
   }
@@ -240,10 +243,12 @@ absl::StatusOr<Experiment> Scaled(Experiment e, double scale) {
 }
 
 Scenario MakeScenario(const mural::v1::ExperimentSpec& spec, ScenarioSet set, int opponents,
-                      int index) {
-  // The four coordinates of the scenario, mixed: independent of every other scenario.
+                      int index, int round) {
+  // The coordinates of the scenario, mixed: independent of every other scenario. Round 0
+  // mixes nothing more, so the dissertation's sets are what they always were.
   uint64_t key = Mix(spec.seed());
   key = Mix(key ^ (set == ScenarioSet::kTraining ? 0x7261696eULL : 0x74657374ULL));
+  if (round > 0) key = Mix(key ^ (0x726f756e64ULL + static_cast<uint64_t>(round)));
   key = Mix(key ^ static_cast<uint64_t>(opponents));
   key = Mix(key ^ static_cast<uint64_t>(index));
   Random r(key);

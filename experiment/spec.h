@@ -82,8 +82,10 @@ struct Scenario {
   uint64_t seed = 0;  // for the trial's own noise
 };
 
+// `round` > 0 names the fresh test set of refinement round `round` (§6.1 item 2, the spec's
+// refine_rounds); 0 is the training set or the dissertation's test set.
 Scenario MakeScenario(const mural::v1::ExperimentSpec& spec, ScenarioSet set, int opponents,
-                      int index);
+                      int index, int round = 0);
 
 }  // namespace mural::experiment
 

@@ -12,17 +12,12 @@ namespace mural::worker {
 
 absl::StatusOr<experiment::TrialResult> RunRequest(const mural::v1::ExperimentSpec& spec,
                                                    const experiment::TrialRequest& request) {
-  using experiment::Phase;
   const std::optional<agent::Mode> mode = ModeFor(request.phase);
   if (!mode) {
     return absl::InvalidArgumentError(
         absl::StrCat("a trial of no known phase (", request.phase, ")"));
   }
-  const experiment::ScenarioSet set = request.phase == Phase::PHASE_TRAIN
-                                          ? experiment::ScenarioSet::kTraining
-                                          : experiment::ScenarioSet::kTest;
-  return RunTrial(spec, request.plans, *mode,
-                  experiment::MakeScenario(spec, set, request.opponents, request.index));
+  return RunTrial(spec, request.plans, *mode, experiment::ScenarioOf(spec, request));
 }
 
 absl::StatusOr<std::vector<experiment::TrialResult>> PoolExecutor::Run(

@@ -24,11 +24,12 @@ experiment::Experiment Singlepass() {
   return experiment::Scaled(*std::move(e), 0.01).value();
 }
 
-void Finish(LocalJob& job, Phase phase, int opponents, int index, bool success) {
+void Finish(LocalJob& job, Phase phase, int opponents, int index, bool success, int round = 0) {
   experiment::TrialRequest q;
   q.phase = phase;
   q.opponents = opponents;
   q.index = index;
+  q.round = round;
   experiment::TrialResult r;
   r.success = success;
   job.TrialDone(q, r);
@@ -122,6 +123,38 @@ TEST(LocalJobTest, AFailedRunSaysWhy) {
   job.End(absl::InternalError("trial 3 crashed"));
   EXPECT_EQ(job.job().state(), JobState::JOB_STATE_FAILED);
   EXPECT_EQ(job.job().reason(), "trial 3 crashed");
+}
+
+// §6.1 item 2: a refinement round's first trial starts its progress. Its training total per
+// count is the round before's failed retrievals; retrieval and RL count from 0 again; search
+// stays as the pipeline left it.
+TEST(LocalJobTest, ARefinementRoundCountsItsOwnTrials) {
+  ManualClock clock;
+  experiment::Experiment e = Singlepass();
+  e.spec.set_refine_rounds(2);
+  LocalJob job(e, &clock, nullptr);
+  EXPECT_EQ(job.job().refine_rounds(), 2);
+  EXPECT_EQ(job.job().refine_round(), 0);
+  for (int i = 0; i < 10; ++i) {
+    Finish(job, Phase::PHASE_RETRIEVAL, 1, i, i >= 3);  // 3 failures with one opponent
+    Finish(job, Phase::PHASE_RETRIEVAL, 2, i, true);
+    Finish(job, Phase::PHASE_SEARCH, 1, i, true);
+  }
+  Finish(job, Phase::PHASE_TRAIN, 1, 0, true, /*round=*/1);
+  Job j = job.job();
+  EXPECT_EQ(j.refine_round(), 1);
+  EXPECT_EQ(j.state(), JobState::JOB_STATE_TRAINING);
+  EXPECT_EQ(CountOf(j, Phase::PHASE_TRAIN, 1).total(), 3);
+  EXPECT_EQ(CountOf(j, Phase::PHASE_TRAIN, 1).done(), 1);
+  EXPECT_EQ(CountOf(j, Phase::PHASE_TRAIN, 2).total(), 0);
+  EXPECT_EQ(CountOf(j, Phase::PHASE_RETRIEVAL, 1).done(), 0);
+  EXPECT_EQ(CountOf(j, Phase::PHASE_RETRIEVAL, 1).total(), 10);
+  EXPECT_EQ(CountOf(j, Phase::PHASE_SEARCH, 1).done(), 10);
+  Finish(job, Phase::PHASE_RETRIEVAL, 1, 0, false, 1);
+  EXPECT_EQ(job.job().state(), JobState::JOB_STATE_APPLICATION);
+  Finish(job, Phase::PHASE_TRAIN, 1, 0, true, 2);
+  EXPECT_EQ(job.job().refine_round(), 2);
+  EXPECT_EQ(CountOf(job.job(), Phase::PHASE_TRAIN, 1).total(), 1);  // round 1's one failure
 }
 
 }  // namespace

@@ -286,7 +286,8 @@ TEST(ProgressJsonTest, OneLineOfTheJobPerUpdate) {
             "\"roles\":[\"A\"],\"opponent_counts\":[1],"
             "\"counts\":[{\"phase\":\"PHASE_TRAIN\",\"opponents\":1,\"done\":10,\"total\":10,"
             "\"successes\":9,\"curve\":[]}],"
-            "\"active_workers\":0,\"trials_per_second\":0,\"eta_seconds\":0,\"cases\":[]}\n");
+            "\"active_workers\":0,\"trials_per_second\":0,\"eta_seconds\":0,\"cases\":[],"
+            "\"refine_round\":0,\"refine_rounds\":0}\n");
   Job back;
   ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(line, &back).ok());
   EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(back, j));

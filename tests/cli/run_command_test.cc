@@ -75,6 +75,37 @@ TEST(RunCommandTest, WritesTheSameBytesTwiceAndOnAnyThreadCount) {
   EXPECT_NE(ReadFile(base + "/a/curves.svg").find("<polyline"), std::string::npos);
 }
 
+// §6.1 item 2 in `mural run`: a spec with refine_rounds writes each round's plan and the
+// refinement table, the same bytes on one thread as on two.
+TEST(RunCommandTest, RefinementRoundsWriteTheirPlansAndTableOnAnyThreadCount) {
+  const std::string base = ::testing::TempDir() + "/mural_run_refine_test";
+  std::filesystem::remove_all(base);
+  std::filesystem::create_directories(base);
+  std::string spec = ReadFile("plans/experiments/singlepass.textpb");
+  const std::string from = "plan_file: \"../library/singlepass.mpl\"";
+  ASSERT_NE(spec.find(from), std::string::npos);
+  spec.replace(
+      spec.find(from), from.size(),
+      "plan_file: \"" + std::filesystem::absolute("plans/library/singlepass.mpl").string() + "\"");
+  testing::WriteFile(base + "/refine.textpb", spec + "refine_rounds: 2\n");
+  for (const char* threads : {"2", "1"}) {
+    MuralProcess p({"run", base + "/refine.textpb", "--scale", "0.01", "--threads", threads,
+                    "--out", base + "/t" + threads});
+    ASSERT_EQ(p.Wait(), 0) << threads;
+  }
+  for (const char* f : {"merged.mpl", "refined-1.mpl", "refined-2.mpl", "report.json", "report.md",
+                        "rl-A-1opp.mpl"}) {
+    const std::string two = ReadFile(base + "/t2/" + f);
+    EXPECT_FALSE(two.empty()) << f;
+    EXPECT_EQ(two, ReadFile(base + "/t1/" + f)) << f;
+  }
+  const std::string md = ReadFile(base + "/t2/report.md");
+  EXPECT_THAT(md, HasSubstr("## Refinement (§6.1 item 2)"));
+  EXPECT_THAT(md, HasSubstr("\n| 2 | "));
+  EXPECT_THAT(md, HasSubstr("Refined retrieval vs Retrieval"));
+  EXPECT_THAT(ReadFile(base + "/t2/report.json"), HasSubstr("\"refinement\": ["));
+}
+
 TEST(RunCommandTest, BadFlagsAreUsageErrors) {
   EXPECT_EQ(MuralProcess({"run", "plans/experiments/singlepass.textpb", "--scale", "0"}).Wait(), 2);
   EXPECT_EQ(MuralProcess({"run", "plans/experiments/singlepass.textpb", "--threads", "x"}).Wait(),

@@ -319,7 +319,9 @@ TEST(ClusterTest, ManyKillsOfTheCoordinatorAndWorkersInOneJobChangeNothing) {
   ASSERT_TRUE(c.StartCoordinator(/*lease_seconds=*/1));
   std::vector<MuralProcess*> workers;
   for (int i = 0; i < 3; ++i) workers.push_back(&c.AddWorker());
-  const std::string scale = "0.3";
+  // Long enough that the twelve kills (about 8 s of kills and restarts) land while it runs
+  // on a quiet machine too: at 0.3 this machine's three workers finished it in 4 s.
+  const std::string scale = "1";
   const std::string id = c.Submit(kSpec, scale);
   ASSERT_FALSE(id.empty());
   auto running = [&] {
@@ -354,18 +356,18 @@ TEST(ClusterTest, ManyKillsOfTheCoordinatorAndWorkersInOneJobChangeNothing) {
   ASSERT_TRUE(store.ok());
   EXPECT_EQ(*(*store)->IntegrityCheck(), "ok");
   // Exactly once: one row per trial of every phase, opponent count and index, none missing.
-  // Singlepass at 0.3: 300 training, 300 test (retrieval and search) and 600 RL per count.
+  // Singlepass at 1: 1000 training, 1000 test (retrieval and search) and 2000 RL per count.
   absl::StatusOr<std::map<coordinator::ResultKey, std::string>> rows =
       (*store)->Results(std::stoll(id));
   ASSERT_TRUE(rows.ok());
   std::map<std::string, int> per_phase;
   for (const auto& [key, row] : *rows) ++per_phase[experiment::PhaseName(key.phase)];
-  EXPECT_EQ(per_phase["train"], 5 * 300);
-  EXPECT_EQ(per_phase["retrieval"], 5 * 300);
-  EXPECT_EQ(per_phase["search"], 5 * 300);
-  EXPECT_EQ(per_phase["rl"], 5 * 600);
+  EXPECT_EQ(per_phase["train"], 5 * 1000);
+  EXPECT_EQ(per_phase["retrieval"], 5 * 1000);
+  EXPECT_EQ(per_phase["search"], 5 * 1000);
+  EXPECT_EQ(per_phase["rl"], 5 * 2000);
   for (const auto& [key, row] : *rows) {
-    const int n = key.phase == experiment::Phase::PHASE_RL ? 600 : 300;
+    const int n = key.phase == experiment::Phase::PHASE_RL ? 2000 : 1000;
     EXPECT_TRUE(key.index >= 0 && key.index < n && key.opponents >= 1 && key.opponents <= 5)
         << experiment::PhaseName(key.phase) << " " << key.opponents << " " << key.index;
   }

@@ -190,5 +190,132 @@ TEST(GeneralizedMergeTest, TheSpecsGridMergesTrainingsDribblesThroughOneCell) {
   EXPECT_EQ(general[0].action_sequence[0].args[2].number, -1.0);
 }
 
+// An executor that keeps every request and answers by a rule: retrieval fails where
+// index % 3 == round % 3 (round 0: indices 0, 3, 6, ...; round 1: 1, 4, ...), training
+// succeeds and retains a case whose dribble names the (round, index) it came from.
+class RecordingExecutor : public Executor {
+ public:
+  absl::StatusOr<std::vector<TrialResult>> Run(const std::vector<TrialRequest>& requests,
+                                               const std::function<void(size_t)>& done) override {
+    std::vector<TrialResult> out(requests.size());
+    for (size_t i = 0; i < requests.size(); ++i) {
+      const TrialRequest& q = requests[i];
+      {
+        absl::MutexLock lock(&mu_);
+        seen_.push_back({q.phase, q.opponents, q.index, q.round,
+                         q.plans.empty() ? 0 : q.plans[0]->CaseCount()});
+      }
+      out[i].agents.resize(2);
+      if (q.phase == Phase::PHASE_TRAIN) {
+        out[i].success = true;
+        plans::Case c;
+        c.plan = "Singlepass";
+        c.role = "A";
+        c.step = 10;
+        c.gridunit = 1.5;
+        plans::Action dribble;
+        dribble.name = "dribble-ball-rel";
+        dribble.args = {plans::Arg::Symbol("A"), plans::Arg::Number(q.round),
+                        plans::Arg::Number(q.index + 100 * q.opponents)};
+        c.action_sequence = {dribble};
+        out[i].agents[0].cases.push_back(c);
+      } else {
+        out[i].success = q.index % 3 != q.round % 3;
+      }
+      if (done) done(i);
+    }
+    return out;
+  }
+  struct Seen {
+    Phase phase;
+    int opponents, index, round;
+    size_t plan_cases;  // of the first member's plan, as asked
+  };
+  std::vector<Seen> seen() {
+    absl::MutexLock lock(&mu_);
+    return seen_;
+  }
+
+ private:
+  absl::Mutex mu_;
+  std::vector<Seen> seen_ ABSL_GUARDED_BY(mu_);
+};
+
+// §6.1 item 2: round r trains exactly on the round before's failed retrieval scenarios (in
+// the round before's test set), merges their cases into the round before's plan, and applies
+// that plan (retrieval and RL) on test set r.
+TEST(RefinementTest, EachRoundTrainsOnTheFailuresBeforeItAndAppliesItsOwnPlan) {
+  absl::StatusOr<Experiment> e =
+      ExperimentFromText(testing::ReadFile("plans/experiments/singlepass.textpb"),
+                         testing::ReadFile("plans/library/singlepass.mpl"), "singlepass");
+  ASSERT_TRUE(e.ok()) << e.status();
+  e->spec.clear_opponent_counts();
+  e->spec.add_opponent_counts(1);
+  e->spec.add_opponent_counts(3);
+  e->spec.set_training_trials(2);
+  e->spec.set_test_trials(9);
+  e->spec.set_rl_trials(4);
+  e->spec.set_refine_rounds(2);
+  RecordingExecutor executor;
+  absl::StatusOr<ExperimentRun> run = RunExperiment(Scaled(*e, 1).value(), executor);
+  ASSERT_TRUE(run.ok()) << run.status();
+  ASSERT_EQ(run->refinements.size(), 2u);
+  const std::vector<RecordingExecutor::Seen> seen = executor.seen();
+  for (int r = 1; r <= 2; ++r) {
+    const ExperimentRun::Refinement& f = run->refinements[r - 1];
+    for (int k : {1, 3}) {
+      // Failed before: round 0's indices 0, 3, 6; round 1's 1, 4, 7.
+      const std::vector<int> want = r == 1 ? std::vector<int>{0, 3, 6} : std::vector<int>{1, 4, 7};
+      EXPECT_EQ(f.retrained.at(k), want) << r << " " << k;
+      std::vector<int> trained, retrieved, rl;
+      for (const RecordingExecutor::Seen& q : seen) {
+        if (q.round != r || q.opponents != k) continue;
+        if (q.phase == Phase::PHASE_TRAIN) trained.push_back(q.index);
+        if (q.phase == Phase::PHASE_RETRIEVAL) {
+          retrieved.push_back(q.index);
+          EXPECT_EQ(q.plan_cases, f.merged.CaseCount());
+        }
+        if (q.phase == Phase::PHASE_RL) rl.push_back(q.index);
+        EXPECT_NE(q.phase, Phase::PHASE_SEARCH);
+      }
+      std::sort(trained.begin(), trained.end());
+      std::sort(retrieved.begin(), retrieved.end());
+      EXPECT_EQ(trained, want);
+      EXPECT_EQ(retrieved, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8}));
+      EXPECT_EQ(rl, (std::vector<int>{0, 1, 2, 3}));  // a chain: in order
+      EXPECT_EQ(f.results.at(Phase::PHASE_RETRIEVAL).at(k).size(), 9u);
+      EXPECT_EQ(f.results.at(Phase::PHASE_RL).at(k).size(), 4u);
+    }
+  }
+  // The pipeline's merge holds 2 counts x 2 training cases; each round adds 2 x 3.
+  EXPECT_EQ(run->merged.CaseCount(), 4u);
+  EXPECT_EQ(run->refinements[0].merged.CaseCount(), 10u);
+  EXPECT_EQ(run->refinements[1].merged.CaseCount(), 16u);
+}
+
+// Which scenario a request plays: the pipeline's sets as before; a round's training on the
+// round before's test set; its application on a fresh one.
+TEST(RefinementTest, ARoundsTrainingReplaysTheTestScenarioItLearnsFrom) {
+  absl::StatusOr<Experiment> e =
+      ExperimentFromText(testing::ReadFile("plans/experiments/givengo.textpb"),
+                         testing::ReadFile("plans/library/givengo.mpl"), "givengo");
+  ASSERT_TRUE(e.ok()) << e.status();
+  auto same = [](const Scenario& a, const Scenario& b) {
+    return a.seed == b.seed && a.opponents.size() == b.opponents.size() &&
+           a.opponents[0].x == b.opponents[0].x && a.opponents[0].y == b.opponents[0].y;
+  };
+  const mural::v1::ExperimentSpec& spec = e->spec;
+  const Scenario training = MakeScenario(spec, ScenarioSet::kTraining, 2, 7);
+  const Scenario test = MakeScenario(spec, ScenarioSet::kTest, 2, 7);
+  EXPECT_TRUE(same(ScenarioOf(spec, {Phase::PHASE_TRAIN, 2, 7, {}, 0}), training));
+  EXPECT_TRUE(same(ScenarioOf(spec, {Phase::PHASE_RETRIEVAL, 2, 7, {}, 0}), test));
+  EXPECT_TRUE(same(ScenarioOf(spec, {Phase::PHASE_TRAIN, 2, 7, {}, 1}), test));
+  const Scenario fresh = ScenarioOf(spec, {Phase::PHASE_RETRIEVAL, 2, 7, {}, 1});
+  EXPECT_FALSE(same(fresh, test));
+  EXPECT_FALSE(same(fresh, training));
+  EXPECT_TRUE(same(ScenarioOf(spec, {Phase::PHASE_TRAIN, 2, 7, {}, 2}), fresh));
+  EXPECT_TRUE(same(ScenarioOf(spec, {Phase::PHASE_RL, 2, 7, {}, 1}), fresh));
+}
+
 }  // namespace
 }  // namespace mural::experiment
