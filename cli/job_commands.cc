@@ -240,15 +240,23 @@ int Download(const JobFlags& f, Client* c) {
   const std::string& what = f.what;
   const std::string dir = f.out.value_or(absl::StrCat("job-", id));
   std::vector<mural::v1::DownloadPlanRequest> wanted;
-  if (what == "rl") {
-    // Every role and opponent count of the job.
+  if (what == "rl" || what == "refined") {
+    // Every role and opponent count of the job, or every refinement round's plan.
     grpc::ClientContext ctx;
     c->Prepare(ctx);
     mural::v1::GetJobRequest get;
     get.set_id(id);
     mural::v1::Job job;
     if (grpc::Status s = c->stub().GetJob(&ctx, get, &job); !s.ok()) return Fail("download", s);
+    for (int round = 1; what == "refined" && round <= job.refine_rounds(); ++round) {
+      mural::v1::DownloadPlanRequest r;
+      r.set_job(id);
+      r.set_what("refined");
+      r.set_round(round);
+      wanted.push_back(r);
+    }
     for (const std::string& role : job.roles()) {
+      if (what != "rl") break;
       for (int k : job.opponent_counts()) {
         mural::v1::DownloadPlanRequest r;
         r.set_job(id);
@@ -275,8 +283,10 @@ int Download(const JobFlags& f, Client* c) {
     while (reader->Read(&chunk)) text += chunk.text();
     const grpc::Status s = reader->Finish();
     if (!s.ok()) return Fail("download", s);
-    const std::string name =
-        what == "rl" ? absl::StrCat("rl-", r.role(), "-", r.opponents(), "opp.mpl") : what + ".mpl";
+    const std::string name = what == "rl"
+                                 ? absl::StrCat("rl-", r.role(), "-", r.opponents(), "opp.mpl")
+                             : what == "refined" ? absl::StrCat("refined-", r.round(), ".mpl")
+                                                 : what + ".mpl";
     if (int rc = Save(dir, name, text); rc != kExitOk) return rc;
     ++saved;
   }
@@ -389,7 +399,7 @@ void AddJobCommand(CLI::App& root) {
   Add(job, "cancel", "Stop a job that has not ended.", true, Cancel);
   auto [download, d] = Add(job, "download", "Download a job's plans as MuRAL-PL.", true, Download);
   download->add_option("--what", d->what, "which plans")
-      ->check(CLI::IsMember({"merged", "rl", "skeletal"}))
+      ->check(CLI::IsMember({"merged", "rl", "skeletal", "refined"}))
       ->capture_default_str();
   download->add_option("-o", d->out, "directory (default job-ID)")->type_name("DIR");
   auto [report, r] = Add(

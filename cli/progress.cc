@@ -36,11 +36,13 @@ std::string Printable(std::string s) {
 // "job 3 givengo (Givengo, scale 0.2): application — REASON".
 std::string Title(const Job& j) {
   std::string out = j.id() != 0 ? absl::StrCat("job ", j.id(), " ") : "";
-  absl::StrAppend(&out, j.name(), " (", j.plan(), ", scale ", j.scale(), "): ");
-  if (j.refine_round() > 0) {
-    absl::StrAppend(&out, "refinement round ", j.refine_round(), " of ", j.refine_rounds(), ", ");
+  absl::StrAppend(&out, j.name(), " (", j.plan(), ", scale ", j.scale(),
+                  "): ", experiment::JobStateName(j.state()));
+  // §6.1 item 2: the round the progress is of, while one runs ("...: training, refinement
+  // round 2 of 3"; an ended job's line still reads "...: done").
+  if (j.refine_round() > 0 && !experiment::IsTerminal(j.state())) {
+    absl::StrAppend(&out, ", refinement round ", j.refine_round(), " of ", j.refine_rounds());
   }
-  absl::StrAppend(&out, experiment::JobStateName(j.state()));
   if (!j.reason().empty()) absl::StrAppend(&out, " — ", j.reason());
   return out;
 }

@@ -51,13 +51,6 @@ absl::StatusOr<experiment::Experiment> Coordinator::Enter(const JobRecord& r,
   }
   absl::StatusOr<experiment::Experiment> e = experiment::ExperimentFromText(r.spec, r.plan, source);
   if (!e.ok()) return absl::InvalidArgumentError(e.status().message());
-  // Refinement rounds (§6.1 item 2) run in `mural run` only: the cluster's tasks and stored
-  // results are keyed by phase, count and index, with no round yet, so a round's trials
-  // would be taken for the pipeline's.
-  if (e->spec.refine_rounds() > 0) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(source, ": refine_rounds runs in `mural run` only, not on the cluster yet"));
-  }
   MURAL_ASSIGN_OR_RETURN(experiment::Experiment scaled, experiment::Scaled(*std::move(e), r.scale));
   if (absl::Status s = experiment::CheckLimits(scaled.spec, limits); !s.ok()) return beyond(s);
   return scaled;
@@ -203,19 +196,27 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
     }
     const experiment::TrialCounts per_count = experiment::CountsOf(run.e.spec);
     using experiment::Phase;
+    j.set_refine_round(live.refine_round);
+    j.set_refine_rounds(run.e.spec.refine_rounds());
     for (const Phase phase : experiment::kPhases) {
       const int n = phase == Phase::PHASE_TRAIN ? per_count.training
                     : phase == Phase::PHASE_RL  ? per_count.rl
                                                 : per_count.test;
       for (int k : run.e.spec.opponent_counts()) {
-        total += n;
+        // A refinement round trains on the round before's failed retrievals.
+        int n_here = n;
+        if (live.refine_round > 0 && phase == Phase::PHASE_TRAIN) {
+          auto f = live.failed_retrievals.find({live.refine_round - 1, k});
+          n_here = f == live.failed_retrievals.end() ? 0 : f->second;
+        }
+        total += n_here;
         auto it = live.by_count.find({phase, k});
         if (it == live.by_count.end()) continue;
         mural::v1::Job::CountProgress* c = j.add_counts();
         c->set_phase(phase);
         c->set_opponents(k);
         c->set_done(it->second.first);
-        c->set_total(n);
+        c->set_total(n_here);
         c->set_successes(it->second.second);
         done += it->second.first;
         if (auto curve = live.rl_curves.find(k);
@@ -388,6 +389,7 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
     t.set_phase(p.phase);
     t.set_opponents(p.opponents);
     t.set_index(p.index);
+    t.set_refine_round(p.refine_round);
     for (const std::string& h : p.plan_hashes) t.add_plan_hashes(h);
     for (const mural::v1::PlanDelta& d : p.plan_deltas) *t.add_plan_deltas() = d;
     if (p.count > 1) {
@@ -560,8 +562,10 @@ std::vector<absl::StatusOr<bool>> Coordinator::Report(const std::vector<ReportIn
       }
       const Pending& p = pending_.at(reports[i].claim.task);
       // One row for the task's trials, checked by FromProto above and stored as they came.
-      rows.push_back(
-          {p.job->id, {p.phase, p.opponents, p.index}, p.count, SerializeRun(reports[i].results)});
+      rows.push_back({p.job->id,
+                      {p.phase, p.opponents, p.index, p.refine_round},
+                      p.count,
+                      SerializeRun(reports[i].results)});
       has_row[i] = true;
     }
     WakeLeasers();  // Check reclaims lapsed leases; a misfit's task is queued again

@@ -128,8 +128,9 @@ class Coordinator {
     JobRun* job = nullptr;  // outlives its pending tasks (its thread removes them)
     experiment::Phase phase = experiment::Phase::PHASE_TRAIN;
     int opponents = 0, index = 0;
-    int count = 1;  // trials from index (an RL chain's piece: more than one)
-    int round = 1;  // RL: the rounds the piece runs in
+    int count = 1;         // trials from index (an RL chain's piece: more than one)
+    int round = 1;         // RL: the rounds the piece runs in
+    int refine_round = 0;  // §6.1 item 2: the refinement round, 0 for the pipeline
     std::vector<std::string> plan_hashes;
     std::vector<mural::v1::PlanDelta> plan_deltas;  // RL: recent deltas of each member's chain
     std::shared_ptr<Batch> batch;

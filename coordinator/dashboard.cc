@@ -155,11 +155,17 @@ std::string CookieValue(absl::string_view header, absl::string_view name) {
 }
 
 // A job output name the API serves (the names of experiment::RunFiles and skeletal.mpl):
-// rl-ROLE-Kopp.mpl with ROLE of letters, digits, '_' or '-' (at most 64) and K in 1..5.
+// rl-ROLE-Kopp.mpl with ROLE of letters, digits, '_' or '-' (at most 64) and K in 1..5, and
+// refined-N.mpl with N in 1..10 (a refinement round's plan).
 bool IsOutputName(absl::string_view name) {
   for (absl::string_view fixed :
        {"skeletal.mpl", "merged.mpl", "report.json", "report.md", "curves.svg"}) {
     if (name == fixed) return true;
+  }
+  if (absl::string_view n = name;
+      absl::ConsumePrefix(&n, "refined-") && absl::ConsumeSuffix(&n, ".mpl")) {
+    int round = 0;
+    return (n.size() == 1 || n == "10") && absl::SimpleAtoi(n, &round) && round >= 1 && round <= 10;
   }
   if (!absl::ConsumePrefix(&name, "rl-") || !absl::ConsumeSuffix(&name, "opp.mpl")) return false;
   if (name.size() < 3 || name[name.size() - 2] != '-' || name.back() < '1' || name.back() > '5') {
@@ -418,7 +424,7 @@ Response Dashboard::Files(int64_t job, const std::string& name) {
     return Error(absl::NotFoundError(
         absl::StrCat("no file ", QuoteInput(name),
                      ": a job's files are skeletal.mpl, merged.mpl, rl-ROLE-Kopp.mpl, "
-                     "report.json, report.md and curves.svg")));
+                     "refined-N.mpl, report.json, report.md and curves.svg")));
   }
   absl::StatusOr<std::string> text = c_->Output(job, name);
   if (!text.ok()) return Error(text.status());

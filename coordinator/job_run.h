@@ -35,7 +35,12 @@ struct Coordinator::JobLive {
   std::map<experiment::Phase, std::pair<int, int>> progress;  // phase -> (done, total)
   // (phase, opponent count) -> trials done, of them successes
   std::map<std::pair<experiment::Phase, int>, std::pair<int, int>> by_count;
-  std::map<int, RateSeries> rl_curves;           // opponent count -> RL's running success rate
+  std::map<int, RateSeries> rl_curves;  // opponent count -> RL's running success rate
+  // §6.1 item 2: the refinement round under way (0: the pipeline); while one runs, by_count
+  // and rl_curves are that round's (search's stay the pipeline's). Failed retrievals per
+  // (round, opponent count) are the next round's training.
+  int refine_round = 0;
+  std::map<std::pair<int, int>, int> failed_retrievals;
   std::vector<mural::v1::Job::CaseCount> cases;  // of the merged plan
   int64_t run_here = 0;  // trials whose results workers sent since `started`
 };

@@ -34,7 +34,8 @@ absl::StatusOr<std::vector<experiment::TrialResult>> Coordinator::RemoteExecutor
     auto it = open.find({q.phase, q.opponents});
     if (it != open.end()) {
       TaskSpec& t = specs[it->second];
-      if (t.count < per_task && t.q.index + t.count == q.index && t.q.plans == q.plans) {
+      if (t.count < per_task && t.q.index + t.count == q.index && t.q.plans == q.plans &&
+          t.q.round == q.round) {
         ++t.count;
         t.round = t.count;  // outside RL a round means nothing: one "round" of all
         members[it->second].push_back(i);
@@ -80,8 +81,10 @@ absl::StatusOr<experiment::ChainRun> Coordinator::RemoteExecutor::RunChain(
         if (round >= per_task) {
           for (int at = q.index; at < q.index + len; at += per_task) {
             const int count = std::min(per_task, q.index + len - at);
-            specs.push_back(
-                {{experiment::Phase::PHASE_RL, q.opponents, at, q.plans}, count, count, from});
+            specs.push_back({{experiment::Phase::PHASE_RL, q.opponents, at, q.plans, q.round},
+                             count,
+                             count,
+                             from});
           }
         } else {
           specs.push_back({q, len, round, from});
@@ -164,7 +167,7 @@ Coordinator::RemoteExecutor::Restored Coordinator::RemoteExecutor::Restore(
   for (size_t t = 0; t < specs.size(); ++t) {
     const experiment::TrialRequest& q = specs[t].q;
     absl::StatusOr<std::vector<std::string>> rows =
-        c_->store_->ResultRun(run_->id, q.phase, q.opponents, q.index, specs[t].count);
+        c_->store_->ResultRun(run_->id, q.phase, q.round, q.opponents, q.index, specs[t].count);
     if (!rows.ok() || static_cast<int>(rows->size()) != specs[t].count) continue;
     std::vector<experiment::TrialResult> stored;
     for (const std::string& row : *rows) {
@@ -223,6 +226,7 @@ std::vector<int64_t> Coordinator::RemoteExecutor::Enqueue(const std::vector<Task
     pending.index = q.index;
     pending.count = specs[t].count;
     pending.round = specs[t].round;
+    pending.refine_round = q.round;
     pending.batch = batch;
     pending.slot_index = layout.first_slot[t];
     for (const plans::Plan* plan : q.plans) {
@@ -247,6 +251,7 @@ std::vector<int64_t> Coordinator::RemoteExecutor::Enqueue(const std::vector<Task
 absl::StatusOr<std::vector<experiment::TrialResult>> Coordinator::RemoteExecutor::RunTasks(
     const std::vector<TaskSpec>& specs, const std::function<void(size_t)>& done) {
   Layout layout;
+  if (!specs.empty()) layout.refine_round = specs.front().q.round;
   for (const TaskSpec& t : specs) {
     layout.first_slot.push_back(layout.slots());
     layout.key.resize(layout.slots() + static_cast<size_t>(t.count), {t.q.phase, t.q.opponents});
@@ -272,6 +277,15 @@ absl::StatusOr<std::vector<experiment::TrialResult>> Coordinator::RemoteExecutor
   };
   {
     absl::MutexLock lock(&c_->mu_);
+    JobLive& live = c_->LiveOf(run_);
+    if (layout.refine_round > live.refine_round) {
+      // A refinement round's first batch: its progress starts from nothing.
+      live.refine_round = layout.refine_round;
+      std::erase_if(live.by_count, [](const auto& entry) {
+        return entry.first.first != experiment::Phase::PHASE_SEARCH;
+      });
+      live.rl_curves.clear();
+    }
     tasks = Enqueue(specs, versions, restored, layout, batch);
     c_->WakeLeasers();
   }
@@ -319,6 +333,10 @@ absl::Status Coordinator::RemoteExecutor::Await(const std::shared_ptr<Batch>& ba
         ++c.first;
         c.second += batch->results[i].success ? 1 : 0;
         if (!from_store[i]) ++live.run_here;
+        if (layout.key[i].first == experiment::Phase::PHASE_RETRIEVAL &&
+            !batch->results[i].success) {
+          ++live.failed_retrievals[{layout.refine_round, layout.key[i].second}];
+        }
       }
       // A point of the running RL curves per opponent count that got results.
       for (size_t i : fresh) {

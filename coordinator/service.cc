@@ -84,8 +84,15 @@ grpc::Status UserServiceImpl::DownloadPlan(grpc::ServerContext* ctx,
                           "rl needs a role and an opponent count in 1..5");
     }
     name = absl::StrCat("rl-", req->role(), "-", req->opponents(), "opp.mpl");
+  } else if (req->what() == "refined") {
+    if (req->round() < 1 || req->round() > 10) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          "refined needs a refinement round in 1..10");
+    }
+    name = absl::StrCat("refined-", req->round(), ".mpl");
   } else {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "what is skeletal, merged or rl");
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        "what is skeletal, merged, rl or refined");
   }
   absl::StatusOr<std::string> text = c_->Output(req->job(), name);
   if (!text.ok()) return ToGrpc(text.status());

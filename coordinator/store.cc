@@ -7,7 +7,9 @@
 #include <functional>
 #include <optional>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 #include "base/status_macros.h"
 #include "google/protobuf/io/coded_stream.h"
 #include "google/protobuf/io/zero_copy_stream_impl_lite.h"
@@ -351,6 +353,29 @@ absl::StatusOr<std::vector<JobRecord>> Store::ListJobs() {
   return out;
 }
 
+namespace {
+
+// The phase column of a result: the phase's name, and "@round" for a refinement round's.
+std::string PhaseColumn(experiment::Phase phase, int round) {
+  const std::string name = experiment::PhaseName(phase);
+  return round > 0 ? absl::StrCat(name, "@", round) : name;
+}
+
+// PhaseColumn read back; nullopt for a name no phase has.
+std::optional<std::pair<experiment::Phase, int>> ParsePhaseColumn(absl::string_view column) {
+  int round = 0;
+  const size_t at = column.find('@');
+  if (at != absl::string_view::npos) {
+    if (!absl::SimpleAtoi(column.substr(at + 1), &round) || round <= 0) return std::nullopt;
+    column = column.substr(0, at);
+  }
+  std::optional<experiment::Phase> phase = experiment::ParsePhaseName(std::string(column));
+  if (!phase) return std::nullopt;
+  return std::pair{*phase, round};
+}
+
+}  // namespace
+
 absl::StatusOr<bool> Store::PutResult(int64_t job, const ResultKey& key,
                                       const std::string& result) {
   MURAL_ASSIGN_OR_RETURN(const std::vector<bool> stored,
@@ -372,7 +397,7 @@ absl::StatusOr<std::vector<bool>> Store::PutResults(const std::vector<NewResult>
       const NewResult& r = results[i];
       st.Reset();
       st.Bind(1, r.job);
-      st.Bind(2, experiment::PhaseName(r.key.phase));
+      st.Bind(2, PhaseColumn(r.key.phase, r.key.round));
       st.Bind(3, static_cast<int64_t>(r.key.opponents));
       st.Bind(4, static_cast<int64_t>(r.key.index));
       st.Bind(5, static_cast<int64_t>(r.count));
@@ -420,7 +445,7 @@ absl::Status Store::ForEachRun(int64_t job, const std::optional<RunRange>& range
   st.Bind(1, job);
   if (range) {
     MURAL_ASSIGN_OR_RETURN(const int64_t longest, LongestRun(job));
-    st.Bind(2, experiment::PhaseName(range->phase));
+    st.Bind(2, PhaseColumn(range->phase, range->round));
     st.Bind(3, static_cast<int64_t>(range->opponents));
     st.Bind(4, static_cast<int64_t>(range->first));
     st.Bind(5, static_cast<int64_t>(range->first) + range->count);
@@ -429,12 +454,13 @@ absl::Status Store::ForEachRun(int64_t job, const std::optional<RunRange>& range
   int rc;
   while ((rc = st.Step()) == SQLITE_ROW) {
     const std::string name = st.Text(0);
-    std::optional<experiment::Phase> phase = experiment::ParsePhaseName(name);
+    std::optional<std::pair<experiment::Phase, int>> phase = ParsePhaseColumn(name);
     if (!phase) {
       return absl::DataLossError(
           absl::StrCat("job ", job, " has a result of the unknown phase \"", name, "\""));
     }
-    const ResultKey key{*phase, static_cast<int>(st.Int(1)), static_cast<int>(st.Int(2))};
+    const ResultKey key{phase->first, static_cast<int>(st.Int(1)), static_cast<int>(st.Int(2)),
+                        phase->second};
     const int64_t count = st.Int(3);
     if (st.Int(5) == 0) {  // a row of the results table: one trial's bytes
       each(key, st.Text(4));
@@ -447,7 +473,8 @@ absl::Status Store::ForEachRun(int64_t job, const std::optional<RunRange>& range
                                               key.index, " does not hold them"));
     }
     for (size_t j = 0; j < trials->size(); ++j) {
-      each({key.phase, key.opponents, key.index + static_cast<int>(j)}, std::move((*trials)[j]));
+      each({key.phase, key.opponents, key.index + static_cast<int>(j), key.round},
+           std::move((*trials)[j]));
     }
   }
   if (rc != SQLITE_DONE) return st.Error();
@@ -474,10 +501,11 @@ absl::StatusOr<std::map<ResultKey, std::string>> Store::Results(int64_t job) {
 }
 
 absl::StatusOr<std::vector<std::string>> Store::ResultRun(int64_t job, experiment::Phase phase,
-                                                          int opponents, int first, int count) {
+                                                          int round, int opponents, int first,
+                                                          int count) {
   absl::MutexLock lock(&mu_);
   std::map<int, std::string> found;
-  MURAL_RETURN_IF_ERROR(ForEachRun(job, RunRange{phase, opponents, first, count},
+  MURAL_RETURN_IF_ERROR(ForEachRun(job, RunRange{phase, round, opponents, first, count},
                                    [&](const ResultKey& key, std::string&& r) {
                                      if (key.index >= first && key.index - first < count) {
                                        found.try_emplace(key.index, std::move(r));

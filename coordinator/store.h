@@ -54,8 +54,13 @@ struct ResultKey {
   experiment::Phase phase = experiment::Phase::PHASE_TRAIN;
   int opponents = 0;
   int index = 0;
+  // A refinement round's (§6.1 item 2; experiment::TrialRequest::round), 0 for the
+  // pipeline. Stored in the phase column as "train@2" (PhaseColumn), so a store of jobs from
+  // before rounds reads as it did.
+  int round = 0;
   friend bool operator<(const ResultKey& a, const ResultKey& b) {
-    return std::tie(a.phase, a.opponents, a.index) < std::tie(b.phase, b.opponents, b.index);
+    return std::tie(a.round, a.phase, a.opponents, a.index) <
+           std::tie(b.round, b.phase, b.opponents, b.index);
   }
 };
 
@@ -91,7 +96,8 @@ class Store {
   // The stored results of trials first, first + 1, ... of a phase and opponent count, up to
   // `count` of them, stopping at the first missing one.
   absl::StatusOr<std::vector<std::string>> ResultRun(int64_t job, experiment::Phase phase,
-                                                     int opponents, int first, int count);
+                                                     int round, int opponents, int first,
+                                                     int count);
   // Trials stored (a trial stored twice, by runs that overlap, counts twice).
   absl::StatusOr<int64_t> ResultCount(int64_t job);
   // Several runs in one transaction (one fsync): what group commit hands over. A run:
@@ -123,7 +129,7 @@ class Store {
   // with a range, only those of runs that reach into it (and some before it).
   struct RunRange {
     experiment::Phase phase;
-    int opponents, first, count;
+    int round, opponents, first, count;
   };
   absl::Status ForEachRun(int64_t job, const std::optional<RunRange>& range,
                           const std::function<void(const ResultKey&, std::string&&)>& each)

@@ -207,6 +207,10 @@ std::optional<WorkerClient::Results> WorkerClient::RunTask(const mural::v1::Task
     problem =
         absl::InvalidArgumentError(absl::StrCat("a task of no known phase (", t.phase(), ")"));
   }
+  if (problem.ok() && t.refine_round() < 0) {
+    problem = absl::InvalidArgumentError(
+        absl::StrCat("a task of the refinement round ", t.refine_round(), " (rounds are >= 0)"));
+  }
   const absl::StatusOr<Results> results = [&]() -> absl::StatusOr<Results> {
     MURAL_RETURN_IF_ERROR(problem);
     MURAL_ASSIGN_OR_RETURN(std::shared_ptr<const mural::v1::ExperimentSpec> spec,
@@ -232,7 +236,7 @@ absl::StatusOr<WorkerClient::Results> WorkerClient::RunTrials(
         experiment::ChainRun chain,
         experiment::RunChainRounds(
             {t.opponents(), static_cast<int>(t.index()), static_cast<int>(t.index() + t.count()),
-             std::max(1, t.round_size()), plans},
+             std::max(1, t.round_size()), plans, t.refine_round()},
             [&](const std::vector<experiment::TrialRequest>& round,
                 size_t) -> absl::StatusOr<Results> {
               Results out;
@@ -247,7 +251,7 @@ absl::StatusOr<WorkerClient::Results> WorkerClient::RunTrials(
   Results out;  // the task's trials, one after the other, on the same plans
   for (int j = 0; j < std::max(1, t.count()); ++j) {
     const experiment::TrialRequest q{t.phase(), t.opponents(), static_cast<int>(t.index()) + j,
-                                     plans};
+                                     plans, t.refine_round()};
     MURAL_ASSIGN_OR_RETURN(experiment::TrialResult r, RunOne(spec, q));
     out.push_back(std::move(r));
   }

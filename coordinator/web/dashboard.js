@@ -301,6 +301,8 @@ function downloads(job) {
   for (const role of job.roles || []) {
     for (const k of job.opponent_counts || []) links.push(link(`rl-${role}-${k}opp.mpl`));
   }
+  // §6.1 item 2: each refinement round's plan.
+  for (let r = 1; r <= (job.refine_rounds || 0); ++r) links.push(link(`refined-${r}.mpl`, `dl-refined-${r}`));
   links.push(link("report.md", "dl-report-md"), link("report.json"), link("curves.svg", "dl-curves"), link("skeletal.mpl"));
   return el("p", {class: "downloads", id: "downloads"}, links);
 }
@@ -360,6 +362,11 @@ function jobHead(job, state) {
       el("span", {}, "ETA ", el("b", {id: "job-eta"}, TERMINAL.has(state) ? "–" : fmtDuration(job.eta_seconds))),
       el("span", {}, "trials/s ", el("b", {id: "job-rate"}, job.trials_per_second ? job.trials_per_second.toFixed(1) : "–")),
       el("span", {}, "active workers ", el("b", {}, job.active_workers))));
+  // §6.1 item 2: which refinement round the progress below belongs to.
+  if (job.refine_rounds) {
+    head.querySelector(".facts").append(el("span", {}, "refinement round ",
+      el("b", {id: "job-round"}, `${job.refine_round || 0} of ${job.refine_rounds}`)));
+  }
   if (job.reason) head.append(el("p", {class: state === "failed" ? "error" : "muted", id: "job-reason"}, job.reason));
   // Only the user role may cancel: a viewer gets no button (and the API refuses it, 403).
   if (session && session.role === "user" && !TERMINAL.has(state)) {

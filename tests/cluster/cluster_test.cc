@@ -121,10 +121,12 @@ class Cluster {
     return line;
   }
 
-  // Downloads everything into DIR/out-ID.
-  std::string Fetch(const std::string& id) {
+  // Downloads everything into DIR/out-ID (with `refined`, each refinement round's plan too).
+  std::string Fetch(const std::string& id, bool refined = false) {
     const std::string out = dir_ + "/out-" + id;
-    for (const char* what : {"merged", "rl"}) {
+    std::vector<std::string> whats = {"merged", "rl"};
+    if (refined) whats.push_back("refined");
+    for (const std::string& what : whats) {
       MuralProcess p = Job({"download", id, "--what", what, "-o", out});
       while (!p.Line().empty()) {
       }
@@ -278,6 +280,70 @@ TEST(ClusterTest, AGeneralizedMergeIsTheBytesOfMuralRun) {
   EXPECT_THAT(ReadFile(got + "/report.json"), ::testing::HasSubstr("\"generalize_grid\": 3"));
   EXPECT_THAT(ReadFile(got + "/report.md"),
               ::testing::HasSubstr("goto-position points in the same 3 m cells"));
+}
+
+// §6.1 item 2 on the cluster: refinement rounds are more phases of the same job. A
+// coordinator killed while round 2 or 3 runs resumes it from the stored results of the
+// rounds before, and the job's files, each round's plan among them, are the bytes of
+// `mural run`.
+TEST(ClusterTest, RefinementRoundsResumeMidRoundWithTheBytesOfMuralRun) {
+  Cluster c("refine");
+  ASSERT_TRUE(c.StartCoordinator());
+  c.AddWorker();
+  c.AddWorker();
+  std::filesystem::create_directories(c.dir() + "/specs");
+  std::string spec = ReadFile(kSpec);
+  const std::string from = "plan_file: \"../library/singlepass.mpl\"";
+  ASSERT_NE(spec.find(from), std::string::npos);
+  spec.replace(
+      spec.find(from), from.size(),
+      "plan_file: \"" + std::filesystem::absolute("plans/library/singlepass.mpl").string() + "\"");
+  const std::string refine = c.dir() + "/specs/refine.textpb";
+  WriteFile(refine, spec + "refine_rounds: 3\n");
+  const std::string id = c.Submit(refine, "0.2");
+  ASSERT_FALSE(id.empty());
+  // Until the job is in round 2 or 3 (its status says so), then the coordinator goes.
+  bool killed = false;
+  for (int i = 0; i < 600 && !killed; ++i) {
+    MuralProcess p = c.Job({"status", id});
+    const std::string line = p.Line();
+    p.Wait();
+    if (line.find("refinement round 2 of 3") != std::string::npos ||
+        line.find("refinement round 3 of 3") != std::string::npos) {
+      c.coordinator().Signal(SIGKILL);
+      c.coordinator().Wait();
+      killed = true;
+    } else if (line.find(": done") != std::string::npos) {
+      break;
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
+  ASSERT_TRUE(killed) << "the job ended before round 2 or 3 was seen: make it longer";
+  ASSERT_TRUE(c.StartCoordinator());  // same port: the workers reconnect by themselves
+  EXPECT_THAT(c.WaitForEnd(id, /*seconds=*/300), ::testing::HasSubstr(": done"));
+  const std::string got = c.Fetch(id, /*refined=*/true);
+  const std::string reference = Reference(c.dir(), refine, "0.2");
+  ExpectSameFiles(reference, got);
+  for (const char* f : {"refined-1.mpl", "refined-2.mpl", "refined-3.mpl"}) {
+    EXPECT_FALSE(ReadFile(got + "/" + f).empty()) << f;
+  }
+  // The rounds are stored beside the pipeline, each trial once.
+  c.StopCoordinator();
+  absl::StatusOr<std::unique_ptr<coordinator::Store>> store = coordinator::Store::Open(c.db());
+  ASSERT_TRUE(store.ok());
+  absl::StatusOr<std::map<coordinator::ResultKey, std::string>> rows =
+      (*store)->Results(std::stoll(id));
+  ASSERT_TRUE(rows.ok());
+  std::map<std::pair<int, std::string>, int> per_round;
+  for (const auto& [key, row] : *rows) ++per_round[{key.round, experiment::PhaseName(key.phase)}];
+  for (int r = 1; r <= 3; ++r) {
+    EXPECT_EQ((per_round[{r, "retrieval"}]), 5 * 200) << r;
+    EXPECT_EQ((per_round[{r, "rl"}]), 5 * 400) << r;
+    EXPECT_EQ((per_round[{r, "search"}]), 0) << r;
+    EXPECT_GT((per_round[{r, "train"}]), 0) << r;
+  }
+  EXPECT_EQ((per_round[{0, "train"}]), 5 * 200);
 }
 
 TEST(ClusterTest, ACoordinatorKilledMidJobResumesWithTheSameBytes) {

@@ -282,12 +282,6 @@ TEST(CoordinatorSubmitTest, BadSubmissionsAreRefusedAndStoreNothing) {
   EXPECT_THAT(c.Submit(std::string(2 << 20, ' '), plan, 1),
               StatusIs(absl::StatusCode::kInvalidArgument,
                        StartsWith("beyond the limits: the spec is over the limit of ")));
-  // Refinement rounds (§6.1 item 2) have no task keys on the cluster yet: refused, not run
-  // as if they were the pipeline's trials.
-  EXPECT_THAT(
-      c.Submit(spec + "refine_rounds: 1\n", plan, 1),
-      StatusIs(absl::StatusCode::kInvalidArgument,
-               HasSubstr("refine_rounds runs in `mural run` only, not on the cluster yet")));
   EXPECT_TRUE(c.ListJobs()->empty());
   EXPECT_THAT(c.GetJob(1), StatusIs(absl::StatusCode::kNotFound, "no job 1"));
   EXPECT_THAT(c.Lease("w", 0),

@@ -66,6 +66,26 @@ TEST(StoreTest, JobsAndResultsSurviveAReopen) {
   EXPECT_EQ((*s)->ListJobs()->size(), 1u);
 }
 
+// §6.1 item 2: a refinement round's trials are keyed apart from the pipeline's with the same
+// phase, count and index, and read back with their round, by Results and by ResultRun.
+TEST(StoreTest, ARefinementRoundsResultsAreTheirOwn) {
+  const std::string path = FreshPath("store_test_rounds.db");
+  absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
+  ASSERT_THAT(s, IsOk());
+  const int64_t job = *(*s)->CreateJob(JobRecord{});
+  EXPECT_TRUE(*(*s)->PutResult(job, {kTrain, 1, 0}, "pipeline"));
+  EXPECT_TRUE(*(*s)->PutResult(job, {kTrain, 1, 0, 2}, "round 2"));
+  EXPECT_FALSE(*(*s)->PutResult(job, {kTrain, 1, 0, 2}, "again"));
+  absl::StatusOr<std::map<ResultKey, std::string>> all = (*s)->Results(job);
+  ASSERT_THAT(all, IsOk());
+  ASSERT_EQ(all->size(), 2u);
+  EXPECT_EQ(all->at({kTrain, 1, 0}), "pipeline");
+  EXPECT_EQ(all->at({kTrain, 1, 0, 2}), "round 2");
+  EXPECT_THAT(*(*s)->ResultRun(job, kTrain, 2, 1, 0, 1), ::testing::ElementsAre("round 2"));
+  EXPECT_THAT(*(*s)->ResultRun(job, kTrain, 0, 1, 0, 1), ::testing::ElementsAre("pipeline"));
+  EXPECT_THAT(*(*s)->ResultRun(job, kTrain, 1, 1, 0, 1), ::testing::IsEmpty());
+}
+
 TEST(StoreTest, UnknownJobsAndBadPaths) {
   absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(FreshPath("store_test_unknown.db"));
   ASSERT_TRUE(s.ok());
@@ -155,7 +175,7 @@ TEST(StoreTest, ATasksTrialsAreOneRowAndReadBackPerTrial) {
   ASSERT_THAT(all, IsOk());
   ASSERT_EQ(all->size(), 64u);
   EXPECT_EQ(all->at({kTrain, 1, 37}), Trial(37));  // each trial's bytes, as reported
-  absl::StatusOr<std::vector<std::string>> run = (*s)->ResultRun(job, kTrain, 1, 10, 3);
+  absl::StatusOr<std::vector<std::string>> run = (*s)->ResultRun(job, kTrain, 0, 1, 10, 3);
   ASSERT_THAT(run, IsOk());
   EXPECT_THAT(*run, ::testing::ElementsAre(Trial(10), Trial(11), Trial(12)));
   // The same task reported again: acknowledged, nothing new stored.
@@ -180,19 +200,19 @@ TEST(StoreTest, RunsOfAnotherTaskSizeAreFoundTrialByTrial) {
   absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);  // nothing cached
   ASSERT_THAT(s, IsOk());
   // Trials 6..11 lie in two runs; 12..19 then 20..23 missing: the run ends at the gap.
-  absl::StatusOr<std::vector<std::string>> run = (*s)->ResultRun(job, kTrain, 1, 6, 16);
+  absl::StatusOr<std::vector<std::string>> run = (*s)->ResultRun(job, kTrain, 0, 1, 6, 16);
   ASSERT_THAT(run, IsOk());
   ASSERT_EQ(run->size(), 10u);
   EXPECT_EQ(run->front(), Trial(6));
   EXPECT_EQ(run->back(), Trial(15));
   // Inside a run that starts before the range: 26..29 of the run from 24.
-  run = (*s)->ResultRun(job, kTrain, 1, 26, 4);
+  run = (*s)->ResultRun(job, kTrain, 0, 1, 26, 4);
   ASSERT_THAT(run, IsOk());
   EXPECT_THAT(*run, ::testing::ElementsAre(Trial(26), Trial(27), Trial(28), Trial(29)));
-  EXPECT_THAT(*(*s)->ResultRun(job, kTrain, 1, 16, 8), ::testing::IsEmpty());
+  EXPECT_THAT(*(*s)->ResultRun(job, kTrain, 0, 1, 16, 8), ::testing::IsEmpty());
   // A longer run stored later is looked for from far enough back.
   ASSERT_THAT((*s)->PutResults({TrialRun(job, 100, 64)}), IsOk());
-  EXPECT_EQ((*s)->ResultRun(job, kTrain, 1, 160, 4)->size(), 4u);
+  EXPECT_EQ((*s)->ResultRun(job, kTrain, 0, 1, 160, 4)->size(), 4u);
   EXPECT_EQ(*(*s)->ResultCount(job), 88);
 }
 
@@ -226,7 +246,7 @@ TEST(StoreTest, PerTrialRowsOfAnOlderFileAreRead) {
   sqlite3_close(db);
   absl::StatusOr<std::unique_ptr<Store>> s = Store::Open(path);
   ASSERT_THAT(s, IsOk());
-  EXPECT_THAT(*(*s)->ResultRun(job, kTrain, 1, 0, 4),
+  EXPECT_THAT(*(*s)->ResultRun(job, kTrain, 0, 1, 0, 4),
               ::testing::ElementsAre(Trial(0), Trial(1), Trial(2), Trial(3)));
   EXPECT_EQ(*(*s)->ResultCount(job), 4);
   EXPECT_EQ((*s)->Results(job)->size(), 4u);
@@ -247,7 +267,7 @@ TEST(StoreTest, ARunThatDoesNotHoldItsTrialsIsDataLoss) {
                                  std::string("\x0a\x05"
                                              "ab")}}),
               IsOk());  // cut short
-  EXPECT_THAT((*s)->ResultRun(job, kTrain, 2, 0, 1), StatusIs(absl::StatusCode::kDataLoss));
+  EXPECT_THAT((*s)->ResultRun(job, kTrain, 0, 2, 0, 1), StatusIs(absl::StatusCode::kDataLoss));
 }
 
 // --backup's copy: taken while the store is open and written, whole, with every job and
