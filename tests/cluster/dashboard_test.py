@@ -345,6 +345,38 @@ class Test:
         until("the viewer's page showing the cancel", lambda: b.text("#job-state") == "cancelled")
         print(f"job {second_job} cancelled by the user; the viewer's page shows it")
 
+        # §6.1 item 2: a job with refinement rounds shows the round its progress is of, and
+        # links each round's plan once done.
+        b.find("#logout")[0].click()
+        until("the login page after logging out", lambda: b.find("form#login"))
+        with open(SPEC) as f:
+            spec = f.read().replace('plan_file: "../library/',
+                                    f'plan_file: "{os.path.abspath("plans/library")}/')
+        refine_spec = self.path("refine.textpb")
+        with open(refine_spec, "w") as f:
+            f.write(spec + "refine_rounds: 2\n")
+        refine_job = self.job(["submit", refine_spec, "--scale", "0.1"]).stdout.split()[-1]
+        self.login(self.tokens["user"])
+        until("the user's role shown again", lambda: b.text("#who") == "logged in as user")
+        d.get(f"{self.base}/#/jobs/{refine_job}")
+        until("the refinement job's page at round 0", lambda: b.text("#job-round") == "0 of 2")
+        worker = self.start_worker()
+        rounds_seen = set()
+
+        def round_or_done():
+            shown = b.text("#job-round")
+            if shown:
+                rounds_seen.add(shown)
+            return b.text("#job-state") == "done"
+        until("the refinement job done", round_or_done, timeout=300)
+        if not rounds_seen & {"1 of 2", "2 of 2"}:
+            raise Failure(f"the page never showed a refinement round under way: {rounds_seen}")
+        until("each round's plan linked", lambda: b.find("#dl-refined-1") and b.find("#dl-refined-2"))
+        print(f"refinement job {refine_job}: the page showed rounds {sorted(rounds_seen)} and "
+              "links refined-1.mpl and refined-2.mpl")
+        if worker.stop() != 0:
+            raise Failure(f"the worker exited {worker.proc.returncode} on SIGTERM")
+
         b.quit()
         self.browser = None
         for dmn in (coordinator,):
