@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <thread>
 
@@ -194,14 +195,38 @@ absl::Status RunTests(const Phases& ph, ExperimentRun* run) {
                      });
 }
 
-// Opponent count k's RL chain from the merged plan. Writes only k's slots of `run`, made
-// beforehand.
-absl::Status RunRlChain(const Phases& ph, int k, ExperimentRun* run) {
-  const int round = std::max(1, ph.e.spec.rl_round_size());
-  const std::vector<const plans::Plan*> start(ph.skeletal.size(), &run->merged);
-  MURAL_ASSIGN_OR_RETURN(ChainRun chain, ph.batch.RunChain({k, 0, run->counts.rl, round, start}));
-  run->rl_plans.at(k) = std::move(chain.plans);
-  run->results.at(Phase::PHASE_RL).at(k) = std::move(chain.results);
+// Opponent count k's RL chain from `plan` (every member's start) on round `round`'s test set,
+// into `plans_out` and `results_out` (k's slots, made beforehand).
+absl::Status RunRlChain(const Phases& ph, int k, const plans::Plan& plan, int round,
+                        std::vector<plans::Plan>* plans_out,
+                        std::vector<TrialResult>* results_out) {
+  const std::vector<const plans::Plan*> start(ph.skeletal.size(), &plan);
+  MURAL_ASSIGN_OR_RETURN(ChainRun chain,
+                         ph.batch.RunChain({k, 0, CountsOf(ph.e.spec).rl,
+                                            std::max(1, ph.e.spec.rl_round_size()), start, round}));
+  *plans_out = std::move(chain.plans);
+  *results_out = std::move(chain.results);
+  return absl::OkStatus();
+}
+
+// Runs `tests` and every count's `chain` at once, a thread each, so the chains' round trips
+// leave no executor idle. The first error: the tests', else the chains' in count order.
+absl::Status TestsBesideChains(const std::vector<int>& ks,
+                               const std::function<absl::Status()>& tests,
+                               const std::function<absl::Status(int)>& chain) {
+  absl::Status tests_status;
+  std::thread tests_thread([&] { tests_status = tests(); });
+  std::vector<absl::Status> chain_status(ks.size());
+  std::vector<std::thread> chains;
+  for (size_t c = 0; c < ks.size(); ++c) {
+    chains.emplace_back([&, c] { chain_status[c] = chain(ks[c]); });
+  }
+  tests_thread.join();
+  for (std::thread& t : chains) t.join();
+  if (!tests_status.ok()) return tests_status;
+  for (const absl::Status& s : chain_status) {
+    if (!s.ok()) return s;
+  }
   return absl::OkStatus();
 }
 
@@ -215,20 +240,12 @@ absl::Status Apply(const Phases& ph, ExperimentRun* run) {
     for (Phase p : {Phase::PHASE_RETRIEVAL, Phase::PHASE_SEARCH, Phase::PHASE_RL})
       run->results[p][k];
   }
-  absl::Status tests_status;
-  std::thread tests([&] { tests_status = RunTests(ph, run); });
-  std::vector<absl::Status> chain_status(ph.ks.size());
-  std::vector<std::thread> chains;
-  for (size_t c = 0; c < ph.ks.size(); ++c) {
-    chains.emplace_back([&, c] { chain_status[c] = RunRlChain(ph, ph.ks[c], run); });
-  }
-  tests.join();
-  for (std::thread& t : chains) t.join();
-  if (!tests_status.ok()) return tests_status;
-  for (const absl::Status& s : chain_status) {
-    if (!s.ok()) return s;
-  }
-  return absl::OkStatus();
+  return TestsBesideChains(
+      ph.ks, [&] { return RunTests(ph, run); },
+      [&](int k) {
+        return RunRlChain(ph, k, run->merged, 0, &run->rl_plans.at(k),
+                          &run->results.at(Phase::PHASE_RL).at(k));
+      });
 }
 
 // §6.1 item 2, refinement round r: train on the scenarios of the round before's test set
@@ -268,40 +285,25 @@ absl::Status Refine(const Phases& ph, int r, const TrialCounts& counts, const pl
                                                 {.generalize_grid = ph.e.spec.generalize_grid()}));
   const std::vector<const plans::Plan*> plan(ph.skeletal.size(), &out->merged);
   const size_t test = static_cast<size_t>(counts.test);
-  absl::Status tests_status;
-  std::thread tests([&] {
-    tests_status = RunWindowed(
-        ph.batch, test * ph.ks.size(),
-        [&](size_t i) {
-          return TrialRequest{Phase::PHASE_RETRIEVAL, ph.ks[i / test], static_cast<int>(i % test),
-                              plan, r};
-        },
-        [&](size_t i, TrialResult&& result) {
-          out->results.at(Phase::PHASE_RETRIEVAL).at(ph.ks[i / test]).push_back(std::move(result));
-        });
-  });
-  std::vector<absl::Status> chain_status(ph.ks.size());
-  std::vector<std::thread> chains;
-  for (size_t c = 0; c < ph.ks.size(); ++c) {
-    chains.emplace_back([&, c] {
-      const int k = ph.ks[c];
-      absl::StatusOr<ChainRun> chain =
-          ph.batch.RunChain({k, 0, counts.rl, std::max(1, ph.e.spec.rl_round_size()), plan, r});
-      if (!chain.ok()) {
-        chain_status[c] = chain.status();
-        return;
-      }
-      out->rl_plans.at(k) = std::move(chain->plans);
-      out->results.at(Phase::PHASE_RL).at(k) = std::move(chain->results);
-    });
-  }
-  tests.join();
-  for (std::thread& t : chains) t.join();
-  if (!tests_status.ok()) return tests_status;
-  for (const absl::Status& s : chain_status) {
-    if (!s.ok()) return s;
-  }
-  return absl::OkStatus();
+  return TestsBesideChains(
+      ph.ks,
+      [&] {
+        return RunWindowed(
+            ph.batch, test * ph.ks.size(),
+            [&](size_t i) {
+              return TrialRequest{Phase::PHASE_RETRIEVAL, ph.ks[i / test],
+                                  static_cast<int>(i % test), plan, r};
+            },
+            [&](size_t i, TrialResult&& result) {
+              out->results.at(Phase::PHASE_RETRIEVAL)
+                  .at(ph.ks[i / test])
+                  .push_back(std::move(result));
+            });
+      },
+      [&](int k) {
+        return RunRlChain(ph, k, out->merged, r, &out->rl_plans.at(k),
+                          &out->results.at(Phase::PHASE_RL).at(k));
+      });
 }
 
 }  // namespace

@@ -171,6 +171,19 @@ void ExpectSameFiles(const std::string& reference, const std::string& got) {
 
 constexpr const char* kSpec = "plans/experiments/singlepass.textpb";
 
+// kSpec with its plan file made absolute and `extra` added, as DIR/specs/NAME; its path.
+std::string SpecWith(const std::string& dir, const std::string& name, const std::string& extra) {
+  std::string spec = ReadFile(kSpec);
+  const std::string from = "plan_file: \"../library/singlepass.mpl\"";
+  EXPECT_NE(spec.find(from), std::string::npos);
+  spec.replace(
+      spec.find(from), from.size(),
+      "plan_file: \"" + std::filesystem::absolute("plans/library/singlepass.mpl").string() + "\"");
+  std::filesystem::create_directories(dir + "/specs");
+  WriteFile(dir + "/specs/" + name, spec + extra);
+  return dir + "/specs/" + name;
+}
+
 TEST(ClusterTest, OneWorkerAndThreeWorkersGiveTheBytesOfMuralRun) {
   for (int n : {1, 3}) {
     Cluster c("workers" + std::to_string(n));
@@ -263,15 +276,7 @@ TEST(ClusterTest, AGeneralizedMergeIsTheBytesOfMuralRun) {
   Cluster c("generalize");
   ASSERT_TRUE(c.StartCoordinator());
   c.AddWorker();
-  std::filesystem::create_directories(c.dir() + "/specs");
-  std::string spec = ReadFile(kSpec);
-  const std::string from = "plan_file: \"../library/singlepass.mpl\"";
-  ASSERT_NE(spec.find(from), std::string::npos);
-  spec.replace(
-      spec.find(from), from.size(),
-      "plan_file: \"" + std::filesystem::absolute("plans/library/singlepass.mpl").string() + "\"");
-  const std::string general = c.dir() + "/specs/general.textpb";
-  WriteFile(general, spec + "generalize_grid: 3\n");
+  const std::string general = SpecWith(c.dir(), "general.textpb", "generalize_grid: 3\n");
   const std::string id = c.Submit(general, "0.02");
   ASSERT_FALSE(id.empty());
   EXPECT_THAT(c.WaitForEnd(id), ::testing::HasSubstr(": done"));
@@ -291,15 +296,7 @@ TEST(ClusterTest, RefinementRoundsResumeMidRoundWithTheBytesOfMuralRun) {
   ASSERT_TRUE(c.StartCoordinator());
   c.AddWorker();
   c.AddWorker();
-  std::filesystem::create_directories(c.dir() + "/specs");
-  std::string spec = ReadFile(kSpec);
-  const std::string from = "plan_file: \"../library/singlepass.mpl\"";
-  ASSERT_NE(spec.find(from), std::string::npos);
-  spec.replace(
-      spec.find(from), from.size(),
-      "plan_file: \"" + std::filesystem::absolute("plans/library/singlepass.mpl").string() + "\"");
-  const std::string refine = c.dir() + "/specs/refine.textpb";
-  WriteFile(refine, spec + "refine_rounds: 3\n");
+  const std::string refine = SpecWith(c.dir(), "refine.textpb", "refine_rounds: 3\n");
   const std::string id = c.Submit(refine, "0.2");
   ASSERT_FALSE(id.empty());
   // Until the job is in round 2 or 3 (its status says so), then the coordinator goes.

@@ -125,6 +125,42 @@ TEST(ChainRoundsTest, EachRoundSeesTheRoundsBeforeAndTheChainReturnsThePlansItEn
   EXPECT_EQ(e->plan.success, success0);  // the segment's own plans are not changed
 }
 
+// Singlepass with these opponent counts and trials per count (not yet scaled).
+Experiment SmallSinglepass(const std::vector<int>& counts, int training, int test, int rl) {
+  absl::StatusOr<Experiment> e =
+      ExperimentFromText(testing::ReadFile("plans/experiments/singlepass.textpb"),
+                         testing::ReadFile("plans/library/singlepass.mpl"), "singlepass");
+  EXPECT_TRUE(e.ok()) << e.status();
+  e->spec.clear_opponent_counts();
+  for (int k : counts) e->spec.add_opponent_counts(k);
+  e->spec.set_training_trials(training);
+  e->spec.set_test_trials(test);
+  e->spec.set_rl_trials(rl);
+  return *std::move(e);
+}
+
+// A training case of Singlepass's role A at step 10, used once successfully: a dribble through
+// (x, y), and a pass after it when asked.
+plans::Case DribbleCase(double x, double y, bool pass) {
+  plans::Case c;
+  c.plan = "Singlepass";
+  c.role = "A";
+  c.step = 10;
+  c.gridunit = 1.5;
+  c.success = 1;
+  plans::Action dribble;
+  dribble.name = "dribble-ball-rel";
+  dribble.args = {plans::Arg::Symbol("A"), plans::Arg::Number(x), plans::Arg::Number(y)};
+  c.action_sequence = {dribble};
+  if (pass) {
+    plans::Action p;
+    p.name = "pass-ball";
+    p.args = {plans::Arg::Symbol("A"), plans::Arg::Symbol("B")};
+    c.action_sequence.push_back(p);
+  }
+  return c;
+}
+
 // An executor whose every training trial succeeds and retains, for role A of step 10, a
 // dribble through (2 + 0.1 (index % 5), -1) and then a pass: five different first waypoints,
 // all in cell [0, 3) x [-3, 0) of a 3 m grid. Application trials fail at once.
@@ -137,20 +173,7 @@ class DribblingExecutor : public Executor {
       out[i].agents.resize(2);
       if (requests[i].phase == Phase::PHASE_TRAIN) {
         out[i].success = true;
-        plans::Case c;
-        c.plan = "Singlepass";
-        c.role = "A";
-        c.step = 10;
-        c.gridunit = 1.5;
-        c.success = 1;
-        plans::Action dribble, pass;
-        dribble.name = "dribble-ball-rel";
-        dribble.args = {plans::Arg::Symbol("A"),
-                        plans::Arg::Number(2.0 + 0.1 * (requests[i].index % 5)),
-                        plans::Arg::Number(-1.0)};
-        pass.name = "pass-ball";
-        pass.args = {plans::Arg::Symbol("A"), plans::Arg::Symbol("B")};
-        c.action_sequence = {dribble, pass};
+        const plans::Case c = DribbleCase(2.0 + 0.1 * (requests[i].index % 5), -1.0, true);
         out[i].agents[0].cases.push_back(c);
       }
       if (done) done(i);
@@ -163,17 +186,9 @@ class DribblingExecutor : public Executor {
 // where the plain merge keeps five, with every trial's count; the case kept is the member
 // with the smallest waypoint (2.0, -1.0).
 TEST(GeneralizedMergeTest, TheSpecsGridMergesTrainingsDribblesThroughOneCell) {
-  absl::StatusOr<Experiment> e =
-      ExperimentFromText(testing::ReadFile("plans/experiments/singlepass.textpb"),
-                         testing::ReadFile("plans/library/singlepass.mpl"), "singlepass");
-  ASSERT_TRUE(e.ok()) << e.status();
-  e->spec.clear_opponent_counts();
-  e->spec.add_opponent_counts(1);
-  e->spec.set_training_trials(20);
-  e->spec.set_test_trials(1);
-  e->spec.set_rl_trials(1);
+  const Experiment e = SmallSinglepass({1}, 20, 1, 1);
   auto merged_cases = [&](double grid) {
-    Experiment x = Scaled(*e, 1).value();
+    Experiment x = Scaled(e, 1).value();
     x.spec.set_generalize_grid(grid);
     DribblingExecutor executor;
     absl::StatusOr<ExperimentRun> run = RunExperiment(x, executor);
@@ -208,16 +223,7 @@ class RecordingExecutor : public Executor {
       out[i].agents.resize(2);
       if (q.phase == Phase::PHASE_TRAIN) {
         out[i].success = true;
-        plans::Case c;
-        c.plan = "Singlepass";
-        c.role = "A";
-        c.step = 10;
-        c.gridunit = 1.5;
-        plans::Action dribble;
-        dribble.name = "dribble-ball-rel";
-        dribble.args = {plans::Arg::Symbol("A"), plans::Arg::Number(q.round),
-                        plans::Arg::Number(q.index + 100 * q.opponents)};
-        c.action_sequence = {dribble};
+        const plans::Case c = DribbleCase(q.round, q.index + 100 * q.opponents, false);
         out[i].agents[0].cases.push_back(c);
       } else {
         out[i].success = q.index % 3 != q.round % 3;
@@ -245,19 +251,10 @@ class RecordingExecutor : public Executor {
 // the round before's test set), merges their cases into the round before's plan, and applies
 // that plan (retrieval and RL) on test set r.
 TEST(RefinementTest, EachRoundTrainsOnTheFailuresBeforeItAndAppliesItsOwnPlan) {
-  absl::StatusOr<Experiment> e =
-      ExperimentFromText(testing::ReadFile("plans/experiments/singlepass.textpb"),
-                         testing::ReadFile("plans/library/singlepass.mpl"), "singlepass");
-  ASSERT_TRUE(e.ok()) << e.status();
-  e->spec.clear_opponent_counts();
-  e->spec.add_opponent_counts(1);
-  e->spec.add_opponent_counts(3);
-  e->spec.set_training_trials(2);
-  e->spec.set_test_trials(9);
-  e->spec.set_rl_trials(4);
-  e->spec.set_refine_rounds(2);
+  Experiment e = SmallSinglepass({1, 3}, 2, 9, 4);
+  e.spec.set_refine_rounds(2);
   RecordingExecutor executor;
-  absl::StatusOr<ExperimentRun> run = RunExperiment(Scaled(*e, 1).value(), executor);
+  absl::StatusOr<ExperimentRun> run = RunExperiment(Scaled(e, 1).value(), executor);
   ASSERT_TRUE(run.ok()) << run.status();
   ASSERT_EQ(run->refinements.size(), 2u);
   const std::vector<RecordingExecutor::Seen> seen = executor.seen();
