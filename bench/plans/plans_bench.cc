@@ -99,6 +99,8 @@ void BM_Print(benchmark::State& state) {
 }
 BENCHMARK(BM_Print)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Arg: the generalization grid in metres (0: the plain merge; §6.1 item 3 identifies cases
+// by their points' cells, a copy of each case's actions).
 void BM_MergeTenPlans(benchmark::State& state) {
   std::vector<Plan> plans;
   // Seeds 1..10 overlap only by chance; every other plan repeats the previous one, so half
@@ -106,9 +108,10 @@ void BM_MergeTenPlans(benchmark::State& state) {
   for (int i = 0; i < 10; ++i) plans.push_back(Generate(kCases, 1 + i / 2));
   std::vector<const Plan*> inputs;
   for (const Plan& p : plans) inputs.push_back(&p);
+  const MergeOptions options{.generalize_grid = static_cast<double>(state.range(0))};
   size_t unique = 0;
   for (auto _ : state) {
-    absl::StatusOr<Plan> merged = MergePlans(inputs);
+    absl::StatusOr<Plan> merged = MergePlans(inputs, {}, options);
     if (!merged.ok()) state.SkipWithError("merge failed");
     unique = merged->CaseCount();
     benchmark::DoNotOptimize(merged);
@@ -117,7 +120,7 @@ void BM_MergeTenPlans(benchmark::State& state) {
       benchmark::Counter(10.0 * kCases, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["unique_cases"] = static_cast<double>(unique);
 }
-BENCHMARK(BM_MergeTenPlans)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MergeTenPlans)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The owning overload, as the coordinator uses it: inputs are consumed, cases move.
 void BM_MergeTenOwnedPlans(benchmark::State& state) {

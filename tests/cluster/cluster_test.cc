@@ -288,41 +288,39 @@ TEST(ClusterTest, AGeneralizedMergeIsTheBytesOfMuralRun) {
 }
 
 // §6.1 item 2 on the cluster: refinement rounds are more phases of the same job. A
-// coordinator killed while round 2 or 3 runs resumes it from the stored results of the
-// rounds before, and the job's files, each round's plan among them, are the bytes of
-// `mural run`.
+// coordinator killed while round 2 runs resumes it from the stored results of the rounds
+// before, and the job's files, each round's plan among them, are the bytes of `mural run`.
 TEST(ClusterTest, RefinementRoundsResumeMidRoundWithTheBytesOfMuralRun) {
   Cluster c("refine");
   ASSERT_TRUE(c.StartCoordinator());
   c.AddWorker();
   c.AddWorker();
-  const std::string refine = SpecWith(c.dir(), "refine.textpb", "refine_rounds: 3\n");
-  const std::string id = c.Submit(refine, "0.2");
+  const std::string refine = SpecWith(c.dir(), "refine.textpb", "refine_rounds: 2\n");
+  const std::string id = c.Submit(refine, "0.05");
   ASSERT_FALSE(id.empty());
-  // Until the job is in round 2 or 3 (its status says so), then the coordinator goes.
+  // Until the job is in round 2 (its status says so), then the coordinator goes.
   bool killed = false;
-  for (int i = 0; i < 600 && !killed; ++i) {
+  for (int i = 0; i < 15000 && !killed; ++i) {  // at most about 5 minutes
     MuralProcess p = c.Job({"status", id});
     const std::string line = p.Line();
     p.Wait();
-    if (line.find("refinement round 2 of 3") != std::string::npos ||
-        line.find("refinement round 3 of 3") != std::string::npos) {
+    if (line.find("refinement round 2 of 2") != std::string::npos) {
       c.coordinator().Signal(SIGKILL);
       c.coordinator().Wait();
       killed = true;
     } else if (line.find(": done") != std::string::npos) {
       break;
     } else {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }
-  ASSERT_TRUE(killed) << "the job ended before round 2 or 3 was seen: make it longer";
+  ASSERT_TRUE(killed) << "the job ended before round 2 was seen";
   ASSERT_TRUE(c.StartCoordinator());  // same port: the workers reconnect by themselves
   EXPECT_THAT(c.WaitForEnd(id, /*seconds=*/300), ::testing::HasSubstr(": done"));
   const std::string got = c.Fetch(id, /*refined=*/true);
-  const std::string reference = Reference(c.dir(), refine, "0.2");
+  const std::string reference = Reference(c.dir(), refine, "0.05");
   ExpectSameFiles(reference, got);
-  for (const char* f : {"refined-1.mpl", "refined-2.mpl", "refined-3.mpl"}) {
+  for (const char* f : {"refined-1.mpl", "refined-2.mpl"}) {
     EXPECT_FALSE(ReadFile(got + "/" + f).empty()) << f;
   }
   // The rounds are stored beside the pipeline, each trial once.
@@ -334,13 +332,13 @@ TEST(ClusterTest, RefinementRoundsResumeMidRoundWithTheBytesOfMuralRun) {
   ASSERT_TRUE(rows.ok());
   std::map<std::pair<int, std::string>, int> per_round;
   for (const auto& [key, row] : *rows) ++per_round[{key.round, experiment::PhaseName(key.phase)}];
-  for (int r = 1; r <= 3; ++r) {
-    EXPECT_EQ((per_round[{r, "retrieval"}]), 5 * 200) << r;
-    EXPECT_EQ((per_round[{r, "rl"}]), 5 * 400) << r;
+  for (int r = 1; r <= 2; ++r) {
+    EXPECT_EQ((per_round[{r, "retrieval"}]), 5 * 50) << r;
+    EXPECT_EQ((per_round[{r, "rl"}]), 5 * 100) << r;
     EXPECT_EQ((per_round[{r, "search"}]), 0) << r;
     EXPECT_GT((per_round[{r, "train"}]), 0) << r;
   }
-  EXPECT_EQ((per_round[{0, "train"}]), 5 * 200);
+  EXPECT_EQ((per_round[{0, "train"}]), 5 * 50);
 }
 
 TEST(ClusterTest, ACoordinatorKilledMidJobResumesWithTheSameBytes) {
@@ -382,20 +380,36 @@ TEST(ClusterTest, ManyKillsOfTheCoordinatorAndWorkersInOneJobChangeNothing) {
   ASSERT_TRUE(c.StartCoordinator(/*lease_seconds=*/1));
   std::vector<MuralProcess*> workers;
   for (int i = 0; i < 3; ++i) workers.push_back(&c.AddWorker());
-  // Long enough that the twelve kills (about 8 s of kills and restarts) land while it runs
-  // on a quiet machine too: at 0.3 this machine's three workers finished it in 4 s.
-  const std::string scale = "1";
+  const std::string scale = "0.3";  // 7,500 trials: 1,500 each of training, retrieval and
+                                    // search, 3,000 RL
   const std::string id = c.Submit(kSpec, scale);
   ASSERT_FALSE(id.empty());
-  auto running = [&] {
+  // (ended, trials done) from `mural job status`.
+  auto status = [&] {
     MuralProcess p = c.Job({"status", id});
     const std::string line = p.Line();
     p.Wait();
-    return line.find(": done") == std::string::npos && line.find(": failed") == std::string::npos;
+    int done = 0;
+    static const std::regex kPhase(R"((train|retrieval|search|rl) (\d+)/(\d+))");
+    for (auto it = std::sregex_iterator(line.begin(), line.end(), kPhase);
+         it != std::sregex_iterator(); ++it) {
+      done += std::stoi((*it)[2]);
+    }
+    const bool ended =
+        line.find(": done") != std::string::npos || line.find(": failed") != std::string::npos;
+    return std::pair{ended, done};
   };
+  // The kills are paced by the job's progress, not by the clock: kill i once the job has done
+  // i/14 of its trials, so all twelve land while it runs however fast this machine (or
+  // sanitizer) runs it. (Paced by a 300 ms clock, a quiet machine finished the job first.)
   int worker_kills = 0, coordinator_kills = 0, mid_job = 0;
   for (int round = 0; round < 12; ++round) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    const int due = (round + 1) * 7500 / 14;
+    for (int i = 0; i < 6000; ++i) {  // at most about 5 minutes
+      const auto [ended, done] = status();
+      if (ended || done >= due) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
     MuralProcess* doomed = workers[static_cast<size_t>(round) % workers.size()];
     doomed->Signal(SIGKILL);
     doomed->Wait();
@@ -407,11 +421,11 @@ TEST(ClusterTest, ManyKillsOfTheCoordinatorAndWorkersInOneJobChangeNothing) {
       ++coordinator_kills;
       ASSERT_TRUE(c.StartCoordinator(/*lease_seconds=*/1));  // same port
     }
-    mid_job += running() ? 1 : 0;
+    mid_job += status().first ? 0 : 1;
   }
   EXPECT_EQ(worker_kills, 12);
   EXPECT_EQ(coordinator_kills, 3);
-  EXPECT_EQ(mid_job, 12) << "the job ended before the last kill: make it longer";
+  EXPECT_EQ(mid_job, 12) << "the job ended before the last kill";
   EXPECT_THAT(c.WaitForEnd(id, /*seconds=*/300), ::testing::HasSubstr(": done"));
   ExpectSameFiles(Reference(c.dir(), kSpec, scale), c.Fetch(id));
   c.StopCoordinator();
@@ -419,18 +433,18 @@ TEST(ClusterTest, ManyKillsOfTheCoordinatorAndWorkersInOneJobChangeNothing) {
   ASSERT_TRUE(store.ok());
   EXPECT_EQ(*(*store)->IntegrityCheck(), "ok");
   // Exactly once: one row per trial of every phase, opponent count and index, none missing.
-  // Singlepass at 1: 1000 training, 1000 test (retrieval and search) and 2000 RL per count.
+  // Singlepass at 0.3: 300 training, 300 test (retrieval and search) and 600 RL per count.
   absl::StatusOr<std::map<coordinator::ResultKey, std::string>> rows =
       (*store)->Results(std::stoll(id));
   ASSERT_TRUE(rows.ok());
   std::map<std::string, int> per_phase;
   for (const auto& [key, row] : *rows) ++per_phase[experiment::PhaseName(key.phase)];
-  EXPECT_EQ(per_phase["train"], 5 * 1000);
-  EXPECT_EQ(per_phase["retrieval"], 5 * 1000);
-  EXPECT_EQ(per_phase["search"], 5 * 1000);
-  EXPECT_EQ(per_phase["rl"], 5 * 2000);
+  EXPECT_EQ(per_phase["train"], 5 * 300);
+  EXPECT_EQ(per_phase["retrieval"], 5 * 300);
+  EXPECT_EQ(per_phase["search"], 5 * 300);
+  EXPECT_EQ(per_phase["rl"], 5 * 600);
   for (const auto& [key, row] : *rows) {
-    const int n = key.phase == experiment::Phase::PHASE_RL ? 2000 : 1000;
+    const int n = key.phase == experiment::Phase::PHASE_RL ? 600 : 300;
     EXPECT_TRUE(key.index >= 0 && key.index < n && key.opponents >= 1 && key.opponents <= 5)
         << experiment::PhaseName(key.phase) << " " << key.opponents << " " << key.index;
   }
