@@ -11,10 +11,12 @@
 #include "coordinator/metrics.h"
 #include "coordinator/remote_executor.h"
 #include "experiment/report.h"
+#include "experiment/spec.h"
 #include "experiment/trial_result.h"
 #include "google/protobuf/io/coded_stream.h"
 #include "google/protobuf/io/zero_copy_stream_impl_lite.h"
 #include "google/protobuf/wire_format_lite.h"
+#include "plans/parser.h"
 #include "plans/printer.h"
 #include "plans/stats.h"
 
@@ -177,6 +179,22 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
   j.set_reason(r.reason);
   j.set_scale(r.scale);  // as submitted; a run's spec has it applied
   auto it = runs_.find(r.id);
+  if (it == runs_.end()) {
+    // A job that ended under an earlier process: its facts from the stored spec and plan
+    // (small: the skeletal plan), so that `mural job download --what rl` still finds every
+    // role and count. (It found none, and the Slurm test's resumed job failed so.)
+    absl::StatusOr<mural::v1::ExperimentSpec> spec =
+        experiment::ParseSpec(r.spec, absl::StrCat("job ", r.id, " (spec)"));
+    if (spec.ok()) {
+      j.set_name(spec->name());
+      for (const auto& t : spec->team()) j.add_roles(t.role());
+      for (int k : spec->opponent_counts()) j.add_opponent_counts(k);
+      j.set_refine_rounds(spec->refine_rounds());
+    }
+    if (absl::StatusOr<plans::Plan> plan = plans::ParsePlan(r.plan, "plan"); plan.ok()) {
+      j.set_plan(plan->name);
+    }
+  }
   if (it != runs_.end()) {
     const JobRun& run = *it->second;
     const JobLive& live = LiveOf(&run);

@@ -265,6 +265,34 @@ TEST(CoordinatorLongPollTest, WaitingLeasesWakeWhenTasksAreQueued) {
   }
 }
 
+// A job that ended under an earlier coordinator is described from its stored spec and plan:
+// name, plan, roles and opponent counts, which `mural job download --what rl` needs (a
+// resumed Slurm job found none and failed "has no rl plans yet").
+TEST(CoordinatorSubmitTest, AJobThatEndedBeforeThisProcessKeepsItsFacts) {
+  const std::string db = ::testing::TempDir() + "/coordinator_ended_test.db";
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
+  absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(db);
+  ASSERT_TRUE(store.ok());
+  JobRecord record;
+  record.spec = ReadFile("plans/experiments/givengo.textpb") + "refine_rounds: 2\n";
+  record.plan = ReadFile("plans/library/givengo.mpl");
+  record.scale = 0.3;
+  absl::StatusOr<int64_t> id = (*store)->CreateJob(record);
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE((*store)->SetJobState(*id, experiment::JobState::JOB_STATE_DONE).ok());
+  Coordinator c(store->get(), Coordinator::Options());
+  ASSERT_TRUE(c.ResumeJobs().ok());  // a done job is not run again
+  absl::StatusOr<mural::v1::Job> job = c.GetJob(*id);
+  ASSERT_TRUE(job.ok()) << job.status();
+  EXPECT_EQ(job->state(), experiment::JobState::JOB_STATE_DONE);
+  EXPECT_EQ(job->name(), "givengo");
+  EXPECT_EQ(job->plan(), "Givengo");
+  EXPECT_EQ(std::vector<std::string>(job->roles().begin(), job->roles().end()),
+            (std::vector<std::string>{"A", "B"}));
+  EXPECT_EQ(job->opponent_counts_size(), 5);
+  EXPECT_EQ(job->refine_rounds(), 2);
+}
+
 TEST(CoordinatorSubmitTest, BadSubmissionsAreRefusedAndStoreNothing) {
   const std::string db = ::testing::TempDir() + "/coordinator_bad_test.db";
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
