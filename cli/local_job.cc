@@ -47,10 +47,6 @@ LocalJob::LocalJob(const experiment::Experiment& e, Clock* clock, ChangeFn on_ch
 void LocalJob::TrialDone(const experiment::TrialRequest& request,
                          const experiment::TrialResult& result) {
   absl::MutexLock lock(&mu_);
-  if (request.round > job_.refine_round()) StartRoundLocked(request.round);
-  if (request.phase == Phase::PHASE_RETRIEVAL && !result.success) {
-    ++failed_retrievals_[{request.round, request.opponents}];
-  }
   if (request.round == job_.refine_round() && request.round > 0 &&
       request.phase != Phase::PHASE_TRAIN && job_.state() != JobState::JOB_STATE_APPLICATION) {
     job_.set_state(JobState::JOB_STATE_APPLICATION);  // the round's merge is done
@@ -70,7 +66,8 @@ void LocalJob::TrialDone(const experiment::TrialRequest& request,
   ChangedLocked();
 }
 
-void LocalJob::StartRoundLocked(int round) {
+void LocalJob::RoundStarted(int round, const std::map<int, int>& retrained) {
+  absl::MutexLock lock(&mu_);
   job_.set_refine_round(round);
   job_.set_state(JobState::JOB_STATE_TRAINING);
   for (auto& [phase, index] : phase_index_) {
@@ -82,7 +79,8 @@ void LocalJob::StartRoundLocked(int round) {
   for (auto& [key, index] : count_index_) {
     const auto [phase, k] = key;
     if (phase == Phase::PHASE_SEARCH) continue;
-    const int n = phase == Phase::PHASE_TRAIN ? failed_retrievals_[{round - 1, k}]
+    auto trained = retrained.find(k);
+    const int n = phase == Phase::PHASE_TRAIN ? (trained == retrained.end() ? 0 : trained->second)
                   : phase == Phase::PHASE_RL  ? per_count_.rl
                                               : per_count_.test;
     mural::v1::Job::CountProgress& c = *job_.mutable_counts(index);
@@ -93,6 +91,7 @@ void LocalJob::StartRoundLocked(int round) {
     mural::v1::Job::PhaseProgress& p = *job_.mutable_progress(phase_index_.at(phase));
     p.set_total(p.total() + n);
   }
+  ChangedLocked();
 }
 
 void LocalJob::Merged() {

@@ -42,9 +42,11 @@ class LocalJob {
   LocalJob(const experiment::Experiment& e, Clock* clock, ChangeFn on_change);
 
   // A trial finished (worker::PoolExecutor's observer). The last training trial makes the
-  // job merging. The first trial of a refinement round (§6.1 item 2) starts that round's
-  // progress: training over the round before's failed retrievals, then application.
+  // job merging; a refinement round's first application trial makes it in application.
   void TrialDone(const experiment::TrialRequest& request, const experiment::TrialResult& result);
+  // A refinement round starts (§6.1 item 2; RunExperiment's RoundFn): its progress counts from
+  // 0, training's total per count being `retrained` (search stays as the pipeline left it).
+  void RoundStarted(int round, const std::map<int, int>& retrained);
   // The merge is done (RunExperiment's MergedFn): the job is in application.
   void Merged();
   // The run ended: done when `status` is ok, else failed with its message.
@@ -54,7 +56,6 @@ class LocalJob {
 
  private:
   void ChangedLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  void StartRoundLocked(int round) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   Clock* const clock_;
   const ChangeFn on_change_;
@@ -64,8 +65,6 @@ class LocalJob {
   std::map<std::pair<experiment::Phase, int>, int> count_index_;
   experiment::TrialCounts per_count_;
   mutable absl::Mutex mu_;
-  // Failed retrievals per (round, opponent count): the next round's training.
-  std::map<std::pair<int, int>, int> failed_retrievals_ ABSL_GUARDED_BY(mu_);
   mural::v1::Job job_ ABSL_GUARDED_BY(mu_);
 };
 

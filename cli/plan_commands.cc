@@ -79,8 +79,6 @@ int Merge(const PlanFlags& f) {
     }
     inputs.push_back(*std::move(plan));
   }
-  size_t in_cases = 0;
-  for (const Plan& p : inputs) in_cases += p.CaseCount();
   std::vector<const Plan*> ptrs;
   for (const Plan& p : inputs) ptrs.push_back(&p);
   absl::StatusOr<Plan> merged = plans::MergePlans(ptrs, f.files, {.generalize_grid = f.generalize});
@@ -93,6 +91,8 @@ int Merge(const PlanFlags& f) {
     Report(s);
     return kExitFailure;
   }
+  size_t in_cases = 0;
+  for (const Plan& p : inputs) in_cases += p.CaseCount();
   std::cerr << "merged " << inputs.size() << " plans: " << in_cases << " cases -> "
             << merged->CaseCount() << " unique\n";
   return kExitOk;

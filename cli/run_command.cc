@@ -76,8 +76,9 @@ int Run(const RunFlags& f) {
       [&](const experiment::TrialRequest& request, const experiment::TrialResult& result) {
         job.TrialDone(request, result);
       });
-  absl::StatusOr<experiment::ExperimentRun> run =
-      experiment::RunExperiment(*e, pool, nullptr, [&](const plans::Plan&) { job.Merged(); });
+  absl::StatusOr<experiment::ExperimentRun> run = experiment::RunExperiment(
+      *e, pool, nullptr, [&](const plans::Plan&) { job.Merged(); },
+      [&](int round, const std::map<int, int>& retrained) { job.RoundStarted(round, retrained); });
   job.End(run.status());
   std::cerr << progress.Finish() << std::flush;
   if (!run.ok()) {

@@ -139,6 +139,17 @@ void Coordinator::RunJob(JobRun* run) {
           c.set_role(r.role);
           c.set_count(r.cases);
         }
+      },
+      [&](int round, const std::map<int, int>& retrained) {
+        // A refinement round starts (no batch in flight): its progress from nothing.
+        absl::MutexLock lock(&mu_);
+        JobLive& live = LiveOf(run);
+        live.refine_round = round;
+        live.round_training = retrained;
+        std::erase_if(live.by_count, [](const auto& entry) {
+          return entry.first.first != experiment::Phase::PHASE_SEARCH;
+        });
+        live.rl_curves.clear();
       });
   absl::MutexLock lock(&mu_);
   if (!result.ok()) {
@@ -224,8 +235,8 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
         // A refinement round trains on the round before's failed retrievals.
         int n_here = n;
         if (live.refine_round > 0 && phase == Phase::PHASE_TRAIN) {
-          auto f = live.failed_retrievals.find({live.refine_round - 1, k});
-          n_here = f == live.failed_retrievals.end() ? 0 : f->second;
+          auto f = live.round_training.find(k);
+          n_here = f == live.round_training.end() ? 0 : f->second;
         }
         total += n_here;
         auto it = live.by_count.find({phase, k});

@@ -37,10 +37,10 @@ struct Coordinator::JobLive {
   std::map<std::pair<experiment::Phase, int>, std::pair<int, int>> by_count;
   std::map<int, RateSeries> rl_curves;  // opponent count -> RL's running success rate
   // §6.1 item 2: the refinement round under way (0: the pipeline); while one runs, by_count
-  // and rl_curves are that round's (search's stay the pipeline's). Failed retrievals per
-  // (round, opponent count) are the next round's training.
+  // and rl_curves are that round's (search's stay the pipeline's), and its training per
+  // opponent count is `round_training` (RunExperiment's RoundFn).
   int refine_round = 0;
-  std::map<std::pair<int, int>, int> failed_retrievals;
+  std::map<int, int> round_training;
   std::vector<mural::v1::Job::CaseCount> cases;  // of the merged plan
   int64_t run_here = 0;  // trials whose results workers sent since `started`
 };

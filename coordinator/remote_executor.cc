@@ -251,7 +251,6 @@ std::vector<int64_t> Coordinator::RemoteExecutor::Enqueue(const std::vector<Task
 absl::StatusOr<std::vector<experiment::TrialResult>> Coordinator::RemoteExecutor::RunTasks(
     const std::vector<TaskSpec>& specs, const std::function<void(size_t)>& done) {
   Layout layout;
-  if (!specs.empty()) layout.refine_round = specs.front().q.round;
   for (const TaskSpec& t : specs) {
     layout.first_slot.push_back(layout.slots());
     layout.key.resize(layout.slots() + static_cast<size_t>(t.count), {t.q.phase, t.q.opponents});
@@ -277,15 +276,6 @@ absl::StatusOr<std::vector<experiment::TrialResult>> Coordinator::RemoteExecutor
   };
   {
     absl::MutexLock lock(&c_->mu_);
-    JobLive& live = c_->LiveOf(run_);
-    if (layout.refine_round > live.refine_round) {
-      // A refinement round's first batch: its progress starts from nothing.
-      live.refine_round = layout.refine_round;
-      std::erase_if(live.by_count, [](const auto& entry) {
-        return entry.first.first != experiment::Phase::PHASE_SEARCH;
-      });
-      live.rl_curves.clear();
-    }
     tasks = Enqueue(specs, versions, restored, layout, batch);
     c_->WakeLeasers();
   }
@@ -333,10 +323,6 @@ absl::Status Coordinator::RemoteExecutor::Await(const std::shared_ptr<Batch>& ba
         ++c.first;
         c.second += batch->results[i].success ? 1 : 0;
         if (!from_store[i]) ++live.run_here;
-        if (layout.key[i].first == experiment::Phase::PHASE_RETRIEVAL &&
-            !batch->results[i].success) {
-          ++live.failed_retrievals[{layout.refine_round, layout.key[i].second}];
-        }
       }
       // A point of the running RL curves per opponent count that got results.
       for (size_t i : fresh) {

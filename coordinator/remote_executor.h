@@ -67,7 +67,6 @@ class Coordinator::RemoteExecutor : public experiment::Executor {
   struct Layout {
     std::vector<size_t> first_slot;
     std::vector<std::pair<experiment::Phase, int>> key;
-    int refine_round = 0;  // of every task of the batch (a batch is one round's)
     size_t slots() const { return key.size(); }
   };
 

@@ -248,26 +248,32 @@ absl::Status Apply(const Phases& ph, ExperimentRun* run) {
       });
 }
 
+// The (opponent count, index) of every failed trial, in count and index order.
+std::vector<std::pair<int, int>> FailedScenarios(
+    const std::map<int, std::vector<TrialResult>>& results) {
+  std::vector<std::pair<int, int>> failed;
+  for (const auto& [k, got] : results) {
+    for (size_t i = 0; i < got.size(); ++i) {
+      if (!got[i].success) failed.emplace_back(k, static_cast<int>(i));
+    }
+  }
+  return failed;
+}
+
 // §6.1 item 2, refinement round r: train on the scenarios of the round before's test set
 // where retrieval failed (training's mode, seeded by the scenario as every trial is), merge
 // what the fully successful ones retained into the round before's plan, then retrieval and
 // each count's RL chain on test set r, at once as in Apply.
 absl::Status Refine(const Phases& ph, int r, const TrialCounts& counts, const plans::Plan& before,
-                    const std::map<int, std::vector<TrialResult>>& last_retrieval,
+                    const std::vector<std::pair<int, int>>& failed,
                     ExperimentRun::Refinement* out) {
-  std::vector<std::pair<int, int>> failed;  // (count, index)
   for (int k : ph.ks) {
-    const std::vector<TrialResult>& got = last_retrieval.at(k);
-    for (size_t i = 0; i < got.size(); ++i) {
-      if (got[i].success) continue;
-      out->retrained[k].push_back(static_cast<int>(i));
-      failed.emplace_back(k, static_cast<int>(i));
-    }
     out->retrained[k];
     out->rl_plans[k];
     for (Phase p : {Phase::PHASE_TRAIN, Phase::PHASE_RETRIEVAL, Phase::PHASE_RL})
       out->results[p][k];
   }
+  for (const auto& [k, i] : failed) out->retrained.at(k).push_back(i);
   std::vector<plans::Plan> contributions = {before};
   MURAL_RETURN_IF_ERROR(RunWindowed(
       ph.batch, failed.size(),
@@ -309,7 +315,8 @@ absl::Status Refine(const Phases& ph, int r, const TrialCounts& counts, const pl
 }  // namespace
 
 absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, Executor& executor,
-                                            const ProgressFn& progress, const MergedFn& on_merged) {
+                                            const ProgressFn& progress, const MergedFn& on_merged,
+                                            const RoundFn& on_round) {
   if (e.scale == 0) {
     return absl::FailedPreconditionError("the experiment is not scaled (experiment::Scaled)");
   }
@@ -330,20 +337,21 @@ absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, Executor& execu
   for (int r = 1; r <= e.spec.refine_rounds(); ++r) {
     const bool first = run.refinements.empty();
     const plans::Plan& before = first ? run.merged : run.refinements.back().merged;
-    const std::map<int, std::vector<TrialResult>>& last =
-        (first ? run.results : run.refinements.back().results).at(Phase::PHASE_RETRIEVAL);
-    int failed = 0;
-    for (const auto& [k, results] : last) {
-      failed += static_cast<int>(std::count_if(results.begin(), results.end(),
-                                               [](const TrialResult& t) { return !t.success; }));
+    const std::vector<std::pair<int, int>> failed = FailedScenarios(
+        (first ? run.results : run.refinements.back().results).at(Phase::PHASE_RETRIEVAL));
+    if (on_round) {
+      std::map<int, int> retrained;
+      for (int k : ks) retrained[k];
+      for (const auto& [k, i] : failed) ++retrained[k];
+      on_round(r, retrained);
     }
-    const std::map<Phase, int> round_total = {{Phase::PHASE_TRAIN, failed},
+    const std::map<Phase, int> round_total = {{Phase::PHASE_TRAIN, static_cast<int>(failed.size())},
                                               {Phase::PHASE_RETRIEVAL, run.counts.test * nk},
                                               {Phase::PHASE_RL, run.counts.rl * nk}};
     Batch round_batch(executor, progress, round_total);
     const Phases round{e, round_batch, ks, ph.skeletal};
     ExperimentRun::Refinement next;
-    MURAL_RETURN_IF_ERROR(Refine(round, r, run.counts, before, last, &next));
+    MURAL_RETURN_IF_ERROR(Refine(round, r, run.counts, before, failed, &next));
     run.refinements.push_back(std::move(next));
   }
   return run;

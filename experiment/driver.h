@@ -130,11 +130,17 @@ using ProgressFn = std::function<void(Phase phase, int done, int total)>;
 // Called once, with the merged plan, before the application phases start.
 using MergedFn = std::function<void(const plans::Plan& merged)>;
 
+// Called as refinement round `round` (from 1) starts, before its first trial, with the
+// scenarios it retrains per opponent count (the round before's failed retrievals): what a
+// progress display needs to show the round's own totals.
+using RoundFn = std::function<void(int round, const std::map<int, int>& retrained)>;
+
 // `e` must be scaled (Scaled; kFailedPrecondition otherwise): the scale is applied once,
 // where the experiment enters, and never again here.
 absl::StatusOr<ExperimentRun> RunExperiment(const Experiment& e, Executor& executor,
                                             const ProgressFn& progress = nullptr,
-                                            const MergedFn& merged = nullptr);
+                                            const MergedFn& merged = nullptr,
+                                            const RoundFn& round = nullptr);
 
 }  // namespace mural::experiment
 

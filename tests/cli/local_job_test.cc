@@ -125,9 +125,9 @@ TEST(LocalJobTest, AFailedRunSaysWhy) {
   EXPECT_EQ(job.job().reason(), "trial 3 crashed");
 }
 
-// §6.1 item 2: a refinement round's first trial starts its progress. Its training total per
-// count is the round before's failed retrievals; retrieval and RL count from 0 again; search
-// stays as the pipeline left it.
+// §6.1 item 2: a refinement round's start (RunExperiment's RoundFn) resets its progress.
+// Training's total per count is the round's retrained scenarios; retrieval and RL count from
+// 0 again; search stays as the pipeline left it.
 TEST(LocalJobTest, ARefinementRoundCountsItsOwnTrials) {
   ManualClock clock;
   experiment::Experiment e = Singlepass();
@@ -140,6 +140,7 @@ TEST(LocalJobTest, ARefinementRoundCountsItsOwnTrials) {
     Finish(job, Phase::PHASE_RETRIEVAL, 2, i, true);
     Finish(job, Phase::PHASE_SEARCH, 1, i, true);
   }
+  job.RoundStarted(1, {{1, 3}, {2, 0}, {3, 0}, {4, 0}, {5, 0}});
   Finish(job, Phase::PHASE_TRAIN, 1, 0, true, /*round=*/1);
   Job j = job.job();
   EXPECT_EQ(j.refine_round(), 1);
@@ -152,9 +153,10 @@ TEST(LocalJobTest, ARefinementRoundCountsItsOwnTrials) {
   EXPECT_EQ(CountOf(j, Phase::PHASE_SEARCH, 1).done(), 10);
   Finish(job, Phase::PHASE_RETRIEVAL, 1, 0, false, 1);
   EXPECT_EQ(job.job().state(), JobState::JOB_STATE_APPLICATION);
+  job.RoundStarted(2, {{1, 1}});
   Finish(job, Phase::PHASE_TRAIN, 1, 0, true, 2);
   EXPECT_EQ(job.job().refine_round(), 2);
-  EXPECT_EQ(CountOf(job.job(), Phase::PHASE_TRAIN, 1).total(), 1);  // round 1's one failure
+  EXPECT_EQ(CountOf(job.job(), Phase::PHASE_TRAIN, 1).total(), 1);
 }
 
 }  // namespace
