@@ -41,15 +41,24 @@ class UdpConnection : public ServerConnection {
       // the server is in synch mode and only (think) ends a cycle: before kick-off it waits
       // 50 ms before each, and a quiet window ended the cycle early, so the player answered
       // twice per cycle (once blind) and its looking around ran out of step.
-      absl::StatusOr<std::string> text = ReceiveText(have_body && !synch_ ? kQuietMs : timeout_ms_);
+      // Right after init the server sends the sense_body of the current cycle, and a synch
+      // server its first (think) 50 ms later: until a cycle has ended, the quiet window
+      // outlasts that pause, or the sense_body would end a cycle of its own and the
+      // player's (done) would answer a think not yet sent.
+      const int quiet = cycles_ > 0 ? kQuietMs : kFirstQuietMs;
+      absl::StatusOr<std::string> text = ReceiveText(have_body && !synch_ ? quiet : timeout_ms_);
       if (!text.ok()) {
-        if (have_body && absl::IsDeadlineExceeded(text.status())) return out;
+        if (have_body && absl::IsDeadlineExceeded(text.status())) {
+          ++cycles_;
+          return out;
+        }
         return text.status();
       }
       absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(*text);
       if (!m.ok()) continue;  // messages we do not model (e.g. player_type) are skipped
       if (std::holds_alternative<protocol::Think>(*m)) {
         synch_ = true;
+        ++cycles_;
         return out;
       }
       if (std::holds_alternative<protocol::ServerParamText>(*m)) continue;
@@ -70,6 +79,8 @@ class UdpConnection : public ServerConnection {
  private:
   // In real time, a cycle's messages are over after this long without another.
   static constexpr int kQuietMs = 20;
+  // The first cycle's: longer than a synch server's 50 ms before-kick-off pause.
+  static constexpr int kFirstQuietMs = 80;
 
   absl::Status SendText(const std::string& text) { return socket_->Send(text); }
   absl::StatusOr<std::string> ReceiveText(int timeout_ms) { return socket_->Receive(timeout_ms); }
@@ -77,6 +88,7 @@ class UdpConnection : public ServerConnection {
   std::unique_ptr<UdpSocket> socket_;
   int timeout_ms_;
   bool synch_ = false;  // a (think) has come
+  int64_t cycles_ = 0;  // cycles Receive has ended
   protocol::InitReply init_;
 };
 

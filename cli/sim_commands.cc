@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "base/json.h"
 #include "base/log.h"
@@ -15,12 +16,12 @@ namespace mural::cli {
 namespace {
 
 struct TraceFlags {
-  std::string file;
+  std::vector<std::string> files;
   bool json = false;
 };
 
 int Trace(const TraceFlags& f) {
-  absl::StatusOr<sim::TraceReport> report = sim::ReplayTraceFile(f.file);
+  absl::StatusOr<sim::TraceReport> report = sim::ReplayTraceFiles(f.files);
   if (!report.ok()) {
     std::cerr << report.status().message() << "\n";
     return ExitCodeFor(report.status());
@@ -103,10 +104,11 @@ void AddSimCommand(CLI::App& root) {
   auto t = std::make_shared<TraceFlags>();
   CLI::App& trace = *sim.add_subcommand(
       "trace",
-      "Replay a trace recorded from the real Soccer Server and compare every look, sense_body "
-      "and see; exit 0 only when all match.");
+      "Replay traces recorded from the real Soccer Server and compare every look, sense_body "
+      "and see; exit 0 only when all match. Several files are excerpts of one server session, "
+      "replayed in the order of their times.");
   trace.add_flag("--json", t->json, "print the report as JSON");
-  trace.add_option("FILE", t->file, "the trace file")->required();
+  trace.add_option("FILE", t->files, "the trace files")->required();
   flags::OnRun(trace, [t] { return Trace(*t); });
 
   auto s = std::make_shared<ServeFlags>();

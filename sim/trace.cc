@@ -1,10 +1,12 @@
 #include "sim/trace.h"
 
+#include <algorithm>
 #include <optional>
 #include <variant>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "base/read_file.h"
@@ -21,17 +23,21 @@ struct Cycle {
   std::string commands;  // p0's commands, "" for none
   std::string look;
   std::string sense_body;
-  std::string see;  // "" when no see was recorded for this cycle
+  // The sees recorded in this cycle's block, in order: one sent after p0's (done) for the
+  // cycle before comes first (it carries that cycle's time), then this cycle's.
+  std::vector<std::string> sees;
 };
 
 struct Scenario {
   std::string name;
+  int file = 0;                    // which of the replayed files it came from
   std::vector<std::string> setup;  // trainer commands
   std::string first_look;
   std::vector<Cycle> cycles;
 };
 
-absl::StatusOr<std::vector<Scenario>> ParseTrace(absl::string_view text) {
+// Errors name the line as NAME:LINE.
+absl::StatusOr<std::vector<Scenario>> ParseTrace(absl::string_view name, absl::string_view text) {
   std::vector<Scenario> out;
   int line_number = 0;
   for (absl::string_view line : absl::StrSplit(text, '\n')) {
@@ -39,7 +45,7 @@ absl::StatusOr<std::vector<Scenario>> ParseTrace(absl::string_view text) {
     line = absl::StripTrailingAsciiWhitespace(line);
     if (line.empty()) continue;
     auto error = [&](absl::string_view what) {
-      return absl::InvalidArgumentError(absl::StrCat("trace:", line_number, ": ", what));
+      return absl::InvalidArgumentError(absl::StrCat(name, ":", line_number, ": ", what));
     };
     if (absl::ConsumePrefix(&line, "### scenario ")) {
       out.emplace_back().name = std::string(line);
@@ -68,7 +74,7 @@ absl::StatusOr<std::vector<Scenario>> ParseTrace(absl::string_view text) {
       if (absl::StartsWith(line, "(sense_body")) {
         s.cycles.back().sense_body = std::string(line);
       } else if (absl::StartsWith(line, "(see")) {
-        s.cycles.back().see = std::string(line);
+        s.cycles.back().sees.emplace_back(line);
       } else {
         return error("unknown p0 message");
       }
@@ -76,7 +82,7 @@ absl::StatusOr<std::vector<Scenario>> ParseTrace(absl::string_view text) {
       return error(absl::StrCat("unrecognized line '", line.substr(0, 40), "'"));
     }
   }
-  if (out.empty()) return absl::InvalidArgumentError("trace: no scenarios");
+  if (out.empty()) return absl::InvalidArgumentError(absl::StrCat(name, ": no scenarios"));
   return out;
 }
 
@@ -85,6 +91,14 @@ int LookTime(const std::string& look) {
   std::vector<absl::string_view> words = absl::StrSplit(look, ' ');
   int t = 0;
   if (words.size() > 2 && absl::SimpleAtoi(words[2], &t)) return t;
+  return -1;
+}
+
+// "(see T ..." -> T.
+int SeeTime(const std::string& see) {
+  std::vector<absl::string_view> words = absl::StrSplit(see, absl::MaxSplits(' ', 2));
+  int t = -1;
+  if (words.size() > 1 && absl::SimpleAtoi(words[1], &t)) return t;
   return -1;
 }
 
@@ -133,12 +147,19 @@ class Replayer {
       fail(setup_error_);
       return r;
     }
+    // The trainer set the scenario up two cycles before its first look: the cycle of its
+    // recover and moves, then the idle one. Cycles before that which no scenario records
+    // are run idle first, so that what the setup starts moving has moved only those two.
+    const int target = LookTime(s.first_look);
+    while (world_->time() < target - 2) {
+      world_->Step();
+      world_->TakeMessages(p0_);
+    }
     Trainer("(recover)");
     for (const std::string& cmd : s.setup) {
       if (std::string err = Trainer(cmd); !err.empty())
         fail(absl::StrCat("setup ", cmd, ": ", err));
     }
-    const int target = LookTime(s.first_look);
     while (world_->time() < target) {
       world_->Step();
       world_->TakeMessages(p0_);
@@ -167,14 +188,13 @@ class Replayer {
       }
       world_->Step();
       ++r.cycles;
-      std::string sense_body, see;
-      int sees = 0;
+      std::string sense_body;
+      std::vector<std::string> sees;
       for (const protocol::ServerMessage& m : world_->TakeMessages(p0_)) {
         if (const auto* sb = std::get_if<protocol::SenseBody>(&m)) {
           sense_body = protocol::FormatSenseBody(*sb, 15);
         } else if (const auto* v = std::get_if<protocol::See>(&m)) {
-          see = protocol::FormatSee(*v, 15);
-          ++sees;
+          sees.push_back(protocol::FormatSee(*v, 15));
         }
       }
       const std::string look = protocol::FormatGlobalView(world_->Look());
@@ -186,16 +206,28 @@ class Replayer {
         fail(absl::StrCat("cycle ", k, " sense_body:\n  ours   ", sense_body, "\n  server ",
                           c.sense_body));
       }
-      if (c.see.empty() != see.empty()) {
-        ++r.see_timing_errors;
-        fail(absl::StrCat("cycle ", k, ": ",
-                          see.empty() ? "the server sent a see, we did not"
-                                      : "we sent a see, the server did not"));
-      } else if (!see.empty()) {
-        ++r.sees;
-        if (std::string diff = CompareSee(see, c.see); !diff.empty()) {
-          fail(absl::StrCat("cycle ", k, " see: ", diff, "\n  ours   ", see, "\n  server ", c.see));
+      // A see is compared with the recorded one of the same time; a time only one side
+      // sent is a timing error.
+      for (const std::string& theirs : c.sees) {
+        auto same_time = [&](const std::string& ours) { return SeeTime(ours) == SeeTime(theirs); };
+        auto ours = std::find_if(sees.begin(), sees.end(), same_time);
+        if (ours == sees.end()) {
+          ++r.see_timing_errors;
+          fail(absl::StrCat("cycle ", k, ": the server sent a see of time ", SeeTime(theirs),
+                            ", we did not"));
+          continue;
         }
+        ++r.sees;
+        if (std::string diff = CompareSee(*ours, theirs); !diff.empty()) {
+          fail(absl::StrCat("cycle ", k, " see: ", diff, "\n  ours   ", *ours, "\n  server ",
+                            theirs));
+        }
+        sees.erase(ours);
+      }
+      for (const std::string& extra : sees) {
+        ++r.see_timing_errors;
+        fail(absl::StrCat("cycle ", k, ": we sent a see of time ", SeeTime(extra),
+                          ", the server did not"));
       }
     }
     return r;
@@ -301,33 +333,94 @@ std::string CompareSee(absl::string_view ours_text, absl::string_view theirs_tex
   return "";
 }
 
-absl::StatusOr<TraceReport> ReplayTrace(absl::string_view text) {
-  MURAL_ASSIGN_OR_RETURN(const std::vector<Scenario> scenarios, ParseTrace(text));
-  // Find the visual phase on the first scenario: the (window, counter) pair whose see
-  // cycles agree with the recording.
-  int best_window = 0, best_count = 0;
-  bool found = false;
-  for (int window = 0; window < 3 && !found; ++window) {
-    for (int count = 0; count < 4 && !found; ++count) {
-      Replayer probe(window, count);
-      if (probe.Run(scenarios.front()).see_timing_errors == 0) {
-        best_window = window;
-        best_count = count;
-        found = true;
-      }
+absl::StatusOr<TraceReport> ReplayTraceTexts(const std::vector<TraceText>& texts) {
+  if (texts.empty()) return absl::InvalidArgumentError("trace: no files");
+  // One timeline of every file's scenarios, by the time of their first look.
+  std::vector<Scenario> timeline;
+  for (size_t f = 0; f < texts.size(); ++f) {
+    MURAL_ASSIGN_OR_RETURN(std::vector<Scenario> parsed, ParseTrace(texts[f].name, texts[f].text));
+    for (Scenario& sc : parsed) {
+      sc.file = static_cast<int>(f);
+      timeline.push_back(std::move(sc));
     }
   }
+  auto first_time = [](const Scenario& sc) { return LookTime(sc.first_look); };
+  auto last_time = [](const Scenario& sc) {
+    return sc.cycles.empty() ? LookTime(sc.first_look) : LookTime(sc.cycles.back().look);
+  };
+  std::stable_sort(timeline.begin(), timeline.end(), [&](const Scenario& a, const Scenario& b) {
+    return first_time(a) < first_time(b);
+  });
+  for (size_t i = 0; i + 1 < timeline.size(); ++i) {
+    // The next scenario is set up two cycles before its first look, after this one ended.
+    if (first_time(timeline[i + 1]) - 2 < last_time(timeline[i])) {
+      const Scenario& a = timeline[i];
+      const Scenario& b = timeline[i + 1];
+      return absl::InvalidArgumentError(absl::StrCat(
+          "trace: ", texts[b.file].name, ": scenario ", b.name, " (from time ", first_time(b) - 2,
+          ") overlaps ", texts[a.file].name, ": ", a.name, " (until time ", last_time(a),
+          "): the files are not excerpts of one server session"));
+    }
+  }
+  // Each file is one recording with its own player's visual clock. Its phase is the first
+  // (window, counter) pair under which every see of its own scenarios falls in the cycle
+  // the server sent it; its scenarios are then compared under that phase, the other files'
+  // scenarios only replaying the cycles its session ran but did not record.
+  std::vector<std::optional<ScenarioResult>> results(timeline.size());
+  std::vector<std::string> phases;
+  for (size_t f = 0; f < texts.size(); ++f) {
+    std::optional<std::vector<ScenarioResult>> chosen;
+    std::string phase = "none agrees";
+    for (int window = 0; window < 3 && !chosen; ++window) {
+      for (int count = 0; count < 4 && !chosen; ++count) {
+        Replayer replayer(window, count);
+        std::vector<ScenarioResult> run;
+        int timing_errors = 0;
+        for (const Scenario& sc : timeline) {
+          run.push_back(replayer.Run(sc));
+          if (sc.file == static_cast<int>(f)) timing_errors += run.back().see_timing_errors;
+        }
+        if (timing_errors == 0 || (window == 2 && count == 3)) {
+          if (timing_errors == 0) phase = absl::StrCat("window ", window, ", counter ", count);
+          chosen = std::move(run);
+        }
+      }
+    }
+    if (!chosen) {  // unreachable: the last pair is always taken
+      return absl::InternalError("trace: no visual phase was tried");
+    }
+    // With no phase agreeing, the report shows the first one's differences.
+    if (phase == "none agrees") {
+      Replayer replayer(0, 0);
+      chosen->clear();
+      for (const Scenario& sc : timeline) chosen->push_back(replayer.Run(sc));
+    }
+    for (size_t i = 0; i < timeline.size(); ++i) {
+      if (timeline[i].file == static_cast<int>(f)) results[i] = std::move((*chosen)[i]);
+    }
+    phases.push_back(texts.size() == 1 ? phase : absl::StrCat(texts[f].name, ": ", phase));
+  }
   TraceReport report;
-  report.visual_phase =
-      found ? absl::StrCat("window ", best_window, ", counter ", best_count) : "none agrees";
-  Replayer replayer(best_window, best_count);
-  for (const Scenario& s : scenarios) report.scenarios.push_back(replayer.Run(s));
+  report.visual_phase = absl::StrJoin(phases, "; ");
+  for (std::optional<ScenarioResult>& r : results) report.scenarios.push_back(std::move(*r));
   return report;
 }
 
+absl::StatusOr<TraceReport> ReplayTrace(absl::string_view text) {
+  return ReplayTraceTexts({TraceText{"trace", std::string(text)}});
+}
+
+absl::StatusOr<TraceReport> ReplayTraceFiles(const std::vector<std::string>& paths) {
+  std::vector<TraceText> texts;
+  for (const std::string& path : paths) {
+    MURAL_ASSIGN_OR_RETURN(std::string text, ReadSmallFile(path));
+    texts.push_back(TraceText{path, std::move(text)});
+  }
+  return ReplayTraceTexts(texts);
+}
+
 absl::StatusOr<TraceReport> ReplayTraceFile(const std::string& path) {
-  MURAL_ASSIGN_OR_RETURN(const std::string text, ReadSmallFile(path));
-  return ReplayTrace(text);
+  return ReplayTraceFiles({path});
 }
 
 }  // namespace mural::sim

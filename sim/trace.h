@@ -53,8 +53,23 @@ struct TraceReport {
   }
 };
 
-absl::StatusOr<TraceReport> ReplayTrace(absl::string_view text);
-// The file is read with ReadSmallFile (base/read_file.h) and its errors.
+// One recording's text; `name` is what errors call it (a path, or "trace").
+struct TraceText {
+  std::string name;
+  std::string text;
+};
+
+// Several recordings may be excerpts of one server session (the shared two are: their
+// look times interleave, 2-154 and 264-408 in the first, 156-262 and 410-424 in the
+// second). They are replayed as one timeline, ordered by time, so that the state the
+// trainer's recover and move leave alone (a neck angle, the view mode) carries from one
+// file's scenario into the next file's, as it did on the server; cycles that no file
+// records are run idle. Each file keeps its own visual phase (see above). Files whose
+// scenarios overlap in time are refused.
+absl::StatusOr<TraceReport> ReplayTraceTexts(const std::vector<TraceText>& texts);
+absl::StatusOr<TraceReport> ReplayTrace(absl::string_view text);  // named "trace"
+// The files are read with ReadSmallFile (base/read_file.h) and its errors.
+absl::StatusOr<TraceReport> ReplayTraceFiles(const std::vector<std::string>& paths);
 absl::StatusOr<TraceReport> ReplayTraceFile(const std::string& path);
 
 // Compares two see messages under the rules above; empty when they match, else the first

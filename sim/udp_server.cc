@@ -217,6 +217,15 @@ struct UdpServer::Impl {
     r.play_mode = PlayModeName(world.play_mode());
     Send(**c, protocol::FormatInitReply(r));
     SendParams(**c);
+    // Then, as rcssserver: the sense_body of the current cycle, and the first (think) only
+    // after the before-kick-off pause (its synch loop steps, senses and sleeps 50 ms before
+    // it asks; an external client counts sense_body 0).
+    Send(**c,
+         protocol::FormatServerMessage(protocol::ServerMessage(world.SenseBody(*id)), version));
+    if (options.synch && !cycle_open) {
+      think_at =
+          std::max(think_at, Clock::now() + std::chrono::milliseconds(kBeforeKickOffPauseMs));
+    }
   }
 
   static std::string ReasonOf(const absl::Status& s) {

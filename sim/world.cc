@@ -308,10 +308,14 @@ void World::ApplyDash(Player& p) {
 
 void World::MoveObject(Vec2& pos, Vec2& vel, Vec2& accel, double accel_max, double speed_max,
                        double rand, double decay) {
-  if (accel.x() != 0 || accel.y() != 0) {
-    const double a = accel.norm();
-    if (a > accel_max) accel *= accel_max / a;
-    vel += accel;
+  // The acceleration is added even when it is zero, as the server does: that turns a
+  // velocity of -0 (a standing player's after a collision, 0 * -0.1) back into +0, which
+  // the trainer's look prints differently (traces-v15-noise-off-2.txt, kick_moving_ball:
+  // "-0 -0" in the cycle of the collision, "0 0" the cycle after).
+  const double a = accel.norm();
+  if (a > accel_max) accel *= accel_max / a;
+  vel += accel;
+  if (a > 0) {
     const double v = vel.norm();
     if (v > speed_max) vel *= speed_max / v;
   }
@@ -436,7 +440,25 @@ int World::VisualPeriodTicks(const PlayerState& s) const {
   return std::max(1, static_cast<int>(std::lround(ticks)));
 }
 
+void World::VisualTicks(int ticks) {
+  for (size_t i = 0; i < players_.size(); ++i) {
+    Player& p = players_[i];
+    const int period = VisualPeriodTicks(p.state);
+    for (int t = 0; t < ticks; ++t) {
+      if (++p.visual_count >= period) {
+        p.visual_count = 0;
+        p.outbox.push_back(See(static_cast<int>(i)));
+      }
+    }
+  }
+}
+
 void World::Step() {
+  // The visual tick that falls after the players' (done) for this cycle: what it sends
+  // carries this cycle's time and the state the cycle's commands left (a neck turned, a
+  // view changed), and reaches the player before the next sense_body. See the tick table
+  // below.
+  VisualTicks(1);
   for (Player& p : players_) {
     if (p.dash_pending) ApplyDash(p);
     p.dash_pending = false;
@@ -471,20 +493,18 @@ void World::Step() {
   ++steps_;
 
   // Sensory messages: sense_body every cycle; see when the player's visual counter is due.
-  // Visual ticks come every 37.5 ms, i.e. 3, 3, 2 of them in successive 100 ms cycles.
-  static constexpr int kTicksPerCycle[3] = {3, 3, 2};
-  const int ticks = kTicksPerCycle[(steps_ - 1 + options_.window_phase) % 3];
+  // Visual ticks come every 37.5 ms, 8 in each 300 ms, and rcssserver's synch timer
+  // (SyncTimer::run: a step at 100, 200 and 300 ms, think at 60, 160 and 260 ms, visuals at
+  // multiples of 37.5 ms taken on its 10 ms clock: 40, 80, 120, 150, 190, 230, 270, 300)
+  // puts 2, 2 and 1 of them between a cycle's sense_body and its think, and one after
+  // the think (sent at the start of the next Step). The recordings show the late ones:
+  // traces-v15-noise-off-2.txt, see_3, lists "(see 410" after p0's commands for 410 and
+  // before "(sense_body 411".
+  static constexpr int kTicksBeforeThink[3] = {2, 2, 1};
   for (size_t i = 0; i < players_.size(); ++i) {
-    Player& p = players_[i];
-    p.outbox.push_back(SenseBody(static_cast<int>(i)));
-    const int period = VisualPeriodTicks(p.state);
-    for (int t = 0; t < ticks; ++t) {
-      if (++p.visual_count >= period) {
-        p.visual_count = 0;
-        p.outbox.push_back(See(static_cast<int>(i)));
-      }
-    }
+    players_[i].outbox.push_back(SenseBody(static_cast<int>(i)));
   }
+  VisualTicks(kTicksBeforeThink[(steps_ - 1 + options_.window_phase) % 3]);
 }
 
 void World::SetPlayMode(PlayMode m) {

@@ -124,8 +124,10 @@ class World {
   // A trainer command; returns the server's reply (`(ok move)`, `(ok look ...)`, ...).
   protocol::ServerMessage Trainer(const protocol::TrainerCommand& cmd);
 
-  // One simulation cycle: dashes, movement with noise, collisions, referee, stamina; then
-  // queues each player's sense_body and the see messages due in this cycle.
+  // One simulation cycle. First the sees due at the visual tick after the cycle's think
+  // (the state the commands left, the old time); then dashes, movement with noise,
+  // collisions, referee, stamina; then each player's sense_body and the sees due before
+  // the new cycle's think.
   void Step();
 
   // The messages queued for a player since the last call, in the order the server sends
@@ -156,6 +158,8 @@ class World {
   void MoveObject(Vec2& pos, Vec2& vel, Vec2& accel, double accel_max, double speed_max,
                   double rand, double decay);
   void ResolveCollisions();
+  // `ticks` ticks of every player's visual clock, queueing a see each time one is due.
+  void VisualTicks(int ticks);
   void Referee();
   // Changes the play mode, queueing the referee's (hear T referee MODE) for every player.
   void SetPlayMode(PlayMode m);

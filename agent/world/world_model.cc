@@ -60,6 +60,12 @@ void WorldModel::NoteSent(const std::vector<protocol::PlayerCommand>& commands) 
       const double moment = std::clamp(c.a, -180.0, 180.0);
       self_.body =
           Normalize(self_.body + Rad(moment) / (1 + options_.inertia_moment * self_.vel.norm()));
+    } else if (c.kind == protocol::PlayerCommand::Kind::kTurnNeck) {
+      // The server turns the neck on arrival, and the see sent after this cycle's (done)
+      // shows the new gaze before the next sense_body says the new neck angle: without
+      // this, Localize would split that gaze into the old neck and a body off by the turn
+      // (facts: minneckmoment/maxneckmoment -180/180, minneckang/maxneckang -90/90).
+      self_.neck = std::clamp(self_.neck + Rad(std::clamp(c.a, -180.0, 180.0)), Rad(-90), Rad(90));
     }
   }
 }

@@ -108,6 +108,36 @@ TEST_F(WorldModelTest, PossessionNeedsTime) {
 // of a metre from one see to the next, and read as the ball's motion it made a still ball
 // "move" 0.6 m/cycle here; a trap then kicked it 15 m away (the agent process test did that
 // on a loaded machine, whenever the ball came to lie behind the player).
+// One see of each cycle comes after the player's (done), showing the gaze its turn_neck of
+// that cycle made, before the sense_body that reports the new neck angle. The model turns
+// its neck as it sends the command, so the body it splits off that gaze stays the body:
+// with the old neck it would be off by the neck's turn (40 degrees here) after each such see.
+TEST_F(WorldModelTest, ASeeAfterTheDoneShowsTheNeckTurnedThatCycle) {
+  WorldModel wm({.team = "Ref"});
+  for (int i = 0; i < 3; ++i) Cycle(wm);
+  int late_sees = 0;
+  for (int c = 0; c < 12; ++c) {
+    const double moment = c % 2 == 0 ? 40 : -40;
+    const std::vector<protocol::PlayerCommand> cmds = {sim::TurnNeck(moment)};
+    ASSERT_TRUE(world_.Command(me_, cmds[0]).ok());
+    wm.NoteSent(cmds);
+    world_.Step();
+    std::vector<protocol::ServerMessage> messages = world_.TakeMessages(me_);
+    world_.TakeMessages(opp_);
+    ASSERT_FALSE(messages.empty());
+    const bool late = std::holds_alternative<protocol::See>(messages.front());
+    wm.Update(messages.front());
+    if (late) {
+      ++late_sees;
+      // Right after the late see, before the sense_body: the body is the body.
+      EXPECT_NEAR(wm.self().body, world_.player(me_).body, 0.03) << "cycle " << c;
+    }
+    for (size_t i = 1; i < messages.size(); ++i) wm.Update(messages[i]);
+    EXPECT_NEAR(wm.self().body, world_.player(me_).body, 0.03) << "cycle " << c;
+  }
+  EXPECT_EQ(late_sees, 4);  // normal view: a see every 4 ticks, 12 cycles hold 32 ticks
+}
+
 TEST(WorldModelSeeTest, ANewFixOfThePlayerIsNotReadAsTheBallsMotion) {
   auto feed = [](WorldModel& wm, const std::string& text) {
     absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(text);

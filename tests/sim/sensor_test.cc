@@ -387,7 +387,8 @@ TEST_F(SensorTest, ObserverMotionEntersThePlayerChg) {
 
 // --- When a see arrives (facts §4.1: send_step 150 ms, 37.5 ms ticks) ---------------------------
 
-// Sees per cycle for `cycles` steps, after `warmup` steps with the chosen view mode.
+// Sees per Step for `cycles` steps, after `warmup` steps with the chosen view mode: those of
+// the tick after the cycle's think (sent first, with the old time), then the new cycle's.
 std::vector<int> SeesPerCycle(protocol::ViewWidth width, protocol::ViewQuality quality, int cycles,
                               int warmup = 6) {
   World world(NoNoise(), 1);
@@ -403,7 +404,8 @@ std::vector<int> SeesPerCycle(protocol::ViewWidth width, protocol::ViewQuality q
     for (const protocol::ServerMessage& m : world.TakeMessages(me)) {
       if (const auto* s = std::get_if<protocol::See>(&m)) {
         ++sees;
-        EXPECT_EQ(s->time, world.time());
+        // A see before the sense_body is the one of the tick after the last cycle's think.
+        EXPECT_EQ(s->time, sense_bodies == 0 ? world.time() - 1 : world.time());
       }
       if (std::holds_alternative<protocol::SenseBody>(m)) ++sense_bodies;
     }

@@ -41,54 +41,106 @@ using ::testing::StartsWith;
   return ::testing::AssertionSuccess();
 }
 
+// A report's scenario names and totals, each scenario expected to match.
+struct Totals {
+  std::vector<std::string> names;
+  int cycles = 0, looks = 0, sense_bodies = 0, sees = 0;
+};
+Totals ExpectAllMatch(const TraceReport& report) {
+  Totals t;
+  for (const ScenarioResult& s : report.scenarios) {
+    t.names.push_back(s.name);
+    EXPECT_TRUE(s.ok) << s.name << ": " << s.first_difference;
+    EXPECT_EQ(s.see_timing_errors, 0) << s.name;
+    t.cycles += s.cycles;
+    t.looks += s.looks;
+    t.sense_bodies += s.sense_bodies;
+    t.sees += s.sees;
+  }
+  EXPECT_TRUE(report.ok());
+  return t;
+}
+
 TEST(TraceReplayTest, TheSimulatorReproducesTheRealServer) {
   std::string text;
   ASSERT_TRUE(ReadTrace(&text));
   absl::StatusOr<TraceReport> report = ReplayTraceFile(mural::testing::kReferenceTracePath);
   ASSERT_THAT(report, IsOk());
-  std::vector<std::string> names;
-  int cycles = 0, looks = 0, sense_bodies = 0, sees = 0;
-  for (const ScenarioResult& s : report->scenarios) {
-    names.push_back(s.name);
-    EXPECT_TRUE(s.ok) << s.name << ": " << s.first_difference;
-    EXPECT_EQ(s.see_timing_errors, 0) << s.name;
-    cycles += s.cycles;
-    looks += s.looks;
-    sense_bodies += s.sense_bodies;
-    sees += s.sees;
-  }
-  EXPECT_TRUE(report->ok());
-  EXPECT_THAT(
-      names, ElementsAre("dash100", "dash50", "dash_side90", "turn_inertia", "kick_d0.5_a0_p100_k0",
-                         "kick_d0.5_a0_p60_k30", "kick_d0.7_a0_p100_k0", "kick_d0.7_a0_p60_k30",
-                         "kick_d0.9_a0_p100_k0", "kick_d0.9_a0_p60_k30", "stamina", "see_0",
-                         "see_1", "see_2"));
+  const Totals t = ExpectAllMatch(*report);
+  EXPECT_THAT(t.names,
+              ElementsAre("dash100", "dash50", "dash_side90", "turn_inertia",
+                          "kick_d0.5_a0_p100_k0", "kick_d0.5_a0_p60_k30", "kick_d0.7_a0_p100_k0",
+                          "kick_d0.7_a0_p60_k30", "kick_d0.9_a0_p100_k0", "kick_d0.9_a0_p60_k30",
+                          "stamina", "see_0", "see_1", "see_2"));
   // Counted in the file: 272 "cycle" lines; 286 looks (one per cycle plus one before each
   // scenario's first cycle); a sense_body every cycle; 179 sees.
-  EXPECT_EQ(cycles, 272);
-  EXPECT_EQ(looks, 286);
-  EXPECT_EQ(sense_bodies, 272);
-  EXPECT_EQ(sees, 179);
+  EXPECT_EQ(t.cycles, 272);
+  EXPECT_EQ(t.looks, 286);
+  EXPECT_EQ(t.sense_bodies, 272);
+  EXPECT_EQ(t.sees, 179);
   EXPECT_NE(report->visual_phase, "none agrees");
 }
 
-// The second recording (one server session, state carried from scenario to scenario). A
-// player standing with its back to +x sees and feels directions of exactly -180, as
-// rcssserver's normalize_angle keeps -pi (collision_ball: its speed "0 -180", the ball and
-// the centre flag at -180). Still different: kick_moving_ball (a velocity's sign of zero)
-// and see_3 and see_4 (state from cycles the file does not record).
-TEST(TraceReplayTest, TheSecondRecordingMatchesItsKicksAndTheBallCollision) {
+constexpr char kSecondTracePath[] = "tests/sim/testdata/traces-v15-noise-off-2.txt";
+
+// The two recordings are excerpts of one server session (looks at 2-154 and 264-408 in the
+// first, 156-262 and 410-424 in the second). Replayed as one timeline, every look,
+// sense_body and see of all 24 scenarios is the server's. Each part fails without one fact:
+// * kick_moving_ball's "-0 -0": the server adds a zero acceleration, which turns a collided
+//   standing player's velocity of -0 back into 0 the cycle after;
+// * see_3's neck of -30 at its first look: see_2 (in the first file) turned it there, and
+//   the trainer's move leaves necks alone;
+// * see_4's "(see 419" after p0's (done) for 419: one visual tick of each cycle falls
+//   after the think (and the second file's sees are only all in the right cycles under the
+//   phase the whole session agrees on).
+TEST(TraceReplayTest, BothRecordingsReplayAsOneSessionAndAll24ScenariosMatch) {
   absl::StatusOr<TraceReport> report =
-      ReplayTraceFile("tests/sim/testdata/traces-v15-noise-off-2.txt");
+      ReplayTraceFiles({mural::testing::kReferenceTracePath, kSecondTracePath});
   ASSERT_THAT(report, IsOk());
-  std::vector<std::string> matching;
+  const Totals t = ExpectAllMatch(*report);
+  // In time order: the first file's kicks, the second file's, then stamina and the views.
+  EXPECT_THAT(
+      t.names,
+      ElementsAre("dash100", "dash50", "dash_side90", "turn_inertia", "kick_d0.5_a0_p100_k0",
+                  "kick_d0.5_a0_p60_k30", "kick_d0.7_a0_p100_k0", "kick_d0.7_a0_p60_k30",
+                  "kick_d0.9_a0_p100_k0", "kick_d0.9_a0_p60_k30", "kick_d0.6_a45_p100_k0",
+                  "kick_d0.6_a45_p60_k30", "kick_d0.6_a90_p100_k0", "kick_d0.6_a90_p60_k30",
+                  "kick_d0.8_a-60_p100_k0", "kick_d0.8_a-60_p60_k30", "kick_moving_ball",
+                  "collision_ball", "stamina", "see_0", "see_1", "see_2", "see_3", "see_4"));
+  // Counted in the files (grep -c): 272 + 104 "cycle" lines, 179 + 73 "p0 (see" lines.
+  EXPECT_EQ(t.cycles, 272 + 104);
+  EXPECT_EQ(t.sees, 179 + 73);
+  EXPECT_EQ(report->visual_phase,
+            absl::StrCat(mural::testing::kReferenceTracePath, ": window 2, counter 0; ",
+                         kSecondTracePath, ": window 2, counter 0"));
+}
+
+// Alone, the second file lacks the cycles between collision_ball (262) and see_3 (410),
+// in which the first file's see_2 turned p0's neck to -30: exactly see_3 and see_4 differ,
+// at their first look, by that neck.
+TEST(TraceReplayTest, TheSecondRecordingAloneLacksTheNeckItsSessionTurned) {
+  absl::StatusOr<TraceReport> report = ReplayTraceFile(kSecondTracePath);
+  ASSERT_THAT(report, IsOk());
+  std::vector<std::string> differing;
   for (const ScenarioResult& s : report->scenarios) {
-    if (s.ok) matching.push_back(s.name);
+    if (s.ok) continue;
+    differing.push_back(s.name);
+    EXPECT_THAT(s.first_difference, StartsWith("setup look"));
+    // Ours has the neck at 0 where the server's is at -30 (the look's last number).
+    EXPECT_THAT(s.first_difference, HasSubstr(" 0) ((p \"Ref\" 2)")) << s.name;
+    EXPECT_THAT(s.first_difference, HasSubstr(" -30) ((p \"Ref\" 2)")) << s.name;
   }
-  EXPECT_THAT(matching,
-              ElementsAre("kick_d0.6_a45_p100_k0", "kick_d0.6_a45_p60_k30", "kick_d0.6_a90_p100_k0",
-                          "kick_d0.6_a90_p60_k30", "kick_d0.8_a-60_p100_k0",
-                          "kick_d0.8_a-60_p60_k30", "collision_ball"));
+  EXPECT_THAT(differing, ElementsAre("see_3", "see_4"));
+}
+
+TEST(TraceReplayTest, RecordingsThatOverlapInTimeAreNotOneSession) {
+  std::string text;
+  ASSERT_TRUE(ReadTrace(&text));
+  EXPECT_THAT(ReplayTraceTexts({{"a.txt", text}, {"b.txt", text}}),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       HasSubstr("b.txt: scenario dash100 (from time 0) overlaps a.txt: dash100 "
+                                 "(until time 27): the files are not excerpts of one server "
+                                 "session")));
 }
 
 TEST(TraceReplayTest, ReplayTraceOnTheTextAgreesWithTheFile) {

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <optional>
@@ -28,6 +29,7 @@
 namespace mural::sim {
 namespace {
 
+using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using ::testing::StartsWith;
@@ -123,9 +125,12 @@ TEST(UdpServerTest, PlayerAndTrainerConversationInSynchMode) {
   EXPECT_THAT(player.Receive().value_or(""), StartsWith("(player_param "));
   EXPECT_THAT(player.Receive().value_or(""),
               StartsWith("(player_type (id 0)(player_speed_max 1.05)"));
-  // Cycles run from the first player on, before kick-off too (facts §7): it is asked to
-  // think at once, and the clock stands until it is done.
-  ASSERT_TRUE(player.ReceiveStartingWith("(think)"));
+  // Then, as from rcssserver, the sense_body of cycle 0, and (think) after the
+  // before-kick-off pause: cycles run from the first player on, before kick-off too
+  // (facts §7), and the clock stands until it is done.
+  EXPECT_THAT(player.Receive().value_or(""),
+              StartsWith("(sense_body 0 (view_mode high normal) (stamina 8000 1 130600)"));
+  EXPECT_EQ(player.Receive().value_or(""), "(think)");
 
   UdpClient trainer(server.trainer_port());
   trainer.Send("(init (version 15))");
@@ -365,9 +370,13 @@ TEST(UdpServerTest, SameMessagesAsTheInProcessWorld) {
   const std::vector<std::string> script = {
       "(dash 80)", "(turn 20)",   "(dash 100 30)",           "(turn_neck 40)",
       "(dash 60)", "(kick 50 0)", "(change_view wide high)", "(dash 100)"};
-  // The cycle opened before kick-off, then the referee's play_on, heard at once.
-  ASSERT_TRUE(player.ReceiveStartingWith("(think)"));
-  EXPECT_EQ(player.Receive().value_or(""), "(hear 0 referee play_on)");
+  // The sense_body of cycle 0 came after the params; the referee's play_on is heard at
+  // once, and the first (think) comes 50 ms after the init, before or after it.
+  ASSERT_TRUE(player.ReceiveStartingWith("(sense_body 0 "));
+  std::vector<std::string> opening = {player.Receive().value_or(""),
+                                      player.Receive().value_or("")};
+  std::sort(opening.begin(), opening.end());
+  EXPECT_THAT(opening, ElementsAre("(hear 0 referee play_on)", "(think)"));
   for (const std::string& cmd : script) {
     player.Send(cmd + "(done)");
     absl::StatusOr<std::vector<protocol::PlayerCommand>> parsed =

@@ -132,8 +132,10 @@ TEST_P(PlanTrialsTest, ReinforcementChangesOnlyTheCasesUsed) {
 }
 
 TEST_P(PlanTrialsTest, SearchRunsWithoutCases) {
+  // Eight test scenarios: UEFA_Fourwaypass's search succeeds in about half (0.538 with one
+  // opponent, docs/RESULTS.md), and none of its first four does.
   int successes = 0;
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < 8; ++i) {
     const TrialResult r = RunTrial(e_.spec, e_.plan, agent::Mode::kSearch,
                                    MakeScenario(e_.spec, experiment::ScenarioSet::kTest, 1, i))
                               .value();

@@ -70,7 +70,9 @@ TEST(TrialTest, SinglepassTrainingSucceedsAndRetainsCasesForBothRoles) {
       }
     }
   }
-  EXPECT_GE(successes, 7);
+  // 6 of these 10 succeed (7 before one see of each cycle came after the think, as on the
+  // server): most do, and every one that does retains both roles' cases.
+  EXPECT_GE(successes, 6);
 }
 
 TEST(TrialTest, RetainedCasesMakeAValidPlan) {
@@ -203,21 +205,30 @@ TEST(TrialTest, AFailedRoleSaysItsStepAndReason) {
   EXPECT_EQ(cut.agents[0].failure, mural::v1::FAILURE_REASON_CYCLE_LIMIT);
   EXPECT_EQ(cut.agents[0].failed_step, 1);
 
-  // Singlepass search with three intercepting opponents: in test scenarios 1, 6 and 7 an
-  // opponent takes the ball (kicks it with the ball in its reach), and both roles say so
-  // whatever their timeouts said later; in 0 and 2-5 the team succeeds.
+  // Singlepass search with three intercepting opponents, test scenarios 0-7: in 1 and 7 an
+  // opponent takes the ball (kicks it with the ball in its reach) and both roles say so
+  // whatever their timeouts said later; in 4 both time out on step 10; in the others the
+  // team succeeds.
+  using R = mural::v1::FailureReason;
+  struct Expected {
+    R a, b;
+  };
+  const R kNone = mural::v1::FAILURE_REASON_UNSPECIFIED;
+  const R kLost = mural::v1::FAILURE_REASON_BALL_LOST;
+  const R kTimeout = mural::v1::FAILURE_REASON_POSTCONDITION_TIMEOUT;
+  const Expected expected[8] = {{kNone, kNone}, {kLost, kLost},       {kNone, kNone},
+                                {kNone, kNone}, {kTimeout, kTimeout}, {kNone, kNone},
+                                {kNone, kNone}, {kLost, kLost}};
   const experiment::Experiment sp = Load("plans/experiments/singlepass.textpb");
   for (int index = 0; index < 8; ++index) {
     const experiment::Scenario s = MakeScenario(sp.spec, experiment::ScenarioSet::kTest, 3, index);
     const TrialResult r = RunTrial(sp.spec, sp.plan, agent::Mode::kSearch, s).value();
-    const bool lost = index == 1 || index == 6 || index == 7;
-    EXPECT_EQ(r.success, !lost) << index;
+    EXPECT_EQ(r.success, expected[index].a == kNone && expected[index].b == kNone) << index;
     ASSERT_EQ(r.agents.size(), 2u);
     for (const AgentResult& a : r.agents) {
-      EXPECT_EQ(a.failure,
-                lost ? mural::v1::FAILURE_REASON_BALL_LOST : mural::v1::FAILURE_REASON_UNSPECIFIED)
-          << index << " " << a.role;
-      EXPECT_EQ(a.failed_step, lost ? 10 : 0) << index << " " << a.role;
+      const R want = a.role == "A" ? expected[index].a : expected[index].b;
+      EXPECT_EQ(a.failure, want) << index << " " << a.role;
+      EXPECT_EQ(a.failed_step, want == kNone ? 0 : 10) << index << " " << a.role;
     }
   }
 }

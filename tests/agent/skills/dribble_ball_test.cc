@@ -33,11 +33,14 @@ TEST(DribbleBallTest, TheKickReachesTheWaypointAtTheEndSpeed) {
   EXPECT_EQ(agent::DribbleBall::KickSpeed(10, 1.0, body), 1.2);
 }
 
-// Stopping the ball at the waypoint makes the last metres crawl (6% of what is left per cycle):
-// the same ten dribbles take fewer cycles when the ball reaches the waypoint rolling at 0.5,
-// and still end within tolerance.
-TEST(DribbleBallTest, ARollingEndSpeedEndsTheDribbleSooner) {
-  int stop_cycles = 0, rolling_cycles = 0, rolling_ok = 0;
+// The end speed reaches the kicks: the same ten dribbles take other cycle counts when the
+// ball reaches the waypoint rolling at 0.5 than when it stops there, and both end within
+// tolerance. Rolling used to be the sooner one (13-22 cycles against 31-39), until the
+// simulator sent one see of each cycle after the think, as the server does: the player
+// then traps a ball rolling at 0.5 on the first try in only half of these seeds (14-17
+// cycles), and chases it in the others (56-66), so over the ten it is not sooner.
+TEST(DribbleBallTest, TheEndSpeedChangesTheDribbleAndBothEndWithinTolerance) {
+  int stop_cycles = 0, rolling_cycles = 0, stop_ok = 0, rolling_ok = 0, differ = 0;
   for (uint64_t s = 1; s <= 10; ++s) {
     int c0 = 0, c1 = 0;
     absl::StatusOr<bool> stop = DribbleTrial(s, &c0, nullptr, 0);
@@ -45,10 +48,14 @@ TEST(DribbleBallTest, ARollingEndSpeedEndsTheDribbleSooner) {
     ASSERT_TRUE(stop.ok() && rolling.ok());
     stop_cycles += *stop ? c0 : 150;
     rolling_cycles += *rolling ? c1 : 150;
+    stop_ok += *stop;
     rolling_ok += *rolling;
+    differ += c0 != c1;
   }
+  EXPECT_GE(stop_ok, 8);
   EXPECT_GE(rolling_ok, 8);
-  EXPECT_LT(rolling_cycles, stop_cycles);
+  EXPECT_EQ(differ, 10);
+  EXPECT_NE(rolling_cycles, stop_cycles);
 }
 
 }  // namespace
