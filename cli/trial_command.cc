@@ -6,6 +6,7 @@
 #include <string>
 
 #include "arena/field.h"
+#include "arena/soccer_server.h"
 #include "base/json.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
@@ -22,6 +23,7 @@ struct TrialFlags {
   std::optional<std::string> plan;
   std::string log;  // none when empty
   std::optional<ServerAddress> server;
+  std::optional<std::string> soccer_server;  // a command line started for the trial
   std::optional<std::string> cases_out;
   bool json = false;
 };
@@ -105,9 +107,21 @@ int Trial(const TrialFlags& f) {
                                           : experiment::ScenarioSet::kTest;
   const experiment::Scenario scenario = experiment::MakeScenario(e->spec, set, opponents, index);
   worker::TrialResult r;
-  if (f.server) {
+  // A server started for this trial, seeded with the scenario's seed; stopped on return.
+  std::unique_ptr<arena::SoccerServerProcess> started;
+  if (f.soccer_server) {
+    absl::StatusOr<std::unique_ptr<arena::SoccerServerProcess>> s =
+        arena::SoccerServerProcess::Start(*f.soccer_server, scenario.seed);
+    if (!s.ok()) {
+      std::cerr << "mural trial: " << s.status().message() << "\n";
+      return kExitFailure;
+    }
+    started = *std::move(s);
+  }
+  if (f.server || started) {
     absl::StatusOr<std::unique_ptr<arena::Field>> field =
-        arena::UdpField(f.server->host, f.server->port);
+        started ? started->Connect(absl::Seconds(10))
+                : arena::UdpField(f.server->host, f.server->port);
     absl::StatusOr<worker::TrialResult> remote =
         field.ok() ? worker::RunTrialOn(**field, e->spec, plan, mode, scenario) : field.status();
     if (!remote.ok()) {
@@ -180,6 +194,15 @@ void AddTrialCommand(CLI::App& root) {
                 "play over UDP on a Soccer Server in synch mode (players on PORT, trainer on "
                 "PORT+1); not with --log, which needs the in-process simulator")
       ->excludes(log);
+  trial
+      .add_option("--soccer-server", f->soccer_server,
+                  "play over UDP on a Soccer Server started for the trial from this command line "
+                  "(synch mode), e.g. 'mural sim serve --synch --port {port} --seed {seed}': "
+                  "{port} (required) is a free player port, {trainer_port} and {coach_port} the "
+                  "next two, {seed} the scenario's seed; stopped when the trial ends")
+      ->type_name("CMD")
+      ->excludes(log)
+      ->excludes("--server");
   trial
       .add_option("--cases-out", f->cases_out,
                   "train: if the trial succeeds, write the plan with its cases here")

@@ -1,0 +1,63 @@
+// A Soccer Server started for one trial: the user's command line (ours, `mural sim serve
+// --synch --port {port} --seed {seed}`, or the rcssserver installed on the node) with its
+// placeholders filled in, run by /bin/sh in its own process group, and stopped by its PID
+// (SIGTERM to the group, then waited for) when the object goes.
+//
+//   auto server = SoccerServerProcess::Start(
+//       "mural sim serve --synch --port {port} --seed {seed}", scenario.seed);
+//   auto field = (*server)->Connect(absl::Seconds(5));
+//
+// Placeholders: {seed} (the trial's scenario seed, so that a fresh server per trial plays
+// what the in-process world of the same seed plays), {port} (players; a free one is chosen),
+// {trainer_port} (= {port}+1, the offline coach) and {coach_port} (= {port}+2). {port} is
+// required: it is how this process finds the server.
+#ifndef MURAL_ARENA_SOCCER_SERVER_H_
+#define MURAL_ARENA_SOCCER_SERVER_H_
+
+#include <sys/types.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "arena/field.h"
+
+namespace mural::arena {
+
+class SoccerServerProcess {
+ public:
+  // Errors: InvalidArgument for a command without {port}; Unavailable when no free port
+  // triple is found or the shell cannot be started.
+  static absl::StatusOr<std::unique_ptr<SoccerServerProcess>> Start(const std::string& command,
+                                                                    uint64_t seed);
+  ~SoccerServerProcess();
+  SoccerServerProcess(const SoccerServerProcess&) = delete;
+  SoccerServerProcess& operator=(const SoccerServerProcess&) = delete;
+
+  int port() const { return port_; }
+  pid_t pid() const { return pid_; }
+  const std::string& command() const { return command_; }  // as run, placeholders filled
+
+  // A UDP field on the server once its trainer port answers, retried until `timeout`.
+  // Errors: DeadlineExceeded naming the command when it never answers (or exited).
+  absl::StatusOr<std::unique_ptr<Field>> Connect(absl::Duration timeout);
+
+ private:
+  SoccerServerProcess(pid_t pid, int port, std::string command)
+      : pid_(pid), port_(port), command_(std::move(command)) {}
+  bool Exited();  // reaps it if it has
+
+  pid_t pid_;
+  int port_;
+  std::string command_;
+  bool reaped_ = false;
+};
+
+// The command with its placeholders filled in; InvalidArgument without {port}.
+absl::StatusOr<std::string> FillServerCommand(const std::string& command, uint64_t seed, int port);
+
+}  // namespace mural::arena
+
+#endif  // MURAL_ARENA_SOCCER_SERVER_H_
