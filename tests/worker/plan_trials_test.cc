@@ -63,6 +63,7 @@ class PlanTrialsTest : public testing::TestWithParam<PlanCase> {
 
 TEST_P(PlanTrialsTest, TrainingSucceedsAndKeepsCasesForTheCriticalRoles) {
   int successes = 0;
+  std::set<std::pair<int, std::string>> all_kept;
   for (int i = 0; i < kTrials; ++i) {
     const TrialResult r = RunTrial(e_.spec, e_.plan, agent::Mode::kTraining,
                                    MakeScenario(e_.spec, experiment::ScenarioSet::kTraining, 1, i))
@@ -82,9 +83,17 @@ TEST_P(PlanTrialsTest, TrainingSucceedsAndKeepsCasesForTheCriticalRoles) {
       }
     }
     EXPECT_EQ(roles.size(), r.agents.size()) << "every agent took a role of its own";
-    EXPECT_EQ(kept, GetParam().critical) << "trial " << i;
+    // Only critical roles keep cases. A trial may keep fewer: when a step's postcondition
+    // already holds as it begins (Centerpass: B has the ball when A's dribble ends beside
+    // it, training trial 8 in the clang build), that step succeeds with no action to keep.
+    for (const auto& k : kept) {
+      EXPECT_TRUE(GetParam().critical.count(k))
+          << "trial " << i << ": step " << k.first << " " << k.second;
+    }
+    all_kept.insert(kept.begin(), kept.end());
   }
   EXPECT_GE(successes, 2) << "of " << kTrials;
+  EXPECT_EQ(all_kept, GetParam().critical) << "every critical role keeps a case in some trial";
 }
 
 TEST_P(PlanTrialsTest, RetrievalWithTheMergedCasesSucceedsAndUsesThem) {
