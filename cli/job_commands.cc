@@ -351,9 +351,13 @@ int Workers(const JobFlags&, Client* c) {
   mural::v1::ListWorkersResponse resp;
   if (grpc::Status s = c->stub().ListWorkers(&ctx, {}, &resp); !s.ok()) return Fail("workers", s);
   for (const mural::v1::WorkerInfo& w : resp.workers()) {
-    std::cout << absl::StrFormat("%s  %s  %d cores  %s (seen %.1f s ago)  %d leased, %d accepted\n",
-                                 w.id(), w.name(), w.cores(), w.active() ? "active" : "gone",
-                                 w.last_seen_ms() / 1000.0, w.tasks_leased(), w.results_accepted());
+    std::cout << absl::StrFormat(
+        "%s  %s  %d cores  %s (seen %.1f s ago)  %d leased, %d accepted%s\n", w.id(), w.name(),
+        w.cores(), w.active() ? "active" : "gone", w.last_seen_ms() / 1000.0, w.tasks_leased(),
+        w.results_accepted(),
+        w.backend().empty() || w.backend() == "in-process"
+            ? ""
+            : absl::StrCat("  trials on ", w.backend()));
   }
   return kExitOk;
 }

@@ -43,6 +43,10 @@ std::string Title(const Job& j) {
   if (j.refine_round() > 0 && !experiment::IsTerminal(j.state())) {
     absl::StrAppend(&out, ", refinement round ", j.refine_round(), " of ", j.refine_rounds());
   }
+  // Where its trials run, when not in-process ("..., trials on soccer-server CMD").
+  if (!j.backend().empty() && j.backend() != "in-process") {
+    absl::StrAppend(&out, ", trials on ", Printable(j.backend()));
+  }
   if (!j.reason().empty()) absl::StrAppend(&out, " — ", j.reason());
   return out;
 }

@@ -13,6 +13,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "arena/soccer_server.h"
 #include "base/clock.h"
 #include "cli/local_job.h"
 #include "cli/progress.h"
@@ -33,6 +34,7 @@ struct RunFlags {
   double scale = 1.0;
   std::optional<std::string> out;
   bool skip_start_check = false;
+  std::string soccer_server;  // "": in-process
 };
 
 int Run(const RunFlags& f) {
@@ -57,6 +59,12 @@ int Run(const RunFlags& f) {
   if (!f.skip_start_check) {
     if (const int code = RefuseUnstartable(*e, f.spec, "mural run"); code != kExitOk) return code;
   }
+  if (!f.soccer_server.empty()) {
+    if (absl::StatusOr<std::string> c = arena::FillServerCommand(f.soccer_server, 0, 1); !c.ok()) {
+      std::cerr << "mural run: --soccer-server: " << c.status().message() << "\n";
+      return kExitUsage;
+    }
+  }
   const std::string out = f.out.value_or("mural-run-" + e->spec.name());
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
@@ -75,7 +83,8 @@ int Run(const RunFlags& f) {
       *e, threads,
       [&](const experiment::TrialRequest& request, const experiment::TrialResult& result) {
         job.TrialDone(request, result);
-      });
+      },
+      f.soccer_server);
   absl::StatusOr<experiment::ExperimentRun> run = experiment::RunExperiment(
       *e, pool, nullptr, [&](const plans::Plan&) { job.Merged(); },
       [&](int round, const std::map<int, int>& retrained) { job.RoundStarted(round, retrained); });
@@ -105,10 +114,10 @@ int Run(const RunFlags& f) {
     }
   }
   std::cerr << absl::StrFormat(
-      "mural run: %d trials in %.1f s (%.0f trials/s, %d threads); "
+      "mural run: %d trials in %.1f s (%.0f trials/s, %d threads, %s); "
       "wrote %s/{merged.mpl,rl-*.mpl,%sreport.json,report.md,curves.svg}\n",
-      trials, secs, trials / std::max(secs, 1e-9), threads, out,
-      run->refinements.empty() ? "" : "refined-*.mpl,");
+      trials, secs, trials / std::max(secs, 1e-9), threads, worker::BackendName(f.soccer_server),
+      out, run->refinements.empty() ? "" : "refined-*.mpl,");
   return kExitOk;
 }
 
@@ -127,6 +136,10 @@ void AddRunCommand(CLI::App& root) {
   run.add_flag("--skip-start-check", f->skip_start_check,
                "run even when the spec's start cannot satisfy the plan's first step (see "
                "mural spec check)");
+  run.add_option("--soccer-server", f->soccer_server,
+                 "run each trial over UDP on a Soccer Server started for it from this command "
+                 "line, as mural trial --soccer-server does (default: in-process)")
+      ->type_name("CMD");
   flags::OnRun(run, [f] { return Run(*f); });
 }
 

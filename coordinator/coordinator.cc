@@ -21,6 +21,17 @@
 #include "plans/stats.h"
 
 namespace mural::coordinator {
+namespace {
+
+// A job's backend is kept among its stored outputs under this name.
+constexpr char kBackendOutput[] = "backend";
+
+// Workers from before backends say none: they run in-process.
+std::string NormalizedBackend(const std::string& backend) {
+  return backend.empty() ? "in-process" : backend;
+}
+
+}  // namespace
 
 Coordinator::Coordinator(Store* store, Options options)
     : store_(store),
@@ -61,6 +72,13 @@ absl::StatusOr<experiment::Experiment> Coordinator::Enter(const JobRecord& r,
 absl::Status Coordinator::ResumeJobs() {
   MURAL_ASSIGN_OR_RETURN(const std::vector<JobRecord> jobs, store_->ListJobs());
   for (const JobRecord& r : jobs) {
+    absl::StatusOr<std::string> backend = store_->GetOutput(r.id, kBackendOutput);
+    if (backend.ok()) {
+      absl::MutexLock lock(&mu_);
+      job_backends_[r.id] = *backend;
+    } else if (!absl::IsNotFound(backend.status())) {
+      return backend.status();
+    }
     if (experiment::IsTerminal(r.state)) continue;
     // A stored job that no longer parses, or is beyond today's limits, fails with the reason.
     absl::StatusOr<experiment::Experiment> e = Enter(r, absl::StrCat("job ", r.id));
@@ -189,6 +207,7 @@ mural::v1::Job Coordinator::Describe(const JobRecord& r) {
   j.set_state(r.state);
   j.set_reason(r.reason);
   j.set_scale(r.scale);  // as submitted; a run's spec has it applied
+  if (auto b = job_backends_.find(r.id); b != job_backends_.end()) j.set_backend(b->second);
   auto it = runs_.find(r.id);
   if (it == runs_.end()) {
     // A job that ended under an earlier process: its facts from the stored spec and plan
@@ -293,7 +312,8 @@ absl::StatusOr<std::string> Coordinator::Output(int64_t job, const std::string& 
   return store_->GetOutput(job, name);
 }
 
-absl::StatusOr<std::string> Coordinator::Register(const std::string& name, int cores) {
+absl::StatusOr<std::string> Coordinator::Register(const std::string& name, int cores,
+                                                  const std::string& backend) {
   absl::MutexLock lock(&mu_);
   const absl::Time now = options_.clock->Now();
   ExpireWorkers(now, /*force=*/true);
@@ -304,7 +324,7 @@ absl::StatusOr<std::string> Coordinator::Register(const std::string& name, int c
   // The epoch keeps ids apart across restarts: a worker id from before one is unknown here.
   const std::string id =
       absl::StrCat(name.empty() ? "worker" : name, "#", store_->epoch(), ".", next_worker_++);
-  workers_[id] = WorkerRecord{name, cores, now};
+  workers_[id] = WorkerRecord{name, cores, NormalizedBackend(backend), now};
   return id;
 }
 
@@ -346,6 +366,7 @@ std::vector<mural::v1::WorkerInfo> Coordinator::Workers() {
     info.set_last_seen_ms(absl::ToInt64Milliseconds(now - w.last_seen));
     info.set_tasks_leased(w.leased);
     info.set_results_accepted(w.accepted);
+    info.set_backend(w.backend);
   }
   return out;
 }
@@ -386,10 +407,18 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
   }
   record.last_leased = options_.clock->Now();
   std::vector<mural::v1::Task> out;
+  // Only tasks of jobs this worker's backend runs, or of jobs none ran yet: a job never
+  // mixes backends.
+  auto may_take = [&](int64_t task) ABSL_NO_THREAD_SAFETY_ANALYSIS {
+    auto p = pending_.find(task);
+    if (p == pending_.end()) return true;
+    auto b = job_backends_.find(p->second.job->id);
+    return b == job_backends_.end() || b->second == record.backend;
+  };
   // One RL task per lease: a worker runs its lease's tasks one after another, and a chain
   // waits on its task (the others of the lease are run after it).
   std::vector<LeaseTable::Lease> got =
-      leases_.Acquire(worker, FairShare(max_tasks), options_.clock->Now(), /*max_urgent=*/1);
+      leases_.Acquire(worker, FairShare(max_tasks), options_.clock->Now(), 1, may_take);
   if (got.empty()) {
     // Long poll: an RL round's next trials appear moments after its last result, and a
     // worker told "nothing" would otherwise sleep through them. A condition variable, not
@@ -399,10 +428,17 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
     ++waiting_leases_;
     while (!stopping_ && leases_.queued() == 0 && !work_cv_.WaitWithDeadline(&mu_, until)) {
     }
-    --waiting_leases_;
     if (!stopping_ && leases_.queued() > 0 && Known(worker).ok()) {
-      got = leases_.Acquire(worker, FairShare(max_tasks), options_.clock->Now(), /*max_urgent=*/1);
+      got = leases_.Acquire(worker, FairShare(max_tasks), options_.clock->Now(), 1, may_take);
     }
+    // Queued tasks of other backends only: wait on for new ones rather than answer at once,
+    // or such a worker would lease in a tight loop.
+    while (got.empty() && !stopping_ && !work_cv_.WaitWithDeadline(&mu_, until)) {
+      if (Known(worker).ok()) {
+        got = leases_.Acquire(worker, FairShare(max_tasks), options_.clock->Now(), 1, may_take);
+      }
+    }
+    --waiting_leases_;
   }
   Seen(worker, static_cast<int>(got.size()), 0);
   for (const LeaseTable::Lease& l : got) {
@@ -410,6 +446,13 @@ absl::StatusOr<std::vector<mural::v1::Task>> Coordinator::Lease(const std::strin
     if (it == pending_.end()) continue;
     Pending& p = it->second;
     if (LiveOf(p.job).cancelled || LiveOf(p.job).failed) continue;  // its batch drops it soon
+    if (job_backends_.emplace(p.job->id, record.backend).second) {
+      // Its first lease: the job runs on this worker's backend from now on, across restarts.
+      spdlog::info("job {}: trials run {}", p.job->id, record.backend);
+      if (absl::Status s = store_->PutOutput(p.job->id, kBackendOutput, record.backend); !s.ok()) {
+        spdlog::error("job {}: the store did not record its backend: {}", p.job->id, s.message());
+      }
+    }
     mural::v1::Task& t = out.emplace_back();
     t.set_job(p.job->id);
     t.set_task(l.task);

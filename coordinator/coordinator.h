@@ -91,7 +91,11 @@ class Coordinator {
   // Workers. Every call but Register names a registered worker: NOT_FOUND ("register
   // again") for one this coordinator does not know (expired, or before a restart).
   // RESOURCE_EXHAUSTED when the registry is full.
-  absl::StatusOr<std::string> Register(const std::string& name, int cores = 0);
+  // `backend` is where the worker's trials run (RegisterWorkerRequest.backend; empty:
+  // in-process). A job's tasks are leased only to workers of the backend that leased its
+  // first one, which the job keeps (GetJob's backend; stored, so a restart keeps it too).
+  absl::StatusOr<std::string> Register(const std::string& name, int cores = 0,
+                                       const std::string& backend = "");
   absl::StatusOr<std::vector<mural::v1::Task>> Lease(const std::string& worker, int max_tasks);
   absl::Status Renew(const LeaseClaim& claim);
   // true: accepted now; false: a repeat of the accepted report. FAILED_PRECONDITION for a
@@ -183,6 +187,7 @@ class Coordinator {
   struct WorkerRecord {
     std::string name;
     int cores = 0;
+    std::string backend;  // "in-process" or "soccer-server CMD"
     absl::Time last_seen;
     absl::Time last_leased = absl::InfinitePast();
     int64_t leased = 0, accepted = 0;
@@ -193,6 +198,8 @@ class Coordinator {
   Options options_;
   absl::Mutex mu_;
   LeaseTable leases_ ABSL_GUARDED_BY(mu_);
+  // Each job's backend, once its first task was leased (from the store at start-up).
+  std::map<int64_t, std::string> job_backends_ ABSL_GUARDED_BY(mu_);
   std::map<int64_t, Pending> pending_ ABSL_GUARDED_BY(mu_);  // task id ->
   struct PlanSource {
     std::string text;                   // empty until asked for, for a delta version

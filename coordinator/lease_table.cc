@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdlib>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "base/log.h"
@@ -90,22 +91,41 @@ void LeaseTable::ExpireLeases(absl::Time now) {
 }
 
 std::vector<LeaseTable::Lease> LeaseTable::Acquire(const std::string& worker, int n, absl::Time now,
-                                                   int max_urgent) {
+                                                   int max_urgent,
+                                                   const std::function<bool(int64_t)>& may_take) {
   ExpireLeases(now);
   std::vector<Lease> out;
   int urgent = 0;
+  // The first task of the queue this worker may take: dropped, done, failed or leased ones
+  // met on the way leave the queue, as they always did; ones it may not take stay.
+  auto take_from = [&](std::deque<int64_t>& queue) -> std::optional<int64_t> {
+    for (auto it = queue.begin(); it != queue.end();) {
+      auto t = tasks_.find(*it);
+      if (t == tasks_.end() || t->second.done || failed_.count(*it) || !t->second.live.empty()) {
+        it = queue.erase(it);
+        continue;
+      }
+      if (may_take && !may_take(*it)) {
+        ++it;
+        continue;
+      }
+      const int64_t id = *it;
+      queue.erase(it);
+      return id;
+    }
+    return std::nullopt;
+  };
   while (static_cast<int>(out.size()) < n) {
-    const bool take_urgent = !queues_[1].empty() && urgent < max_urgent;
-    if (!take_urgent && queues_[0].empty()) break;
-    std::deque<int64_t>& queue = take_urgent ? queues_[1] : queues_[0];
-    const int64_t id = queue.front();
-    queue.pop_front();
-    auto it = tasks_.find(id);
-    if (it == tasks_.end()) continue;  // dropped
-    Task& t = it->second;
-    if (t.done || failed_.count(id) || !t.live.empty()) continue;
-    out.push_back(Grant(id, t, worker, now));
-    urgent += take_urgent;
+    std::optional<int64_t> id;
+    bool was_urgent = false;
+    if (urgent < max_urgent) {
+      id = take_from(queues_[1]);
+      was_urgent = id.has_value();
+    }
+    if (!id) id = take_from(queues_[0]);
+    if (!id) break;
+    out.push_back(Grant(*id, tasks_.at(*id), worker, now));
+    urgent += was_urgent;
   }
   // Stragglers: a second lease of a task another worker has held for long, oldest first.
   // Only the tasks held long enough are looked at, not every lease out.
@@ -115,6 +135,7 @@ std::vector<LeaseTable::Lease> LeaseTable::Acquire(const std::string& worker, in
     if (now - granted < options_.straggler_after) break;
     const Task& t = tasks_.at(id);
     if (t.live.front().worker == worker || failed_.count(id)) continue;
+    if (may_take && !may_take(id)) continue;
     if (t.attempts >= options_.max_attempts) continue;
     stragglers.push_back(id);
   }

@@ -90,8 +90,11 @@ class LeaseTable {
   // reclaimed first.
   // At most `max_urgent` of them urgent (a worker runs its leases one after the other, so
   // two urgent tasks in one lease would wait on each other).
+  // `may_take`, when given, says which tasks this worker may have (the coordinator: those
+  // of jobs its backend runs); the others stay queued, in their order.
   std::vector<Lease> Acquire(const std::string& worker, int n, absl::Time now,
-                             int max_urgent = 1 << 30);
+                             int max_urgent = 1 << 30,
+                             const std::function<bool(int64_t task)>& may_take = nullptr);
 
   // Extends a live lease to now + lease. FAILED_PRECONDITION when the claim is not a live
   // lease of the task (expired, released, superseded, the task is done, or another worker,

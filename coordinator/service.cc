@@ -171,10 +171,14 @@ grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
   if (req->cores() < 0 || req->cores() > 4096) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "cores must be in 0..4096");
   }
-  absl::StatusOr<std::string> id = c_->Register(req->name(), req->cores());
+  if (req->backend().size() > 4096) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "a backend is at most 4096 bytes");
+  }
+  absl::StatusOr<std::string> id = c_->Register(req->name(), req->cores(), req->backend());
   if (!id.ok()) return ToGrpc(id.status());
-  spdlog::info("worker {} registered from {} ({} cores, {})", QuoteInput(*id), ctx->peer(),
-               req->cores(), QuoteInput(req->version()));
+  spdlog::info("worker {} registered from {} ({} cores, {}, {})", QuoteInput(*id), ctx->peer(),
+               req->cores(), QuoteInput(req->version()),
+               QuoteInput(req->backend().empty() ? "in-process" : req->backend()));
   resp->set_worker_id(*std::move(id));
   return grpc::Status::OK;
 }

@@ -29,6 +29,7 @@ bool WorkerClient::Register() {
     req.set_name(options_.name);
     req.set_cores(options_.threads);
     req.set_version("mural-worker 1");
+    req.set_backend(BackendName(options_.soccer_server));
     mural::v1::RegisterWorkerResponse resp;
     const grpc::Status s = stub_->RegisterWorker(&ctx, req, &resp);
     if (s.ok()) {
@@ -261,7 +262,7 @@ absl::StatusOr<WorkerClient::Results> WorkerClient::RunTrials(
 absl::StatusOr<experiment::TrialResult> WorkerClient::RunOne(const mural::v1::ExperimentSpec& spec,
                                                              const experiment::TrialRequest& q) {
   const auto start = std::chrono::steady_clock::now();
-  absl::StatusOr<experiment::TrialResult> r = RunRequest(spec, q);
+  absl::StatusOr<experiment::TrialResult> r = RunRequest(spec, q, options_.soccer_server);
   if (r.ok() && options_.on_trial) {
     options_.on_trial(
         q, *r, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());

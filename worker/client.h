@@ -49,6 +49,9 @@ class WorkerClient {
     std::string token;  // the worker token (sent as "Bearer TOKEN")
     std::string name = "worker";
     int threads = 1;  // trial threads Serve runs (and the cores Register claims)
+    // Empty: trials in-process; else a Soccer Server started per trial from this command
+    // line (RunRequest). Registered as the worker's backend (BackendName).
+    std::string soccer_server = {};
     // How it waits: between retries (Backoff), and in the naps between renewals.
     std::function<void(absl::Duration)> sleep = [](absl::Duration d) { absl::SleepFor(d); };
     // Set (by SIGTERM, or by the client itself when refused for good): stop leasing,

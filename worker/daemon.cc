@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "arena/soccer_server.h"
 #include "base/cpu_quota.h"
 #include "base/flags.h"
 #include "base/grpc_tls.h"
@@ -30,6 +31,7 @@
 #include "grpcpp/grpcpp.h"
 #include "mural/v1/cluster.grpc.pb.h"
 #include "worker/client.h"
+#include "worker/pool_executor.h"
 
 namespace {
 
@@ -40,6 +42,7 @@ struct Flags {
   std::string name;
   std::string tls_ca, tls_cert, tls_key;
   std::string metrics_listen;      // "": no metrics
+  std::string soccer_server;       // "": trials in-process
   int exit_when_idle_seconds = 0;  // 0: never
   spdlog::level::level_enum log_level = spdlog::level::info;
 };
@@ -58,6 +61,13 @@ void DefineFlags(CLI::App& app, Flags& f) {
       ->type_name("INT")
       ->check(mural::flags::InRangeOr(1, 4096, "auto"));
   app.add_option("--name", f.name, "this worker's name (default: the host name)");
+  app.add_option("--soccer-server", f.soccer_server,
+                 "run each trial over UDP on a Soccer Server started for it from this command "
+                 "line (synch mode), e.g. 'mural sim serve --synch --port {port} --seed {seed}' or "
+                 "an rcssserver command: {port} (required) a free player port, {trainer_port} and "
+                 "{coach_port} the next two, {seed} the trial's scenario seed (default: the "
+                 "in-process simulator)")
+      ->type_name("CMD");
   app.add_option("--tls-ca", f.tls_ca, "PEM CA of the coordinator's certificate: connect with TLS")
       ->type_name("FILE");
   app.add_option("--tls-cert", f.tls_cert,
@@ -176,6 +186,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   const int threads = *counted;
+  if (!f.soccer_server.empty()) {
+    if (absl::StatusOr<std::string> c = mural::arena::FillServerCommand(f.soccer_server, 0, 1);
+        !c.ok()) {
+      spdlog::error("--soccer-server: {}", c.status().message());
+      return 2;
+    }
+  }
   std::string name = f.name;
   if (name.empty()) {
     char host[256] = {};
@@ -217,6 +234,7 @@ int main(int argc, char** argv) {
       {.token = token,
        .name = name,
        .threads = threads,
+       .soccer_server = f.soccer_server,
        .exit_when_idle = absl::Seconds(f.exit_when_idle_seconds),
        .on_trial = [&metrics](const mural::experiment::TrialRequest& q,
                               const mural::experiment::TrialResult& r,
@@ -228,8 +246,9 @@ int main(int argc, char** argv) {
     ~StopFirst() { http.Stop(); }
   } stop_http{http};
   mural::InstallStopSignals();
-  spdlog::info("registering with {} ({}) as {} with {} threads", f.coordinator,
-               tls.any() ? "TLS" : "plaintext", mural::QuoteInput(name), threads);
+  spdlog::info("registering with {} ({}) as {} with {} threads, trials {}", f.coordinator,
+               tls.any() ? "TLS" : "plaintext", mural::QuoteInput(name), threads,
+               mural::worker::BackendName(f.soccer_server));
   if (!worker.Register()) return mural::StopRequested() ? 0 : 1;
   // The ready line: stdout, not the log, so no level hides it.
   std::cout << "mural-worker: registered with " << f.coordinator << ", " << threads << " threads"

@@ -6,18 +6,30 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
+#include "arena/soccer_server.h"
+#include "base/status_macros.h"
 #include "worker/trial.h"
 
 namespace mural::worker {
 
 absl::StatusOr<experiment::TrialResult> RunRequest(const mural::v1::ExperimentSpec& spec,
-                                                   const experiment::TrialRequest& request) {
+                                                   const experiment::TrialRequest& request,
+                                                   const std::string& soccer_server) {
   const std::optional<agent::Mode> mode = ModeFor(request.phase);
   if (!mode) {
     return absl::InvalidArgumentError(
         absl::StrCat("a trial of no known phase (", request.phase, ")"));
   }
-  return RunTrial(spec, request.plans, *mode, experiment::ScenarioOf(spec, request));
+  const experiment::Scenario scenario = experiment::ScenarioOf(spec, request);
+  if (soccer_server.empty()) return RunTrial(spec, request.plans, *mode, scenario);
+  MURAL_ASSIGN_OR_RETURN(std::unique_ptr<arena::SoccerServerProcess> server,
+                         arena::SoccerServerProcess::Start(soccer_server, scenario.seed));
+  MURAL_ASSIGN_OR_RETURN(std::unique_ptr<arena::Field> field, server->Connect(absl::Seconds(10)));
+  return RunTrialOn(*field, spec, request.plans, *mode, scenario);
+}
+
+std::string BackendName(const std::string& soccer_server) {
+  return soccer_server.empty() ? "in-process" : absl::StrCat("soccer-server ", soccer_server);
 }
 
 absl::StatusOr<std::vector<experiment::TrialResult>> PoolExecutor::Run(
@@ -39,7 +51,7 @@ absl::StatusOr<std::vector<experiment::TrialResult>> PoolExecutor::Run(
             +[](int* free) { return *free > 0; }, &free_));
         --free_;
       }
-      absl::StatusOr<experiment::TrialResult> r = RunRequest(e_.spec, requests[i]);
+      absl::StatusOr<experiment::TrialResult> r = RunRequest(e_.spec, requests[i], soccer_server_);
       {
         absl::MutexLock lock(&mu_);
         ++free_;

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <string>
 #include <utility>
 
 #include "absl/synchronization/mutex.h"
@@ -29,8 +30,14 @@ class PoolExecutor : public experiment::Executor {
   using TrialObserver = std::function<void(const experiment::TrialRequest& request,
                                            const experiment::TrialResult& result)>;
 
-  PoolExecutor(const experiment::Experiment& e, int threads, TrialObserver observer = nullptr)
-      : e_(e), threads_(std::max(1, threads)), observer_(std::move(observer)), free_(threads_) {}
+  // `soccer_server`: where trials run (RunRequest's).
+  PoolExecutor(const experiment::Experiment& e, int threads, TrialObserver observer = nullptr,
+               std::string soccer_server = "")
+      : e_(e),
+        threads_(std::max(1, threads)),
+        observer_(std::move(observer)),
+        soccer_server_(std::move(soccer_server)),
+        free_(threads_) {}
 
   absl::StatusOr<std::vector<experiment::TrialResult>> Run(
       const std::vector<experiment::TrialRequest>& requests,
@@ -40,15 +47,23 @@ class PoolExecutor : public experiment::Executor {
   const experiment::Experiment& e_;
   const int threads_;
   const TrialObserver observer_;
+  const std::string soccer_server_;
   absl::Mutex mu_;
   int free_ ABSL_GUARDED_BY(mu_);  // trial slots not in use
 };
 
 // One request as a trial: its scenario (training set for training, test set otherwise) and
-// the mode of its phase.
-// Errors: RunTrial's, and a request of no known phase.
+// the mode of its phase. In-process, or with `soccer_server` a command line
+// (arena::SoccerServerProcess: `{port}` required, `{seed}` the scenario's seed) on a
+// Soccer Server started for the trial over UDP, stopped when it ends.
+// Errors: RunTrial's (RunTrialOn's), a request of no known phase, a server that cannot be
+// started or does not answer.
 absl::StatusOr<experiment::TrialResult> RunRequest(const mural::v1::ExperimentSpec& spec,
-                                                   const experiment::TrialRequest& request);
+                                                   const experiment::TrialRequest& request,
+                                                   const std::string& soccer_server = "");
+
+// The backend a worker reports (RegisterWorkerRequest.backend) for `soccer_server`.
+std::string BackendName(const std::string& soccer_server);
 
 }  // namespace mural::worker
 

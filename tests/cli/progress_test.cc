@@ -287,7 +287,7 @@ TEST(ProgressJsonTest, OneLineOfTheJobPerUpdate) {
             "\"counts\":[{\"phase\":\"PHASE_TRAIN\",\"opponents\":1,\"done\":10,\"total\":10,"
             "\"successes\":9,\"curve\":[]}],"
             "\"active_workers\":0,\"trials_per_second\":0,\"eta_seconds\":0,\"cases\":[],"
-            "\"refine_round\":0,\"refine_rounds\":0}\n");
+            "\"refine_round\":0,\"refine_rounds\":0,\"backend\":\"\"}\n");
   Job back;
   ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(line, &back).ok());
   EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(back, j));

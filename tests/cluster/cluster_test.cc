@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <regex>
 #include <sstream>
@@ -465,6 +466,42 @@ TEST(ClusterTest, AWorkerKilledOrStalledPastItsLeaseChangesNothing) {
   stalled.Signal(SIGCONT);  // its late report must be refused, not counted
   EXPECT_THAT(c.WaitForEnd(id), ::testing::HasSubstr(": done"));
   ExpectSameFiles(Reference(c.dir(), kSpec, "0.02"), c.Fetch(id));
+}
+
+// A worker that runs its trials on Soccer Servers it starts (--soccer-server; ours here, one
+// per trial, seeded with the trial's scenario seed): the job's first lease fixes its
+// backend, `mural job status` says where its trials ran, and an in-process worker that joins
+// mid-job gets none of its tasks.
+TEST(ClusterTest, AJobOnSoccerServerWorkersStaysOnThemAndSaysSo) {
+  Cluster c("soccer_server");
+  ASSERT_TRUE(c.StartCoordinator());
+  const std::string cmd = std::string(MURAL_BIN) + " sim serve --synch --port {port} --seed {seed}";
+  c.worker_args = {"--soccer-server", cmd};
+  c.AddWorker();
+  const std::string id = c.Submit(kSpec, "0.002");  // 50 trials
+  ASSERT_FALSE(id.empty());
+  std::string line;
+  for (int i = 0; i < 600 && line.find("trials on soccer-server") == std::string::npos; ++i) {
+    MuralProcess p = c.Job({"status", id});
+    line = p.Line();
+    p.Wait();
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_THAT(line, ::testing::HasSubstr(", trials on soccer-server " + cmd));
+  c.worker_args.clear();
+  c.AddWorker();  // in-process: w1
+  EXPECT_THAT(c.WaitForEnd(id, 600), ::testing::HasSubstr(": done"));
+  MuralProcess workers(MURAL_BIN, {"workers", "--coordinator", c.address(), "--token-file",
+                                   c.dir() + "/user.token"});
+  std::map<std::string, std::string> by_name;
+  for (std::string l; !(l = workers.Line()).empty();) {
+    by_name[l.substr(l.find("  ") + 2, 2)] = l;
+  }
+  EXPECT_EQ(workers.Wait(), 0);
+  EXPECT_THAT(by_name["w0"], ::testing::HasSubstr("50 accepted  trials on soccer-server " + cmd));
+  EXPECT_THAT(by_name["w1"], ::testing::HasSubstr(" 0 leased, 0 accepted\n"));
+  const std::string out = c.Fetch(id);
+  EXPECT_FALSE(ReadFile(out + "/merged.mpl").empty());
 }
 
 TEST(ClusterTest, WatchCancelAndWorkers) {

@@ -76,8 +76,8 @@ TEST_F(DaemonFlagsTest, HelpListsEveryFlagWithItsHelpAndDefault) {
         "--max-counted-cores",
         "--log-level"}},
       {WORKER_BIN,
-       {"--coordinator", "--token-file", "--threads", "--name", "--tls-ca", "--tls-cert",
-        "--tls-key", "--metrics-listen", "--exit-when-idle", "--log-level"}}};
+       {"--coordinator", "--token-file", "--threads", "--name", "--soccer-server", "--tls-ca",
+        "--tls-cert", "--tls-key", "--metrics-listen", "--exit-when-idle", "--log-level"}}};
   for (const auto& [binary, names] : flags) {
     const Exited r = RunBounded(binary, {"--help"}, dir_);
     EXPECT_EQ(r.code, 0) << binary;

@@ -125,7 +125,7 @@ TEST_F(DaemonLogTest, TheWorkerLogsWhatItsLevelLetsThroughAndAlwaysItsReadyLine)
       EXPECT_THAT(log, Not(HasSubstr("mural-worker["))) << log;
     } else {
       EXPECT_THAT(log, HasSubstr(info + "registering with " + address +
-                                 " (plaintext) as \"w1\" with 1 threads\n"));
+                                 " (plaintext) as \"w1\" with 1 threads, trials in-process\n"));
       EXPECT_THAT(log, HasSubstr(info + "registered as w1#"));
       EXPECT_THAT(log, HasSubstr(info + "exiting: 0 tasks leased"));
     }

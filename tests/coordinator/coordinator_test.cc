@@ -265,6 +265,56 @@ TEST(CoordinatorLongPollTest, WaitingLeasesWakeWhenTasksAreQueued) {
   }
 }
 
+// A job never mixes backends: the worker that leases its first task fixes where its trials
+// run (a Soccer Server here), workers of another backend (in-process) get none of its tasks,
+// and the job keeps its backend across a restart of the coordinator.
+TEST(CoordinatorBackendTest, AJobsTasksGoOnlyToTheBackendThatLeasedItsFirst) {
+  const std::string db = ::testing::TempDir() + "/coordinator_backend_test.db";
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db + suffix);
+  absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(db);
+  ASSERT_TRUE(store.ok());
+  Coordinator::Options options;
+  options.long_poll = absl::Milliseconds(200);
+  options.task_trials = 1;
+  const std::string udp = "soccer-server mural sim serve --synch --port {port} --seed {seed}";
+  int64_t id = 0;
+  {
+    Coordinator c(store->get(), options);
+    const std::string local = *c.Register("local");  // no backend said: in-process
+    const std::string remote = *c.Register("remote", 1, udp);
+    absl::StatusOr<mural::v1::Job> job = c.Submit(ReadFile("plans/experiments/singlepass.textpb"),
+                                                  ReadFile("plans/library/singlepass.mpl"), 0.01);
+    ASSERT_THAT(job, IsOk());
+    id = job->id();
+    EXPECT_EQ(job->backend(), "");  // none yet
+    absl::StatusOr<std::vector<mural::v1::Task>> first = c.Lease(remote, 1);
+    ASSERT_THAT(first, IsOk());
+    ASSERT_EQ(first->size(), 1u);
+    EXPECT_EQ(c.GetJob(id)->backend(), udp);
+    absl::StatusOr<std::vector<mural::v1::Task>> other = c.Lease(local, 4);
+    ASSERT_THAT(other, IsOk());
+    EXPECT_TRUE(other->empty()) << "an in-process worker got a task of a Soccer Server job";
+    absl::StatusOr<std::vector<mural::v1::Task>> next = c.Lease(remote, 1);
+    ASSERT_THAT(next, IsOk());
+    EXPECT_EQ(next->size(), 1u);
+    std::map<std::string, std::string> backends;
+    for (const mural::v1::WorkerInfo& w : c.Workers()) backends[w.name()] = w.backend();
+    EXPECT_EQ(backends["local"], "in-process");
+    EXPECT_EQ(backends["remote"], udp);
+  }
+  Coordinator again(store->get(), options);
+  ASSERT_TRUE(again.ResumeJobs().ok());
+  EXPECT_EQ(again.GetJob(id)->backend(), udp);
+  const std::string local = *again.Register("local");
+  absl::StatusOr<std::vector<mural::v1::Task>> none = again.Lease(local, 4);
+  ASSERT_THAT(none, IsOk());
+  EXPECT_TRUE(none->empty());
+  const std::string remote = *again.Register("remote", 1, udp);
+  absl::StatusOr<std::vector<mural::v1::Task>> some = again.Lease(remote, 2);
+  ASSERT_THAT(some, IsOk());
+  EXPECT_FALSE(some->empty());
+}
+
 // A job that ended under an earlier coordinator is described from its stored spec and plan:
 // name, plan, roles and opponent counts, which `mural job download --what rl` needs (a
 // resumed Slurm job found none and failed "has no rl plans yet").

@@ -52,6 +52,32 @@ TEST(LeaseTableTest, LeasesQueuedTasksInOrderWithUniqueTokens) {
   EXPECT_EQ(t.remaining(), 3u);
 }
 
+// A worker may be kept from some tasks (another backend's job): it gets the others, in
+// order, urgent first, and the tasks it may not take stay queued in their order for the
+// next worker; they are no stragglers of it either.
+TEST(LeaseTableTest, TasksAWorkerMayNotTakeStayQueuedInOrder) {
+  LeaseTable t(Opts());
+  for (int id : {1, 2, 3, 4}) t.Add(id);
+  t.Add(7, /*urgent=*/true);
+  auto odd = [](int64_t task) { return task % 2 == 1; };
+  const std::vector<LeaseTable::Lease> a = t.Acquire("w1", 5, At(0), 1 << 30, odd);
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_EQ(a[0].task, 7);
+  EXPECT_EQ(a[1].task, 1);
+  EXPECT_EQ(a[2].task, 3);
+  EXPECT_EQ(t.queued(), 2u);
+  EXPECT_TRUE(t.Acquire("w1", 5, At(1), 1 << 30, odd).empty());
+  const std::vector<LeaseTable::Lease> b = t.Acquire("w2", 5, At(2));
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(b[0].task, 2);
+  EXPECT_EQ(b[1].task, 4);
+  // Long held: w3 may take no odd task, so none of the held odd ones is its straggler.
+  auto even = [](int64_t task) { return task % 2 == 0; };
+  for (const LeaseTable::Lease& l : t.Acquire("w3", 5, At(100), 1 << 30, even)) {
+    EXPECT_EQ(l.task % 2, 0) << l.task;
+  }
+}
+
 TEST(LeaseTableTest, UrgentTasksAreLeasedFirstAndStayUrgentWhenRequeued) {
   LeaseTable t(Opts());
   for (int id : {1, 2, 3}) t.Add(id);  // retrieval/search: fill the time
