@@ -12,8 +12,8 @@ namespace {
 
 class UdpConnection : public ServerConnection {
  public:
-  UdpConnection(std::unique_ptr<UdpSocket> socket, int timeout_ms)
-      : socket_(std::move(socket)), timeout_ms_(timeout_ms) {}
+  UdpConnection(std::unique_ptr<UdpSocket> socket, int timeout_ms, bool synch)
+      : socket_(std::move(socket)), timeout_ms_(timeout_ms), synch_(synch) {}
   ~UdpConnection() override {
     (void)socket_->Send("(bye)");  // best effort: the server forgets us either way
   }
@@ -87,7 +87,7 @@ class UdpConnection : public ServerConnection {
 
   std::unique_ptr<UdpSocket> socket_;
   int timeout_ms_;
-  bool synch_ = false;  // a (think) has come
+  bool synch_ = false;  // a (think) has come, or the server is known to be in synch mode
   int64_t cycles_ = 0;  // cycles Receive has ended
   protocol::InitReply init_;
 };
@@ -96,9 +96,10 @@ class UdpConnection : public ServerConnection {
 
 absl::StatusOr<std::unique_ptr<ServerConnection>> ConnectUdp(const std::string& host, int port,
                                                              const std::string& team, bool goalie,
-                                                             int version, int timeout_ms) {
+                                                             int version, int timeout_ms,
+                                                             bool synch_mode) {
   MURAL_ASSIGN_OR_RETURN(std::unique_ptr<UdpSocket> socket, UdpSocket::Open(host, port));
-  auto conn = std::make_unique<UdpConnection>(std::move(socket), timeout_ms);
+  auto conn = std::make_unique<UdpConnection>(std::move(socket), timeout_ms, synch_mode);
   const std::string init =
       absl::StrCat("(init ", team, " (version ", version, ")", goalie ? " (goalie)" : "", ")");
   MURAL_RETURN_IF_ERROR(conn->Handshake(init));

@@ -33,11 +33,14 @@ class ServerConnection {
 };
 
 // A player over UDP: sends (init TEAM (version V) [(goalie)]) to host:port, keeps the
-// dedicated port the server answers from. `timeout_ms` bounds every wait.
+// dedicated port the server answers from. `timeout_ms` bounds every wait. `synch_mode`: the
+// server is known to run in synch mode, so only (think) ends a cycle from the first on;
+// otherwise that is learnt from the first (think), and until then a quiet line ends one.
 absl::StatusOr<std::unique_ptr<ServerConnection>> ConnectUdp(const std::string& host, int port,
                                                              const std::string& team, bool goalie,
                                                              int version = 15,
-                                                             int timeout_ms = 5000);
+                                                             int timeout_ms = 5000,
+                                                             bool synch_mode = false);
 
 }  // namespace mural::agent
 

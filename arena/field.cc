@@ -177,7 +177,8 @@ class Udp : public PooledField {
  private:
   absl::StatusOr<Entry> Connect(const std::string& team) override {
     MURAL_ASSIGN_OR_RETURN(std::unique_ptr<agent::ServerConnection> c,
-                           agent::ConnectUdp(host_, port_, team, false, 15));
+                           agent::ConnectUdp(host_, port_, team, false, 15, 5000,
+                                             /*synch_mode=*/true));
     const int unum = c->init().unum;
     return Entry{-1, unum, std::move(c)};
   }

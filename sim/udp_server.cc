@@ -220,8 +220,9 @@ struct UdpServer::Impl {
     // Then, as rcssserver: the sense_body of the current cycle, and the first (think) only
     // after the before-kick-off pause (its synch loop steps, senses and sleeps 50 ms before
     // it asks; an external client counts sense_body 0).
-    Send(**c,
-         protocol::FormatServerMessage(protocol::ServerMessage(world.SenseBody(*id)), version));
+    for (const protocol::ServerMessage& m : world.TakeMessages(*id)) {
+      Send(**c, protocol::FormatServerMessage(m, version));
+    }
     if (options.synch && !cycle_open) {
       think_at =
           std::max(think_at, Clock::now() + std::chrono::milliseconds(kBeforeKickOffPauseMs));

@@ -161,7 +161,11 @@ absl::StatusOr<int> World::Connect(const std::string& team, bool goalie, int ver
   p.state.pos = Vec2(-3.0 * (count + 1), side == protocol::Side::kLeft ? -37.0 : 37.0);
   Recover(p.state);
   players_.push_back(std::move(p));
-  return static_cast<int>(players_.size() - 1);
+  const int id = static_cast<int>(players_.size() - 1);
+  // rcssserver senses a player the moment it connects: sense_body of the current cycle
+  // (sense_body 0 before kick-off), before any think (facts §7; issue 17).
+  players_.back().outbox.push_back(SenseBody(id));
+  return id;
 }
 
 absl::Status World::Command(int id, const PlayerCommand& cmd) {

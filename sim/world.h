@@ -106,6 +106,7 @@ class World {
 
   // Connects a player. The first team to connect plays left, the second right; at most
   // 11 per team. Errors as the server's: no_more_team, no_more_player_or_goalie...
+  // Its sense_body of the current cycle is queued at once, as the server sends it.
   absl::StatusOr<int> Connect(const std::string& team, bool goalie, int version);
   size_t num_players() const { return players_.size(); }
   const PlayerState& player(int id) const { return players_[id].state; }

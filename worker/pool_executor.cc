@@ -22,10 +22,21 @@ absl::StatusOr<experiment::TrialResult> RunRequest(const mural::v1::ExperimentSp
   }
   const experiment::Scenario scenario = experiment::ScenarioOf(spec, request);
   if (soccer_server.empty()) return RunTrial(spec, request.plans, *mode, scenario);
-  MURAL_ASSIGN_OR_RETURN(std::unique_ptr<arena::SoccerServerProcess> server,
-                         arena::SoccerServerProcess::Start(soccer_server, scenario.seed));
-  MURAL_ASSIGN_OR_RETURN(std::unique_ptr<arena::Field> field, server->Connect(absl::Seconds(10)));
-  return RunTrialOn(*field, spec, request.plans, *mode, scenario);
+  // A server that exits at once or never answers is started again, up to three times: the
+  // free ports it was given may have been taken in the moment between (a long run starts
+  // thousands).
+  absl::Status last;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    MURAL_ASSIGN_OR_RETURN(std::unique_ptr<arena::SoccerServerProcess> server,
+                           arena::SoccerServerProcess::Start(soccer_server, scenario.seed));
+    absl::StatusOr<std::unique_ptr<arena::Field>> field = server->Connect(absl::Seconds(10));
+    if (!field.ok()) {
+      last = field.status();
+      continue;
+    }
+    return RunTrialOn(**field, spec, request.plans, *mode, scenario);
+  }
+  return last;
 }
 
 std::string BackendName(const std::string& soccer_server) {

@@ -1,6 +1,7 @@
 #include "sim/protocol/codec.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -32,6 +33,17 @@ std::optional<int> CheckedInt(double v) {
 void Num(std::string* out, double v) {
   out->push_back(' ');
   AppendNumber(v, out);
+}
+
+// A command's number in the fewest digits that read back as the same double: the server
+// then runs the command the sender computed. With the server's own 6 significant digits
+// (Num) a trial over UDP kicked and placed by a few micrometres other than in-process, and
+// ended a cycle later now and then (issue 17 item 5: Singlepass training index 13).
+void ExactNum(std::string* out, double v) {
+  char buf[32];
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
+  out->push_back(' ');
+  out->append(buf, r.ptr);
 }
 
 std::string NameText(const ObjectName& n, int version) {
@@ -874,7 +886,7 @@ std::string FormatPlayerCommand(const PlayerCommand& c) {
   std::string out;
   auto with = [&](absl::string_view name, std::initializer_list<double> nums) {
     out = absl::StrCat("(", name);
-    for (double v : nums) Num(&out, v);
+    for (double v : nums) ExactNum(&out, v);
     out += ")";
   };
   switch (c.kind) {
@@ -1012,12 +1024,12 @@ std::string FormatTrainerCommand(const TrainerCommand& c) {
     case K::kMovePlayer:
       out = c.kind == K::kMoveBall ? "(move (ball)"
                                    : absl::StrCat("(move (player ", c.team, " ", c.unum, ")");
-      Num(&out, c.x);
-      Num(&out, c.y);
-      if (c.angle || c.vx) Num(&out, c.angle.value_or(0));
+      ExactNum(&out, c.x);
+      ExactNum(&out, c.y);
+      if (c.angle || c.vx) ExactNum(&out, c.angle.value_or(0));
       if (c.vx && c.vy) {
-        Num(&out, *c.vx);
-        Num(&out, *c.vy);
+        ExactNum(&out, *c.vx);
+        ExactNum(&out, *c.vy);
       }
       return out + ")";
   }

@@ -330,6 +330,29 @@ TEST(ParsePlayerCommandsTest, DashWithDirection) {
   EXPECT_EQ(FormatPlayerCommand((*c)[0]), "(dash 100 -90)");
 }
 
+// A client's numbers go out in the fewest digits that read back as the same double, so the
+// server runs the command the agent computed (the server's own 6 significant digits moved
+// kicks and placements by micrometres, and a UDP trial ended a cycle off now and then).
+TEST(ParsePlayerCommandsTest, CommandNumbersReadBackAsTheSameDoubles) {
+  PlayerCommand kick;
+  kick.kind = PlayerCommand::Kind::kKick;
+  kick.a = 33.123456789012345;
+  kick.b = -12.000000000000002;
+  const std::string text = FormatPlayerCommand(kick);
+  EXPECT_EQ(text, "(kick 33.123456789012344 -12.000000000000002)");  // shortest round trip
+  absl::StatusOr<std::vector<PlayerCommand>> back = ParsePlayerCommands(text);
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ((*back)[0].a, kick.a);
+  EXPECT_EQ((*back)[0].b, kick.b);
+  TrainerCommand move;
+  move.kind = TrainerCommand::Kind::kMovePlayer;
+  move.team = "MuRAL";
+  move.unum = 2;
+  move.x = -10.123456789;
+  move.y = 1.0 / 3;
+  EXPECT_EQ(FormatTrainerCommand(move), "(move (player MuRAL 2) -10.123456789 0.3333333333333333)");
+}
+
 TEST(ParsePlayerCommandsTest, ChangeView) {
   absl::StatusOr<std::vector<PlayerCommand>> c = ParsePlayerCommands("(change_view wide low)");
   ASSERT_THAT(c, IsOk());

@@ -393,7 +393,9 @@ std::vector<int> SeesPerCycle(protocol::ViewWidth width, protocol::ViewQuality q
                               int warmup = 6) {
   World world(NoNoise(), 1);
   const int me = *world.Connect("T", false, 15);
+  // The sense_body of the cycle it connected in, and the referee's play_on: not a step's.
   world.Trainer(ChangeMode("play_on"));
+  world.TakeMessages(me);
   world.Trainer(MovePlayer("T", 1, -5, 0, 0));
   world.Trainer(MoveBall(-40, 0));
   EXPECT_TRUE(world.Command(me, ChangeView(width, quality)).ok());

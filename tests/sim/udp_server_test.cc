@@ -362,17 +362,20 @@ TEST(UdpServerTest, SameMessagesAsTheInProcessWorld) {
   world.Trainer(MoveBall(1, 2, 0.5, -0.2));
   world.Trainer(MovePlayer("Ref", 1, -3, 1, 30));
   world.Trainer(ChangeMode("play_on"));
-  // The referee's announcement, which the server sent at once.
+  // The sense_body of connecting and the referee's announcement, which the server sent at
+  // once.
   const std::vector<protocol::ServerMessage> heard = world.TakeMessages(me);
-  ASSERT_EQ(heard.size(), 1u);
-  EXPECT_EQ(protocol::FormatServerMessage(heard[0], 15), "(hear 0 referee play_on)");
+  ASSERT_EQ(heard.size(), 2u);
+  const std::string sense_body_0 = protocol::FormatServerMessage(heard[0], 15);
+  EXPECT_THAT(sense_body_0, StartsWith("(sense_body 0 "));
+  EXPECT_EQ(protocol::FormatServerMessage(heard[1], 15), "(hear 0 referee play_on)");
 
   const std::vector<std::string> script = {
       "(dash 80)", "(turn 20)",   "(dash 100 30)",           "(turn_neck 40)",
       "(dash 60)", "(kick 50 0)", "(change_view wide high)", "(dash 100)"};
   // The sense_body of cycle 0 came after the params; the referee's play_on is heard at
   // once, and the first (think) comes 50 ms after the init, before or after it.
-  ASSERT_TRUE(player.ReceiveStartingWith("(sense_body 0 "));
+  EXPECT_EQ(player.ReceiveStartingWith("(sense_body 0 ").value_or(""), sense_body_0);
   std::vector<std::string> opening = {player.Receive().value_or(""),
                                       player.Receive().value_or("")};
   std::sort(opening.begin(), opening.end());
