@@ -45,11 +45,11 @@ class UdpConnection : public ServerConnection {
       // server its first (think) 50 ms later: until a cycle has ended, the quiet window
       // outlasts that pause, or the sense_body would end a cycle of its own and the
       // player's (done) would answer a think not yet sent.
-      const int quiet = cycles_ > 0 ? kQuietMs : kFirstQuietMs;
+      const int quiet = ended_a_cycle_ ? kQuietMs : kFirstQuietMs;
       absl::StatusOr<std::string> text = ReceiveText(have_body && !synch_ ? quiet : timeout_ms_);
       if (!text.ok()) {
         if (have_body && absl::IsDeadlineExceeded(text.status())) {
-          ++cycles_;
+          ended_a_cycle_ = true;
           return out;
         }
         return text.status();
@@ -58,7 +58,7 @@ class UdpConnection : public ServerConnection {
       if (!m.ok()) continue;  // messages we do not model (e.g. player_type) are skipped
       if (std::holds_alternative<protocol::Think>(*m)) {
         synch_ = true;
-        ++cycles_;
+        ended_a_cycle_ = true;
         return out;
       }
       if (std::holds_alternative<protocol::ServerParamText>(*m)) continue;
@@ -87,8 +87,8 @@ class UdpConnection : public ServerConnection {
 
   std::unique_ptr<UdpSocket> socket_;
   int timeout_ms_;
-  bool synch_ = false;  // a (think) has come, or the server is known to be in synch mode
-  int64_t cycles_ = 0;  // cycles Receive has ended
+  bool synch_ = false;          // a (think) has come, or the server is known to be in synch mode
+  bool ended_a_cycle_ = false;  // Receive has returned a cycle
   protocol::InitReply init_;
 };
 

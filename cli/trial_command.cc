@@ -4,10 +4,11 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "arena/field.h"
-#include "arena/soccer_server.h"
 #include "base/json.h"
+#include "base/status_macros.h"
 #include "plans/parser.h"
 #include "plans/printer.h"
 #include "worker/trial.h"
@@ -107,23 +108,17 @@ int Trial(const TrialFlags& f) {
                                           : experiment::ScenarioSet::kTest;
   const experiment::Scenario scenario = experiment::MakeScenario(e->spec, set, opponents, index);
   worker::TrialResult r;
-  // A server started for this trial, seeded with the scenario's seed; stopped on return.
-  std::unique_ptr<arena::SoccerServerProcess> started;
-  if (f.soccer_server) {
-    absl::StatusOr<std::unique_ptr<arena::SoccerServerProcess>> s =
-        arena::SoccerServerProcess::Start(*f.soccer_server, scenario.seed);
-    if (!s.ok()) {
-      std::cerr << "mural trial: " << s.status().message() << "\n";
-      return kExitFailure;
-    }
-    started = *std::move(s);
-  }
-  if (f.server || started) {
-    absl::StatusOr<std::unique_ptr<arena::Field>> field =
-        started ? started->Connect(absl::Seconds(10))
-                : arena::UdpField(f.server->host, f.server->port);
-    absl::StatusOr<worker::TrialResult> remote =
-        field.ok() ? worker::RunTrialOn(**field, e->spec, plan, mode, scenario) : field.status();
+  if (f.server || f.soccer_server) {
+    auto on_server = [&]() -> absl::StatusOr<worker::TrialResult> {
+      if (f.soccer_server) {  // a server started for this trial, seeded with its scenario's
+        const std::vector<const plans::Plan*> plans(scenario.team.size(), &plan);
+        return worker::RunTrialOnSoccerServer(*f.soccer_server, e->spec, plans, mode, scenario);
+      }
+      MURAL_ASSIGN_OR_RETURN(std::unique_ptr<arena::Field> field,
+                             arena::UdpField(f.server->host, f.server->port));
+      return worker::RunTrialOn(*field, e->spec, plan, mode, scenario);
+    };
+    absl::StatusOr<worker::TrialResult> remote = on_server();
     if (!remote.ok()) {
       std::cerr << "mural trial: " << remote.status().message() << "\n";
       return kExitFailure;

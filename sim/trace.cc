@@ -368,35 +368,36 @@ absl::StatusOr<TraceReport> ReplayTraceTexts(const std::vector<TraceText>& texts
   // scenarios only replaying the cycles its session ran but did not record.
   std::vector<std::optional<ScenarioResult>> results(timeline.size());
   std::vector<std::string> phases;
+  // A phase's replay of the whole timeline, made once and shared by the files.
+  constexpr int kWindows = 3, kCounters = 4;
+  std::vector<std::optional<std::vector<ScenarioResult>>> runs(kWindows * kCounters);
+  auto run_of = [&](int k) -> const std::vector<ScenarioResult>& {
+    if (!runs[k]) {
+      Replayer replayer(k / kCounters, k % kCounters);
+      runs[k].emplace();
+      for (const Scenario& sc : timeline) runs[k]->push_back(replayer.Run(sc));
+    }
+    return *runs[k];
+  };
   for (size_t f = 0; f < texts.size(); ++f) {
-    std::optional<std::vector<ScenarioResult>> chosen;
+    // With no phase agreeing, the first one tried (window 0, counter 0) shows its
+    // differences.
+    int chosen = 0;
     std::string phase = "none agrees";
-    for (int window = 0; window < 3 && !chosen; ++window) {
-      for (int count = 0; count < 4 && !chosen; ++count) {
-        Replayer replayer(window, count);
-        std::vector<ScenarioResult> run;
-        int timing_errors = 0;
-        for (const Scenario& sc : timeline) {
-          run.push_back(replayer.Run(sc));
-          if (sc.file == static_cast<int>(f)) timing_errors += run.back().see_timing_errors;
-        }
-        if (timing_errors == 0 || (window == 2 && count == 3)) {
-          if (timing_errors == 0) phase = absl::StrCat("window ", window, ", counter ", count);
-          chosen = std::move(run);
-        }
+    for (int k = 0; k < kWindows * kCounters; ++k) {
+      int timing_errors = 0;
+      const std::vector<ScenarioResult>& run = run_of(k);
+      for (size_t i = 0; i < timeline.size(); ++i) {
+        if (timeline[i].file == static_cast<int>(f)) timing_errors += run[i].see_timing_errors;
+      }
+      if (timing_errors == 0) {
+        chosen = k;
+        phase = absl::StrCat("window ", k / kCounters, ", counter ", k % kCounters);
+        break;
       }
     }
-    if (!chosen) {  // unreachable: the last pair is always taken
-      return absl::InternalError("trace: no visual phase was tried");
-    }
-    // With no phase agreeing, the report shows the first one's differences.
-    if (phase == "none agrees") {
-      Replayer replayer(0, 0);
-      chosen->clear();
-      for (const Scenario& sc : timeline) chosen->push_back(replayer.Run(sc));
-    }
     for (size_t i = 0; i < timeline.size(); ++i) {
-      if (timeline[i].file == static_cast<int>(f)) results[i] = std::move((*chosen)[i]);
+      if (timeline[i].file == static_cast<int>(f)) results[i] = run_of(chosen)[i];
     }
     phases.push_back(texts.size() == 1 ? phase : absl::StrCat(texts[f].name, ": ", phase));
   }

@@ -6,8 +6,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
-#include "arena/soccer_server.h"
-#include "base/status_macros.h"
 #include "worker/trial.h"
 
 namespace mural::worker {
@@ -22,21 +20,7 @@ absl::StatusOr<experiment::TrialResult> RunRequest(const mural::v1::ExperimentSp
   }
   const experiment::Scenario scenario = experiment::ScenarioOf(spec, request);
   if (soccer_server.empty()) return RunTrial(spec, request.plans, *mode, scenario);
-  // A server that exits at once or never answers is started again, up to three times: the
-  // free ports it was given may have been taken in the moment between (a long run starts
-  // thousands).
-  absl::Status last;
-  for (int attempt = 0; attempt < 3; ++attempt) {
-    MURAL_ASSIGN_OR_RETURN(std::unique_ptr<arena::SoccerServerProcess> server,
-                           arena::SoccerServerProcess::Start(soccer_server, scenario.seed));
-    absl::StatusOr<std::unique_ptr<arena::Field>> field = server->Connect(absl::Seconds(10));
-    if (!field.ok()) {
-      last = field.status();
-      continue;
-    }
-    return RunTrialOn(**field, spec, request.plans, *mode, scenario);
-  }
-  return last;
+  return RunTrialOnSoccerServer(soccer_server, spec, request.plans, *mode, scenario);
 }
 
 std::string BackendName(const std::string& soccer_server) {

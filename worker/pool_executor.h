@@ -53,11 +53,9 @@ class PoolExecutor : public experiment::Executor {
 };
 
 // One request as a trial: its scenario (training set for training, test set otherwise) and
-// the mode of its phase. In-process, or with `soccer_server` a command line
-// (arena::SoccerServerProcess: `{port}` required, `{seed}` the scenario's seed) on a
-// Soccer Server started for the trial over UDP, stopped when it ends.
-// Errors: RunTrial's (RunTrialOn's), a request of no known phase, a server that cannot be
-// started or does not answer.
+// the mode of its phase. In-process, or with `soccer_server` a command line on a Soccer
+// Server started for the trial (RunTrialOnSoccerServer).
+// Errors: RunTrial's (RunTrialOnSoccerServer's), and a request of no known phase.
 absl::StatusOr<experiment::TrialResult> RunRequest(const mural::v1::ExperimentSpec& spec,
                                                    const experiment::TrialRequest& request,
                                                    const std::string& soccer_server = "");

@@ -8,6 +8,7 @@
 #include "agent/skills/agenda.h"
 #include "agent/skills/opponent_behaviour.h"
 #include "agent/world/angles.h"
+#include "arena/soccer_server.h"
 #include "base/status_macros.h"
 #include "sim/game_log.h"
 
@@ -320,6 +321,25 @@ absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const mural::v1::Exp
   MURAL_RETURN_IF_ERROR(trial.CloseLog());
   trial.CollectAgents(&result);
   return result;
+}
+
+absl::StatusOr<TrialResult> RunTrialOnSoccerServer(const std::string& command,
+                                                   const mural::v1::ExperimentSpec& spec,
+                                                   const std::vector<const plans::Plan*>& plans,
+                                                   agent::Mode mode,
+                                                   const experiment::Scenario& scenario) {
+  absl::Status last;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    MURAL_ASSIGN_OR_RETURN(std::unique_ptr<arena::SoccerServerProcess> server,
+                           arena::SoccerServerProcess::Start(command, scenario.seed));
+    absl::StatusOr<std::unique_ptr<arena::Field>> field = server->Connect(absl::Seconds(10));
+    if (!field.ok()) {
+      last = field.status();
+      continue;
+    }
+    return RunTrialOn(**field, spec, plans, mode, scenario);
+  }
+  return last;
 }
 
 }  // namespace mural::worker

@@ -55,6 +55,16 @@ absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const mural::v1::Exp
                                        agent::Mode mode, const experiment::Scenario& scenario,
                                        const std::string& log_path = "");
 
+// The same trial over UDP on a Soccer Server started for it from `command`
+// (arena::SoccerServerProcess: `{port}` required, `{seed}` the scenario's seed), stopped when
+// it ends. A server that exits at once or never answers is started again, up to three times:
+// the free ports it was given may have been taken in the moment between.
+absl::StatusOr<TrialResult> RunTrialOnSoccerServer(const std::string& command,
+                                                   const mural::v1::ExperimentSpec& spec,
+                                                   const std::vector<const plans::Plan*>& plans,
+                                                   agent::Mode mode,
+                                                   const experiment::Scenario& scenario);
+
 // The agents' mode in a phase of an experiment; nullopt for PHASE_UNSPECIFIED and for
 // numbers no phase has (a task from another version). Names: experiment::PhaseName.
 std::optional<agent::Mode> ModeFor(experiment::Phase phase);

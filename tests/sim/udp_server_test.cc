@@ -376,8 +376,7 @@ TEST(UdpServerTest, SameMessagesAsTheInProcessWorld) {
   // The sense_body of cycle 0 came after the params; the referee's play_on is heard at
   // once, and the first (think) comes 50 ms after the init, before or after it.
   EXPECT_EQ(player.ReceiveStartingWith("(sense_body 0 ").value_or(""), sense_body_0);
-  std::vector<std::string> opening = {player.Receive().value_or(""),
-                                      player.Receive().value_or("")};
+  std::vector<std::string> opening = {player.Receive().value_or(""), player.Receive().value_or("")};
   std::sort(opening.begin(), opening.end());
   EXPECT_THAT(opening, ElementsAre("(hear 0 referee play_on)", "(think)"));
   for (const std::string& cmd : script) {

@@ -83,9 +83,9 @@ TEST_P(PlanTrialsTest, TrainingSucceedsAndKeepsCasesForTheCriticalRoles) {
       }
     }
     EXPECT_EQ(roles.size(), r.agents.size()) << "every agent took a role of its own";
-    // Only critical roles keep cases. A trial may keep fewer: when a step's postcondition
-    // already holds as it begins (Centerpass: B has the ball when A's dribble ends beside
-    // it, training trial 8 in the clang build), that step succeeds with no action to keep.
+    // Only critical roles keep cases. A trial may keep fewer: a role's step can succeed with
+    // no action to keep (Centerpass training trial 8 in the clang build: A's step 2
+    // succeeded and A kept no case for it).
     for (const auto& k : kept) {
       EXPECT_TRUE(GetParam().critical.count(k))
           << "trial " << i << ": step " << k.first << " " << k.second;

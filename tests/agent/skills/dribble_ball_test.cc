@@ -36,9 +36,9 @@ TEST(DribbleBallTest, TheKickReachesTheWaypointAtTheEndSpeed) {
 // The end speed reaches the kicks: the same ten dribbles take other cycle counts when the
 // ball reaches the waypoint rolling at 0.5 than when it stops there, and both end within
 // tolerance. Rolling used to be the sooner one (13-22 cycles against 31-39), until the
-// simulator sent one see of each cycle after the think, as the server does: the player
-// then traps a ball rolling at 0.5 on the first try in only half of these seeds (14-17
-// cycles), and chases it in the others (56-66), so over the ten it is not sooner.
+// simulator sent one see of each cycle after the think, as the server does: rolling now
+// takes 14-17 cycles in half of these seeds and 56-66 in the others, so over the ten it is
+// not sooner.
 TEST(DribbleBallTest, TheEndSpeedChangesTheDribbleAndBothEndWithinTolerance) {
   int stop_cycles = 0, rolling_cycles = 0, stop_ok = 0, rolling_ok = 0, differ = 0;
   for (uint64_t s = 1; s <= 10; ++s) {
