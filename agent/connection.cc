@@ -2,6 +2,7 @@
 
 #include <variant>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "agent/udp_socket.h"
 #include "base/status_macros.h"
@@ -12,8 +13,11 @@ namespace {
 
 class UdpConnection : public ServerConnection {
  public:
-  UdpConnection(std::unique_ptr<UdpSocket> socket, int timeout_ms, bool synch)
-      : socket_(std::move(socket)), timeout_ms_(timeout_ms), synch_(synch) {}
+  UdpConnection(std::unique_ptr<UdpSocket> socket, int timeout_ms, ServerTiming timing)
+      : socket_(std::move(socket)),
+        timeout_ms_(timeout_ms),
+        synch_(timing == ServerTiming::kSynch),
+        real_time_(timing == ServerTiming::kRealTime) {}
   ~UdpConnection() override {
     (void)socket_->Send("(bye)");  // best effort: the server forgets us either way
   }
@@ -32,7 +36,41 @@ class UdpConnection : public ServerConnection {
     return absl::OkStatus();
   }
 
+  // Appendix C: narrow and low view (a see every visual tick) until a cycle of 3 sees is
+  // followed by one of 2; the first see after that comes at 0 ms of its cycle, and there
+  // the view goes back to normal and high (a see every 4 ticks: 0 ms, then 50 ms of the
+  // next cycle, then none). What comes meanwhile is dropped.
+  absl::Status Synchronize() {
+    MURAL_RETURN_IF_ERROR(SendText("(change_view narrow low)"));
+    int sees = -1;  // in the cycle being counted; -1 until a sense_body starts one
+    int last = -1;  // in the cycle before it
+    bool armed = false;
+    for (int messages = 0; messages < kSynchronizeMessages; ++messages) {
+      MURAL_ASSIGN_OR_RETURN(const std::string text, ReceiveText(timeout_ms_));
+      absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(text);
+      if (!m.ok()) continue;
+      if (std::holds_alternative<protocol::ServerParamText>(*m)) Keep(*m);
+      if (std::holds_alternative<protocol::SenseBody>(*m)) {
+        armed = last == 3 && sees == 2;
+        last = sees;
+        sees = 0;
+      } else if (std::holds_alternative<protocol::See>(*m) && sees >= 0) {
+        if (armed) {
+          MURAL_RETURN_IF_ERROR(SendText("(change_view normal high)"));
+          synchronized_ = true;
+          cycle_ = 0;
+          return absl::OkStatus();
+        }
+        ++sees;
+      }
+    }
+    return absl::UnavailableError(
+        "no see schedule of 3, 3 and 2 per cycle in narrow and low view: not a real-time "
+        "Soccer Server, or it sends see in synch_see mode");
+  }
+
   absl::StatusOr<std::vector<protocol::ServerMessage>> Receive() override {
+    if (real_time_) return ReceiveRealTime();
     std::vector<protocol::ServerMessage> out;
     bool have_body = false;
     while (true) {
@@ -61,7 +99,7 @@ class UdpConnection : public ServerConnection {
         ended_a_cycle_ = true;
         return out;
       }
-      if (std::holds_alternative<protocol::ServerParamText>(*m)) continue;
+      if (std::holds_alternative<protocol::ServerParamText>(*m)) Keep(*m);
       have_body |= std::holds_alternative<protocol::SenseBody>(*m);
       out.push_back(*std::move(m));
     }
@@ -69,14 +107,91 @@ class UdpConnection : public ServerConnection {
 
   absl::Status Send(const std::vector<protocol::PlayerCommand>& commands) override {
     std::string text;
-    for (const protocol::PlayerCommand& c : commands) text += protocol::FormatPlayerCommand(c);
-    text += "(done)";
-    return SendText(text);
+    for (const protocol::PlayerCommand& c : commands) {
+      text += protocol::FormatPlayerCommand(c);
+      if (c.kind == protocol::PlayerCommand::Kind::kChangeView) synchronized_ = false;
+    }
+    if (!real_time_) return SendText(text + "(done)");
+    if (text.empty()) return absl::OkStatus();
+    MURAL_RETURN_IF_ERROR(SendText(text));
+    // Did the next cycle's sense_body come before these commands went? Then they answer a
+    // cycle that is over: the cycle was missed. What was read is the next Receive's.
+    const int before = bodies_waiting_;
+    Drain();
+    if (before == 0 && bodies_waiting_ > 0) ++missed_;
+    return absl::OkStatus();
   }
 
   const protocol::InitReply& init() const override { return init_; }
+  int64_t missed_cycles() const override { return missed_; }
+  const std::vector<protocol::ServerMessage>& server_params() const override { return params_; }
+
+  void DropPending() override {
+    if (!real_time_) return;
+    Drain();  // counts the sense_bodies, so the see schedule stays known
+    waiting_.clear();
+    bodies_waiting_ = 0;
+  }
 
  private:
+  // Real time: the messages since the last Receive, up to and including the newest
+  // sense_body, and in a cycle whose see comes at 0 ms that see too.
+  absl::StatusOr<std::vector<protocol::ServerMessage>> ReceiveRealTime() {
+    Drain();
+    while (bodies_waiting_ == 0) {
+      MURAL_ASSIGN_OR_RETURN(const std::string text, ReceiveText(timeout_ms_));
+      Take(text);
+    }
+    if (synchronized_ && cycle_ % 3 == 0 &&
+        !std::holds_alternative<protocol::See>(waiting_.back())) {
+      // The see of this cycle leaves the server in the same tick as its sense_body.
+      absl::StatusOr<std::string> text = ReceiveText(kEarlySeeMs);
+      if (text.ok()) Take(*text);
+      // No see: the schedule is lost (a view changed, datagrams dropped); stop waiting.
+      if (!text.ok() || !std::holds_alternative<protocol::See>(waiting_.back())) {
+        synchronized_ = false;
+      }
+    }
+    missed_ += bodies_waiting_ - 1;
+    bodies_waiting_ = 0;
+    std::vector<protocol::ServerMessage> out;
+    out.swap(waiting_);
+    return out;
+  }
+
+  // The server's parameter messages, for server_params(); a change_player_type is news
+  // of the moment, not a parameter.
+  void Keep(const protocol::ServerMessage& m) {
+    if (!absl::StartsWith(std::get<protocol::ServerParamText>(m).text, "(change_player_type")) {
+      params_.push_back(m);
+    }
+  }
+
+  // Reads every datagram already waiting, without blocking.
+  void Drain() {
+    while (true) {
+      absl::StatusOr<std::string> text = ReceiveText(0);
+      if (!text.ok()) return;
+      Take(*text);
+    }
+  }
+
+  void Take(const std::string& text) {
+    absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(text);
+    if (!m.ok()) return;
+    if (std::holds_alternative<protocol::ServerParamText>(*m)) Keep(*m);
+    if (std::holds_alternative<protocol::SenseBody>(*m)) {
+      ++bodies_waiting_;
+      ++cycle_;
+    }
+    waiting_.push_back(*std::move(m));
+  }
+
+  // Messages Synchronize reads at most: about seven cycles of sense_body and 3 sees.
+  static constexpr int kSynchronizeMessages = 64;
+  // How long Receive waits for a see due at 0 ms after its sense_body.
+  static constexpr int kEarlySeeMs = 20;
+
   // In real time, a cycle's messages are over after this long without another.
   static constexpr int kQuietMs = 20;
   // The first cycle's: longer than a synch server's 50 ms before-kick-off pause.
@@ -90,6 +205,14 @@ class UdpConnection : public ServerConnection {
   bool synch_ = false;          // a (think) has come, or the server is known to be in synch mode
   bool ended_a_cycle_ = false;  // Receive has returned a cycle
   protocol::InitReply init_;
+  // Real time.
+  const bool real_time_;
+  bool synchronized_ = false;                     // the see schedule of Appendix C holds
+  int64_t cycle_ = 0;                             // sense_bodies since the view went back to normal
+  std::vector<protocol::ServerMessage> waiting_;  // read, not yet returned
+  int bodies_waiting_ = 0;                        // sense_bodies among them
+  int64_t missed_ = 0;
+  std::vector<protocol::ServerMessage> params_;
 };
 
 }  // namespace
@@ -97,12 +220,13 @@ class UdpConnection : public ServerConnection {
 absl::StatusOr<std::unique_ptr<ServerConnection>> ConnectUdp(const std::string& host, int port,
                                                              const std::string& team, bool goalie,
                                                              int version, int timeout_ms,
-                                                             bool synch_mode) {
+                                                             ServerTiming timing) {
   MURAL_ASSIGN_OR_RETURN(std::unique_ptr<UdpSocket> socket, UdpSocket::Open(host, port));
-  auto conn = std::make_unique<UdpConnection>(std::move(socket), timeout_ms, synch_mode);
+  auto conn = std::make_unique<UdpConnection>(std::move(socket), timeout_ms, timing);
   const std::string init =
       absl::StrCat("(init ", team, " (version ", version, ")", goalie ? " (goalie)" : "", ")");
   MURAL_RETURN_IF_ERROR(conn->Handshake(init));
+  if (timing == ServerTiming::kRealTime) MURAL_RETURN_IF_ERROR(conn->Synchronize());
   return std::unique_ptr<ServerConnection>(std::move(conn));
 }
 

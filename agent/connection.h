@@ -6,6 +6,7 @@
 #ifndef MURAL_AGENT_CONNECTION_H_
 #define MURAL_AGENT_CONNECTION_H_
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,10 +20,9 @@ class ServerConnection {
  public:
   virtual ~ServerConnection() = default;
 
-  // The messages of the next cycle (sense_body, see, hear, ...). Over UDP this blocks
-  // until the server's (think) in synch mode, or in real time until the cycle's
-  // sense_body has come and 20 ms pass without another message; in-process it returns
-  // what the world queued.
+  // The messages of the next cycle (sense_body, see, hear, parameter messages, ...). Over UDP this
+  // blocks until the server's (think) in synch mode, or in real time until the cycle's sense_body
+  // has come and 20 ms pass without another message; in-process it returns what the world queued.
   virtual absl::StatusOr<std::vector<protocol::ServerMessage>> Receive() = 0;
 
   // This cycle's commands; over UDP in synch mode followed by (done).
@@ -30,17 +30,47 @@ class ServerConnection {
 
   // The init reply (side, uniform number, play mode) received on connecting.
   virtual const protocol::InitReply& init() const = 0;
+
+  // The parameter messages the server sent after init (server_param, player_param, the
+  // player_type lines), kept for world models made later: Receive passes them on once, as
+  // they come. Empty in-process, where a player gets its type's player_type just before
+  // the change_player_type that gives it.
+  virtual const std::vector<protocol::ServerMessage>& server_params() const {
+    static const std::vector<protocol::ServerMessage> kNone;
+    return kNone;
+  }
+
+  // Real time: the cycles this player did not act in. A cycle is missed when its sense_body
+  // was still unread as the next one came (Receive returned both), or when the commands
+  // answering it went out after the next sense_body had come. Always 0 in synch mode and
+  // in-process, where the server waits for every player.
+  virtual int64_t missed_cycles() const { return 0; }
+
+  // Real time: drops every message already waiting (an idle player's backlog), so that the
+  // next Receive starts with the cycle to come. Nothing to do elsewhere.
+  virtual void DropPending() {}
 };
 
+// How a server's cycles end. kSynch: with (think), once every player said (done). kRealTime:
+// every simulator_step, whatever the players do; the player then synchronizes with the
+// server's visual clock (Appendix C of the dissertation; connection.cc). kLearn: unknown;
+// a (think) says synch mode, and until one comes a quiet line ends a cycle.
+enum class ServerTiming { kLearn, kSynch, kRealTime };
+
 // A player over UDP: sends (init TEAM (version V) [(goalie)]) to host:port, keeps the
-// dedicated port the server answers from. `timeout_ms` bounds every wait. `synch_mode`: the
-// server is known to run in synch mode, so only (think) ends a cycle from the first on;
-// otherwise that is learnt from the first (think), and until then a quiet line ends one.
-absl::StatusOr<std::unique_ptr<ServerConnection>> ConnectUdp(const std::string& host, int port,
-                                                             const std::string& team, bool goalie,
-                                                             int version = 15,
-                                                             int timeout_ms = 5000,
-                                                             bool synch_mode = false);
+// dedicated port the server answers from. `timeout_ms` bounds every wait.
+//
+// With kRealTime the connection first synchronizes with the server's visual clock, as
+// Appendix C describes (Tom Howard's procedure): in narrow and low view a see comes every
+// 37.5 ms tick, 3, 3 and 2 to a cycle; at the first see after a cycle of 2 the view goes
+// back to normal and high, and from then on sees come at 0 ms of one cycle and 50 ms of the
+// next, none in the third. That takes up to about seven cycles, whose messages are dropped.
+// Receive then returns as soon as a cycle's sense_body has come, and in the cycles whose see
+// comes at 0 ms, with that see; the see at 50 ms is in the next cycle's messages. A
+// change_view the agent sends ends the schedule (Receive no longer waits for a see).
+absl::StatusOr<std::unique_ptr<ServerConnection>> ConnectUdp(
+    const std::string& host, int port, const std::string& team, bool goalie, int version = 15,
+    int timeout_ms = 5000, ServerTiming timing = ServerTiming::kLearn);
 
 }  // namespace mural::agent
 

@@ -4,6 +4,7 @@
 #include <variant>
 #include <vector>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "agent/udp_socket.h"
 #include "base/status_macros.h"
@@ -23,6 +24,32 @@ absl::StatusOr<std::unique_ptr<TrainerClient>> TrainerClient::Connect(const std:
     MURAL_ASSIGN_OR_RETURN(const std::string text, t->ReceiveText());
     if (text == "(init ok)") break;
     if (text.rfind("(error", 0) == 0) return absl::FailedPreconditionError(text);
+  }
+  // The server_param that follows says how the server's cycles end (rcssserver's always
+  // lists synch_mode; one without it is taken to be in synch mode, as before we asked).
+  while (true) {
+    MURAL_ASSIGN_OR_RETURN(const std::string text, t->ReceiveText());
+    if (text.rfind("(server_param ", 0) != 0) continue;
+    const size_t at = text.find("(synch_mode ");
+    if (at != std::string::npos) {
+      const absl::string_view value =
+          absl::string_view(text).substr(at + 12, text.find(')', at) - at - 12);
+      t->synch_mode_ = value == "1" || value == "true";
+    }
+    break;
+  }
+  // player_param comes next, with the number of player types; a server that sends none
+  // leaves the next reply to the first command's Send, which skips parameters anyway.
+  absl::StatusOr<std::string> text = t->socket_->Receive(t->timeout_ms_);
+  if (text.ok() && text->rfind("(player_param ", 0) == 0) {
+    const size_t at = text->find("(player_types ");
+    int n = 0;
+    if (at != std::string::npos &&
+        absl::SimpleAtoi(absl::string_view(*text).substr(at + 14, text->find(')', at) - at - 14),
+                         &n) &&
+        n >= 1) {
+      t->player_types_ = n;
+    }
   }
   return t;
 }

@@ -22,11 +22,18 @@ namespace mural::agent {
 
 class TrainerClient {
  public:
-  // Sends (init (version V)) to the trainer port and waits for (init ok).
+  // Sends (init (version V)) to the trainer port and waits for (init ok) and the
+  // server_param after it.
   static absl::StatusOr<std::unique_ptr<TrainerClient>> Connect(const std::string& host, int port,
                                                                 int version = 15,
                                                                 int timeout_ms = 5000);
   ~TrainerClient();
+
+  // Whether the server runs in synch mode, from the server_param it sent on connecting
+  // (true when that does not say).
+  bool synch_mode() const { return synch_mode_; }
+  // The server's number of player types, from its player_param (1 when that does not say).
+  int player_types() const { return player_types_; }
 
   // Sends trainer commands (text, checked by our codec first) and returns the reply to the
   // last one, matched to its command: `(ok move)` answers move, `(ok look ...)` look; a
@@ -56,6 +63,8 @@ class TrainerClient {
 
   std::unique_ptr<UdpSocket> socket_;  // to the trainer port, then the port that answered
   int timeout_ms_;
+  bool synch_mode_ = true;
+  int player_types_ = 1;
 };
 
 }  // namespace mural::agent

@@ -3,7 +3,7 @@
 # trials -> mural_arena. Uses the agents and the simulator; the agent tests and `mural bench
 # skills` link it without the worker.
 mural_cc_library(NAME arena
-  SRCS in_process_connection.cc field.cc skill_arena.cc soccer_server.cc
+  SRCS in_process_connection.cc field.cc skill_arena.cc soccer_server.cc realtime_bench.cc
   PUBLIC_DEPS mural::agent mural::sim absl::status absl::statusor
-  DEPS mural::base absl::strings absl::time
+  DEPS mural::base absl::strings absl::time Threads::Threads
 )

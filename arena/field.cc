@@ -101,6 +101,10 @@ class InProcess : public PooledField {
   absl::Status MoveBall(const Vec2& pos, const Vec2& vel) override {
     return StatusOfReply(world_.Trainer(sim::MoveBall(pos.x(), pos.y(), vel.x(), vel.y())));
   }
+  absl::Status ChangePlayerType(const std::string& team, int unum, int type) override {
+    return StatusOfReply(world_.Trainer(sim::ChangePlayerType(team, unum, type)));
+  }
+  int player_types() const override { return static_cast<int>(world_.player_types().size()); }
   absl::Status PlayOn() override {
     return StatusOfReply(world_.Trainer(sim::ChangeMode("play_on")));
   }
@@ -138,7 +142,12 @@ class InProcess : public PooledField {
 class Udp : public PooledField {
  public:
   Udp(std::string host, int port, std::unique_ptr<agent::TrainerClient> trainer)
-      : host_(std::move(host)), port_(port), trainer_(std::move(trainer)) {}
+      : host_(std::move(host)),
+        port_(port),
+        trainer_(std::move(trainer)),
+        real_time_(!trainer_->synch_mode()) {}
+
+  bool real_time() const override { return real_time_; }
 
   absl::Status MovePlayer(const std::string& team, int unum, const Vec2& pos,
                           double body_deg) override {
@@ -147,11 +156,23 @@ class Udp : public PooledField {
   absl::Status MoveBall(const Vec2& pos, const Vec2& vel) override {
     return trainer_->MoveBall(pos.x(), pos.y(), vel.x(), vel.y());
   }
+  absl::Status ChangePlayerType(const std::string& team, int unum, int type) override {
+    return trainer_->Send(absl::StrCat("(change_player_type ", team, " ", unum, " ", type, ")"))
+        .status();
+  }
+  int player_types() const override { return trainer_->player_types(); }
   absl::Status PlayOn() override {
     MURAL_RETURN_IF_ERROR(trainer_->Recover());
     return trainer_->ChangeMode("play_on");
   }
   absl::Status FinishCycle(const std::vector<agent::ServerConnection*>& active) override {
+    if (real_time_) {
+      // The server's clock runs on; idle players only drop what came for them.
+      return ForEachIdle(active, [](const Entry& e) {
+        e.connection->DropPending();
+        return absl::OkStatus();
+      });
+    }
     // Synch mode waits for every connected player: idle ones read their cycle and answer.
     // What an idle player hears does not matter; that it answers does.
     return ForEachIdle(active, [](const Entry& e) {
@@ -178,7 +199,8 @@ class Udp : public PooledField {
   absl::StatusOr<Entry> Connect(const std::string& team) override {
     MURAL_ASSIGN_OR_RETURN(std::unique_ptr<agent::ServerConnection> c,
                            agent::ConnectUdp(host_, port_, team, false, 15, 5000,
-                                             /*synch_mode=*/true));
+                                             real_time_ ? agent::ServerTiming::kRealTime
+                                                        : agent::ServerTiming::kSynch));
     const int unum = c->init().unum;
     return Entry{-1, unum, std::move(c)};
   }
@@ -186,6 +208,7 @@ class Udp : public PooledField {
   std::string host_;
   int port_;
   std::unique_ptr<agent::TrainerClient> trainer_;
+  const bool real_time_;  // the server said synch_mode 0
 };
 
 }  // namespace

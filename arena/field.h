@@ -1,6 +1,6 @@
 // Where skill trials are played: our simulator in-process, or any Soccer-Server-compatible
-// server over UDP in synch mode (players on its player port, the trainer on port + 1 for
-// placing objects and reading the ground truth with look).
+// server over UDP, in synch mode or real time (players on its player port, the trainer on port + 1
+// for placing objects and reading the ground truth with look).
 //
 // A field keeps a pool of connected players per team and hands them to trials; between
 // trials they are parked off the pitch (a real server cannot disconnect players, and a
@@ -49,6 +49,10 @@ class Field {
   virtual absl::Status MovePlayer(const std::string& team, int unum, const Vec2& pos,
                                   double body_deg) = 0;
   virtual absl::Status MoveBall(const Vec2& pos, const Vec2& vel) = 0;
+  // The trainer's substitution: the player gets player type `type` (0 the default; the
+  // server has player_types() of them) and fresh stamina.
+  virtual absl::Status ChangePlayerType(const std::string& team, int unum, int type) = 0;
+  virtual int player_types() const = 0;
   virtual absl::Status PlayOn() = 0;
   // Moves every pooled player off the pitch (start of a trial).
   virtual absl::Status ParkAll() = 0;
@@ -58,6 +62,11 @@ class Field {
   virtual absl::Status FinishCycle(const std::vector<agent::ServerConnection*>& active) = 0;
   virtual absl::StatusOr<Truth> Look() = 0;
 
+  // A remote server whose clock runs in real time (its server_param said synch_mode 0):
+  // its players act each on its own thread, and FinishCycle only drops idle players'
+  // messages. False for synch mode and in-process.
+  virtual bool real_time() const { return false; }
+
   // The in-process world, or nullptr for a remote server.
   virtual sim::World* world() { return nullptr; }
 };
@@ -66,7 +75,8 @@ class Field {
 std::unique_ptr<Field> InProcessField(uint64_t seed,
                                       const sim::ServerParams& params = sim::ServerParams());
 
-// A remote server: players at host:port, trainer at host:port+1, synch mode expected.
+// A remote server: players at host:port, trainer at host:port+1, in synch mode or in real
+// time as its server_param says.
 absl::StatusOr<std::unique_ptr<Field>> UdpField(const std::string& host, int port);
 
 }  // namespace mural::arena

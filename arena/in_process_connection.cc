@@ -1,6 +1,15 @@
 #include "arena/in_process_connection.h"
 
+#include <cstddef>
+#include <string>
+#include <variant>
+
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/strip.h"
 #include "base/status_macros.h"
+
 namespace mural::arena {
 namespace {
 
@@ -14,7 +23,25 @@ class InProcessConnection : public agent::ServerConnection {
   }
 
   absl::StatusOr<std::vector<protocol::ServerMessage>> Receive() override {
-    return world_->TakeMessages(id_);
+    std::vector<protocol::ServerMessage> messages = world_->TakeMessages(id_);
+    // A server sends every player_type message once, after init; the in-process player
+    // gets its own type's just before the change that gives it that type, so that
+    // trials pay for no types they do not use.
+    const std::string self = absl::StrCat("(change_player_type ", init_.unum, " ");
+    for (size_t i = 0; i < messages.size(); ++i) {
+      const auto* p = std::get_if<protocol::ServerParamText>(&messages[i]);
+      if (!p || !absl::StartsWith(p->text, self)) continue;
+      int type = 0;
+      if (!absl::SimpleAtoi(absl::StripSuffix(p->text.substr(self.size()), ")"), &type) ||
+          type < 0 || type >= static_cast<int>(world_->player_types().size())) {
+        continue;
+      }
+      messages.insert(messages.begin() + static_cast<std::ptrdiff_t>(i),
+                      protocol::ServerMessage(protocol::ServerParamText{
+                          sim::PlayerTypeText(world_->player_types()[type], world_->params())}));
+      ++i;
+    }
+    return messages;
   }
 
   absl::Status Send(const std::vector<protocol::PlayerCommand>& commands) override {

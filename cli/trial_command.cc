@@ -78,6 +78,7 @@ void PrintJson(const mural::v1::ExperimentSpec& spec, const experiment::Scenario
   root.Add("success", Json::Bool(r.success))
       .Add("mode", Json::String(experiment::PhaseName(phase)))
       .Add("cycles", Json::Number(r.cycles))
+      .Add("missed_cycles", Json::Number(r.missed_cycles))
       // The in-process world's seed: `mural sim serve --synch --seed` with it plays the
       // same noise over UDP.
       .Add("scenario_seed", Json::String(std::to_string(scenario.seed)))
@@ -147,7 +148,9 @@ int Trial(const TrialFlags& f) {
   } else {
     std::cout << "trial " << e->spec.name() << " " << experiment::PhaseName(phase) << ", "
               << opponents << " opponents, index " << index << ": "
-              << (r.success ? "success" : "failure") << " in " << r.cycles << " cycles\n";
+              << (r.success ? "success" : "failure") << " in " << r.cycles << " cycles";
+    if (f.server || f.soccer_server) std::cout << ", " << r.missed_cycles << " missed";
+    std::cout << "\n";
     // Per spec role (the agents come in the spec's team order): what its player bound, how
     // it ended, and for a failure the step and why.
     for (size_t i = 0; i < r.agents.size(); ++i) {
@@ -186,8 +189,9 @@ void AddTrialCommand(CLI::App& root) {
       ->type_name("FILE");
   CLI::Option* log = trial.add_option("--log", f->log, "write an rcg game log")->type_name("FILE");
   AddServerFlag(trial, f->server,
-                "play over UDP on a Soccer Server in synch mode (players on PORT, trainer on "
-                "PORT+1); not with --log, which needs the in-process simulator")
+                "play over UDP on a Soccer Server (players on PORT, trainer on PORT+1), in "
+                "synch mode or in real time as its server_param says; not with --log, which "
+                "needs the in-process simulator")
       ->excludes(log);
   trial
       .add_option("--soccer-server", f->soccer_server,

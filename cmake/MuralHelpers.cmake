@@ -46,8 +46,11 @@ function(mural_cc_binary)
 endfunction()
 
 include(GoogleTest)
+# SERIAL: the suite's tests run alone (RUN_SERIAL), for those whose subject is timing that
+# other tests' load would change (a real-time server's clock, players joining within a
+# synch server's 50 ms pause).
 function(mural_cc_test)
-  cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "NAME" "SRCS;DEPS;LABELS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SRCS})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gmock GTest::gtest_main)
   mural_link_tsan(${ARG_NAME})
@@ -65,10 +68,14 @@ function(mural_cc_test)
   # TEST_TMPDIR (gtest's TempDir()): one directory per build tree, so the release, asan and
   # tsan builds, or two clones, never share a test's files.
   file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/test-tmp")
+  set(serial "")
+  if(ARG_SERIAL)
+    set(serial " RUN_SERIAL TRUE")
+  endif()
   file(WRITE "${labels_file}"
     "if(${ARG_NAME}_TESTS)\n"
     "  set_tests_properties(\${${ARG_NAME}_TESTS} PROPERTIES LABELS \"${ARG_LABELS}\"\n"
-    "    ENVIRONMENT \"TEST_TMPDIR=${CMAKE_BINARY_DIR}/test-tmp\")\n"
+    "    ENVIRONMENT \"TEST_TMPDIR=${CMAKE_BINARY_DIR}/test-tmp\"${serial})\n"
     "endif()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
   # The sanitizer builds build what the concurrency tests need (tests/CMakeLists.txt).

@@ -164,6 +164,10 @@ absl::Status ValidateSpec(const mural::v1::ExperimentSpec& spec, const plans::Pl
   if (spec.refine_rounds() < 0 || spec.refine_rounds() > 10) {
     error("refine_rounds must be in 0..10");
   }
+  if (!mural::v1::PlayerTypes_IsValid(spec.player_types())) {
+    error(absl::StrCat("player_types ", spec.player_types(),
+                       " is neither DEFAULT nor HETEROGENEOUS"));
+  }
   if (spec.generalize_grid() < 0) {
     error("generalize_grid must be 0 (off) or a positive number of metres");
   }

@@ -91,6 +91,7 @@ mural::v1::TrialResult ToProto(const TrialResult& r) {
   mural::v1::TrialResult out;
   out.set_success(r.success);
   out.set_cycles(r.cycles);
+  out.set_missed_cycles(r.missed_cycles);
   for (const AgentResult& a : r.agents) *out.add_agents() = ToProto(a);
   return out;
 }
@@ -125,6 +126,9 @@ absl::StatusOr<TrialResult> FromProto(const mural::v1::TrialResult& in) {
   r.success = in.success();
   r.cycles = in.cycles();
   if (r.cycles < 0) return absl::InvalidArgumentError("a trial's cycles are negative");
+  r.missed_cycles = in.missed_cycles();
+  if (r.missed_cycles < 0)
+    return absl::InvalidArgumentError("a trial's missed cycles are negative");
   for (const mural::v1::AgentResult& pa : in.agents()) {
     MURAL_ASSIGN_OR_RETURN(AgentResult a, FromProto(pa));
     r.agents.push_back(std::move(a));

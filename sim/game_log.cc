@@ -346,10 +346,11 @@ std::string FormatServerParamLine(const ServerParams& params) {
   return line;
 }
 
-std::string FormatPlayerParamLine(uint64_t random_seed) {
+std::string FormatPlayerParamLine(uint64_t random_seed, int player_types) {
   // rcssserver's 29 player parameters in its (alphabetical) order, with our values where
-  // they differ from its defaults: one player type, the default (World has no heterogeneous
-  // players), so no substitutions and the default type may repeat, as our server tells its
+  // they differ from its defaults: no substitutions by an online coach, and the default type
+  // may repeat (players keep type 0 until the trainer changes it; rcssserver instead gives
+  // every unchanged player a random type at the first kick-off), as our server tells its
   // clients.
   std::string line = "(player_param ";
   const std::pair<const char*, double> fields[] = {
@@ -377,7 +378,7 @@ std::string FormatPlayerParamLine(uint64_t random_seed) {
       {"player_size_delta_factor", -100},
       {"player_speed_max_delta_max", 0},
       {"player_speed_max_delta_min", 0},
-      {"player_types", 1},
+      {"player_types", static_cast<double>(player_types)},
       {"pt_max", 1},
   };
   for (const auto& [name, v] : fields) Param(&line, name, v);
@@ -390,9 +391,13 @@ std::string FormatPlayerParamLine(uint64_t random_seed) {
 }
 
 std::string FormatPlayerTypeLine(const ServerParams& p) {
-  // The default type (id 0) with rcssserver 19's 30 fields, in its order.
-  std::string line = "(player_type (id 0)";
-  for (const auto& [name, v] : p.DefaultPlayerType()) Param(&line, name, v);
+  return FormatPlayerTypeLine(p, DefaultType(p));
+}
+
+std::string FormatPlayerTypeLine(const ServerParams& p, const PlayerType& type) {
+  // rcssserver 19's 30 fields, in its order.
+  std::string line = absl::StrCat("(player_type (id ", type.id, ")");
+  for (const auto& [name, v] : PlayerTypeFields(type, p)) Param(&line, name, v);
   line.push_back(')');
   return line;
 }
@@ -452,9 +457,13 @@ absl::StatusOr<std::unique_ptr<GameLogWriter>> GameLogWriter::Open(const std::st
                         absl::StrCat("cannot create game log '", path,
                                      "': ", err ? std::strerror(err) : "open failed"));
   }
-  MURAL_RETURN_IF_ERROR(w->Write(absl::StrCat("ULG5\n", FormatServerParamLine(params), "\n",
-                                              FormatPlayerParamLine(options.random_seed), "\n",
-                                              FormatPlayerTypeLine(params), "\n")));
+  std::vector<PlayerType> types = options.player_types;
+  if (types.empty()) types.push_back(DefaultType(params));
+  std::string header = absl::StrCat(
+      "ULG5\n", FormatServerParamLine(params), "\n",
+      FormatPlayerParamLine(options.random_seed, static_cast<int>(types.size())), "\n");
+  for (const PlayerType& t : types) absl::StrAppend(&header, FormatPlayerTypeLine(params, t), "\n");
+  MURAL_RETURN_IF_ERROR(w->Write(header));
   return w;
 }
 

@@ -41,6 +41,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -56,6 +57,9 @@ class GameLogWriter {
   struct Options {
     // player_param's random_seed: the server's seed.
     uint64_t random_seed = 0;
+    // The server's player types, one player_type line each (World::player_types); empty:
+    // the default type alone.
+    std::vector<PlayerType> player_types = {};
     // When the game started, for the result line's stamp ("%Y%m%d%H%M" in `zone`): the
     // server passes the wall clock and local time; tests a fixed time, for fixed bytes.
     absl::Time start = absl::UnixEpoch();
@@ -111,8 +115,9 @@ bool IsRcssServerParam(absl::string_view name);
 
 // The record lines GameLogWriter writes, without the trailing newline; for tests and tools.
 std::string FormatServerParamLine(const ServerParams& params);
-std::string FormatPlayerParamLine(uint64_t random_seed);
-std::string FormatPlayerTypeLine(const ServerParams& params);
+std::string FormatPlayerParamLine(uint64_t random_seed, int player_types = 1);
+std::string FormatPlayerTypeLine(const ServerParams& params);  // the default type, id 0
+std::string FormatPlayerTypeLine(const ServerParams& params, const PlayerType& type);
 std::string FormatPlayModeLine(int time, PlayMode mode);
 std::string FormatTeamLine(int time, const std::string& left, const std::string& right,
                            int score_left, int score_right);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <random>
 #include <variant>
 
 #include "absl/strings/ascii.h"
@@ -133,32 +134,104 @@ ServerParams ServerParams::NoiseOff() {
 }
 
 std::vector<std::pair<const char*, double>> ServerParams::DefaultPlayerType() const {
+  return PlayerTypeFields(DefaultType(*this), *this);
+}
+
+PlayerType DefaultType(const ServerParams& p) {
+  PlayerType t;
+  t.player_speed_max = p.player_speed_max;
+  t.stamina_inc_max = p.stamina_inc_max;
+  t.player_decay = p.player_decay;
+  t.inertia_moment = p.inertia_moment;
+  t.dash_power_rate = p.dash_power_rate;
+  t.player_size = p.player_size;
+  t.kickable_margin = p.kickable_margin;
+  t.kick_rand = p.kick_rand;
+  t.extra_stamina = p.extra_stamina;
+  t.effort_max = p.effort_max;
+  t.effort_min = p.effort_min;
+  t.kick_power_rate = p.kick_power_rate;
+  return t;
+}
+
+std::vector<PlayerType> DrawPlayerTypes(const ServerParams& p, uint64_t seed,
+                                        const PlayerParams& pp) {
+  std::mt19937 engine(static_cast<uint32_t>(seed));
+  auto delta = [&engine](double min, double max) {
+    if (min == max) return min;
+    if (min > max) std::swap(min, max);
+    return std::uniform_real_distribution<double>(min, max)(engine);
+  };
+  constexpr int kMaxTries = 1000;
+  constexpr double kEps = 1e-10;
+  std::vector<PlayerType> types;
+  types.push_back(DefaultType(p));
+  for (int id = 1; id < pp.player_types; ++id) {
+    PlayerType t = DefaultType(p);
+    bool accepted = false;
+    for (int tries = 0; tries < kMaxTries && !accepted; ++tries) {
+      t = DefaultType(p);
+      double d = delta(pp.player_decay_delta_min, pp.player_decay_delta_max);
+      t.player_decay = p.player_decay + d;
+      t.inertia_moment = p.inertia_moment + d * pp.inertia_moment_delta_factor;
+      d = delta(pp.new_dash_power_rate_delta_min, pp.new_dash_power_rate_delta_max);
+      t.dash_power_rate = p.dash_power_rate + d;
+      t.stamina_inc_max = p.stamina_inc_max + d * pp.new_stamina_inc_max_delta_factor;
+      d = delta(pp.kickable_margin_delta_min, pp.kickable_margin_delta_max);
+      t.kickable_margin = p.kickable_margin + d;
+      t.kick_rand = p.kick_rand + d * pp.kick_rand_delta_factor;
+      d = delta(pp.extra_stamina_delta_min, pp.extra_stamina_delta_max);
+      t.extra_stamina = p.extra_stamina + d;
+      t.effort_max = p.effort_max + d * pp.effort_max_delta_factor;
+      t.effort_min = p.effort_min + d * pp.effort_min_delta_factor;
+      t.catchable_area_l_stretch =
+          delta(pp.catchable_area_l_stretch_min, pp.catchable_area_l_stretch_max);
+      // A draw that leaves a parameter out of its domain is drawn again, as the server does.
+      if (t.player_decay <= 0 || t.inertia_moment < 0 || t.dash_power_rate <= 0 ||
+          t.stamina_inc_max <= 0 || t.kickable_margin <= 0 || t.kick_rand < 0 ||
+          t.extra_stamina < 0 || t.effort_max <= 0 || t.effort_min <= 0) {
+        continue;
+      }
+      const double top_speed =
+          p.maxpower * t.dash_power_rate * t.effort_max / (1.0 - t.player_decay);
+      accepted =
+          pp.player_speed_max_min - kEps < top_speed && top_speed < t.player_speed_max + kEps;
+    }
+    if (!accepted) t = DefaultType(p);
+    t.id = id;
+    types.push_back(t);
+  }
+  return types;
+}
+
+std::vector<std::pair<const char*, double>> PlayerTypeFields(const PlayerType& t,
+                                                             const ServerParams& p) {
   return {
-      {"player_speed_max", player_speed_max},
-      {"stamina_inc_max", stamina_inc_max},
-      {"player_decay", player_decay},
-      {"inertia_moment", inertia_moment},
-      {"dash_power_rate", dash_power_rate},
-      {"player_size", player_size},
-      {"kickable_margin", kickable_margin},
-      {"kick_rand", kick_rand},
-      {"extra_stamina", extra_stamina},
-      {"effort_max", effort_max},
-      {"effort_min", effort_min},
-      {"kick_power_rate", kick_power_rate},
-      {"foul_detect_probability", 0.5},
-      {"catchable_area_l_stretch", 1},
-      {"unum_far_length", unum_far_length},
-      {"unum_too_far_length", unum_too_far_length},
-      {"team_far_length", team_far_length},
-      {"team_too_far_length", team_too_far_length},
-      {"player_max_observation_length", max_observation_length},
+      {"player_speed_max", t.player_speed_max},
+      {"stamina_inc_max", t.stamina_inc_max},
+      {"player_decay", t.player_decay},
+      {"inertia_moment", t.inertia_moment},
+      {"dash_power_rate", t.dash_power_rate},
+      {"player_size", t.player_size},
+      {"kickable_margin", t.kickable_margin},
+      {"kick_rand", t.kick_rand},
+      {"extra_stamina", t.extra_stamina},
+      {"effort_max", t.effort_max},
+      {"effort_min", t.effort_min},
+      {"kick_power_rate", t.kick_power_rate},
+      {"foul_detect_probability", t.foul_detect_probability},
+      {"catchable_area_l_stretch", t.catchable_area_l_stretch},
+      {"unum_far_length", p.unum_far_length},
+      {"unum_too_far_length", p.unum_too_far_length},
+      {"team_far_length", p.team_far_length},
+      {"team_too_far_length", p.team_too_far_length},
+      {"player_max_observation_length", p.max_observation_length},
       {"ball_vel_far_length", 20},
       {"ball_vel_too_far_length", 40},
-      {"ball_max_observation_length", max_observation_length},
+      {"ball_max_observation_length", p.max_observation_length},
       {"flag_chg_far_length", 20},
       {"flag_chg_too_far_length", 40},
-      {"flag_max_observation_length", max_observation_length},
+      {"flag_max_observation_length", p.max_observation_length},
       {"dist_noise_rate", 0.0125},
       {"focus_dist_noise_rate", 0.0125},
       {"land_dist_noise_rate", 0.00125},

@@ -8,6 +8,7 @@
 #ifndef MURAL_SIM_PARAMS_H_
 #define MURAL_SIM_PARAMS_H_
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -114,6 +115,53 @@ struct ServerParams {
   // Every parameter with its value (booleans as 0 and 1), in the order of Names().
   std::vector<std::pair<std::string, double>> Values() const;
 };
+
+// A heterogeneous player type (facts §2.3): what differs from player to player. Type 0 has
+// the server's parameters; the server draws the others from its seed.
+struct PlayerType {
+  int id = 0;
+  double player_speed_max = 1.05, stamina_inc_max = 45, player_decay = 0.4, inertia_moment = 5;
+  double dash_power_rate = 0.006, player_size = 0.3, kickable_margin = 0.7, kick_rand = 0.1;
+  double extra_stamina = 50, effort_max = 1, effort_min = 0.6, kick_power_rate = 0.027;
+  double foul_detect_probability = 0.5, catchable_area_l_stretch = 1;
+  friend bool operator==(const PlayerType&, const PlayerType&) = default;
+};
+
+// rcssserver 19's player_param ranges (facts §2.3): each random type draws one delta per
+// trade-off, uniformly in [min, max]; a range with min == max draws nothing.
+struct PlayerParams {
+  int player_types = 18;
+  double player_decay_delta_min = -0.1, player_decay_delta_max = 0.1;
+  double inertia_moment_delta_factor = 25;
+  double new_dash_power_rate_delta_min = -0.0012, new_dash_power_rate_delta_max = 0.0008;
+  double new_stamina_inc_max_delta_factor = -6000;
+  double kickable_margin_delta_min = -0.1, kickable_margin_delta_max = 0.1;
+  double kick_rand_delta_factor = 1;
+  double extra_stamina_delta_min = 0, extra_stamina_delta_max = 50;
+  double effort_max_delta_factor = -0.004, effort_min_delta_factor = -0.004;
+  double catchable_area_l_stretch_min = 1, catchable_area_l_stretch_max = 1.3;
+  double player_speed_max_min = 0.75;
+};
+
+// Type 0: the server's own parameters.
+PlayerType DefaultType(const ServerParams& p);
+
+// The server's player_types types: id 0 the default, ids 1.. drawn as rcssserver 19's
+// HeteroPlayer draws them. A std::mt19937 seeded with `seed` gives, per type and in this
+// order, the deltas of player_decay (inertia_moment follows), new_dash_power_rate
+// (stamina_inc_max follows), kickable_margin (kick_rand follows), extra_stamina (effort_max
+// and effort_min follow) and the catch stretch, each from std::uniform_real_distribution.
+// A type whose top speed 100 * dash_power_rate * effort_max / (1 - player_decay) falls
+// outside (player_speed_max_min, player_speed_max) (1e-10 either side) is drawn again; after
+// 1,000 tries it keeps the defaults. The same seed gives the same types, whatever else
+// the server draws: the generator is the types' own.
+std::vector<PlayerType> DrawPlayerTypes(const ServerParams& p, uint64_t seed,
+                                        const PlayerParams& pp = PlayerParams());
+
+// A type's 29 fields after the id, in rcssserver 19's player_type order (the first 14
+// those of protocol version 14), with the observation lengths and noise rates from `p`.
+std::vector<std::pair<const char*, double>> PlayerTypeFields(const PlayerType& t,
+                                                             const ServerParams& p);
 
 }  // namespace mural::sim
 

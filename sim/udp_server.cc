@@ -121,33 +121,27 @@ struct UdpServer::Impl {
   }
 
   std::string ServerParamText() const {
+    // synch_mode as run, so that a client can tell (agent::TrainerClient::synch_mode).
+    ServerParams as_run = options.params;
+    as_run.synch_mode = options.synch;
     std::string out = "(server_param ";
-    for (const auto& [name, v] : options.params.Values()) {
+    for (const auto& [name, v] : as_run.Values()) {
       absl::StrAppend(&out, "(", name, " ", protocol::FormatNumber(v), ")");
     }
     return out + ")";
   }
 
   std::string PlayerParamText() const {
-    return absl::StrCat("(player_param (allow_mult_default_type 1)(player_types 1)(pt_max 1)",
-                        "(random_seed ", options.seed, ")(subs_max 0))");
+    // As in the game log: every type may repeat and players keep type 0 until the trainer
+    // changes it (game_log.cc, FormatPlayerParamLine).
+    return FormatPlayerParamLine(options.seed, static_cast<int>(world.player_types().size()));
   }
 
-  std::string PlayerTypeText() const {
-    // The fields of protocol version 14, the first 14 of the default type's.
-    std::string out = "(player_type (id 0)";
-    const auto fields = options.params.DefaultPlayerType();
-    for (size_t i = 0; i < 14; ++i) {
-      absl::StrAppend(&out, "(", fields[i].first, " ", protocol::FormatNumber(fields[i].second),
-                      ")");
-    }
-    return out + ")";
-  }
-
+  // server_param, player_param and every player type, as rcssserver sends them after init.
   void SendParams(const Client& c) {
     Send(c, ServerParamText());
     Send(c, PlayerParamText());
-    Send(c, PlayerTypeText());
+    for (const PlayerType& t : world.player_types()) Send(c, PlayerTypeText(t, options.params));
   }
 
   Client* FindByAddress(const sockaddr_in& from) {
@@ -384,18 +378,16 @@ struct UdpServer::Impl {
     }
   }
 
-  void StepAndSend() {
-    ExecutePending();
-    world.Step();
-    ++cycles;
-    if (log && log_error.ok()) log_error = log->Append(world);
+  // Sends each player what the world queued for it; with `eyes`, the trainer and coaches
+  // with their eye on get see_global too.
+  void SendQueued(bool eyes) {
     for (Client& c : clients) {
       if (c.gone) continue;
       if (c.kind == Client::Kind::kPlayer) {
         for (const protocol::ServerMessage& m : world.TakeMessages(c.world_id)) {
           Send(c, protocol::FormatServerMessage(m, c.version));
         }
-      } else if (c.eye) {
+      } else if (c.eye && eyes) {
         Send(c, protocol::FormatGlobalView(world.Look(false)));
       }
     }
@@ -403,6 +395,30 @@ struct UdpServer::Impl {
     for (const Client& c : clients) {
       if (c.gone && c.kind == Client::Kind::kPlayer) world.TakeMessages(c.world_id);
     }
+  }
+
+  // Real time: one tick of rcssserver's StandardTimer, 10 ms, 30 to its 300 ms sequence
+  // (IsStepTick, IsVisualTick); coaches' see_global after each step. Each player's see thus comes
+  // at a fixed offset in its cycle that depends on when it connected and on its view mode (Appendix
+  // C of the dissertation; agent/connection.cc synchronizes with it).
+  void RealTimeTick() {
+    tick = tick % 30 + 1;
+    const bool step = IsStepTick(tick), visual = IsVisualTick(tick);
+    if (step) {
+      world.Advance();
+      ++cycles;
+      if (log && log_error.ok()) log_error = log->Append(world);
+    }
+    if (visual) world.VisualTick();
+    if (step || visual) SendQueued(/*eyes=*/step);
+  }
+
+  void StepAndSend() {
+    ExecutePending();
+    world.Step();
+    ++cycles;
+    if (log && log_error.ok()) log_error = log->Append(world);
+    SendQueued(/*eyes=*/true);
     if (options.synch && world.play_mode() == PlayMode::kBeforeKickOff) {
       cycle_open = false;  // the loop sends the next think after the pause
       think_at = Clock::now() + std::chrono::milliseconds(kBeforeKickOffPauseMs);
@@ -451,7 +467,8 @@ struct UdpServer::Impl {
     }
   }
 
-  Clock::time_point next_step = Clock::now();
+  Clock::time_point next_tick = Clock::now();  // real time: the next 10 ms tick
+  int tick = 0;                                // real time: the last tick, 1..30
 };
 
 UdpServer::UdpServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -493,10 +510,12 @@ absl::StatusOr<std::unique_ptr<UdpServer>> UdpServer::Start(const ServerOptions&
     // The log's parameters are the server's as run: synch_mode follows --synch.
     ServerParams logged = options.params;
     logged.synch_mode = options.synch;
-    MURAL_ASSIGN_OR_RETURN(impl->log, GameLogWriter::Open(options.log_path, logged,
-                                                          {.random_seed = options.seed,
-                                                           .start = absl::Now(),
-                                                           .zone = absl::LocalTimeZone()}));
+    MURAL_ASSIGN_OR_RETURN(impl->log,
+                           GameLogWriter::Open(options.log_path, logged,
+                                               {.random_seed = options.seed,
+                                                .player_types = impl->world.player_types(),
+                                                .start = absl::Now(),
+                                                .zone = absl::LocalTimeZone()}));
   }
   return std::unique_ptr<UdpServer>(new UdpServer(std::move(impl)));
 }
@@ -508,10 +527,11 @@ int64_t UdpServer::cycles() const { return impl_->cycles; }
 
 absl::Status UdpServer::Run(const std::atomic<bool>* stop) {
   Impl& s = *impl_;
-  const auto step =
-      std::chrono::microseconds(static_cast<int64_t>(s.options.params.simulator_step * 1000));
+  // Real time ticks on a 10 ms clock; simulator_step is 10 of them, as by default.
+  const auto tick_length =
+      std::chrono::microseconds(static_cast<int64_t>(s.options.params.simulator_step * 1000 / 10));
   std::vector<pollfd> fds;
-  s.next_step = Clock::now() + step;
+  s.next_tick = Clock::now() + tick_length;
   while (!stop->load(std::memory_order_relaxed)) {
     // A game log the user asked for that cannot be written ends the server, saying why.
     if (!s.log_error.ok()) return s.log_error;
@@ -524,7 +544,7 @@ absl::Status UdpServer::Run(const std::atomic<bool>* stop) {
       return static_cast<int>(std::clamp<int64_t>(wait.count(), 0, 20));
     };
     int timeout_ms = 20;
-    if (!s.options.synch) timeout_ms = until(s.next_step);
+    if (!s.options.synch) timeout_ms = until(s.next_tick);
     if (s.options.synch && s.cycle_open && s.AllDone()) timeout_ms = 0;
     if (s.options.synch && !s.cycle_open && s.HasPlayers()) timeout_ms = until(s.think_at);
     const int ready = ::poll(fds.data(), fds.size(), timeout_ms);
@@ -540,12 +560,15 @@ absl::Status UdpServer::Run(const std::atomic<bool>* stop) {
       }
       continue;
     }
-    // Real time: a cycle every simulator_step from the server's start, before kick-off too
-    // (the clock stands at 0 and nothing moves, but connected players get sense_body and see
-    // every cycle, as from rcssserver), so a client can look around before play.
-    if (Clock::now() >= s.next_step) {
-      s.StepAndSend();
-      s.next_step += step;
+    // Real time: ticks from the server's start, before kick-off too (the clock stands at 0
+    // and nothing moves, but connected players get sense_body and see every cycle, as from
+    // rcssserver), so a client can look around before play. A loop that fell more than a
+    // sequence behind skips ahead rather than run catch-up cycles, as StandardTimer does.
+    const Clock::time_point now = Clock::now();
+    if (now - s.next_tick > 30 * tick_length) s.next_tick = now;
+    while (now >= s.next_tick) {
+      s.RealTimeTick();
+      s.next_tick += tick_length;
     }
   }
   if (s.log) return s.log->Close();

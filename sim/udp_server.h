@@ -12,9 +12,12 @@
 // client, after its init, is answered from a dedicated socket, and all its later messages
 // go there, as with the real server.
 //
-// Timing: real-time mode steps every simulator_step (100 ms) from the server's start, as
-// the Soccer Server does: before kick-off the clock stands at 0 and nothing moves, but
-// connected players get sense_body and see every cycle. Synch mode runs cycles from the first
+// Timing: real-time mode runs rcssserver's StandardTimer from the server's start: a step
+// and sense_body every simulator_step (100 ms), each player's see on its own visual clock
+// (ticks of 37.5 ms on a 10 ms clock, so at a fixed offset within the cycle that depends on
+// when the player connected and on its view mode). Before kick-off the clock stands at 0
+// and nothing moves, but connected players get sense_body and see every cycle.
+// server_param tells clients which mode runs (synch_mode). Synch mode runs cycles from the first
 // player on, as the Soccer Server does: before kick-off the clock stands (nothing moves, the time
 // stays 0) and each `(think)` follows a 50 ms pause; from kick-off on it sends `(think)`
 // after each cycle's sensory messages and steps as soon as every client it asked (every

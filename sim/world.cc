@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "base/random.h"
+#include "sim/protocol/codec.h"
 #include "sim/protocol/field.h"
 
 namespace mural::sim {
@@ -112,13 +113,48 @@ double ServerNormalizeAngle(double rad) {
 }
 
 World::World(const ServerParams& params, uint64_t seed, Options options)
-    : params_(params), options_(options), rng_state_(seed ^ 0x6a09e667f3bcc909ULL) {}
+    : params_(params),
+      options_(options),
+      types_(DrawPlayerTypes(params, seed)),
+      rng_state_(seed ^ 0x6a09e667f3bcc909ULL) {}
 
 // splitmix64 (base/random.h): the same on every platform (std:: distributions are not).
 double World::Uniform() {
   const uint64_t z = SplitMix64(rng_state_);
   rng_state_ += kSplitMixGamma;
   return UnitInterval(z);
+}
+
+protocol::ServerMessage World::ChangePlayerType(const std::string& team, int unum, int type) {
+  // The trainer's substitution, with rcssserver's replies (Coach::change_player_type): the
+  // player gets the type and fresh stamina, and every player hears of it (teammates the
+  // type, opponents only the uniform number).
+  auto reply = [](protocol::Reply::Kind kind, std::string text) {
+    return protocol::ServerMessage(protocol::Reply{kind, std::move(text)});
+  };
+  if (team.empty() || (team != left_team_ && team != right_team_)) {
+    return reply(protocol::Reply::Kind::kWarning, "no_team_found");
+  }
+  if (type < 0 || type >= static_cast<int>(types_.size())) {
+    return reply(protocol::Reply::Kind::kError, "out_of_range_player_type");
+  }
+  Player* target = nullptr;
+  for (Player& p : players_) {
+    if (p.state.team == team && p.state.unum == unum) target = &p;
+  }
+  if (!target) return reply(protocol::Reply::Kind::kWarning, "no_such_player");
+  PlayerState& s = target->state;
+  s.type = type;
+  s.stamina = params_.stamina_max;
+  s.recovery = 1.0;
+  s.effort = types_[type].effort_max;
+  for (Player& p : players_) {
+    p.outbox.push_back(protocol::ServerMessage(protocol::ServerParamText{
+        p.state.team == team ? absl::StrCat("(change_player_type ", unum, " ", type, ")")
+                             : absl::StrCat("(change_player_type ", unum, ")")}));
+  }
+  return reply(protocol::Reply::Kind::kOk,
+               absl::StrCat("change_player_type ", team, " ", unum, " ", type));
 }
 
 void World::Recover(PlayerState& s) const {
@@ -235,8 +271,8 @@ absl::Status World::Command(int id, const PlayerCommand& cmd) {
 void World::ApplyTurn(PlayerState& s, double moment) {
   moment = Clamp(moment, params_.minmoment, params_.maxmoment);
   const double noise = 1.0 + (2 * Uniform() - 1) * params_.player_rand;
-  s.body = NormalizeAngle(s.body +
-                          noise * Deg2Rad(moment) / (1.0 + params_.inertia_moment * s.vel.norm()));
+  s.body = NormalizeAngle(s.body + noise * Deg2Rad(moment) /
+                                       (1.0 + TypeOf(s).inertia_moment * s.vel.norm()));
 }
 
 void World::ApplyTurnNeck(PlayerState& s, double moment) const {
@@ -264,22 +300,22 @@ void World::Kick(Player& p, double power, double dir_deg) {
       play_mode_ == PlayMode::kGoalL || play_mode_ == PlayMode::kGoalR) {
     return;
   }
+  const PlayerType& type = TypeOf(s);
   const Vec2 rel = ball_.pos - s.pos;
-  const double kickable = params_.player_size + params_.ball_size + params_.kickable_margin;
+  const double kickable = type.player_size + params_.ball_size + type.kickable_margin;
   if (rel.norm() > kickable) return;
   power = Clamp(power, params_.minpower, params_.maxpower);
   const double dir = Deg2Rad(Clamp(dir_deg, params_.minmoment, params_.maxmoment));
   const double dir_diff = std::fabs(NormalizeAngle(Angle(rel) - s.body));
-  const double dist_ball = rel.norm() - params_.player_size - params_.ball_size;
-  const double eff = power * params_.kick_power_rate *
-                     (1.0 - 0.25 * dir_diff / kPi - 0.25 * dist_ball / params_.kickable_margin);
+  const double dist_ball = rel.norm() - type.player_size - params_.ball_size;
+  const double eff = power * type.kick_power_rate *
+                     (1.0 - 0.25 * dir_diff / kPi - 0.25 * dist_ball / type.kickable_margin);
   Vec2 accel = Polar(eff, s.body + dir);
-  if (params_.kick_rand > 0) {
-    const double pos_rate = 0.5 + 0.25 * (dir_diff / kPi + dist_ball / params_.kickable_margin);
+  if (type.kick_rand > 0) {
+    const double pos_rate = 0.5 + 0.25 * (dir_diff / kPi + dist_ball / type.kickable_margin);
     const double speed_rate =
         0.5 + 0.5 * (ball_.vel.norm() / (params_.ball_speed_max * params_.ball_decay));
-    const double max_rand =
-        params_.kick_rand * (power / params_.maxpower) * (pos_rate + speed_rate);
+    const double max_rand = type.kick_rand * (power / params_.maxpower) * (pos_rate + speed_rate);
     accel += Polar(max_rand * Uniform(), kPi * (2 * Uniform() - 1));
   }
   ball_.accel += accel;
@@ -296,7 +332,7 @@ void World::ApplyDash(Player& p) {
   // Stamina: forward power costs itself, backward (only if min_dash_power < 0) twice.
   const bool back = power < 0;
   double cost = back ? -2 * power : power;
-  cost = std::min(cost, s.stamina + params_.extra_stamina);
+  cost = std::min(cost, s.stamina + TypeOf(s).extra_stamina);
   s.stamina = std::max(0.0, s.stamina - cost);
   power = back ? -cost / 2 : cost;
   const double a = std::fabs(dir);
@@ -305,7 +341,7 @@ void World::ApplyDash(Player& p) {
                     : params_.back_dash_rate -
                           (params_.back_dash_rate - params_.side_dash_rate) * (1 - (a - 90) / 90);
   rate = Clamp(rate, 0, 1);
-  const double accel = std::fabs(s.effort * power * rate * params_.dash_power_rate);
+  const double accel = std::fabs(s.effort * power * rate * TypeOf(s).dash_power_rate);
   const double heading = s.body + Deg2Rad(dir) + (power < 0 ? kPi : 0);
   s.accel += Polar(accel, heading);
 }
@@ -424,12 +460,12 @@ void World::UpdateStamina(PlayerState& s) {
     s.recovery = std::max(params_.recover_min, s.recovery - params_.recover_dec);
   }
   if (s.stamina <= params_.effort_dec_thr * max) {
-    s.effort = std::max(params_.effort_min, s.effort - params_.effort_dec);
+    s.effort = std::max(TypeOf(s).effort_min, s.effort - params_.effort_dec);
   }
   if (s.stamina >= params_.effort_inc_thr * max) {
-    s.effort = std::min(params_.effort_max, s.effort + params_.effort_inc);
+    s.effort = std::min(TypeOf(s).effort_max, s.effort + params_.effort_inc);
   }
-  double inc = std::min(s.recovery * params_.stamina_inc_max, max - s.stamina);
+  double inc = std::min(s.recovery * TypeOf(s).stamina_inc_max, max - s.stamina);
   if (params_.stamina_capacity >= 0) {
     inc = std::min(inc, s.capacity);
     s.capacity -= inc;
@@ -463,6 +499,41 @@ void World::Step() {
   // view changed), and reaches the player before the next sense_body. See the tick table
   // below.
   VisualTicks(1);
+  Advance();
+  // Visual ticks come every 37.5 ms, 8 in each 300 ms, and rcssserver's synch timer
+  // (SyncTimer::run: a step at 100, 200 and 300 ms, think at 60, 160 and 260 ms, visuals at
+  // multiples of 37.5 ms taken on its 10 ms clock: 40, 80, 120, 150, 190, 230, 270, 300)
+  // puts 2, 2 and 1 of them between a cycle's sense_body and its think, and one after
+  // the think (sent at the start of the next Step). The recordings show the late ones:
+  // traces-v15-noise-off-2.txt, see_3, lists "(see 410" after p0's commands for 410 and
+  // before "(sense_body 411".
+  static constexpr int kTicksBeforeThink[3] = {2, 2, 1};
+  VisualTicks(kTicksBeforeThink[(steps_ - 1 + options_.window_phase) % 3]);
+}
+
+std::string PlayerTypeText(const PlayerType& type, const ServerParams& params) {
+  std::string out = absl::StrCat("(player_type (id ", type.id, ")");
+  const auto fields = PlayerTypeFields(type, params);
+  for (size_t i = 0; i < 14; ++i) {
+    absl::StrAppend(&out, "(", fields[i].first, " ", protocol::FormatNumber(fields[i].second), ")");
+  }
+  return out + ")";
+}
+
+bool IsStepTick(int tick) { return tick % 10 == 0; }
+
+bool IsVisualTick(int tick) {
+  // The c-th visual tick of a sequence comes at the first multiple of 10 ms at or after
+  // c * 37.5 ms (StandardTimer::run).
+  for (int c = 1; c <= 8; ++c) {
+    if (tick == (c * 375 + 99) / 100) return true;
+  }
+  return false;
+}
+
+void World::VisualTick() { VisualTicks(1); }
+
+void World::Advance() {
   for (Player& p : players_) {
     if (p.dash_pending) ApplyDash(p);
     p.dash_pending = false;
@@ -486,8 +557,9 @@ void World::Step() {
                params_.ball_rand, params_.ball_decay);
     for (Player& p : players_) {
       PlayerState& s = p.state;
-      MoveObject(s.pos, s.vel, s.accel, params_.player_accel_max, params_.player_speed_max,
-                 params_.player_rand, params_.player_decay);
+      const PlayerType& type = TypeOf(s);
+      MoveObject(s.pos, s.vel, s.accel, params_.player_accel_max, type.player_speed_max,
+                 params_.player_rand, type.player_decay);
     }
     ++time_;
   }
@@ -496,19 +568,10 @@ void World::Step() {
   for (Player& p : players_) UpdateStamina(p.state);
   ++steps_;
 
-  // Sensory messages: sense_body every cycle; see when the player's visual counter is due.
-  // Visual ticks come every 37.5 ms, 8 in each 300 ms, and rcssserver's synch timer
-  // (SyncTimer::run: a step at 100, 200 and 300 ms, think at 60, 160 and 260 ms, visuals at
-  // multiples of 37.5 ms taken on its 10 ms clock: 40, 80, 120, 150, 190, 230, 270, 300)
-  // puts 2, 2 and 1 of them between a cycle's sense_body and its think, and one after
-  // the think (sent at the start of the next Step). The recordings show the late ones:
-  // traces-v15-noise-off-2.txt, see_3, lists "(see 410" after p0's commands for 410 and
-  // before "(sense_body 411".
-  static constexpr int kTicksBeforeThink[3] = {2, 2, 1};
+  // Every cycle ends with each player's sense_body.
   for (size_t i = 0; i < players_.size(); ++i) {
     players_[i].outbox.push_back(SenseBody(static_cast<int>(i)));
   }
-  VisualTicks(kTicksBeforeThink[(steps_ - 1 + options_.window_phase) % 3]);
 }
 
 void World::SetPlayMode(PlayMode m) {
@@ -821,9 +884,18 @@ protocol::ServerMessage World::Trainer(const TrainerCommand& cmd) {
     case K::kDone:
       return ok("done");
     case K::kChangePlayerType:
-      return ok("change_player_type");
+      return ChangePlayerType(cmd.team, cmd.unum, cmd.player_type);
   }
   return error("unknown_command");
+}
+
+protocol::TrainerCommand ChangePlayerType(const std::string& team, int unum, int type) {
+  TrainerCommand c;
+  c.kind = TrainerCommand::Kind::kChangePlayerType;
+  c.team = team;
+  c.unum = unum;
+  c.player_type = type;
+  return c;
 }
 
 protocol::PlayerCommand Dash(double power, std::optional<double> dir) {

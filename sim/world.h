@@ -89,7 +89,18 @@ struct PlayerState {
   bool kicked_this_cycle = false;  // a kick since the last step: the look's `k`
   bool kicked_last_step = false;   // kicked before this step: see's `k`, the log's kick flag
   bool collided_ball = false, collided_player = false;
+  int type = 0;  // heterogeneous player type (World::player_types); 0 until the trainer changes it
 };
+
+// rcssserver's StandardTimer (real time) on its 10 ms clock, ticks 1..30 of each 300 ms:
+// the step (and sense_body) at ticks 10, 20 and 30; a visual tick at each multiple of
+// 37.5 ms taken on the clock (4, 8, 12, 15, 19, 23, 27 and 30), the one at 30 after the step.
+bool IsStepTick(int tick);
+bool IsVisualTick(int tick);
+
+// A player type's player_type message as the server sends it to players (protocol version
+// 14 and later: the first 14 of its fields).
+std::string PlayerTypeText(const PlayerType& type, const ServerParams& params);
 
 class World {
  public:
@@ -117,6 +128,8 @@ class World {
   int score_right() const { return score_right_; }
   PlayMode play_mode() const { return play_mode_; }
   const ServerParams& params() const { return params_; }
+  // The server's player types (facts §2.3), drawn from the world's seed: id 0 the default.
+  const std::vector<PlayerType>& player_types() const { return types_; }
 
   // A player command, applied as the server applies it on arrival. Returns an error reply
   // for a command that the server would refuse; the world is then unchanged.
@@ -130,6 +143,15 @@ class World {
   // collisions, referee, stamina; then each player's sense_body and the sees due before
   // the new cycle's think.
   void Step();
+
+  // Real time runs the step and the visual ticks on clocks of their own, as rcssserver's
+  // StandardTimer does (a step every 100 ms, a visual tick every 37.5 ms on its 10 ms clock:
+  // 40, 80, 120, 150, 190, 230, 270 and 300 ms of each 300, the tick at 300 after the step).
+  // Advance is the step without visual ticks (its sense_body queued at the end); VisualTick
+  // queues a see for each player whose visual counter is due. Step is VisualTick, Advance
+  // and the ticks up to the next think.
+  void Advance();
+  void VisualTick();
 
   // The messages queued for a player since the last call, in the order the server sends
   // them (a referee's hear when the play mode changed, sense_body, then see).
@@ -172,6 +194,9 @@ class World {
   void ApplyTurnNeck(PlayerState& s, double moment) const;
   void ApplyMove(PlayerState& s, double x, double y);
   void Recover(PlayerState& s) const;
+  const PlayerType& TypeOf(const PlayerState& s) const { return types_[s.type]; }
+  // (change_player_type TEAM UNUM TYPE) from the trainer; its reply.
+  protocol::ServerMessage ChangePlayerType(const std::string& team, int unum, int type);
 
   // The steps of See, one per kind of object in the order the server reports them;
   // Viewer (world.cc) is the observer they share, Sighting where an object lies for it.
@@ -191,6 +216,7 @@ class World {
 
   ServerParams params_;
   Options options_;
+  std::vector<PlayerType> types_;
   uint64_t rng_state_;
   BallState ball_;
   std::vector<Player> players_;
@@ -214,6 +240,7 @@ protocol::TrainerCommand MovePlayer(const std::string& team, int unum, double x,
                                     std::optional<double> vx = std::nullopt,
                                     std::optional<double> vy = std::nullopt);
 protocol::TrainerCommand ChangeMode(const std::string& mode);
+protocol::TrainerCommand ChangePlayerType(const std::string& team, int unum, int type);
 
 }  // namespace mural::sim
 

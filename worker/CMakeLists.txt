@@ -2,6 +2,7 @@
 mural_cc_library(NAME worker
   SRCS trial.cc pool_executor.cc
   PUBLIC_DEPS mural::arena mural::agent mural::sim mural::experiment
+  DEPS mural::base absl::synchronization
 )
 
 # The worker's side of the cluster protocol (register, lease, run, renew, report)

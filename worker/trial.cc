@@ -1,14 +1,19 @@
 #include "worker/trial.h"
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <memory>
+#include <thread>
 
+#include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "agent/learning/matching.h"
 #include "agent/skills/agenda.h"
 #include "agent/skills/opponent_behaviour.h"
 #include "agent/world/angles.h"
 #include "arena/soccer_server.h"
+#include "base/random.h"
 #include "base/status_macros.h"
 #include "sim/game_log.h"
 
@@ -86,9 +91,40 @@ class Trial {
       m->agenda =
           std::make_unique<agent::Agenda>(agent::OpponentBehaviour(mode != agent::Mode::kTraining));
     }
+    if (spec.player_types() == mural::v1::PLAYER_TYPES_HETEROGENEOUS) {
+      MURAL_RETURN_IF_ERROR(AssignPlayerTypes(scenario.seed));
+    }
     MURAL_RETURN_IF_ERROR(
         field_.MoveBall(arena::Vec2(scenario.ball_x, scenario.ball_y), arena::Vec2(0, 0)));
     for (const Member& m : members_) active_.push_back(m.connection);
+    return absl::OkStatus();
+  }
+
+  // Heterogeneous player types: within each team, every player gets a different one of the
+  // server's random types (ids 1..; the server's pt_max is 1), in an order drawn from the
+  // scenario's seed. The players hear of it in their first cycle.
+  absl::Status AssignPlayerTypes(uint64_t seed) {
+    const int types = field_.player_types();
+    for (const char* team : {"MuRAL", "Opp"}) {
+      std::vector<int> ids;
+      for (int id = 1; id < types; ++id) ids.push_back(id);
+      // Fisher-Yates with splitmix64 keys: the same on every platform.
+      const uint64_t key = SplitMix64(seed ^ (team[0] == 'M' ? 0x7479706573ULL : 0x6f7070ULL));
+      for (size_t i = ids.size(); i > 1; --i) {
+        const size_t j = static_cast<size_t>(UnitInterval(SplitMix64(key + i)) * i);
+        std::swap(ids[i - 1], ids[j]);
+      }
+      size_t next = 0;
+      for (const Member& m : members_) {
+        if (m.team != team) continue;
+        if (next == ids.size()) {
+          return absl::FailedPreconditionError(
+              absl::StrCat("heterogeneous player types: the server has ", types,
+                           " player types, too few for a different one per player of team ", team));
+        }
+        MURAL_RETURN_IF_ERROR(field_.ChangePlayerType(team, m.unum, ids[next++]));
+      }
+    }
     return absl::OkStatus();
   }
 
@@ -96,7 +132,10 @@ class Trial {
   absl::Status OpenLog(const std::string& path) {
     if (path.empty()) return absl::OkStatus();
     if (!field_.world()) return absl::InvalidArgumentError("a game log needs the in-process world");
-    MURAL_ASSIGN_OR_RETURN(log_, sim::GameLogWriter::Open(path, field_.world()->params()));
+    const sim::World& world = *field_.world();
+    MURAL_ASSIGN_OR_RETURN(
+        log_, sim::GameLogWriter::Open(path, world.params(),
+                                       {.random_seed = 0, .player_types = world.player_types()}));
     return absl::OkStatus();
   }
 
@@ -122,6 +161,107 @@ class Trial {
   }
 
   absl::Status CloseLog() { return log_ ? log_->Close() : absl::OkStatus(); }
+
+  // The whole trial on a real-time server, whose clock does not wait: every member reads
+  // and answers its cycles on a thread of its own, and this thread only watches. The
+  // members look around for look_cycles cycles (each counts its own), then play starts and
+  // runs until every team agent has finished or cycle_limit cycles of the server's clock
+  // have passed. A member's error (a lost server) ends the trial with that error.
+  absl::Status PlayRealTime(const mural::v1::ExperimentSpec& spec, TrialResult* result) {
+    struct Shared {
+      std::vector<int> cycles;     // each member's cycles read
+      std::vector<bool> finished;  // team members whose plan has finished (opponents: true)
+      int latest_time = 0;         // the newest server time any member read
+      int look_cycles = 0;
+      int end_time = std::numeric_limits<int>::max();  // kick-off time + cycle_limit
+      bool stop = false;
+      absl::Status error;
+      bool LookedAround() const {
+        return stop || *std::min_element(cycles.begin(), cycles.end()) >= look_cycles;
+      }
+      bool Over() const {
+        return stop || latest_time >= end_time ||
+               std::all_of(finished.begin(), finished.end(), [](bool f) { return f; });
+      }
+    };
+    absl::Mutex mu;
+    Shared shared;
+    shared.cycles.assign(members_.size(), 0);
+    shared.finished.assign(members_.size(), false);
+    shared.look_cycles = spec.look_cycles();
+    int64_t missed_before = 0;
+    for (Member& m : members_) {
+      m.connection->DropPending();  // what came while the player was idle
+      missed_before += m.connection->missed_cycles();
+    }
+    auto loop = [&](size_t i) {
+      Member& m = members_[i];
+      while (true) {
+        {
+          absl::MutexLock lock(&mu);
+          if (shared.stop) return;
+        }
+        absl::StatusOr<std::vector<protocol::ServerMessage>> messages = m.connection->Receive();
+        absl::Status s = messages.status();
+        if (s.ok()) {
+          for (const protocol::ServerMessage& msg : *messages) m.wm.Update(msg);
+          std::vector<protocol::PlayerCommand> commands =
+              m.plan_agent ? m.plan_agent->Step(m.wm) : m.agenda->Step(m.wm);
+          m.wm.NoteSent(commands);
+          s = m.connection->Send(commands);
+          absl::MutexLock lock(&mu);  // the trainer and ball_lost_at_ are shared
+          if (s.ok() && !m.plan_agent && ball_lost_at_ < 0 && Kicks(commands)) {
+            s = NoteOpponentKick(m);
+          }
+          ++shared.cycles[i];
+          shared.finished[i] = !m.plan_agent || m.plan_agent->finished();
+          shared.latest_time = std::max(shared.latest_time, m.wm.self().time);
+        }
+        if (!s.ok()) {
+          absl::MutexLock lock(&mu);
+          if (shared.error.ok()) shared.error = s;
+          shared.stop = true;
+          return;
+        }
+      }
+    };
+    std::vector<std::thread> threads;
+    threads.reserve(members_.size());
+    for (size_t i = 0; i < members_.size(); ++i) threads.emplace_back(loop, i);
+
+    int kick_off = 0;
+    {
+      absl::MutexLock lock(&mu);
+      mu.Await(absl::Condition(&shared, &Shared::LookedAround));
+      if (!shared.stop) {
+        absl::Status s = field_.PlayOn();
+        absl::StatusOr<arena::Truth> truth = s.ok() ? field_.Look() : s;
+        if (truth.ok()) {
+          kick_off = truth->time;
+          shared.end_time = kick_off + spec.cycle_limit();
+        } else {
+          shared.error = truth.status();
+          shared.stop = true;
+        }
+      }
+      while (
+          !mu.AwaitWithTimeout(absl::Condition(&shared, &Shared::Over), absl::Milliseconds(50))) {
+        // Idle pooled players drop what comes for them, so that no backlog builds up.
+        mu.Unlock();
+        absl::Status s = field_.FinishCycle(active_);
+        mu.Lock();
+        if (!s.ok() && shared.error.ok()) shared.error = s;
+      }
+      shared.stop = true;
+    }
+    for (std::thread& t : threads) t.join();
+    MURAL_RETURN_IF_ERROR(shared.error);
+    result->cycles = std::min(shared.latest_time - kick_off, spec.cycle_limit());
+    int64_t missed = -missed_before;
+    for (const Member& m : members_) missed += m.connection->missed_cycles();
+    result->missed_cycles = static_cast<int>(missed);
+    return absl::OkStatus();
+  }
 
   // The team members' world models, in the spec's team order.
   std::vector<const agent::WorldModel*> TeamModels() const {
@@ -165,6 +305,7 @@ class Trial {
  private:
   struct Member {
     agent::ServerConnection* connection;
+    std::string team;
     int unum;
     agent::WorldModel wm;
     std::unique_ptr<agent::PlanAgent> plan_agent;  // team
@@ -212,8 +353,11 @@ class Trial {
     MURAL_RETURN_IF_ERROR(field_.MovePlayer(team, p.unum, arena::Vec2(at.x, at.y), at.body));
     agent::WorldModel::Options o;
     o.team = team;
-    members_.push_back(Member{p.connection, p.unum, agent::WorldModel(o), nullptr, nullptr});
+    members_.push_back(Member{p.connection, team, p.unum, agent::WorldModel(o), nullptr, nullptr});
     members_.back().wm.Update(p.connection->init());
+    for (const protocol::ServerMessage& m : p.connection->server_params()) {
+      members_.back().wm.Update(m);
+    }
     return &members_.back();
   }
 
@@ -309,10 +453,15 @@ absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const mural::v1::Exp
   Trial trial(field);
   MURAL_RETURN_IF_ERROR(trial.Place(spec, plans, mode, scenario));
   MURAL_RETURN_IF_ERROR(trial.OpenLog(log_path));
+  TrialResult result;
+  if (field.real_time()) {
+    MURAL_RETURN_IF_ERROR(trial.PlayRealTime(spec, &result));
+    trial.CollectAgents(&result);
+    return result;
+  }
   // Before kick-off the clock stands and the players look around.
   for (int i = 0; i < spec.look_cycles(); ++i) MURAL_RETURN_IF_ERROR(trial.Cycle().status());
   MURAL_RETURN_IF_ERROR(field.PlayOn());
-  TrialResult result;
   for (int c = 0; c < spec.cycle_limit(); ++c) {
     MURAL_ASSIGN_OR_RETURN(const bool all_done, trial.Cycle());
     result.cycles = c + 1;

@@ -18,15 +18,32 @@ void TrackBallWithNeck(const WorldModel& wm, const BodyParams& body,
   TurnNeckToward(wm, ball->pos, out);
 }
 
+// The body the skills plan with: the agenda's, with this player's type where the server
+// gave it a heterogeneous one (facts §2.3).
+BodyParams BodyOf(const WorldModel& wm, const BodyParams& base) {
+  const std::optional<WorldModel::PlayerType>& t = wm.self_type();
+  if (!t) return base;
+  BodyParams b = base;
+  b.player_size = t->player_size;
+  b.kickable_margin = t->kickable_margin;
+  b.kick_power_rate = t->kick_power_rate;
+  b.player_decay = t->player_decay;
+  b.player_speed_max = t->player_speed_max;
+  b.dash_power_rate = t->dash_power_rate;
+  b.inertia_moment = t->inertia_moment;
+  return b;
+}
+
 }  // namespace
 
 std::vector<protocol::PlayerCommand> Agenda::Step(const WorldModel& wm,
                                                   std::vector<std::string>* finished) {
   std::vector<protocol::PlayerCommand> out;
+  const BodyParams body = BodyOf(wm, body_);
   for (int guard = 0; guard < 8; ++guard) {
     Skill* top = stack_.empty() ? default_.get() : stack_.back().get();
     std::unique_ptr<Skill> pushed;
-    const Skill::Status status = top->Execute({wm, body_, &out, &pushed});
+    const Skill::Status status = top->Execute({wm, body, &out, &pushed});
     if (pushed) {
       // A contingency: the helper runs first, from this very cycle.
       out.clear();
@@ -40,7 +57,7 @@ std::vector<protocol::PlayerCommand> Agenda::Step(const WorldModel& wm,
     stack_.pop_back();
     if (!out.empty()) break;  // the finished action already acted this cycle
   }
-  TrackBallWithNeck(wm, body_, &out);
+  TrackBallWithNeck(wm, body, &out);
   return out;
 }
 

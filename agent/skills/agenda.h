@@ -35,6 +35,8 @@ class Agenda {
   // When the actions leave the neck alone, the neck keeps the ball in view (turn_neck goes
   // with any body command in a cycle): a player running into space still sees the pass
   // it waits for, instead of an estimate that drifted since it last looked.
+  // The actions plan with the agenda's body, or with the player's type once the server
+  // gave it one (WorldModel::self_type).
   std::vector<protocol::PlayerCommand> Step(const WorldModel& wm,
                                             std::vector<std::string>* finished = nullptr);
 

@@ -5,6 +5,11 @@
 #include <map>
 #include <variant>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
 #include "agent/world/angles.h"
 #include "agent/world/localization.h"
 #include "agent/world/velocity.h"
@@ -40,7 +45,74 @@ void WorldModel::Update(const protocol::ServerMessage& message) {
     }
   } else if (const auto* hear = std::get_if<protocol::Hear>(&message)) {
     if (hear->sender == "referee") play_mode_ = hear->message;
+  } else if (const auto* param = std::get_if<protocol::ServerParamText>(&message)) {
+    OnParamText(param->text);
   }
+}
+
+void WorldModel::OnParamText(const std::string& text) {
+  // (player_type (id N)(name value)...) and (change_player_type UNUM [TYPE]).
+  if (absl::StartsWith(text, "(change_player_type ")) {
+    std::vector<absl::string_view> words =
+        absl::StrSplit(absl::StripSuffix(text.substr(20), ")"), ' ', absl::SkipEmpty());
+    int unum = 0, type = 0;
+    if (words.size() != 2 || !absl::SimpleAtoi(words[0], &unum) ||
+        !absl::SimpleAtoi(words[1], &type) || unum != unum_) {
+      return;  // an opponent's (no type), or a teammate's
+    }
+    self_type_id_ = type;
+  } else if (absl::StartsWith(text, "(player_type ")) {
+    PlayerType t;
+    bool has_id = false;
+    for (absl::string_view field : absl::StrSplit(text.substr(13), '(', absl::SkipEmpty())) {
+      field =
+          absl::StripTrailingAsciiWhitespace(absl::StripSuffix(absl::StripSuffix(field, ")"), ")"));
+      const size_t space = field.find(' ');
+      if (space == absl::string_view::npos) continue;
+      const absl::string_view name = field.substr(0, space);
+      double v = 0;
+      if (!absl::SimpleAtod(field.substr(space + 1), &v)) continue;
+      if (name == "id") {
+        t.id = static_cast<int>(v);
+        has_id = true;
+      } else if (name == "player_speed_max") {
+        t.player_speed_max = v;
+      } else if (name == "player_decay") {
+        t.player_decay = v;
+      } else if (name == "inertia_moment") {
+        t.inertia_moment = v;
+      } else if (name == "dash_power_rate") {
+        t.dash_power_rate = v;
+      } else if (name == "player_size") {
+        t.player_size = v;
+      } else if (name == "kickable_margin") {
+        t.kickable_margin = v;
+      } else if (name == "kick_power_rate") {
+        t.kick_power_rate = v;
+      } else if (name == "effort_max") {
+        t.effort_max = v;
+      }
+    }
+    if (!has_id) return;
+    types_[t.id] = t;
+  } else {
+    return;
+  }
+  // The own type takes effect once both the change and its parameters are known.
+  auto it = types_.find(self_type_id_);
+  if (self_type_id_ == 0) {
+    self_type_.reset();
+  } else if (it != types_.end()) {
+    self_type_ = it->second;
+  } else {
+    return;
+  }
+  // Others' projections keep the default decay: their types are not known.
+  const PlayerType t = self_type_.value_or(PlayerType());
+  options_.inertia_moment = t.inertia_moment;
+  options_.player_size = t.player_size;
+  options_.kickable_margin = t.kickable_margin;
+  options_.kick_power_rate = t.kick_power_rate;
 }
 
 void WorldModel::NoteSent(const std::vector<protocol::PlayerCommand>& commands) {
@@ -78,7 +150,7 @@ void WorldModel::OnSenseBody(const protocol::SenseBody& sb) {
   last_speed_dir_ = Rad(sb.speed_dir);
   self_.vel = Polar(last_speed_, self_.gaze() + last_speed_dir_);
   // The reported velocity is after the step's decay: the move itself was vel / decay.
-  self_.pos += self_.vel / options_.player_decay;
+  self_.pos += self_.vel / (self_type_ ? self_type_->player_decay : options_.player_decay);
 
   // Memory: one cycle forward, less sure.
   if (ball_) {

@@ -12,6 +12,7 @@
 #ifndef MURAL_AGENT_WORLD_WORLD_MODEL_H_
 #define MURAL_AGENT_WORLD_WORLD_MODEL_H_
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -98,6 +99,19 @@ class WorldModel {
   // `radius` of the player for the last `cycles` observations.
   bool HasBallSince(int cycles, double radius = 1.085) const;
 
+  // A heterogeneous player type as the server's player_type message lists it: the fields
+  // the agent plans with.
+  struct PlayerType {
+    int id = 0;
+    double player_speed_max = 1.05, player_decay = 0.4, inertia_moment = 5;
+    double dash_power_rate = 0.006, player_size = 0.3, kickable_margin = 0.7;
+    double kick_power_rate = 0.027, effort_max = 1;
+  };
+  // This player's type once the server said it changed ((change_player_type UNUM TYPE) for
+  // our uniform number) and its player_type message has come; nullopt while it has the
+  // default type. The model's own predictions (NoteSent, projections) use it from then on.
+  const std::optional<PlayerType>& self_type() const { return self_type_; }
+
   // Time of the last see message (-1: none yet).
   int last_see_time() const { return last_see_time_; }
   std::string play_mode() const { return play_mode_; }
@@ -109,6 +123,8 @@ class WorldModel {
   void OnSee(const protocol::See& see);
   void Localize(const protocol::See& see);
   void ResolvePlayers(const protocol::See& see);
+  // player_type and change_player_type; other parameter messages are ignored.
+  void OnParamText(const std::string& text);
 
   Options options_;
   SelfState self_;
@@ -122,6 +138,9 @@ class WorldModel {
   protocol::Side side_ = protocol::Side::kLeft;
   int unum_ = 0;
   int next_track_ = 1;
+  std::map<int, PlayerType> types_;  // by id, from player_type messages
+  int self_type_id_ = 0;
+  std::optional<PlayerType> self_type_;
 };
 
 }  // namespace mural::agent

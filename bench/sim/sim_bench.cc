@@ -67,6 +67,15 @@ void BM_InProcess(benchmark::State& state) {
 }
 BENCHMARK(BM_InProcess)->Arg(8)->Arg(22)->UseRealTime();
 
+// A fresh world per trial draws the server's 17 random player types from its seed
+// (DrawPlayerTypes): what that adds to every in-process trial.
+void BM_DrawPlayerTypes(benchmark::State& state) {
+  const ServerParams params;
+  uint64_t seed = 1;
+  for (auto _ : state) benchmark::DoNotOptimize(DrawPlayerTypes(params, seed++));
+}
+BENCHMARK(BM_DrawPlayerTypes)->Unit(benchmark::kMicrosecond);
+
 void BM_InProcessText(benchmark::State& state) {
   std::vector<int> ids;
   World world = MakeWorld(static_cast<int>(state.range(0)), &ids);

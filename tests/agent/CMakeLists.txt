@@ -1,6 +1,7 @@
 mural_cc_test(NAME agent_localization_test SRCS localization_test.cc DEPS mural::agent LABELS unit)
 mural_cc_test(NAME agent_velocity_test SRCS velocity_test.cc DEPS mural::agent LABELS unit)
-mural_cc_test(NAME agent_world_model_test SRCS world_model_test.cc DEPS mural::agent mural::sim LABELS sim)
+mural_cc_test(NAME agent_world_model_test SRCS world_model_test.cc DEPS mural::agent mural::sim mural::arena
+  LABELS sim)
 # One test file per skill of agent/skills/, in one binary; the skills play on a skill arena.
 mural_cc_test(NAME agent_skills_test
   SRCS

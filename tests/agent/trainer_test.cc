@@ -89,7 +89,9 @@ class ScriptedServer {
   std::vector<std::string> received_ ABSL_GUARDED_BY(mu_);
 };
 
-const ScriptedServer::Step kInit = {{"(init ok)", "(server_param (ball_decay 0.94))"}};
+// What a server sends after a trainer's init: the reply, then its parameters.
+const ScriptedServer::Step kInit = {
+    {"(init ok)", "(server_param (ball_decay 0.94))", "(player_param (player_types 18))"}};
 
 TEST(TrainerClientTest, EveryDatagramEndsWithOneNul) {
   ScriptedServer server({kInit, {{"(ok move)"}}, {{"(ok change_mode)"}}});

@@ -1,10 +1,13 @@
 #include "agent/world/world_model.h"
 
+#include <memory>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "agent/learning/matching.h"
+#include "arena/in_process_connection.h"
 #include "gtest/gtest.h"
 #include "sim/protocol/codec.h"
 #include "sim/world.h"
@@ -203,6 +206,58 @@ TEST(SituationTest, ATeammateHoldingTheBallFarAwayHasIt) {
       EXPECT_FALSE(s.teammates[0].has_ball) << seen_apart;
     }
   }
+}
+
+TEST(WorldModelPlayerTypeTest, ItsTypeComesFromTheChangeAndThatTypesParameters) {
+  WorldModel wm(WorldModel::Options{.team = "Ref"});
+  protocol::InitReply init;
+  init.unum = 2;
+  wm.Update(init);
+  auto text = [](std::string t) { return protocol::ServerMessage(protocol::ServerParamText{t}); };
+  wm.Update(
+      text("(player_type (id 4)(player_speed_max 1.05)(stamina_inc_max 48.3)"
+           "(player_decay 0.45)(inertia_moment 6.25)(dash_power_rate 0.00545)"
+           "(player_size 0.3)(kickable_margin 0.78)(kick_rand 0.18)(extra_stamina 62)"
+           "(effort_max 0.952)(effort_min 0.552)(kick_power_rate 0.027)"
+           "(foul_detect_probability 0.5))"));
+  EXPECT_FALSE(wm.self_type().has_value());
+  // A teammate's change and an opponent's are not ours.
+  wm.Update(text("(change_player_type 1 4)"));
+  wm.Update(text("(change_player_type 2)"));
+  EXPECT_FALSE(wm.self_type().has_value());
+  wm.Update(text("(change_player_type 2 4)"));
+  ASSERT_TRUE(wm.self_type().has_value());
+  EXPECT_EQ(wm.self_type()->id, 4);
+  EXPECT_EQ(wm.self_type()->player_decay, 0.45);
+  EXPECT_EQ(wm.self_type()->kickable_margin, 0.78);
+  EXPECT_EQ(wm.self_type()->dash_power_rate, 0.00545);
+  EXPECT_EQ(wm.self_type()->inertia_moment, 6.25);
+  EXPECT_EQ(wm.self_type()->effort_max, 0.952);
+  // Back to the default type.
+  wm.Update(text("(change_player_type 2 0)"));
+  EXPECT_FALSE(wm.self_type().has_value());
+}
+
+TEST(WorldModelPlayerTypeTest, AnInProcessPlayerGetsItsTypesParametersWithTheChange) {
+  // The in-process connection puts the world's player_type of the new type just before the
+  // change, as a server sent all of them after init.
+  sim::World world(sim::ServerParams(), 5);
+  const int me = *world.Connect("Ref", false, 15);
+  world.Connect("Opp", false, 15).IgnoreError();
+  std::unique_ptr<ServerConnection> c = arena::ConnectInProcess(&world, me);
+  WorldModel wm(WorldModel::Options{.team = "Ref"});
+  wm.Update(c->init());
+  world.Trainer(sim::ChangePlayerType("Ref", 1, 7));
+  absl::StatusOr<std::vector<protocol::ServerMessage>> messages = c->Receive();
+  ASSERT_TRUE(messages.ok());
+  for (const protocol::ServerMessage& m : *messages) wm.Update(m);
+  ASSERT_TRUE(wm.self_type().has_value());
+  const sim::PlayerType& t = world.player_types()[7];
+  EXPECT_EQ(wm.self_type()->id, 7);
+  // The message's 6 significant digits.
+  EXPECT_NEAR(wm.self_type()->player_decay, t.player_decay, 1e-6);
+  EXPECT_NEAR(wm.self_type()->kickable_margin, t.kickable_margin, 1e-6);
+  EXPECT_NEAR(wm.self_type()->dash_power_rate, t.dash_power_rate, 1e-8);
 }
 
 }  // namespace

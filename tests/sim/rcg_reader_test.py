@@ -260,7 +260,10 @@ def play(port):
     trainer = Client(port + 1)
     trainer.send("(init (version 15))")
     trainer.until("(init ok)")
-    trainer.until("(player_type")
+    # Then server_param, player_param and one player_type line per type.
+    types = re.search(r"\(player_types (\d+)\)", trainer.until("(player_param"))
+    for _ in range(int(types.group(1))):
+        trainer.until("(player_type")
     for c in players:
         c.until("(think)")
         c.send("(done)")

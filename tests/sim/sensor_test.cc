@@ -10,7 +10,10 @@
 //   an object is fully seen iff |dir| < cone / 2; else, within 3 m, as (F)/(G)/(B)/(P).
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <variant>
 #include <vector>
@@ -27,6 +30,8 @@ namespace {
 
 using protocol::ObjectName;
 using protocol::SeenObject;
+using protocol::ViewQuality;
+using protocol::ViewWidth;
 using ::testing::ElementsAre;
 using ::testing::ElementsAreArray;
 using ::testing::HasSubstr;
@@ -474,6 +479,134 @@ TEST(SensorTimingTest, LowQualityHalvesThePeriod) {
             40);
   EXPECT_EQ(Sum(SeesPerCycle(protocol::ViewWidth::kWide, protocol::ViewQuality::kLow, 30), 0, 30),
             20);
+}
+
+// Real time on rcssserver's StandardTimer clock: a world driven tick by tick, 10 ms each,
+// with the step and visual ticks where IsStepTick and IsVisualTick put them. Each see a
+// player gets is noted with its offset from the start of its cycle (the last step).
+class RealTimeClock {
+ public:
+  explicit RealTimeClock(World* world) : world_(world) {}
+  struct Seen {
+    int cycle;      // steps so far
+    int offset_ms;  // since the last step
+  };
+  // `ticks` ticks; the player's messages taken after each, passed to `on` in order.
+  void Run(int ticks, int me, const std::function<void(const protocol::ServerMessage&, Seen)>& on) {
+    for (int i = 0; i < ticks; ++i) {
+      tick_ = tick_ % 30 + 1;
+      if (IsStepTick(tick_)) {
+        world_->Advance();
+        ++cycle_;
+        offset_ms_ = 0;
+      } else {
+        offset_ms_ += 10;
+      }
+      if (IsVisualTick(tick_)) world_->VisualTick();
+      if (me < 0) continue;
+      for (const protocol::ServerMessage& m : world_->TakeMessages(me)) on(m, {cycle_, offset_ms_});
+    }
+  }
+
+ private:
+  World* world_;
+  int tick_ = 0, cycle_ = 0, offset_ms_ = 0;
+};
+
+TEST(RealTimeSensorTest, TheVisualTicksAreStandardTimersOnItsTenMillisecondClock) {
+  std::vector<int> visual, step;
+  for (int t = 1; t <= 30; ++t) {
+    if (IsVisualTick(t)) visual.push_back(t);
+    if (IsStepTick(t)) step.push_back(t);
+  }
+  // ceil(37.5 c / 10) for c = 1..8; steps every 100 ms.
+  EXPECT_THAT(visual, testing::ElementsAre(4, 8, 12, 15, 19, 23, 27, 30));
+  EXPECT_THAT(step, testing::ElementsAre(10, 20, 30));
+}
+
+// The see offsets (ms into the cycle) of a player in normal and high view that connected
+// `connect_ticks` ticks after the server started, over 30 cycles: each cycle's offsets.
+std::vector<std::vector<int>> RealTimeSeeOffsets(int connect_ticks, bool synchronize) {
+  World world(NoNoise(), 1);
+  RealTimeClock clock(&world);
+  clock.Run(connect_ticks, -1, nullptr);
+  const int me = *world.Connect("T", false, 15);
+  world.TakeMessages(me);
+  // Appendix C: narrow and low until a cycle of 3 sees is followed by one of 2; at the next
+  // see, normal and high again.
+  int sees = -1, last = -1;
+  bool armed = false, synchronized = !synchronize;
+  if (synchronize) {
+    EXPECT_TRUE(world.Command(me, ChangeView(ViewWidth::kNarrow, ViewQuality::kLow)).ok());
+  }
+  for (int i = 0; i < 300 && !synchronized; ++i) {
+    clock.Run(1, me, [&](const protocol::ServerMessage& m, RealTimeClock::Seen) {
+      if (synchronized) return;
+      if (std::holds_alternative<protocol::SenseBody>(m)) {
+        armed = last == 3 && sees == 2;
+        last = sees;
+        sees = 0;
+      } else if (std::holds_alternative<protocol::See>(m) && sees >= 0) {
+        if (armed) {
+          EXPECT_TRUE(world.Command(me, ChangeView(ViewWidth::kNormal, ViewQuality::kHigh)).ok());
+          synchronized = true;
+        }
+        ++sees;
+      }
+    });
+  }
+  EXPECT_TRUE(synchronized);
+  std::map<int, std::vector<int>> by_cycle;
+  int first = -1;
+  clock.Run(300, me, [&](const protocol::ServerMessage& m, RealTimeClock::Seen at) {
+    if (first < 0) first = at.cycle;
+    by_cycle[at.cycle];
+    if (std::holds_alternative<protocol::See>(m)) by_cycle[at.cycle].push_back(at.offset_ms);
+  });
+  std::vector<std::vector<int>> out;
+  for (int c = first + 1; c < first + 28; ++c) out.push_back(by_cycle[c]);
+  return out;
+}
+
+TEST(RealTimeSensorTest, SeesComeAtTheOffsetsOfTableC3AsThePlayerHappenedToConnect) {
+  // Table C.3 of the dissertation: by when a client connects, its sees in normal view come
+  // at 0 and 50 ms, 20 and 70, 30 and 80, or 40 and 90 ms into consecutive cycles (37.5 ms
+  // ticks rounded to the server's 10 ms clock), and none in the third cycle.
+  std::set<std::pair<int, int>> pairs;
+  for (int connect = 0; connect < 30; ++connect) {
+    const std::vector<std::vector<int>> offsets = RealTimeSeeOffsets(connect, false);
+    for (size_t c = 1; c + 1 < offsets.size(); ++c) {
+      ASSERT_LE(offsets[c].size(), 1u) << "connect tick " << connect;
+      if (offsets[c].empty() || !offsets[c - 1].empty()) continue;
+      // The first see of a pair: the next cycle has the second, the one after none.
+      ASSERT_EQ(offsets[c + 1].size(), 1u) << "connect tick " << connect << ", cycle " << c;
+      if (c + 2 < offsets.size()) {
+        EXPECT_TRUE(offsets[c + 2].empty());
+      }
+      pairs.insert({offsets[c][0], offsets[c + 1][0]});
+    }
+  }
+  EXPECT_THAT(pairs, testing::ElementsAre(std::pair(0, 50), std::pair(20, 70), std::pair(30, 80),
+                                          std::pair(40, 90)));
+}
+
+TEST(RealTimeSensorTest, AppendixCSynchronizationPutsEverySeeAtZeroAndFiftyMilliseconds) {
+  // Whenever the player connected, the view-mode switch of Appendix C (Figure C.2) leaves
+  // its sees at 0 ms of one cycle and 50 ms of the next: the earliest pair of Table C.3.
+  for (int connect = 0; connect < 30; ++connect) {
+    const std::vector<std::vector<int>> offsets = RealTimeSeeOffsets(connect, true);
+    int sees = 0;
+    for (size_t c = 0; c < offsets.size(); ++c) {
+      for (int ms : offsets[c]) {
+        EXPECT_TRUE(ms == 0 || ms == 50) << "connect tick " << connect << ": " << ms << " ms";
+        if (ms == 50 && c > 0) {
+          EXPECT_THAT(offsets[c - 1], testing::ElementsAre(0)) << "connect tick " << connect;
+        }
+        ++sees;
+      }
+    }
+    EXPECT_EQ(sees, 18) << "2 in every 3 of 27 cycles, connect tick " << connect;
+  }
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include <variant>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/protocol/codec.h"
@@ -122,9 +123,18 @@ TEST(UdpServerTest, PlayerAndTrainerConversationInSynchMode) {
   ASSERT_TRUE(params);
   EXPECT_THAT(*params, StartsWith("(server_param (audio_cut_dist 50)"));
   EXPECT_THAT(*params, HasSubstr("(ball_decay 0.94)"));
-  EXPECT_THAT(player.Receive().value_or(""), StartsWith("(player_param "));
+  const std::string player_param = player.Receive().value_or("");
+  EXPECT_THAT(player_param, StartsWith("(player_param "));
+  EXPECT_THAT(player_param, HasSubstr("(player_types 18)"));
+  EXPECT_THAT(player_param, HasSubstr("(random_seed 5)"));
+  // The server's 18 types, drawn from its seed (facts §2.3), type 0 the defaults.
   EXPECT_THAT(player.Receive().value_or(""),
-              StartsWith("(player_type (id 0)(player_speed_max 1.05)"));
+              StartsWith("(player_type (id 0)(player_speed_max 1.05)(stamina_inc_max 45)"
+                         "(player_decay 0.4)"));
+  for (int id = 1; id < 18; ++id) {
+    EXPECT_THAT(player.Receive().value_or(""),
+                StartsWith(absl::StrCat("(player_type (id ", id, ")(player_speed_max 1.05)")));
+  }
   // Then, as from rcssserver, the sense_body of cycle 0, and (think) after the
   // before-kick-off pause: cycles run from the first player on, before kick-off too
   // (facts §7), and the clock stands until it is done.
@@ -135,7 +145,7 @@ TEST(UdpServerTest, PlayerAndTrainerConversationInSynchMode) {
   UdpClient trainer(server.trainer_port());
   trainer.Send("(init (version 15))");
   EXPECT_EQ(trainer.Receive().value_or(""), "(init ok)");
-  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type"));
+  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type (id 17)"));
   trainer.Send("(move (player Ref 1) -10 0 0 0 0)");
   EXPECT_EQ(trainer.Receive().value_or(""), "(ok move)");
   trainer.Send("(move (ball) 30 30)");
@@ -193,7 +203,7 @@ TEST(UdpServerTest, ADatagramWithoutItsNulIsExecutedAfterAWarning) {
   UdpClient trainer(server.trainer_port());
   trainer.Send("(init (version 15))");
   EXPECT_EQ(trainer.Receive().value_or(""), "(init ok)");
-  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type"));
+  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type (id 17)"));
   trainer.SendBytes("(move (ball) 30 30)");
   EXPECT_EQ(trainer.Receive().value_or(""), "(warning message_not_null_terminated)");
   EXPECT_EQ(trainer.Receive().value_or(""), "(ok move)");
@@ -236,7 +246,7 @@ TEST(UdpServerTest, SynchModeWaitsForEveryPlayerAndTheTrainerEye) {
   EXPECT_EQ(b.Receive().value_or(""), "(init r 1 before_kick_off)");
   UdpClient trainer(server.trainer_port());
   trainer.Send("(init (version 15))");
-  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type"));
+  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type (id 17)"));
   trainer.Send("(eye on)");
   EXPECT_EQ(trainer.Receive().value_or(""), "(ok eye on)");
   a.Send("(done)");
@@ -282,7 +292,7 @@ TEST(UdpServerTest, SynchModeExecutesACyclesCommandsInClientOrder) {
     ASSERT_TRUE(b.ReceiveStartingWith("(init"));
     UdpClient trainer(server.trainer_port());
     trainer.Send("(init (version 15))");
-    ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type"));
+    ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type (id 17)"));
     trainer.Send("(change_mode play_on)");
     ASSERT_TRUE(trainer.ReceiveStartingWith("(ok change_mode)"));
     a.Send("(done)");  // the cycle a opened; b is asked from the next one
@@ -347,7 +357,7 @@ TEST(UdpServerTest, SameMessagesAsTheInProcessWorld) {
   ASSERT_TRUE(server.ok());
   UdpClient player(server.player_port());
   player.Send("(init Ref (version 15))");
-  ASSERT_TRUE(player.ReceiveStartingWith("(player_type"));
+  ASSERT_TRUE(player.ReceiveStartingWith("(player_type (id 17)"));
   UdpClient trainer(server.trainer_port());
   trainer.Send("(move (ball) 1 2 0 0.5 -0.2)");
   ASSERT_TRUE(trainer.Receive());
@@ -424,7 +434,7 @@ TEST(UdpServerTest, RealTimeCyclesRunBeforeKickOff) {
   ASSERT_TRUE(server.ok());
   UdpClient player(server.player_port());
   player.Send("(init Ref (version 15))");
-  ASSERT_TRUE(player.ReceiveStartingWith("(player_type"));
+  ASSERT_TRUE(player.ReceiveStartingWith("(player_type (id 17)"));
   int sense_bodies = 0, sees = 0;
   for (int i = 0; i < 60 && (sense_bodies < 3 || sees < 1); ++i) {
     std::optional<std::string> m = player.Receive(2000);
@@ -446,7 +456,7 @@ TEST(UdpServerTest, RealTimeModeAndGameLog) {
     ASSERT_TRUE(server.ok());
     UdpClient player(server.player_port());
     player.Send("(init Ref (version 15))");
-    ASSERT_TRUE(player.ReceiveStartingWith("(player_type"));
+    ASSERT_TRUE(player.ReceiveStartingWith("(player_type (id 17)"));
     UdpClient trainer(server.trainer_port());
     trainer.Send("(change_mode play_on)");
     EXPECT_EQ(trainer.Receive().value_or(""), "(ok change_mode)");

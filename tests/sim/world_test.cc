@@ -14,6 +14,7 @@
 #include <variant>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/params.h"
@@ -775,6 +776,98 @@ TEST(WorldDeterminismTest, NoiseOffMakesTheSeedIrrelevant) {
     return looks;
   };
   EXPECT_EQ(run(1), run(2));
+}
+
+// --- Heterogeneous player types (facts §2.3) --------------------------------------------
+
+// The reply text, or "" for a message that is not a reply.
+std::string ReplyText(const protocol::ServerMessage& m) {
+  const auto* r = std::get_if<protocol::Reply>(&m);
+  if (!r) return "";
+  const char* kind = r->kind == protocol::Reply::Kind::kOk      ? "ok"
+                     : r->kind == protocol::Reply::Kind::kError ? "error"
+                                                                : "warning";
+  return absl::StrCat(kind, " ", r->text);
+}
+
+std::vector<std::string> ParamTexts(World& w, int id) {
+  std::vector<std::string> out;
+  for (const protocol::ServerMessage& m : w.TakeMessages(id)) {
+    if (const auto* p = std::get_if<protocol::ServerParamText>(&m)) out.push_back(p->text);
+  }
+  return out;
+}
+
+TEST_F(WorldTest, TheTrainerChangesAPlayersTypeAndEveryPlayerHearsOfIt) {
+  for (int id : {p0_, p1_, o1_}) w().TakeMessages(id);
+  Cmd(p0_, Dash(100));
+  w().Step();  // stamina spent
+  for (int id : {p0_, p1_, o1_}) w().TakeMessages(id);
+  EXPECT_EQ(ReplyText(w().Trainer(ChangePlayerType("Ref", 1, 5))), "ok change_player_type Ref 1 5");
+  EXPECT_EQ(P0().type, 5);
+  // A substitution: fresh stamina, recovery 1, the type's effort_max.
+  EXPECT_EQ(P0().stamina, w().params().stamina_max);
+  EXPECT_EQ(P0().recovery, 1.0);
+  EXPECT_EQ(P0().effort, w().player_types()[5].effort_max);
+  // Teammates (the player too) hear the type, opponents only the uniform number.
+  EXPECT_THAT(ParamTexts(w(), p0_), testing::ElementsAre("(change_player_type 1 5)"));
+  EXPECT_THAT(ParamTexts(w(), p1_), testing::ElementsAre("(change_player_type 1 5)"));
+  EXPECT_THAT(ParamTexts(w(), o1_), testing::ElementsAre("(change_player_type 1)"));
+}
+
+TEST_F(WorldTest, AChangeOfTypeTheServerWouldRefuseChangesNothing) {
+  // rcssserver's replies (Coach::change_player_type).
+  EXPECT_EQ(ReplyText(w().Trainer(ChangePlayerType("Nobody", 1, 5))), "warning no_team_found");
+  EXPECT_EQ(ReplyText(w().Trainer(ChangePlayerType("Ref", 1, 18))),
+            "error out_of_range_player_type");
+  EXPECT_EQ(ReplyText(w().Trainer(ChangePlayerType("Ref", 1, -1))),
+            "error out_of_range_player_type");
+  EXPECT_EQ(ReplyText(w().Trainer(ChangePlayerType("Ref", 9, 5))), "warning no_such_player");
+  EXPECT_EQ(P0().type, 0);
+  EXPECT_THAT(ParamTexts(w(), p1_), testing::IsEmpty());
+}
+
+TEST_F(WorldTest, ADashMovesAPlayerByItsTypesRateAndDecay) {
+  // As DashFromRest, with type 3's numbers: accel = effort_max * 100 * dash_power_rate;
+  // the player moves by accel, then keeps accel * player_decay.
+  ASSERT_EQ(ReplyText(w().Trainer(ChangePlayerType("Ref", 1, 3))), "ok change_player_type Ref 1 3");
+  const PlayerType& t = w().player_types()[3];
+  ASSERT_NE(t.dash_power_rate, 0.006);
+  Cmd(p0_, Dash(100));
+  w().Step();
+  const double accel = t.effort_max * 100 * t.dash_power_rate;
+  EXPECT_NEAR(P0().pos.x(), accel, kTol);
+  EXPECT_NEAR(P0().vel.x(), accel * t.player_decay, kTol);
+}
+
+TEST_F(WorldTest, APlayerKicksWhatItsTypesKickableMarginReaches) {
+  // A type whose kickable margin is above the default 0.7, and a ball just beyond the
+  // default reach (0.3 + 0.085 + 0.7 = 1.085) but within the type's: only that type kicks.
+  int wide = -1;
+  for (const PlayerType& t : w().player_types()) {
+    if (t.kickable_margin > 0.75) wide = t.id;
+  }
+  ASSERT_GE(wide, 0) << "no type with a kickable margin above 0.75 for seed 1";
+  const double reach = 0.3 + 0.085 + w().player_types()[wide].kickable_margin;
+  const double at = (1.085 + reach) / 2;
+  auto kicked = [&](int type) {
+    Make(NoNoise());
+    EXPECT_THAT(ReplyText(w().Trainer(ChangePlayerType("Ref", 1, type))),
+                testing::StartsWith("ok"));
+    w().Trainer(MoveBall(at, 0));
+    Cmd(p0_, Kick(100, 0));
+    w().Step();
+    return w().ball().pos.x() > at + 0.1;
+  };
+  EXPECT_FALSE(kicked(0));
+  EXPECT_TRUE(kicked(wide));
+}
+
+TEST(WorldPlayerTypesTest, TheWorldsTypesAreTheServersDrawFromItsSeed) {
+  World a(ServerParams(), 11), b(ServerParams(), 11), c(ServerParams(), 12);
+  EXPECT_EQ(a.player_types(), DrawPlayerTypes(ServerParams(), 11));
+  EXPECT_EQ(a.player_types(), b.player_types());
+  EXPECT_NE(a.player_types(), c.player_types());
 }
 
 }  // namespace

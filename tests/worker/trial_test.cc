@@ -3,7 +3,13 @@
 #include "worker/trial.h"
 
 #include <algorithm>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
 
+#include "arena/field.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "plans/parser.h"
@@ -234,6 +240,51 @@ TEST(TrialTest, AFailedRoleSaysItsStepAndReason) {
       EXPECT_EQ(a.failed_step, want == kNone ? 0 : 10) << index << " " << a.role;
     }
   }
+}
+
+// The spec's player_types (issue 17 item 7, facts §2.3): heterogeneous gives every player
+// a random type of the server's, different within its team; the default leaves type 0.
+TEST(TrialTest, HeterogeneousPlayerTypesGiveEachPlayerOfATeamADifferentType) {
+  experiment::Experiment e = Load("plans/experiments/givengo.textpb");
+  const experiment::Scenario s = MakeScenario(e.spec, experiment::ScenarioSet::kTraining, 3, 4);
+  auto types_after = [&](mural::v1::PlayerTypes mode, TrialResult* result) {
+    e.spec.set_player_types(mode);
+    std::unique_ptr<arena::Field> field = arena::InProcessField(s.seed);
+    absl::StatusOr<TrialResult> r = RunTrialOn(*field, e.spec, e.plan, agent::Mode::kTraining, s);
+    EXPECT_THAT(r, IsOk());
+    if (r.ok()) *result = *r;
+    std::map<std::string, std::vector<int>> types;
+    const sim::World& w = *field->world();
+    for (size_t i = 0; i < w.num_players(); ++i) {
+      const sim::PlayerState& p = w.player(static_cast<int>(i));
+      types[p.team].push_back(p.type);
+    }
+    return types;
+  };
+  TrialResult plain, hetero, again;
+  std::map<std::string, std::vector<int>> d = types_after(mural::v1::PLAYER_TYPES_DEFAULT, &plain);
+  EXPECT_THAT(d["MuRAL"], ::testing::ElementsAre(0, 0));
+  EXPECT_THAT(d["Opp"], ::testing::ElementsAre(0, 0, 0));
+  std::map<std::string, std::vector<int>> h =
+      types_after(mural::v1::PLAYER_TYPES_HETEROGENEOUS, &hetero);
+  for (const auto& [team, ids] : h) {
+    SCOPED_TRACE(team);
+    for (int id : ids) {
+      EXPECT_GE(id, 1);
+      EXPECT_LE(id, 17);
+    }
+    EXPECT_EQ(std::set<int>(ids.begin(), ids.end()).size(), ids.size()) << "pt_max 1";
+  }
+  // From the scenario's seed: the same types and the same trial again.
+  EXPECT_EQ(types_after(mural::v1::PLAYER_TYPES_HETEROGENEOUS, &again), h);
+  EXPECT_EQ(again, hetero);
+}
+
+TEST(TrialTest, APlayerTypesValueOfNoKindIsASpecError) {
+  experiment::Experiment e = Load("plans/experiments/givengo.textpb");
+  e.spec.set_player_types(static_cast<mural::v1::PlayerTypes>(7));
+  EXPECT_THAT(experiment::ValidateSpec(e.spec, e.plan, "givengo.textpb"),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("player_types 7")));
 }
 
 }  // namespace
