@@ -122,6 +122,7 @@ TEST(RealTimeTest, AGivengoTrialPlaysToItsEndWithAThreadPerPlayer) {
   absl::StatusOr<experiment::Experiment> e =
       experiment::LoadExperiment("plans/experiments/givengo.textpb");
   ASSERT_THAT(e, IsOk());
+  e->spec.set_cycle_limit(60);  // 6 s of the server's clock at most, per trial
   absl::StatusOr<std::unique_ptr<Field>> field = UdpField("127.0.0.1", server.player_port);
   ASSERT_THAT(field, IsOk());
   const experiment::Scenario scenario =
