@@ -37,9 +37,16 @@ constexpr const char* kPlayModeNames[] = {
 
 double Quantize(double v, double q) { return std::rint(v / q) * q; }
 
+// A value the player reads, quantised to q (0.1, 0.02 or 0.01): the server's rint(v / q)
+// steps, divided by 1 / q instead of multiplied by q. The server prints rint(v / q) * q
+// with 6 significant digits (12.3 for 12.300000000000001), and a client reads that text;
+// the division gives the very double the text parses to, so an in-process player reads
+// what a player over UDP reads, bit for bit.
+double QuantizeAsRead(double v, double q) { return std::rint(v / q) / std::round(1.0 / q); }
+
 // The server's log-quantised distance (facts sheet §4.3), then one decimal.
 double QuantizedDistance(double d, double q) {
-  return Quantize(std::exp(Quantize(std::log(d + kEpsilon), q)), 0.1);
+  return QuantizeAsRead(std::exp(Quantize(std::log(d + kEpsilon), q)), 0.1);
 }
 
 double Clamp(double v, double lo, double hi) { return std::max(lo, std::min(hi, v)); }
@@ -84,8 +91,10 @@ void SetChange(SeenObject& o, const Vec2& rel, double a, const Vec2& rel_v) {
   const Vec2 e = rel / a;
   const double dist_chg = rel_v.dot(e);
   const double dir_chg = Rad2Deg((rel_v.y() * e.x() - rel_v.x() * e.y()) / a);
-  o.dir_chg = dir_chg == 0 ? 0.0 : Quantize(dir_chg, 0.1);
-  o.dist_chg = *o.dist * Quantize(dist_chg / a, 0.02);
+  o.dir_chg = dir_chg == 0 ? 0.0 : QuantizeAsRead(dir_chg, 0.1);
+  // The distance (tenths) times the relative change (fiftieths), as the integer count of
+  // 1/500 it is: what the server's product prints as (at most 6 digits) reads back as.
+  o.dist_chg = std::rint(*o.dist * 10) * std::rint(dist_chg / a / 0.02) / 500;
 }
 
 }  // namespace
@@ -598,7 +607,7 @@ protocol::SenseBody World::SenseBody(int id) const {
   sb.stamina = s.stamina;
   sb.effort = s.effort;
   sb.capacity = s.capacity;
-  sb.speed = Quantize(s.vel.norm(), 0.01);
+  sb.speed = QuantizeAsRead(s.vel.norm(), 0.01);
   sb.speed_dir = static_cast<int>(Rad2Deg(ServerNormalizeAngle(Angle(s.vel) - (s.body + s.neck))));
   sb.head_angle = static_cast<int>(Rad2Deg(s.neck));
   sb.kick = s.kick_count;

@@ -10,6 +10,7 @@
 //   an object is fully seen iff |dir| < cone / 2; else, within 3 m, as (F)/(G)/(B)/(P).
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <optional>
@@ -607,6 +608,62 @@ TEST(RealTimeSensorTest, AppendixCSynchronizationPutsEverySeeAtZeroAndFiftyMilli
     }
     EXPECT_EQ(sees, 18) << "2 in every 3 of 27 cycles, connect tick " << connect;
   }
+}
+
+// What an in-process player reads is what a player over UDP reads: every number of every
+// see and sense_body is the very double its text (the server's %g, 6 significant digits)
+// parses back to. Before, a distance of 12.300000000000001 read as 12.3 over UDP, and
+// trials over UDP took other branches (issue 17 item 5: 3 of 20 Givengo trainings identical).
+TEST(SensorTextTest, EverySensedNumberIsTheDoubleItsTextReadsBackAs) {
+  World world(ServerParams(), 7);  // noise on
+  std::vector<int> ids;
+  for (const char* team : {"A", "A", "B"}) ids.push_back(*world.Connect(team, false, 15));
+  world.Trainer(MovePlayer("A", 1, -10, 0, 0));
+  world.Trainer(MovePlayer("A", 2, 5, 8, 90));
+  world.Trainer(MovePlayer("B", 1, 12, -6, 180));
+  world.Trainer(MoveBall(-9, 0.5, 1.2, 0.3));
+  world.Trainer(ChangeMode("play_on"));
+  auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  auto same_opt = [&](const std::optional<double>& a, const std::optional<double>& b) {
+    return a.has_value() == b.has_value() && (!a || same(*a, *b));
+  };
+  int numbers = 0;
+  for (int c = 0; c < 60; ++c) {
+    for (size_t i = 0; i < ids.size(); ++i) {
+      (void)world.Command(ids[i], c % 3 == 0 ? Turn(40.0 + 7 * static_cast<double>(i)) : Dash(70));
+    }
+    world.Step();
+    for (int id : ids) {
+      for (const protocol::ServerMessage& m : world.TakeMessages(id)) {
+        absl::StatusOr<protocol::ServerMessage> read =
+            protocol::ParseServerMessage(protocol::FormatServerMessage(m, 15));
+        ASSERT_TRUE(read.ok()) << read.status();
+        if (const auto* see = std::get_if<protocol::See>(&m)) {
+          const auto& back = std::get<protocol::See>(*read);
+          ASSERT_EQ(back.objects.size(), see->objects.size());
+          for (size_t k = 0; k < see->objects.size(); ++k) {
+            const protocol::SeenObject& a = see->objects[k];
+            const protocol::SeenObject& b = back.objects[k];
+            SCOPED_TRACE(protocol::FormatServerMessage(m, 15));
+            EXPECT_TRUE(same_opt(a.dist, b.dist));
+            EXPECT_TRUE(same(a.dir, b.dir));
+            EXPECT_TRUE(same_opt(a.dist_chg, b.dist_chg));
+            EXPECT_TRUE(same_opt(a.dir_chg, b.dir_chg));
+            EXPECT_TRUE(same_opt(a.body_dir, b.body_dir));
+            EXPECT_TRUE(same_opt(a.head_dir, b.head_dir));
+            numbers += 6;
+          }
+        } else if (const auto* sb = std::get_if<protocol::SenseBody>(&m)) {
+          const auto& back = std::get<protocol::SenseBody>(*read);
+          EXPECT_TRUE(same(sb->speed, back.speed)) << sb->speed;
+          EXPECT_TRUE(same(sb->speed_dir, back.speed_dir));
+          EXPECT_TRUE(same(sb->head_angle, back.head_angle));
+          numbers += 3;
+        }
+      }
+    }
+  }
+  EXPECT_GT(numbers, 3000);
 }
 
 }  // namespace
