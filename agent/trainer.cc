@@ -50,6 +50,12 @@ absl::StatusOr<std::unique_ptr<TrainerClient>> TrainerClient::Connect(const std:
         n >= 1) {
       t->player_types_ = n;
     }
+    // Then one player_type line per type.
+    for (int i = 0; i < t->player_types_; ++i) {
+      absl::StatusOr<std::string> line = t->socket_->Receive(t->timeout_ms_);
+      if (!line.ok()) break;
+      if (std::optional<PlayerType> type = ParsePlayerTypeText(*line)) t->types_[type->id] = *type;
+    }
   }
   return t;
 }

@@ -8,6 +8,7 @@
 #ifndef MURAL_AGENT_TRAINER_H_
 #define MURAL_AGENT_TRAINER_H_
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -16,6 +17,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "agent/udp_socket.h"
+#include "agent/world/world_model.h"
 #include "sim/protocol/messages.h"
 
 namespace mural::agent {
@@ -32,8 +34,10 @@ class TrainerClient {
   // Whether the server runs in synch mode, from the server_param it sent on connecting
   // (true when that does not say).
   bool synch_mode() const { return synch_mode_; }
-  // The server's number of player types, from its player_param (1 when that does not say).
+  // The server's number of player types, from its player_param (1 when that does not say),
+  // and those of its player_type lines that came after it, by id.
   int player_types() const { return player_types_; }
+  const std::map<int, PlayerType>& types() const { return types_; }
 
   // Sends trainer commands (text, checked by our codec first) and returns the reply to the
   // last one, matched to its command: `(ok move)` answers move, `(ok look ...)` look; a
@@ -65,6 +69,7 @@ class TrainerClient {
   int timeout_ms_;
   bool synch_mode_ = true;
   int player_types_ = 1;
+  std::map<int, PlayerType> types_;
 };
 
 }  // namespace mural::agent

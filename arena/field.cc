@@ -105,6 +105,11 @@ class InProcess : public PooledField {
     return StatusOfReply(world_.Trainer(sim::ChangePlayerType(team, unum, type)));
   }
   int player_types() const override { return static_cast<int>(world_.player_types().size()); }
+  double KickableArea(int type) const override {
+    const std::vector<sim::PlayerType>& types = world_.player_types();
+    const sim::PlayerType& t = types[type >= 0 && type < static_cast<int>(types.size()) ? type : 0];
+    return t.player_size + world_.params().ball_size + t.kickable_margin;
+  }
   absl::Status PlayOn() override {
     return StatusOfReply(world_.Trainer(sim::ChangeMode("play_on")));
   }
@@ -161,6 +166,11 @@ class Udp : public PooledField {
         .status();
   }
   int player_types() const override { return trainer_->player_types(); }
+  double KickableArea(int type) const override {
+    auto it = trainer_->types().find(type);
+    const agent::PlayerType t = it == trainer_->types().end() ? agent::PlayerType() : it->second;
+    return t.player_size + sim::ServerParams().ball_size + t.kickable_margin;
+  }
   absl::Status PlayOn() override {
     MURAL_RETURN_IF_ERROR(trainer_->Recover());
     return trainer_->ChangeMode("play_on");

@@ -53,6 +53,9 @@ class Field {
   // server has player_types() of them) and fresh stamina.
   virtual absl::Status ChangePlayerType(const std::string& team, int unum, int type) = 0;
   virtual int player_types() const = 0;
+  // How far from a player of `type` the ball may be for its kick to take effect
+  // (player_size + ball_size + kickable_margin); the default type's for a type not known.
+  virtual double KickableArea(int type) const = 0;
   virtual absl::Status PlayOn() = 0;
   // Moves every pooled player off the pitch (start of a trial).
   virtual absl::Status ParkAll() = 0;

@@ -115,14 +115,15 @@ class Trial {
         std::swap(ids[i - 1], ids[j]);
       }
       size_t next = 0;
-      for (const Member& m : members_) {
+      for (Member& m : members_) {
         if (m.team != team) continue;
         if (next == ids.size()) {
           return absl::FailedPreconditionError(
               absl::StrCat("heterogeneous player types: the server has ", types,
                            " player types, too few for a different one per player of team ", team));
         }
-        MURAL_RETURN_IF_ERROR(field_.ChangePlayerType(team, m.unum, ids[next++]));
+        m.type = ids[next++];
+        MURAL_RETURN_IF_ERROR(field_.ChangePlayerType(team, m.unum, m.type));
       }
     }
     return absl::OkStatus();
@@ -307,6 +308,7 @@ class Trial {
     agent::ServerConnection* connection;
     std::string team;
     int unum;
+    int type = 0;  // the player type the trial gave it
     agent::WorldModel wm;
     std::unique_ptr<agent::PlanAgent> plan_agent;  // team
     std::unique_ptr<agent::Agenda> agenda;         // opponents
@@ -341,7 +343,7 @@ class Trial {
     MURAL_ASSIGN_OR_RETURN(const arena::Truth truth, field_.Look());
     auto it = truth.players.find({"Opp", m.unum});
     if (it == truth.players.end()) return absl::OkStatus();
-    if ((it->second.pos - truth.ball_pos).norm() <= agent::BodyParams().kickable_area()) {
+    if ((it->second.pos - truth.ball_pos).norm() <= field_.KickableArea(m.type)) {
       ball_lost_at_ = std::max(0, m.wm.self().time);
     }
     return absl::OkStatus();
@@ -353,7 +355,8 @@ class Trial {
     MURAL_RETURN_IF_ERROR(field_.MovePlayer(team, p.unum, arena::Vec2(at.x, at.y), at.body));
     agent::WorldModel::Options o;
     o.team = team;
-    members_.push_back(Member{p.connection, team, p.unum, agent::WorldModel(o), nullptr, nullptr});
+    members_.push_back(
+        Member{p.connection, team, p.unum, 0, agent::WorldModel(o), nullptr, nullptr});
     members_.back().wm.Update(p.connection->init());
     for (const protocol::ServerMessage& m : p.connection->server_params()) {
       members_.back().wm.Update(m);

@@ -50,6 +50,43 @@ void WorldModel::Update(const protocol::ServerMessage& message) {
   }
 }
 
+std::optional<PlayerType> ParsePlayerTypeText(absl::string_view text) {
+  if (!absl::StartsWith(text, "(player_type ")) return std::nullopt;
+  PlayerType t;
+  bool has_id = false;
+  for (absl::string_view field : absl::StrSplit(text.substr(13), '(', absl::SkipEmpty())) {
+    field =
+        absl::StripTrailingAsciiWhitespace(absl::StripSuffix(absl::StripSuffix(field, ")"), ")"));
+    const size_t space = field.find(' ');
+    if (space == absl::string_view::npos) continue;
+    const absl::string_view name = field.substr(0, space);
+    double v = 0;
+    if (!absl::SimpleAtod(field.substr(space + 1), &v)) continue;
+    if (name == "id") {
+      t.id = static_cast<int>(v);
+      has_id = true;
+    } else if (name == "player_speed_max") {
+      t.player_speed_max = v;
+    } else if (name == "player_decay") {
+      t.player_decay = v;
+    } else if (name == "inertia_moment") {
+      t.inertia_moment = v;
+    } else if (name == "dash_power_rate") {
+      t.dash_power_rate = v;
+    } else if (name == "player_size") {
+      t.player_size = v;
+    } else if (name == "kickable_margin") {
+      t.kickable_margin = v;
+    } else if (name == "kick_power_rate") {
+      t.kick_power_rate = v;
+    } else if (name == "effort_max") {
+      t.effort_max = v;
+    }
+  }
+  if (!has_id) return std::nullopt;
+  return t;
+}
+
 void WorldModel::OnParamText(const std::string& text) {
   // (player_type (id N)(name value)...) and (change_player_type UNUM [TYPE]).
   if (absl::StartsWith(text, "(change_player_type ")) {
@@ -61,40 +98,8 @@ void WorldModel::OnParamText(const std::string& text) {
       return;  // an opponent's (no type), or a teammate's
     }
     self_type_id_ = type;
-  } else if (absl::StartsWith(text, "(player_type ")) {
-    PlayerType t;
-    bool has_id = false;
-    for (absl::string_view field : absl::StrSplit(text.substr(13), '(', absl::SkipEmpty())) {
-      field =
-          absl::StripTrailingAsciiWhitespace(absl::StripSuffix(absl::StripSuffix(field, ")"), ")"));
-      const size_t space = field.find(' ');
-      if (space == absl::string_view::npos) continue;
-      const absl::string_view name = field.substr(0, space);
-      double v = 0;
-      if (!absl::SimpleAtod(field.substr(space + 1), &v)) continue;
-      if (name == "id") {
-        t.id = static_cast<int>(v);
-        has_id = true;
-      } else if (name == "player_speed_max") {
-        t.player_speed_max = v;
-      } else if (name == "player_decay") {
-        t.player_decay = v;
-      } else if (name == "inertia_moment") {
-        t.inertia_moment = v;
-      } else if (name == "dash_power_rate") {
-        t.dash_power_rate = v;
-      } else if (name == "player_size") {
-        t.player_size = v;
-      } else if (name == "kickable_margin") {
-        t.kickable_margin = v;
-      } else if (name == "kick_power_rate") {
-        t.kick_power_rate = v;
-      } else if (name == "effort_max") {
-        t.effort_max = v;
-      }
-    }
-    if (!has_id) return;
-    types_[t.id] = t;
+  } else if (std::optional<PlayerType> t = ParsePlayerTypeText(text)) {
+    types_[t->id] = *t;
   } else {
     return;
   }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "Eigen/Core"
+#include "absl/strings/string_view.h"
 #include "sim/protocol/messages.h"
 
 namespace mural::agent {
@@ -51,6 +52,18 @@ struct PlayerEstimate : Estimate {
   bool goalie = false;
   std::optional<double> body;  // radians, when seen close enough
 };
+
+// A heterogeneous player type as the server's player_type message lists it: the fields
+// the agent plans with.
+struct PlayerType {
+  int id = 0;
+  double player_speed_max = 1.05, player_decay = 0.4, inertia_moment = 5;
+  double dash_power_rate = 0.006, player_size = 0.3, kickable_margin = 0.7;
+  double kick_power_rate = 0.027, effort_max = 1;
+};
+
+// `(player_type (id N)(name value)...)`; nullopt for any other text or one without an id.
+std::optional<PlayerType> ParsePlayerTypeText(absl::string_view text);
 
 class WorldModel {
  public:
@@ -99,14 +112,7 @@ class WorldModel {
   // `radius` of the player for the last `cycles` observations.
   bool HasBallSince(int cycles, double radius = 1.085) const;
 
-  // A heterogeneous player type as the server's player_type message lists it: the fields
-  // the agent plans with.
-  struct PlayerType {
-    int id = 0;
-    double player_speed_max = 1.05, player_decay = 0.4, inertia_moment = 5;
-    double dash_power_rate = 0.006, player_size = 0.3, kickable_margin = 0.7;
-    double kick_power_rate = 0.027, effort_max = 1;
-  };
+  using PlayerType = ::mural::agent::PlayerType;
   // This player's type once the server said it changed ((change_player_type UNUM TYPE) for
   // our uniform number) and its player_type message has come; nullopt while it has the
   // default type. The model's own predictions (NoteSent, projections) use it from then on.

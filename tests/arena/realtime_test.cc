@@ -36,9 +36,15 @@ TEST(RealTimeTest, TheTrainerLearnsTheModeFromTheServerParam) {
   ASSERT_THAT(b, IsOk());
   EXPECT_FALSE((*a)->synch_mode());
   EXPECT_TRUE((*b)->synch_mode());
+  // And the server's player types, from player_param and the player_type lines after it.
+  EXPECT_EQ((*a)->player_types(), 18);
+  ASSERT_EQ((*a)->types().size(), 18u);
   absl::StatusOr<std::unique_ptr<Field>> field = UdpField("127.0.0.1", real_time.player_port);
   ASSERT_THAT(field, IsOk());
   EXPECT_TRUE((*field)->real_time());
+  EXPECT_EQ((*field)->player_types(), 18);
+  EXPECT_NEAR((*field)->KickableArea(0), 0.3 + 0.085 + 0.7, 1e-12);
+  EXPECT_NEAR((*field)->KickableArea(5), 0.3 + 0.085 + (*a)->types().at(5).kickable_margin, 1e-12);
 }
 
 // The sense_body's time in a cycle's messages, and whether a see of that time follows it.

@@ -275,6 +275,10 @@ TEST(TrialTest, HeterogeneousPlayerTypesGiveEachPlayerOfATeamADifferentType) {
     }
     EXPECT_EQ(std::set<int>(ids.begin(), ids.end()).size(), ids.size()) << "pt_max 1";
   }
+  // The ball-lost check takes the kicker's reach from its type.
+  std::unique_ptr<arena::Field> field = arena::InProcessField(s.seed);
+  const sim::PlayerType& t5 = field->world()->player_types()[5];
+  EXPECT_DOUBLE_EQ(field->KickableArea(5), t5.player_size + 0.085 + t5.kickable_margin);
   // From the scenario's seed: the same types and the same trial again.
   EXPECT_EQ(types_after(mural::v1::PLAYER_TYPES_HETEROGENEOUS, &again), h);
   EXPECT_EQ(again, hetero);
