@@ -14,6 +14,21 @@ namespace mural::agent {
 
 TrainerClient::~TrainerClient() = default;
 
+namespace {
+
+// The value of `(NAME VALUE)` in a parameter message, as text.
+std::optional<absl::string_view> ParamValue(absl::string_view text, absl::string_view name) {
+  const std::string key = absl::StrCat("(", name, " ");
+  const size_t at = text.find(key);
+  if (at == absl::string_view::npos) return std::nullopt;
+  const size_t from = at + key.size();
+  const size_t end = text.find(')', from);
+  if (end == absl::string_view::npos) return std::nullopt;
+  return text.substr(from, end - from);
+}
+
+}  // namespace
+
 absl::StatusOr<std::unique_ptr<TrainerClient>> TrainerClient::Connect(const std::string& host,
                                                                       int port, int version,
                                                                       int timeout_ms) {
@@ -30,11 +45,8 @@ absl::StatusOr<std::unique_ptr<TrainerClient>> TrainerClient::Connect(const std:
   while (true) {
     MURAL_ASSIGN_OR_RETURN(const std::string text, t->ReceiveText());
     if (text.rfind("(server_param ", 0) != 0) continue;
-    const size_t at = text.find("(synch_mode ");
-    if (at != std::string::npos) {
-      const absl::string_view value =
-          absl::string_view(text).substr(at + 12, text.find(')', at) - at - 12);
-      t->synch_mode_ = value == "1" || value == "true";
+    if (std::optional<absl::string_view> v = ParamValue(text, "synch_mode")) {
+      t->synch_mode_ = *v == "1" || *v == "true";
     }
     break;
   }
@@ -42,14 +54,9 @@ absl::StatusOr<std::unique_ptr<TrainerClient>> TrainerClient::Connect(const std:
   // leaves the next reply to the first command's Send, which skips parameters anyway.
   absl::StatusOr<std::string> text = t->socket_->Receive(t->timeout_ms_);
   if (text.ok() && text->rfind("(player_param ", 0) == 0) {
-    const size_t at = text->find("(player_types ");
+    const std::optional<absl::string_view> v = ParamValue(*text, "player_types");
     int n = 0;
-    if (at != std::string::npos &&
-        absl::SimpleAtoi(absl::string_view(*text).substr(at + 14, text->find(')', at) - at - 14),
-                         &n) &&
-        n >= 1) {
-      t->player_types_ = n;
-    }
+    if (v && absl::SimpleAtoi(*v, &n) && n >= 1) t->player_types_ = n;
     // Then one player_type line per type.
     for (int i = 0; i < t->player_types_; ++i) {
       absl::StatusOr<std::string> line = t->socket_->Receive(t->timeout_ms_);

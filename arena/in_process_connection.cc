@@ -1,13 +1,11 @@
 #include "arena/in_process_connection.h"
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <variant>
 
-#include "absl/strings/match.h"
-#include "absl/strings/numbers.h"
-#include "absl/strings/str_cat.h"
-#include "absl/strings/strip.h"
+#include "agent/world/world_model.h"
 #include "base/status_macros.h"
 
 namespace mural::arena {
@@ -27,18 +25,18 @@ class InProcessConnection : public agent::ServerConnection {
     // A server sends every player_type message once, after init; the in-process player
     // gets its own type's just before the change that gives it that type, so that
     // trials pay for no types they do not use.
-    const std::string self = absl::StrCat("(change_player_type ", init_.unum, " ");
+    const std::vector<sim::PlayerType>& types = world_->player_types();
     for (size_t i = 0; i < messages.size(); ++i) {
       const auto* p = std::get_if<protocol::ServerParamText>(&messages[i]);
-      if (!p || !absl::StartsWith(p->text, self)) continue;
-      int type = 0;
-      if (!absl::SimpleAtoi(absl::StripSuffix(p->text.substr(self.size()), ")"), &type) ||
-          type < 0 || type >= static_cast<int>(world_->player_types().size())) {
+      if (!p) continue;
+      const std::optional<agent::PlayerTypeChange> c = agent::ParseChangePlayerTypeText(p->text);
+      if (!c || c->unum != init_.unum || !c->type || *c->type < 0 ||
+          *c->type >= static_cast<int>(types.size())) {
         continue;
       }
       messages.insert(messages.begin() + static_cast<std::ptrdiff_t>(i),
                       protocol::ServerMessage(protocol::ServerParamText{
-                          sim::PlayerTypeText(world_->player_types()[type], world_->params())}));
+                          sim::PlayerTypeText(types[*c->type], world_->params())}));
       ++i;
     }
     return messages;

@@ -396,10 +396,7 @@ std::string FormatPlayerTypeLine(const ServerParams& p) {
 
 std::string FormatPlayerTypeLine(const ServerParams& p, const PlayerType& type) {
   // rcssserver 19's 30 fields, in its order.
-  std::string line = absl::StrCat("(player_type (id ", type.id, ")");
-  for (const auto& [name, v] : PlayerTypeFields(type, p)) Param(&line, name, v);
-  line.push_back(')');
-  return line;
+  return PlayerTypeText(type, p, PlayerTypeFields(type, p).size());
 }
 
 std::string FormatPlayModeLine(int time, PlayMode mode) {

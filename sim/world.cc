@@ -520,10 +520,10 @@ void World::Step() {
   VisualTicks(kTicksBeforeThink[(steps_ - 1 + options_.window_phase) % 3]);
 }
 
-std::string PlayerTypeText(const PlayerType& type, const ServerParams& params) {
+std::string PlayerTypeText(const PlayerType& type, const ServerParams& params, size_t fields_sent) {
   std::string out = absl::StrCat("(player_type (id ", type.id, ")");
   const auto fields = PlayerTypeFields(type, params);
-  for (size_t i = 0; i < 14; ++i) {
+  for (size_t i = 0; i < std::min(fields_sent, fields.size()); ++i) {
     absl::StrAppend(&out, "(", fields[i].first, " ", protocol::FormatNumber(fields[i].second), ")");
   }
   return out + ")";

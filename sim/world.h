@@ -98,9 +98,10 @@ struct PlayerState {
 bool IsStepTick(int tick);
 bool IsVisualTick(int tick);
 
-// A player type's player_type message as the server sends it to players (protocol version
-// 14 and later: the first 14 of its fields).
-std::string PlayerTypeText(const PlayerType& type, const ServerParams& params);
+// A player type's player_type message: by default as the server sends it to players
+// (protocol version 14 and later: the first 14 of its fields); the game log has all 29.
+std::string PlayerTypeText(const PlayerType& type, const ServerParams& params,
+                           size_t fields_sent = 14);
 
 class World {
  public:

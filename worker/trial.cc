@@ -144,13 +144,7 @@ class Trial {
   absl::StatusOr<bool> Cycle() {
     bool all_done = true;
     for (Member& m : members_) {
-      MURAL_ASSIGN_OR_RETURN(std::vector<protocol::ServerMessage> messages,
-                             m.connection->Receive());
-      for (const protocol::ServerMessage& msg : messages) m.wm.Update(msg);
-      std::vector<protocol::PlayerCommand> commands =
-          m.plan_agent ? m.plan_agent->Step(m.wm) : m.agenda->Step(m.wm);
-      m.wm.NoteSent(commands);
-      MURAL_RETURN_IF_ERROR(m.connection->Send(commands));
+      MURAL_ASSIGN_OR_RETURN(const std::vector<protocol::PlayerCommand> commands, Act(m));
       if (m.plan_agent && !m.plan_agent->finished()) all_done = false;
       if (!m.plan_agent && ball_lost_at_ < 0 && Kicks(commands)) {
         MURAL_RETURN_IF_ERROR(NoteOpponentKick(m));
@@ -202,18 +196,11 @@ class Trial {
           absl::MutexLock lock(&mu);
           if (shared.stop) return;
         }
-        absl::StatusOr<std::vector<protocol::ServerMessage>> messages = m.connection->Receive();
-        absl::Status s = messages.status();
+        absl::StatusOr<std::vector<protocol::PlayerCommand>> commands = Act(m);
+        absl::Status s = commands.status();
         if (s.ok()) {
-          for (const protocol::ServerMessage& msg : *messages) m.wm.Update(msg);
-          std::vector<protocol::PlayerCommand> commands =
-              m.plan_agent ? m.plan_agent->Step(m.wm) : m.agenda->Step(m.wm);
-          m.wm.NoteSent(commands);
-          s = m.connection->Send(commands);
           absl::MutexLock lock(&mu);  // the trainer and ball_lost_at_ are shared
-          if (s.ok() && !m.plan_agent && ball_lost_at_ < 0 && Kicks(commands)) {
-            s = NoteOpponentKick(m);
-          }
+          if (!m.plan_agent && ball_lost_at_ < 0 && Kicks(*commands)) s = NoteOpponentKick(m);
           ++shared.cycles[i];
           shared.finished[i] = !m.plan_agent || m.plan_agent->finished();
           shared.latest_time = std::max(shared.latest_time, m.wm.self().time);
@@ -313,6 +300,19 @@ class Trial {
     std::unique_ptr<agent::PlanAgent> plan_agent;  // team
     std::unique_ptr<agent::Agenda> agenda;         // opponents
   };
+
+  // One cycle of one member: its messages into its world model, its agent's commands
+  // (noted in the model) to the server. Returns what it sent.
+  static absl::StatusOr<std::vector<protocol::PlayerCommand>> Act(Member& m) {
+    MURAL_ASSIGN_OR_RETURN(const std::vector<protocol::ServerMessage> messages,
+                           m.connection->Receive());
+    for (const protocol::ServerMessage& msg : messages) m.wm.Update(msg);
+    std::vector<protocol::PlayerCommand> commands =
+        m.plan_agent ? m.plan_agent->Step(m.wm) : m.agenda->Step(m.wm);
+    m.wm.NoteSent(commands);
+    MURAL_RETURN_IF_ERROR(m.connection->Send(commands));
+    return commands;
+  }
 
   static bool Kicks(const std::vector<protocol::PlayerCommand>& commands) {
     for (const protocol::PlayerCommand& c : commands) {

@@ -87,17 +87,28 @@ std::optional<PlayerType> ParsePlayerTypeText(absl::string_view text) {
   return t;
 }
 
+std::optional<PlayerTypeChange> ParseChangePlayerTypeText(absl::string_view text) {
+  if (!absl::ConsumePrefix(&text, "(change_player_type ") || !absl::ConsumeSuffix(&text, ")")) {
+    return std::nullopt;
+  }
+  std::vector<absl::string_view> words = absl::StrSplit(text, ' ', absl::SkipEmpty());
+  PlayerTypeChange c;
+  int type = 0;
+  if (words.empty() || words.size() > 2 || !absl::SimpleAtoi(words[0], &c.unum)) {
+    return std::nullopt;
+  }
+  if (words.size() == 2) {
+    if (!absl::SimpleAtoi(words[1], &type)) return std::nullopt;
+    c.type = type;
+  }
+  return c;
+}
+
 void WorldModel::OnParamText(const std::string& text) {
   // (player_type (id N)(name value)...) and (change_player_type UNUM [TYPE]).
-  if (absl::StartsWith(text, "(change_player_type ")) {
-    std::vector<absl::string_view> words =
-        absl::StrSplit(absl::StripSuffix(text.substr(20), ")"), ' ', absl::SkipEmpty());
-    int unum = 0, type = 0;
-    if (words.size() != 2 || !absl::SimpleAtoi(words[0], &unum) ||
-        !absl::SimpleAtoi(words[1], &type) || unum != unum_) {
-      return;  // an opponent's (no type), or a teammate's
-    }
-    self_type_id_ = type;
+  if (std::optional<PlayerTypeChange> c = ParseChangePlayerTypeText(text)) {
+    if (c->unum != unum_ || !c->type) return;  // a teammate's, or an opponent's (no type)
+    self_type_id_ = *c->type;
   } else if (std::optional<PlayerType> t = ParsePlayerTypeText(text)) {
     types_[t->id] = *t;
   } else {

@@ -65,6 +65,14 @@ struct PlayerType {
 // `(player_type (id N)(name value)...)`; nullopt for any other text or one without an id.
 std::optional<PlayerType> ParsePlayerTypeText(absl::string_view text);
 
+// `(change_player_type UNUM TYPE)`, heard of a teammate or oneself, or
+// `(change_player_type UNUM)`, of an opponent (no type); nullopt for any other text.
+struct PlayerTypeChange {
+  int unum = 0;
+  std::optional<int> type;
+};
+std::optional<PlayerTypeChange> ParseChangePlayerTypeText(absl::string_view text);
+
 class WorldModel {
  public:
   struct Options {
