@@ -1,5 +1,6 @@
 #include "agent/connection.h"
 
+#include <deque>
 #include <variant>
 
 #include "absl/strings/match.h"
@@ -73,6 +74,7 @@ class UdpConnection : public ServerConnection {
     if (real_time_) return ReceiveRealTime();
     std::vector<protocol::ServerMessage> out;
     bool have_body = false;
+    int bodies = 0;
     while (true) {
       // Synch mode ends a cycle with (think); in real time a cycle is over when its
       // sense_body has come and the line stays quiet for a moment. Once a (think) has come
@@ -97,10 +99,18 @@ class UdpConnection : public ServerConnection {
       if (std::holds_alternative<protocol::Think>(*m)) {
         synch_ = true;
         ended_a_cycle_ = true;
+        // Two sense_bodies before one (think): the server stepped a cycle without this
+        // player's (done), as it does for a player that joined while it waited for the
+        // others' (the new player is asked from the next cycle on).
+        if (bodies > 1) missed_ += bodies - 1;
         return out;
       }
       if (std::holds_alternative<protocol::ServerParamText>(*m)) Keep(*m);
-      have_body |= std::holds_alternative<protocol::SenseBody>(*m);
+      if (std::holds_alternative<protocol::SenseBody>(*m)) {
+        have_body = true;
+        answered_ = false;
+        ++bodies;
+      }
       out.push_back(*std::move(m));
     }
   }
@@ -111,7 +121,11 @@ class UdpConnection : public ServerConnection {
       text += protocol::FormatPlayerCommand(c);
       if (c.kind == protocol::PlayerCommand::Kind::kChangeView) synchronized_ = false;
     }
-    if (!real_time_) return SendText(text + "(done)");
+    if (!real_time_) {
+      MURAL_RETURN_IF_ERROR(SendText(text + "(done)"));
+      answered_ = true;
+      return absl::OkStatus();
+    }
     if (text.empty()) return absl::OkStatus();
     MURAL_RETURN_IF_ERROR(SendText(text));
     // Did the next cycle's sense_body come before these commands went? Then they answer a
@@ -119,6 +133,24 @@ class UdpConnection : public ServerConnection {
     const int before = bodies_waiting_;
     Drain();
     if (before == 0 && bodies_waiting_ > 0) ++missed_;
+    return absl::OkStatus();
+  }
+
+  bool AwaitsStep() override {
+    if (!answered_) return false;
+    while (true) {
+      absl::StatusOr<std::string> text = socket_->Receive(0);
+      if (!text.ok()) return true;
+      const bool body = ReadAhead(*std::move(text));
+      if (body) return false;
+    }
+  }
+
+  absl::Status AwaitStep() override {
+    while (AwaitsStep()) {
+      MURAL_ASSIGN_OR_RETURN(std::string text, socket_->Receive(timeout_ms_));
+      ReadAhead(std::move(text));
+    }
     return absl::OkStatus();
   }
 
@@ -198,7 +230,22 @@ class UdpConnection : public ServerConnection {
   static constexpr int kFirstQuietMs = 80;
 
   absl::Status SendText(const std::string& text) { return socket_->Send(text); }
-  absl::StatusOr<std::string> ReceiveText(int timeout_ms) { return socket_->Receive(timeout_ms); }
+  // Keeps a datagram for ReceiveText; a sense_body means the answered cycle was stepped.
+  bool ReadAhead(std::string text) {
+    const bool body = absl::StartsWith(text, "(sense_body ");
+    if (body) answered_ = false;
+    read_ahead_.push_back(std::move(text));
+    return body;
+  }
+
+  absl::StatusOr<std::string> ReceiveText(int timeout_ms) {
+    if (!read_ahead_.empty()) {
+      std::string text = std::move(read_ahead_.front());
+      read_ahead_.pop_front();
+      return text;
+    }
+    return socket_->Receive(timeout_ms);
+  }
 
   std::unique_ptr<UdpSocket> socket_;
   int timeout_ms_;
@@ -213,6 +260,8 @@ class UdpConnection : public ServerConnection {
   int bodies_waiting_ = 0;                        // sense_bodies among them
   int64_t missed_ = 0;
   std::vector<protocol::ServerMessage> params_;
+  std::deque<std::string> read_ahead_;  // datagrams AwaitStep read, for ReceiveText
+  bool answered_ = false;               // synch: (done) sent, the next sense_body not yet read
 };
 
 }  // namespace

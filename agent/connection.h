@@ -40,11 +40,25 @@ class ServerConnection {
     return kNone;
   }
 
-  // Real time: the cycles this player did not act in. A cycle is missed when its sense_body
-  // was still unread as the next one came (Receive returned both), or when the commands
-  // answering it went out after the next sense_body had come. Always 0 in synch mode and
-  // in-process, where the server waits for every player.
+  // The cycles the server stepped without this player's commands. In real time a cycle is
+  // missed when its sense_body was still unread as the next one came (Receive returned
+  // both), or when the commands answering it went out after the next sense_body had come.
+  // In synch mode the server waits for every player it asked to think, so only a player
+  // that joined while the server waited for the others misses one (its first Receive
+  // returns two sense_bodies). Always 0 in-process.
   virtual int64_t missed_cycles() const { return 0; }
+
+  // Synch mode over UDP: whether this player has answered a cycle (sent its (done)) and
+  // the server has not yet sent that cycle's step (no sense_body has come since; what has
+  // come is read, without blocking, and kept for the next Receive). Always false elsewhere.
+  virtual bool AwaitsStep() { return false; }
+
+  // Synch mode over UDP, once every player has answered a cycle: blocks until the server
+  // has stepped it (this player's next sense_body has come; it stays for the next Receive).
+  // A trainer command sent after it takes effect between this cycle's step and the next
+  // cycle's commands, as it does in-process; sent before it, it races the last (done) and
+  // may take effect before the step. Returns at once when AwaitsStep() is false.
+  virtual absl::Status AwaitStep() { return absl::OkStatus(); }
 
   // Real time: drops every message already waiting (an idle player's backlog), so that the
   // next Receive starts with the cycle to come. Nothing to do elsewhere.

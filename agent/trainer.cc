@@ -9,6 +9,7 @@
 #include "agent/udp_socket.h"
 #include "base/status_macros.h"
 #include "sim/protocol/codec.h"
+#include "sim/protocol/commands.h"
 
 namespace mural::agent {
 
@@ -129,14 +130,17 @@ absl::StatusOr<protocol::ServerMessage> TrainerClient::Send(const std::string& c
   return *std::move(last);
 }
 
+// Moves are written by the codec, whose numbers are the shortest text that reads back as the
+// same double: StrCat's six digits would place a UDP trial's ball and players a few
+// micrometres away from the same trial's in-process ones, and the trials would part.
 absl::Status TrainerClient::MoveBall(double x, double y, double vx, double vy) {
-  return Send(absl::StrCat("(move (ball) ", x, " ", y, " 0 ", vx, " ", vy, ")")).status();
+  return Send(protocol::FormatTrainerCommand(protocol::MoveBall(x, y, vx, vy))).status();
 }
 
 absl::Status TrainerClient::MovePlayer(const std::string& team, int unum, double x, double y,
                                        double body_deg, double vx, double vy) {
-  return Send(absl::StrCat("(move (player ", team, " ", unum, ") ", x, " ", y, " ", body_deg, " ",
-                           vx, " ", vy, ")"))
+  return Send(protocol::FormatTrainerCommand(
+                  protocol::MovePlayer(team, unum, x, y, body_deg, vx, vy)))
       .status();
 }
 

@@ -72,6 +72,20 @@ class PooledField : public Field {
   // A new player of `team`.
   virtual absl::StatusOr<Entry> Connect(const std::string& team) = 0;
 
+  // Synch mode over UDP: when every pooled player has answered a cycle whose step none has
+  // read yet, waits for that step (agent::ServerConnection::AwaitStep). Mid-cycle, when some
+  // player has yet to answer, there is nothing to wait for.
+  absl::Status AwaitStepOfAnsweredCycle() {
+    agent::ServerConnection* first = nullptr;
+    for (const auto& [team, pool] : pools_) {
+      for (const Entry& e : pool) {
+        if (!e.connection->AwaitsStep()) return absl::OkStatus();
+        if (!first) first = e.connection.get();
+      }
+    }
+    return first ? first->AwaitStep() : absl::OkStatus();
+  }
+
   // `idle` for each pooled player not in `active`, in pool order; its first error ends it.
   absl::Status ForEachIdle(const std::vector<agent::ServerConnection*>& active,
                            const std::function<absl::Status(const Entry&)>& idle) {
@@ -156,12 +170,15 @@ class Udp : public PooledField {
 
   absl::Status MovePlayer(const std::string& team, int unum, const Vec2& pos,
                           double body_deg) override {
+    MURAL_RETURN_IF_ERROR(AwaitStep());
     return trainer_->MovePlayer(team, unum, pos.x(), pos.y(), NormalizedDeg(body_deg));
   }
   absl::Status MoveBall(const Vec2& pos, const Vec2& vel) override {
+    MURAL_RETURN_IF_ERROR(AwaitStep());
     return trainer_->MoveBall(pos.x(), pos.y(), vel.x(), vel.y());
   }
   absl::Status ChangePlayerType(const std::string& team, int unum, int type) override {
+    MURAL_RETURN_IF_ERROR(AwaitStep());
     return trainer_->Send(absl::StrCat("(change_player_type ", team, " ", unum, " ", type, ")"))
         .status();
   }
@@ -172,8 +189,11 @@ class Udp : public PooledField {
     return t.player_size + sim::ServerParams().ball_size + t.kickable_margin;
   }
   absl::Status PlayOn() override {
-    MURAL_RETURN_IF_ERROR(trainer_->Recover());
-    return trainer_->ChangeMode("play_on");
+    MURAL_RETURN_IF_ERROR(AwaitStep());
+    // One datagram: before kick-off a synch server asks for the next cycle 50 ms after its
+    // step, and the players must hear of the kick-off before that (Trial counts a cycle
+    // missed when they did not).
+    return trainer_->Send("(recover)(change_mode play_on)").status();
   }
   absl::Status FinishCycle(const std::vector<agent::ServerConnection*>& active) override {
     if (real_time_) {
@@ -214,6 +234,11 @@ class Udp : public PooledField {
     const int unum = c->init().unum;
     return Entry{-1, unum, std::move(c)};
   }
+
+  // Synch mode: a trainer command between cycles must reach the server after the step of
+  // the cycle every player just answered, not race the last (done). Looks need no wait:
+  // they are taken during a cycle.
+  absl::Status AwaitStep() { return real_time_ ? absl::OkStatus() : AwaitStepOfAnsweredCycle(); }
 
   std::string host_;
   int port_;

@@ -47,7 +47,7 @@ struct TrialResult {
   bool success = false;             // every team agent succeeded
   std::vector<AgentResult> agents;  // in the spec's team order
   int cycles = 0;
-  int missed_cycles = 0;  // real time: the cycles its players did not act in, summed
+  int missed_cycles = 0;  // over UDP: cycles stepped without a player's commands, summed
   friend bool operator==(const TrialResult&, const TrialResult&) = default;
 };
 

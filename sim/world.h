@@ -28,6 +28,7 @@
 #include "Eigen/Core"
 #include "absl/status/statusor.h"
 #include "sim/params.h"
+#include "sim/protocol/commands.h"
 #include "sim/protocol/messages.h"
 
 namespace mural::sim {
@@ -229,19 +230,15 @@ class World {
   int score_left_ = 0, score_right_ = 0;
 };
 
-// Convenience constructors for commands, used by tests, tools and agents.
-protocol::PlayerCommand Dash(double power, std::optional<double> dir = std::nullopt);
-protocol::PlayerCommand Turn(double moment);
-protocol::PlayerCommand TurnNeck(double moment);
-protocol::PlayerCommand Kick(double power, double dir);
-protocol::TrainerCommand MoveBall(double x, double y, std::optional<double> vx = std::nullopt,
-                                  std::optional<double> vy = std::nullopt);
-protocol::TrainerCommand MovePlayer(const std::string& team, int unum, double x, double y,
-                                    std::optional<double> body_deg = std::nullopt,
-                                    std::optional<double> vx = std::nullopt,
-                                    std::optional<double> vy = std::nullopt);
-protocol::TrainerCommand ChangeMode(const std::string& mode);
-protocol::TrainerCommand ChangePlayerType(const std::string& team, int unum, int type);
+// The command constructors, where the simulator's users have always found them.
+using protocol::ChangeMode;
+using protocol::ChangePlayerType;
+using protocol::Dash;
+using protocol::Kick;
+using protocol::MoveBall;
+using protocol::MovePlayer;
+using protocol::Turn;
+using protocol::TurnNeck;
 
 }  // namespace mural::sim
 

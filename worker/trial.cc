@@ -75,6 +75,14 @@ class Trial {
                      const std::vector<const plans::Plan*>& plans, agent::Mode mode,
                      const experiment::Scenario& scenario) {
     members_.reserve(scenario.team.size() + scenario.opponents.size());
+    // Every player joins before any is placed: a synch server asks its players to think
+    // 50 ms after the last join, and one that joins after that misses a cycle and sees on
+    // a schedule of its own. Joining in one burst keeps the trainer's moves out of the gaps.
+    for (const auto& [team, count] :
+         {std::pair<std::string, size_t>{"MuRAL", scenario.team.size()},
+          std::pair<std::string, size_t>{"Opp", scenario.opponents.size()}}) {
+      if (count > 0) MURAL_RETURN_IF_ERROR(field_.GetPlayer(team, count - 1).status());
+    }
     MURAL_RETURN_IF_ERROR(field_.ParkAll());
     agent::PlanAgent::Options options;
     options.mode = mode;
@@ -96,8 +104,19 @@ class Trial {
     }
     MURAL_RETURN_IF_ERROR(
         field_.MoveBall(arena::Vec2(scenario.ball_x, scenario.ball_y), arena::Vec2(0, 0)));
-    for (const Member& m : members_) active_.push_back(m.connection);
+    for (const Member& m : members_) {
+      active_.push_back(m.connection);
+      missed_before_ += m.connection->missed_cycles();
+    }
     return absl::OkStatus();
+  }
+
+  // The cycles the server stepped without a member's commands since Place, and one for a
+  // kick-off the members heard a cycle late.
+  int MissedCycles() const {
+    int64_t missed = -missed_before_ + (late_kick_off_ ? 1 : 0);
+    for (const Member& m : members_) missed += m.connection->missed_cycles();
+    return static_cast<int>(missed);
   }
 
   // Heterogeneous player types: within each team, every player gets a different one of the
@@ -140,15 +159,20 @@ class Trial {
     return absl::OkStatus();
   }
 
-  // One cycle for everyone; true when every team agent has finished its plan.
-  absl::StatusOr<bool> Cycle() {
+  // One cycle for everyone; true when every team agent has finished its plan. The first
+  // cycle after PlayOn is the `kick_off` one: every member must have heard the play mode
+  // change by then, or it played that cycle as before kick-off (a synch server that asked
+  // for the cycle before the trainer's change came), which counts as a missed cycle.
+  absl::StatusOr<bool> Cycle(bool kick_off = false) {
     bool all_done = true;
     for (Member& m : members_) {
-      MURAL_ASSIGN_OR_RETURN(const std::vector<protocol::PlayerCommand> commands, Act(m));
+      MURAL_ASSIGN_OR_RETURN(const std::vector<protocol::PlayerCommand> commands, Decide(m));
+      if (kick_off && m.wm.play_mode() != "play_on") late_kick_off_ = true;
       if (m.plan_agent && !m.plan_agent->finished()) all_done = false;
       if (!m.plan_agent && ball_lost_at_ < 0 && Kicks(commands)) {
         MURAL_RETURN_IF_ERROR(NoteOpponentKick(m));
       }
+      MURAL_RETURN_IF_ERROR(Deliver(m, commands));
     }
     MURAL_RETURN_IF_ERROR(field_.FinishCycle(active_));
     if (log_) MURAL_RETURN_IF_ERROR(log_->Append(*field_.world()));
@@ -184,10 +208,8 @@ class Trial {
     shared.cycles.assign(members_.size(), 0);
     shared.finished.assign(members_.size(), false);
     shared.look_cycles = spec.look_cycles();
-    int64_t missed_before = 0;
     for (Member& m : members_) {
       m.connection->DropPending();  // what came while the player was idle
-      missed_before += m.connection->missed_cycles();
     }
     auto loop = [&](size_t i) {
       Member& m = members_[i];
@@ -196,7 +218,7 @@ class Trial {
           absl::MutexLock lock(&mu);
           if (shared.stop) return;
         }
-        absl::StatusOr<std::vector<protocol::PlayerCommand>> commands = Act(m);
+        absl::StatusOr<std::vector<protocol::PlayerCommand>> commands = Decide(m);
         absl::Status s = commands.status();
         if (s.ok()) {
           absl::MutexLock lock(&mu);  // the trainer and ball_lost_at_ are shared
@@ -205,6 +227,7 @@ class Trial {
           shared.finished[i] = !m.plan_agent || m.plan_agent->finished();
           shared.latest_time = std::max(shared.latest_time, m.wm.self().time);
         }
+        if (s.ok()) s = Deliver(m, *commands);
         if (!s.ok()) {
           absl::MutexLock lock(&mu);
           if (shared.error.ok()) shared.error = s;
@@ -245,9 +268,7 @@ class Trial {
     for (std::thread& t : threads) t.join();
     MURAL_RETURN_IF_ERROR(shared.error);
     result->cycles = std::min(shared.latest_time - kick_off, spec.cycle_limit());
-    int64_t missed = -missed_before;
-    for (const Member& m : members_) missed += m.connection->missed_cycles();
-    result->missed_cycles = static_cast<int>(missed);
+    result->missed_cycles = MissedCycles();
     return absl::OkStatus();
   }
 
@@ -301,17 +322,19 @@ class Trial {
     std::unique_ptr<agent::Agenda> agenda;         // opponents
   };
 
-  // One cycle of one member: its messages into its world model, its agent's commands
-  // (noted in the model) to the server. Returns what it sent.
-  static absl::StatusOr<std::vector<protocol::PlayerCommand>> Act(Member& m) {
+  // One cycle of one member, in two parts. Decide reads its messages into its world model
+  // and returns its agent's commands; Deliver notes them in the model and sends them. Any
+  // look at the ground truth for this cycle goes between the two: in synch mode the last
+  // member's (done) lets the server step, and a (look) after it would see the next cycle.
+  static absl::StatusOr<std::vector<protocol::PlayerCommand>> Decide(Member& m) {
     MURAL_ASSIGN_OR_RETURN(const std::vector<protocol::ServerMessage> messages,
                            m.connection->Receive());
     for (const protocol::ServerMessage& msg : messages) m.wm.Update(msg);
-    std::vector<protocol::PlayerCommand> commands =
-        m.plan_agent ? m.plan_agent->Step(m.wm) : m.agenda->Step(m.wm);
+    return m.plan_agent ? m.plan_agent->Step(m.wm) : m.agenda->Step(m.wm);
+  }
+  static absl::Status Deliver(Member& m, const std::vector<protocol::PlayerCommand>& commands) {
     m.wm.NoteSent(commands);
-    MURAL_RETURN_IF_ERROR(m.connection->Send(commands));
-    return commands;
+    return m.connection->Send(commands);
   }
 
   static bool Kicks(const std::vector<protocol::PlayerCommand>& commands) {
@@ -369,7 +392,9 @@ class Trial {
   std::map<std::string, int> used_;  // pooled players taken per team
   std::vector<agent::ServerConnection*> active_;
   std::unique_ptr<sim::GameLogWriter> log_;
-  int ball_lost_at_ = -1;  // the cycle an opponent first kicked the ball
+  int ball_lost_at_ = -1;       // the cycle an opponent first kicked the ball
+  int64_t missed_before_ = 0;   // the members' missed cycles as Place left them
+  bool late_kick_off_ = false;  // a member had not heard of the kick-off in its first cycle
 };
 
 }  // namespace
@@ -466,11 +491,12 @@ absl::StatusOr<TrialResult> RunTrialOn(arena::Field& field, const mural::v1::Exp
   for (int i = 0; i < spec.look_cycles(); ++i) MURAL_RETURN_IF_ERROR(trial.Cycle().status());
   MURAL_RETURN_IF_ERROR(field.PlayOn());
   for (int c = 0; c < spec.cycle_limit(); ++c) {
-    MURAL_ASSIGN_OR_RETURN(const bool all_done, trial.Cycle());
+    MURAL_ASSIGN_OR_RETURN(const bool all_done, trial.Cycle(/*kick_off=*/c == 0));
     result.cycles = c + 1;
     if (all_done) break;
   }
   MURAL_RETURN_IF_ERROR(trial.CloseLog());
+  result.missed_cycles = trial.MissedCycles();
   trial.CollectAgents(&result);
   return result;
 }
@@ -480,7 +506,12 @@ absl::StatusOr<TrialResult> RunTrialOnSoccerServer(const std::string& command,
                                                    const std::vector<const plans::Plan*>& plans,
                                                    agent::Mode mode,
                                                    const experiment::Scenario& scenario) {
-  absl::Status last;
+  // A server that does not answer is started again. So is one on which a player missed a
+  // cycle: in synch mode that happens only when the players' joins were spread over more
+  // than the server's 50 ms pause before its first (think) (a loaded machine), and such a
+  // trial would see on another schedule than the same trial in-process. The last attempt's
+  // result stands, with its missed cycles.
+  absl::StatusOr<TrialResult> last = absl::UnavailableError("no attempt");
   for (int attempt = 0; attempt < 3; ++attempt) {
     MURAL_ASSIGN_OR_RETURN(std::unique_ptr<arena::SoccerServerProcess> server,
                            arena::SoccerServerProcess::Start(command, scenario.seed));
@@ -489,7 +520,8 @@ absl::StatusOr<TrialResult> RunTrialOnSoccerServer(const std::string& command,
       last = field.status();
       continue;
     }
-    return RunTrialOn(**field, spec, plans, mode, scenario);
+    last = RunTrialOn(**field, spec, plans, mode, scenario);
+    if (!last.ok() || last->missed_cycles == 0) return last;
   }
   return last;
 }

@@ -106,6 +106,24 @@ TEST(TrainerClientTest, EveryDatagramEndsWithOneNul) {
                           "(change_mode play_on)\0"s));
 }
 
+// A move carries the shortest text that reads back as the same double, as the server parses
+// it: six significant digits would put a UDP trial's ball micrometres from the in-process
+// one, and the two trials would part from the first kick (Givengo, 3 opponents, index 0).
+TEST(TrainerClientTest, MovesCarryEveryDigitTheirNumbersNeed) {
+  ScriptedServer server({kInit, {{"(ok move)"}}, {{"(ok move)"}}});
+  absl::StatusOr<std::unique_ptr<TrainerClient>> t =
+      TrainerClient::Connect("127.0.0.1", server.port(), 15, 5000);
+  ASSERT_TRUE(t.ok()) << t.status();
+  ASSERT_TRUE((*t)->MoveBall(1.0 / 3, -17.6686, 0.1 + 0.2, 1.93075).ok());
+  ASSERT_TRUE((*t)->MovePlayer("Opp", 2, -22.352200000000003, 0.5934, -63.07407).ok());
+  using namespace std::string_literals;
+  EXPECT_THAT(
+      server.received(),
+      ElementsAre("(init (version 15))\0"s,
+                  "(move (ball) 0.3333333333333333 -17.6686 0 0.30000000000000004 1.93075)\0"s,
+                  "(move (player Opp 2) -22.352200000000003 0.5934 -63.07407 0 0)\0"s));
+}
+
 // rcssserver answers a datagram without its NUL with a warning first, then the command's
 // reply; and a reply that came after its command timed out arrives before the next one's.
 TEST(TrainerClientTest, RepliesAreMatchedToTheirCommands) {
