@@ -4,7 +4,6 @@
 #include <variant>
 #include <vector>
 
-#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "agent/udp_socket.h"
 #include "base/status_macros.h"
@@ -14,21 +13,6 @@
 namespace mural::agent {
 
 TrainerClient::~TrainerClient() = default;
-
-namespace {
-
-// The value of `(NAME VALUE)` in a parameter message, as text.
-std::optional<absl::string_view> ParamValue(absl::string_view text, absl::string_view name) {
-  const std::string key = absl::StrCat("(", name, " ");
-  const size_t at = text.find(key);
-  if (at == absl::string_view::npos) return std::nullopt;
-  const size_t from = at + key.size();
-  const size_t end = text.find(')', from);
-  if (end == absl::string_view::npos) return std::nullopt;
-  return text.substr(from, end - from);
-}
-
-}  // namespace
 
 absl::StatusOr<std::unique_ptr<TrainerClient>> TrainerClient::Connect(const std::string& host,
                                                                       int port, int version,
@@ -45,19 +29,21 @@ absl::StatusOr<std::unique_ptr<TrainerClient>> TrainerClient::Connect(const std:
   // lists synch_mode; one without it is taken to be in synch mode, as before we asked).
   while (true) {
     MURAL_ASSIGN_OR_RETURN(const std::string text, t->ReceiveText());
-    if (text.rfind("(server_param ", 0) != 0) continue;
-    if (std::optional<absl::string_view> v = ParamValue(text, "synch_mode")) {
-      t->synch_mode_ = *v == "1" || *v == "true";
+    std::optional<protocol::ParamMessage> param = protocol::ParseParamMessage(text);
+    if (!param || param->head != "server_param") continue;
+    if (auto v = param->fields.find("synch_mode"); v != param->fields.end()) {
+      t->synch_mode_ = v->second == "1" || v->second == "true";
     }
     break;
   }
   // player_param comes next, with the number of player types; a server that sends none
   // leaves the next reply to the first command's Send, which skips parameters anyway.
   absl::StatusOr<std::string> text = t->socket_->Receive(t->timeout_ms_);
-  if (text.ok() && text->rfind("(player_param ", 0) == 0) {
-    const std::optional<absl::string_view> v = ParamValue(*text, "player_types");
-    int n = 0;
-    if (v && absl::SimpleAtoi(*v, &n) && n >= 1) t->player_types_ = n;
+  std::optional<protocol::ParamMessage> player_param =
+      text.ok() ? protocol::ParseParamMessage(*text) : std::nullopt;
+  if (player_param && player_param->head == "player_param") {
+    const std::optional<double> n = player_param->Number("player_types");
+    if (n && *n >= 1) t->player_types_ = static_cast<int>(*n);
     // Then one player_type line per type.
     for (int i = 0; i < t->player_types_; ++i) {
       absl::StatusOr<std::string> line = t->socket_->Receive(t->timeout_ms_);

@@ -5,7 +5,6 @@
 #include <map>
 #include <variant>
 
-#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
@@ -13,6 +12,7 @@
 #include "agent/world/angles.h"
 #include "agent/world/localization.h"
 #include "agent/world/velocity.h"
+#include "sim/protocol/codec.h"
 #include "sim/protocol/field.h"
 
 namespace mural::agent {
@@ -51,39 +51,26 @@ void WorldModel::Update(const protocol::ServerMessage& message) {
 }
 
 std::optional<PlayerType> ParsePlayerTypeText(absl::string_view text) {
-  if (!absl::StartsWith(text, "(player_type ")) return std::nullopt;
+  std::optional<protocol::ParamMessage> m = protocol::ParseParamMessage(text);
+  if (!m || m->head != "player_type") return std::nullopt;
+  const std::optional<double> id = m->Number("id");
+  if (!id) return std::nullopt;
   PlayerType t;
-  bool has_id = false;
-  for (absl::string_view field : absl::StrSplit(text.substr(13), '(', absl::SkipEmpty())) {
-    field =
-        absl::StripTrailingAsciiWhitespace(absl::StripSuffix(absl::StripSuffix(field, ")"), ")"));
-    const size_t space = field.find(' ');
-    if (space == absl::string_view::npos) continue;
-    const absl::string_view name = field.substr(0, space);
-    double v = 0;
-    if (!absl::SimpleAtod(field.substr(space + 1), &v)) continue;
-    if (name == "id") {
-      t.id = static_cast<int>(v);
-      has_id = true;
-    } else if (name == "player_speed_max") {
-      t.player_speed_max = v;
-    } else if (name == "player_decay") {
-      t.player_decay = v;
-    } else if (name == "inertia_moment") {
-      t.inertia_moment = v;
-    } else if (name == "dash_power_rate") {
-      t.dash_power_rate = v;
-    } else if (name == "player_size") {
-      t.player_size = v;
-    } else if (name == "kickable_margin") {
-      t.kickable_margin = v;
-    } else if (name == "kick_power_rate") {
-      t.kick_power_rate = v;
-    } else if (name == "effort_max") {
-      t.effort_max = v;
-    }
+  t.id = static_cast<int>(*id);
+  // The fields the agent plans with; the others (stamina, kick_rand, ...) only the server uses.
+  static constexpr std::pair<const char*, double PlayerType::*> kFields[] = {
+      {"player_speed_max", &PlayerType::player_speed_max},
+      {"player_decay", &PlayerType::player_decay},
+      {"inertia_moment", &PlayerType::inertia_moment},
+      {"dash_power_rate", &PlayerType::dash_power_rate},
+      {"player_size", &PlayerType::player_size},
+      {"kickable_margin", &PlayerType::kickable_margin},
+      {"kick_power_rate", &PlayerType::kick_power_rate},
+      {"effort_max", &PlayerType::effort_max},
+  };
+  for (const auto& [name, member] : kFields) {
+    if (std::optional<double> v = m->Number(name)) t.*member = *v;
   }
-  if (!has_id) return std::nullopt;
   return t;
 }
 

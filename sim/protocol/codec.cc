@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
@@ -1034,6 +1035,28 @@ std::string FormatTrainerCommand(const TrainerCommand& c) {
       return out + ")";
   }
   return out;
+}
+
+std::optional<double> ParamMessage::Number(const std::string& name) const {
+  auto it = fields.find(name);
+  double v = 0;
+  if (it == fields.end() || !absl::SimpleAtod(it->second, &v) || !std::isfinite(v)) {
+    return std::nullopt;
+  }
+  return v;
+}
+
+std::optional<ParamMessage> ParseParamMessage(absl::string_view text) {
+  absl::StatusOr<SExpr> e = ParseSExpr(text);
+  if (!e.ok() || e->Head().empty()) return std::nullopt;
+  ParamMessage m;
+  m.head = std::string(e->Head());
+  for (size_t i = 1; i < e->list.size(); ++i) {
+    const SExpr& f = e->list[i];
+    if (!f.is_list() || f.list.size() != 2 || f.Head().empty() || f.list[1].is_list()) continue;
+    m.fields[std::string(f.Head())] = f.list[1].atom;
+  }
+  return m;
 }
 
 }  // namespace mural::protocol

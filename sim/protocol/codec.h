@@ -12,6 +12,8 @@
 #ifndef MURAL_SIM_PROTOCOL_CODEC_H_
 #define MURAL_SIM_PROTOCOL_CODEC_H_
 
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,6 +48,17 @@ absl::StatusOr<ClientInit> ParseClientInit(absl::string_view text);
 
 absl::StatusOr<std::vector<TrainerCommand>> ParseTrainerCommands(absl::string_view text);
 std::string FormatTrainerCommand(const TrainerCommand& c);
+
+// A parameter message, `(server_param (NAME VALUE)...)`, `(player_param ...)` or
+// `(player_type (id N)(NAME VALUE)...)`: its head and each field's value as text (a quoted
+// string unquoted). nullopt for text that is not one such list.
+struct ParamMessage {
+  std::string head;
+  std::map<std::string, std::string> fields;
+  // The field as a finite number, or nullopt when it is missing or not a number.
+  std::optional<double> Number(const std::string& name) const;
+};
+std::optional<ParamMessage> ParseParamMessage(absl::string_view text);
 
 absl::string_view ViewWidthName(ViewWidth w);
 absl::string_view ViewQualityName(ViewQuality q);

@@ -637,6 +637,25 @@ TEST(ParseServerMessageTest, Errors) {
 
 // --- Robustness (found by tests/fuzz/protocol_parser_fuzzer) -----------------------------------
 
+// The trainer and the world model read server_param, player_param and player_type through
+// ParseParamMessage: fields by name, text values unquoted, numbers only when they are.
+TEST(ParseParamMessageTest, FieldsByNameAndNumbersOnlyWhereTheyAre) {
+  std::optional<ParamMessage> m = ParseParamMessage(
+      "(server_param (synch_mode 1)(ball_decay 0.94)(landmark_file "
+      "\"~/.rcssserver-landmark.xml\"))");
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->head, "server_param");
+  EXPECT_EQ(m->fields.at("synch_mode"), "1");
+  EXPECT_EQ(m->Number("ball_decay"), 0.94);
+  EXPECT_EQ(m->fields.at("landmark_file"), "~/.rcssserver-landmark.xml");
+  EXPECT_EQ(m->Number("landmark_file"), std::nullopt);
+  EXPECT_EQ(m->Number("no_such_field"), std::nullopt);
+  EXPECT_EQ(ParseParamMessage("(player_type (id 3)(player_decay 0.36))")->Number("id"), 3);
+  EXPECT_EQ(ParseParamMessage("(ok move)")->fields.size(), 0u);
+  EXPECT_EQ(ParseParamMessage("not a list"), std::nullopt);
+  EXPECT_EQ(ParseParamMessage("(server_param (synch_mode 1)"), std::nullopt);
+}
+
 TEST(CodecRobustnessTest, OutOfRangeIntegersAreRejected) {
   // SUSPECTED CODEC BUG: integer fields are read as doubles and cast with static_cast<int>
   // without a range check (codec.cc: ParseName's uniform number, ParseSee's time, the Int()
