@@ -10,6 +10,8 @@
 #include "agent/world/angles.h"
 #include "arena/in_process_connection.h"
 #include "base/status_macros.h"
+#include "sim/protocol/codec.h"
+#include "sim/protocol/commands.h"
 
 namespace mural::arena {
 namespace {
@@ -179,7 +181,8 @@ class Udp : public PooledField {
   }
   absl::Status ChangePlayerType(const std::string& team, int unum, int type) override {
     MURAL_RETURN_IF_ERROR(AwaitStep());
-    return trainer_->Send(absl::StrCat("(change_player_type ", team, " ", unum, " ", type, ")"))
+    return trainer_
+        ->Send(protocol::FormatTrainerCommand(protocol::ChangePlayerType(team, unum, type)))
         .status();
   }
   int player_types() const override { return trainer_->player_types(); }
