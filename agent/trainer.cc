@@ -134,6 +134,11 @@ absl::Status TrainerClient::ChangeMode(const std::string& mode) {
   return Send(absl::StrCat("(change_mode ", mode, ")")).status();
 }
 
+absl::Status TrainerClient::ChangePlayerType(const std::string& team, int unum, int type) {
+  return Send(protocol::FormatTrainerCommand(protocol::ChangePlayerType(team, unum, type)))
+      .status();
+}
+
 absl::Status TrainerClient::Recover() { return Send("(recover)").status(); }
 
 absl::StatusOr<protocol::GlobalView> TrainerClient::Look() {

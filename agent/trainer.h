@@ -55,6 +55,7 @@ class TrainerClient {
                           double vx = 0, double vy = 0);
   absl::Status ChangeMode(const std::string& mode);
   absl::Status Recover();
+  absl::Status ChangePlayerType(const std::string& team, int unum, int type);
   absl::StatusOr<protocol::GlobalView> Look();
 
  private:

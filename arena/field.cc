@@ -10,8 +10,6 @@
 #include "agent/world/angles.h"
 #include "arena/in_process_connection.h"
 #include "base/status_macros.h"
-#include "sim/protocol/codec.h"
-#include "sim/protocol/commands.h"
 
 namespace mural::arena {
 namespace {
@@ -181,9 +179,7 @@ class Udp : public PooledField {
   }
   absl::Status ChangePlayerType(const std::string& team, int unum, int type) override {
     MURAL_RETURN_IF_ERROR(AwaitStep());
-    return trainer_
-        ->Send(protocol::FormatTrainerCommand(protocol::ChangePlayerType(team, unum, type)))
-        .status();
+    return trainer_->ChangePlayerType(team, unum, type);
   }
   int player_types() const override { return trainer_->player_types(); }
   double KickableArea(int type) const override {
