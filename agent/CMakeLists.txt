@@ -32,4 +32,5 @@ mural_cc_library(NAME agent
     connection.cc
     trainer.cc
   PUBLIC_DEPS mural::protocol mural::plans Eigen3::Eigen absl::status absl::statusor absl::strings
+              absl::time
 )

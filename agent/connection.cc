@@ -103,6 +103,11 @@ class UdpConnection : public ServerConnection {
         // player's (done), as it does for a player that joined while it waited for the
         // others' (the new player is asked from the next cycle on).
         if (bodies > 1) missed_ += bodies - 1;
+        // And what came after the (think) and is here already: rcssserver reads a
+        // trainer's commands only once it has sent (think), so the referee's hear of a
+        // trainer's change that was answered before this Receive comes after it. Nothing
+        // else comes between a (think) and the step this player's (done) lets happen.
+        ReadWaiting(&out);
         return out;
       }
       if (std::holds_alternative<protocol::ServerParamText>(*m)) Keep(*m);
@@ -196,6 +201,24 @@ class UdpConnection : public ServerConnection {
   void Keep(const protocol::ServerMessage& m) {
     if (!absl::StartsWith(std::get<protocol::ServerParamText>(m).text, "(change_player_type")) {
       params_.push_back(m);
+    }
+  }
+
+  // Synch mode, after a (think): the messages already waiting, without blocking, up to a
+  // sense_body (which cannot come before this player's (done), but if it did it starts
+  // the next cycle and is kept for it).
+  void ReadWaiting(std::vector<protocol::ServerMessage>* out) {
+    while (true) {
+      absl::StatusOr<std::string> text = ReceiveText(0);
+      if (!text.ok()) return;
+      if (absl::StartsWith(*text, "(sense_body ") || absl::StartsWith(*text, "(think)")) {
+        read_ahead_.push_front(*std::move(text));
+        return;
+      }
+      absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(*text);
+      if (!m.ok()) continue;
+      if (std::holds_alternative<protocol::ServerParamText>(*m)) Keep(*m);
+      out->push_back(*std::move(m));
     }
   }
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
 #include "agent/udp_socket.h"
 #include "base/status_macros.h"
 #include "sim/protocol/codec.h"
@@ -12,18 +13,41 @@
 
 namespace mural::agent {
 
-TrainerClient::~TrainerClient() = default;
+// The trainer leaves with (bye): our server forgets it at once; rcssserver's offline coach
+// has no such command and answers (error unknown_command) to the port this closes, and the
+// refused datagram makes it drop the trainer (RemoteClient::recv's ECONNREFUSED), so that
+// the next trainer is not told already_have_offline_coach.
+TrainerClient::~TrainerClient() {
+  if (socket_) (void)SendText("(bye)");
+}
 
 absl::StatusOr<std::unique_ptr<TrainerClient>> TrainerClient::Connect(const std::string& host,
                                                                       int port, int version,
                                                                       int timeout_ms) {
-  MURAL_ASSIGN_OR_RETURN(std::unique_ptr<UdpSocket> socket, UdpSocket::Open(host, port));
-  std::unique_ptr<TrainerClient> t(new TrainerClient(std::move(socket), timeout_ms));
-  MURAL_RETURN_IF_ERROR(t->SendText(absl::StrCat("(init (version ", version, "))")));
-  while (true) {
-    MURAL_ASSIGN_OR_RETURN(const std::string text, t->ReceiveText());
-    if (text == "(init ok)") break;
-    if (text.rfind("(error", 0) == 0) return absl::FailedPreconditionError(text);
+  std::unique_ptr<TrainerClient> t;
+  // A server has one trainer at a time. One that just said (bye) to rcssserver is dropped
+  // within a cycle or two of the server's (its loop reads the trainer port once per cycle,
+  // and in synch mode before kick-off a cycle lasts 50 ms or more): its successor asks
+  // again for up to a second before it gives up with the server's reason.
+  for (int attempt = 0;; ++attempt) {
+    MURAL_ASSIGN_OR_RETURN(std::unique_ptr<UdpSocket> socket, UdpSocket::Open(host, port));
+    t.reset(new TrainerClient(std::move(socket), timeout_ms));
+    MURAL_RETURN_IF_ERROR(t->SendText(absl::StrCat("(init (version ", version, "))")));
+    std::string refused;
+    while (true) {
+      MURAL_ASSIGN_OR_RETURN(const std::string text, t->ReceiveText());
+      if (text == "(init ok)") break;
+      if (text.rfind("(error", 0) == 0) {
+        refused = text;
+        break;
+      }
+    }
+    if (refused.empty()) break;
+    t->socket_.reset();  // no (bye): this client never joined
+    if (refused.find("already_have_offline_coach") == std::string::npos || attempt >= 20) {
+      return absl::FailedPreconditionError(absl::StrCat("the trainer port refused: ", refused));
+    }
+    absl::SleepFor(absl::Milliseconds(50));
   }
   // The server_param that follows says how the server's cycles end (rcssserver's always
   // lists synch_mode; one without it is taken to be in synch mode, as before we asked).
@@ -60,60 +84,73 @@ absl::StatusOr<std::string> TrainerClient::ReceiveText() { return socket_->Recei
 
 std::vector<std::string> TrainerClient::CommandNames(absl::string_view text) {
   std::vector<std::string> names;
-  int depth = 0;
-  for (size_t i = 0; i < text.size(); ++i) {
-    if (text[i] == '(') {
-      if (depth++ == 0) {
-        size_t end = i + 1;
-        while (end < text.size() && text[end] != ' ' && text[end] != '(' && text[end] != ')') {
-          ++end;
-        }
-        names.emplace_back(text.substr(i + 1, end - i - 1));
-      }
-    } else if (text[i] == ')' && depth > 0) {
-      --depth;
+  for (absl::string_view command : CommandTexts(text)) {
+    size_t end = 1;
+    while (end < command.size() && command[end] != ' ' && command[end] != '(' &&
+           command[end] != ')') {
+      ++end;
     }
+    names.emplace_back(command.substr(1, end - 1));
   }
   return names;
+}
+
+std::vector<absl::string_view> TrainerClient::CommandTexts(absl::string_view text) {
+  std::vector<absl::string_view> out;
+  int depth = 0;
+  size_t start = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '(') {
+      if (depth++ == 0) start = i;
+    } else if (text[i] == ')' && depth > 0) {
+      if (--depth == 0) out.push_back(text.substr(start, i + 1 - start));
+    }
+  }
+  return out;
 }
 
 absl::StatusOr<protocol::ServerMessage> TrainerClient::Send(const std::string& command) {
   // A command the server would not understand is refused before it is sent.
   MURAL_RETURN_IF_ERROR(protocol::ParseTrainerCommands(command).status());
-  MURAL_RETURN_IF_ERROR(SendText(command));
-  // One reply per command but (done), in order. (ok NAME ...) answers NAME: an (ok ...) of
-  // another command is a late reply to an earlier one (it timed out) and is skipped; errors
-  // and warnings name no command and answer the oldest one waiting, but for the warning
-  // about a datagram without its NUL, which answers nothing (we never send one).
+  // One command per datagram: rcssserver's trainer port executes only the first command of
+  // a datagram (Coach::parse_command reads one) and ignores the rest, unanswered.
   std::optional<protocol::ServerMessage> last;
-  for (const std::string& name : CommandNames(command)) {
-    if (name == "done") continue;
-    while (true) {
-      MURAL_ASSIGN_OR_RETURN(const std::string text, ReceiveText());
-      absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(text);
-      if (!m.ok()) continue;
-      if (const auto* v = std::get_if<protocol::GlobalView>(&*m); v && v->look) {
-        if (name != "look") continue;
-        last = *std::move(m);
-        break;
-      }
-      const auto* r = std::get_if<protocol::Reply>(&*m);
-      if (r == nullptr) continue;  // see_global with the eye on, parameters, hear
-      if (r->kind == protocol::Reply::Kind::kError) {
-        return absl::InvalidArgumentError(absl::StrCat("server: ", r->text));
-      }
-      if (r->kind == protocol::Reply::Kind::kWarning) {
-        if (r->text == "message_not_null_terminated") continue;
-        return absl::FailedPreconditionError(absl::StrCat("server warning: ", r->text));
-      }
-      // (ok NAME ...): the reply's text starts with the command's name.
-      if (absl::string_view(r->text).substr(0, r->text.find(' ')) != name) continue;
-      last = *std::move(m);
-      break;
-    }
+  for (absl::string_view text : CommandTexts(command)) {
+    const std::string name = CommandNames(text).front();
+    MURAL_RETURN_IF_ERROR(SendText(std::string(text)));
+    if (name == "done") continue;  // (done) gets no reply
+    MURAL_ASSIGN_OR_RETURN(last, AwaitReply(name));
   }
   if (!last) return absl::InvalidArgumentError("no trainer command that the server answers");
   return *std::move(last);
+}
+
+// The reply to the command `name` just sent. (ok NAME ...) answers NAME: an (ok ...) of
+// another command is a late reply to an earlier one (it timed out) and is skipped; errors
+// and warnings name no command and answer the oldest one waiting, but for the warning
+// about a datagram without its NUL, which answers nothing (we never send one).
+absl::StatusOr<protocol::ServerMessage> TrainerClient::AwaitReply(const std::string& name) {
+  while (true) {
+    MURAL_ASSIGN_OR_RETURN(const std::string text, ReceiveText());
+    absl::StatusOr<protocol::ServerMessage> m = protocol::ParseServerMessage(text);
+    if (!m.ok()) continue;
+    if (const auto* v = std::get_if<protocol::GlobalView>(&*m); v && v->look) {
+      if (name != "look") continue;
+      return *std::move(m);
+    }
+    const auto* r = std::get_if<protocol::Reply>(&*m);
+    if (r == nullptr) continue;  // see_global with the eye on, parameters, hear
+    if (r->kind == protocol::Reply::Kind::kError) {
+      return absl::InvalidArgumentError(absl::StrCat("server: ", r->text));
+    }
+    if (r->kind == protocol::Reply::Kind::kWarning) {
+      if (r->text == "message_not_null_terminated") continue;
+      return absl::FailedPreconditionError(absl::StrCat("server warning: ", r->text));
+    }
+    // (ok NAME ...): the reply's text starts with the command's name.
+    if (absl::string_view(r->text).substr(0, r->text.find(' ')) != name) continue;
+    return *std::move(m);
+  }
 }
 
 // Moves are written by the codec, whose numbers are the shortest text that reads back as the

@@ -39,8 +39,9 @@ class TrainerClient {
   int player_types() const { return player_types_; }
   const std::map<int, PlayerType>& types() const { return types_; }
 
-  // Sends trainer commands (text, checked by our codec first) and returns the reply to the
-  // last one, matched to its command: `(ok move)` answers move, `(ok look ...)` look; a
+  // Sends trainer commands (text, checked by our codec first), each in a datagram of its
+  // own after the reply to the one before, and returns the reply to the last one, matched
+  // to its command: `(ok move)` answers move, `(ok look ...)` look; a
   // late `(ok ...)` of an earlier command, see_global, parameters and the server's
   // `(warning message_not_null_terminated)` are skipped. An `(error ...)` is
   // INVALID_ARGUMENT, any other `(warning ...)` FAILED_PRECONDITION, with the server's
@@ -49,6 +50,9 @@ class TrainerClient {
 
   // The names of a text's top-level commands: "(move (ball) 0 0)(look)" -> {move, look}.
   static std::vector<std::string> CommandNames(absl::string_view text);
+  // The text of each top-level command: "(move (ball) 0 0) (look)" -> {"(move (ball) 0 0)",
+  // "(look)"}.
+  static std::vector<absl::string_view> CommandTexts(absl::string_view text);
 
   absl::Status MoveBall(double x, double y, double vx = 0, double vy = 0);
   absl::Status MovePlayer(const std::string& team, int unum, double x, double y, double body_deg,
@@ -64,6 +68,7 @@ class TrainerClient {
   TrainerClient(const TrainerClient&) = delete;
   TrainerClient& operator=(const TrainerClient&) = delete;
   absl::StatusOr<std::string> ReceiveText();
+  absl::StatusOr<protocol::ServerMessage> AwaitReply(const std::string& name);
   absl::Status SendText(const std::string& text);
 
   std::unique_ptr<UdpSocket> socket_;  // to the trainer port, then the port that answered

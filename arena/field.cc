@@ -189,10 +189,13 @@ class Udp : public PooledField {
   }
   absl::Status PlayOn() override {
     MURAL_RETURN_IF_ERROR(AwaitStep());
-    // One datagram: before kick-off a synch server asks for the next cycle 50 ms after its
-    // step, and the players must hear of the kick-off before that (Trial counts a cycle
-    // missed when they did not).
-    return trainer_->Send("(recover)(change_mode play_on)").status();
+    // Two commands, each answered before the next (rcssserver executes one per datagram).
+    // In synch mode rcssserver reads them only once it has sent the kick-off cycle's
+    // (think); when (ok change_mode) is here, so is each player's (hear 0 referee play_on),
+    // and the players' Receive, which reads what came after the (think) too, hears it in
+    // the kick-off cycle (Trial counts a cycle missed when they did not).
+    MURAL_RETURN_IF_ERROR(trainer_->Recover());
+    return trainer_->ChangeMode("play_on");
   }
   absl::Status FinishCycle(const std::vector<agent::ServerConnection*>& active) override {
     if (real_time_) {

@@ -9,12 +9,15 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
+#include "absl/strings/str_split.h"
 
 extern char** environ;
 
@@ -72,6 +75,7 @@ absl::StatusOr<std::string> FillServerCommand(const std::string& command, uint64
         "trainer on {trainer_port} = {port}+1, the coach on {coach_port} = {port}+2)"));
   }
   return absl::StrReplaceAll(command, {{"{seed}", absl::StrCat(seed)},
+                                       {"{int_seed}", absl::StrCat(seed % 2147483648ULL)},
                                        {"{port}", absl::StrCat(port)},
                                        {"{trainer_port}", absl::StrCat(port + 1)},
                                        {"{coach_port}", absl::StrCat(port + 2)}});
@@ -83,12 +87,22 @@ absl::StatusOr<std::unique_ptr<SoccerServerProcess>> SoccerServerProcess::Start(
   if (port == 0) return absl::UnavailableError("no three consecutive free UDP ports on loopback");
   absl::StatusOr<std::string> filled = FillServerCommand(command, seed, port);
   if (!filled.ok()) return filled.status();
-  // exec: the shell becomes the server, so its PID is the server's. Its stdout (a ready
-  // line, a banner) would mix with ours; its stderr stays, so its errors are seen.
-  const std::string script = "exec " + *filled;
+  // The shell runs the line as a shell would (`VAR=x cmd`, `cd dir && cmd`), in a process
+  // group of its own that the destructor stops whole. Its stdout (a ready line, a banner)
+  // would mix with ours and is dropped; its stderr goes to a file whose end an error quotes
+  // when the server exits (rcssserver says there why it would not start).
+  char stderr_path[] = "/tmp/mural-soccer-server-XXXXXX";
+  const int stderr_fd = ::mkstemp(stderr_path);
+  if (stderr_fd < 0) {
+    return absl::UnavailableError(absl::StrCat("no file for the server's stderr: ",
+                                               std::strerror(errno)));
+  }
+  ::close(stderr_fd);
+  const std::string script = *filled;
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_path, O_WRONLY | O_APPEND, 0);
   posix_spawnattr_t attr;
   posix_spawnattr_init(&attr);
   posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
@@ -100,29 +114,56 @@ absl::StatusOr<std::unique_ptr<SoccerServerProcess>> SoccerServerProcess::Start(
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
   if (rc != 0) {
+    ::unlink(stderr_path);
     return absl::UnavailableError(
         absl::StrCat("cannot start '", *filled, "': ", std::strerror(rc)));
   }
-  return std::unique_ptr<SoccerServerProcess>(new SoccerServerProcess(pid, port, *filled));
+  return std::unique_ptr<SoccerServerProcess>(
+      new SoccerServerProcess(pid, port, *filled, stderr_path));
 }
 
 bool SoccerServerProcess::Exited() {
   if (reaped_) return true;
-  int status = 0;
-  if (::waitpid(pid_, &status, WNOHANG) == pid_) reaped_ = true;
+  if (::waitpid(pid_, &status_, WNOHANG) == pid_) reaped_ = true;
   return reaped_;
 }
 
+std::string SoccerServerProcess::ExitReason() const {
+  std::string how = WIFEXITED(status_)     ? absl::StrCat("exited with status ", WEXITSTATUS(status_))
+                    : WIFSIGNALED(status_) ? absl::StrCat("was killed by signal ", WTERMSIG(status_))
+                                           : "exited";
+  std::string tail;
+  if (std::FILE* f = std::fopen(stderr_path_.c_str(), "r")) {
+    char buf[4096];
+    const size_t n = std::fread(buf, 1, sizeof buf, f);
+    std::fclose(f);
+    tail.assign(buf, n);
+  }
+  // The last few lines say why; the banner before them does not.
+  while (!tail.empty() && (tail.back() == '\n' || tail.back() == ' ')) tail.pop_back();
+  std::vector<std::string> lines = absl::StrSplit(tail, '\n');
+  if (lines.size() > 4) lines.erase(lines.begin(), lines.end() - 4);
+  tail = absl::StrJoin(lines, " | ");
+  return tail.empty() ? how : absl::StrCat(how, "; its stderr: ", tail);
+}
+
 SoccerServerProcess::~SoccerServerProcess() {
-  if (Exited()) return;
-  ::kill(-pid_, SIGTERM);  // its process group: the server and anything it started
-  for (int i = 0; i < 300 && !Exited(); ++i) {
+  Stop();
+  ::unlink(stderr_path_.c_str());
+}
+
+void SoccerServerProcess::Stop() {
+  // The group outlives the shell when the shell forked the server: stopped is when no
+  // process of the group is left (the shell reaped, so its zombie does not count).
+  auto group_gone = [this] { return Exited() && ::kill(-pid_, 0) != 0; };
+  if (group_gone()) return;
+  ::kill(-pid_, SIGTERM);  // its process group: the shell, the server and what it started
+  for (int i = 0; i < 300 && !group_gone(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  if (!Exited()) {
+  if (!group_gone()) {
     ::kill(-pid_, SIGKILL);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
+    if (!Exited()) ::waitpid(pid_, &status_, 0);
   }
 }
 
@@ -131,7 +172,8 @@ absl::StatusOr<std::unique_ptr<Field>> SoccerServerProcess::Connect(absl::Durati
   absl::Status last;
   while (absl::Now() < deadline) {
     if (Exited()) {
-      return absl::UnavailableError(absl::StrCat("soccer server '", command_, "' exited"));
+      return absl::UnavailableError(
+          absl::StrCat("soccer server '", command_, "' ", ExitReason()));
     }
     // Until the server has bound its trainer port, an init sent there waits out the
     // trainer's whole receive timeout: try only once the port is taken.

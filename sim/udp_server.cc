@@ -232,6 +232,13 @@ struct UdpServer::Impl {
   void OnTrainerPort(const sockaddr_in& from, const std::string& text) {
     absl::StatusOr<protocol::ClientInit> init = protocol::ParseClientInit(text);
     if (init.ok() && init->team.empty() && !init->reconnect) {
+      // One trainer at a time, as rcssserver (Stadium::parseCoachInit).
+      for (const Client& other : clients) {
+        if (other.kind == Client::Kind::kTrainer && !other.gone) {
+          SendTo(trainer_fd, from, "(error already_have_offline_coach)");
+          return;
+        }
+      }
       absl::StatusOr<Client*> c =
           NewClient(Client::Kind::kTrainer, from, static_cast<int>(init->version));
       if (!c.ok()) return;
@@ -301,12 +308,21 @@ struct UdpServer::Impl {
   }
 
   void OnTrainer(Client& c, const std::string& text) {
+    // A trainer's (bye) leaves: rcssserver's offline coach has no such command, but drops
+    // the trainer when its reply to one finds the trainer's port closed.
+    if (c.fd != trainer_fd && text.rfind("(bye)", 0) == 0) {
+      c.gone = true;
+      return;
+    }
     absl::StatusOr<std::vector<protocol::TrainerCommand>> cmds =
         protocol::ParseTrainerCommands(text);
     if (!cmds.ok()) {
       Send(c, absl::StrCat("(error ", ReasonOf(cmds.status()), ")"));
       return;
     }
+    // Only a datagram's first command, as rcssserver's Coach::parse_command: the rest is
+    // ignored, unanswered.
+    if (cmds->size() > 1) cmds->resize(1);
     for (const protocol::TrainerCommand& cmd : *cmds) {
       using K = protocol::TrainerCommand::Kind;
       if (cmd.kind == K::kDone) {
@@ -451,13 +467,13 @@ struct UdpServer::Impl {
         for (Client& c : clients) {
           if (c.fd != fd) continue;
           c.addr = from;  // replies follow the client
-          if (!terminated && c.version >= 8 && !(c.kind == Client::Kind::kPlayer && c.gone)) {
+          if (!terminated && c.version >= 8 && !(c.kind != Client::Kind::kCoach && c.gone)) {
             Send(c, "(warning message_not_null_terminated)");
           }
           if (c.kind == Client::Kind::kPlayer) {
             if (!c.gone) OnPlayer(c, text);
           } else if (c.kind == Client::Kind::kTrainer) {
-            OnTrainer(c, text);
+            if (!c.gone) OnTrainer(c, text);
           } else {
             OnCoach(c, text);
           }

@@ -11,6 +11,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <string>
 #include <thread>
 #include <utility>
@@ -163,6 +164,34 @@ TEST(TrainerClientTest, ErrorsAndWarningsAreTheCommandsFailureWithTheServersReas
   absl::StatusOr<protocol::ServerMessage> eye = (*t)->Send("(eye on)");
   ASSERT_TRUE(eye.ok()) << eye.status();
   EXPECT_EQ(std::get<protocol::Reply>(*eye).text, "eye on");
+}
+
+// rcssserver's trainer port executes only the first command of a datagram: a text of two
+// goes out as two datagrams, the second only after the first's reply, and (done) alone
+// waits for nothing. The kick-off's (recover) and change_mode were one datagram, and on
+// rcssserver the trainer then waited 5 s for an (ok change_mode) that never came.
+TEST(TrainerClientTest, EachCommandGoesInADatagramOfItsOwnAfterThePreviousReply) {
+  ScriptedServer server({kInit, {{"(ok recover)"}}, {{"(ok change_mode)"}}, {{}}, {{}}});
+  absl::StatusOr<std::unique_ptr<TrainerClient>> t =
+      TrainerClient::Connect("127.0.0.1", server.port(), 15, 5000);
+  ASSERT_TRUE(t.ok()) << t.status();
+  absl::StatusOr<protocol::ServerMessage> r = (*t)->Send("(recover)(change_mode play_on) (done)");
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(std::get<protocol::Reply>(*r).text, "change_mode");
+  t->reset();  // says (bye)
+  for (int i = 0; i < 500 && server.received().size() < 5; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  using namespace std::string_literals;
+  EXPECT_THAT(server.received(),
+              ElementsAre("(init (version 15))\0"s, "(recover)\0"s, "(change_mode play_on)\0"s,
+                          "(done)\0"s, "(bye)\0"s));
+}
+
+TEST(TrainerClientTest, CommandTextsAreTheTopLevelCommands) {
+  EXPECT_THAT(TrainerClient::CommandTexts("(move (ball) 0 0) (look)"),
+              ElementsAre("(move (ball) 0 0)", "(look)"));
+  EXPECT_THAT(TrainerClient::CommandTexts(""), ElementsAre());
 }
 
 TEST(TrainerClientTest, CommandNamesAreTheTopLevelHeads) {

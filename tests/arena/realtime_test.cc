@@ -39,12 +39,34 @@ TEST(RealTimeTest, TheTrainerLearnsTheModeFromTheServerParam) {
   // And the server's player types, from player_param and the player_type lines after it.
   EXPECT_EQ((*a)->player_types(), 18);
   ASSERT_EQ((*a)->types().size(), 18u);
+  const double margin5 = (*a)->types().at(5).kickable_margin;
+  // One trainer at a time, as on rcssserver: the field's own trainer is refused until this
+  // one has said (bye).
+  a->reset();
   absl::StatusOr<std::unique_ptr<Field>> field = UdpField("127.0.0.1", real_time.player_port);
   ASSERT_THAT(field, IsOk());
   EXPECT_TRUE((*field)->real_time());
   EXPECT_EQ((*field)->player_types(), 18);
   EXPECT_NEAR((*field)->KickableArea(0), 0.3 + 0.085 + 0.7, 1e-12);
-  EXPECT_NEAR((*field)->KickableArea(5), 0.3 + 0.085 + (*a)->types().at(5).kickable_margin, 1e-12);
+  EXPECT_NEAR((*field)->KickableArea(5), 0.3 + 0.085 + margin5, 1e-12);
+}
+
+// rcssserver has one trainer (offline coach) at a time; a second is told so, and the first
+// one's (bye) makes room.
+TEST(RealTimeTest, OneTrainerAtATimeAndByeMakesRoom) {
+  mural::testing::SimServer synch({"--synch"});
+  ASSERT_TRUE(synch.ok());
+  absl::StatusOr<std::unique_ptr<agent::TrainerClient>> first =
+      agent::TrainerClient::Connect("127.0.0.1", synch.trainer_port);
+  ASSERT_THAT(first, IsOk());
+  absl::StatusOr<std::unique_ptr<agent::TrainerClient>> second =
+      agent::TrainerClient::Connect("127.0.0.1", synch.trainer_port);
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(second.status().message(), ::testing::HasSubstr("already_have_offline_coach"));
+  first->reset();
+  absl::StatusOr<std::unique_ptr<agent::TrainerClient>> third =
+      agent::TrainerClient::Connect("127.0.0.1", synch.trainer_port);
+  EXPECT_THAT(third, IsOk());
 }
 
 // The sense_body's time in a cycle's messages, and whether a see of that time follows it.

@@ -195,6 +195,36 @@ TEST(UdpServerTest, PlayerAndTrainerConversationInSynchMode) {
   ::rmdir(config.substr(0, config.rfind('/')).c_str());
 }
 
+// The trainer port as rcssserver's: one offline coach at a time (Stadium::parseCoachInit),
+// one command per datagram (Coach::parse_command executes the first and ignores the rest);
+// our server also lets a trainer leave with (bye), which rcssserver answers with an error
+// whose refused datagram drops the trainer there.
+TEST(UdpServerTest, TheTrainerPortTakesOneTrainerAndOneCommandPerDatagram) {
+  ServerProcess server({"--synch"});
+  ASSERT_TRUE(server.ok());
+  UdpClient trainer(server.trainer_port());
+  trainer.Send("(init (version 15))");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(init ok)");
+  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type (id 17)"));
+  UdpClient second(server.trainer_port());
+  second.Send("(init (version 15))");
+  EXPECT_EQ(second.Receive().value_or(""), "(error already_have_offline_coach)");
+
+  trainer.Send("(move (ball) 10 10)(move (ball) 20 20)");
+  EXPECT_EQ(trainer.Receive().value_or(""), "(ok move)");
+  EXPECT_FALSE(trainer.Receive(300).has_value());  // the second command was not executed
+  trainer.Send("(look)");
+  std::optional<std::string> look = trainer.Receive();
+  ASSERT_TRUE(look);
+  EXPECT_THAT(*look, HasSubstr("((b) 10 10 0 0)"));
+
+  trainer.Send("(bye)");
+  EXPECT_FALSE(trainer.Receive(300).has_value());  // gone, unanswered
+  UdpClient third(server.trainer_port());
+  third.Send("(init (version 15))");
+  EXPECT_EQ(third.Receive().value_or(""), "(init ok)");
+}
+
 // rcssserver executes a datagram whose last byte is not NUL, after a warning to clients of
 // version 8 and later (Player::parseMsg, Coach::parseMsg): players and the trainer alike.
 TEST(UdpServerTest, ADatagramWithoutItsNulIsExecutedAfterAWarning) {
