@@ -509,11 +509,11 @@ absl::Status Coordinator::Renew(const LeaseClaim& claim) {
   return renewed;
 }
 
-absl::Status Coordinator::Release(const LeaseClaim& claim) {
+absl::Status Coordinator::Release(const LeaseClaim& claim, const std::string& failure) {
   absl::MutexLock lock(&mu_);
   MURAL_RETURN_IF_ERROR(Known(claim.worker));
   Seen(claim.worker, 0, 0);
-  MURAL_RETURN_IF_ERROR(leases_.Release(claim));
+  MURAL_RETURN_IF_ERROR(failure.empty() ? leases_.Release(claim) : leases_.Fail(claim, failure));
   WakeLeasers();
   return absl::OkStatus();
 }

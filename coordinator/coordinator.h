@@ -111,7 +111,9 @@ class Coordinator {
   std::vector<absl::StatusOr<bool>> Report(const std::vector<ReportIn>& reports);
   // A report's trials as parsed from the wire, or why they do not parse.
   using ParsedTrials = absl::StatusOr<std::vector<experiment::TrialResult>>;
-  absl::Status Release(const LeaseClaim& claim);
+  // A lease given back: `failure` empty when draining (the attempt not counted), or the
+  // worker's reason for not running the task (a failed attempt; LeaseTable::Fail).
+  absl::Status Release(const LeaseClaim& claim, const std::string& failure = "");
   absl::StatusOr<std::string> Plan(const std::string& hash);
   // The spec a job's trials run (scaled): NOT_FOUND for a job this process does not run.
   absl::StatusOr<mural::v1::ExperimentSpec> JobSpec(int64_t job);

@@ -81,13 +81,30 @@ void LeaseTable::ExpireLeases(absl::Time now) {
       if (options_.counters.expired) options_.counters.expired->Add();
     }
     if (t.done || !t.live.empty()) continue;
-    // Its last lease lapsed: try again, or give up.
-    if (t.attempts >= options_.max_attempts) {
-      failed_[id] = absl::StrCat("task ", id, ": ", t.attempts, " leases expired without a result");
-    } else {
-      queues_[t.urgent].push_back(id);
-    }
+    Retry(id, t, "leases expired without a result");
   }
+}
+
+void LeaseTable::Retry(int64_t id, Task& t, const std::string& why) {
+  // Its last lease ended without a result: try again, or give up.
+  if (t.attempts >= options_.max_attempts) {
+    failed_[id] = absl::StrCat("task ", id, ": ", t.attempts, " ", why);
+    if (!t.worker_error.empty()) absl::StrAppend(&failed_[id], "; the last worker said: ", t.worker_error);
+  } else {
+    queues_[t.urgent].push_back(id);
+  }
+}
+
+absl::Status LeaseTable::Fail(const LeaseClaim& claim, const std::string& reason) {
+  MURAL_ASSIGN_OR_RETURN(const std::vector<Lease>::iterator l, Find(claim));
+  Task& t = tasks_.at(claim.task);
+  Forget(*l);
+  Unindex(claim.task, t);
+  t.live.erase(l);
+  Index(claim.task, t);
+  t.worker_error = absl::StrCat(claim.worker, ": ", reason);
+  if (t.live.empty() && !t.done) Retry(claim.task, t, "attempts ended without a result");
+  return absl::OkStatus();
 }
 
 std::vector<LeaseTable::Lease> LeaseTable::Acquire(const std::string& worker, int n, absl::Time now,

@@ -105,6 +105,12 @@ class LeaseTable {
   // attempt count.
   absl::Status Release(const LeaseClaim& claim);
 
+  // A worker could not run its lease's task (its server did not answer, a plan it could not
+  // parse): the lease ends and counts as a failed attempt. The task is queued again at the
+  // back, or fails once max_attempts are used up, and its failure then quotes the last
+  // worker's reason (also when a later lease expires instead).
+  absl::Status Fail(const LeaseClaim& claim, const std::string& reason);
+
   // A lease whose result was refused (it does not fit its task): the lease ends and the task
   // is queued again at the back, the attempt not counted, so one bad worker cannot use up a
   // task's attempts and fail its job.
@@ -139,7 +145,10 @@ class LeaseTable {
     bool done = false;
     LeaseClaim accepted;
     std::vector<Lease> live;  // usually one; two for a straggler
+    std::string worker_error;  // the last worker's reason for not running it (Fail)
   };
+  // Queues a task whose last lease ended again, or fails it when its attempts are used up.
+  void Retry(int64_t id, Task& t, const std::string& why);
   Lease Grant(int64_t id, Task& t, const std::string& worker, absl::Time now);
   // The live lease the claim names, or why there is none.
   absl::StatusOr<std::vector<Lease>::iterator> Find(const LeaseClaim& c);

@@ -255,7 +255,15 @@ grpc::Status WorkerServiceImpl::ReleaseTask(grpc::ServerContext* ctx,
                                             const mural::v1::ReleaseTaskRequest* req,
                                             mural::v1::ReleaseTaskResponse*) {
   MURAL_AUTHORIZE(Access::kWorker);
-  return ToGrpc(c_->Release({req->task(), req->attempt(), req->token(), req->worker_id()}));
+  if (req->failure().size() > 1024) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        absl::StrCat("a release's failure is at most 1024 bytes, not ",
+                                     req->failure().size()));
+  }
+  // Quoted: a worker's text never reaches a log or a terminal with its control bytes.
+  const std::string failure = req->failure().empty() ? "" : QuoteInput(req->failure(), 1024);
+  return ToGrpc(
+      c_->Release({req->task(), req->attempt(), req->token(), req->worker_id()}, failure));
 }
 
 grpc::Status WorkerServiceImpl::GetPlan(grpc::ServerContext* ctx,

@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "base/backoff.h"
 #include "base/log.h"
+#include "base/quote.h"
 #include "base/status_macros.h"
 #include "experiment/driver.h"
 #include "plans/parser.h"
@@ -89,6 +90,11 @@ std::vector<mural::v1::Task> WorkerClient::LeaseBatch(int* idle) {
   }
   absl::MutexLock lock(&mu_);
   counters_.tasks_leased += resp.tasks_size();
+  // Every lease is held, and renewed, from now on: the tasks queued behind a long one (a
+  // trial on a real Soccer Server takes seconds) would lapse while it runs.
+  for (const mural::v1::Task& t : resp.tasks()) {
+    in_flight_[t.task()] = {t.attempt(), t.token(), req.worker_id()};
+  }
   const absl::Time now = absl::Now();
   if (resp.tasks_size() > 0) {
     last_task_ = now;
@@ -112,14 +118,14 @@ void WorkerClient::Loop() {
     // already waited (long poll), or is away (LeaseBatch backed off).
     std::vector<Done> done;
     for (const mural::v1::Task& t : LeaseBatch(&idle)) {
-      std::optional<Results> result = RunTask(t);
-      if (result && t.phase() == experiment::Phase::PHASE_RL) {
+      absl::StatusOr<Results> result = RunTask(t);
+      if (result.ok() && t.phase() == experiment::Phase::PHASE_RL) {
         absl::MutexLock lock(&mu_);
         outbox_.push_back({t, *std::move(result)});  // its chain waits on it: send it now
-      } else if (result) {
+      } else if (result.ok()) {
         done.push_back({t, *std::move(result)});
       } else {
-        Forget(t.task());  // cannot be run: its lease will lapse
+        Fail(t, result.status());  // the coordinator hears why, and may try elsewhere
       }
     }
     absl::MutexLock lock(&mu_);
@@ -191,7 +197,29 @@ void WorkerClient::RenewHeld() {
   }
 }
 
-std::optional<WorkerClient::Results> WorkerClient::RunTask(const mural::v1::Task& t) {
+void WorkerClient::Fail(const mural::v1::Task& t, const absl::Status& why) {
+  Held lease;
+  {
+    absl::MutexLock lock(&mu_);
+    auto it = in_flight_.find(t.task());
+    lease = it != in_flight_.end() ? it->second : Held{t.attempt(), t.token(), id_};
+  }
+  grpc::ClientContext ctx;
+  Prepare(ctx);
+  mural::v1::ReleaseTaskRequest req;
+  req.set_worker_id(lease.worker);
+  req.set_task(t.task());
+  req.set_token(lease.token);
+  req.set_attempt(lease.attempt);
+  req.set_failure(BoundedMessage(why.message(), 1000));
+  mural::v1::ReleaseTaskResponse resp;
+  // Best effort: a coordinator that does not hear it lets the lease lapse instead.
+  const grpc::Status s = stub_->ReleaseTask(&ctx, req, &resp);
+  if (!s.ok()) spdlog::debug("task {}: telling the coordinator why failed: {}", t.task(), s.error_message());
+  Forget(t.task());
+}
+
+absl::StatusOr<WorkerClient::Results> WorkerClient::RunTask(const mural::v1::Task& t) {
   {
     absl::MutexLock lock(&mu_);
     in_flight_[t.task()] = {t.attempt(), t.token(), id_};
@@ -221,11 +249,9 @@ std::optional<WorkerClient::Results> WorkerClient::RunTask(const mural::v1::Task
     return RunTrials(t, *spec, plans);
   }();
   if (!results.ok()) {
-    spdlog::warn("task {}: cannot run it, its lease will lapse: {}", t.task(),
-                 results.status().message());
-    return std::nullopt;
+    spdlog::warn("task {}: cannot run it: {}", t.task(), results.status().message());
   }
-  return *results;
+  return results;
 }
 
 absl::StatusOr<WorkerClient::Results> WorkerClient::RunTrials(

@@ -89,11 +89,12 @@ class WorkerClient {
 
   // The steps. LeaseBatch: up to kBatch tasks (none while the coordinator is away, after a
   // backoff; registers again on NOT_FOUND). RunTask: a task's trials, its lease held
-  // meanwhile; nullopt when it cannot be run (it is let lapse). Report: until every result
+  // meanwhile; why not when it cannot be run (Loop then gives the lease back as failed,
+  // with that reason, so that the job's failure can name it). Report: until every result
   // is taken, refused for good, or its lease is lost. RenewHeld: one renewal of each lease
   // held; a lease that is not ours any more marks its task lost.
   std::vector<mural::v1::Task> LeaseBatch(int* idle);
-  std::optional<Results> RunTask(const mural::v1::Task& t);
+  absl::StatusOr<Results> RunTask(const mural::v1::Task& t);
   void Report(const std::vector<std::pair<mural::v1::Task, Results>>& batch);
   void RenewHeld();
 
@@ -116,6 +117,8 @@ class WorkerClient {
   void ReRegister(const std::string& stale);
   size_t InFlight();
   void Forget(int64_t task);
+  // Gives a task's lease back as a failed attempt, with the reason (ReleaseTask's failure).
+  void Fail(const mural::v1::Task& t, const absl::Status& why);
   // A plan version a task names: cached by hash; else made from the newest base of its
   // chain's recent deltas that is cached; else fetched.
   absl::StatusOr<std::shared_ptr<const plans::Plan>> PlanFor(const mural::v1::Task& t, int member);

@@ -151,6 +151,27 @@ TEST(LeaseTableTest, ATaskFailsWhenItsAttemptsRunOut) {
   EXPECT_EQ(t.remaining(), 0u);
 }
 
+// A worker that cannot run a task says why: a failed attempt, and the task's failure once
+// its attempts are used up names that reason, however the last attempt ended.
+TEST(LeaseTableTest, AWorkersFailureSpendsAnAttemptAndIsTheReasonTheTaskFails) {
+  LeaseTable t(Opts(/*max_attempts=*/3));
+  t.Add(5);
+  const LeaseTable::Lease first = t.Acquire("w1", 1, At(0))[0];
+  EXPECT_TRUE(t.Fail(first.claim(), "no message from the server").ok());
+  EXPECT_THAT(t.Fail(first.claim(), "again"), NoLiveLease());  // once
+  const LeaseTable::Lease second = t.Acquire("w2", 1, At(1))[0];
+  EXPECT_EQ(second.attempt, 2);
+  EXPECT_TRUE(t.Fail(second.claim(), "no message from the server").ok());
+  const LeaseTable::Lease third = t.Acquire("w1", 1, At(2))[0];
+  EXPECT_EQ(third.attempt, 3);
+  EXPECT_TRUE(t.Acquire("w1", 1, At(40)).empty());  // the third lapses
+  ASSERT_EQ(t.failed().count(5), 1u);
+  EXPECT_EQ(t.failed().at(5),
+            "task 5: 3 leases expired without a result; the last worker said: w2: no message "
+            "from the server");
+  EXPECT_EQ(t.remaining(), 0u);
+}
+
 TEST(LeaseTableTest, ReleaseGivesTheTaskBackWithoutSpendingAnAttempt) {
   LeaseTable t(Opts(/*max_attempts=*/1));
   t.Add(8);

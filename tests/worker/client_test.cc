@@ -88,6 +88,31 @@ const std::string& PlanText() { return testing::SinglepassPlan(); }
 
 void NoSleep(absl::Duration) {}
 
+// Every lease a batch brought is renewed while the tasks before it run: a trial on a real
+// Soccer Server takes seconds, and a batch of 8 of them outlasts a lease. The renewer used to
+// renew only the task running, and the ones queued behind it lapsed.
+TEST(WorkerClientTest, TheLeasesQueuedBehindTheRunningTaskAreRenewedToo) {
+  LocalCoordinator lc("queued_renewal", With(absl::Seconds(20), 1, 200));
+  ASSERT_TRUE(lc.serving());
+  ASSERT_TRUE(lc.c().Submit(Spec(), PlanText(), 0.01).ok());
+  std::atomic<bool> stop{false};
+  std::unique_ptr<WorkerClient> w = lc.Client(NoSleep, &stop);
+  ASSERT_TRUE(w->Register());
+  int idle = 0;
+  std::vector<mural::v1::Task> tasks;
+  for (int i = 0; i < 50 && tasks.empty(); ++i) tasks = w->LeaseBatch(&idle);
+  ASSERT_GE(tasks.size(), 2u);
+  for (int k = 0; k < 3; ++k) {  // 45 s of the first task, renewals every 15 s
+    lc.clock.Advance(absl::Seconds(15));
+    w->RenewHeld();
+  }
+  absl::StatusOr<WorkerClient::Results> last = w->RunTask(tasks.back());
+  ASSERT_TRUE(last.ok());
+  w->Report({{tasks.back(), *last}});
+  EXPECT_EQ(w->counters().leases_lost, 0);
+  EXPECT_EQ(w->counters().results_accepted, 1);
+}
+
 // A lease that lapsed is not this worker's any more: its report is refused once and not
 // retried, and a lease the renewer found lost is not sent at all.
 TEST(WorkerClientTest, ALeaseLostBeforeItsReportIsDroppedNotRetried) {
@@ -103,9 +128,9 @@ TEST(WorkerClientTest, ALeaseLostBeforeItsReportIsDroppedNotRetried) {
     for (mural::v1::Task& t : w->LeaseBatch(&idle)) tasks.push_back(std::move(t));
   }
   ASSERT_GE(tasks.size(), 2u);
-  std::optional<WorkerClient::Results> first = w->RunTask(tasks[0]);
-  std::optional<WorkerClient::Results> second = w->RunTask(tasks[1]);
-  ASSERT_TRUE(first && second);
+  absl::StatusOr<WorkerClient::Results> first = w->RunTask(tasks[0]);
+  absl::StatusOr<WorkerClient::Results> second = w->RunTask(tasks[1]);
+  ASSERT_TRUE(first.ok() && second.ok());
   lc.clock.Advance(absl::Seconds(21));  // both leases lapse
   w->Report({{tasks[0], *first}});      // sent, and refused: a stale lease
   EXPECT_EQ(w->counters().leases_lost, 1);
@@ -138,8 +163,8 @@ TEST(WorkerClientTest, AReportWaitsOutTheCoordinatorsAbsenceAndIsTakenOnItsRetur
   std::vector<mural::v1::Task> tasks;
   for (int i = 0; i < 50 && tasks.empty(); ++i) tasks = w->LeaseBatch(&idle);
   ASSERT_FALSE(tasks.empty());
-  std::optional<WorkerClient::Results> r = w->RunTask(tasks[0]);
-  ASSERT_TRUE(r);
+  absl::StatusOr<WorkerClient::Results> r = w->RunTask(tasks[0]);
+  ASSERT_TRUE(r.ok());
   lc.Stop();
   w->Report({{tasks[0], *r}});
   EXPECT_GE(backoffs, 2);
