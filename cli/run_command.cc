@@ -105,19 +105,23 @@ int Run(const RunFlags& f) {
     }
   }
   int trials = 0;
-  for (const auto& [phase, by_count] : run->results) {
-    for (const auto& [k, results] : by_count) trials += static_cast<int>(results.size());
-  }
-  for (const experiment::ExperimentRun::Refinement& round : run->refinements) {
-    for (const auto& [phase, by_count] : round.results) {
-      for (const auto& [k, results] : by_count) trials += static_cast<int>(results.size());
+  int64_t missed = 0;  // over UDP: cycles a server stepped without a player's commands
+  auto count = [&](const auto& results_by_phase) {
+    for (const auto& [phase, by_count] : results_by_phase) {
+      for (const auto& [k, results] : by_count) {
+        trials += static_cast<int>(results.size());
+        for (const experiment::TrialResult& r : results) missed += r.missed_cycles;
+      }
     }
-  }
+  };
+  count(run->results);
+  for (const experiment::ExperimentRun::Refinement& round : run->refinements) count(round.results);
   std::cerr << absl::StrFormat(
-      "mural run: %d trials in %.1f s (%.0f trials/s, %d threads, %s); "
+      "mural run: %d trials in %.1f s (%.0f trials/s, %d threads, %s%s); "
       "wrote %s/{merged.mpl,rl-*.mpl,%sreport.json,report.md,curves.svg}\n",
       trials, secs, trials / std::max(secs, 1e-9), threads, worker::BackendName(f.soccer_server),
-      out, run->refinements.empty() ? "" : "refined-*.mpl,");
+      f.soccer_server.empty() ? "" : absl::StrCat(", ", missed, " missed cycles"), out,
+      run->refinements.empty() ? "" : "refined-*.mpl,");
   return kExitOk;
 }
 
