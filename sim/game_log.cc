@@ -382,8 +382,10 @@ std::string FormatPlayerParamLine(uint64_t random_seed, int player_types) {
       {"pt_max", 1},
   };
   for (const auto& [name, v] : fields) Param(&line, name, v);
-  // The seed is an integer of up to 64 bits: printed whole, never as %g.
-  absl::StrAppend(&line, "(random_seed ", random_seed, ")");
+  // rcssserver's random_seed is an int (PlayerParam::M_random_seed), and readers of its
+  // player_param take it as one: our 64-bit seed mod 2^31, as the {int_seed} of a
+  // --soccer-server line gives rcssserver.
+  absl::StrAppend(&line, "(random_seed ", random_seed % 2147483648ULL, ")");
   Param(&line, "stamina_inc_max_delta_factor", 0);
   Param(&line, "subs_max", 0);
   line.push_back(')');

@@ -124,6 +124,7 @@ struct UdpServer::Impl {
     // synch_mode as run, so that a client can tell (agent::TrainerClient::synch_mode).
     ServerParams as_run = options.params;
     as_run.synch_mode = options.synch;
+    as_run.port = PortOf(player_fd);  // the port it listens on, not the default 6000
     std::string out = "(server_param ";
     for (const auto& [name, v] : as_run.Values()) {
       absl::StrAppend(&out, "(", name, " ", protocol::FormatNumber(v), ")");

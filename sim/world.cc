@@ -52,7 +52,11 @@ double QuantizedDistance(double d, double q) {
 double Clamp(double v, double lo, double hi) { return std::max(lo, std::min(hi, v)); }
 
 Vec2 Polar(double r, double theta) { return Vec2(r * std::cos(theta), r * std::sin(theta)); }
-double Angle(const Vec2& v) { return std::atan2(v.y(), v.x()); }
+// The server's PVector::th(): 0 for a zero vector, negative zeros included, where atan2
+// gives +-180 degrees for (-0, +-0).
+double Angle(const Vec2& v) {
+  return v.x() == 0.0 && v.y() == 0.0 ? 0.0 : std::atan2(v.y(), v.x());
+}
 
 // Directions in see messages: rounded degrees from protocol 7, truncated before.
 // They are integers, so never "-0".
@@ -242,8 +246,7 @@ absl::Status World::Command(int id, const PlayerCommand& cmd) {
       ++s.turn_neck_count;
       break;
     case K::kKick:
-      Kick(p, cmd.a, cmd.b);
-      ++s.kick_count;
+      if (Kick(p, cmd.a, cmd.b)) ++s.kick_count;
       break;
     case K::kMove:
       ApplyMove(s, cmd.a, cmd.b);
@@ -303,16 +306,16 @@ void World::ApplyMove(PlayerState& s, double x, double y) {
   ResolveCollisions();
 }
 
-void World::Kick(Player& p, double power, double dir_deg) {
+bool World::Kick(Player& p, double power, double dir_deg) {
   PlayerState& s = p.state;
   if (play_mode_ == PlayMode::kBeforeKickOff || play_mode_ == PlayMode::kTimeOver ||
       play_mode_ == PlayMode::kGoalL || play_mode_ == PlayMode::kGoalR) {
-    return;
+    return false;
   }
   const PlayerType& type = TypeOf(s);
   const Vec2 rel = ball_.pos - s.pos;
   const double kickable = type.player_size + params_.ball_size + type.kickable_margin;
-  if (rel.norm() > kickable) return;
+  if (rel.norm() > kickable) return false;
   power = Clamp(power, params_.minpower, params_.maxpower);
   const double dir = Deg2Rad(Clamp(dir_deg, params_.minmoment, params_.maxmoment));
   const double dir_diff = std::fabs(NormalizeAngle(Angle(rel) - s.body));
@@ -330,6 +333,7 @@ void World::Kick(Player& p, double power, double dir_deg) {
   ball_.accel += accel;
   s.kicked_this_cycle = true;
   last_kicker_side_ = s.side == protocol::Side::kLeft ? 1 : -1;
+  return true;
 }
 
 void World::ApplyDash(Player& p) {

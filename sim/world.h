@@ -190,7 +190,9 @@ class World {
   void SetPlayMode(PlayMode m);
   void UpdateStamina(PlayerState& s);
   int VisualPeriodTicks(const PlayerState& s) const;
-  void Kick(Player& p, double power, double dir_deg);
+  // Whether the kick took effect (the ball within reach, a mode that allows kicks): only
+  // such a kick counts in sense_body, as rcssserver counts M_kick_count.
+  bool Kick(Player& p, double power, double dir_deg);
   // The effects of turn, turn_neck and move on arrival (Command counts them).
   void ApplyTurn(PlayerState& s, double moment);
   void ApplyTurnNeck(PlayerState& s, double moment) const;

@@ -318,6 +318,14 @@ TEST_F(GameLogTest, TwoRunsGiveTheSameBytes) {
   EXPECT_EQ(a, b);
 }
 
+// rcssserver's player_param random_seed is an int: our 64-bit seed is written mod 2^31, as
+// a --soccer-server line's {int_seed} gives rcssserver (it printed the uint64 whole).
+TEST(GameLogFormatTest, PlayerParamsRandomSeedIsAnInt) {
+  EXPECT_THAT(FormatPlayerParamLine(10512445236536621704ULL),
+              ::testing::HasSubstr("(random_seed 1283668616)"));
+  EXPECT_THAT(FormatPlayerParamLine(5), ::testing::HasSubstr("(random_seed 5)"));
+}
+
 TEST(GameLogFormatTest, ShowLineTextOfAFreshWorld) {
   ServerParams params;
   World world(params, 1);

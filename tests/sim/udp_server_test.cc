@@ -123,6 +123,8 @@ TEST(UdpServerTest, PlayerAndTrainerConversationInSynchMode) {
   ASSERT_TRUE(params);
   EXPECT_THAT(*params, StartsWith("(server_param (audio_cut_dist 50)"));
   EXPECT_THAT(*params, HasSubstr("(ball_decay 0.94)"));
+  // The port it listens on (it said 6000 whatever --port was).
+  EXPECT_THAT(*params, HasSubstr(absl::StrCat("(port ", server.player_port(), ")")));
   const std::string player_param = player.Receive().value_or("");
   EXPECT_THAT(player_param, StartsWith("(player_param "));
   EXPECT_THAT(player_param, HasSubstr("(player_types 18)"));

@@ -86,6 +86,31 @@ TEST_F(WorldTest, DashFromRest) {
   EXPECT_EQ(w().time(), 1);
 }
 
+// A velocity of zero has direction 0 for the server (PVector::th() is 0 when x and y are 0,
+// negative zeros too), so its sense_body direction is minus the head's: facing -90, that is
+// 90. atan2(0, -0.0) is 180 degrees, and we printed (speed 0 -90) where rcssserver prints
+// (speed 0 90) (issue 28, a held-out real-server scenario).
+TEST_F(WorldTest, AZeroSpeedPointsAlongTheServersZeroDirection) {
+  world_->Trainer(MovePlayer("Ref", 1, 0, 0, -90, -0.0, 0.0));
+  ASSERT_TRUE(std::signbit(P0().vel.x()));
+  const protocol::SenseBody sb = w().SenseBody(p0_);
+  EXPECT_EQ(sb.speed, 0);
+  EXPECT_EQ(sb.speed_dir, 90);
+  world_->Trainer(MovePlayer("Ref", 1, 0, 0, -90, -0.0, -0.0));
+  EXPECT_EQ(w().SenseBody(p0_).speed_dir, 90);
+}
+
+// rcssserver counts a kick in sense_body only when it takes effect (Player::kick increments
+// M_kick_count after the mode and reach checks), and only one body command per cycle.
+TEST_F(WorldTest, OnlyAKickThatTakesEffectIsCounted) {
+  Cmd(p0_, Kick(100, 0));  // the ball is at (30, 30), out of reach
+  EXPECT_EQ(StepAndSense(p0_).kick, 0);
+  world_->Trainer(MoveBall(0.5, 0));
+  Cmd(p0_, Kick(100, 0));
+  Cmd(p0_, Kick(100, 0));  // a second one in the cycle is dropped
+  EXPECT_EQ(StepAndSense(p0_).kick, 1);
+}
+
 TEST_F(WorldTest, DashIsAppliedAtTheNextStepNotOnArrival) {
   Cmd(p0_, Dash(100));
   // Dash is only recorded on arrival (facts §3.1): nothing moved yet.
@@ -431,13 +456,14 @@ TEST_F(WorldTest, KickAtTheEdgeOfTheKickableArea) {
 
 TEST_F(WorldTest, KickOutOfKickableAreaHasNoEffect) {
   // Ball at 1.1 > kickable_area 0.3 + 0.085 + 0.7 = 1.085: the kick fails; ball stays at
-  // rest. The command still counts in sense_body.
+  // rest. rcssserver does not count it in sense_body (M_kick_count grows only after the
+  // kick took effect).
   w().Trainer(MoveBall(1.1, 0));
   Cmd(p0_, Kick(100, 0));
   const protocol::SenseBody sb = StepAndSense(p0_);
   EXPECT_EQ(w().ball().pos.x(), 1.1);
   EXPECT_EQ(w().ball().vel.x(), 0.0);
-  EXPECT_EQ(sb.kick, 1);
+  EXPECT_EQ(sb.kick, 0);
 }
 
 TEST_F(WorldTest, KickPowerIsClampedTo100) {
