@@ -548,6 +548,10 @@ void World::VisualTick() { VisualTicks(1); }
 
 void World::Advance() {
   for (Player& p : players_) {
+    // The step commits the cycle's turns (Player::turnImpl / updateAngle, before kick-off
+    // too): from now on sees show them.
+    p.state.committed_body = p.state.body;
+    p.state.committed_neck = p.state.neck;
     if (p.dash_pending) ApplyDash(p);
     p.dash_pending = false;
     p.body_done = p.neck_done = p.view_done = false;
@@ -678,7 +682,7 @@ protocol::See World::See(int id) {
   const PlayerState& me = players_[id].state;
   const Viewer v{id,
                  me,
-                 me.body + me.neck,
+                 me.committed_body + me.committed_neck,
                  Deg2Rad(params_.visible_angle * ViewWidthFactor(me.view_width)) / 2,
                  me.view_quality == ViewQuality::kHigh,
                  me.version,
@@ -751,9 +755,10 @@ void World::SeePlayers(const Viewer& v, protocol::See* see) {
             o.name.unum = other.unum;
             o.name.goalie = other.goalie;
             SetChange(o, at.rel, at.dist, Vec2(other.vel - v.me.vel));
-            o.body_dir = ReportedDirection(NormalizeAngle(other.body - v.gaze), v.version);
-            o.head_dir =
-                ReportedDirection(NormalizeAngle(other.body + other.neck - v.gaze), v.version);
+            o.body_dir =
+                ReportedDirection(NormalizeAngle(other.committed_body - v.gaze), v.version);
+            o.head_dir = ReportedDirection(
+                NormalizeAngle(other.committed_body + other.committed_neck - v.gaze), v.version);
           }
         }
       }
@@ -857,7 +862,8 @@ protocol::ServerMessage World::Trainer(const TrainerCommand& cmd) {
         PlayerState& s = p.state;
         if (s.team != cmd.team || s.unum != cmd.unum) continue;
         s.pos = Vec2(cmd.x, cmd.y);
-        if (cmd.angle) s.body = Deg2Rad(Clamp(*cmd.angle, -180, 180));
+        // The trainer's move commits the body it gives (Player::place).
+        if (cmd.angle) s.body = s.committed_body = Deg2Rad(Clamp(*cmd.angle, -180, 180));
         s.vel = cmd.vx && cmd.vy ? Vec2(*cmd.vx, *cmd.vy) : Vec2::Zero();
         s.accel.setZero();
         ResolveCollisions();

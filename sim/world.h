@@ -82,6 +82,11 @@ struct PlayerState {
   Vec2 pos{0, 0}, vel{0, 0}, accel{0, 0};
   double body = 0;  // radians, server coordinates (clockwise positive)
   double neck = 0;  // radians, relative to body
+  // The body and neck as the last step left them: what this player's sees, and the sees of
+  // those who see it, show (rcssserver's angleBodyCommitted / angleNeckCommitted, which
+  // VisualSenderPlayer uses). A turn or turn_neck changes body and neck on arrival; the step
+  // commits them.
+  double committed_body = 0, committed_neck = 0;
   double stamina = 0, effort = 0, recovery = 0, capacity = 0;
   protocol::ViewWidth view_width = protocol::ViewWidth::kNormal;
   protocol::ViewQuality view_quality = protocol::ViewQuality::kHigh;

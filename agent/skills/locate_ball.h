@@ -10,7 +10,7 @@
 
 namespace mural::agent {
 
-// Turn until the ball is in memory (with the body: a full turn in six steps).
+// Turn until the ball is in memory (with the body: a full turn in eight steps).
 class LocateBall : public Skill {
  public:
   std::string name() const override { return "locate-ball"; }

@@ -133,14 +133,16 @@ void WorldModel::NoteSent(const std::vector<protocol::PlayerCommand>& commands) 
       pending_kick_ += Polar(eff, self_.body + Rad(std::clamp(c.b, -180.0, 180.0)));
     } else if (c.kind == protocol::PlayerCommand::Kind::kTurn) {
       const double moment = std::clamp(c.a, -180.0, 180.0);
-      self_.body =
-          Normalize(self_.body + Rad(moment) / (1 + options_.inertia_moment * self_.vel.norm()));
+      const double turn = Rad(moment) / (1 + options_.inertia_moment * self_.vel.norm());
+      self_.body = Normalize(self_.body + turn);
+      sent_turn_ += turn;
     } else if (c.kind == protocol::PlayerCommand::Kind::kTurnNeck) {
-      // The server turns the neck on arrival, and the see sent after this cycle's (done)
-      // shows the new gaze before the next sense_body says the new neck angle: without
-      // this, Localize would split that gaze into the old neck and a body off by the turn
-      // (facts: minneckmoment/maxneckmoment -180/180, minneckang/maxneckang -90/90).
+      // The server turns the neck on arrival, but a see before the next step still shows
+      // the committed neck (facts: minneckmoment/maxneckmoment -180/180,
+      // minneckang/maxneckang -90/90).
+      const double before = self_.neck;
       self_.neck = std::clamp(self_.neck + Rad(std::clamp(c.a, -180.0, 180.0)), Rad(-90), Rad(90));
+      sent_neck_ += self_.neck - before;
     }
   }
 }
@@ -148,6 +150,7 @@ void WorldModel::NoteSent(const std::vector<protocol::PlayerCommand>& commands) 
 void WorldModel::OnSenseBody(const protocol::SenseBody& sb) {
   self_.time = sb.time;
   self_.neck = Rad(sb.head_angle);
+  sent_turn_ = sent_neck_ = 0;  // the step committed them
   self_.stamina = sb.stamina;
   last_speed_ = sb.speed;
   last_speed_dir_ = Rad(sb.speed_dir);
@@ -236,9 +239,10 @@ void WorldModel::Localize(const protocol::See& see) {
   absl::StatusOr<Triangulation> t = Triangulate(*first, *second);
   if (!t.ok()) return;
   self_.pos = t->position;
-  self_.body = Normalize(t->gaze - self_.neck);
+  // The see's gaze is the committed body and neck; this cycle's turn comes on top.
+  self_.body = Normalize(t->gaze - (self_.neck - sent_neck_) + sent_turn_);
   self_.localized = true;
-  self_.vel = Polar(last_speed_, self_.gaze() + last_speed_dir_);
+  self_.vel = Polar(last_speed_, SeenGaze() + last_speed_dir_);
 }
 
 void WorldModel::OnSee(const protocol::See& see) {
@@ -251,7 +255,7 @@ void WorldModel::OnSee(const protocol::See& see) {
   const bool was_localized = self_.localized;
   Localize(see);
   if (!was_localized || (self_.pos - reckoned).norm() > kMoved) reckoned = self_.pos;
-  const double gaze = self_.gaze();
+  const double gaze = SeenGaze();
   for (const protocol::SeenObject& o : see.objects) {
     const bool ball = o.name.kind == protocol::ObjectName::Kind::kBall ||
                       o.name.kind == protocol::ObjectName::Kind::kCloseBall;
@@ -277,7 +281,7 @@ void WorldModel::OnSee(const protocol::See& see) {
 }
 
 void WorldModel::ResolvePlayers(const protocol::See& see) {
-  const double gaze = self_.gaze();
+  const double gaze = SeenGaze();
   std::vector<bool> updated(players_.size(), false);
   for (const protocol::SeenObject& o : see.objects) {
     const bool player = o.name.kind == protocol::ObjectName::Kind::kPlayer ||

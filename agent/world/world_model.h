@@ -147,6 +147,12 @@ class WorldModel {
   std::vector<double> ball_distance_history_;   // newest last, for HasBallSince
   double last_speed_ = 0, last_speed_dir_ = 0;  // from sense_body, relative to the head
   Vec2 pending_kick_{0, 0};                     // expected ball acceleration, next step
+  // The turn and neck turn sent since the last sense_body: the server has made them (on
+  // arrival) but its sees show the body and neck the last step committed (rcssserver's
+  // VisualSenderPlayer uses angleBodyCommitted and angleNeckCommitted), until the next step.
+  double sent_turn_ = 0, sent_neck_ = 0;
+  // The gaze a see of this cycle was taken with: the committed body and neck.
+  double SeenGaze() const { return self_.gaze() - sent_turn_ - sent_neck_; }
   std::string play_mode_ = "before_kick_off";
   int last_see_time_ = -1;
   protocol::Side side_ = protocol::Side::kLeft;

@@ -111,11 +111,13 @@ TEST_F(WorldModelTest, PossessionNeedsTime) {
 // of a metre from one see to the next, and read as the ball's motion it made a still ball
 // "move" 0.6 m/cycle here; a trap then kicked it 15 m away (the agent process test did that
 // on a loaded machine, whenever the ball came to lie behind the player).
-// One see of each cycle comes after the player's (done), showing the gaze its turn_neck of
-// that cycle made, before the sense_body that reports the new neck angle. The model turns
-// its neck as it sends the command, so the body it splits off that gaze stays the body:
-// with the old neck it would be off by the neck's turn (40 degrees here) after each such see.
-TEST_F(WorldModelTest, ASeeAfterTheDoneShowsTheNeckTurnedThatCycle) {
+// One see of each cycle comes after the player's (done) and before the step, with the body
+// and neck the last step committed (rcssserver's VisualSenderPlayer uses
+// angleNeckCommitted): the neck turned that cycle does not show yet. The model splits the
+// body off that gaze with the committed neck, then adds the cycle's turns: with the new
+// neck the body would be off by the neck's turn (40 degrees here) after each such see. On
+// rcssserver in real time that error sent Givengo's first pass 60 degrees wide.
+TEST_F(WorldModelTest, ASeeBeforeTheStepShowsTheCommittedNeck) {
   WorldModel wm({.team = "Ref"});
   for (int i = 0; i < 3; ++i) Cycle(wm);
   int late_sees = 0;
@@ -139,6 +141,33 @@ TEST_F(WorldModelTest, ASeeAfterTheDoneShowsTheNeckTurnedThatCycle) {
     EXPECT_NEAR(wm.self().body, world_.player(me_).body, 0.03) << "cycle " << c;
   }
   EXPECT_EQ(late_sees, 4);  // normal view: a see every 4 ticks, 12 cycles hold 32 ticks
+}
+
+// The same for the body: a turn made on arrival shows in sees only after the step, and the
+// model's body, split off a see taken with the committed body, is the turned one.
+TEST_F(WorldModelTest, ASeeBeforeTheStepShowsTheCommittedBody) {
+  WorldModel wm({.team = "Ref"});
+  for (int i = 0; i < 3; ++i) Cycle(wm);
+  int late_sees = 0;
+  for (int c = 0; c < 12; ++c) {
+    const std::vector<protocol::PlayerCommand> cmds = {sim::Turn(c % 2 == 0 ? 50 : -50)};
+    ASSERT_TRUE(world_.Command(me_, cmds[0]).ok());
+    wm.NoteSent(cmds);
+    world_.Step();
+    std::vector<protocol::ServerMessage> messages = world_.TakeMessages(me_);
+    world_.TakeMessages(opp_);
+    ASSERT_FALSE(messages.empty());
+    if (std::holds_alternative<protocol::See>(messages.front())) {
+      ++late_sees;
+      // The see showed the committed body; the world's body is the turned one.
+      wm.Update(messages.front());
+      EXPECT_NEAR(wm.self().body, world_.player(me_).body, 0.03) << "cycle " << c;
+      messages.erase(messages.begin());
+    }
+    for (const protocol::ServerMessage& m : messages) wm.Update(m);
+    EXPECT_NEAR(wm.self().body, world_.player(me_).body, 0.03) << "cycle " << c;
+  }
+  EXPECT_EQ(late_sees, 4);
 }
 
 TEST(WorldModelSeeTest, ANewFixOfThePlayerIsNotReadAsTheBallsMotion) {

@@ -94,6 +94,7 @@ int GotoThrough(agent::ServerConnection& connection, const std::function<void()>
     if (!messages.ok()) return -1;
     for (const protocol::ServerMessage& m : *messages) wm.Update(m);
     std::vector<protocol::PlayerCommand> commands = agenda.Step(wm, &finished);
+    wm.NoteSent(commands);  // as every driver of an agent does: its turns show after the step
     if (!connection.Send(commands).ok()) return -1;
     for (const std::string& f : finished) {
       if (f == "goto-position:ok") return cycle;

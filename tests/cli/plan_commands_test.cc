@@ -295,7 +295,7 @@ TEST_F(PlanCommandsTest, SuccessfulTrainingTrialsWriteCasesThatMergeAndAreRetrie
   int successes = 0, failures = 0;
   for (int i = 0; i < 6; ++i) {
     const std::string out = dir_ + "/trained" + std::to_string(i) + ".mpl";
-    Result r = Run({"trial", "--spec", spec, "--mode", "train", "--opponents", "1", "--index",
+    Result r = Run({"trial", "--spec", spec, "--mode", "train", "--opponents", "2", "--index",
                     std::to_string(i), "--cases-out", out});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const bool success = r.out.find(": success in ") != std::string::npos;
@@ -308,7 +308,7 @@ TEST_F(PlanCommandsTest, SuccessfulTrainingTrialsWriteCasesThatMergeAndAreRetrie
       ++failures;
     }
   }
-  // With these seeds index 0 fails and most of the rest succeed: both kinds are seen.
+  // With two opponents indexes 4 and 5 fail and the rest succeed: both kinds are seen.
   EXPECT_GE(failures, 1);
   ASSERT_GE(successes, 3);
   Result merged = Run(merge);

@@ -204,10 +204,15 @@ TEST_F(SensorTest, WideViewAtMinus5FacingZero) {
 TEST_F(SensorTest, NeckTurnsTheViewCone) {
   // Body 45 with neck -45 looks along 0: exactly the normal-view see of body 0 (all dirs
   // are relative to body + neck).
+  // A see shows the neck the last step committed (rcssserver's angleNeckCommitted), so
+  // the turn shows after the step, at time 1; nothing moves meanwhile.
   const std::string straight = protocol::FormatSee(w().See(p0_), 15);
   w().Trainer(MovePlayer("T", 1, -5, 0, 45));
   Cmd(p0_, TurnNeck(-45));
-  EXPECT_EQ(protocol::FormatSee(w().See(p0_), 15), straight);
+  w().Step();
+  std::string turned = protocol::FormatSee(w().See(p0_), 15);
+  ASSERT_EQ(turned.rfind("(see 1 ", 0), 0u) << turned;
+  EXPECT_EQ("(see 0 " + turned.substr(7), straight);
 }
 
 TEST_F(SensorTest, NormalViewAt10_0FacingDown) {
@@ -282,6 +287,7 @@ TEST_F(SensorTest, NearPlayerIsFullyIdentified) {
   // both at rest -> 0 0; body_dir = 90 - 0 = 90, head_dir = 90 + 30 - 0 = 120.
   w().Trainer(MovePlayer("T", 2, 5, 0, 90));
   Cmd(p1_, TurnNeck(30));
+  w().Step();  // sees show the committed neck: the turn after the step
   EXPECT_EQ(Text(FindAll(w().See(p0_), ObjectName::Kind::kPlayer).at(0)),
             "((p \"T\" 2) 10 0 0 0 90 120)");
 }

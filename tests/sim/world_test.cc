@@ -111,6 +111,30 @@ TEST_F(WorldTest, OnlyAKickThatTakesEffectIsCounted) {
   EXPECT_EQ(StepAndSense(p0_).kick, 1);
 }
 
+// A turn_neck (or turn) changes the neck on arrival, but sees show the body and neck the last
+// step committed (rcssserver: VisualSenderPlayer::calcRadDir subtracts angleNeckCommitted,
+// Player::angleFromBody uses M_angle_body_committed); the step commits them. p0 at the centre
+// facing 0: the right goal straight ahead, and 90 degrees to the side after the neck turns.
+TEST_F(WorldTest, SeesShowTheBodyAndNeckTheLastStepCommitted) {
+  auto goal_dir = [](const protocol::See& see) -> std::optional<double> {
+    for (const protocol::SeenObject& o : see.objects) {
+      if (o.name.kind == protocol::ObjectName::Kind::kGoal && o.name.id == "r") return o.dir;
+    }
+    return std::nullopt;
+  };
+  Cmd(p0_, TurnNeck(90));
+  EXPECT_NEAR(P0().neck, Deg2Rad(90), kTol);  // on arrival
+  ASSERT_TRUE(goal_dir(w().See(p0_)).has_value());
+  EXPECT_EQ(*goal_dir(w().See(p0_)), 0);  // still the committed gaze
+  w().Step();
+  EXPECT_FALSE(goal_dir(w().See(p0_)).has_value());  // now out of the view cone
+  Cmd(p0_, Turn(-90));
+  EXPECT_FALSE(goal_dir(w().See(p0_)).has_value());
+  w().Step();
+  ASSERT_TRUE(goal_dir(w().See(p0_)).has_value());
+  EXPECT_EQ(*goal_dir(w().See(p0_)), 0);  // body -90 + neck 90
+}
+
 TEST_F(WorldTest, DashIsAppliedAtTheNextStepNotOnArrival) {
   Cmd(p0_, Dash(100));
   // Dash is only recorded on arrival (facts §3.1): nothing moved yet.

@@ -211,10 +211,10 @@ TEST(TrialTest, AFailedRoleSaysItsStepAndReason) {
   EXPECT_EQ(cut.agents[0].failure, mural::v1::FAILURE_REASON_CYCLE_LIMIT);
   EXPECT_EQ(cut.agents[0].failed_step, 1);
 
-  // Singlepass search with three intercepting opponents, test scenarios 0-7: in 1 and 7 an
+  // Singlepass search with three intercepting opponents, test scenarios 0-7: in 7 an
   // opponent takes the ball (kicks it with the ball in its reach) and both roles say so
-  // whatever their timeouts said later; in 4 both time out on step 10; in 0, 2, 3 and 5 the
-  // team succeeds. Scenario 6 is left out: the GCC (release) and clang (ASan) builds end it
+  // whatever their timeouts said later; in 4 both time out on step 10; in 0, 1, 2, 3 and 5
+  // the team succeeds (1 lost the ball until sees showed the committed gaze, 2026-12-25). Scenario 6 is left out: the GCC (release) and clang (ASan) builds end it
   // differently, success in one and B's ball lost to an opponent in the other, as floating
   // point may differ between compilers on a trial that hangs on a near miss.
   using R = mural::v1::FailureReason;
@@ -224,7 +224,7 @@ TEST(TrialTest, AFailedRoleSaysItsStepAndReason) {
   const R kNone = mural::v1::FAILURE_REASON_UNSPECIFIED;
   const R kLost = mural::v1::FAILURE_REASON_BALL_LOST;
   const R kTimeout = mural::v1::FAILURE_REASON_POSTCONDITION_TIMEOUT;
-  const Expected expected[8] = {{kNone, kNone}, {kLost, kLost},       {kNone, kNone},
+  const Expected expected[8] = {{kNone, kNone}, {kNone, kNone},       {kNone, kNone},
                                 {kNone, kNone}, {kTimeout, kTimeout}, {kNone, kNone},
                                 {kNone, kNone}, {kLost, kLost}};
   const experiment::Experiment sp = Load("plans/experiments/singlepass.textpb");
