@@ -151,9 +151,11 @@ TEST(RcssServerTest, AServerThatWillNotStartIsQuotedWithItsStatusAndStderr) {
   EXPECT_THAT(err, HasSubstr("'server' has no parameter called 'random_seed'"));
 }
 
-// The skill bench's figures, in synch mode and in real time. Synch-mode figures are checked
-// against what a working player does on any server (docs/arena.md); real time, whose trials
-// last 100 ms a cycle, only runs one trial per figure here.
+// The skill bench's figures, in synch mode and in real time, against what a working player
+// does on any server (docs/arena.md). In real time, whose trials last 100 ms a cycle, three
+// trials per figure: before sees showed the committed gaze, a real-time player took a see
+// sent 50 ms into the cycle of its turn_neck for the new gaze, and passes of 10 and 20 m
+// came through in 0.7 of trials, dribbles in 0.2 (they are 0.95-1.0 now, as in synch mode).
 TEST(RcssServerTest, TheSkillBenchRunsInSynchModeAndInRealTime) {
   MURAL_REQUIRE_RCSSSERVER();
   for (const bool synch : {true, false}) {
@@ -165,7 +167,7 @@ TEST(RcssServerTest, TheSkillBenchRunsInSynchModeAndInRealTime) {
       absl::StatusOr<std::unique_ptr<arena::Field>> up = (*server)->Connect(absl::Seconds(10));
       ASSERT_TRUE(up.ok()) << up.status();
     }
-    MuralProcess p(MURAL_BIN, {"bench", "skills", "--trials", synch ? "10" : "1", "--json",
+    MuralProcess p(MURAL_BIN, {"bench", "skills", "--trials", synch ? "10" : "3", "--json",
                                "--server", absl::StrCat("127.0.0.1:", (*server)->port())});
     const std::string out = Output(p);
     ASSERT_EQ(p.Wait(), 0) << out;
@@ -173,13 +175,12 @@ TEST(RcssServerTest, TheSkillBenchRunsInSynchModeAndInRealTime) {
     ASSERT_TRUE(std::regex_search(out, m, std::regex(R"("localization_error_mean_m":([0-9.e-]+))")))
         << out;
     EXPECT_LT(std::stod(m[1]), 1.0) << out;
-    if (synch) {
-      for (const char* figure : {"pass_completion_10m", "pass_completion_20m", "dribble_success"}) {
-        ASSERT_TRUE(
-            std::regex_search(out, m, std::regex(absl::StrCat("\"", figure, "\":([0-9.]+)"))))
-            << out;
-        EXPECT_GE(std::stod(m[1]), 0.5) << figure << ": " << out;
-      }
+    for (const char* figure : {"pass_completion_10m", "pass_completion_20m", "dribble_success"}) {
+      ASSERT_TRUE(
+          std::regex_search(out, m, std::regex(absl::StrCat("\"", figure, "\":([0-9.]+)"))))
+          << out;
+      EXPECT_GE(std::stod(m[1]), 0.5) << figure << (synch ? " in synch mode: " : " in real time: ")
+                                      << out;
     }
   }
 }
