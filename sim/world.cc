@@ -89,9 +89,14 @@ bool IsBodyCommand(PlayerCommand::Kind k) {
 
 // The change fields of a seen object at offset `rel` (distance a); rel_v: its velocity
 // relative to the observer. An exactly zero direction change prints as "0" (the server
-// keeps 0 as 0; a tiny negative one rounds to "-0").
+// keeps 0 as 0; a tiny negative one rounds to "-0"). An object at distance 0 (a flag the
+// player stands on) has changes 0 and 0 (QuantizeObservation::calcVel), not none.
 void SetChange(SeenObject& o, const Vec2& rel, double a, const Vec2& rel_v) {
-  if (a <= 0) return;
+  if (a <= 0) {
+    o.dist_chg = 0.0;
+    o.dir_chg = 0.0;
+    return;
+  }
   const Vec2 e = rel / a;
   const double dist_chg = rel_v.dot(e);
   const double dir_chg = Rad2Deg((rel_v.y() * e.x() - rel_v.x() * e.y()) / a);

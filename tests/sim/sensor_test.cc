@@ -201,6 +201,16 @@ TEST_F(SensorTest, WideViewAtMinus5FacingZero) {
   EXPECT_FALSE(Find(see, "f t l 10").has_value());
 }
 
+// A player standing on a flag sees it at distance 0, straight ahead (the zero vector's
+// direction is 0), with changes 0 and 0: rcssserver's QuantizeObservation::calcVel gives 0
+// for an actual distance of 0, and we printed no changes (issue 28, a held-out scenario).
+TEST_F(SensorTest, AFlagThePlayerStandsOnHasZeroChanges) {
+  w().Trainer(MovePlayer("T", 1, 0, 0, 0));
+  const protocol::See see = w().See(p0_);
+  ASSERT_TRUE(Find(see, "f c").has_value());
+  EXPECT_EQ(Text(*Find(see, "f c")), "((f c) 0 0 0 0)");
+}
+
 TEST_F(SensorTest, NeckTurnsTheViewCone) {
   // Body 45 with neck -45 looks along 0: exactly the normal-view see of body 0 (all dirs
   // are relative to body + neck).
