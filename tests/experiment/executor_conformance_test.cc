@@ -68,21 +68,21 @@ using ::testing::HasSubstr;
 std::string SpecText(int rl_round_size) {
   mural::v1::ExperimentSpec spec;
   EXPECT_TRUE(google::protobuf::TextFormat::ParseFromString(testing::SinglepassSpec(), &spec));
-  spec.set_training_trials(8);
+  spec.set_training_trials(16);
   spec.set_test_trials(2);
-  spec.set_rl_trials(10);
+  spec.set_rl_trials(16);
   spec.set_rl_round_size(rl_round_size);
   std::string text;
   EXPECT_TRUE(google::protobuf::TextFormat::PrintToString(spec, &text));
   return text;
 }
 
-// The trials the driver asks for SpecText's spec, per phase: 5 counts x (8, 2, 2, 10).
-const std::map<Phase, int> kTrialsPerPhase = {{Phase::PHASE_TRAIN, 40},
+// The trials the driver asks for SpecText's spec, per phase: 5 counts x (16, 2, 2, 16).
+const std::map<Phase, int> kTrialsPerPhase = {{Phase::PHASE_TRAIN, 80},
                                               {Phase::PHASE_RETRIEVAL, 10},
                                               {Phase::PHASE_SEARCH, 10},
-                                              {Phase::PHASE_RL, 50}};
-constexpr size_t kTrials = 110;
+                                              {Phase::PHASE_RL, 80}};
+constexpr size_t kTrials = 180;
 
 std::string Bytes(const TrialResult& r) { return ToProto(r).SerializeAsString(); }
 
