@@ -94,8 +94,8 @@ absl::StatusOr<std::unique_ptr<SoccerServerProcess>> SoccerServerProcess::Start(
   char stderr_path[] = "/tmp/mural-soccer-server-XXXXXX";
   const int stderr_fd = ::mkstemp(stderr_path);
   if (stderr_fd < 0) {
-    return absl::UnavailableError(absl::StrCat("no file for the server's stderr: ",
-                                               std::strerror(errno)));
+    return absl::UnavailableError(
+        absl::StrCat("no file for the server's stderr: ", std::strerror(errno)));
   }
   ::close(stderr_fd);
   const std::string script = *filled;
@@ -129,9 +129,10 @@ bool SoccerServerProcess::Exited() {
 }
 
 std::string SoccerServerProcess::ExitReason() const {
-  std::string how = WIFEXITED(status_)     ? absl::StrCat("exited with status ", WEXITSTATUS(status_))
-                    : WIFSIGNALED(status_) ? absl::StrCat("was killed by signal ", WTERMSIG(status_))
-                                           : "exited";
+  std::string how = WIFEXITED(status_) ? absl::StrCat("exited with status ", WEXITSTATUS(status_))
+                    : WIFSIGNALED(status_)
+                        ? absl::StrCat("was killed by signal ", WTERMSIG(status_))
+                        : "exited";
   std::string tail;
   if (std::FILE* f = std::fopen(stderr_path_.c_str(), "r")) {
     char buf[4096];
@@ -172,8 +173,7 @@ absl::StatusOr<std::unique_ptr<Field>> SoccerServerProcess::Connect(absl::Durati
   absl::Status last;
   while (absl::Now() < deadline) {
     if (Exited()) {
-      return absl::UnavailableError(
-          absl::StrCat("soccer server '", command_, "' ", ExitReason()));
+      return absl::UnavailableError(absl::StrCat("soccer server '", command_, "' ", ExitReason()));
     }
     // Until the server has bound its trainer port, an init sent there waits out the
     // trainer's whole receive timeout: try only once the port is taken.

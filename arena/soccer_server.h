@@ -49,7 +49,10 @@ class SoccerServerProcess {
 
  private:
   SoccerServerProcess(pid_t pid, int port, std::string command, std::string stderr_path)
-      : pid_(pid), port_(port), command_(std::move(command)), stderr_path_(std::move(stderr_path)) {}
+      : pid_(pid),
+        port_(port),
+        command_(std::move(command)),
+        stderr_path_(std::move(stderr_path)) {}
   bool Exited();  // reaps it if it has
   void Stop();
   // How it ended (status or signal) and the last lines of its stderr.

@@ -89,19 +89,16 @@ void LeaseTable::Retry(int64_t id, Task& t, const std::string& why) {
   // Its last lease ended without a result: try again, or give up.
   if (t.attempts >= options_.max_attempts) {
     failed_[id] = absl::StrCat("task ", id, ": ", t.attempts, " ", why);
-    if (!t.worker_error.empty()) absl::StrAppend(&failed_[id], "; the last worker said: ", t.worker_error);
+    if (!t.worker_error.empty())
+      absl::StrAppend(&failed_[id], "; the last worker said: ", t.worker_error);
   } else {
     queues_[t.urgent].push_back(id);
   }
 }
 
 absl::Status LeaseTable::Fail(const LeaseClaim& claim, const std::string& reason) {
-  MURAL_ASSIGN_OR_RETURN(const std::vector<Lease>::iterator l, Find(claim));
-  Task& t = tasks_.at(claim.task);
-  Forget(*l);
-  Unindex(claim.task, t);
-  t.live.erase(l);
-  Index(claim.task, t);
+  MURAL_ASSIGN_OR_RETURN(Task* const task, EndLease(claim));
+  Task& t = *task;
   t.worker_error = absl::StrCat(claim.worker, ": ", reason);
   if (t.live.empty() && !t.done) Retry(claim.task, t, "attempts ended without a result");
   return absl::OkStatus();
@@ -186,13 +183,19 @@ absl::Status LeaseTable::Renew(const LeaseClaim& claim, absl::Time now) {
   return absl::OkStatus();
 }
 
-absl::Status LeaseTable::GiveBack(const LeaseClaim& claim, bool to_front) {
+absl::StatusOr<LeaseTable::Task*> LeaseTable::EndLease(const LeaseClaim& claim) {
   MURAL_ASSIGN_OR_RETURN(const std::vector<Lease>::iterator l, Find(claim));
   Task& t = tasks_.at(claim.task);
   Forget(*l);
   Unindex(claim.task, t);
   t.live.erase(l);
   Index(claim.task, t);
+  return &t;
+}
+
+absl::Status LeaseTable::GiveBack(const LeaseClaim& claim, bool to_front) {
+  MURAL_ASSIGN_OR_RETURN(Task* const task, EndLease(claim));
+  Task& t = *task;
   --t.attempts;  // given back, not failed
   if (t.live.empty() && !t.done) {
     if (to_front) {

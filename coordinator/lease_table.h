@@ -144,7 +144,7 @@ class LeaseTable {
     bool urgent = false;
     bool done = false;
     LeaseClaim accepted;
-    std::vector<Lease> live;  // usually one; two for a straggler
+    std::vector<Lease> live;   // usually one; two for a straggler
     std::string worker_error;  // the last worker's reason for not running it (Fail)
   };
   // Queues a task whose last lease ended again, or fails it when its attempts are used up.
@@ -153,6 +153,8 @@ class LeaseTable {
   // The live lease the claim names, or why there is none.
   absl::StatusOr<std::vector<Lease>::iterator> Find(const LeaseClaim& c);
   absl::Status GiveBack(const LeaseClaim& claim, bool to_front);
+  // Ends the live lease the claim names (Release, Revoke, Fail); its task, or why not.
+  absl::StatusOr<Task*> EndLease(const LeaseClaim& claim);
 
   void Forget(const Lease& l);  // out of deadlines_
   // singles_ follows a task's live leases: Unindex before they change, Index after.

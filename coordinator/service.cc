@@ -256,9 +256,9 @@ grpc::Status WorkerServiceImpl::ReleaseTask(grpc::ServerContext* ctx,
                                             mural::v1::ReleaseTaskResponse*) {
   MURAL_AUTHORIZE(Access::kWorker);
   if (req->failure().size() > 1024) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                        absl::StrCat("a release's failure is at most 1024 bytes, not ",
-                                     req->failure().size()));
+    return grpc::Status(
+        grpc::StatusCode::INVALID_ARGUMENT,
+        absl::StrCat("a release's failure is at most 1024 bytes, not ", req->failure().size()));
   }
   // Quoted: a worker's text never reaches a log or a terminal with its control bytes.
   const std::string failure = req->failure().empty() ? "" : QuoteInput(req->failure(), 1024);

@@ -215,15 +215,13 @@ void WorkerClient::Fail(const mural::v1::Task& t, const absl::Status& why) {
   mural::v1::ReleaseTaskResponse resp;
   // Best effort: a coordinator that does not hear it lets the lease lapse instead.
   const grpc::Status s = stub_->ReleaseTask(&ctx, req, &resp);
-  if (!s.ok()) spdlog::debug("task {}: telling the coordinator why failed: {}", t.task(), s.error_message());
+  if (!s.ok())
+    spdlog::debug("task {}: telling the coordinator why failed: {}", t.task(), s.error_message());
   Forget(t.task());
 }
 
 absl::StatusOr<WorkerClient::Results> WorkerClient::RunTask(const mural::v1::Task& t) {
-  {
-    absl::MutexLock lock(&mu_);
-    in_flight_[t.task()] = {t.attempt(), t.token(), id_};
-  }
+  // Its lease is held (in_flight_) since LeaseBatch.
   std::vector<std::shared_ptr<const plans::Plan>> held;
   absl::Status problem;
   for (int m = 0; m < t.plan_hashes_size() && problem.ok(); ++m) {

@@ -183,9 +183,8 @@ TEST(TrainerClientTest, EachCommandGoesInADatagramOfItsOwnAfterThePreviousReply)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   using namespace std::string_literals;
-  EXPECT_THAT(server.received(),
-              ElementsAre("(init (version 15))\0"s, "(recover)\0"s, "(change_mode play_on)\0"s,
-                          "(done)\0"s, "(bye)\0"s));
+  EXPECT_THAT(server.received(), ElementsAre("(init (version 15))\0"s, "(recover)\0"s,
+                                             "(change_mode play_on)\0"s, "(done)\0"s, "(bye)\0"s));
 }
 
 TEST(TrainerClientTest, CommandTextsAreTheTopLevelCommands) {

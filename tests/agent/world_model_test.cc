@@ -1,5 +1,6 @@
 #include "agent/world/world_model.h"
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <variant>
@@ -35,6 +36,37 @@ class WorldModelTest : public ::testing::Test {
     Feed(world_, me_, wm);
     world_.TakeMessages(opp_);
   }
+  // Twelve cycles, each sending command(cycle) to the world and the model: after the see
+  // that comes before each step (showing the committed gaze) and after the cycle's other
+  // messages, the model's body is the world's. Returns how many such late sees came
+  // (normal view: a see every 4 ticks, so 12 cycles of 32 ticks hold 4).
+  int TurnsKeepTheBody(const std::function<protocol::PlayerCommand(int)>& command) {
+    WorldModel wm({.team = "Ref"});
+    for (int i = 0; i < 3; ++i) Cycle(wm);
+    int late_sees = 0;
+    for (int c = 0; c < 12; ++c) {
+      const std::vector<protocol::PlayerCommand> cmds = {command(c)};
+      EXPECT_TRUE(world_.Command(me_, cmds[0]).ok());
+      wm.NoteSent(cmds);
+      world_.Step();
+      std::vector<protocol::ServerMessage> messages = world_.TakeMessages(me_);
+      world_.TakeMessages(opp_);
+      if (messages.empty()) {
+        ADD_FAILURE() << "no messages in cycle " << c;
+        return late_sees;
+      }
+      if (std::holds_alternative<protocol::See>(messages.front())) {
+        ++late_sees;
+        wm.Update(messages.front());
+        EXPECT_NEAR(wm.self().body, world_.player(me_).body, 0.03) << "late see, cycle " << c;
+        messages.erase(messages.begin());
+      }
+      for (const protocol::ServerMessage& m : messages) wm.Update(m);
+      EXPECT_NEAR(wm.self().body, world_.player(me_).body, 0.03) << "cycle " << c;
+    }
+    return late_sees;
+  }
+
   sim::World world_;
   int me_, opp_;
 };
@@ -118,56 +150,13 @@ TEST_F(WorldModelTest, PossessionNeedsTime) {
 // neck the body would be off by the neck's turn (40 degrees here) after each such see. On
 // rcssserver in real time that error sent Givengo's first pass 60 degrees wide.
 TEST_F(WorldModelTest, ASeeBeforeTheStepShowsTheCommittedNeck) {
-  WorldModel wm({.team = "Ref"});
-  for (int i = 0; i < 3; ++i) Cycle(wm);
-  int late_sees = 0;
-  for (int c = 0; c < 12; ++c) {
-    const double moment = c % 2 == 0 ? 40 : -40;
-    const std::vector<protocol::PlayerCommand> cmds = {sim::TurnNeck(moment)};
-    ASSERT_TRUE(world_.Command(me_, cmds[0]).ok());
-    wm.NoteSent(cmds);
-    world_.Step();
-    std::vector<protocol::ServerMessage> messages = world_.TakeMessages(me_);
-    world_.TakeMessages(opp_);
-    ASSERT_FALSE(messages.empty());
-    const bool late = std::holds_alternative<protocol::See>(messages.front());
-    wm.Update(messages.front());
-    if (late) {
-      ++late_sees;
-      // Right after the late see, before the sense_body: the body is the body.
-      EXPECT_NEAR(wm.self().body, world_.player(me_).body, 0.03) << "cycle " << c;
-    }
-    for (size_t i = 1; i < messages.size(); ++i) wm.Update(messages[i]);
-    EXPECT_NEAR(wm.self().body, world_.player(me_).body, 0.03) << "cycle " << c;
-  }
-  EXPECT_EQ(late_sees, 4);  // normal view: a see every 4 ticks, 12 cycles hold 32 ticks
+  EXPECT_EQ(TurnsKeepTheBody([](int c) { return sim::TurnNeck(c % 2 == 0 ? 40 : -40); }), 4);
 }
 
 // The same for the body: a turn made on arrival shows in sees only after the step, and the
 // model's body, split off a see taken with the committed body, is the turned one.
 TEST_F(WorldModelTest, ASeeBeforeTheStepShowsTheCommittedBody) {
-  WorldModel wm({.team = "Ref"});
-  for (int i = 0; i < 3; ++i) Cycle(wm);
-  int late_sees = 0;
-  for (int c = 0; c < 12; ++c) {
-    const std::vector<protocol::PlayerCommand> cmds = {sim::Turn(c % 2 == 0 ? 50 : -50)};
-    ASSERT_TRUE(world_.Command(me_, cmds[0]).ok());
-    wm.NoteSent(cmds);
-    world_.Step();
-    std::vector<protocol::ServerMessage> messages = world_.TakeMessages(me_);
-    world_.TakeMessages(opp_);
-    ASSERT_FALSE(messages.empty());
-    if (std::holds_alternative<protocol::See>(messages.front())) {
-      ++late_sees;
-      // The see showed the committed body; the world's body is the turned one.
-      wm.Update(messages.front());
-      EXPECT_NEAR(wm.self().body, world_.player(me_).body, 0.03) << "cycle " << c;
-      messages.erase(messages.begin());
-    }
-    for (const protocol::ServerMessage& m : messages) wm.Update(m);
-    EXPECT_NEAR(wm.self().body, world_.player(me_).body, 0.03) << "cycle " << c;
-  }
-  EXPECT_EQ(late_sees, 4);
+  EXPECT_EQ(TurnsKeepTheBody([](int c) { return sim::Turn(c % 2 == 0 ? 50 : -50); }), 4);
 }
 
 TEST(WorldModelSeeTest, ANewFixOfThePlayerIsNotReadAsTheBallsMotion) {

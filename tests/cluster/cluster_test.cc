@@ -3,6 +3,8 @@
 // workers, their crashes and stalls, or a coordinator killed and restarted, a job's plans
 // and report are the bytes `mural run` writes for the same spec and scale. Every wait is
 // bounded.
+#include "tests/common/cluster.h"
+
 #include <sys/stat.h>
 
 #include <chrono>
@@ -23,7 +25,6 @@
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "mural/v1/cluster.grpc.pb.h"
-#include "tests/common/cluster.h"
 #include "tests/common/files.h"
 #include "tests/common/mural_process.h"
 

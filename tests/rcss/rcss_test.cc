@@ -51,11 +51,11 @@ std::string FindRcssServer() {
   return "";
 }
 
-#define MURAL_REQUIRE_RCSSSERVER()                                                          \
-  const std::string rcssserver = FindRcssServer();                                         \
-  if (rcssserver.empty()) {                                                                \
-    GTEST_SKIP() << "no rcssserver: set MURAL_RCSSSERVER to its path or put it on PATH "  \
-                    "(build rcsoccersim/rcssserver from its public source)";               \
+#define MURAL_REQUIRE_RCSSSERVER()                                                       \
+  const std::string rcssserver = FindRcssServer();                                       \
+  if (rcssserver.empty()) {                                                              \
+    GTEST_SKIP() << "no rcssserver: set MURAL_RCSSSERVER to its path or put it on PATH " \
+                    "(build rcsoccersim/rcssserver from its public source)";             \
   }
 
 // A configuration directory of the test's own.
@@ -141,9 +141,10 @@ TEST(RcssServerTest, ATrainerLeavesSoThatTheNextOneMayJoin) {
 // The server's own words when it will not start: rcssserver 19 has no server::random_seed.
 TEST(RcssServerTest, AServerThatWillNotStartIsQuotedWithItsStatusAndStderr) {
   MURAL_REQUIRE_RCSSSERVER();
-  MuralProcess p(MURAL_BIN, {"trial", "--spec", kSinglepass, "--soccer-server",
-                             absl::StrCat("RCSS_CONF_DIR=", ConfDir("bad"), " ", rcssserver,
-                                          " server::port={port} server::random_seed={seed}")},
+  MuralProcess p(MURAL_BIN,
+                 {"trial", "--spec", kSinglepass, "--soccer-server",
+                  absl::StrCat("RCSS_CONF_DIR=", ConfDir("bad"), " ", rcssserver,
+                               " server::port={port} server::random_seed={seed}")},
                  ::testing::TempDir() + "/rcss_bad.stderr");
   EXPECT_EQ(p.Wait(), 1);
   const std::string err = testing::ReadFile(::testing::TempDir() + "/rcss_bad.stderr");
@@ -176,11 +177,10 @@ TEST(RcssServerTest, TheSkillBenchRunsInSynchModeAndInRealTime) {
         << out;
     EXPECT_LT(std::stod(m[1]), 1.0) << out;
     for (const char* figure : {"pass_completion_10m", "pass_completion_20m", "dribble_success"}) {
-      ASSERT_TRUE(
-          std::regex_search(out, m, std::regex(absl::StrCat("\"", figure, "\":([0-9.]+)"))))
+      ASSERT_TRUE(std::regex_search(out, m, std::regex(absl::StrCat("\"", figure, "\":([0-9.]+)"))))
           << out;
-      EXPECT_GE(std::stod(m[1]), 0.5) << figure << (synch ? " in synch mode: " : " in real time: ")
-                                      << out;
+      EXPECT_GE(std::stod(m[1]), 0.5)
+          << figure << (synch ? " in synch mode: " : " in real time: ") << out;
     }
   }
 }

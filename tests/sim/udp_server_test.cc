@@ -98,6 +98,14 @@ class ServerProcess {
   testing::SimServer server_;
 };
 
+// The trainer's init and what follows it, up to the last player_type: true when the server
+// said (init ok).
+bool JoinAsTrainer(UdpClient& trainer) {
+  trainer.Send("(init (version 15))");
+  if (trainer.Receive().value_or("") != "(init ok)") return false;
+  return trainer.ReceiveStartingWith("(player_type (id 17)").has_value();
+}
+
 // A server.conf with the noise off, so that positions can be checked by hand.
 std::string NoiseOffConfig() {
   char dir[] = "/tmp/mural_udp_test.XXXXXX";
@@ -145,9 +153,7 @@ TEST(UdpServerTest, PlayerAndTrainerConversationInSynchMode) {
   EXPECT_EQ(player.Receive().value_or(""), "(think)");
 
   UdpClient trainer(server.trainer_port());
-  trainer.Send("(init (version 15))");
-  EXPECT_EQ(trainer.Receive().value_or(""), "(init ok)");
-  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type (id 17)"));
+  ASSERT_TRUE(JoinAsTrainer(trainer));
   trainer.Send("(move (player Ref 1) -10 0 0 0 0)");
   EXPECT_EQ(trainer.Receive().value_or(""), "(ok move)");
   trainer.Send("(move (ball) 30 30)");
@@ -205,9 +211,7 @@ TEST(UdpServerTest, TheTrainerPortTakesOneTrainerAndOneCommandPerDatagram) {
   ServerProcess server({"--synch"});
   ASSERT_TRUE(server.ok());
   UdpClient trainer(server.trainer_port());
-  trainer.Send("(init (version 15))");
-  EXPECT_EQ(trainer.Receive().value_or(""), "(init ok)");
-  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type (id 17)"));
+  ASSERT_TRUE(JoinAsTrainer(trainer));
   UdpClient second(server.trainer_port());
   second.Send("(init (version 15))");
   EXPECT_EQ(second.Receive().value_or(""), "(error already_have_offline_coach)");
@@ -233,9 +237,7 @@ TEST(UdpServerTest, ADatagramWithoutItsNulIsExecutedAfterAWarning) {
   ServerProcess server({"--synch"});
   ASSERT_TRUE(server.ok());
   UdpClient trainer(server.trainer_port());
-  trainer.Send("(init (version 15))");
-  EXPECT_EQ(trainer.Receive().value_or(""), "(init ok)");
-  ASSERT_TRUE(trainer.ReceiveStartingWith("(player_type (id 17)"));
+  ASSERT_TRUE(JoinAsTrainer(trainer));
   trainer.SendBytes("(move (ball) 30 30)");
   EXPECT_EQ(trainer.Receive().value_or(""), "(warning message_not_null_terminated)");
   EXPECT_EQ(trainer.Receive().value_or(""), "(ok move)");

@@ -88,6 +88,16 @@ const std::string& PlanText() { return testing::SinglepassPlan(); }
 
 void NoSleep(absl::Duration) {}
 
+// Leases batches until at least `n` tasks are held (at most 50 tries); the tasks held.
+std::vector<mural::v1::Task> LeaseAtLeast(WorkerClient& w, size_t n) {
+  int idle = 0;
+  std::vector<mural::v1::Task> tasks;
+  for (int i = 0; i < 50 && tasks.size() < n; ++i) {
+    for (mural::v1::Task& t : w.LeaseBatch(&idle)) tasks.push_back(std::move(t));
+  }
+  return tasks;
+}
+
 // Every lease a batch brought is renewed while the tasks before it run: a trial on a real
 // Soccer Server takes seconds, and a batch of 8 of them outlasts a lease. The renewer used to
 // renew only the task running, and the ones queued behind it lapsed.
@@ -98,9 +108,7 @@ TEST(WorkerClientTest, TheLeasesQueuedBehindTheRunningTaskAreRenewedToo) {
   std::atomic<bool> stop{false};
   std::unique_ptr<WorkerClient> w = lc.Client(NoSleep, &stop);
   ASSERT_TRUE(w->Register());
-  int idle = 0;
-  std::vector<mural::v1::Task> tasks;
-  for (int i = 0; i < 50 && tasks.empty(); ++i) tasks = w->LeaseBatch(&idle);
+  const std::vector<mural::v1::Task> tasks = LeaseAtLeast(*w, 2);
   ASSERT_GE(tasks.size(), 2u);
   for (int k = 0; k < 3; ++k) {  // 45 s of the first task, renewals every 15 s
     lc.clock.Advance(absl::Seconds(15));
@@ -122,11 +130,7 @@ TEST(WorkerClientTest, ALeaseLostBeforeItsReportIsDroppedNotRetried) {
   std::atomic<bool> stop{false};
   std::unique_ptr<WorkerClient> w = lc.Client(NoSleep, &stop);
   ASSERT_TRUE(w->Register());
-  int idle = 0;
-  std::vector<mural::v1::Task> tasks;
-  for (int i = 0; i < 50 && tasks.size() < 2; ++i) {
-    for (mural::v1::Task& t : w->LeaseBatch(&idle)) tasks.push_back(std::move(t));
-  }
+  const std::vector<mural::v1::Task> tasks = LeaseAtLeast(*w, 2);
   ASSERT_GE(tasks.size(), 2u);
   absl::StatusOr<WorkerClient::Results> first = w->RunTask(tasks[0]);
   absl::StatusOr<WorkerClient::Results> second = w->RunTask(tasks[1]);
